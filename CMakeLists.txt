@@ -1,0 +1,70 @@
+cmake_minimum_required(VERSION 3.20)
+project(batchnav VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(BATCHNAV_NATIVE "Build for this machine's instruction set (-march=native) so kernels vectorise" ON)
+option(BATCHNAV_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(BATCHNAV_BUILD_BENCH "Build the Google Benchmark drivers" ON)
+option(BATCHNAV_BUILD_PYTHON "Build the pybind11 module" ON)
+
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+if(BATCHNAV_NATIVE)
+  add_compile_options(-march=native)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
+
+# Third-party packages, all from Debian bookworm (see tools/packages.txt).
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(assimp REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(CURL REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(Recast REQUIRED)
+
+# The git revision is written into summary.json.
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE BATCHNAV_GIT_REV OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT BATCHNAV_GIT_REV)
+  set(BATCHNAV_GIT_REV "unknown")
+endif()
+
+# The shared test assets live beside the checkout (../shared), in CI as on a developer machine.
+get_filename_component(BATCHNAV_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
+
+include(BatchnavHelpers)
+
+add_subdirectory(kernels)
+add_subdirectory(src)
+if(BATCHNAV_BUILD_PYTHON AND EXISTS ${CMAKE_SOURCE_DIR}/bindings/CMakeLists.txt)
+  add_subdirectory(bindings)
+endif()
+if(BATCHNAV_BUILD_BENCH AND EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+if(BATCHNAV_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()

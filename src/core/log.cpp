@@ -1,0 +1,25 @@
+#include "src/core/log.h"
+
+#include <atomic>
+#include <cstdio>
+#include <mutex>
+
+namespace bn {
+
+namespace {
+std::atomic<int> g_level{static_cast<int>(LogLevel::kInfo)};
+std::mutex g_mutex;
+}  // namespace
+
+void SetLogLevel(LogLevel level) { g_level = static_cast<int>(level); }
+
+void Log(LogLevel level, const std::string& message) {
+  if (static_cast<int>(level) < g_level) return;
+  static const char* kNames[] = {"debug", "info", "warning", "error"};
+  std::lock_guard<std::mutex> lock(g_mutex);
+  std::fprintf(stderr, "batchnav %s: %s\n", kNames[static_cast<int>(level)], message.c_str());
+}
+
+const char* GitRevision() { return BATCHNAV_GIT_REV; }
+
+}  // namespace bn

@@ -1,0 +1,18 @@
+#pragma once
+// Minimal logging to stderr; the hot loop never logs.
+#include <string>
+
+namespace bn {
+
+enum class LogLevel { kDebug = 0, kInfo = 1, kWarning = 2, kError = 3 };
+
+void SetLogLevel(LogLevel level);
+void Log(LogLevel level, const std::string& message);
+inline void LogInfo(const std::string& m) { Log(LogLevel::kInfo, m); }
+inline void LogWarning(const std::string& m) { Log(LogLevel::kWarning, m); }
+inline void LogError(const std::string& m) { Log(LogLevel::kError, m); }
+
+// The build's git revision (recorded in summary.json).
+const char* GitRevision();
+
+}  // namespace bn

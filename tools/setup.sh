@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs the Debian packages batchnav needs (only the missing ones) and builds build/ in Release.
+# Sourced by tools/test.sh and tools/demo.sh; BUILD_DIR and BATCHNAV_NATIVE may be overridden.
+set -euo pipefail
+repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build_dir="${BUILD_DIR:-$repo/build}"
+
+missing=()
+while read -r pkg; do
+  [ -z "$pkg" ] && continue
+  if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$pkg")
+  fi
+done < "$repo/tools/packages.txt"
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "batchnav setup: installing ${missing[*]}"
+  sudo_cmd=""
+  [ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
+  $sudo_cmd apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+cmake -S "$repo" -B "$build_dir" -DCMAKE_BUILD_TYPE=Release \
+  -DBATCHNAV_NATIVE="${BATCHNAV_NATIVE:-ON}" -DPython_EXECUTABLE=/usr/bin/python3 > "$build_dir.configure.log" 2>&1 \
+  || { cat "$build_dir.configure.log"; exit 1; }
+cmake --build "$build_dir" -j "$(nproc)"
