@@ -1,0 +1,546 @@
+#include "src/render/renderer.h"
+
+#include <embree3/rtcore.h>
+#include <xmmintrin.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <mutex>
+#include <string>
+
+#include "src/core/parallel.h"
+
+namespace bn {
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------------------
+// The Embree device: one per process, created by the first scene or renderer and released with the last.
+
+// Embree reports errors through a callback that may run on one of its build threads, so the last message is
+// kept in a process-wide slot rather than a thread-local one.
+std::mutex& ErrorMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+std::string& ErrorSlot() {
+  static std::string message;
+  return message;
+}
+std::string LastEmbreeError() {
+  std::lock_guard<std::mutex> lock(ErrorMutex());
+  return ErrorSlot();
+}
+void ClearEmbreeError() {
+  std::lock_guard<std::mutex> lock(ErrorMutex());
+  ErrorSlot().clear();
+}
+
+void OnEmbreeError(void*, RTCError code, const char* message) {
+  std::lock_guard<std::mutex> lock(ErrorMutex());
+  ErrorSlot() = "embree error " + std::to_string(static_cast<int>(code)) + ": " + (message ? message : "");
+}
+
+struct Device {
+  RTCDevice handle = nullptr;
+  ~Device() {
+    if (handle) rtcReleaseDevice(handle);
+  }
+};
+
+Result<std::shared_ptr<Device>> AcquireDevice() {
+  static std::mutex mutex;
+  static std::weak_ptr<Device> current;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (std::shared_ptr<Device> device = current.lock()) return device;
+  auto device = std::make_shared<Device>();
+  device->handle = rtcNewDevice(nullptr);
+  if (!device->handle) {
+    return Internal("embree: rtcNewDevice failed (error " + std::to_string(rtcGetDeviceError(nullptr)) + ")");
+  }
+  rtcSetDeviceErrorFunction(device->handle, &OnEmbreeError, nullptr);
+  current = device;
+  return device;
+}
+
+// Flush-to-zero and denormals-are-zero while tracing (Embree's advice); the caller's MXCSR is restored,
+// so code that later runs on the same worker thread sees the default floating-point mode.
+class FlushToZeroScope {
+ public:
+  FlushToZeroScope() : saved_(_mm_getcsr()) { _mm_setcsr(saved_ | 0x8040u); }
+  ~FlushToZeroScope() { _mm_setcsr(saved_); }
+  FlushToZeroScope(const FlushToZeroScope&) = delete;
+  FlushToZeroScope& operator=(const FlushToZeroScope&) = delete;
+
+ private:
+  unsigned int saved_;
+};
+
+std::string MeshName(const SceneMesh& mesh) {
+  return mesh.source_path.empty() ? std::string("<in-memory mesh>") : mesh.source_path;
+}
+
+Status ValidateMesh(const SceneMesh& mesh) {
+  const std::string name = MeshName(mesh);
+  const size_t num_vertices = mesh.vertices.size();
+  if (mesh.indices.size() % 3 != 0) {
+    return InvalidArgument(name + ": index count " + std::to_string(mesh.indices.size()) +
+                           " is not a multiple of 3");
+  }
+  const size_t num_triangles = mesh.NumTriangles();
+  if (num_triangles == 0) return InvalidArgument(name + ": mesh has no triangles");
+  for (size_t v = 0; v < num_vertices; ++v) {
+    const Vec3f& p = mesh.vertices[v];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+      return InvalidArgument(name + ": vertex " + std::to_string(v) + " is not finite");
+    }
+  }
+  for (size_t i = 0; i < mesh.indices.size(); ++i) {
+    if (mesh.indices[i] >= num_vertices) {
+      return InvalidArgument(name + ": triangle " + std::to_string(i / 3) + " references vertex " +
+                             std::to_string(mesh.indices[i]) + " but the mesh has " +
+                             std::to_string(num_vertices) + " vertices");
+    }
+  }
+  if (mesh.triangle_object.size() != num_triangles) {
+    return InvalidArgument(name + ": triangle_object has " + std::to_string(mesh.triangle_object.size()) +
+                           " entries for " + std::to_string(num_triangles) + " triangles");
+  }
+  if (!mesh.triangle_color.empty() && mesh.triangle_color.size() != num_triangles) {
+    return InvalidArgument(name + ": triangle_color has " + std::to_string(mesh.triangle_color.size()) +
+                           " entries for " + std::to_string(num_triangles) + " triangles");
+  }
+  if (!mesh.uvs.empty() && mesh.uvs.size() != num_vertices) {
+    return InvalidArgument(name + ": uvs has " + std::to_string(mesh.uvs.size()) + " entries for " +
+                           std::to_string(num_vertices) + " vertices");
+  }
+  for (size_t t = 0; t < mesh.textures.size(); ++t) {
+    const Texture& tex = mesh.textures[t];
+    if (tex.width <= 0 || tex.height <= 0 ||
+        tex.rgb.size() != static_cast<size_t>(tex.width) * static_cast<size_t>(tex.height) * 3) {
+      return InvalidArgument(name + ": texture " + std::to_string(t) + " is " + std::to_string(tex.width) + "x" +
+                             std::to_string(tex.height) + " with " + std::to_string(tex.rgb.size()) +
+                             " bytes of RGB");
+    }
+  }
+  if (!mesh.triangle_texture.empty()) {
+    if (mesh.triangle_texture.size() != num_triangles) {
+      return InvalidArgument(name + ": triangle_texture has " + std::to_string(mesh.triangle_texture.size()) +
+                             " entries for " + std::to_string(num_triangles) + " triangles");
+    }
+    for (size_t t = 0; t < num_triangles; ++t) {
+      const int32_t tex = mesh.triangle_texture[t];
+      if (tex < -1 || tex >= static_cast<int32_t>(mesh.textures.size())) {
+        return InvalidArgument(name + ": triangle " + std::to_string(t) + " uses texture " + std::to_string(tex) +
+                               " but the mesh has " + std::to_string(mesh.textures.size()) + " textures");
+      }
+      if (tex >= 0 && mesh.uvs.empty()) {
+        return InvalidArgument(name + ": triangle " + std::to_string(t) + " is textured but the mesh has no uvs");
+      }
+    }
+  }
+  return Status::Ok();
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Per-pixel work shared by the packet and single-ray paths, so both produce the same images.
+
+// Everything the inner loops need about one slot of one Render call.
+struct SlotFrame {
+  RTCScene scene;
+  const SceneMesh* mesh;
+  float org_x, org_y, org_z;
+  float cos_yaw, sin_yaw;
+  float* depth;        // [H][W]
+  int32_t* semantic;   // [H][W]
+  uint8_t* rgb;        // [H][W][3] or nullptr
+};
+
+struct FrameConstants {
+  int width, height;
+  float min_depth_m, max_depth_m;
+  const float* ray_dx;  // [W]
+  const float* ray_dy;  // [H]
+};
+
+// World-frame direction of the camera ray with camera-frame (dx, dy, -1): dx * right + dy * up + forward,
+// with right = (cos, 0, -sin) and forward = ForwardOf(yaw). The forward component stays 1, so tfar is z-depth.
+inline void RayDirection(const SlotFrame& s, float dx, float dy, float* x, float* y, float* z) {
+  *x = s.cos_yaw * dx - s.sin_yaw;
+  *y = dy;
+  *z = -s.sin_yaw * dx - s.cos_yaw;
+}
+
+constexpr float kAmbient = 0.25f;  // headlight Lambert: ambient + (1 - ambient) * |cos(normal, view ray)|
+constexpr std::array<uint8_t, 3> kDefaultColor = {180, 180, 180};
+
+void ShadeRgb(const SceneMesh& mesh, unsigned prim, float u, float v, float dir_x, float dir_y, float dir_z,
+              uint8_t* out) {
+  const uint32_t* tri = &mesh.indices[3 * static_cast<size_t>(prim)];
+  std::array<uint8_t, 3> base = mesh.triangle_color.empty() ? kDefaultColor : mesh.triangle_color[prim];
+  if (!mesh.triangle_texture.empty() && mesh.triangle_texture[prim] >= 0) {
+    // Nearest texel at the interpolated UV, wrapping (glTF REPEAT); v = 0 is the top row.
+    const Texture& tex = mesh.textures[mesh.triangle_texture[prim]];
+    const auto& uv0 = mesh.uvs[tri[0]];
+    const auto& uv1 = mesh.uvs[tri[1]];
+    const auto& uv2 = mesh.uvs[tri[2]];
+    const float w0 = 1.f - u - v;
+    float tu = w0 * uv0[0] + u * uv1[0] + v * uv2[0];
+    float tv = w0 * uv0[1] + u * uv1[1] + v * uv2[1];
+    tu -= std::floor(tu);
+    tv -= std::floor(tv);
+    const int col = std::min(static_cast<int>(tu * static_cast<float>(tex.width)), tex.width - 1);
+    const int row = std::min(static_cast<int>(tv * static_cast<float>(tex.height)), tex.height - 1);
+    const uint8_t* texel = &tex.rgb[(static_cast<size_t>(row) * tex.width + col) * 3];
+    base = {texel[0], texel[1], texel[2]};
+  }
+  const Vec3f& p0 = mesh.vertices[tri[0]];
+  const Vec3f n = (mesh.vertices[tri[1]] - p0).Cross(mesh.vertices[tri[2]] - p0);
+  const Vec3f d{dir_x, dir_y, dir_z};
+  const float nn_dd = n.Dot(n) * d.Dot(d);
+  const float cos_angle = nn_dd > 0.f ? std::fabs(n.Dot(d)) / std::sqrt(nn_dd) : 1.f;
+  const float shade = kAmbient + (1.f - kAmbient) * cos_angle;
+  for (int k = 0; k < 3; ++k) {
+    out[k] = static_cast<uint8_t>(std::min(255.f, static_cast<float>(base[k]) * shade + 0.5f));
+  }
+}
+
+inline void StorePixel(const FrameConstants& fc, const SlotFrame& s, size_t pixel, unsigned geom_id,
+                       unsigned prim, float tfar, float u, float v, float dir_x, float dir_y, float dir_z) {
+  if (geom_id == RTC_INVALID_GEOMETRY_ID) {
+    s.depth[pixel] = 0.f;
+    s.semantic[pixel] = -1;
+    if (s.rgb) std::memset(s.rgb + 3 * pixel, 0, 3);
+    return;
+  }
+  s.depth[pixel] = std::min(std::max(tfar, fc.min_depth_m), fc.max_depth_m);
+  s.semantic[pixel] = s.mesh->triangle_object[prim];
+  if (s.rgb) ShadeRgb(*s.mesh, prim, u, v, dir_x, dir_y, dir_z, s.rgb + 3 * pixel);
+}
+
+inline void Intersect(const int* valid, RTCScene scene, RTCIntersectContext* ctx, RTCRayHit8* rays) {
+  rtcIntersect8(valid, scene, ctx, rays);
+}
+inline void Intersect(const int* valid, RTCScene scene, RTCIntersectContext* ctx, RTCRayHit16* rays) {
+  rtcIntersect16(valid, scene, ctx, rays);
+}
+
+// One band of kTileH rows traced as coherent K-wide packets over kTileW x kTileH tiles; lanes past the
+// right or bottom edge are masked off (their rays duplicate the edge pixel, never traced).
+template <int K, int kTileW, class RayHitK>
+void TracePacketBand(const FrameConstants& fc, const SlotFrame& s, int band) {
+  constexpr int kTileH = K / kTileW;
+  static_assert(kTileW * kTileH == K, "tile must fill the packet");
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  alignas(64) int valid[K];
+  alignas(64) RayHitK rays;
+  const int y0 = band * kTileH;
+  for (int x0 = 0; x0 < fc.width; x0 += kTileW) {
+    for (int i = 0; i < K; ++i) {
+      const int px = x0 + i % kTileW;
+      const int py = y0 + i / kTileW;
+      valid[i] = (px < fc.width && py < fc.height) ? -1 : 0;
+      float dx, dy, dz;
+      RayDirection(s, fc.ray_dx[std::min(px, fc.width - 1)], fc.ray_dy[std::min(py, fc.height - 1)], &dx, &dy, &dz);
+      rays.ray.org_x[i] = s.org_x;
+      rays.ray.org_y[i] = s.org_y;
+      rays.ray.org_z[i] = s.org_z;
+      rays.ray.tnear[i] = 0.f;
+      rays.ray.dir_x[i] = dx;
+      rays.ray.dir_y[i] = dy;
+      rays.ray.dir_z[i] = dz;
+      rays.ray.time[i] = 0.f;
+      rays.ray.tfar[i] = INFINITY;
+      rays.ray.mask[i] = 0xFFFFFFFFu;
+      rays.ray.id[i] = static_cast<unsigned>(i);
+      rays.ray.flags[i] = 0;
+      rays.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    Intersect(valid, s.scene, &context, &rays);
+    for (int i = 0; i < K; ++i) {
+      if (!valid[i]) continue;
+      const size_t pixel = static_cast<size_t>(y0 + i / kTileW) * fc.width + (x0 + i % kTileW);
+      StorePixel(fc, s, pixel, rays.hit.geomID[i], rays.hit.primID[i], rays.ray.tfar[i], rays.hit.u[i],
+                 rays.hit.v[i], rays.ray.dir_x[i], rays.ray.dir_y[i], rays.ray.dir_z[i]);
+    }
+  }
+}
+
+// The same band, one rtcIntersect1 per pixel in row-major order.
+void TraceSingleBand(const FrameConstants& fc, const SlotFrame& s, int band, int band_rows) {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  const int y_end = std::min(fc.height, (band + 1) * band_rows);
+  for (int py = band * band_rows; py < y_end; ++py) {
+    for (int px = 0; px < fc.width; ++px) {
+      RTCRayHit rh;
+      RayDirection(s, fc.ray_dx[px], fc.ray_dy[py], &rh.ray.dir_x, &rh.ray.dir_y, &rh.ray.dir_z);
+      rh.ray.org_x = s.org_x;
+      rh.ray.org_y = s.org_y;
+      rh.ray.org_z = s.org_z;
+      rh.ray.tnear = 0.f;
+      rh.ray.time = 0.f;
+      rh.ray.tfar = INFINITY;
+      rh.ray.mask = 0xFFFFFFFFu;
+      rh.ray.id = 0;
+      rh.ray.flags = 0;
+      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      rtcIntersect1(s.scene, &context, &rh);
+      StorePixel(fc, s, static_cast<size_t>(py) * fc.width + px, rh.hit.geomID, rh.hit.primID, rh.ray.tfar,
+                 rh.hit.u, rh.hit.v, rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z);
+    }
+  }
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------------------
+// Camera
+
+Status ValidateCamera(const CameraSpec& c) {
+  if (c.width <= 0) return InvalidArgument("camera.width must be positive (got " + std::to_string(c.width) + ")");
+  if (c.height <= 0) {
+    return InvalidArgument("camera.height must be positive (got " + std::to_string(c.height) + ")");
+  }
+  // 2^14 per side keeps [H][W] pixel indices and per-slot buffer sizes far from overflow.
+  if (c.width > 16384) return InvalidArgument("camera.width must be at most 16384 (got " + std::to_string(c.width) + ")");
+  if (c.height > 16384) {
+    return InvalidArgument("camera.height must be at most 16384 (got " + std::to_string(c.height) + ")");
+  }
+  if (!(c.hfov_deg > 0.f && c.hfov_deg < 180.f)) {
+    return InvalidArgument("camera.hfov_deg must be in (0, 180) degrees (got " + std::to_string(c.hfov_deg) + ")");
+  }
+  if (!std::isfinite(c.height_m)) {
+    return InvalidArgument("camera.height_m must be finite (got " + std::to_string(c.height_m) + ")");
+  }
+  if (!(c.min_depth_m >= 0.f) || !std::isfinite(c.min_depth_m)) {
+    return InvalidArgument("camera.min_depth_m must be finite and >= 0 (got " + std::to_string(c.min_depth_m) + ")");
+  }
+  if (!(c.max_depth_m > c.min_depth_m) || !std::isfinite(c.max_depth_m)) {
+    return InvalidArgument("camera.max_depth_m must be finite and greater than camera.min_depth_m (got " +
+                           std::to_string(c.max_depth_m) + " <= " + std::to_string(c.min_depth_m) + ")");
+  }
+  return Status::Ok();
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// RenderScene
+
+struct RenderScene::Impl {
+  std::shared_ptr<const SceneMesh> mesh;
+  std::shared_ptr<Device> device;
+  RTCScene scene = nullptr;
+  ~Impl() {
+    if (scene) rtcReleaseScene(scene);
+  }
+};
+
+RenderScene::RenderScene() : impl_(std::make_unique<Impl>()) {}
+RenderScene::~RenderScene() = default;
+
+Result<std::shared_ptr<const RenderScene>> RenderScene::Build(std::shared_ptr<const SceneMesh> mesh) {
+  if (!mesh) return InvalidArgument("RenderScene::Build: null mesh");
+  BN_RETURN_IF_ERROR(ValidateMesh(*mesh));
+  BN_ASSIGN_OR_RETURN(std::shared_ptr<Device> device, AcquireDevice());
+  std::shared_ptr<RenderScene> result(new RenderScene());
+  Impl& impl = *result->impl_;
+  impl.mesh = mesh;
+  impl.device = device;
+  const std::string name = MeshName(*mesh);
+  ClearEmbreeError();
+
+  // Embree copies the buffers: its own allocations carry the tail padding its SIMD vertex loads need.
+  impl.scene = rtcNewScene(device->handle);
+  RTCGeometry geometry = rtcNewGeometry(device->handle, RTC_GEOMETRY_TYPE_TRIANGLE);
+  if (!impl.scene || !geometry) return Internal(name + ": embree could not create the scene: " + LastEmbreeError());
+  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                               3 * sizeof(float), mesh->vertices.size()));
+  auto* indices = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                 3 * sizeof(uint32_t), mesh->NumTriangles()));
+  if (!vertices || !indices) {
+    rtcReleaseGeometry(geometry);
+    return Internal(name + ": embree could not allocate geometry buffers: " + LastEmbreeError());
+  }
+  for (size_t v = 0; v < mesh->vertices.size(); ++v) {
+    vertices[3 * v + 0] = mesh->vertices[v].x;
+    vertices[3 * v + 1] = mesh->vertices[v].y;
+    vertices[3 * v + 2] = mesh->vertices[v].z;
+  }
+  std::memcpy(indices, mesh->indices.data(), mesh->indices.size() * sizeof(uint32_t));
+  rtcCommitGeometry(geometry);
+  rtcAttachGeometry(impl.scene, geometry);  // geomID 0: the only geometry, so primID indexes the mesh
+  rtcReleaseGeometry(geometry);
+  rtcCommitScene(impl.scene);
+  const RTCError error = rtcGetDeviceError(device->handle);
+  if (error != RTC_ERROR_NONE) {
+    const std::string message = LastEmbreeError();
+    return Internal(name + ": embree scene build failed: " +
+                    (message.empty() ? "error " + std::to_string(error) : message));
+  }
+  return std::shared_ptr<const RenderScene>(std::move(result));
+}
+
+const SceneMesh& RenderScene::mesh() const { return *impl_->mesh; }
+const std::shared_ptr<const SceneMesh>& RenderScene::mesh_ptr() const { return impl_->mesh; }
+
+RenderScene::Hit RenderScene::CastRay(const Vec3f& origin, const Vec3f& dir, float t_max) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRayHit rh;
+  rh.ray.org_x = origin.x;
+  rh.ray.org_y = origin.y;
+  rh.ray.org_z = origin.z;
+  rh.ray.tnear = 0.f;
+  rh.ray.dir_x = dir.x;
+  rh.ray.dir_y = dir.y;
+  rh.ray.dir_z = dir.z;
+  rh.ray.time = 0.f;
+  rh.ray.tfar = t_max;
+  rh.ray.mask = 0xFFFFFFFFu;
+  rh.ray.id = 0;
+  rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(impl_->scene, &context, &rh);
+  Hit hit;
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return hit;
+  hit.hit = true;
+  hit.t = rh.ray.tfar;
+  hit.triangle = static_cast<int32_t>(rh.hit.primID);
+  hit.object_id = impl_->mesh->triangle_object[rh.hit.primID];
+  hit.point = origin + dir * rh.ray.tfar;
+  return hit;
+}
+
+bool RenderScene::Occluded(const Vec3f& from, const Vec3f& to) const {
+  constexpr float kEndMarginM = 1e-3f;
+  const Vec3f d = to - from;
+  const float length = d.Norm();
+  if (!(length > kEndMarginM)) return false;
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRay ray;
+  ray.org_x = from.x;
+  ray.org_y = from.y;
+  ray.org_z = from.z;
+  ray.tnear = 0.f;
+  ray.dir_x = d.x;
+  ray.dir_y = d.y;
+  ray.dir_z = d.z;
+  ray.time = 0.f;
+  ray.tfar = 1.f - kEndMarginM / length;
+  ray.mask = 0xFFFFFFFFu;
+  ray.id = 0;
+  ray.flags = 0;
+  rtcOccluded1(impl_->scene, &context, &ray);
+  return ray.tfar < 0.f;  // Embree marks an occluded ray with tfar = -inf
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// BatchRenderer
+
+Result<std::unique_ptr<BatchRenderer>> BatchRenderer::Create(const CameraSpec& camera, int num_slots, bool rgb,
+                                                             int packet_width) {
+  BN_RETURN_IF_ERROR(ValidateCamera(camera));
+  if (num_slots <= 0) {
+    return InvalidArgument("BatchRenderer: num_slots must be positive (got " + std::to_string(num_slots) + ")");
+  }
+  if (packet_width != 0 && packet_width != 8 && packet_width != 16) {
+    return InvalidArgument("BatchRenderer: packet_width must be 0 (auto), 8 or 16 (got " +
+                           std::to_string(packet_width) + ")");
+  }
+  BN_ASSIGN_OR_RETURN(std::shared_ptr<Device> device, AcquireDevice());
+  std::unique_ptr<BatchRenderer> r(new BatchRenderer());
+  r->camera_ = camera;
+  r->intrinsics_ = IntrinsicsOf(camera);
+  r->num_slots_ = num_slots;
+  r->rgb_enabled_ = rgb;
+  if (packet_width == 0) {
+    // 16-wide packets only pay off where Embree traces them natively (AVX-512); otherwise 8 (4x2 tiles).
+    packet_width = rtcGetDeviceProperty(device->handle, RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED) ? 16 : 8;
+  }
+  r->packet_width_ = packet_width;
+  r->device_ = device;
+  const CameraIntrinsics& k = r->intrinsics_;
+  r->ray_dx_.resize(camera.width);
+  r->ray_dy_.resize(camera.height);
+  for (int c = 0; c < camera.width; ++c) r->ray_dx_[c] = (static_cast<float>(c) - k.cx) / k.f_px;
+  for (int row = 0; row < camera.height; ++row) r->ray_dy_[row] = (k.cy - static_cast<float>(row)) / k.f_px;
+  const size_t pixels = static_cast<size_t>(num_slots) * camera.width * camera.height;
+  r->depth_.assign(pixels, 0.f);
+  r->semantic_.assign(pixels, -1);
+  if (rgb) r->rgb_.assign(3 * pixels, 0);
+  r->work_slots_.reserve(num_slots);
+  return r;
+}
+
+BatchRenderer::~BatchRenderer() = default;
+
+Status BatchRenderer::Render(const RenderScene* const* scenes, const AgentPose* poses, const uint8_t* active, int n,
+                             SensorMode mode) {
+  if (n < 0 || n > num_slots_) {
+    return InvalidArgument("BatchRenderer::Render: " + std::to_string(n) + " slots requested but the renderer has " +
+                           std::to_string(num_slots_));
+  }
+  work_slots_.clear();
+  for (int i = 0; i < n; ++i) {
+    if (active && !active[i]) continue;
+    if (!scenes[i]) {
+      return InvalidArgument("BatchRenderer::Render: slot " + std::to_string(i) + " is active but has no scene");
+    }
+    work_slots_.push_back(i);
+  }
+  if (work_slots_.empty()) return Status::Ok();
+
+  const int width = camera_.width;
+  const int height = camera_.height;
+  const FrameConstants fc{width, height, camera_.min_depth_m, camera_.max_depth_m, ray_dx_.data(), ray_dy_.data()};
+  // A work item is one band of tile rows of one slot: small enough to balance two threads over a few slots,
+  // large enough (a 640-pixel band is 160 packets) that scheduling costs nothing.
+  const int band_rows = packet_width_ == 16 ? 4 : 2;
+  const int bands = (height + band_rows - 1) / band_rows;
+  const size_t pixels_per_slot = static_cast<size_t>(width) * height;
+  const size_t items = work_slots_.size() * static_cast<size_t>(bands);
+  const int packet_width = packet_width_;
+
+  ParallelFor(items, [&](size_t begin, size_t end) {
+    FlushToZeroScope ftz;
+    for (size_t item = begin; item < end; ++item) {
+      const int slot = work_slots_[item / bands];
+      const int band = static_cast<int>(item % bands);
+      const float cos_yaw = std::cos(poses[slot].yaw_rad);
+      const float sin_yaw = std::sin(poses[slot].yaw_rad);
+      const Vec3f origin = CameraPositionOf(camera_, poses[slot]);
+      const SlotFrame s{scenes[slot]->impl_->scene,
+                        scenes[slot]->impl_->mesh.get(),
+                        origin.x, origin.y, origin.z,
+                        cos_yaw, sin_yaw,
+                        depth_.data() + slot * pixels_per_slot,
+                        semantic_.data() + slot * pixels_per_slot,
+                        rgb_enabled_ ? rgb_.data() + 3 * slot * pixels_per_slot : nullptr};
+      if (mode == SensorMode::kSingle) {
+        TraceSingleBand(fc, s, band, band_rows);
+      } else if (packet_width == 16) {
+        TracePacketBand<16, 4, RTCRayHit16>(fc, s, band);
+      } else {
+        TracePacketBand<8, 4, RTCRayHit8>(fc, s, band);
+      }
+    }
+  });
+  return Status::Ok();
+}
+
+const float* BatchRenderer::depth(int slot) const {
+  return depth_.data() + static_cast<size_t>(slot) * camera_.width * camera_.height;
+}
+const int32_t* BatchRenderer::semantic(int slot) const {
+  return semantic_.data() + static_cast<size_t>(slot) * camera_.width * camera_.height;
+}
+const uint8_t* BatchRenderer::rgb(int slot) const {
+  return rgb_enabled_ ? rgb_.data() + 3 * static_cast<size_t>(slot) * camera_.width * camera_.height : nullptr;
+}
+
+}  // namespace bn
