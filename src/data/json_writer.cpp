@@ -1,0 +1,214 @@
+#include "src/data/json_writer.h"
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+namespace bn {
+
+bool AppendPythonFloat(std::string* out, double v) {
+  if (!std::isfinite(v)) return false;
+  // Shortest round-trip digits in scientific form, e.g. "9.8217e-01"; then laid out the way Python's
+  // float_repr_style 'short' does: fixed notation when -4 <= exponent < 16, else d.ddde+XX.
+  char buf[64];
+  auto res = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::scientific);
+  std::string_view sci(buf, static_cast<size_t>(res.ptr - buf));
+  bool negative = false;
+  if (!sci.empty() && sci[0] == '-') {
+    negative = true;
+    sci.remove_prefix(1);
+  }
+  const size_t e_pos = sci.find('e');
+  std::string digits;
+  for (size_t i = 0; i < e_pos; ++i) {
+    if (sci[i] != '.') digits.push_back(sci[i]);
+  }
+  const int exponent = std::atoi(std::string(sci.substr(e_pos + 1)).c_str());
+  if (negative) out->push_back('-');
+  const int n = static_cast<int>(digits.size());
+  if (exponent >= -4 && exponent < 16) {
+    if (exponent >= 0) {
+      const int int_digits = exponent + 1;
+      if (n <= int_digits) {
+        out->append(digits);
+        out->append(static_cast<size_t>(int_digits - n), '0');
+        out->append(".0");
+      } else {
+        out->append(digits, 0, static_cast<size_t>(int_digits));
+        out->push_back('.');
+        out->append(digits, static_cast<size_t>(int_digits), std::string::npos);
+      }
+    } else {
+      out->append("0.");
+      out->append(static_cast<size_t>(-exponent - 1), '0');
+      out->append(digits);
+    }
+  } else {
+    out->push_back(digits[0]);
+    if (n > 1) {
+      out->push_back('.');
+      out->append(digits, 1, std::string::npos);
+    }
+    char ebuf[16];
+    std::snprintf(ebuf, sizeof(ebuf), "e%c%02d", exponent < 0 ? '-' : '+', std::abs(exponent));
+    out->append(ebuf);
+  }
+  return true;
+}
+
+namespace {
+
+void AppendU16Escape(std::string* out, unsigned cp) {
+  char buf[8];
+  std::snprintf(buf, sizeof(buf), "\\u%04x", cp);
+  out->append(buf);
+}
+
+}  // namespace
+
+bool AppendJsonString(std::string* out, std::string_view s) {
+  out->push_back('"');
+  for (size_t i = 0; i < s.size();) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    if (c < 0x80) {
+      switch (c) {
+        case '"': out->append("\\\""); break;
+        case '\\': out->append("\\\\"); break;
+        case '\n': out->append("\\n"); break;
+        case '\r': out->append("\\r"); break;
+        case '\t': out->append("\\t"); break;
+        case '\b': out->append("\\b"); break;
+        case '\f': out->append("\\f"); break;
+        default:
+          if (c < 0x20 || c == 0x7f) {  // Python escapes everything outside ' '..'~'
+            AppendU16Escape(out, c);
+          } else {
+            out->push_back(static_cast<char>(c));
+          }
+      }
+      ++i;
+      continue;
+    }
+    // Decode one UTF-8 sequence, then escape it as Python does (surrogate pairs above U+FFFF).
+    int len = (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xe ? 3 : (c >> 3) == 0x1e ? 4 : 0;
+    if (len == 0 || i + static_cast<size_t>(len) > s.size()) return false;
+    unsigned cp = c & (0xff >> (len + 1));
+    for (int k = 1; k < len; ++k) {
+      const unsigned char cc = static_cast<unsigned char>(s[i + static_cast<size_t>(k)]);
+      if ((cc >> 6) != 0x2) return false;
+      cp = (cp << 6) | (cc & 0x3f);
+    }
+    const unsigned min_cp = len == 2 ? 0x80 : len == 3 ? 0x800 : 0x10000;
+    if (cp < min_cp || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff)) return false;
+    if (cp >= 0x10000) {
+      cp -= 0x10000;
+      AppendU16Escape(out, 0xd800 + (cp >> 10));
+      AppendU16Escape(out, 0xdc00 + (cp & 0x3ff));
+    } else {
+      AppendU16Escape(out, cp);
+    }
+    i += static_cast<size_t>(len);
+  }
+  out->push_back('"');
+  return true;
+}
+
+void JsonWriter::Fail(const std::string& what) {
+  if (!status_.ok()) return;
+  std::string path;
+  for (const auto& k : keys_) {
+    if (k.empty()) continue;
+    if (!path.empty()) path += '.';
+    path += k;
+  }
+  status_ = InvalidArgument(what + (path.empty() ? "" : " at '" + path + "'"));
+}
+
+void JsonWriter::BeforeValue() {
+  if (after_key_) {
+    after_key_ = false;
+    return;
+  }
+  if (!first_.empty()) {
+    if (!first_.back()) out_.append(", ");
+    first_.back() = false;
+  }
+}
+
+void JsonWriter::BeginObject() {
+  BeforeValue();
+  out_.push_back('{');
+  first_.push_back(true);
+  keys_.emplace_back();
+}
+
+void JsonWriter::EndObject() {
+  out_.push_back('}');
+  first_.pop_back();
+  keys_.pop_back();
+}
+
+void JsonWriter::BeginArray() {
+  BeforeValue();
+  out_.push_back('[');
+  first_.push_back(true);
+  keys_.emplace_back();
+}
+
+void JsonWriter::EndArray() {
+  out_.push_back(']');
+  first_.pop_back();
+  keys_.pop_back();
+}
+
+void JsonWriter::Key(std::string_view key) {
+  BeforeValue();
+  if (!keys_.empty()) keys_.back() = std::string(key);
+  if (!AppendJsonString(&out_, key)) Fail("invalid UTF-8 in a key");
+  out_.append(": ");
+  after_key_ = true;
+}
+
+void JsonWriter::String(std::string_view s) {
+  BeforeValue();
+  if (!AppendJsonString(&out_, s)) {
+    Fail("invalid UTF-8 in a string");
+    out_.append("\"\"");
+  }
+}
+
+void JsonWriter::Double(double v) {
+  BeforeValue();
+  if (!AppendPythonFloat(&out_, v)) {
+    Fail("non-finite number (" + std::to_string(v) + ")");
+    out_.append("null");
+  }
+}
+
+void JsonWriter::Int(int64_t v) {
+  BeforeValue();
+  out_.append(std::to_string(v));
+}
+
+void JsonWriter::UInt(uint64_t v) {
+  BeforeValue();
+  out_.append(std::to_string(v));
+}
+
+void JsonWriter::Bool(bool v) {
+  BeforeValue();
+  out_.append(v ? "true" : "false");
+}
+
+void JsonWriter::Null() {
+  BeforeValue();
+  out_.append("null");
+}
+
+void JsonWriter::Raw(std::string_view json_text) {
+  BeforeValue();
+  out_.append(json_text);
+}
+
+}  // namespace bn
