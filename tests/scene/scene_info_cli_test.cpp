@@ -1,0 +1,125 @@
+// `batchnav scene-info` end to end: output on real scenes, and a non-zero exit naming the file on bad input.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+
+#include "tests/scene/glb_fixture.h"
+#include "tests/scene/test_util.h"
+
+namespace bn {
+namespace {
+
+const std::string kScenes = std::string(BN_SHARED_DIR) + "/data/third_party/habitat-sim/scenes/";
+
+struct RunResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+RunResult RunSceneInfo(const std::string& args) {
+  const std::string cmd = std::string(BN_BATCHNAV_EXE) + " scene-info " + args + " 2>&1";
+  RunResult r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (pipe == nullptr) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+TEST(SceneInfoCliTest, PrintsCountsForSimpleRoom) {
+  RunResult r = RunSceneInfo(kScenes + "simple_room.glb");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("triangles:  84\n"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("vertices:   190\n"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("semantics:  none"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("load time:"), std::string::npos) << r.output;
+}
+
+TEST(SceneInfoCliTest, JsonListsCategories) {
+  const std::string dir = testing::TmpDir("cli_json");
+  std::ofstream(dir + "/legs.yaml") << "- pattern: '^Cube\\.00[3-6]$'\n  category: leg\n"
+                                       "- pattern: '^Cube\\.002$'\n  category: table_top\n";
+  RunResult r = RunSceneInfo(kScenes + "simple_room.glb --json --semantics " + dir + "/legs.yaml");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  auto j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["triangles"], 84);
+  EXPECT_EQ(j["objects"], 5);
+  EXPECT_EQ(j["categories"]["leg"], 4);
+  EXPECT_EQ(j["categories"]["table_top"], 1);
+  EXPECT_EQ(j["semantics"]["format"], "yaml");
+  EXPECT_NEAR(j["bounds"]["min"][1].get<double>(), -0.061382, 1e-4);
+  EXPECT_GE(j["load_ms"].get<double>(), 0.0);
+}
+
+TEST(SceneInfoCliTest, StageConfigUpAxis) {
+  RunResult r = RunSceneInfo(kScenes + "stage_floor1.glb --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  auto j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["triangles"], 2048);
+  EXPECT_NEAR(j["bounds"]["max"][1].get<double>(), 2 * 1.077979, 1e-3);
+}
+
+TEST(SceneInfoCliTest, MissingFileExitsNonZero) {
+  const std::string path = testing::TmpDir("cli_missing") + "/absent.glb";
+  RunResult r = RunSceneInfo(path);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find(path), std::string::npos) << r.output;
+}
+
+TEST(SceneInfoCliTest, CorruptMeshExitsNonZero) {
+  const std::string dir = testing::TmpDir("cli_corrupt");
+  std::ofstream(dir + "/bad.glb", std::ios::binary) << "glTF\x02garbage garbage garbage";
+  RunResult r = RunSceneInfo(dir + "/bad.glb");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find(dir + "/bad.glb"), std::string::npos) << r.output;
+}
+
+TEST(SceneInfoCliTest, BadSemanticTxtLineExitsNonZero) {
+  const std::string dir = testing::TmpDir("cli_txt");
+  testing::GlbScene s;
+  s.meshes = {{testing::Box({0, 0, 0}, {1, 1, 1})}};
+  s.nodes = {{"box", 0}};
+  s.roots = {0};
+  testing::WriteGlb(dir + "/r.glb", s);
+  s.meshes = {{testing::Box({0, 0, 0}, {1, 1, 1}, {255, 0, 0}, true)}};
+  testing::WriteGlb(dir + "/r.semantic.glb", s);
+  std::ofstream(dir + "/r.semantic.txt") << "HM3D Semantic Annotations\n1,FF0000,\"chair\",0\nnot a record\n";
+  RunResult r = RunSceneInfo(dir + "/r.glb");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find(dir + "/r.semantic.txt:3:"), std::string::npos) << r.output;
+}
+
+TEST(SceneInfoCliTest, ColourMissingFromTableExitsNonZero) {
+  const std::string dir = testing::TmpDir("cli_colour");
+  testing::GlbScene s;
+  s.meshes = {{testing::Box({0, 0, 0}, {1, 1, 1})}};
+  s.nodes = {{"box", 0}};
+  s.roots = {0};
+  testing::WriteGlb(dir + "/r.glb", s);
+  s.meshes = {{testing::Box({0, 0, 0}, {1, 1, 1}, {0, 0, 255}, true)}};
+  testing::WriteGlb(dir + "/r.semantic.glb", s);
+  std::ofstream(dir + "/r.semantic.txt") << "HM3D Semantic Annotations\n1,FF0000,\"chair\",0\n";
+  RunResult r = RunSceneInfo(dir + "/r.glb");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find(dir + "/r.semantic.glb"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("#0000FF"), std::string::npos) << r.output;
+}
+
+TEST(SceneInfoCliTest, InvalidRegexExitsNonZero) {
+  const std::string dir = testing::TmpDir("cli_regex");
+  std::ofstream(dir + "/m.yaml") << "- pattern: '(unclosed'\n  category: chair\n";
+  RunResult r = RunSceneInfo(kScenes + "simple_room.glb --semantics " + dir + "/m.yaml");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find(dir + "/m.yaml"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("entry 1"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace bn
