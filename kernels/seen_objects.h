@@ -1,0 +1,61 @@
+#pragma once
+// Seen-object accumulator under ground-truth semantics (seed-code-facts §4; SCR image_percevior.py
+// GT_Percevior, mapper.py:172-191). Runs in the map stage after BackprojectDepth, once per frame.
+//
+// The seed accepts an instance in a frame when its mask covers more than 0.1 % of the image and at least
+// 10 of its pixels have valid depth, then keeps the (voxelised, DBSCAN-filtered) points as an object entity
+// and merges entities by 3-D overlap. With GT instance ids the association is exact by id, so we key the
+// memory by instance id and accumulate per instance: frames accepted, points, the point sum (centroid) and
+// the fine cells of its points (the semantic map's source set). Not reproduced: the per-frame Open3D
+// DBSCAN(0.3, 20) largest-cluster filter and its second >= 10 point check, and overlap-based merging of
+// two instances into one entity (documented in kernels-readme.md).
+#include <cstdint>
+#include <vector>
+
+#include "kernels/grid.h"
+#include "kernels/kernel_status.h"
+#include "kernels/span.h"
+
+namespace bn::kernels {
+
+struct SeenObjectRule {
+  double min_area_fraction = 0.001;  // pixels > fraction * W * H   (seg.size * 0.001, about 307 px at 640x480)
+  int32_t min_valid_points = 10;     // valid-depth pixels >= this   (mapper.py:183)
+};
+
+// Per-instance flags supplied by the caller (from the scene's object table and the episode goal).
+enum SeenObjectFlags : uint8_t {
+  kObjectEligible = 1,     // not an ignored class (unknown, wall, ceiling, floor, stairs, beam, book) and,
+                           // with --track_target_only, a goal class
+  kObjectPaintTarget = 2,  // its points' fine cells are written into target_cells (e.g. goal-class objects)
+};
+
+// The accumulated memory of one instance. Centroid = sum / points (mapper frame).
+struct SeenObject {
+  int32_t frames_accepted = 0;
+  int32_t last_pixels = 0;        // mask pixels in the last accepted frame
+  int64_t points = 0;             // valid-depth points accumulated over accepted frames
+  double sum_x = 0, sum_y = 0, sum_h = 0;
+  bool seen() const { return frames_accepted > 0; }
+};
+
+struct SeenObjectScratch {
+  std::vector<int32_t> pixels;        // per instance, this frame
+  std::vector<int32_t> valid_points;  // per instance, this frame
+  std::vector<int32_t> touched;       // instances with a non-zero pixel count this frame
+};
+
+// instance_ids: H x W semantic image (GT instance id per pixel; ids outside [0, objects.size()) are
+// ignored). points / pixel_index: BackprojectDepth's output for the same frame (pixel_stride 1 for the
+// seed's counts). instance_flags: one entry per instance id. target_cells [opt, may be empty]: fine layer
+// receiving 1 under each point of a kObjectPaintTarget instance accepted this frame. objects: the memory,
+// updated in place. accepted_out [opt]: instance ids accepted this frame, ascending.
+// Errors: kInvalidArgument when spans disagree in length (points vs pixel_index, flags vs objects) or a
+// pixel index is outside the image; kBufferTooSmall when accepted_out cannot hold the accepted ids.
+KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> instance_ids, Span<const Point3f> points,
+                                   Span<const int32_t> pixel_index, Span<const uint8_t> instance_flags,
+                                   const SeenObjectRule& rule, const GridGeometry& fine, GridView<uint8_t> target_cells,
+                                   Span<SeenObject> objects, SeenObjectScratch* scratch, Span<int32_t> accepted_out,
+                                   std::size_t* num_accepted);
+
+}  // namespace bn::kernels
