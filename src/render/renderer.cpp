@@ -161,8 +161,8 @@ struct SlotFrame {
 struct FrameConstants {
   int width, height;
   float min_depth_m, max_depth_m;
-  const float* ray_dx;  // [W]
-  const float* ray_dy;  // [H]
+  const float* ray_dx;  // [W + 4], edge-padded
+  const float* ray_dy;  // [H + 4], edge-padded
 };
 
 // World-frame direction of the camera ray with camera-frame (dx, dy, -1): dx * right + dy * up + forward,
@@ -207,6 +207,10 @@ void ShadeRgb(const SceneMesh& mesh, unsigned prim, float u, float v, float dir_
   }
 }
 
+inline float ClampDepth(float t, float min_depth_m, float max_depth_m) {
+  return std::min(std::max(t, min_depth_m), max_depth_m);
+}
+
 inline void StorePixel(const FrameConstants& fc, const SlotFrame& s, size_t pixel, unsigned geom_id,
                        unsigned prim, float tfar, float u, float v, float dir_x, float dir_y, float dir_z) {
   if (geom_id == RTC_INVALID_GEOMETRY_ID) {
@@ -215,7 +219,7 @@ inline void StorePixel(const FrameConstants& fc, const SlotFrame& s, size_t pixe
     if (s.rgb) std::memset(s.rgb + 3 * pixel, 0, 3);
     return;
   }
-  s.depth[pixel] = std::min(std::max(tfar, fc.min_depth_m), fc.max_depth_m);
+  s.depth[pixel] = ClampDepth(tfar, fc.min_depth_m, fc.max_depth_m);
   s.semantic[pixel] = s.mesh->triangle_object[prim];
   if (s.rgb) ShadeRgb(*s.mesh, prim, u, v, dir_x, dir_y, dir_z, s.rgb + 3 * pixel);
 }
@@ -227,8 +231,10 @@ inline void Intersect(const int* valid, RTCScene scene, RTCIntersectContext* ctx
   rtcIntersect16(valid, scene, ctx, rays);
 }
 
-// One band of kTileH rows traced as coherent K-wide packets over kTileW x kTileH tiles; lanes past the
-// right or bottom edge are masked off (their rays duplicate the edge pixel, never traced).
+// One band of kTileH rows traced as coherent K-wide packets over kTileW x kTileH tiles. Lanes past the
+// right or bottom edge are masked off; the direction tables are padded (edge values repeated) so those
+// lanes still read defined values. Embree writes only tfar and the hit fields, so origin, dir_y and the
+// other per-band constants are filled once per band.
 template <int K, int kTileW, class RayHitK>
 void TracePacketBand(const FrameConstants& fc, const SlotFrame& s, int band) {
   constexpr int kTileH = K / kTileW;
@@ -238,34 +244,60 @@ void TracePacketBand(const FrameConstants& fc, const SlotFrame& s, int band) {
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   alignas(64) int valid[K];
   alignas(64) RayHitK rays;
+  const int width = fc.width;
   const int y0 = band * kTileH;
-  for (int x0 = 0; x0 < fc.width; x0 += kTileW) {
+  const int rows = std::min(kTileH, fc.height - y0);
+  const float min_depth_m = fc.min_depth_m, max_depth_m = fc.max_depth_m;
+  const float* ray_dx = fc.ray_dx;
+  const int32_t* triangle_object = s.mesh->triangle_object.data();
+  int row_valid[K];
+  for (int i = 0; i < K; ++i) {
+    float unused_x, dy, unused_z;
+    RayDirection(s, 0.f, fc.ray_dy[y0 + i / kTileW], &unused_x, &dy, &unused_z);
+    rays.ray.org_x[i] = s.org_x;
+    rays.ray.org_y[i] = s.org_y;
+    rays.ray.org_z[i] = s.org_z;
+    rays.ray.tnear[i] = 0.f;
+    rays.ray.dir_y[i] = dy;
+    rays.ray.time[i] = 0.f;
+    rays.ray.mask[i] = 0xFFFFFFFFu;
+    rays.ray.id[i] = static_cast<unsigned>(i);
+    rays.ray.flags[i] = 0;
+    row_valid[i] = i / kTileW < rows ? -1 : 0;
+  }
+  for (int x0 = 0; x0 < width; x0 += kTileW) {
+    const int cols = std::min(kTileW, width - x0);
     for (int i = 0; i < K; ++i) {
-      const int px = x0 + i % kTileW;
-      const int py = y0 + i / kTileW;
-      valid[i] = (px < fc.width && py < fc.height) ? -1 : 0;
-      float dx, dy, dz;
-      RayDirection(s, fc.ray_dx[std::min(px, fc.width - 1)], fc.ray_dy[std::min(py, fc.height - 1)], &dx, &dy, &dz);
-      rays.ray.org_x[i] = s.org_x;
-      rays.ray.org_y[i] = s.org_y;
-      rays.ray.org_z[i] = s.org_z;
-      rays.ray.tnear[i] = 0.f;
+      float dx, unused_y, dz;
+      RayDirection(s, ray_dx[x0 + i % kTileW], 0.f, &dx, &unused_y, &dz);
       rays.ray.dir_x[i] = dx;
-      rays.ray.dir_y[i] = dy;
       rays.ray.dir_z[i] = dz;
-      rays.ray.time[i] = 0.f;
       rays.ray.tfar[i] = INFINITY;
-      rays.ray.mask[i] = 0xFFFFFFFFu;
-      rays.ray.id[i] = static_cast<unsigned>(i);
-      rays.ray.flags[i] = 0;
       rays.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+      valid[i] = (i % kTileW < cols) ? row_valid[i] : 0;
     }
     Intersect(valid, s.scene, &context, &rays);
-    for (int i = 0; i < K; ++i) {
-      if (!valid[i]) continue;
-      const size_t pixel = static_cast<size_t>(y0 + i / kTileW) * fc.width + (x0 + i % kTileW);
-      StorePixel(fc, s, pixel, rays.hit.geomID[i], rays.hit.primID[i], rays.ray.tfar[i], rays.hit.u[i],
-                 rays.hit.v[i], rays.ray.dir_x[i], rays.ray.dir_y[i], rays.ray.dir_z[i]);
+    for (int j = 0; j < rows; ++j) {
+      const size_t row_start = static_cast<size_t>(y0 + j) * width + x0;
+      float* depth = s.depth + row_start;
+      int32_t* semantic = s.semantic + row_start;
+      for (int c = 0; c < cols; ++c) {
+        const int i = j * kTileW + c;
+        const bool hit = rays.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+        depth[c] = hit ? ClampDepth(rays.ray.tfar[i], min_depth_m, max_depth_m) : 0.f;
+        semantic[c] = hit ? triangle_object[rays.hit.primID[i]] : -1;
+      }
+      if (!s.rgb) continue;
+      for (int c = 0; c < cols; ++c) {
+        const int i = j * kTileW + c;
+        uint8_t* out = s.rgb + 3 * (row_start + c);
+        if (rays.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) {
+          out[0] = out[1] = out[2] = 0;
+        } else {
+          ShadeRgb(*s.mesh, rays.hit.primID[i], rays.hit.u[i], rays.hit.v[i], rays.ray.dir_x[i], rays.ray.dir_y[i],
+                   rays.ray.dir_z[i], out);
+        }
+      }
     }
   }
 }
@@ -465,10 +497,15 @@ Result<std::unique_ptr<BatchRenderer>> BatchRenderer::Create(const CameraSpec& c
   r->packet_width_ = packet_width;
   r->device_ = device;
   const CameraIntrinsics& k = r->intrinsics_;
-  r->ray_dx_.resize(camera.width);
-  r->ray_dy_.resize(camera.height);
-  for (int c = 0; c < camera.width; ++c) r->ray_dx_[c] = (static_cast<float>(c) - k.cx) / k.f_px;
-  for (int row = 0; row < camera.height; ++row) r->ray_dy_[row] = (k.cy - static_cast<float>(row)) / k.f_px;
+  // Padded by one tile (4 columns or rows) with the edge value, so masked packet lanes read defined values.
+  r->ray_dx_.resize(camera.width + 4);
+  r->ray_dy_.resize(camera.height + 4);
+  for (int c = 0; c < camera.width + 4; ++c) {
+    r->ray_dx_[c] = (static_cast<float>(std::min(c, camera.width - 1)) - k.cx) / k.f_px;
+  }
+  for (int row = 0; row < camera.height + 4; ++row) {
+    r->ray_dy_[row] = (k.cy - static_cast<float>(std::min(row, camera.height - 1))) / k.f_px;
+  }
   const size_t pixels = static_cast<size_t>(num_slots) * camera.width * camera.height;
   r->depth_.assign(pixels, 0.f);
   r->semantic_.assign(pixels, -1);

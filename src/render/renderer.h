@@ -94,8 +94,8 @@ class BatchRenderer {
   bool rgb_enabled_ = false;
   int packet_width_ = 16;
   std::shared_ptr<void> device_;   // keeps the shared Embree device alive
-  std::vector<float> ray_dx_;      // [W] camera-frame x of each column's ray (unit forward component)
-  std::vector<float> ray_dy_;      // [H] camera-frame y of each row's ray
+  std::vector<float> ray_dx_;      // [W + 4] camera-frame x of each column's ray (unit forward component)
+  std::vector<float> ray_dy_;      // [H + 4] camera-frame y of each row's ray
   std::vector<float> depth_;       // [N][H][W]
   std::vector<int32_t> semantic_;  // [N][H][W]
   std::vector<uint8_t> rgb_;       // [N][H][W][3] or empty
