@@ -1,0 +1,435 @@
+#include "src/eval/config.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+namespace bn {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A fresh scratch folder per test.
+std::string Dir(const std::string& name) {
+  const fs::path dir = fs::path(BN_TEST_TMP) / "eval_config" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+std::string Write(const std::string& dir, const std::string& name, const std::string& text) {
+  const fs::path p = fs::path(dir) / name;
+  fs::create_directories(p.parent_path());
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+// The error message of a load that must fail.
+std::string ErrorOf(const Result<ConfigTree>& r) {
+  EXPECT_FALSE(r.ok());
+  return r.ok() ? "" : r.status().message();
+}
+
+bool Contains(const std::string& haystack, const std::string& needle) { return haystack.find(needle) != std::string::npos; }
+
+TEST(Config, DefaultsWithoutAFile) {
+  auto cfg = LoadConfig("");
+  ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
+  EXPECT_EQ(cfg->get<int>("sim.max_steps"), 500);
+  EXPECT_EQ(cfg->get<double>("sim.forward_step_m"), 0.25);
+  EXPECT_EQ(cfg->get<double>("sim.turn_angle_deg"), 30.0);
+  EXPECT_EQ(cfg->get<double>("sim.success_distance_m"), 0.25);
+  EXPECT_EQ(cfg->get<int64_t>("camera.width"), 640);
+  EXPECT_EQ(cfg->get<int>("camera.height"), 480);
+  EXPECT_EQ(cfg->get<double>("camera.hfov_deg"), 79.0);
+  EXPECT_EQ(cfg->get<float>("camera.height_m"), 0.88f);
+  EXPECT_EQ(cfg->get<double>("navmesh.agent_radius_m"), 0.18);
+  EXPECT_EQ(cfg->get<std::string>("dataset.split"), "val");
+  EXPECT_EQ(cfg->get<std::string>("policy.name"), "fpe");
+  EXPECT_EQ(cfg->get<int>("eval.batch"), 32);
+  EXPECT_EQ(cfg->get<int>("eval.threads"), 0);
+  EXPECT_EQ(cfg->Origin("sim.max_steps"), "default");
+  EXPECT_EQ(cfg->name(), "default");
+  EXPECT_TRUE(cfg->files().empty());
+}
+
+TEST(Config, NestedAndDottedKeysNameTheSameKey) {
+  const std::string dir = Dir("nested");
+  const std::string path = Write(dir, "run.yaml",
+                                 "sim:\n"
+                                 "  max_steps: 200\n"
+                                 "  seed: 7\n"
+                                 "camera.width: 320\n"
+                                 "policy:\n"
+                                 "  name: shf\n");
+  auto cfg = LoadConfig(path);
+  ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
+  EXPECT_EQ(cfg->get<int>("sim.max_steps"), 200);
+  EXPECT_EQ(cfg->get<int64_t>("sim.seed"), 7);
+  EXPECT_EQ(cfg->get<int>("camera.width"), 320);
+  EXPECT_EQ(cfg->get<std::string>("policy.name"), "shf");
+  EXPECT_EQ(cfg->Origin("sim.max_steps"), path + ":2");
+  EXPECT_EQ(cfg->Origin("camera.width"), path + ":4");
+  EXPECT_EQ(cfg->name(), "run");
+  EXPECT_EQ(cfg->files(), std::vector<std::string>{path});
+}
+
+TEST(Config, IntegerKeyReadsAsDoubleAndDoubleKeyTakesAnInteger) {
+  auto cfg = LoadConfigFromString("sim:\n  turn_angle_deg: 15\n", "t.yaml");
+  ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
+  EXPECT_EQ(cfg->get<double>("sim.turn_angle_deg"), 15.0);
+  EXPECT_EQ(cfg->get<double>("sim.max_steps"), 500.0);
+}
+
+TEST(Config, UnknownKeyNamesKeyFileAndLine) {
+  const std::string path = Write(Dir("unknown"), "bad.yaml", "sim:\n  max_steps: 10\n  max_stpes: 20\n");
+  const std::string m = ErrorOf(LoadConfig(path));
+  EXPECT_TRUE(Contains(m, path + ":3")) << m;
+  EXPECT_TRUE(Contains(m, "unknown key 'sim.max_stpes'")) << m;
+  EXPECT_TRUE(Contains(m, "did you mean 'sim.max_steps'")) << m;
+}
+
+TEST(Config, UnknownTopLevelSection) {
+  const std::string m = ErrorOf(LoadConfigFromString("simulator:\n  max_steps: 3\n", "x.yaml"));
+  EXPECT_TRUE(Contains(m, "x.yaml:1: unknown key 'simulator'")) << m;
+}
+
+TEST(Config, RightLeafInTheWrongSectionIsSuggested) {
+  const std::string m = ErrorOf(LoadConfigFromString("eval:\n  max_steps: 3\n", "x.yaml"));
+  EXPECT_TRUE(Contains(m, "did you mean 'sim.max_steps'")) << m;
+}
+
+TEST(Config, OutOfRangeInteger) {
+  const std::string m = ErrorOf(LoadConfigFromString("sim:\n  max_steps: 0\n", "r.yaml"));
+  EXPECT_TRUE(Contains(m, "r.yaml:2: sim.max_steps = 0 is out of range: must be in [1, 1000000]")) << m;
+}
+
+TEST(Config, OutOfRangeOpenBound) {
+  const std::string m = ErrorOf(LoadConfigFromString("sim.forward_step_m: 0.0\n", "r.yaml"));
+  EXPECT_TRUE(Contains(m, "sim.forward_step_m = 0 is out of range: must be in (0, 10]")) << m;
+}
+
+TEST(Config, WrongTypeString) {
+  const std::string m = ErrorOf(LoadConfigFromString("sim:\n  max_steps: lots\n", "w.yaml"));
+  EXPECT_TRUE(Contains(m, "w.yaml:2: sim.max_steps = 'lots' has the wrong type: expected an integer")) << m;
+}
+
+TEST(Config, WrongTypeFractionForAnInteger) {
+  const std::string m = ErrorOf(LoadConfigFromString("camera:\n  width: 320.5\n", "w.yaml"));
+  EXPECT_TRUE(Contains(m, "camera.width = '320.5' has the wrong type")) << m;
+}
+
+TEST(Config, WrongTypeListForANumber) {
+  const std::string m = ErrorOf(LoadConfigFromString("camera:\n  hfov_deg: [1, 2]\n", "w.yaml"));
+  EXPECT_TRUE(Contains(m, "camera.hfov_deg = a list has the wrong type: expected a number")) << m;
+}
+
+TEST(Config, WrongTypeBoolean) {
+  ConfigSchema schema = DefaultSchema();
+  schema.Bool("render.rgb", false, "render RGB too");
+  auto ok = LoadConfigFromString("render.rgb: true\n", "b.yaml", {}, schema);
+  ASSERT_TRUE(ok.ok()) << ok.status().ToString();
+  EXPECT_TRUE(ok->get<bool>("render.rgb"));
+  const std::string m = ErrorOf(LoadConfigFromString("render.rgb: yes\n", "b.yaml", {}, schema));
+  EXPECT_TRUE(Contains(m, "render.rgb = 'yes' has the wrong type: expected a boolean")) << m;
+}
+
+TEST(Config, NonFiniteNumberIsRejected) {
+  const std::string m = ErrorOf(LoadConfigFromString("sim.turn_angle_deg: .inf\n", "n.yaml"));
+  EXPECT_TRUE(Contains(m, "has the wrong type")) << m;
+}
+
+TEST(Config, SectionGivenAValue) {
+  const std::string m = ErrorOf(LoadConfigFromString("sim: 3\n", "s.yaml"));
+  EXPECT_TRUE(Contains(m, "s.yaml:1: 'sim' is a section")) << m;
+}
+
+TEST(Config, KeyWithoutValue) {
+  const std::string m = ErrorOf(LoadConfigFromString("dataset:\n  split:\n", "e.yaml"));
+  EXPECT_TRUE(Contains(m, "e.yaml:2: dataset.split has no value")) << m;
+}
+
+TEST(Config, EnumValueNotAllowed) {
+  const std::string m = ErrorOf(LoadConfigFromString("policy:\n  name: fpx\n", "p.yaml"));
+  EXPECT_TRUE(Contains(m, "policy.name = 'fpx' is not allowed: expected one of fpe, shf, lfg, instructnav_gt, oracle, random"))
+      << m;
+}
+
+TEST(Config, YamlThatDoesNotParse) {
+  auto r = LoadConfigFromString("sim:\n  max_steps: [1, 2\n", "y.yaml");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kParseError);
+  EXPECT_TRUE(Contains(r.status().message(), "y.yaml:")) << r.status().message();
+  EXPECT_TRUE(Contains(r.status().message(), "YAML does not parse")) << r.status().message();
+}
+
+TEST(Config, TopLevelNotAMap) {
+  const std::string m = ErrorOf(LoadConfigFromString("- a\n- b\n", "l.yaml"));
+  EXPECT_TRUE(Contains(m, "l.yaml: the top level must be a map")) << m;
+}
+
+TEST(Config, MissingFileIsNotFound) {
+  auto r = LoadConfig("/nonexistent/dir/cfg.yaml");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kNotFound);
+  EXPECT_TRUE(Contains(r.status().message(), "/nonexistent/dir/cfg.yaml")) << r.status().message();
+}
+
+TEST(Config, EmptyFileGivesDefaults) {
+  const std::string path = Write(Dir("empty"), "empty.yaml", "# nothing yet\n");
+  auto cfg = LoadConfig(path);
+  ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
+  EXPECT_EQ(cfg->get<int>("sim.max_steps"), 500);
+  EXPECT_EQ(cfg->name(), "empty");
+}
+
+// ---- overrides ----
+
+TEST(ConfigOverride, NestedKeyOverridesTheFile) {
+  const std::string path = Write(Dir("override"), "o.yaml", "sim:\n  max_steps: 200\n");
+  auto cfg = LoadConfig(path, {"sim.max_steps=100", "camera.hfov_deg=90", "sim.max_steps=150"});
+  ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
+  EXPECT_EQ(cfg->get<int>("sim.max_steps"), 150);  // the last --set wins
+  EXPECT_EQ(cfg->Origin("sim.max_steps"), "--set sim.max_steps=150");
+  EXPECT_EQ(cfg->get<double>("camera.hfov_deg"), 90.0);
+}
+
+TEST(ConfigOverride, UnknownKeyNamesTheArgument) {
+  const std::string m = ErrorOf(LoadConfig("", {"sim.max_step=3"}));
+  EXPECT_TRUE(Contains(m, "--set sim.max_step=3: unknown key 'sim.max_step' (did you mean 'sim.max_steps'?)")) << m;
+}
+
+TEST(ConfigOverride, OutOfRangeNamesTheArgument) {
+  const std::string m = ErrorOf(LoadConfig("", {"eval.batch=0"}));
+  EXPECT_TRUE(Contains(m, "--set eval.batch=0: eval.batch = 0 is out of range")) << m;
+}
+
+TEST(ConfigOverride, WrongTypeNamesTheArgument) {
+  const std::string m = ErrorOf(LoadConfig("", {"eval.threads=four"}));
+  EXPECT_TRUE(Contains(m, "--set eval.threads=four: eval.threads = 'four' has the wrong type")) << m;
+}
+
+TEST(ConfigOverride, MissingEqualsSign) {
+  const std::string m = ErrorOf(LoadConfig("", {"sim.max_steps"}));
+  EXPECT_TRUE(Contains(m, "--set sim.max_steps: expected key=value")) << m;
+}
+
+TEST(ConfigOverride, SectionCannotBeSet) {
+  const std::string m = ErrorOf(LoadConfig("", {"sim=3"}));
+  EXPECT_TRUE(Contains(m, "--set sim=3: 'sim' is a section")) << m;
+}
+
+TEST(ConfigOverride, BaseCannotBeSet) {
+  const std::string m = ErrorOf(LoadConfig("", {"base=x.yaml"}));
+  EXPECT_TRUE(Contains(m, "includes cannot be set from the command line")) << m;
+}
+
+TEST(ConfigOverride, StringsAreVerbatimUnlessQuoted) {
+  auto cfg = LoadConfig("", {"dataset.episodes={split}/{split}.json.gz", "dataset.scenes_dir=", "dataset.path='a: b'"});
+  ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
+  EXPECT_EQ(cfg->get<std::string>("dataset.episodes"), "{split}/{split}.json.gz");
+  EXPECT_EQ(cfg->get<std::string>("dataset.scenes_dir"), "");
+  EXPECT_EQ(cfg->get<std::string>("dataset.path"), "a: b");
+}
+
+TEST(ConfigOverride, ListsUseYamlFlowSyntax) {
+  ConfigSchema schema = DefaultSchema();
+  schema.StringList("dataset.scenes", {}, "only these scenes");
+  schema.DoubleList("policy.weights", {1.0}, ConfigRange::Closed(0, 1), "mix weights");
+  auto cfg = LoadConfigFromString("dataset.scenes: [a, b]\n", "l.yaml", {"policy.weights=[0.25, 0.75]"}, schema);
+  ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
+  EXPECT_EQ(cfg->get<std::vector<std::string>>("dataset.scenes"), (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(cfg->get<std::vector<double>>("policy.weights"), (std::vector<double>{0.25, 0.75}));
+  const std::string m = ErrorOf(LoadConfigFromString("", "", {"policy.weights=[0.5, 2]"}, schema));
+  EXPECT_TRUE(Contains(m, "policy.weights has an element 2 out of range")) << m;
+}
+
+// ---- includes ----
+
+TEST(ConfigInclude, ChainAppliesBasesFirst) {
+  const std::string dir = Dir("chain");
+  Write(dir, "common/base.yaml", "sim:\n  max_steps: 100\n  seed: 1\ncamera.width: 100\n");
+  Write(dir, "fpe.yaml", "base: common/base.yaml\nsim.seed: 2\npolicy.name: fpe\ncamera.width: 200\n");
+  const std::string shf = Write(dir, "shf.yaml", "base: fpe.yaml\npolicy:\n  name: shf\ncamera.width: 300\n");
+  auto cfg = LoadConfig(shf, {"camera.width=400"});
+  ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
+  EXPECT_EQ(cfg->get<int>("sim.max_steps"), 100);  // only the deepest base sets it
+  EXPECT_EQ(cfg->get<int>("sim.seed"), 2);          // fpe.yaml beats its base
+  EXPECT_EQ(cfg->get<std::string>("policy.name"), "shf");
+  EXPECT_EQ(cfg->get<int>("camera.width"), 400);  // --set beats every file
+  EXPECT_EQ(cfg->Origin("sim.seed"), dir + "/fpe.yaml:2");
+  EXPECT_EQ(cfg->Origin("sim.max_steps"), dir + "/common/base.yaml:2");
+  ASSERT_EQ(cfg->files().size(), 3u);
+  EXPECT_EQ(cfg->files()[0], dir + "/common/base.yaml");
+  EXPECT_EQ(cfg->files()[1], dir + "/fpe.yaml");
+  EXPECT_EQ(cfg->files()[2], shf);
+  EXPECT_EQ(cfg->name(), "shf");
+}
+
+TEST(ConfigInclude, BaseIsRelativeToTheIncludingFile) {
+  const std::string dir = Dir("relative");
+  Write(dir, "sub/shared.yaml", "sim.max_steps: 42\n");
+  Write(dir, "sub/mid.yaml", "base: shared.yaml\n");  // sub/shared.yaml, not <dir>/shared.yaml
+  const std::string top = Write(dir, "top.yaml", "base: sub/mid.yaml\n");
+  auto cfg = LoadConfig(top);
+  ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
+  EXPECT_EQ(cfg->get<int>("sim.max_steps"), 42);
+}
+
+TEST(ConfigInclude, ListOfBasesLaterWins) {
+  const std::string dir = Dir("list");
+  Write(dir, "a.yaml", "sim.max_steps: 1\nsim.seed: 5\n");
+  Write(dir, "b.yaml", "sim.max_steps: 2\n");
+  auto cfg = LoadConfig(Write(dir, "top.yaml", "base: [a.yaml, b.yaml]\n"));
+  ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
+  EXPECT_EQ(cfg->get<int>("sim.max_steps"), 2);
+  EXPECT_EQ(cfg->get<int>("sim.seed"), 5);
+}
+
+TEST(ConfigInclude, CycleIsAnError) {
+  const std::string dir = Dir("cycle");
+  Write(dir, "a.yaml", "base: b.yaml\n");
+  Write(dir, "b.yaml", "base: a.yaml\n");
+  const std::string m = ErrorOf(LoadConfig(dir + "/a.yaml"));
+  EXPECT_TRUE(Contains(m, "include cycle: " + dir + "/a.yaml -> " + dir + "/b.yaml -> " + dir + "/a.yaml")) << m;
+}
+
+TEST(ConfigInclude, MissingBaseNamesTheIncludingLine) {
+  const std::string dir = Dir("missing_base");
+  const std::string top = Write(dir, "top.yaml", "sim.seed: 1\nbase: nope.yaml\n");
+  auto r = LoadConfig(top);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kNotFound);
+  EXPECT_TRUE(Contains(r.status().message(), top + ":2: config file " + dir + "/nope.yaml not found")) << r.status().message();
+}
+
+TEST(ConfigInclude, ErrorsInsideABaseNameTheBaseFile) {
+  const std::string dir = Dir("bad_base");
+  Write(dir, "base.yaml", "sim:\n  max_steps: -5\n");
+  const std::string m = ErrorOf(LoadConfig(Write(dir, "top.yaml", "base: base.yaml\n")));
+  EXPECT_TRUE(Contains(m, dir + "/base.yaml:2: sim.max_steps = -5 is out of range")) << m;
+}
+
+TEST(ConfigInclude, DefaultsKeyGetsAHint) {
+  const std::string m = ErrorOf(LoadConfigFromString("defaults: [fpe.yaml]\n", "d.yaml"));
+  EXPECT_TRUE(Contains(m, "unknown key 'defaults' (an include is written 'base: other.yaml')")) << m;
+}
+
+// ---- cross-key rules, output, schema ----
+
+TEST(Config, CrossKeyCheckNamesBothKeysAndOrigins) {
+  const std::string m = ErrorOf(LoadConfigFromString("camera:\n  min_depth_m: 6.0\n", "c.yaml"));
+  EXPECT_TRUE(Contains(m, "camera.min_depth_m (6.0, c.yaml:2) must be less than camera.max_depth_m (5.0, default)")) << m;
+}
+
+TEST(Config, ToJsonIsNestedInSchemaOrder) {
+  auto cfg = LoadConfig("", {"sim.max_steps=321", "policy.name=lfg"});
+  ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
+  const auto j = nlohmann::ordered_json::parse(cfg->ToJson());
+  EXPECT_EQ(j["sim"]["max_steps"], 321);
+  EXPECT_EQ(j["sim"]["forward_step_m"], 0.25);
+  EXPECT_EQ(j["policy"]["name"], "lfg");
+  EXPECT_EQ(j["dataset"]["path"], "data/proc-val");
+  std::vector<std::string> sections;
+  for (const auto& [k, v] : j.items()) sections.push_back(k);
+  EXPECT_EQ(sections, (std::vector<std::string>{"dataset", "sim", "camera", "navmesh", "policy", "eval"}));
+  EXPECT_EQ(cfg->ToJson(-1).find('\n'), std::string::npos);
+}
+
+TEST(ConfigSchemaTest, ModulesRegisterTheirOwnKeys) {
+  ConfigSchema schema = DefaultSchema();
+  schema.Double("policy.r_fpe_m", 0.2, ConfigRange::Positive(), "FPE explore radius");
+  auto cfg = LoadConfigFromString("policy:\n  name: fpe\n  r_fpe_m: 0.4\n", "fpe.yaml", {}, schema);
+  ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
+  EXPECT_EQ(cfg->get<double>("policy.r_fpe_m"), 0.4);
+  // Without the registration the same file is rejected.
+  const std::string m = ErrorOf(LoadConfigFromString("policy:\n  r_fpe_m: 0.4\n", "fpe.yaml"));
+  EXPECT_TRUE(Contains(m, "unknown key 'policy.r_fpe_m'")) << m;
+}
+
+TEST(ConfigSchemaTest, BadDeclarationsFailTheLoad) {
+  {
+    ConfigSchema s = DefaultSchema();
+    s.Int("sim.max_steps", 3, ConfigRange::Any(), "again");
+    EXPECT_TRUE(Contains(s.status().message(), "'sim.max_steps' is declared twice"));
+    auto r = LoadConfig("", {}, s);
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.status().code(), StatusCode::kInternal);
+  }
+  {
+    ConfigSchema s;
+    s.Int("a.b", 0, ConfigRange::Closed(1, 2), "");
+    EXPECT_TRUE(Contains(s.status().message(), "the default = 0 is out of range")) << s.status().message();
+  }
+  {
+    ConfigSchema s;
+    s.Int("a.b", 1, ConfigRange::Any(), "").Int("a", 1, ConfigRange::Any(), "");
+    EXPECT_TRUE(Contains(s.status().message(), "'a' is also a section")) << s.status().message();
+  }
+  {
+    ConfigSchema s;
+    s.Int("a", 1, ConfigRange::Any(), "").Int("a.b", 1, ConfigRange::Any(), "");
+    EXPECT_TRUE(Contains(s.status().message(), "lies inside key 'a'")) << s.status().message();
+  }
+  {
+    ConfigSchema s;
+    s.Enum("a.mode", "x", {"y", "z"}, "");
+    EXPECT_TRUE(Contains(s.status().message(), "is not allowed")) << s.status().message();
+  }
+  {
+    ConfigSchema s;
+    s.Add({"Bad.Key", ConfigType::kInt, int64_t{1}, "", {}, {}});
+    EXPECT_TRUE(Contains(s.status().message(), "not a valid path")) << s.status().message();
+  }
+  {
+    ConfigSchema s;
+    s.Add({"a.b", ConfigType::kDouble, std::string("x"), "", {}, {}});
+    EXPECT_TRUE(Contains(s.status().message(), "the default is not a number")) << s.status().message();
+  }
+}
+
+TEST(ConfigSchemaTest, MarkdownTableListsEveryKey) {
+  const ConfigSchema s = DefaultSchema();
+  const std::string table = s.MarkdownTable();
+  for (const auto& k : s.keys()) EXPECT_TRUE(Contains(table, "| `" + k.path + "` |")) << k.path;
+  EXPECT_TRUE(Contains(table, "| `sim.max_steps` | int | `500` | [1, 1000000] |")) << table;
+}
+
+TEST(ConfigDeathTest, GetWithAnUndeclaredKeyAborts) {
+  auto cfg = LoadConfig("");
+  ASSERT_TRUE(cfg.ok());
+  EXPECT_DEATH(cfg->get<int>("sim.nope"), "not declared");
+  EXPECT_DEATH(cfg->get<int>("policy.name"), "another type");
+}
+
+TEST(ConfigDatasetPaths, OwnLayoutAndHabitatInstall) {
+  auto own = LoadConfig("", {"dataset.path=/data/proc-val", "dataset.split=val"});
+  ASSERT_TRUE(own.ok());
+  DatasetPaths p = ResolveDatasetPaths(*own);
+  EXPECT_EQ(p.split_file, "/data/proc-val/episodes/val/val.json.gz");
+  EXPECT_EQ(p.scenes_dir, "/data/proc-val/scenes");
+
+  auto habitat = LoadConfig("", {"dataset.episodes=data/datasets/objectnav/hm3d/v1/{split}/{split}.json.gz",
+                                 "dataset.split=val_mini", "dataset.scenes_dir=data/scene_datasets"});
+  ASSERT_TRUE(habitat.ok());
+  p = ResolveDatasetPaths(*habitat);
+  EXPECT_EQ(p.split_file, "data/datasets/objectnav/hm3d/v1/val_mini/val_mini.json.gz");
+  EXPECT_EQ(p.scenes_dir, "data/scene_datasets");
+
+  auto both_empty = LoadConfig("", {"dataset.path="});
+  EXPECT_TRUE(Contains(ErrorOf(both_empty), "dataset.path and dataset.episodes are both empty"));
+}
+
+TEST(ConfigDatasetPaths, RealSplitFileFromAConfigLoads) {
+  // The real habitat-challenge files, addressed the way a habitat install is.
+  const std::string root = std::string(BN_SHARED_DIR) + "/data/third_party/habitat-challenge";
+  auto cfg = LoadConfig("", {"dataset.episodes=" + root + "/objectnav_hm3d_v2_val_mini/{split}.json.gz",
+                             "dataset.split=val_mini"});
+  ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
+  EXPECT_TRUE(fs::exists(ResolveDatasetPaths(*cfg).split_file)) << ResolveDatasetPaths(*cfg).split_file;
+}
+
+}  // namespace
+}  // namespace bn
