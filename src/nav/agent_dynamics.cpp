@@ -1,0 +1,54 @@
+#include "src/nav/agent_dynamics.h"
+
+#include <cmath>
+
+namespace bn {
+
+namespace {
+constexpr float kPi = 3.14159265358979323846f;
+constexpr float kDegToRad = kPi / 180.f;
+}  // namespace
+
+Status ValidateDynamicsConfig(const DynamicsConfig& c, const std::string& source) {
+  if (!(c.forward_step_m > 0) || !std::isfinite(c.forward_step_m))
+    return InvalidArgument(source + ": forward_step_m must be > 0, got " + std::to_string(c.forward_step_m));
+  if (!(c.turn_angle_deg > 0 && c.turn_angle_deg < 360))
+    return InvalidArgument(source + ": turn_angle_deg must be in (0, 360), got " + std::to_string(c.turn_angle_deg));
+  return Status::Ok();
+}
+
+float WrapYaw(float yaw_rad) {
+  float y = std::fmod(yaw_rad + kPi, 2 * kPi);
+  if (y < 0) y += 2 * kPi;
+  y -= kPi;
+  return y >= kPi ? y - 2 * kPi : y;
+}
+
+AgentPose StepAgent(const NavMesh& navmesh, const AgentPose& pose, Action action, const DynamicsConfig& config,
+                    bool* collided) {
+  AgentPose next = pose;
+  bool hit = false;
+  switch (action) {
+    case Action::kStop:
+      break;
+    case Action::kMoveForward: {
+      const StepResult r = navmesh.TryStep(pose.position, pose.position + ForwardOf(pose.yaw_rad) * config.forward_step_m);
+      next.position = r.position;
+      hit = r.collided;
+      break;
+    }
+    case Action::kTurnLeft:
+    case Action::kTurnRight: {
+      const float sign = action == Action::kTurnLeft ? 1.f : -1.f;
+      next.yaw_rad = WrapYaw(pose.yaw_rad + sign * config.turn_angle_deg * kDegToRad);
+      const StepResult r = navmesh.TryStep(pose.position, pose.position);
+      next.position = r.position;
+      hit = r.collided;
+      break;
+    }
+  }
+  if (collided) *collided = hit;
+  return next;
+}
+
+}  // namespace bn

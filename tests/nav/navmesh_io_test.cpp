@@ -1,0 +1,250 @@
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "src/core/rng.h"
+#include "src/nav/navmesh.h"
+#include "src/nav/navmesh_cache.h"
+#include "tests/nav/test_scenes.h"
+
+namespace bn {
+namespace {
+
+std::string Tmp(const std::string& name) {
+  std::filesystem::create_directories(BN_TEST_TMP);
+  return std::string(BN_TEST_TMP) + "/" + name;
+}
+
+std::vector<uint8_t> ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+void WriteBytes(const std::string& path, const std::vector<uint8_t>& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+}
+
+std::shared_ptr<NavMesh> House() {
+  static std::shared_ptr<NavMesh> nav = [] {
+    auto built = NavMesh::Build(test::HouseScene(), NavMeshSettings());
+    EXPECT_TRUE(built.ok()) << built.status().ToString();
+    return *built;
+  }();
+  return nav;
+}
+
+TEST(NavMeshFile, HeaderIsHabitatVersionTwoWithSettings) {
+  const std::vector<uint8_t> bytes = House()->Serialize();
+  ASSERT_GT(bytes.size(), 40u + 56u + 8u);
+  EXPECT_EQ(std::memcmp(bytes.data(), "TESM", 4), 0);  // 'MSET' little-endian
+  int32_t version = 0, tiles = 0;
+  std::memcpy(&version, bytes.data() + 4, 4);
+  std::memcpy(&tiles, bytes.data() + 8, 4);
+  EXPECT_EQ(version, 2);
+  EXPECT_EQ(tiles, 1);
+  float cell_size = 0, radius = 0;
+  std::memcpy(&cell_size, bytes.data() + 40, 4);
+  std::memcpy(&radius, bytes.data() + 40 + 12, 4);
+  EXPECT_FLOAT_EQ(cell_size, 0.05f);
+  EXPECT_FLOAT_EQ(radius, 0.18f);
+  int32_t data_size = 0;
+  std::memcpy(&data_size, bytes.data() + 96 + 4, 4);
+  EXPECT_EQ(bytes.size(), 96u + 8u + static_cast<size_t>(data_size));
+  EXPECT_EQ(std::memcmp(bytes.data() + 104, "VAND", 4), 0);  // Detour tile magic 'DNAV'
+}
+
+TEST(NavMeshFile, SavedNavmeshLoadsBackIdentical) {
+  auto nav = House();
+  const std::string path = Tmp("house.navmesh");
+  ASSERT_TRUE(nav->Save(path).ok());
+  auto loaded = NavMesh::Load(path);
+  ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
+  const NavMesh& back = **loaded;
+  EXPECT_EQ(back.source(), path);
+  EXPECT_TRUE(back.settings_known());
+  EXPECT_TRUE(SettingsMatch(back.settings(), nav->settings()));
+  const NavMeshStats a = nav->Stats(), b = back.Stats();
+  EXPECT_EQ(a.num_polys, b.num_polys);
+  EXPECT_EQ(a.num_vertices, b.num_vertices);
+  EXPECT_EQ(a.num_detail_triangles, b.num_detail_triangles);
+  EXPECT_EQ(a.num_islands, b.num_islands);
+  EXPECT_EQ(a.navigable_area_m2, b.navigable_area_m2);
+  EXPECT_EQ(nav->Triangles().vertices, back.Triangles().vertices);
+  EXPECT_EQ(nav->Triangles().triangle_island, back.Triangles().triangle_island);
+  for (uint64_t k = 0; k < 300; ++k) {
+    CounterRng rng(5, k, 0);
+    const Vec3f p = *nav->RandomNavigablePoint(rng);
+    const Vec3f q = *nav->RandomNavigablePoint(rng);
+    CounterRng rng2(5, k, 0);
+    EXPECT_EQ(*back.RandomNavigablePoint(rng2), p);
+    EXPECT_EQ(nav->GeodesicDistance(p, q), back.GeodesicDistance(p, q));
+    EXPECT_EQ(nav->IslandId(q), back.IslandId(q));
+    const Vec3f to = p + Vec3f{0.3f, 0, -0.2f};
+    EXPECT_EQ(nav->TryStep(p, to).position, back.TryStep(p, to).position);
+  }
+  // Byte-identical re-save.
+  const std::string again = Tmp("house_again.navmesh");
+  ASSERT_TRUE(back.Save(again).ok());
+  EXPECT_EQ(ReadBytes(path), ReadBytes(again));
+  EXPECT_EQ(ReadBytes(path), nav->Serialize());
+}
+
+TEST(NavMeshFile, WrongMagicIsRejectedNamingTheFile) {
+  std::vector<uint8_t> bytes = House()->Serialize();
+  std::memcpy(bytes.data(), "XXXX", 4);
+  const std::string path = Tmp("bad_magic.navmesh");
+  WriteBytes(path, bytes);
+  auto loaded = NavMesh::Load(path);
+  ASSERT_FALSE(loaded.ok());
+  EXPECT_EQ(loaded.status().code(), StatusCode::kParseError);
+  EXPECT_NE(loaded.status().message().find(path), std::string::npos);
+  EXPECT_NE(loaded.status().message().find("magic"), std::string::npos);
+}
+
+TEST(NavMeshFile, UnknownVersionIsRejectedNamingTheFile) {
+  std::vector<uint8_t> bytes = House()->Serialize();
+  const int32_t version = 3;
+  std::memcpy(bytes.data() + 4, &version, 4);
+  const std::string path = Tmp("bad_version.navmesh");
+  WriteBytes(path, bytes);
+  auto loaded = NavMesh::Load(path);
+  ASSERT_FALSE(loaded.ok());
+  EXPECT_NE(loaded.status().message().find(path), std::string::npos);
+  EXPECT_NE(loaded.status().message().find("version 3"), std::string::npos);
+}
+
+TEST(NavMeshFile, VersionOneLoadsWithHabitatDefaultSettings) {
+  std::vector<uint8_t> bytes = House()->Serialize();
+  // Version 1 = the same file without the 56-byte settings block.
+  const int32_t version = 1;
+  std::memcpy(bytes.data() + 4, &version, 4);
+  bytes.erase(bytes.begin() + 40, bytes.begin() + 96);
+  const std::string path = Tmp("v1.navmesh");
+  WriteBytes(path, bytes);
+  auto loaded = NavMesh::Load(path);
+  ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
+  EXPECT_FALSE((*loaded)->settings_known());
+  EXPECT_TRUE(SettingsMatch((*loaded)->settings(), HabitatDefaultNavMeshSettings()));
+  EXPECT_EQ((*loaded)->Stats().num_polys, House()->Stats().num_polys);
+  const Vec3f a{1, 0, 1}, b{8, 0, 8};
+  EXPECT_EQ((*loaded)->GeodesicDistance(a, b), House()->GeodesicDistance(a, b));
+}
+
+TEST(NavMeshFile, TruncatedFileIsRejected) {
+  std::vector<uint8_t> bytes = House()->Serialize();
+  bytes.resize(bytes.size() / 2);
+  const std::string path = Tmp("truncated.navmesh");
+  WriteBytes(path, bytes);
+  auto loaded = NavMesh::Load(path);
+  ASSERT_FALSE(loaded.ok());
+  EXPECT_NE(loaded.status().message().find(path), std::string::npos);
+  EXPECT_NE(loaded.status().message().find("exceeds the file"), std::string::npos) << loaded.status().message();
+}
+
+TEST(NavMeshFile, ShortHeaderIsRejected) {
+  const std::string path = Tmp("short.navmesh");
+  WriteBytes(path, {'T', 'E', 'S', 'M', 2, 0});
+  auto loaded = NavMesh::Load(path);
+  ASSERT_FALSE(loaded.ok());
+  EXPECT_NE(loaded.status().message().find("shorter than"), std::string::npos);
+}
+
+TEST(NavMeshFile, CorruptTileMagicIsRejected) {
+  std::vector<uint8_t> bytes = House()->Serialize();
+  bytes[104] = 'X';
+  const std::string path = Tmp("bad_tile.navmesh");
+  WriteBytes(path, bytes);
+  auto loaded = NavMesh::Load(path);
+  ASSERT_FALSE(loaded.ok());
+  EXPECT_NE(loaded.status().message().find("tile 0"), std::string::npos);
+  EXPECT_NE(loaded.status().message().find("DNAV"), std::string::npos);
+}
+
+TEST(NavMeshFile, CorruptPolygonVertexIndexIsRejected) {
+  std::vector<uint8_t> bytes = House()->Serialize();
+  // First polygon's first vertex index sits after the tile header (100 B incl. padding) and the vertices.
+  int32_t vert_count = 0;
+  std::memcpy(&vert_count, bytes.data() + 104 + 7 * 4, 4);  // dtMeshHeader::vertCount
+  const size_t poly0 = 104 + 100 + static_cast<size_t>(vert_count) * 12;
+  const uint16_t bad = 0xfffe;
+  std::memcpy(bytes.data() + poly0 + 4, &bad, 2);  // dtPoly: firstLink (4 B), then verts[]
+  const std::string path = Tmp("bad_poly.navmesh");
+  WriteBytes(path, bytes);
+  auto loaded = NavMesh::Load(path);
+  ASSERT_FALSE(loaded.ok());
+  EXPECT_NE(loaded.status().message().find("vertex index"), std::string::npos) << loaded.status().message();
+}
+
+TEST(NavMeshFile, MissingFileIsNotFound) {
+  auto loaded = NavMesh::Load(Tmp("nope.navmesh"));
+  ASSERT_FALSE(loaded.ok());
+  EXPECT_EQ(loaded.status().code(), StatusCode::kNotFound);
+}
+
+TEST(NavMeshCache, PathIsBesideTheScene) {
+  EXPECT_EQ(NavMeshPathFor("data/scenes/abc/abc.glb"), "data/scenes/abc/abc.navmesh");
+  EXPECT_EQ(NavMeshPathFor("dir.v2/abc.basis.glb"), "dir.v2/abc.basis.navmesh");
+  EXPECT_EQ(NavMeshPathFor("dir.v2/abc"), "dir.v2/abc.navmesh");
+}
+
+TEST(NavMeshCache, BuildsSavesThenReusesAndRebuildsOnOtherSettings) {
+  const std::string dir = Tmp("cache");
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  SceneMesh scene = test::TwoRoomScene();
+  scene.source_path = dir + "/two_rooms.glb";
+  NavMeshCacheInfo info;
+  auto first = LoadOrBuildNavMesh(scene, NavMeshSettings(), &info);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  EXPECT_FALSE(info.loaded);
+  EXPECT_TRUE(info.saved);
+  EXPECT_EQ(info.path, dir + "/two_rooms.navmesh");
+  ASSERT_TRUE(std::filesystem::exists(info.path));
+
+  auto second = LoadOrBuildNavMesh(scene, NavMeshSettings(), &info);
+  ASSERT_TRUE(second.ok());
+  EXPECT_TRUE(info.loaded);
+  EXPECT_EQ((*second)->Serialize(), (*first)->Serialize());
+
+  NavMeshSettings other;
+  other.agent_radius_m = 0.1f;
+  auto third = LoadOrBuildNavMesh(scene, other, &info);
+  ASSERT_TRUE(third.ok());
+  EXPECT_FALSE(info.loaded);
+  EXPECT_NE(info.reason.find("other settings"), std::string::npos);
+  EXPECT_TRUE(SettingsMatch((*third)->settings(), other));
+  auto reread = NavMesh::Load(info.path);
+  ASSERT_TRUE(reread.ok());
+  EXPECT_TRUE(SettingsMatch((*reread)->settings(), other));  // the file now holds the new build
+}
+
+TEST(NavMeshCache, CorruptCacheFileIsRebuilt) {
+  const std::string dir = Tmp("cache_corrupt");
+  std::filesystem::create_directories(dir);
+  SceneMesh scene = test::FloorScene();
+  scene.source_path = dir + "/floor.glb";
+  WriteBytes(dir + "/floor.navmesh", {'n', 'o', 'p', 'e'});
+  NavMeshCacheInfo info;
+  auto nav = LoadOrBuildNavMesh(scene, NavMeshSettings(), &info);
+  ASSERT_TRUE(nav.ok());
+  EXPECT_FALSE(info.loaded);
+  EXPECT_TRUE(info.saved);
+  EXPECT_NE(info.reason.find("unreadable"), std::string::npos);
+  EXPECT_TRUE(NavMesh::Load(dir + "/floor.navmesh").ok());
+}
+
+TEST(NavMeshCache, UnwritableDirectoryStillReturnsTheBuild) {
+  SceneMesh scene = test::FloorScene();
+  NavMeshCacheInfo info;
+  auto nav = LoadOrBuildNavMesh(scene, NavMeshSettings(), "/proc/batchnav_no_such_dir/floor.navmesh", &info);
+  ASSERT_TRUE(nav.ok());
+  EXPECT_FALSE(info.saved);
+  EXPECT_NE(info.reason.find("not saved"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace bn
