@@ -162,9 +162,17 @@ struct RawScene {
 
 uint8_t ToByte(float c) { return static_cast<uint8_t>(std::lround(std::clamp(c, 0.f, 1.f) * 255.f)); }
 
-float LinearToSrgb(float c) {
-  c = std::clamp(c, 0.f, 1.f);
-  return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.f / 2.4f) - 0.055f;
+// Linear [0,1] -> sRGB byte through a 4096-entry table (pow per triangle channel was a visible cost).
+uint8_t LinearToSrgbByte(float c) {
+  static const std::array<uint8_t, 4097> kTable = [] {
+    std::array<uint8_t, 4097> t{};
+    for (int i = 0; i <= 4096; ++i) {
+      const float x = i / 4096.f;
+      t[i] = ToByte(x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1.f / 2.4f) - 0.055f);
+    }
+    return t;
+  }();
+  return kTable[static_cast<int>(std::clamp(c, 0.f, 1.f) * 4096.f + 0.5f)];
 }
 
 bool TextureFromMat(const cv::Mat& bgr, Texture* out) {
@@ -382,7 +390,7 @@ Result<RawScene> ImportWithAssimp(const std::string& path, const Frame& frame, b
           }
         }
         std::array<uint8_t, 3> out;
-        for (int ch = 0; ch < 3; ++ch) out[ch] = ToByte(linear_colors ? LinearToSrgb(rgb[ch]) : rgb[ch]);
+        for (int ch = 0; ch < 3; ++ch) out[ch] = linear_colors ? LinearToSrgbByte(rgb[ch]) : ToByte(rgb[ch]);
         mesh.triangle_color.push_back(out);
         mesh.triangle_texture.push_back(tex);
         if (want_nodes) raw.triangle_node.push_back(instance_node[ii]);

@@ -351,5 +351,32 @@ TEST(Hm3dSemanticsTest, TxtParserKeepsCommasAndRegions) {
   EXPECT_EQ((*t)[2].region_id, 1);
 }
 
+TEST(SemanticDetectionTest, BasisGlbFindsHm3dFilesByDatasetId) {
+  const std::string dir = TmpDir("detect_basis");
+  for (const char* f : {"/ABC.basis.glb", "/ABC.semantic.glb", "/ABC.semantic.txt"}) std::ofstream(dir + f) << "x";
+  auto s = ResolveSemantics(dir + "/ABC.basis.glb", {});
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_EQ(s->format, SemanticsFormat::kHm3d);
+  EXPECT_EQ(s->table_path, dir + "/ABC.semantic.txt");
+  EXPECT_EQ(s->mesh_path, dir + "/ABC.semantic.glb");
+}
+
+TEST(SemanticDetectionTest, ExplicitHouseFindsItsPly) {
+  const std::string dir = TmpDir("detect_house");
+  for (const char* f : {"/scene.glb", "/elsewhere.house", "/elsewhere_semantic.ply"}) std::ofstream(dir + f) << "x";
+  SceneLoadOptions opt;
+  opt.semantics_path = dir + "/elsewhere.house";
+  auto s = ResolveSemantics(dir + "/scene.glb", opt);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_EQ(s->format, SemanticsFormat::kMp3d);
+  EXPECT_EQ(s->mesh_path, dir + "/elsewhere_semantic.ply");
+  // Asking for a format that is not there is an error naming the expected files.
+  SceneLoadOptions want_hm3d;
+  want_hm3d.semantics = SemanticsFormat::kHm3d;
+  auto missing = ResolveSemantics(dir + "/scene.glb", want_hm3d);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find(dir + "/scene.semantic.txt"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace bn
