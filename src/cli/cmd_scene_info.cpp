@@ -47,14 +47,15 @@ int Run(const SceneInfoOptions& o) {
                          std::count(m.triangle_object.begin(), m.triangle_object.end(), -1);
   const double labeled_pct = m.NumTriangles() ? 100.0 * labeled / m.NumTriangles() : 0.0;
   const SemanticSources src = sources.ok() ? *sources : SemanticSources{};
+  // + 0.0f turns the -0 the z-up rotation produces into 0 for printing.
+  const Vec3f lo = m.bounds.min + Vec3f{0.f, 0.f, 0.f}, hi = m.bounds.max + Vec3f{0.f, 0.f, 0.f};
 
   if (o.json) {
     nlohmann::json j;
     j["file"] = o.file;
     j["triangles"] = m.NumTriangles();
     j["vertices"] = m.vertices.size();
-    j["bounds"] = {{"min", {m.bounds.min.x, m.bounds.min.y, m.bounds.min.z}},
-                   {"max", {m.bounds.max.x, m.bounds.max.y, m.bounds.max.z}}};
+    j["bounds"] = {{"min", {lo.x, lo.y, lo.z}}, {"max", {hi.x, hi.y, hi.z}}};
     j["textures"] = m.textures.size();
     j["semantics"] = {{"format", SemanticsFormatName(src.format)}, {"table", src.table_path}, {"mesh", src.mesh_path}};
     j["objects"] = m.objects.size();
@@ -69,8 +70,7 @@ int Run(const SceneInfoOptions& o) {
   std::printf("triangles:  %zu\n", m.NumTriangles());
   std::printf("vertices:   %zu\n", m.vertices.size());
   std::printf("bounds (m): min (%.3f, %.3f, %.3f)  max (%.3f, %.3f, %.3f)  size (%.3f x %.3f x %.3f)\n",
-              m.bounds.min.x, m.bounds.min.y, m.bounds.min.z, m.bounds.max.x, m.bounds.max.y, m.bounds.max.z,
-              m.bounds.max.x - m.bounds.min.x, m.bounds.max.y - m.bounds.min.y, m.bounds.max.z - m.bounds.min.z);
+              lo.x, lo.y, lo.z, hi.x, hi.y, hi.z, hi.x - lo.x, hi.y - lo.y, hi.z - lo.z);
   std::printf("textures:   %zu\n", m.textures.size());
   std::printf("semantics:  %s", SemanticsFormatName(src.format));
   if (!src.table_path.empty()) std::printf(" (%s", src.table_path.c_str());
