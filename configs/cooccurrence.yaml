@@ -14,14 +14,21 @@ rooms: [kitchen, living_room, dining_room, bedroom, bathroom, office, hallway, l
 
 # Words that name a room inside object names, and the room they mean.
 room_words:
+  kitchen: kitchen
   living room: living_room
   lounge: living_room
   dining: dining_room
+  bedroom: bedroom
+  bathroom: bathroom
   toilet room: bathroom
   restroom: bathroom
+  office: office
   study: office
+  hallway: hallway
   corridor: hallway
   laundry: laundry_room
+  garage: garage
+  gym: gym
   patio: outdoor
   garden: outdoor
   balcony: outdoor

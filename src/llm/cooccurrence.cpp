@@ -418,7 +418,7 @@ std::string CooccurrenceBackend::AnswerShf(const ShfPrompt& prompt, double tempe
     reasoning += "I am not sure where " + Article(prompt.goal) + " " + prompt.goal + " is usually kept, ";
   }
 
-  const double tau = 0.08 * temperature;
+  const double tau = 0.2 * temperature;
   const size_t best = ArgMax(scores);
   std::vector<int> answer;
   if (!prompt.negative) {

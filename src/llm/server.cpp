@@ -450,7 +450,8 @@ Result<std::unique_ptr<LlmServer>> LlmServer::Start(const LlmServerOptions& opti
   const int threads = options.threads;
   impl->http.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<size_t>(threads)); };
   impl->http.set_keep_alive_max_count(1000000);
-  impl->http.set_keep_alive_timeout(30);
+  // httplib 0.11 only notices stop() when a keep-alive wait ends, so keep idle waits short.
+  impl->http.set_keep_alive_timeout(2);
   impl->http.set_tcp_nodelay(true);
   impl->http.set_payload_max_length(64u << 20);
   impl->http.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
