@@ -19,18 +19,21 @@ struct Plan {
   std::vector<Action> primitive;  // empty with kPrimitive = no acceptable primitive (stuck)
 };
 
-// Reward of turning `turns` times (already applied to `turned`) and then stepping forward.
+// Reward of turning `turns` times (already applied to `turned`) and then stepping forward. The wall
+// proximity term only lowers a reward, so it is evaluated only when the reward could beat `best`: the
+// choice is exactly habitat's, with fewer distance-to-wall queries.
 float Reward(const NavMesh& nav, const GreedyFollowerConfig& cfg, const AgentPose& turned, const NavGoals& goals,
-             float geodesic_now, size_t turns) {
+             float geodesic_now, size_t turns, float best) {
   bool collided = false;
   const AgentPose moved = StepAgent(nav, turned, Action::kMoveForward, cfg.dynamics, &collided);
   const float geodesic_after = nav.GeodesicDistance(moved.position, goals);
-  const float obstacle_m = nav.DistanceToObstacle(moved.position, static_cast<float>(1.1 * kCloseToObstacleM));
   // Progress is divided by the step so the reward does not depend on the step size (habitat's comment).
   const double progress = static_cast<double>(geodesic_now - geodesic_after) / cfg.dynamics.forward_step_m;
-  const float penalty = -0.0125f * static_cast<float>(turns) - (collided ? kCollisionCost : 0.f) -
-                        (obstacle_m < kCloseToObstacleM ? 0.05f : 0.f);
-  return static_cast<float>(progress + penalty);
+  const float base = -0.0125f * static_cast<float>(turns) - (collided ? kCollisionCost : 0.f);
+  const float upper = static_cast<float>(progress + base);
+  if (!(upper > best)) return upper;
+  const float obstacle_m = nav.DistanceToObstacle(moved.position, static_cast<float>(1.1 * kCloseToObstacleM));
+  return static_cast<float>(progress + (base - (obstacle_m < kCloseToObstacleM ? 0.05f : 0.f)));
 }
 
 // habitat's nextBestPrimAlong.
@@ -51,13 +54,14 @@ Plan BestPlan(const NavMesh& nav, const GreedyFollowerConfig& cfg, const AgentPo
   const double turn_rad = static_cast<double>(cfg.dynamics.turn_angle_deg) * (M_PI / 180.0);
   // A float accumulator compared with the double pi, as in habitat: for 30 deg this runs n = 0..6.
   for (float angle = 0; angle < M_PI; angle += turn_rad) {
-    const float r_left = Reward(nav, cfg, left, goals, geodesic_now, turns);
+    const float r_left = Reward(nav, cfg, left, goals, geodesic_now, turns, best);
     if (r_left > best) {
       best = r_left;
       plan.primitive.assign(turns, Action::kTurnLeft);
       plan.primitive.push_back(Action::kMoveForward);
     }
-    const float r_right = Reward(nav, cfg, right, goals, geodesic_now, turns);
+    // With no turn both primitives are the same forward step, so the right one can never win.
+    const float r_right = turns == 0 ? r_left : Reward(nav, cfg, right, goals, geodesic_now, turns, best);
     if (r_right > best) {
       best = r_right;
       plan.primitive.assign(turns, Action::kTurnRight);

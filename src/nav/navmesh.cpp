@@ -263,15 +263,20 @@ struct NavMesh::Impl {
   std::vector<double> sample_cdf;          // [k] sum of xz areas of sample_ref[0..k]
   std::vector<size_t> island_sample_begin; // [islands + 1]
 
-  // One Detour query per worker thread (ThreadIndex), created on first use; a locked spare covers
-  // threads outside that range or a failed allocation.
+  // One Detour query per worker thread (ThreadIndex), created on first use. The busy flag makes a slot
+  // exclusive even if two threads report the same index (e.g. a non-TBB thread and the main thread both
+  // map to 0); the loser, any index out of range and a failed allocation use the spare under a mutex.
+  struct alignas(64) Slot {
+    std::atomic<dtNavMeshQuery*> query{nullptr};
+    std::atomic<bool> busy{false};
+  };
   size_t num_slots = 0;
-  std::unique_ptr<std::atomic<dtNavMeshQuery*>[]> slots;
+  std::unique_ptr<Slot[]> slots;
   std::unique_ptr<dtNavMeshQuery, QueryDeleter> spare;
   std::mutex spare_mutex;
 
   ~Impl() {
-    for (size_t i = 0; i < num_slots; ++i) dtFreeNavMeshQuery(slots[i].load());
+    for (size_t i = 0; i < num_slots; ++i) dtFreeNavMeshQuery(slots[i].query.load());
   }
 
   const dtNavMesh* cnav() const { return nav.get(); }
@@ -298,15 +303,19 @@ struct NavMesh::Impl {
    public:
     explicit Lease(Impl& impl) {
       const int index = ThreadIndex();
-      if (index >= 0 && static_cast<size_t>(index) < impl.num_slots) {
-        q_ = impl.slots[index].load(std::memory_order_acquire);
+      if (index >= 0 && static_cast<size_t>(index) < impl.num_slots &&
+          !impl.slots[index].busy.exchange(true, std::memory_order_acquire)) {
+        slot_ = &impl.slots[index];
+        q_ = slot_->query.load(std::memory_order_relaxed);
         if (!q_) {
           dtNavMeshQuery* fresh = dtAllocNavMeshQuery();
           if (fresh && dtStatusSucceed(fresh->init(impl.nav.get(), kMaxQueryNodes))) {
-            impl.slots[index].store(fresh, std::memory_order_release);
+            slot_->query.store(fresh, std::memory_order_relaxed);
             q_ = fresh;
           } else {
             dtFreeNavMeshQuery(fresh);
+            slot_->busy.store(false, std::memory_order_release);
+            slot_ = nullptr;
           }
         }
       }
@@ -315,9 +324,15 @@ struct NavMesh::Impl {
         q_ = impl.spare.get();
       }
     }
+    ~Lease() {
+      if (slot_) slot_->busy.store(false, std::memory_order_release);
+    }
+    Lease(const Lease&) = delete;
+    Lease& operator=(const Lease&) = delete;
     dtNavMeshQuery* get() const { return q_; }
 
    private:
+    Slot* slot_ = nullptr;
     dtNavMeshQuery* q_ = nullptr;
     std::unique_lock<std::mutex> lock_;
   };
@@ -452,8 +467,7 @@ Status NavMesh::Impl::Finalize() {
   spare.reset(dtAllocNavMeshQuery());
   BN_RETURN_IF_ERROR(ValidateQuery(spare.get()));
   num_slots = static_cast<size_t>(std::max({MaxThreads(), static_cast<int>(std::thread::hardware_concurrency()), 1}));
-  slots.reset(new std::atomic<dtNavMeshQuery*>[num_slots]);
-  for (size_t i = 0; i < num_slots; ++i) slots[i].store(nullptr);
+  slots.reset(new Slot[num_slots]);
   return Status::Ok();
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <thread>
 #include <vector>
 
 #include "src/core/parallel.h"
@@ -332,6 +333,32 @@ TEST(NavMeshQuery, ResultsDoNotDependOnThreadCount) {
   EXPECT_TRUE(std::get<2>(one) == std::get<2>(two));
   EXPECT_TRUE(std::get<3>(one) == std::get<3>(two));
   EXPECT_TRUE(std::get<4>(one) == std::get<4>(two));
+}
+
+// Threads outside TBB's pool all report ThreadIndex() 0; the per-slot busy flag keeps them apart.
+TEST(NavMeshQuery, PlainThreadsSharingAnIndexGetCorrectAnswers) {
+  auto nav = BuildOrDie(test::HouseScene());
+  ASSERT_TRUE(nav);
+  const size_t n = 400;
+  std::vector<Vec3f> a(n), b(n);
+  std::vector<float> expected(n);
+  for (size_t i = 0; i < n; ++i) {
+    CounterRng rng(31, i, 0);
+    a[i] = *nav->RandomNavigablePoint(rng);
+    b[i] = *nav->RandomNavigablePoint(rng);
+    expected[i] = nav->GeodesicDistance(a[i], b[i]);
+  }
+  std::vector<std::vector<float>> got(4, std::vector<float>(n));
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&, t] {
+      for (int rep = 0; rep < 3; ++rep) {
+        for (size_t i = 0; i < n; ++i) got[t][i] = nav->GeodesicDistance(a[i], b[i]);
+      }
+    });
+  }
+  for (auto& th : threads) th.join();
+  for (int t = 0; t < 4; ++t) EXPECT_TRUE(got[t] == expected) << "thread " << t;
 }
 
 }  // namespace
