@@ -546,6 +546,7 @@ struct Loader {
   std::vector<std::string> files;   // applied, in order
   std::vector<std::string> chain;   // canonical paths of the includes being read (cycle check)
   std::vector<std::string> chain_names;
+  std::map<std::string, std::string> set_in_file;  // key -> "<file>:<line>" for the file being walked
 
   Status Walk(const YAML::Node& map, const std::string& prefix, const std::string& file) {
     for (auto it = map.begin(); it != map.end(); ++it) {
@@ -556,6 +557,10 @@ struct Loader {
       const std::string path = prefix.empty() ? name : prefix + "." + name;
       if (const ConfigKey* key = schema.Find(path)) {
         BN_ASSIGN_OR_RETURN(ConfigValue v, ConvertNode(it->second, *key, where));
+        // Within one file a key is set once (a nested and a dotted spelling of the same key is a typo waiting
+        // to happen); across files and overrides the later source wins.
+        auto [seen, fresh] = set_in_file.emplace(path, where);
+        if (!fresh) return InvalidArgument(where + ": " + path + " is already set in this file at " + seen->second);
         tree.SetValue(path, std::move(v), where);
       } else if (schema.IsSection(path)) {
         if (it->second.IsNull()) continue;  // an empty section
@@ -608,7 +613,10 @@ struct Loader {
     chain.push_back(canonical);
     chain_names.push_back(name);
     Status status = ApplyBases(root, name);
-    if (status.ok()) status = Walk(root, "", name);
+    if (status.ok()) {
+      set_in_file.clear();
+      status = Walk(root, "", name);
+    }
     chain.pop_back();
     chain_names.pop_back();
     if (status.ok()) files.push_back(name);

@@ -151,6 +151,11 @@ TEST(Config, KeyWithoutValue) {
   EXPECT_TRUE(Contains(m, "e.yaml:2: dataset.split has no value")) << m;
 }
 
+TEST(Config, KeySetTwiceInOneFile) {
+  const std::string m = ErrorOf(LoadConfigFromString("sim:\n  max_steps: 10\nsim.max_steps: 20\n", "twice.yaml"));
+  EXPECT_TRUE(Contains(m, "twice.yaml:3: sim.max_steps is already set in this file at twice.yaml:2")) << m;
+}
+
 TEST(Config, EnumValueNotAllowed) {
   const std::string m = ErrorOf(LoadConfigFromString("policy:\n  name: fpx\n", "p.yaml"));
   EXPECT_TRUE(Contains(m, "policy.name = 'fpx' is not allowed: expected one of fpe, shf, lfg, instructnav_gt, oracle, random"))
