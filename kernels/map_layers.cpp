@@ -118,10 +118,15 @@ void AccumulateNavigableRays(Span<const Point3f> frame_points, double agent_x_m,
 
   // Standing height: mean of the seed heights (numpy mean over float32 -> accumulate in double).
   double sum_h = 0;
+  float min_x = static_cast<float>(agent_x_m), max_x = min_x, min_y = static_cast<float>(agent_y_m), max_y = min_y;
   for (const Point3f& p : frame_points) {
     if (p.h < b.nav_seed_max_h) {
       sum_h += p.h;
       ++st.seeds;
+      min_x = std::min(min_x, p.x);
+      max_x = std::max(max_x, p.x);
+      min_y = std::min(min_y, p.y);
+      max_y = std::max(max_y, p.y);
     }
   }
   const double standing_h = st.seeds > 0 ? static_cast<double>(static_cast<float>(sum_h / st.seeds)) : b.default_standing_h;
@@ -129,55 +134,117 @@ void AccumulateNavigableRays(Span<const Point3f> frame_points, double agent_x_m,
   const int32_t n = std::max<int32_t>(params.samples_per_ray, 1);
   const float v = params.frame_voxel_m;
 
+  // Every sample lies in the convex hull of the agent and the seeds, so the voxel keys lie in a box known
+  // in advance (one voxel of margin for float rounding): accumulate densely there when it is small
+  // enough, else fall back to the hash table.
+  const int64_t bx0 = static_cast<int64_t>(std::floor(min_x / v)) - 1, bx1 = static_cast<int64_t>(std::floor(max_x / v)) + 1;
+  const int64_t by0 = static_cast<int64_t>(std::floor(min_y / v)) - 1, by1 = static_cast<int64_t>(std::floor(max_y / v)) + 1;
+  const int64_t bh0 = static_cast<int64_t>(std::floor(static_cast<float>(b.nav_band_min_h) / v)) - 1;
+  const int64_t bh1 = static_cast<int64_t>(std::floor(static_cast<float>(b.nav_band_max_h) / v)) + 1;
+  const int64_t bw = bx1 - bx0 + 1, bhgt = by1 - by0 + 1, bl = bh1 - bh0 + 1;
+  const bool dense = st.seeds > 0 && bw > 0 && bhgt > 0 && bl > 0 && bw * bhgt * bl <= (int64_t{1} << 22);
+  if (dense) {
+    const std::size_t slots = static_cast<std::size_t>(bw * bhgt * bl);
+    if (s->dense_count.size() < slots) {
+      s->dense_count.assign(slots, 0);
+      s->dense_x.assign(slots, 0);
+      s->dense_y.assign(slots, 0);
+      s->dense_h.assign(slots, 0);
+    }
+    s->dense_used.clear();
+  }
+
+  // Per seed: the samples are computed in small arrays the compiler can vectorise, then consecutive samples
+  // in the same voxel are summed locally and flushed to the table once per run.
+  constexpr int32_t kMaxBatch = 64;
+  double px[kMaxBatch], py[kMaxBatch], ph[kMaxBatch];
+  int64_t kx[kMaxBatch], ky[kMaxBatch], kh[kMaxBatch];
+  float fx[kMaxBatch], fy[kMaxBatch], fh[kMaxBatch];
+  const double div = n > 1 ? static_cast<double>(n - 1) : 1.0;
   for (const Point3f& seed : frame_points) {
     if (!(seed.h < b.nav_seed_max_h)) continue;
-    // np.linspace(a, b, n): a + k * ((b - a) / (n - 1)), the last sample exactly b.
+    // np.linspace(a, b, n): k * ((b - a) / (n - 1)) + a, the last sample exactly b.
     const double ax = agent_x_m, ay = agent_y_m, ah = standing_h;
-    const double dx = (static_cast<double>(seed.x) - ax), dy = (static_cast<double>(seed.y) - ay),
-                 dh = (static_cast<double>(seed.h) - ah);
-    const double div = n > 1 ? static_cast<double>(n - 1) : 1.0;
-    const double sx = dx / div, sy = dy / div, sh = dh / div;
-    for (int32_t k = 0; k < n; ++k) {
-      double px, py, ph;
-      if (k == n - 1 && n > 1) {
-        px = seed.x;
-        py = seed.y;
-        ph = seed.h;
-      } else {
-        px = k * sx + ax;
-        py = k * sy + ay;
-        ph = k * sh + ah;
+    const double sx = (static_cast<double>(seed.x) - ax) / div, sy = (static_cast<double>(seed.y) - ay) / div,
+                 sh = (static_cast<double>(seed.h) - ah) / div;
+    for (int32_t k0 = 0; k0 < n; k0 += kMaxBatch) {
+      const int32_t m = std::min(kMaxBatch, n - k0);
+      for (int32_t j = 0; j < m; ++j) {
+        const double k = static_cast<double>(k0 + j);
+        px[j] = k * sx + ax;
+        py[j] = k * sy + ay;
+        ph[j] = k * sh + ah;
       }
-      if (!(ph > b.nav_band_min_h && ph < b.nav_band_max_h)) continue;
-      ++st.samples_kept;
+      if (k0 + m == n && n > 1) {
+        px[m - 1] = seed.x;
+        py[m - 1] = seed.y;
+        ph[m - 1] = seed.h;
+      }
       // Open3D voxelises float32 positions: floor(p / v) in float32.
-      const float fx = static_cast<float>(px), fy = static_cast<float>(py), fh = static_cast<float>(ph);
-      const int64_t kx = static_cast<int64_t>(std::floor(fx / v));
-      const int64_t ky = static_cast<int64_t>(std::floor(fy / v));
-      const int64_t kh = static_cast<int64_t>(std::floor(fh / v));
-      if (s->used.size() * 2 >= s->keys.size()) Grow(s);
-      const int32_t slot = FindOrInsert(s, PackKey(kx, ky, kh));
-      s->sum_x[slot] += fx;
-      s->sum_y[slot] += fy;
-      s->sum_h[slot] += fh;
-      s->count[slot] += 1;
+      for (int32_t j = 0; j < m; ++j) {
+        fx[j] = static_cast<float>(px[j]);
+        fy[j] = static_cast<float>(py[j]);
+        fh[j] = static_cast<float>(ph[j]);
+        kx[j] = static_cast<int64_t>(std::floor(fx[j] / v));
+        ky[j] = static_cast<int64_t>(std::floor(fy[j] / v));
+        kh[j] = static_cast<int64_t>(std::floor(fh[j] / v));
+      }
+      int64_t run_key = kEmptyKey;
+      double rx = 0, ry = 0, rh = 0;
+      int32_t rc = 0;
+      int64_t run_slot = -1;
+      auto flush = [&]() {
+        if (rc == 0) return;
+        if (dense) {
+          if (s->dense_count[run_slot] == 0) s->dense_used.push_back(static_cast<int32_t>(run_slot));
+          s->dense_x[run_slot] += rx;
+          s->dense_y[run_slot] += ry;
+          s->dense_h[run_slot] += rh;
+          s->dense_count[run_slot] += rc;
+          rx = ry = rh = 0;
+          rc = 0;
+          return;
+        }
+        if (s->used.size() * 2 >= s->keys.size()) Grow(s);
+        const int32_t slot = FindOrInsert(s, run_key);
+        s->sum_x[slot] += rx;
+        s->sum_y[slot] += ry;
+        s->sum_h[slot] += rh;
+        s->count[slot] += rc;
+        rx = ry = rh = 0;
+        rc = 0;
+      };
+      for (int32_t j = 0; j < m; ++j) {
+        if (!(ph[j] > b.nav_band_min_h && ph[j] < b.nav_band_max_h)) continue;
+        ++st.samples_kept;
+        const int64_t key = PackKey(kx[j], ky[j], kh[j]);
+        if (key != run_key) {
+          flush();
+          run_key = key;
+          if (dense) run_slot = ((kx[j] - bx0) * bhgt + (ky[j] - by0)) * bl + (kh[j] - bh0);
+        }
+        rx += fx[j];
+        ry += fy[j];
+        rh += fh[j];
+        ++rc;
+      }
+      flush();
     }
   }
 
   const GridGeometry& g = l.geometry;
-  for (int32_t slot : s->used) {
-    const double c = s->count[slot];
-    const float mx = static_cast<float>(s->sum_x[slot] / c);
-    const float my = static_cast<float>(s->sum_y[slot] / c);
-    const float mh = static_cast<float>(s->sum_h[slot] / c);
+  auto emit = [&](double sx_sum, double sy_sum, double sh_sum, double c) {
+    const float mx = static_cast<float>(sx_sum / c);
+    const float my = static_cast<float>(sy_sum / c);
+    const float mh = static_cast<float>(sh_sum / c);
     ++st.voxels;
-    const double fx = std::floor((mx - g.origin_x_m) / g.resolution_m);
-    const double fy = std::floor((my - g.origin_y_m) / g.resolution_m);
-    if (fx < 0 || fy < 0 || fx >= g.width || fy >= g.height) {
+    const double cfx = std::floor((mx - g.origin_x_m) / g.resolution_m);
+    const double cfy = std::floor((my - g.origin_y_m) / g.resolution_m);
+    if (cfx < 0 || cfy < 0 || cfx >= g.width || cfy >= g.height) {
       ++st.outside_grid;
-      continue;
+      return;
     }
-    const int32_t ix = static_cast<int32_t>(fx), iy = static_cast<int32_t>(fy);
+    const int32_t ix = static_cast<int32_t>(cfx), iy = static_cast<int32_t>(cfy);
     uint16_t& cnt = l.nav_count(ix, iy);
     float& h = l.nav_h(ix, iy);
     if (cnt == 0 || std::isnan(h)) {
@@ -187,6 +254,16 @@ void AccumulateNavigableRays(Span<const Point3f> frame_points, double agent_x_m,
       ++cnt;
       h += (mh - h) / static_cast<float>(cnt);
     }
+  };
+  if (dense) {
+    for (int32_t slot : s->dense_used) {
+      emit(s->dense_x[slot], s->dense_y[slot], s->dense_h[slot], s->dense_count[slot]);
+      s->dense_x[slot] = s->dense_y[slot] = s->dense_h[slot] = 0;
+      s->dense_count[slot] = 0;
+    }
+    s->dense_used.clear();
+  } else {
+    for (int32_t slot : s->used) emit(s->sum_x[slot], s->sum_y[slot], s->sum_h[slot], s->count[slot]);
   }
   if (stats) *stats = st;
 }

@@ -80,13 +80,17 @@ struct NavRayParams {
   float frame_voxel_m = 0.2f;    // per-frame voxel_down_sample(grid_resolution)          (mapper :116)
 };
 
-// Scratch for AccumulateNavigableRays: an open-addressing table of 3-D voxel sums. Grows on first use,
-// then is reused without allocation.
+// Scratch for AccumulateNavigableRays: dense voxel sums over the frame's voxel box, or an open-addressing
+// table when the box is huge. Grows on first use, then is reused without allocation.
 struct NavRayScratch {
   std::vector<int64_t> keys;
   std::vector<double> sum_x, sum_y, sum_h;
   std::vector<int32_t> count;
   std::vector<int32_t> used;  // slots in first-insertion order
+  // Dense accumulation over the frame's voxel box (the common case); all zero between calls.
+  std::vector<double> dense_x, dense_y, dense_h;
+  std::vector<int32_t> dense_count;
+  std::vector<int32_t> dense_used;  // slots in first-touch order
 };
 
 struct NavRayStats {

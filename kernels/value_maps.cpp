@@ -115,6 +115,26 @@ float WindowObstacleDistance(ConstGridView<float> obst, int32_t x, int32_t y, fl
   return std::isfinite(best2) ? static_cast<float>(std::sqrt(best2)) : kInfiniteDistance;
 }
 
+// True when some obstacle column is within `clearance` (3-D, strictly) of the navigable cell; stops at the
+// first one. Same distance arithmetic as WindowObstacleDistance.
+bool WindowObstacleWithin(ConstGridView<float> obst, int32_t x, int32_t y, float h, double res, int32_t radius_cells,
+                          float clearance) {
+  const int32_t x0 = std::max(0, x - radius_cells), x1 = std::min(obst.width - 1, x + radius_cells);
+  const int32_t y0 = std::max(0, y - radius_cells), y1 = std::min(obst.height - 1, y + radius_cells);
+  for (int32_t yy = y0; yy <= y1; ++yy) {
+    const float* r = obst.row(yy);
+    const double dy = (yy - y) * res;
+    for (int32_t xx = x0; xx <= x1; ++xx) {
+      const float z = r[xx];
+      if (!std::isfinite(z)) continue;
+      const double dx = (xx - x) * res;
+      const double dh = std::max(0.0, static_cast<double>(z) - h);
+      if (static_cast<float>(std::sqrt(dx * dx + dy * dy + dh * dh)) < clearance) return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace
 
 KernelStatus ObstacleMask(ConstGridView<float> obst, ConstGridView<float> nav_h, double res, Span<const int32_t> nav_cells,
@@ -152,9 +172,9 @@ KernelStatus ObstacleMask(ConstGridView<float> obst, ConstGridView<float> nav_h,
     const double planar = std::sqrt(static_cast<double>(d2(x, y))) * res;
     blocked[i] = 0;
     if (!(planar < clearance)) continue;  // even the horizontal distance alone is too far
-    const float d3 = params.use_height ? WindowObstacleDistance(obst, x, y, nav_h(x, y), res, window, true)
-                                       : static_cast<float>(planar);
-    if (d3 < clearance) {
+    const bool within = params.use_height ? WindowObstacleWithin(obst, x, y, nav_h(x, y), res, window, clearance)
+                                          : static_cast<float>(planar) < clearance;
+    if (within) {
       blocked[i] = 1;
       any_blocked = true;
     }
