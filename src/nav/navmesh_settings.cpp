@@ -176,6 +176,30 @@ Result<NavMeshSettings> ParseNavMeshSettingsJson(const std::string& text, const 
   return s;
 }
 
+Status SetNavMeshSetting(NavMeshSettings* s, const std::string& key, const std::string& value,
+                         const std::string& where) {
+  const FieldInfo* f = FindField(key, /*camel=*/false);
+  if (!f) return InvalidArgument(where + ": unknown navmesh setting '" + key + "' (known: " + KnownKeys(false) + ")");
+  if (f->f) {
+    char* end = nullptr;
+    const float v = std::strtof(value.c_str(), &end);
+    if (value.empty() || end != value.c_str() + value.size())
+      return ParseError(where + ": navmesh setting '" + key + "' has value '" + value + "', expected a number");
+    s->*(f->f) = v;
+  } else if (value == "true" || value == "false") {
+    s->*(f->b) = value == "true";
+  } else {
+    return ParseError(where + ": navmesh setting '" + key + "' has value '" + value + "', expected true or false");
+  }
+  return Status::Ok();
+}
+
+std::vector<std::string> NavMeshSettingKeys() {
+  std::vector<std::string> keys;
+  for (const FieldInfo& f : kFields) keys.push_back(f.snake);
+  return keys;
+}
+
 Result<NavMeshSettings> LoadNavMeshSettings(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return NotFound(path + ": cannot open navmesh settings file");

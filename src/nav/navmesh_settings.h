@@ -3,6 +3,7 @@
 // The field order is the order of habitat's struct, which is also the order of the settings block in a
 // version-2 `.navmesh` file (13 floats, then 4 bools).
 #include <string>
+#include <vector>
 
 #include "src/core/status.h"
 
@@ -59,6 +60,13 @@ Status ValidateNavMeshSettings(const NavMeshSettings& s, const std::string& sour
 Result<NavMeshSettings> ParseNavMeshSettingsYaml(const std::string& text, const std::string& source);
 // habitat-sim's JSON form with camelCase keys (cellSize, agentMaxSlope, filterLedgeSpans, ...).
 Result<NavMeshSettings> ParseNavMeshSettingsJson(const std::string& text, const std::string& source);
+// Sets one field from text, e.g. a `--set navmesh.agent_radius_m=0.2` override: key is a snake_case field
+// name, value a number or true/false. Does not re-validate the whole struct (call ValidateNavMeshSettings).
+// Errors name the key and `where`.
+Status SetNavMeshSetting(NavMeshSettings* s, const std::string& key, const std::string& value,
+                         const std::string& where);
+// The snake_case field names in struct order.
+std::vector<std::string> NavMeshSettingKeys();
 // Reads `path`: `.json` → habitat JSON, anything else → YAML.
 Result<NavMeshSettings> LoadNavMeshSettings(const std::string& path);
 

@@ -163,5 +163,20 @@ TEST(NavMeshSettings, MatchUsesHabitatTolerance) {
   EXPECT_FALSE(SettingsMatch(a, c));
 }
 
+TEST(NavMeshSettings, SetOneFieldFromText) {
+  NavMeshSettings s;
+  ASSERT_TRUE(SetNavMeshSetting(&s, "agent_radius_m", "0.25", "--set").ok());
+  EXPECT_FLOAT_EQ(s.agent_radius_m, 0.25f);
+  ASSERT_TRUE(SetNavMeshSetting(&s, "filter_ledge_spans", "false", "--set").ok());
+  EXPECT_FALSE(s.filter_ledge_spans);
+  const Status unknown = SetNavMeshSetting(&s, "radius", "0.2", "--set navmesh.radius");
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_NE(unknown.message().find("'radius'"), std::string::npos);
+  EXPECT_FALSE(SetNavMeshSetting(&s, "cell_size_m", "0.05m", "--set").ok());
+  EXPECT_FALSE(SetNavMeshSetting(&s, "filter_ledge_spans", "1", "--set").ok());
+  EXPECT_EQ(NavMeshSettingKeys().size(), 17u);
+  EXPECT_EQ(NavMeshSettingKeys().front(), "cell_size_m");
+}
+
 }  // namespace
 }  // namespace bn
