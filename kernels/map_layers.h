@@ -71,7 +71,8 @@ struct SceneUpdateStats {
   std::size_t outside_grid = 0;     // scene-band points outside the grid (the grid is too small)
 };
 
-// Adds one frame's points to the obstacle and explored layers.
+// Adds one frame's points to the obstacle and explored layers. Pass the frame's 0.05 m voxel means
+// (VoxelDownsample), as the seed merges its voxelised current cloud into the scene.
 void AccumulateScenePoints(Span<const Point3f> points, const HeightBands& bands, const FineLayers& layers,
                            SceneUpdateStats* stats);
 
@@ -101,7 +102,8 @@ struct NavRayStats {
   float standing_h = 0;          // the standing height used
 };
 
-// The seed's free-space estimate (mapper :105-117) for one frame: seeds = frame points with
+// The seed's free-space estimate (mapper :105-117) for one frame. frame_points: the frame's 0.05 m voxel
+// means (VoxelDownsample; the seed's current_pcd is voxelised before the seeds are selected). Seeds = points with
 // h < nav_seed_max_h; standing point = (agent x, agent y, mean seed height); for every seed, samples_per_ray
 // points evenly spaced from the standing point to the seed (both included); keep samples with
 // nav_band_min_h < h < nav_band_max_h; average them per frame_voxel_m 3-D voxel (floor(p / v), aligned to

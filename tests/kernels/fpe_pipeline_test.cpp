@@ -14,6 +14,7 @@
 #include "kernels/grid_astar.h"
 #include "kernels/map_layers.h"
 #include "kernels/value_maps.h"
+#include "kernels/voxel_downsample.h"
 #include "kernels/waypoint.h"
 
 namespace bn::kernels {
@@ -89,13 +90,18 @@ TEST(FpePipeline, RotationThenPlanTargetsTheCorridorFrontier) {
   std::vector<Point3f> points(160 * 120);
   std::vector<int32_t> pixel(160 * 120);
   NavRayScratch nav_scratch;
+  VoxelScratch vox_scratch;
+  std::vector<Point3f> voxels(160 * 120);
   // The seed's initial 12 right turns of 30 degrees (plus the first frame), camera at the start.
   for (int i = 0; i <= 12; ++i) {
     const MapCameraPose pose{0.0, 0.0, 0.0, -i * M_PI / 6};
     const std::vector<float> depth = RenderDepth(k, pose);
     std::size_t n = 0;
     ASSERT_EQ(BackprojectDepth(ConstGridView<float>(depth.data(), 160, 120), k, pose, {}, points, pixel, &n), KernelStatus::kOk);
-    const Span<const Point3f> frame(points.data(), n);
+    // The seed voxelises the frame at 0.05 m before using it.
+    std::size_t nv = 0;
+    ASSERT_EQ(VoxelDownsample(Span<const Point3f>(points.data(), n), 0.05f, &vox_scratch, voxels, &nv), KernelStatus::kOk);
+    const Span<const Point3f> frame(voxels.data(), nv);
     SceneUpdateStats ss;
     AccumulateScenePoints(frame, HeightBands{}, ep.layers, &ss);
     ASSERT_EQ(ss.outside_grid, 0u);
