@@ -119,17 +119,24 @@ float WindowObstacleDistance(ConstGridView<float> obst, int32_t x, int32_t y, fl
 // first one. Same distance arithmetic as WindowObstacleDistance.
 bool WindowObstacleWithin(ConstGridView<float> obst, int32_t x, int32_t y, float h, double res, int32_t radius_cells,
                           float clearance) {
-  const int32_t x0 = std::max(0, x - radius_cells), x1 = std::min(obst.width - 1, x + radius_cells);
+  const double c2 = static_cast<double>(clearance) * clearance;
   const int32_t y0 = std::max(0, y - radius_cells), y1 = std::min(obst.height - 1, y + radius_cells);
   for (int32_t yy = y0; yy <= y1; ++yy) {
     const float* r = obst.row(yy);
     const double dy = (yy - y) * res;
+    // Only the columns inside the clearance disc can qualify.
+    const double rem = c2 - dy * dy;
+    if (rem < 0) continue;
+    const int32_t span = static_cast<int32_t>(std::ceil(std::sqrt(rem) / res));
+    const int32_t x0 = std::max(0, x - span), x1 = std::min(obst.width - 1, x + span);
     for (int32_t xx = x0; xx <= x1; ++xx) {
       const float z = r[xx];
       if (!std::isfinite(z)) continue;
       const double dx = (xx - x) * res;
       const double dh = std::max(0.0, static_cast<double>(z) - h);
-      if (static_cast<float>(std::sqrt(dx * dx + dy * dy + dh * dh)) < clearance) return true;
+      const double d2 = dx * dx + dy * dy + dh * dh;
+      if (d2 > c2 * (1 + 1e-6)) continue;  // clearly outside; the exact float test below decides the rest
+      if (static_cast<float>(std::sqrt(d2)) < clearance) return true;
     }
   }
   return false;
@@ -191,13 +198,20 @@ KernelStatus ObstacleMask(ConstGridView<float> obst, ConstGridView<float> nav_h,
     const double dh = params.use_height ? std::max(0.0, static_cast<double>(obst(n % w, n / w)) - nav_h(x, y)) : 0.0;
     global_ub = std::min(global_ub, std::sqrt(static_cast<double>(d2(x, y)) * res * res + dh * dh));
   }
+  // Lower bound per point: its planar distance and the height gap to the lowest obstacle anywhere.
+  float lowest = kInfiniteDistance;
+  for (int32_t y = 0; y < h; ++y) {
+    for (int32_t x = 0; x < w; ++x) lowest = std::min(lowest, obst(x, y));
+  }
   const int32_t radius = static_cast<int32_t>(std::ceil(global_ub / res)) + 1;
   s->d3.assign(nav_cells.size(), kInfiniteDistance);
   float best = kInfiniteDistance;
   for (std::size_t i = 0; i < nav_cells.size(); ++i) {
     const int32_t c = nav_cells[i];
     const int32_t x = c % w, y = c / w;
-    if (std::sqrt(static_cast<double>(d2(x, y))) * res > global_ub) continue;
+    const double planar2 = static_cast<double>(d2(x, y)) * res * res;
+    const double gap = params.use_height ? std::max(0.0, static_cast<double>(lowest) - nav_h(x, y)) : 0.0;
+    if (std::sqrt(planar2 + gap * gap) > global_ub * (1 + 1e-9)) continue;
     const float d3 = WindowObstacleDistance(obst, x, y, nav_h(x, y), res, radius, params.use_height);
     s->d3[i] = d3;
     best = std::min(best, d3);
