@@ -1,0 +1,403 @@
+#include "src/eval/evaluator.h"
+
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "src/core/log.h"
+#include "src/core/parallel.h"
+#include "src/core/rng.h"
+#include "src/data/episode_io.h"
+#include "src/nav/navmesh_cache.h"
+#include "src/render/renderer.h"
+#include "src/scene/scene_loader.h"
+
+namespace bn {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// One episode of the run, with where it stands.
+struct RunEpisode {
+  EpisodeSpec spec;
+  std::string error;        // set when it cannot run (then it is written as an error row)
+  std::string scene_path;
+};
+
+// Scenes are loaded on first use and released once no pending or running episode needs them.
+class ScenePool {
+ public:
+  ScenePool(const NavMeshSettings& settings) : settings_(settings) {}
+
+  // The scene, loading it now if needed; an error names the file.
+  Result<const SceneResources*> Acquire(const std::string& scene_id, const std::string& path) {
+    auto it = scenes_.find(scene_id);
+    if (it != scenes_.end()) return static_cast<const SceneResources*>(it->second.get());
+    const auto start = Clock::now();
+    BN_ASSIGN_OR_RETURN(SceneMesh mesh, LoadScene(path));
+    auto resources = std::make_unique<SceneResources>();
+    resources->scene_id = scene_id;
+    resources->mesh = std::make_shared<const SceneMesh>(std::move(mesh));
+    BN_ASSIGN_OR_RETURN(resources->render, RenderScene::Build(resources->mesh));
+    NavMeshCacheInfo info;
+    BN_ASSIGN_OR_RETURN(std::shared_ptr<NavMesh> nav, LoadOrBuildNavMesh(*resources->mesh, settings_, &info));
+    resources->navmesh = std::move(nav);
+    IndexSceneCategories(resources.get());
+    load_seconds_ += SecondsSince(start);
+    const SceneResources* raw = resources.get();
+    scenes_[scene_id] = std::move(resources);
+    return raw;
+  }
+  bool Loaded(const std::string& scene_id) const { return scenes_.count(scene_id) > 0; }
+  void Release(const std::string& scene_id) { scenes_.erase(scene_id); }
+  size_t size() const { return scenes_.size(); }
+  double load_seconds() const { return load_seconds_; }
+
+ private:
+  NavMeshSettings settings_;
+  std::map<std::string, std::unique_ptr<SceneResources>> scenes_;
+  double load_seconds_ = 0;
+};
+
+const char* FailureCause(const EpisodeBatch& b, int slot, const PolicyEpisodeStats& stats) {
+  if (b.metrics[slot].success > 0) return "success";
+  if (b.stop_called[slot]) return "bad_stop";
+  if (!b.target_seen[slot]) return "never_saw_target";
+  // Out of steps: having registered the goal, it was on its way (timeout); otherwise it saw the goal
+  // without ever going for it.
+  return stats.target_detected ? "timeout" : "saw_target_not_reached";
+}
+
+EpisodeRow ErrorRow(const EpisodeSpec& spec, const std::string& error) {
+  EpisodeRow row;
+  row.scene_id = spec.scene_id;
+  row.episode_id = spec.episode_id;
+  row.object_category = spec.object_category;
+  row.failure_cause = "error";
+  row.error = error;
+  return row;
+}
+
+double Finite(double v) { return std::isfinite(v) ? v : -1.0; }
+
+// Stage timers for --profile.
+struct StageTimes {
+  double reset = 0, act = 0, move = 0, sense = 0, map = 0, plan = 0, score = 0, io = 0;
+};
+
+class Progress {
+ public:
+  Progress(bool enabled, double interval_s, int64_t total)
+      : enabled_(enabled), tty_(isatty(STDOUT_FILENO)), interval_s_(interval_s), total_(total) {}
+
+  void Update(const std::vector<EpisodeRow>& rows, int64_t agent_steps, double elapsed_s, bool final = false) {
+    if (!enabled_) return;
+    const double since = SecondsSince(last_);
+    if (!final && since < (tty_ ? 0.5 : interval_s_)) return;
+    last_ = Clock::now();
+    double sr = 0, spl = 0;
+    int64_t ok = 0;
+    for (size_t i = counted_; i < rows.size(); ++i) {
+      if (!rows[i].error) {
+        sr_sum_ += rows[i].success;
+        spl_sum_ += rows[i].spl;
+        ++ok_;
+      }
+    }
+    counted_ = rows.size();
+    ok = ok_;
+    if (ok > 0) {
+      sr = sr_sum_ / static_cast<double>(ok);
+      spl = spl_sum_ / static_cast<double>(ok);
+    }
+    const int64_t done = static_cast<int64_t>(rows.size());
+    const double steps_per_s = elapsed_s > 0 ? static_cast<double>(agent_steps) / elapsed_s : 0;
+    const double rate = elapsed_s > 0 ? static_cast<double>(done - resumed_) / elapsed_s : 0;
+    const double eta = rate > 0 ? static_cast<double>(total_ - done) / rate : 0;
+    char line[256];
+    std::snprintf(line, sizeof(line), "episodes %lld/%lld  SR %.3f  SPL %.3f  %.0f agent-steps/s  ETA %.0f s",
+                  static_cast<long long>(done), static_cast<long long>(total_), sr, spl, steps_per_s, eta);
+    if (tty_) {
+      std::printf("\r%-90s", line);
+      if (final) std::printf("\n");
+    } else {
+      std::printf("%s\n", line);
+    }
+    std::fflush(stdout);
+  }
+  void SetResumed(int64_t n) { resumed_ = n; }
+
+ private:
+  bool enabled_, tty_;
+  double interval_s_;
+  int64_t total_;
+  int64_t resumed_ = 0;
+  Clock::time_point last_ = Clock::now() - std::chrono::hours(1);
+  size_t counted_ = 0;
+  double sr_sum_ = 0, spl_sum_ = 0;
+  int64_t ok_ = 0;
+};
+
+}  // namespace
+
+Result<EvalResult> RunEvaluation(const EvalOptions& options) {
+  const auto run_start = Clock::now();
+  if (options.batch <= 0) return InvalidArgument("--batch must be positive (got " + std::to_string(options.batch) + ")");
+  if (options.threads < 0) return InvalidArgument("--threads must be >= 0 (got " + std::to_string(options.threads) + ")");
+  if (!options.make_policy) return InvalidArgument("no policy given");
+  ThreadLimit thread_limit(options.threads);
+
+  BN_ASSIGN_OR_RETURN(Dataset dataset, LoadDataset(options.split_file));
+  const std::vector<std::string> problems = ValidateEpisodes(dataset);
+
+  // The episodes of this run: the first N in file order (scene by scene, as the code iterates).
+  const size_t count = options.max_episodes < 0
+                           ? dataset.episodes.size()
+                           : std::min(dataset.episodes.size(), static_cast<size_t>(options.max_episodes));
+  std::vector<RunEpisode> episodes(count);
+  for (size_t i = 0; i < count; ++i) {
+    const Episode& e = dataset.episodes[i];
+    RunEpisode& r = episodes[i];
+    r.spec.scene_id = e.scene_id;
+    r.spec.episode_id = e.HabitatEpisodeId();
+    r.spec.object_category = e.object_category;
+    r.spec.key = HashString(e.scene_id + "/" + r.spec.episode_id);
+    r.spec.start = AgentPose{ToVec3f(e.start_position), static_cast<float>(e.start_yaw_rad)};
+    r.scene_path = ResolveScenePath(e.scene_id, options.scenes_dir);
+    r.error = problems[i];
+    if (!r.error.empty()) continue;
+    if (const int64_t* id = dataset.category_to_task_category_id.Find(e.object_category)) {
+      r.spec.object_goal = static_cast<int32_t>(*id);
+    }
+    r.spec.view_points = EpisodeViewPointPositions(dataset, e);
+    if (const auto* goals = EpisodeGoals(dataset, e)) {
+      for (const auto& g : *goals) r.spec.goal_object_ids.push_back(static_cast<int32_t>(g.object_id));
+    }
+  }
+
+  BN_ASSIGN_OR_RETURN(EpisodeLog log, EpisodeLog::Open(options.out_dir, options.resume));
+  std::vector<size_t> pending;  // indices into episodes, in file order
+  int64_t resumed = 0;
+  for (size_t i = 0; i < count; ++i) {
+    if (log.Contains(episodes[i].spec.scene_id, episodes[i].spec.episode_id)) {
+      ++resumed;
+    } else {
+      pending.push_back(i);
+    }
+  }
+
+  BN_ASSIGN_OR_RETURN(std::unique_ptr<BatchSimulator> sim, BatchSimulator::Create(options.sim, options.batch));
+  BN_ASSIGN_OR_RETURN(std::unique_ptr<Policy> policy, options.make_policy(options.batch));
+  ScenePool pool(options.navmesh);
+  std::map<std::string, int64_t> scene_uses;  // pending + running episodes per scene
+  for (size_t i : pending) scene_uses[episodes[i].spec.scene_id]++;
+
+  const int slots = options.batch;
+  std::vector<int64_t> slot_episode(static_cast<size_t>(slots), -1);
+  std::vector<Clock::time_point> slot_start(static_cast<size_t>(slots));
+  std::vector<Action> actions(static_cast<size_t>(slots), Action::kStop);
+  StageTimes times;
+  Progress progress(options.progress, options.progress_interval_s, static_cast<int64_t>(count));
+  progress.SetResumed(resumed);
+  int64_t agent_steps = 0;
+  size_t next_pending = 0;  // pending[next_pending..] are not started; started ones are marked
+  std::vector<uint8_t> started(pending.size(), 0);
+  size_t remaining = pending.size();
+
+  auto finish_use = [&](const std::string& scene_id) {
+    if (--scene_uses[scene_id] == 0) pool.Release(scene_id);
+  };
+  auto append = [&](const EpisodeRow& row) -> Status {
+    const auto t = Clock::now();
+    Status s = log.Append(row);
+    times.io += SecondsSince(t);
+    return s;
+  };
+
+  while (remaining > 0 || std::any_of(slot_episode.begin(), slot_episode.end(), [](int64_t e) { return e >= 0; })) {
+    // Refill free slots, preferring episodes whose scene is loaded (in file order), then the next in file order.
+    const auto reset_start = Clock::now();
+    std::vector<int> reset_slots;
+    std::vector<const EpisodeSpec*> reset_specs;
+    std::vector<const SceneResources*> reset_scenes;
+    for (int s = 0; s < slots && remaining > 0; ++s) {
+      if (slot_episode[s] >= 0) continue;
+      while (next_pending < pending.size() && started[next_pending]) ++next_pending;
+      size_t pick = pending.size();
+      for (size_t k = next_pending; k < pending.size(); ++k) {
+        if (!started[k] && pool.Loaded(episodes[pending[k]].spec.scene_id)) {
+          pick = k;
+          break;
+        }
+      }
+      if (pick == pending.size()) pick = next_pending;
+      if (pick >= pending.size()) break;
+      started[pick] = 1;
+      --remaining;
+      RunEpisode& episode = episodes[pending[pick]];
+      if (!episode.error.empty()) {
+        BN_RETURN_IF_ERROR(append(ErrorRow(episode.spec, episode.error)));
+        finish_use(episode.spec.scene_id);
+        --s;  // the slot is still free
+        continue;
+      }
+      auto scene = pool.Acquire(episode.spec.scene_id, episode.scene_path);
+      if (!scene.ok()) {
+        episode.error = "scene " + episode.scene_path + ": " + scene.status().message();
+        LogWarning(episode.error);
+        BN_RETURN_IF_ERROR(append(ErrorRow(episode.spec, episode.error)));
+        finish_use(episode.spec.scene_id);
+        --s;
+        continue;
+      }
+      slot_episode[s] = static_cast<int64_t>(pending[pick]);
+      reset_slots.push_back(s);
+      reset_specs.push_back(&episode.spec);
+      reset_scenes.push_back(*scene);
+    }
+    if (!reset_slots.empty()) {
+      const std::vector<Status> status = sim->Reset(reset_slots, reset_specs, reset_scenes);
+      for (size_t i = 0; i < reset_slots.size(); ++i) {
+        const int s = reset_slots[i];
+        if (!status[i].ok()) {
+          BN_RETURN_IF_ERROR(append(ErrorRow(*reset_specs[i], status[i].message())));
+          finish_use(reset_specs[i]->scene_id);
+          slot_episode[s] = -1;
+          continue;
+        }
+        policy->Reset(s, *sim);
+        slot_start[s] = Clock::now();
+      }
+    }
+    times.reset += SecondsSince(reset_start);
+
+    // One step: act, move, sense, map, plan, score.
+    auto t = Clock::now();
+    policy->Act(*sim, actions.data());
+    times.act += SecondsSince(t);
+    t = Clock::now();
+    for (int s = 0; s < slots; ++s) {
+      if (sim->Running(s) && !policy->Frozen(s)) ++agent_steps;
+    }
+    sim->Move(actions.data(), [&](int s) { return policy->Frozen(s); });
+    times.move += SecondsSince(t);
+    t = Clock::now();
+    sim->Sense();
+    times.sense += SecondsSince(t);
+    t = Clock::now();
+    policy->Map(*sim);
+    times.map += SecondsSince(t);
+    t = Clock::now();
+    policy->Plan(*sim);
+    times.plan += SecondsSince(t);
+    t = Clock::now();
+    sim->Score();
+    times.score += SecondsSince(t);
+
+    for (int s : sim->finished()) {
+      const EpisodeBatch& b = sim->batch();
+      const RunEpisode& episode = episodes[static_cast<size_t>(slot_episode[s])];
+      const PolicyEpisodeStats stats = policy->Stats(s);
+      EpisodeRow row;
+      row.scene_id = episode.spec.scene_id;
+      row.episode_id = episode.spec.episode_id;
+      row.object_category = episode.spec.object_category;
+      row.success = b.metrics[s].success;
+      row.spl = b.metrics[s].spl;
+      row.soft_spl = b.metrics[s].soft_spl;
+      row.aspl = b.metrics[s].aspl;
+      row.steps = b.steps[s];
+      row.path_length_m = b.path_length_m[s];
+      row.geodesic_m = b.start_distance_m[s];
+      row.optimal_actions = b.optimal_actions[s];
+      row.distance_to_goal_m = Finite(b.distance_to_goal_m[s]);
+      row.failure_cause = FailureCause(b, s, stats);
+      row.plans = stats.plans;
+      row.empty_avm_plans = stats.empty_avm_plans;
+      row.api_calls = stats.api_calls;
+      row.prompt_tokens = stats.prompt_tokens;
+      row.completion_tokens = stats.completion_tokens;
+      row.cost_usd = stats.cost_usd;
+      row.llm_fallbacks = stats.llm_fallbacks;
+      row.llm_retries = stats.llm_retries;
+      row.llm_wait_s = stats.llm_wait_s;
+      row.wall_s = SecondsSince(slot_start[s]);
+      BN_RETURN_IF_ERROR(append(row));
+      sim->Release(s);
+      slot_episode[s] = -1;
+      finish_use(episode.spec.scene_id);
+    }
+    progress.Update(log.rows(), agent_steps, SecondsSince(run_start));
+  }
+  const double wall_s = SecondsSince(run_start);
+  progress.Update(log.rows(), agent_steps, wall_s, /*final=*/true);
+
+  EvalResult result;
+  result.summary = Summarize(log.rows(), wall_s);
+  result.summary.agent_steps = agent_steps;  // this invocation's steps over this invocation's time
+  result.summary.steps_per_s = wall_s > 0 ? static_cast<double>(agent_steps) / wall_s : 0;
+  result.privileged_controller = policy->privileged();
+  result.table = FormatResultsTable(options.method, result.summary, result.privileged_controller);
+  result.episodes_path = (std::filesystem::path(options.out_dir) / "episodes.jsonl").string();
+  result.summary_path = (std::filesystem::path(options.out_dir) / "summary.json").string();
+
+  nlohmann::ordered_json j;
+  const RunSummary& s = result.summary;
+  j["method"] = options.method;
+  j["episodes"] = s.episodes;
+  j["success_rate"] = s.success_rate;
+  j["spl"] = s.spl;
+  j["soft_spl"] = s.soft_spl;
+  j["aspl"] = s.aspl;
+  j["mean_steps"] = s.mean_steps;
+  j["api_calls"] = s.api_calls;
+  j["prompt_tokens"] = s.prompt_tokens;
+  j["completion_tokens"] = s.completion_tokens;
+  j["cost_usd"] = s.cost_usd;
+  j["wall_s"] = s.wall_s;
+  j["agent_steps"] = s.agent_steps;
+  j["steps_per_s"] = s.steps_per_s;
+  j["empty_avm_rate"] = s.empty_avm_rate;
+  j["errors"] = s.errors;
+  j["privileged_controller"] = result.privileged_controller;
+  j["resumed_episodes"] = resumed;
+  j["threads"] = options.threads;
+  j["batch"] = options.batch;
+  j["git_revision"] = GitRevision();
+  j["config"] = nlohmann::ordered_json::parse(options.resolved_config_json, nullptr, false);
+  if (options.profile) {
+    nlohmann::ordered_json p;
+    p["scene_load_s"] = pool.load_seconds();
+    p["reset_s"] = times.reset;
+    p["act_s"] = times.act;
+    p["move_s"] = times.move;
+    p["sense_s"] = times.sense;
+    p["map_s"] = times.map;
+    p["plan_s"] = times.plan;
+    p["score_s"] = times.score;
+    p["io_s"] = times.io;
+    j["profile"] = p;
+    char buf[512];
+    std::snprintf(buf, sizeof(buf),
+                  "profile (s): scene load %.2f | reset %.2f (incl. loads) | act %.2f | move %.2f | sense %.2f | "
+                  "map %.2f | plan %.2f | score %.2f | io %.2f\n",
+                  pool.load_seconds(), times.reset, times.act, times.move, times.sense, times.map, times.plan,
+                  times.score, times.io);
+    result.table += buf;
+  }
+  std::ofstream out(result.summary_path);
+  out << j.dump(2) << "\n";
+  if (!out) return IoError("cannot write " + result.summary_path);
+  return result;
+}
+
+}  // namespace bn

@@ -1,0 +1,47 @@
+#pragma once
+// `batchnav eval`: dataset -> episode specs -> a lockstep batch with slots refilled as episodes end ->
+// episodes.jsonl (appended per episode), summary.json and the printed table (ARCHITECTURE §3).
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "src/core/status.h"
+#include "src/eval/results.h"
+#include "src/nav/navmesh_settings.h"
+#include "src/sim/batch_simulator.h"
+#include "src/sim/policy.h"
+
+namespace bn {
+
+struct EvalOptions {
+  std::string method = "fpe";        // the name in the table
+  std::string split_file;            // ObjectNav-v1 split file
+  std::string scenes_dir;            // scene_id is resolved against it (habitat-lab's rule)
+  int64_t max_episodes = -1;         // the first N in file order, -1 = all
+  int threads = 0;                   // 0 = all cores
+  int batch = 32;                    // episode slots in flight
+  std::string out_dir;               // results directory
+  bool resume = false;
+  bool profile = false;              // time per stage in the summary and on stdout
+  bool progress = true;              // live progress line (periodic lines when stdout is not a terminal)
+  double progress_interval_s = 10;   // for non-terminal output
+  SimConfig sim;
+  NavMeshSettings navmesh;
+  std::string resolved_config_json = "{}";  // recorded in summary.json
+  // Builds the policy for `num_slots` slots.
+  std::function<Result<std::unique_ptr<Policy>>(int num_slots)> make_policy;
+};
+
+struct EvalResult {
+  RunSummary summary;
+  bool privileged_controller = false;
+  std::string table;   // the printed results table
+  std::string summary_path, episodes_path;
+};
+
+// Fatal input (missing split file, unreadable output dir, bad options) is an error Status; per-episode
+// problems (start off the navmesh, unreachable goal, a scene that does not load) become error rows.
+Result<EvalResult> RunEvaluation(const EvalOptions& options);
+
+}  // namespace bn

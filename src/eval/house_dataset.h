@@ -1,0 +1,43 @@
+#pragma once
+// `batchnav gen-houses`: a complete synthetic dataset in the HM3D layout of ARCHITECTURE §4 —
+// scenes/<id>/{<id>.glb, <id>.semantic.glb, <id>.semantic.txt, <id>.navmesh}, episodes/<split>/<split>.json.gz
+// + content/<id>.json.gz, and a README.md saying the data is synthetic.
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "src/core/status.h"
+#include "src/eval/episode_generator.h"
+#include "src/nav/navmesh_settings.h"
+
+namespace bn {
+
+struct HouseDatasetConfig {
+  std::string out_dir;
+  int scenes = 20;
+  int episodes_per_scene = 100;
+  uint64_t seed = 0;
+  std::string split = "val";
+  std::string house_config_path;  // configs/house_rooms.yaml
+  NavMeshSettings navmesh;        // the ObjectNav agent's
+  EpisodeGenConfig episodes;      // episodes and seed are set per house from the fields above
+};
+
+// Houses are generated in parallel; the output depends on the seed only. `progress` (optional) is called
+// from the calling thread after each house with (houses done, total).
+Status GenerateHouseDataset(const HouseDatasetConfig& config,
+                            const std::function<void(int done, int total, const std::string& line)>& progress = {});
+
+// Episodes for one scene file (`batchnav gen-episodes`): writes <out_dir>/<split>.json.gz and
+// <out_dir>/content/<scene>.json.gz, scene_id = the scene path as given.
+struct SceneEpisodesConfig {
+  std::string scene_path;
+  std::string semantics_path;  // "" = auto-detect beside the scene
+  std::string out_dir;
+  std::string split = "val";
+  NavMeshSettings navmesh;
+  EpisodeGenConfig episodes;
+};
+Status GenerateSceneEpisodes(const SceneEpisodesConfig& config, std::string* summary = nullptr);
+
+}  // namespace bn

@@ -1,0 +1,207 @@
+#include "src/eval/results.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace bn {
+
+using nlohmann::ordered_json;
+
+std::string EpisodeRowToJson(const EpisodeRow& r) {
+  ordered_json j;
+  j["scene_id"] = r.scene_id;
+  j["episode_id"] = r.episode_id;
+  j["object_category"] = r.object_category;
+  j["success"] = r.success;
+  j["spl"] = r.spl;
+  j["soft_spl"] = r.soft_spl;
+  j["aspl"] = r.aspl;
+  j["steps"] = r.steps;
+  j["path_length_m"] = r.path_length_m;
+  j["geodesic_m"] = r.geodesic_m;
+  j["optimal_actions"] = r.optimal_actions;
+  j["distance_to_goal_m"] = r.distance_to_goal_m;
+  j["failure_cause"] = r.failure_cause;
+  j["plans"] = r.plans;
+  j["empty_avm_plans"] = r.empty_avm_plans;
+  j["api_calls"] = r.api_calls;
+  j["prompt_tokens"] = r.prompt_tokens;
+  j["completion_tokens"] = r.completion_tokens;
+  j["cost_usd"] = r.cost_usd;
+  j["llm_fallbacks"] = r.llm_fallbacks;
+  j["llm_retries"] = r.llm_retries;
+  j["llm_wait_s"] = r.llm_wait_s;
+  j["wall_s"] = r.wall_s;
+  j["error"] = r.error ? ordered_json(*r.error) : ordered_json(nullptr);
+  // Non-finite distances (unreachable goals) are not valid JSON numbers: nlohmann writes them as null.
+  return j.dump();
+}
+
+namespace {
+double NumberOr(const ordered_json& j, const char* key, double fallback) {
+  auto it = j.find(key);
+  return (it != j.end() && it->is_number()) ? it->get<double>() : fallback;
+}
+int64_t IntOr(const ordered_json& j, const char* key, int64_t fallback) {
+  auto it = j.find(key);
+  return (it != j.end() && it->is_number()) ? it->get<int64_t>() : fallback;
+}
+}  // namespace
+
+Result<EpisodeRow> EpisodeRowFromJson(const std::string& line) {
+  ordered_json j = ordered_json::parse(line, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object()) return ParseError("not a JSON object");
+  if (!j.contains("scene_id") || !j["scene_id"].is_string() || !j.contains("episode_id") ||
+      !j["episode_id"].is_string()) {
+    return ParseError("missing scene_id or episode_id");
+  }
+  EpisodeRow r;
+  r.scene_id = j["scene_id"].get<std::string>();
+  r.episode_id = j["episode_id"].get<std::string>();
+  if (j.contains("object_category") && j["object_category"].is_string()) r.object_category = j["object_category"];
+  r.success = NumberOr(j, "success", 0);
+  r.spl = NumberOr(j, "spl", 0);
+  r.soft_spl = NumberOr(j, "soft_spl", 0);
+  r.aspl = NumberOr(j, "aspl", 0);
+  r.steps = IntOr(j, "steps", 0);
+  r.path_length_m = NumberOr(j, "path_length_m", 0);
+  r.geodesic_m = NumberOr(j, "geodesic_m", 0);
+  r.optimal_actions = IntOr(j, "optimal_actions", -1);
+  r.distance_to_goal_m = NumberOr(j, "distance_to_goal_m", 0);
+  if (j.contains("failure_cause") && j["failure_cause"].is_string()) r.failure_cause = j["failure_cause"];
+  r.plans = IntOr(j, "plans", 0);
+  r.empty_avm_plans = IntOr(j, "empty_avm_plans", 0);
+  r.api_calls = IntOr(j, "api_calls", 0);
+  r.prompt_tokens = IntOr(j, "prompt_tokens", 0);
+  r.completion_tokens = IntOr(j, "completion_tokens", 0);
+  r.cost_usd = NumberOr(j, "cost_usd", 0);
+  r.llm_fallbacks = IntOr(j, "llm_fallbacks", 0);
+  r.llm_retries = IntOr(j, "llm_retries", 0);
+  r.llm_wait_s = NumberOr(j, "llm_wait_s", 0);
+  r.wall_s = NumberOr(j, "wall_s", 0);
+  if (j.contains("error") && j["error"].is_string()) r.error = j["error"].get<std::string>();
+  return r;
+}
+
+Result<EpisodeLog> EpisodeLog::Open(const std::string& dir, bool resume) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return IoError("cannot create output directory " + dir + ": " + ec.message());
+  EpisodeLog log;
+  log.path_ = (std::filesystem::path(dir) / "episodes.jsonl").string();
+  std::string kept;  // the complete lines, rewritten so that a torn last line disappears
+  if (resume) {
+    std::ifstream in(log.path_);
+    std::string line;
+    int line_number = 0;
+    while (std::getline(in, line)) {
+      ++line_number;
+      if (line.empty()) continue;
+      auto row = EpisodeRowFromJson(line);
+      if (!row.ok()) {
+        if (in.peek() == EOF) break;  // a line torn by a crash: that episode runs again
+        return ParseError(log.path_ + ":" + std::to_string(line_number) + ": " + row.status().message());
+      }
+      if (log.done_.insert(row->Key()).second) {
+        log.rows_.push_back(*row);
+        kept += line + "\n";
+      }
+    }
+  }
+  log.file_ = std::fopen(log.path_.c_str(), "wb");
+  if (!log.file_) return IoError("cannot write " + log.path_ + ": " + std::strerror(errno));
+  if (!kept.empty() && (std::fwrite(kept.data(), 1, kept.size(), log.file_) != kept.size() || std::fflush(log.file_))) {
+    return IoError("cannot write " + log.path_);
+  }
+  return log;
+}
+
+EpisodeLog::EpisodeLog(EpisodeLog&& o) noexcept
+    : path_(std::move(o.path_)), file_(o.file_), rows_(std::move(o.rows_)), done_(std::move(o.done_)) {
+  o.file_ = nullptr;
+}
+
+EpisodeLog& EpisodeLog::operator=(EpisodeLog&& o) noexcept {
+  if (this != &o) {
+    if (file_) std::fclose(file_);
+    path_ = std::move(o.path_);
+    file_ = o.file_;
+    rows_ = std::move(o.rows_);
+    done_ = std::move(o.done_);
+    o.file_ = nullptr;
+  }
+  return *this;
+}
+
+EpisodeLog::~EpisodeLog() {
+  if (file_) std::fclose(file_);
+}
+
+Status EpisodeLog::Append(const EpisodeRow& row) {
+  const std::string line = EpisodeRowToJson(row) + "\n";
+  if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0) {
+    return IoError("cannot append to " + path_ + ": " + std::strerror(errno));
+  }
+  done_.insert(row.Key());
+  rows_.push_back(row);
+  return Status::Ok();
+}
+
+RunSummary Summarize(const std::vector<EpisodeRow>& rows, double wall_s) {
+  RunSummary s;
+  s.wall_s = wall_s;
+  for (const auto& r : rows) {
+    s.api_calls += r.api_calls;
+    s.prompt_tokens += r.prompt_tokens;
+    s.completion_tokens += r.completion_tokens;
+    s.cost_usd += r.cost_usd;
+    s.agent_steps += r.steps;
+    s.plans += r.plans;
+    s.empty_avm_plans += r.empty_avm_plans;
+    if (r.error) {
+      ++s.errors;
+      continue;
+    }
+    ++s.episodes;
+    s.success_rate += r.success;
+    s.spl += r.spl;
+    s.soft_spl += r.soft_spl;
+    s.aspl += r.aspl;
+    s.mean_steps += static_cast<double>(r.steps);
+  }
+  if (s.episodes > 0) {
+    const double n = static_cast<double>(s.episodes);
+    s.success_rate /= n;
+    s.spl /= n;
+    s.soft_spl /= n;
+    s.aspl /= n;
+    s.mean_steps /= n;
+  }
+  s.steps_per_s = wall_s > 0 ? static_cast<double>(s.agent_steps) / wall_s : 0;
+  s.empty_avm_rate = s.plans > 0 ? static_cast<double>(s.empty_avm_plans) / static_cast<double>(s.plans) : 0;
+  return s;
+}
+
+std::string FormatResultsTable(const std::string& method, const RunSummary& s, bool privileged_controller) {
+  char buf[1024];
+  std::ostringstream out;
+  out << "| Method | Episodes | Errors | SR (%) | SPL (%) | SoftSPL (%) | ASPL (%) | Empty AVM (%) | API calls | Cost (USD) | Runtime |\n";
+  out << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  const double minutes = s.wall_s / 60.0;
+  std::snprintf(buf, sizeof(buf), "| %s%s | %lld | %lld | %.1f | %.1f | %.1f | %.1f | %.1f | %lld | %.2f | %.1f min |\n",
+                method.c_str(), privileged_controller ? " (GT follower)" : "", static_cast<long long>(s.episodes),
+                static_cast<long long>(s.errors), 100 * s.success_rate, 100 * s.spl, 100 * s.soft_spl, 100 * s.aspl,
+                100 * s.empty_avm_rate, static_cast<long long>(s.api_calls), s.cost_usd, minutes);
+  out << buf;
+  std::snprintf(buf, sizeof(buf), "agent steps: %lld (%.0f steps/s), mean steps per episode: %.1f\n",
+                static_cast<long long>(s.agent_steps), s.steps_per_s, s.mean_steps);
+  out << buf;
+  return out.str();
+}
+
+}  // namespace bn

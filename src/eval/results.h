@@ -1,0 +1,84 @@
+#pragma once
+// Result files of `batchnav eval` (ARCHITECTURE §3): episodes.jsonl appended and flushed per episode,
+// summary.json at the end, and the printed table in the layout of the paper's Tables 1-2.
+#include <cstdint>
+#include <cstdio>
+#include <optional>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "src/core/status.h"
+
+namespace bn {
+
+// One finished (or failed) episode. Field names are the jsonl keys.
+struct EpisodeRow {
+  std::string scene_id;
+  std::string episode_id;
+  std::string object_category;
+  double success = 0, spl = 0, soft_spl = 0, aspl = 0;
+  int64_t steps = 0;
+  double path_length_m = 0;
+  double geodesic_m = 0;           // d0 recomputed at reset
+  int64_t optimal_actions = -1;    // greedy-follower actions incl. STOP, -1 unknown
+  double distance_to_goal_m = 0;   // at the end of the episode
+  std::string failure_cause;       // success | timeout | bad_stop | never_saw_target | saw_target_not_reached | error
+  int64_t plans = 0, empty_avm_plans = 0;
+  int64_t api_calls = 0, prompt_tokens = 0, completion_tokens = 0;
+  double cost_usd = 0;
+  int64_t llm_fallbacks = 0, llm_retries = 0;
+  double llm_wait_s = 0;
+  double wall_s = 0;               // timing: the only field allowed to differ between identical runs
+  std::optional<std::string> error;  // null unless the episode failed
+
+  // Key identifying the episode across runs (for --resume).
+  std::pair<std::string, std::string> Key() const { return {scene_id, episode_id}; }
+};
+
+std::string EpisodeRowToJson(const EpisodeRow& row);
+Result<EpisodeRow> EpisodeRowFromJson(const std::string& line);
+
+// Appends rows to <dir>/episodes.jsonl, flushing each one, so a crash or Ctrl-C loses nothing.
+class EpisodeLog {
+ public:
+  // resume=false truncates an existing file; resume=true reads it (a torn last line is dropped and rewritten).
+  static Result<EpisodeLog> Open(const std::string& dir, bool resume);
+  EpisodeLog(EpisodeLog&& other) noexcept;
+  EpisodeLog& operator=(EpisodeLog&& other) noexcept;
+  ~EpisodeLog();
+
+  const std::vector<EpisodeRow>& rows() const { return rows_; }
+  bool Contains(const std::string& scene_id, const std::string& episode_id) const {
+    return done_.count({scene_id, episode_id}) > 0;
+  }
+  Status Append(const EpisodeRow& row);
+
+ private:
+  EpisodeLog() = default;
+  std::string path_;
+  std::FILE* file_ = nullptr;
+  std::vector<EpisodeRow> rows_;
+  std::set<std::pair<std::string, std::string>> done_;
+};
+
+struct RunSummary {
+  int64_t episodes = 0, errors = 0;
+  double success_rate = 0, spl = 0, soft_spl = 0, aspl = 0, mean_steps = 0;
+  int64_t api_calls = 0, prompt_tokens = 0, completion_tokens = 0;
+  double cost_usd = 0;
+  double wall_s = 0;                // wall time of the run (this invocation plus resumed parts)
+  int64_t agent_steps = 0;
+  double steps_per_s = 0;
+  int64_t plans = 0, empty_avm_plans = 0;
+  double empty_avm_rate = 0;        // empty_avm_plans / plans over all episodes
+};
+
+// Means over the rows without error; errors are counted. wall_s is the run's wall time.
+RunSummary Summarize(const std::vector<EpisodeRow>& rows, double wall_s);
+
+// The paper's Table 1-2 layout: method, SR, SPL, ASPL, cost, runtime (plus episodes and errors).
+std::string FormatResultsTable(const std::string& method, const RunSummary& summary, bool privileged_controller);
+
+}  // namespace bn

@@ -1,0 +1,53 @@
+#pragma once
+// A built-in policy drives every slot of a BatchSimulator. It keeps its own per-slot state (struct of
+// arrays) and runs in the stages of ARCHITECTURE §1: act before the simulator moves, map and plan after it
+// senses. Every stage is a parallel loop over slots inside the policy; nothing is shared between slots.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "src/core/agent.h"
+#include "src/core/status.h"
+
+namespace bn {
+
+class BatchSimulator;
+
+// Per-episode counters that end up in the episode's result row.
+struct PolicyEpisodeStats {
+  int64_t plans = 0;
+  int64_t empty_avm_plans = 0;     // plans whose action value map was empty, counted as the code counts them
+  bool target_detected = false;    // the policy registered the goal (e.g. FPE switched to approach)
+  int64_t api_calls = 0, prompt_tokens = 0, completion_tokens = 0;
+  double cost_usd = 0;
+  int64_t llm_fallbacks = 0, llm_retries = 0;
+  double llm_wait_s = 0;
+};
+
+class Policy {
+ public:
+  virtual ~Policy() = default;
+  virtual std::string name() const = 0;
+  // True when the policy uses ground truth beyond its observations (e.g. the navmesh follower).
+  virtual bool privileged() const = 0;
+  // The simulator just reset `slot` successfully.
+  virtual void Reset(int slot, const BatchSimulator& sim) = 0;
+  // act: actions[s] for every running slot s that is not frozen.
+  virtual void Act(const BatchSimulator& sim, Action* actions) = 0;
+  // map and plan: after the simulator sensed; only running slots.
+  virtual void Map(const BatchSimulator& sim) {}
+  virtual void Plan(const BatchSimulator& sim) {}
+  // A frozen slot waits (e.g. for an LLM reply) and takes no step.
+  virtual bool Frozen(int slot) const { return false; }
+  virtual PolicyEpisodeStats Stats(int slot) const = 0;
+};
+
+// The ground-truth upper bound: habitat's greedy geodesic follower to the nearest goal view point, STOP
+// inside the success radius. Privileged.
+std::unique_ptr<Policy> MakeOraclePolicy(int num_slots);
+// The lower bound: uniform random actions (STOP included), from a counter-based stream keyed by
+// (seed, episode, step).
+std::unique_ptr<Policy> MakeRandomPolicy(int num_slots, uint64_t seed);
+
+}  // namespace bn
