@@ -12,7 +12,8 @@
 //    voxel means (an offset of at most half a cell, 0.025 m, per axis).
 //  * Obstacles: the seed's obstacle cloud is the accumulated scene restricted to -0.7 < h < 0.8. We keep
 //    the *lowest* obstacle height per column (the value its 3-D clearance test needs, see value_maps.h).
-//    Bands are applied to the raw frame points, not to the re-averaged voxel means.
+//    Bands are applied to each frame's 0.05 m voxel means (VoxelDownsample), not to the scene voxels
+//    re-averaged across frames.
 //  * Navigable: the seed's navigable cloud is the union over frames of the 0.2 m voxel means of the ray
 //    samples, re-voxelised at 0.05 m. We do the per-frame 0.2 m voxel means exactly (origin-aligned 3-D
 //    voxels) and mark the fine column of each mean, keeping the running mean of their heights.
