@@ -408,7 +408,9 @@ std::string CooccurrenceBackend::AnswerShf(const ShfPrompt& prompt, double tempe
     std::iota(order.begin(), order.end(), 0);
     std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return (*wg)[a] > (*wg)[b]; });
     const std::string r1 = table_.RoomDisplayName(static_cast<int>(order[0]));
-    reasoning += Article(prompt.goal) + " " + prompt.goal + " is typically located in " + Article(r1) + " " + r1;
+    std::string sentence = Article(prompt.goal);
+    sentence[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(sentence[0])));
+    reasoning += sentence + " " + prompt.goal + " is typically located in " + Article(r1) + " " + r1;
     if (order.size() > 1 && (*wg)[order[1]] > 0.3) {
       const std::string r2 = table_.RoomDisplayName(static_cast<int>(order[1]));
       reasoning += " or " + Article(r2) + " " + r2;

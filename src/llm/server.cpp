@@ -7,6 +7,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdlib>
+#include <filesystem>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -44,6 +45,10 @@ int64_t LocalTokenCount(std::string_view text) {
 }
 
 namespace {
+
+// With a charset parameter httplib does not compress the body: brotli/gzip on loopback costs more
+// CPU than the whole request otherwise.
+constexpr const char* kJsonType = "application/json; charset=utf-8";
 
 // Length of the prefix of `text` holding its first `max_tokens` tokens under LocalTokenCount.
 size_t TokenPrefixLength(std::string_view text, int64_t max_tokens) {
@@ -217,39 +222,39 @@ struct LlmServer::Impl {
                                     " in organization org-batchnav on requests per min (RPM): Limit 60, Used 60, "
                                     "Requested 1. Please try again in 1s.",
                                     "requests", "rate_limit_exceeded").dump(),
-                      "application/json");
+                      kJsonType);
     } else if (fault == "quota") {
       res.status = 429;
       res.set_content(ErrorJson("You exceeded your current quota, please check your plan and billing details.",
                                 "insufficient_quota", "insufficient_quota").dump(),
-                      "application/json");
+                      kJsonType);
     } else if (fault == "500") {
       res.status = 500;
       res.set_content(ErrorJson("The server had an error while processing your request. Sorry about that!",
                                 "server_error", "").dump(),
-                      "application/json");
+                      kJsonType);
     } else if (fault == "503") {
       RetryHeaders(req, res);
       res.status = 503;
       res.set_content(ErrorJson("The engine is currently overloaded, please try again later.", "server_error", "").dump(),
-                      "application/json");
+                      kJsonType);
     } else if (fault == "400") {
       res.status = 400;
       res.set_content(ErrorJson("Invalid request (injected by X-Batchnav-Fault).", "invalid_request_error", "").dump(),
-                      "application/json");
+                      kJsonType);
     } else if (fault == "malformed") {
       res.status = 200;
       res.set_content("{\"id\":\"chatcmpl-broken\",\"object\":\"chat.completion\",\"choices\":[{\"index\":0,"
                       "\"message\":{\"role\":\"assistant\",\"content\":\"Reasoning: the answer is",
-                      "application/json");
+                      kJsonType);
     } else if (fault == "hang") {
       SleepMs(options.hang_max_ms);
       res.status = 504;
-      res.set_content(ErrorJson("Gateway timeout (injected hang).", "server_error", "").dump(), "application/json");
+      res.set_content(ErrorJson("Gateway timeout (injected hang).", "server_error", "").dump(), kJsonType);
     } else {
       res.status = 400;
       res.set_content(ErrorJson("unknown X-Batchnav-Fault kind '" + fault + "'", "invalid_request_error", "").dump(),
-                      "application/json");
+                      kJsonType);
     }
   }
 
@@ -265,7 +270,7 @@ struct LlmServer::Impl {
     // Like OpenAI, the message quotes the key it received: clients must keep it out of their logs.
     res.set_content(ErrorJson("Incorrect API key provided: " + given + ". You can find your API key in your settings.",
                               "invalid_request_error", "invalid_api_key").dump(),
-                    "application/json");
+                    kJsonType);
     return false;
   }
 
@@ -274,7 +279,7 @@ struct LlmServer::Impl {
     if (options.max_requests > 0 && arrival >= options.max_requests) {
       res.status = 503;
       res.set_content(ErrorJson("server is shutting down (--max-requests reached)", "server_error", "").dump(),
-                      "application/json");
+                      kJsonType);
       return;
     }
     struct CountOnExit {
@@ -294,7 +299,7 @@ struct LlmServer::Impl {
     if (req.has_header("X-Batchnav-Latency-Ms")) latency += std::atof(req.get_header_value("X-Batchnav-Latency-Ms").c_str());
     if (latency > 0 && !SleepMs(latency)) {
       res.status = 503;
-      res.set_content(ErrorJson("server is stopping", "server_error", "").dump(), "application/json");
+      res.set_content(ErrorJson("server is stopping", "server_error", "").dump(), kJsonType);
       return;
     }
     const std::string fault = ChooseFault(req, arrival);
@@ -306,7 +311,7 @@ struct LlmServer::Impl {
     json body = json::parse(req.body, nullptr, false);
     auto bad = [&](const std::string& message) {
       res.status = 400;
-      res.set_content(ErrorJson(message, "invalid_request_error", "").dump(), "application/json");
+      res.set_content(ErrorJson(message, "invalid_request_error", "").dump(), kJsonType);
     };
     if (body.is_discarded() || !body.is_object()) return bad("request body is not a JSON object");
     Result<std::vector<ChatMessage>> messages = ReadMessages(body);
@@ -320,7 +325,7 @@ struct LlmServer::Impl {
     }
     if (n > 1 && options.n_mode == ServerNMode::kReject) {
       res.status = 500;
-      res.set_content(ErrorJson("Only one completion choice is allowed", "server_error", "").dump(), "application/json");
+      res.set_content(ErrorJson("Only one completion choice is allowed", "server_error", "").dump(), kJsonType);
       return;
     }
     if (options.n_mode == ServerNMode::kIgnore) n = 1;
@@ -412,7 +417,7 @@ struct LlmServer::Impl {
                       {"prompt_tokens_details", {{"cached_tokens", cached_tokens}}}};
     }
     res.status = 200;
-    res.set_content(out.dump(), "application/json");
+    res.set_content(out.dump(), kJsonType);
   }
 };
 
@@ -463,7 +468,7 @@ Result<std::unique_ptr<LlmServer>> LlmServer::Start(const LlmServerOptions& opti
     } catch (...) {
     }
     res.status = 500;
-    res.set_content(ErrorJson(what, "server_error", "").dump(), "application/json");
+    res.set_content(ErrorJson(what, "server_error", "").dump(), kJsonType);
   });
   auto chat = [self](const httplib::Request& req, httplib::Response& res) { self->HandleChat(req, res); };
   impl->http.Post("/v1/chat/completions", chat);
@@ -472,12 +477,12 @@ Result<std::unique_ptr<LlmServer>> LlmServer::Start(const LlmServerOptions& opti
     json list = {{"object", "list"},
                  {"data", json::array({{{"id", self->options.model_name}, {"object", "model"}, {"created", 0},
                                         {"owned_by", "batchnav"}}})}};
-    res.set_content(list.dump(), "application/json");
+    res.set_content(list.dump(), kJsonType);
   };
   impl->http.Get("/v1/models", models);
   impl->http.Get("/models", models);
   impl->http.Get("/health", [](const httplib::Request&, httplib::Response& res) {
-    res.set_content("{\"status\":\"ok\"}", "application/json");
+    res.set_content("{\"status\":\"ok\"}", kJsonType);
   });
 
   // Loopback only: this server has no authentication worth the name.
@@ -515,6 +520,23 @@ void LlmServer::Stop() {
   impl_->http.stop();
   if (impl_->listener.joinable()) impl_->listener.join();
   impl_->stopped = true;
+}
+
+bool LlmServer::Stopping() const {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  return impl_->stop_requested;
+}
+
+std::string ResolveRepoPath(const std::string& path) {
+  std::error_code ec;
+  if (path.empty() || std::filesystem::exists(path, ec) || std::filesystem::path(path).is_absolute()) return path;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) return path;
+  for (std::filesystem::path dir = exe.parent_path(); !dir.empty() && dir != dir.root_path(); dir = dir.parent_path()) {
+    const std::filesystem::path candidate = dir / path;
+    if (std::filesystem::exists(candidate, ec)) return candidate.string();
+  }
+  return path;
 }
 
 LlmServerStats LlmServer::stats() const {
