@@ -14,9 +14,7 @@
 #include "src/core/parallel.h"
 #include "src/core/rng.h"
 #include "src/data/episode_io.h"
-#include "src/nav/navmesh_cache.h"
-#include "src/render/renderer.h"
-#include "src/scene/scene_loader.h"
+#include "src/eval/episode_source.h"
 
 namespace bn {
 
@@ -25,48 +23,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 double SecondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-// One episode of the run, with where it stands.
-struct RunEpisode {
-  EpisodeSpec spec;
-  std::string error;        // set when it cannot run (then it is written as an error row)
-  std::string scene_path;
-};
-
-// Scenes are loaded on first use and released once no pending or running episode needs them.
-class ScenePool {
- public:
-  ScenePool(const NavMeshSettings& settings) : settings_(settings) {}
-
-  // The scene, loading it now if needed; an error names the file.
-  Result<const SceneResources*> Acquire(const std::string& scene_id, const std::string& path) {
-    auto it = scenes_.find(scene_id);
-    if (it != scenes_.end()) return static_cast<const SceneResources*>(it->second.get());
-    const auto start = Clock::now();
-    BN_ASSIGN_OR_RETURN(SceneMesh mesh, LoadScene(path));
-    auto resources = std::make_unique<SceneResources>();
-    resources->scene_id = scene_id;
-    resources->mesh = std::make_shared<const SceneMesh>(std::move(mesh));
-    BN_ASSIGN_OR_RETURN(resources->render, RenderScene::Build(resources->mesh));
-    NavMeshCacheInfo info;
-    BN_ASSIGN_OR_RETURN(std::shared_ptr<NavMesh> nav, LoadOrBuildNavMesh(*resources->mesh, settings_, &info));
-    resources->navmesh = std::move(nav);
-    IndexSceneCategories(resources.get());
-    load_seconds_ += SecondsSince(start);
-    const SceneResources* raw = resources.get();
-    scenes_[scene_id] = std::move(resources);
-    return raw;
-  }
-  bool Loaded(const std::string& scene_id) const { return scenes_.count(scene_id) > 0; }
-  void Release(const std::string& scene_id) { scenes_.erase(scene_id); }
-  size_t size() const { return scenes_.size(); }
-  double load_seconds() const { return load_seconds_; }
-
- private:
-  NavMeshSettings settings_;
-  std::map<std::string, std::unique_ptr<SceneResources>> scenes_;
-  double load_seconds_ = 0;
-};
 
 const char* FailureCause(const EpisodeBatch& b, int slot, const PolicyEpisodeStats& stats) {
   if (b.metrics[slot].success > 0) return "success";
@@ -157,32 +113,9 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   ThreadLimit thread_limit(options.threads);
 
   BN_ASSIGN_OR_RETURN(Dataset dataset, LoadDataset(options.split_file));
-  const std::vector<std::string> problems = ValidateEpisodes(dataset);
 
-  // The episodes of this run: the first N in file order (scene by scene, as the code iterates).
-  const size_t count = options.max_episodes < 0
-                           ? dataset.episodes.size()
-                           : std::min(dataset.episodes.size(), static_cast<size_t>(options.max_episodes));
-  std::vector<RunEpisode> episodes(count);
-  for (size_t i = 0; i < count; ++i) {
-    const Episode& e = dataset.episodes[i];
-    RunEpisode& r = episodes[i];
-    r.spec.scene_id = e.scene_id;
-    r.spec.episode_id = e.HabitatEpisodeId();
-    r.spec.object_category = e.object_category;
-    r.spec.key = HashString(e.scene_id + "/" + r.spec.episode_id);
-    r.spec.start = AgentPose{ToVec3f(e.start_position), static_cast<float>(e.start_yaw_rad)};
-    r.scene_path = ResolveScenePath(e.scene_id, options.scenes_dir);
-    r.error = problems[i];
-    if (!r.error.empty()) continue;
-    if (const int64_t* id = dataset.category_to_task_category_id.Find(e.object_category)) {
-      r.spec.object_goal = static_cast<int32_t>(*id);
-    }
-    r.spec.view_points = EpisodeViewPointPositions(dataset, e);
-    if (const auto* goals = EpisodeGoals(dataset, e)) {
-      for (const auto& g : *goals) r.spec.goal_object_ids.push_back(static_cast<int32_t>(g.object_id));
-    }
-  }
+  BN_ASSIGN_OR_RETURN(std::vector<RunEpisode> episodes, BuildRunEpisodes(dataset, options.scenes_dir, options.max_episodes));
+  const size_t count = episodes.size();
 
   BN_ASSIGN_OR_RETURN(EpisodeLog log, EpisodeLog::Open(options.out_dir, options.resume));
   std::vector<size_t> pending;  // indices into episodes, in file order

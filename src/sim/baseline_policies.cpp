@@ -30,9 +30,10 @@ class OraclePolicy final : public Policy {
     ParallelFor(static_cast<size_t>(b.num_slots), [&](size_t begin, size_t end) {
       for (size_t s = begin; s < end; ++s) {
         if (!sim.Running(static_cast<int>(s))) continue;
-        const auto& goals = b.episode[s]->view_points;
-        // A follower error (unreachable or stuck) ends the episode with STOP where it stands.
-        actions[s] = followers_[s]->NextAction(b.Pose(static_cast<int>(s)), goals.data(), goals.size()).action;
+        // Follow the geodesically nearest view point found at reset (one target keeps each step to a few
+        // geodesic queries); a follower error (unreachable or stuck) ends the episode with STOP.
+        const Vec3f& goal = b.episode[s]->view_points[static_cast<size_t>(b.closest_view_point[s])];
+        actions[s] = followers_[s]->NextAction(b.Pose(static_cast<int>(s)), goal).action;
       }
     });
   }

@@ -51,6 +51,7 @@ void EpisodeBatch::Resize(int n) {
   stop_called.assign(s, 0);
   path_length_m.assign(s, 0.f);
   start_distance_m.assign(s, 0.f);
+  closest_view_point.assign(s, -1);
   distance_to_goal_m.assign(s, 0.f);
   optimal_actions.assign(s, -1);
   object_goal.assign(s, -1);
@@ -92,7 +93,8 @@ Status BatchSimulator::ResetOne(int slot, const EpisodeSpec& episode, const Scen
   if (episode.view_points.empty()) return InvalidArgument(label + ": the goal has no view points");
   NavGoals goals = nav.PrepareGoals(episode.view_points.data(), episode.view_points.size());
   const AgentPose start{*snapped, episode.start.yaw_rad};
-  const float d0 = nav.GeodesicDistance(start.position, goals);
+  int closest = -1;
+  const float d0 = nav.GeodesicDistance(start.position, goals, &closest);
   if (!std::isfinite(d0)) {
     return InvalidArgument(label + ": no goal view point is reachable from the start (island " +
                            std::to_string(nav.IslandId(start.position)) + ")");
@@ -112,6 +114,7 @@ Status BatchSimulator::ResetOne(int slot, const EpisodeSpec& episode, const Scen
   b.stop_called[slot] = 0;
   b.path_length_m[slot] = 0;
   b.start_distance_m[slot] = d0;
+  b.closest_view_point[slot] = closest;
   b.distance_to_goal_m[slot] = d0;
   b.object_goal[slot] = episode.object_goal;
   // Goal pixels: the episode's goal instances, or every instance of the goal category when none are named.

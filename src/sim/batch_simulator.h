@@ -49,6 +49,7 @@ struct EpisodeBatch {
   std::vector<uint8_t> stop_called;
   std::vector<float> path_length_m;          // sum of Euclidean distances between consecutive positions
   std::vector<float> start_distance_m;       // d0: geodesic start -> nearest view point, at reset
+  std::vector<int32_t> closest_view_point;   // index into episode->view_points of that nearest view point
   std::vector<float> distance_to_goal_m;     // geodesic distance when the episode ended
   std::vector<int32_t> optimal_actions;      // greedy-follower actions to the goal incl. STOP, -1 unknown
   std::vector<int32_t> object_goal;          // task category id

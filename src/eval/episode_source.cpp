@@ -1,0 +1,60 @@
+#include "src/eval/episode_source.h"
+
+#include <chrono>
+
+#include "src/core/rng.h"
+#include "src/nav/navmesh.h"
+#include "src/nav/navmesh_cache.h"
+#include "src/render/renderer.h"
+#include "src/scene/scene_loader.h"
+
+namespace bn {
+
+Result<std::vector<RunEpisode>> BuildRunEpisodes(const Dataset& dataset, const std::string& scenes_dir,
+                                                 int64_t max_episodes) {
+  const std::vector<std::string> problems = ValidateEpisodes(dataset);
+  const size_t count = max_episodes < 0 ? dataset.episodes.size()
+                                        : std::min(dataset.episodes.size(), static_cast<size_t>(max_episodes));
+  std::vector<RunEpisode> episodes(count);
+  for (size_t i = 0; i < count; ++i) {
+    const Episode& e = dataset.episodes[i];
+    RunEpisode& r = episodes[i];
+    r.spec.scene_id = e.scene_id;
+    r.spec.episode_id = e.HabitatEpisodeId();
+    r.spec.object_category = e.object_category;
+    r.spec.key = HashString(e.scene_id + "/" + r.spec.episode_id);
+    r.spec.start = AgentPose{ToVec3f(e.start_position), static_cast<float>(e.start_yaw_rad)};
+    r.scene_path = ResolveScenePath(e.scene_id, scenes_dir);
+    r.error = problems[i];
+    if (!r.error.empty()) continue;
+    if (const int64_t* id = dataset.category_to_task_category_id.Find(e.object_category)) {
+      r.spec.object_goal = static_cast<int32_t>(*id);
+    }
+    r.spec.view_points = EpisodeViewPointPositions(dataset, e);
+    if (const auto* goals = EpisodeGoals(dataset, e)) {
+      for (const auto& g : *goals) r.spec.goal_object_ids.push_back(static_cast<int32_t>(g.object_id));
+    }
+  }
+  return episodes;
+}
+
+Result<const SceneResources*> ScenePool::Acquire(const std::string& scene_id, const std::string& path) {
+  auto it = scenes_.find(scene_id);
+  if (it != scenes_.end()) return static_cast<const SceneResources*>(it->second.get());
+  const auto start = std::chrono::steady_clock::now();
+  BN_ASSIGN_OR_RETURN(SceneMesh mesh, LoadScene(path));
+  auto resources = std::make_unique<SceneResources>();
+  resources->scene_id = scene_id;
+  resources->mesh = std::make_shared<const SceneMesh>(std::move(mesh));
+  BN_ASSIGN_OR_RETURN(resources->render, RenderScene::Build(resources->mesh));
+  NavMeshCacheInfo info;
+  BN_ASSIGN_OR_RETURN(std::shared_ptr<NavMesh> nav, LoadOrBuildNavMesh(*resources->mesh, settings_, &info));
+  resources->navmesh = std::move(nav);
+  IndexSceneCategories(resources.get());
+  load_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const SceneResources* raw = resources.get();
+  scenes_[scene_id] = std::move(resources);
+  return raw;
+}
+
+}  // namespace bn
