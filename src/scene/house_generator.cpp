@@ -592,6 +592,7 @@ class RoomPlacer {
   std::vector<Placed> placed_;
   std::vector<HangSpan> spans_;
   int beside_first_ = 0;
+  float area_scale_ = 1;                // room area / its type's largest area, clamped to [1, 3]
   std::vector<Vec3f> seeds_;            // points just inside each door of the room
   std::vector<HouseRect> door_zones_;   // clearance zones overlapping the room
   std::vector<std::pair<int, std::pair<float, float>>> openings_;  // side, along range (+margin)
@@ -661,6 +662,8 @@ RoomPlacer::RoomPlacer(HouseBuilder* hb, int room)
   const HouseRoom& r = h.rooms[room];
   interior_ = r.interior;
   area_ = interior_.Area();
+  const RoomTypeSpec* spec = hb_->config().FindRoomType(r.type);
+  if (spec && spec->area_m2.hi > 0) area_scale_ = std::clamp(r.rect.Area() / spec->area_m2.hi, 1.0f, 3.0f);
   const float radius = hb_->config().agent_radius_m;
   const float t = h.wall_thickness_m;
   for (int di : r.doors) {
@@ -1047,7 +1050,10 @@ int RoomPlacer::Apply(const ObjectRule& rule, bool force, int tries_scale) {
   const ModelInfo* m = house::FindModel(rule.model);
   if (!m) return 0;
   auto count = [&]() {
-    return rule.count.lo + static_cast<int>(rng_.UniformInt(static_cast<uint32_t>(rule.count.hi - rule.count.lo + 1)));
+    const int n = rule.count.lo + static_cast<int>(rng_.UniformInt(static_cast<uint32_t>(rule.count.hi - rule.count.lo + 1)));
+    // Rules that allow several instances get proportionally more in rooms larger than their type's range
+    // (big fixed-footprint houses); single-instance rules (one bed, one fridge) stay single.
+    return rule.count.hi >= 2 ? static_cast<int>(std::lround(n * area_scale_)) : n;
   };
   const bool per_parent = rule.place == PlaceMode::kBeside || rule.place == PlaceMode::kFront ||
                           rule.place == PlaceMode::kAround;

@@ -96,8 +96,14 @@ struct GeneratedHouse {
 // Scene id "proc-<index, 5 digits>-<8 hex digits of a hash of (version, seed, index)>", e.g. proc-00003-5a1c9e07.
 std::string HouseSceneId(uint64_t seed, int house_index);
 
-// Generates house `house_index` of the run with `seed`. Fails (Internal) only if no valid layout is
-// found within the attempt budget, which the tests check does not happen for the shipped config.
+// Generates house `house_index` of the run with `seed`.
+// Layouts are tried in turn (up to 120) until one has valid room shapes and doors and, once furnished,
+// every required object (each room type's probability-1 free-standing rules: the bed of every bedroom,
+// the toilet and sink of every bathroom, the living room's sofa, ...) and every goal category found a
+// place. After 12 furnished layouts without that, the last one is kept as it is: goal categories it lacks
+// are listed in missing_goal_categories (and in <id>.rooms.json). Over 1000 houses of the shipped config
+// that never happened. Fails (Internal) only if no layout at all passes, or InvalidArgument for a bad
+// config or a negative index.
 Result<GeneratedHouse> GenerateHouse(const HouseConfig& config, uint64_t seed, int house_index);
 
 // A copy of `config` whose houses all have the given footprint (e.g. 20 x 15 m for benchmarks).
