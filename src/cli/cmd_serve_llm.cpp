@@ -83,7 +83,7 @@ RunFn Setup(CLI::App& sub) {
   sub.add_option("--latency-ms", o.latency_ms, "fixed latency per request")->check(CLI::NonNegativeNumber);
   sub.add_option("--latency-jitter-ms", o.latency_jitter_ms, "plus uniform random [0, J) ms")->check(CLI::NonNegativeNumber);
   sub.add_option("--error-rate", o.error_rate, "fraction of requests answered with HTTP 500")->check(CLI::Range(0.0, 1.0));
-  sub.add_option("--fault", o.faults, "fault for the next request, repeatable, in order: 429 quota 500 503 400 malformed hang");
+  sub.add_option("--fault", o.faults, "fault for the next request, repeatable, in order: 429 quota 500 503 400 malformed hang noretry");
   sub.add_option("--retry-after-s", o.retry_after_s, "retry-after of injected 429/503 (<= 0: omitted)");
   sub.add_option("--retry-after-ms", o.retry_after_ms, "also send retry-after-ms (< 0: omitted)");
   sub.add_option("--seed", o.seed, "sampling seed: replies are a function of (seed, request, sample index)");

@@ -250,7 +250,7 @@ struct LlmClient::Impl {
   LlmClientConfig config;
   ModelPrice price;
   ServerKind kind = ServerKind::kGeneric;
-  bool supports_n = true;
+  std::atomic<bool> supports_n{true};  // read by any thread, flipped by the pump
   std::string api_key;  // never logged
   std::string url;
   std::string endpoint_key;

@@ -25,7 +25,7 @@ using nlohmann::json;
 
 bool IsKnownFault(std::string_view kind) {
   return kind == "429" || kind == "quota" || kind == "500" || kind == "503" || kind == "400" ||
-         kind == "malformed" || kind == "hang";
+         kind == "malformed" || kind == "hang" || kind == "noretry";
 }
 
 int64_t LocalTokenCount(std::string_view text) {
@@ -233,6 +233,11 @@ struct LlmServer::Impl {
       res.set_content(ErrorJson("The server had an error while processing your request. Sorry about that!",
                                 "server_error", "").dump(),
                       kJsonType);
+    } else if (fault == "noretry") {
+      res.status = 500;
+      res.set_header("x-should-retry", "false");
+      res.set_content(ErrorJson("The server had an error and asks not to be retried.", "server_error", "").dump(),
+                      kJsonType);
     } else if (fault == "503") {
       RetryHeaders(req, res);
       res.status = 503;
@@ -436,7 +441,7 @@ Result<std::unique_ptr<LlmServer>> LlmServer::Start(const LlmServerOptions& opti
   if (options.threads < 1 || options.threads > 4096) return InvalidArgument("serve-llm: threads must be in [1, 4096]");
   for (const std::string& f : options.faults) {
     if (!IsKnownFault(f)) {
-      return InvalidArgument("serve-llm: unknown fault '" + f + "' (429, quota, 500, 503, 400, malformed, hang)");
+      return InvalidArgument("serve-llm: unknown fault '" + f + "' (429, quota, 500, 503, 400, malformed, hang, noretry)");
     }
   }
   auto impl = std::make_unique<Impl>();

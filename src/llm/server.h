@@ -6,7 +6,8 @@
 // Per-request test headers (all optional):
 //   X-Batchnav-Fault: K1[,K2,...][*]   attempt i of an identical request body gets fault Ki, later attempts
 //                                     succeed; a trailing '*' repeats the last fault forever.
-//                                     Kinds: 429 quota 500 503 400 malformed hang.
+//                                     Kinds: 429 quota 500 503 400 malformed hang noretry
+//                                     (noretry = 500 with x-should-retry: false).
 //   X-Batchnav-Retry-After: S          seconds sent in retry-after on a 429/503
 //   X-Batchnav-Retry-After-Ms: MS      also send retry-after-ms
 //   X-Batchnav-Latency-Ms: L           extra latency for this request

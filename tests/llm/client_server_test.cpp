@@ -228,6 +228,18 @@ TEST(ClientServer, InsufficientQuotaIsNotRetried) {
   EXPECT_EQ(server->stats().chat_requests, 1);
 }
 
+TEST(ClientServer, ShouldRetryFalseIsObeyed) {
+  auto server = StartServer();
+  ASSERT_TRUE(server);
+  auto client = MakeClient(ClientConfig(*server));
+  ChatRequest req = ShfRequest();
+  req.headers = {{"X-Batchnav-Fault", "noretry*"}};
+  ChatResponse r = RunOne(*client, req);
+  EXPECT_EQ(r.status, ChatStatus::kServerError);
+  EXPECT_EQ(r.http_status, 500);
+  EXPECT_EQ(r.http_requests, 1);
+}
+
 TEST(ClientServer, BadRequestIsNotRetried) {
   auto server = StartServer();
   ASSERT_TRUE(server);
