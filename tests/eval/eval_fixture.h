@@ -1,0 +1,87 @@
+#pragma once
+// A small generated dataset shared by the evaluator tests (made once per test binary).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "src/eval/config.h"
+#include "src/eval/eval_setup.h"
+#include "src/eval/evaluator.h"
+#include "src/eval/house_dataset.h"
+#include "src/eval/repo_paths.h"
+
+namespace bn::testing {
+
+inline std::string TmpDir(const std::string& name) {
+  const std::string dir = std::string(BN_TEST_TMP) + "/eval/" + name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+// 2 houses x 10 episodes, seed 7.
+inline const std::string& SmallDataset() {
+  static const std::string path = [] {
+    const std::string dir = std::string(BN_TEST_TMP) + "/eval/dataset-seed7";
+    if (!std::filesystem::exists(dir + "/episodes/val/val.json.gz")) {
+      std::filesystem::remove_all(dir);
+      HouseDatasetConfig config;
+      config.out_dir = dir;
+      config.scenes = 2;
+      config.episodes_per_scene = 10;
+      config.seed = 7;
+      config.house_config_path = std::string(BN_SOURCE_DIR) + "/configs/house_rooms.yaml";
+      Status s = GenerateHouseDataset(config);
+      EXPECT_TRUE(s.ok()) << s.ToString();
+    }
+    return dir;
+  }();
+  return path;
+}
+
+// Runs `config_file` (relative to the repo) on the small dataset at a reduced camera for speed.
+inline Result<EvalResult> RunSmall(const std::string& config_file, const std::string& out_dir, int threads, int batch,
+                                   std::vector<std::string> overrides = {}, int64_t episodes = -1,
+                                   bool resume = false) {
+  // The caller's overrides come last, so they win.
+  overrides.insert(overrides.begin(), {"dataset.path=" + SmallDataset(), "camera.width=160", "camera.height=120"});
+  auto config = LoadConfig(std::string(BN_SOURCE_DIR) + "/" + config_file, overrides);
+  if (!config.ok()) return config.status();
+  auto options = EvalOptionsFromConfig(*config);
+  if (!options.ok()) return options.status();
+  options->out_dir = out_dir;
+  options->threads = threads;
+  options->batch = batch;
+  options->max_episodes = episodes;
+  options->resume = resume;
+  options->progress = false;
+  return RunEvaluation(*options);
+}
+
+inline std::vector<std::string> ReadLines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  std::string line;
+  while (std::getline(in, line)) lines.push_back(line);
+  return lines;
+}
+
+// episodes.jsonl lines without the timing field, sorted: what must not depend on threads or batch size.
+inline std::vector<std::string> ComparableLines(const std::string& path) {
+  std::vector<std::string> lines = ReadLines(path);
+  for (auto& line : lines) {
+    const size_t at = line.find("\"wall_s\":");
+    if (at == std::string::npos) continue;
+    const size_t end = line.find(',', at);
+    line.erase(at, end - at + 1);
+  }
+  std::sort(lines.begin(), lines.end());
+  return lines;
+}
+
+}  // namespace bn::testing

@@ -1,0 +1,157 @@
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "src/data/episode_io.h"
+#include "tests/eval/eval_fixture.h"
+
+namespace bn {
+namespace {
+
+using testing::ComparableLines;
+using testing::ReadLines;
+using testing::RunSmall;
+using testing::SmallDataset;
+using testing::TmpDir;
+
+TEST(Evaluator, OracleSolvesGeneratedEpisodes) {
+  auto result = RunSmall("configs/oracle.yaml", TmpDir("oracle"), 2, 8);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_EQ(result->summary.episodes, 20);
+  EXPECT_EQ(result->summary.errors, 0);
+  EXPECT_GE(result->summary.success_rate, 0.95);
+  EXPECT_GT(result->summary.spl, 0.8);
+  EXPECT_GT(result->summary.aspl, 0.8);
+  EXPECT_TRUE(result->privileged_controller);
+  const auto lines = ReadLines(result->episodes_path);
+  EXPECT_EQ(lines.size(), 20u);
+  EXPECT_NE(lines[0].find("\"failure_cause\":\"success\""), std::string::npos);
+}
+
+TEST(Evaluator, RandomIsFarBelowOracle) {
+  auto oracle = RunSmall("configs/oracle.yaml", TmpDir("oracle2"), 2, 8);
+  auto random = RunSmall("configs/random.yaml", TmpDir("random"), 2, 8);
+  ASSERT_TRUE(oracle.ok() && random.ok());
+  EXPECT_FALSE(random->privileged_controller);
+  EXPECT_LT(random->summary.success_rate, 0.3);
+  EXPECT_LT(random->summary.success_rate + 0.5, oracle->summary.success_rate);
+}
+
+TEST(Evaluator, ResultsIndependentOfThreadsAndBatch) {
+  for (const char* config : {"configs/oracle.yaml", "configs/random.yaml"}) {
+    auto a = RunSmall(config, TmpDir("det-a"), 1, 1);
+    ASSERT_TRUE(a.ok()) << a.status().ToString();
+    const auto lines_a = ComparableLines(a->episodes_path);
+    auto b = RunSmall(config, TmpDir("det-b"), 2, 7);
+    ASSERT_TRUE(b.ok()) << b.status().ToString();
+    EXPECT_EQ(lines_a, ComparableLines(b->episodes_path)) << config;
+    EXPECT_EQ(lines_a.size(), 20u);
+  }
+}
+
+TEST(Evaluator, ResumeRunsEveryEpisodeExactlyOnce) {
+  const std::string out = TmpDir("resume");
+  ASSERT_TRUE(RunSmall("configs/oracle.yaml", out, 2, 4, {}, 7).ok());
+  EXPECT_EQ(ReadLines(out + "/episodes.jsonl").size(), 7u);
+  // A crash can leave a torn last line: it is dropped and that episode runs again.
+  {
+    std::ofstream torn(out + "/episodes.jsonl", std::ios::app);
+    torn << "{\"scene_id\":\"proc";
+  }
+  auto resumed = RunSmall("configs/oracle.yaml", out, 2, 4, {}, -1, /*resume=*/true);
+  ASSERT_TRUE(resumed.ok()) << resumed.status().ToString();
+  const auto lines = ReadLines(out + "/episodes.jsonl");
+  EXPECT_EQ(lines.size(), 20u);
+  std::set<std::string> keys;
+  for (const auto& line : lines) {
+    auto row = EpisodeRowFromJson(line);
+    ASSERT_TRUE(row.ok()) << line;
+    keys.insert(row->scene_id + "/" + row->episode_id);
+  }
+  EXPECT_EQ(keys.size(), 20u);
+  EXPECT_EQ(resumed->summary.episodes, 20);
+  // And the resumed set equals an uninterrupted run.
+  auto full = RunSmall("configs/oracle.yaml", TmpDir("resume-full"), 2, 4);
+  ASSERT_TRUE(full.ok());
+  EXPECT_EQ(ComparableLines(out + "/episodes.jsonl"), ComparableLines(full->episodes_path));
+}
+
+TEST(Evaluator, KilledCliRunResumes) {
+  const std::string out = TmpDir("kill");
+  const std::string bin = BN_BATCHNAV_BIN;
+  const std::string common = " eval --config " + std::string(BN_SOURCE_DIR) + "/configs/oracle.yaml --set dataset.path=" +
+                             SmallDataset() + " --set camera.width=160 --set camera.height=120 --batch 2 --threads 1 --quiet --out " + out;
+  // Kill the run as soon as the first few episodes are written (or after 60 s at the latest).
+  const std::string killer = "( " + bin + common + " > /dev/null 2>&1 & pid=$!; for i in $(seq 600); do "
+                             "n=$(cat " + out + "/episodes.jsonl 2>/dev/null | wc -l); [ \"$n\" -ge 3 ] && break; sleep 0.1; done; "
+                             "kill -9 $pid; wait $pid 2>/dev/null ) ";
+  ASSERT_EQ(std::system(("bash -c '" + killer + "'").c_str()) >= 0, true);
+  const size_t partial = ReadLines(out + "/episodes.jsonl").size();
+  EXPECT_GE(partial, 3u);
+  ASSERT_EQ(std::system((bin + common + " --resume > /dev/null 2>&1").c_str()), 0);
+  const auto lines = ReadLines(out + "/episodes.jsonl");
+  std::set<std::string> keys;
+  for (const auto& line : lines) {
+    auto row = EpisodeRowFromJson(line);
+    ASSERT_TRUE(row.ok()) << line;
+    keys.insert(row->scene_id + "/" + row->episode_id);
+  }
+  EXPECT_EQ(lines.size(), 20u);
+  EXPECT_EQ(keys.size(), 20u);
+}
+
+TEST(Evaluator, PerEpisodeProblemsBecomeErrorRows) {
+  // Copy the small dataset and move one episode's start far off the navmesh and drop another's goals.
+  auto dataset = LoadDataset(SmallDataset() + "/episodes/val/val.json.gz");
+  ASSERT_TRUE(dataset.ok());
+  dataset->episodes[1].start_position[0] += 100.0;
+  dataset->episodes[2].object_category = "bathtub";  // no goals of that category in the file
+  const std::string root = TmpDir("bad-episodes");
+  std::filesystem::create_directories(root + "/episodes/val");
+  std::filesystem::create_directory_symlink(SmallDataset() + "/scenes", root + "/scenes");
+  dataset->files.clear();
+  ASSERT_TRUE(SaveDataset(*dataset, root + "/episodes/val/val.json.gz").ok());
+  auto config = LoadConfig(std::string(BN_SOURCE_DIR) + "/configs/oracle.yaml",
+                           {"dataset.path=" + root, "camera.width=64", "camera.height=48"});
+  ASSERT_TRUE(config.ok());
+  auto options = EvalOptionsFromConfig(*config);
+  ASSERT_TRUE(options.ok());
+  options->out_dir = TmpDir("bad-episodes-out");
+  options->max_episodes = 5;
+  options->progress = false;
+  auto result = RunEvaluation(*options);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_EQ(result->summary.errors, 2);
+  EXPECT_EQ(result->summary.episodes, 3);
+  int errors = 0;
+  for (const auto& line : ReadLines(result->episodes_path)) {
+    auto row = EpisodeRowFromJson(line);
+    ASSERT_TRUE(row.ok());
+    if (!row->error) continue;
+    ++errors;
+    EXPECT_EQ(row->failure_cause, "error");
+    EXPECT_NE(row->error->find("episode"), std::string::npos) << *row->error;
+  }
+  EXPECT_EQ(errors, 2);
+}
+
+TEST(Evaluator, FatalInputIsAnError) {
+  auto missing = RunSmall("configs/oracle.yaml", TmpDir("missing"), 1, 1, {"dataset.path=/nonexistent/dataset"});
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("/nonexistent/dataset"), std::string::npos) << missing.status().message();
+
+  auto bad_key = LoadConfig(std::string(BN_SOURCE_DIR) + "/configs/oracle.yaml", {"sim.bogus_key=1"});
+  ASSERT_FALSE(bad_key.ok());
+  EXPECT_NE(bad_key.status().message().find("sim.bogus_key"), std::string::npos);
+
+  // The CLI exits non-zero and names the key.
+  const std::string cmd = std::string(BN_BATCHNAV_BIN) + " eval --config " + BN_SOURCE_DIR +
+                          "/configs/oracle.yaml --set sim.max_steps=-3 --quiet > /dev/null 2>&1";
+  EXPECT_NE(std::system(cmd.c_str()), 0);
+}
+
+}  // namespace
+}  // namespace bn
