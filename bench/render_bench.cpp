@@ -77,6 +77,7 @@ BENCHMARK(BM_RenderPacket)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RenderPacketRgb)
     ->ArgNames({"w", "h", "threads", "sub"})
+    ->Args({640, 480, 1, 3})
     ->Args({640, 480, 2, 3})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -60,6 +61,14 @@ Result<BenchScene> MakeBenchScene(const BenchOptions& options) {
   return bench;
 }
 
+// CPU seconds used by the whole process (all threads). Images per CPU-second is much less sensitive than
+// wall-clock rates to other processes sharing the cores.
+double ProcessCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const size_t n = v.size();
@@ -91,17 +100,20 @@ int RunSensorBench(const BenchOptions& options) {
       return s.ok();
     };
     if (!render()) return 1;  // warm-up: first touch of the buffers and of Embree's per-thread state
-    std::vector<double> images_per_s;
+    std::vector<double> images_per_s, images_per_cpu_s;
     for (int rep = 0; rep < options.repeats; ++rep) {
       int64_t calls = 0;
       const Clock::time_point start = Clock::now();
+      const double cpu_start = ProcessCpuSeconds();
       double elapsed = 0;
       do {
         if (!render()) return 1;
         ++calls;
         elapsed = std::chrono::duration<double>(Clock::now() - start).count();
       } while (elapsed < options.seconds);
-      images_per_s.push_back(static_cast<double>(calls) * options.slots / elapsed);
+      const double images = static_cast<double>(calls) * options.slots;
+      images_per_s.push_back(images / elapsed);
+      images_per_cpu_s.push_back(images / std::max(1e-9, ProcessCpuSeconds() - cpu_start));
     }
     const double median = Median(images_per_s);
     nlohmann::ordered_json line = {
@@ -120,6 +132,7 @@ int RunSensorBench(const BenchOptions& options) {
         {"mrays_per_s", median * rays_per_image * 1e-6},
         {"images_per_s_min", *std::min_element(images_per_s.begin(), images_per_s.end())},
         {"images_per_s_max", *std::max_element(images_per_s.begin(), images_per_s.end())},
+        {"images_per_cpu_s", Median(images_per_cpu_s)},
     };
     std::printf("%s\n", line.dump().c_str());
     std::fflush(stdout);

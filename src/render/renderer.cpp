@@ -151,6 +151,7 @@ Status ValidateMesh(const SceneMesh& mesh) {
 struct SlotFrame {
   RTCScene scene;
   const SceneMesh* mesh;
+  const Vec3f* unit_normals;  // [T]
   float org_x, org_y, org_z;
   float cos_yaw, sin_yaw;
   float* depth;        // [H][W]
@@ -176,12 +177,14 @@ inline void RayDirection(const SlotFrame& s, float dx, float dy, float* x, float
 constexpr float kAmbient = 0.25f;  // headlight Lambert: ambient + (1 - ambient) * |cos(normal, view ray)|
 constexpr std::array<uint8_t, 3> kDefaultColor = {180, 180, 180};
 
-void ShadeRgb(const SceneMesh& mesh, unsigned prim, float u, float v, float dir_x, float dir_y, float dir_z,
-              uint8_t* out) {
-  const uint32_t* tri = &mesh.indices[3 * static_cast<size_t>(prim)];
+// unit_normals: per-triangle unit geometric normals (zero for degenerate triangles, shaded as if facing
+// the camera), precomputed at Build so shading reads one vector instead of three vertices.
+void ShadeRgb(const SceneMesh& mesh, const Vec3f* unit_normals, unsigned prim, float u, float v, float dir_x,
+              float dir_y, float dir_z, uint8_t* out) {
   std::array<uint8_t, 3> base = mesh.triangle_color.empty() ? kDefaultColor : mesh.triangle_color[prim];
   if (!mesh.triangle_texture.empty() && mesh.triangle_texture[prim] >= 0) {
     // Nearest texel at the interpolated UV, wrapping (glTF REPEAT); v = 0 is the top row.
+    const uint32_t* tri = &mesh.indices[3 * static_cast<size_t>(prim)];
     const Texture& tex = mesh.textures[mesh.triangle_texture[prim]];
     const auto& uv0 = mesh.uvs[tri[0]];
     const auto& uv1 = mesh.uvs[tri[1]];
@@ -196,11 +199,10 @@ void ShadeRgb(const SceneMesh& mesh, unsigned prim, float u, float v, float dir_
     const uint8_t* texel = &tex.rgb[(static_cast<size_t>(row) * tex.width + col) * 3];
     base = {texel[0], texel[1], texel[2]};
   }
-  const Vec3f& p0 = mesh.vertices[tri[0]];
-  const Vec3f n = (mesh.vertices[tri[1]] - p0).Cross(mesh.vertices[tri[2]] - p0);
+  const Vec3f& n = unit_normals[prim];
   const Vec3f d{dir_x, dir_y, dir_z};
-  const float nn_dd = n.Dot(n) * d.Dot(d);
-  const float cos_angle = nn_dd > 0.f ? std::fabs(n.Dot(d)) / std::sqrt(nn_dd) : 1.f;
+  const bool degenerate = n.x == 0.f && n.y == 0.f && n.z == 0.f;
+  const float cos_angle = degenerate ? 1.f : std::fabs(n.Dot(d)) / std::sqrt(d.Dot(d));
   const float shade = kAmbient + (1.f - kAmbient) * cos_angle;
   for (int k = 0; k < 3; ++k) {
     out[k] = static_cast<uint8_t>(std::min(255.f, static_cast<float>(base[k]) * shade + 0.5f));
@@ -221,7 +223,7 @@ inline void StorePixel(const FrameConstants& fc, const SlotFrame& s, size_t pixe
   }
   s.depth[pixel] = ClampDepth(tfar, fc.min_depth_m, fc.max_depth_m);
   s.semantic[pixel] = s.mesh->triangle_object[prim];
-  if (s.rgb) ShadeRgb(*s.mesh, prim, u, v, dir_x, dir_y, dir_z, s.rgb + 3 * pixel);
+  if (s.rgb) ShadeRgb(*s.mesh, s.unit_normals, prim, u, v, dir_x, dir_y, dir_z, s.rgb + 3 * pixel);
 }
 
 inline void Intersect(const int* valid, RTCScene scene, RTCIntersectContext* ctx, RTCRayHit8* rays) {
@@ -294,8 +296,8 @@ void TracePacketBand(const FrameConstants& fc, const SlotFrame& s, int band) {
         if (rays.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) {
           out[0] = out[1] = out[2] = 0;
         } else {
-          ShadeRgb(*s.mesh, rays.hit.primID[i], rays.hit.u[i], rays.hit.v[i], rays.ray.dir_x[i], rays.ray.dir_y[i],
-                   rays.ray.dir_z[i], out);
+          ShadeRgb(*s.mesh, s.unit_normals, rays.hit.primID[i], rays.hit.u[i], rays.hit.v[i], rays.ray.dir_x[i],
+                   rays.ray.dir_y[i], rays.ray.dir_z[i], out);
         }
       }
     }
@@ -364,6 +366,7 @@ Status ValidateCamera(const CameraSpec& c) {
 
 struct RenderScene::Impl {
   std::shared_ptr<const SceneMesh> mesh;
+  std::vector<Vec3f> unit_normals;  // [T] for RGB shading
   std::shared_ptr<Device> device;
   RTCScene scene = nullptr;
   ~Impl() {
@@ -407,6 +410,13 @@ Result<std::shared_ptr<const RenderScene>> RenderScene::Build(std::shared_ptr<co
   rtcAttachGeometry(impl.scene, geometry);  // geomID 0: the only geometry, so primID indexes the mesh
   rtcReleaseGeometry(geometry);
   rtcCommitScene(impl.scene);
+  impl.unit_normals.resize(mesh->NumTriangles());
+  for (size_t t = 0; t < mesh->NumTriangles(); ++t) {
+    const Vec3f& p0 = mesh->vertices[mesh->indices[3 * t]];
+    const Vec3f n = (mesh->vertices[mesh->indices[3 * t + 1]] - p0).Cross(mesh->vertices[mesh->indices[3 * t + 2]] - p0);
+    const float length = n.Norm();
+    impl.unit_normals[t] = length > 0.f ? n * (1.f / length) : Vec3f{};
+  }
   const RTCError error = rtcGetDeviceError(device->handle);
   if (error != RTC_ERROR_NONE) {
     const std::string message = LastEmbreeError();
@@ -551,8 +561,10 @@ Status BatchRenderer::Render(const RenderScene* const* scenes, const AgentPose* 
       const float cos_yaw = std::cos(poses[slot].yaw_rad);
       const float sin_yaw = std::sin(poses[slot].yaw_rad);
       const Vec3f origin = CameraPositionOf(camera_, poses[slot]);
-      const SlotFrame s{scenes[slot]->impl_->scene,
-                        scenes[slot]->impl_->mesh.get(),
+      const RenderScene::Impl& scene = *scenes[slot]->impl_;
+      const SlotFrame s{scene.scene,
+                        scene.mesh.get(),
+                        scene.unit_normals.data(),
                         origin.x, origin.y, origin.z,
                         cos_yaw, sin_yaw,
                         depth_.data() + slot * pixels_per_slot,
