@@ -59,7 +59,13 @@ struct PlannedRoom {
 };
 
 std::vector<PlannedRoom> Compose(const HouseConfig& c, CounterRng& rng) {
-  const int n = c.rooms.lo + static_cast<int>(rng.UniformInt(static_cast<uint32_t>(c.rooms.hi - c.rooms.lo + 1)));
+  // A fixed footprint caps the room count at about one room per 11 m^2 (never below rooms.lo).
+  int hi = c.rooms.hi;
+  if (c.fixed_footprint_x_m > 0) {
+    const int cap = static_cast<int>(c.fixed_footprint_x_m * c.fixed_footprint_z_m / 11.0f);
+    hi = std::max(c.rooms.lo, std::min(hi, cap));
+  }
+  const int n = c.rooms.lo + static_cast<int>(rng.UniformInt(static_cast<uint32_t>(hi - c.rooms.lo + 1)));
   int hall = -1;
   for (size_t t = 0; t < c.room_types.size(); ++t) {
     if (c.room_types[t].zone == RoomZone::kHall) hall = static_cast<int>(t);

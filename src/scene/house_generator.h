@@ -106,7 +106,8 @@ std::string HouseSceneId(uint64_t seed, int house_index);
 // config or a negative index.
 Result<GeneratedHouse> GenerateHouse(const HouseConfig& config, uint64_t seed, int house_index);
 
-// A copy of `config` whose houses all have the given footprint (e.g. 20 x 15 m for benchmarks).
+// A copy of `config` whose houses all have the given footprint (e.g. 20 x 15 m for benchmarks). Rooms
+// are scaled to fill it; the room count is capped at about one room per 11 m^2 of footprint.
 HouseConfig WithFixedFootprint(const HouseConfig& config, float size_x_m, float size_z_m);
 
 }  // namespace bn

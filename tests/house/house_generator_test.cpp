@@ -450,6 +450,18 @@ TEST(HouseGenerator, LargeFixedFootprint) {
   }
 }
 
+TEST(HouseGenerator, SmallFixedFootprintCapsRooms) {
+  const HouseConfig small = WithFixedFootprint(Config(), 8.0f, 6.0f);
+  for (int i = 0; i < 6; ++i) {
+    Result<GeneratedHouse> h = GenerateHouse(small, 3, i);
+    ASSERT_TRUE(h.ok()) << h.status().ToString();
+    EXPECT_FLOAT_EQ(h->size_x_m, 8.0f);
+    EXPECT_FLOAT_EQ(h->size_z_m, 6.0f);
+    EXPECT_EQ(h->rooms.size(), 4u);  // 48 m^2 / 11 caps the count at the minimum of 4
+    EXPECT_TRUE(h->missing_goal_categories.empty()) << h->id;
+  }
+}
+
 TEST(HouseGenerator, ReportsTiming) {
   const Sample& s = Houses();
   ASSERT_FALSE(s.houses.empty());
