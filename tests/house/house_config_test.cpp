@@ -87,6 +87,17 @@ TEST(HouseConfig, SmallValidConfigParses) {
   EXPECT_EQ(c->room_types[0].objects[0].model, "sofa");  // model defaults to the category
 }
 
+TEST(HouseConfig, FixedFootprintParses) {
+  Result<HouseConfig> c = ParseHouseConfig(Valid("", "  fixed_footprint_m: [20, 15]\n"), "test.yaml");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_FLOAT_EQ(c->fixed_footprint_x_m, 20.0f);
+  EXPECT_FLOAT_EQ(c->fixed_footprint_z_m, 15.0f);
+}
+
+TEST(HouseConfig, FixedFootprintNeedsBothSides) {
+  ExpectError(Valid("", "  fixed_footprint_m: [20, 0]\n"), "house.fixed_footprint_m");
+}
+
 TEST(HouseConfig, MissingFileIsNotFound) {
   Result<HouseConfig> c = LoadHouseConfig("/nonexistent/house_rooms.yaml");
   ASSERT_FALSE(c.ok());
