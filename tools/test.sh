@@ -7,6 +7,6 @@ build_dir="${BUILD_DIR:-$repo/build}"
 
 ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" --timeout 900
 
-if [ -d "$repo/tests/python" ] && ls "$build_dir"/python/batchnav*.so >/dev/null 2>&1; then
+if [ -d "$repo/tests/python" ] && ls "$build_dir"/python/batchnav/_batchnav*.so >/dev/null 2>&1; then
   PYTHONPATH="$build_dir/python" /usr/bin/python3 -m pytest -q "$repo/tests/python"
 fi

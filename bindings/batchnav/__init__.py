@@ -1,0 +1,199 @@
+"""batchnav: a batched ObjectNav simulator and evaluator, driven from Python.
+
+    import batchnav
+    env = batchnav.BatchEnv("configs/oracle.yaml", num_envs=8, overrides={"camera.width": 320})
+    obs = env.reset()                      # dict of zero-copy numpy views
+    obs, reward, terminated, truncated, info = env.step(actions)   # int actions, shape (8,)
+
+    summary = batchnav.evaluate("configs/oracle.yaml", episodes=100)   # `batchnav eval`, in-process
+    rows = batchnav.load_results("results/oracle")                      # episodes.jsonl as dicts
+
+The C++ core (`batchnav._batchnav`) does all the work; this package only shapes its outputs.
+"""
+import json
+import os
+
+import numpy as np
+
+from ._batchnav import BatchEnvCore, evaluate_config, gen_houses, parse_episode_row
+
+__all__ = ["BatchEnv", "evaluate", "load_results", "gen_houses", "ACTIONS", "STOP", "MOVE_FORWARD", "TURN_LEFT",
+           "TURN_RIGHT"]
+
+# Habitat ObjectNav v1 action ids.
+STOP, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT = 0, 1, 2, 3
+ACTIONS = ("STOP", "MOVE_FORWARD", "TURN_LEFT", "TURN_RIGHT")
+
+
+def _value_text(value):
+    """A Python value as the text of a `--set key=value` argument."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_value_text(v) for v in value) + "]"
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def _override_list(overrides, kwargs=None):
+    """Overrides as `--set` arguments: a dict {"camera.width": 320}, a list of "key=value" strings, and keyword
+    arguments where "__" stands for "." (camera__width=320)."""
+    out = []
+    if overrides is None:
+        pass
+    elif isinstance(overrides, dict):
+        out += [f"{k}={_value_text(v)}" for k, v in overrides.items()]
+    elif isinstance(overrides, str):
+        out.append(overrides)
+    else:
+        out += [str(o) for o in overrides]
+    for k, v in (kwargs or {}).items():
+        out.append(f"{k.replace('__', '.')}={_value_text(v)}")
+    return out
+
+
+class BatchEnv(BatchEnvCore):
+    """N ObjectNav episodes stepping in lockstep at C++ speed, in the shape of a gymnasium vector env.
+
+    BatchEnv(config, num_envs=None, overrides=None, *, max_episodes=None, threads=None, rgb=False, cycle=True,
+             expert=False)
+
+    config: an experiment config (configs/*.yaml; "" for the defaults); overrides: {"key": value} or
+    ["key=value"], as `batchnav eval --set`. num_envs defaults to eval.batch, threads to eval.threads.
+    Config errors raise ValueError with the message `batchnav eval` prints.
+
+    Episodes come from the config's dataset in file order (the first max_episodes). A slot whose episode ends is
+    refilled with the next one during the same step ("same-step" autoreset): the observation returned for it is
+    the new episode's first. With cycle=True the stream restarts at the first episode after the last; with
+    cycle=False the slots go idle one by one (`active` turns false, actions for them are ignored) until
+    `exhausted`: an evaluation pass that runs every episode once.
+
+    Observations (reset() and step()) are read-only numpy views of the batch's persistent buffers, zero-copy:
+    depth [N,H,W] float32 metres (0 = no hit), semantic [N,H,W] int32 instance ids (-1 = none), rgb [N,H,W,3]
+    uint8 (with rgb=True or a policy that needs it), position [N,3] float32 metres, yaw [N] float32 radians,
+    objectgoal [N] int32 (task category id), collided [N] bool. Each view's base is this env, which it keeps
+    alive; the data stays at the same address for the env's lifetime and is overwritten by the next step or
+    reset, so copy (np.array(view)) what you keep. The GIL is released once per call.
+
+    step() returns (obs, reward, terminated, truncated, info): reward [N] float32 is the finished episode's success
+    (1 or 0) on its last step and 0 otherwise; terminated [N] bool marks episodes ended by STOP, truncated [N]
+    bool those ended by the step limit. info holds:
+      "episode_id", "scene_id", "object_category": lists [N], the episode each slot's observation belongs to
+          ("" for an idle slot);
+      "final_info": object array [N], for a slot whose episode ended in this step its result dict (the
+          episodes.jsonl row: success, spl, soft_spl, aspl, steps, path_length_m, geodesic_m, ..., plus "slot"),
+          else None; "_final_info": bool [N] mask of those slots;
+      "errors": result dicts (failure_cause "error") of episodes that could not start and were skipped.
+    The final observation of a finished episode is not kept (its slot's buffers already hold the next episode).
+
+    expert=True builds the config's own policy (policy.name, e.g. oracle or random): expert_actions() returns its
+    actions for the current observations, e.g. as a teacher, or to check a Python loop against `batchnav eval`.
+    """
+
+    def __init__(self, config="", num_envs=None, overrides=None, *, max_episodes=None, threads=None, rgb=False,
+                 cycle=True, expert=False):
+        super().__init__(os.fspath(config), 0 if num_envs is None else int(num_envs), _override_list(overrides),
+                         -1 if max_episodes is None else int(max_episodes), -1 if threads is None else int(threads),
+                         bool(rgb), bool(cycle), bool(expert))
+        self.closed = False
+
+    def reset(self):
+        """Starts the slots on the first episodes in file order; returns the observation views."""
+        self._check_open()
+        self._reset()
+        self.last_info = self._info(None)
+        return self.observations()
+
+    def step(self, actions):
+        """actions: ints [num_envs] (0 STOP, 1 MOVE_FORWARD, 2 TURN_LEFT, 3 TURN_RIGHT).
+        Returns (obs, reward, terminated, truncated, info)."""
+        self._check_open()
+        if not self.started:
+            raise RuntimeError("BatchEnv.step() called before reset()")
+        self._step(actions)
+        reward, terminated, truncated = self._outcome()
+        info = self._info(terminated | truncated)
+        self.last_info = info
+        return self.observations(), reward, terminated, truncated, info
+
+    def close(self):
+        """Marks the env closed. Its memory goes when the last reference (env or view) does."""
+        self.closed = True
+
+    def _check_open(self):
+        if self.closed:
+            raise RuntimeError("BatchEnv is closed")
+
+    def _info(self, done_mask):
+        n = self.num_envs
+        final = np.full(n, None, dtype=object)
+        mask = np.zeros(n, dtype=bool)
+        for slot, row in self._finished():
+            result = json.loads(row)
+            result["slot"] = slot
+            final[slot] = result
+            mask[slot] = True
+        return {
+            "episode_id": self.slot_episode_ids(),
+            "scene_id": self.slot_scene_ids(),
+            "object_category": self.slot_object_categories(),
+            "final_info": final,
+            "_final_info": mask,
+            "errors": [json.loads(row) for row in self._errors()],
+        }
+
+    def __repr__(self):
+        return (f"BatchEnv(num_envs={self.num_envs}, {self.width}x{self.height}, episodes={self.num_episodes}, "
+                f"rgb={self.rgb_enabled}, expert={self.has_expert})")
+
+
+def evaluate(config, overrides=None, *, episodes=None, threads=None, batch=None, out=None, resume=False,
+             profile=False, progress=False, **kw_overrides):
+    """`batchnav eval --config CONFIG` in this process: runs the config's built-in policy in C++ and writes the
+    same files as the CLI (<out>/episodes.jsonl and summary.json; out defaults to results/<config name>).
+
+    overrides: {"key": value} or ["key=value"]; further keyword arguments are overrides too, with "__" for "."
+    (sim__max_steps=200). episodes/threads/batch/out/resume/profile are the CLI's flags; progress=True prints
+    the live progress line. Returns the summary dict (summary.json) plus "results_dir". Config errors raise
+    ValueError with the CLI's message."""
+    result = evaluate_config(os.fspath(config), _override_list(overrides, kw_overrides),
+                             -1 if episodes is None else int(episodes), -1 if threads is None else int(threads),
+                             -1 if batch is None else int(batch), "" if out is None else os.fspath(out),
+                             bool(resume), bool(profile), bool(progress))
+    with open(result["summary_path"]) as f:
+        summary = json.load(f)
+    summary["results_dir"] = os.path.dirname(result["summary_path"])
+    if progress:
+        print(result["table"], end="")
+    return summary
+
+
+def load_results(path, *, dataframe=False):
+    """The episodes of a results directory (or an episodes.jsonl file) as a list of dicts, in file order, one per
+    episode with every field of episodes.jsonl. dataframe=True returns a pandas DataFrame instead (needs
+    pandas). A malformed line raises ValueError naming the file and line; a torn last line (a run killed while
+    writing) is skipped, as `batchnav eval --resume` does."""
+    path = os.fspath(path)
+    file = os.path.join(path, "episodes.jsonl") if os.path.isdir(path) else path
+    if not os.path.exists(file):
+        raise FileNotFoundError(f"{file}: no such file (expected a results directory of `batchnav eval`)")
+    with open(file) as f:
+        lines = f.read().split("\n")
+    rows = []
+    for i, line in enumerate(lines):
+        if not line.strip():
+            continue
+        try:
+            rows.append(json.loads(parse_episode_row(line)))
+        except ValueError as e:
+            if i == len(lines) - 1:
+                break  # a last line without its newline: torn by a crash while writing
+            raise ValueError(f"{file}:{i + 1}: {e}") from None
+    if dataframe:
+        try:
+            import pandas
+        except ImportError as e:
+            raise ImportError("load_results(dataframe=True) needs pandas (apt install python3-pandas)") from e
+        return pandas.DataFrame(rows)
+    return rows
