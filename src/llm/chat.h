@@ -100,7 +100,7 @@ struct ChatResponse {
   int http_requests = 0;     // HTTP attempts made, including retries
   int retries = 0;
   double retry_wait_ms = 0;  // time spent waiting between a failed attempt and its retry
-  double latency_ms = 0;     // from the Pump that started it to completion
+  double latency_ms = 0;     // from Submit() to completion (includes queueing behind max_in_flight)
 
   bool ok() const { return status == ChatStatus::kOk; }
 };

@@ -209,7 +209,7 @@ struct LlmServer::Impl {
     if (after_ms >= 0) res.set_header("retry-after-ms", FormatSeconds(after_ms));
   }
 
-  // Writes the injected fault's response. Returns false for faults that do not replace the answer.
+  // Writes the injected fault's response.
   void ApplyFault(const std::string& fault, const httplib::Request& req, httplib::Response& res) {
     ++faults;
     if (fault == "429") {
