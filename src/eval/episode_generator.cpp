@@ -158,70 +158,125 @@ Status GenerateEpisodes(const SceneMesh& mesh, const RenderScene& render, const 
   for (const auto& e : dataset->episodes) {
     if (SceneName(e.scene_id) == scene_name) ++next_id;
   }
-  for (int c = 0; c < n_categories; ++c) {
-    CategoryGoals& cg = categories[static_cast<size_t>(c)];
-    const int budget = config.episodes / n_categories + (c < config.episodes % n_categories ? 1 : 0);
-    const NavGoals targets = nav.PrepareGoals(cg.view_points.data(), cg.view_points.size());
-    const uint64_t category_key = scene_key ^ (HashString(cg.category) * 31);
-    // Starts are drawn on the islands that hold the category's view points (area weighted): elsewhere (a
-    // roof, a bed top) no episode can be solved, and Habitat's generator would reject the draw anyway.
+  // Per category: its navmesh-projected view points and the islands starts are drawn on (area weighted).
+  // Elsewhere (a roof, a bed top) no episode can be solved, and Habitat's generator would reject the draw anyway.
+  struct CategorySampler {
+    NavGoals targets;
     std::vector<int> islands;
-    std::vector<double> island_area;
-    for (const Vec3f& vp : cg.view_points) {
+    std::vector<double> cumulative_area;
+    uint64_t key = 0;
+    int drawn = 0;           // episode draws so far (keys the random streams)
+    bool exhausted = false;  // a draw ran out of attempts: its remaining budget goes to the others
+  };
+  std::vector<CategorySampler> samplers(categories.size());
+  for (size_t c = 0; c < categories.size(); ++c) {
+    CategorySampler& cs = samplers[c];
+    cs.targets = nav.PrepareGoals(categories[c].view_points.data(), categories[c].view_points.size());
+    cs.key = scene_key ^ (HashString(categories[c].category) * 31);
+    for (const Vec3f& vp : categories[c].view_points) {
       const int island = nav.IslandId(vp);
-      if (island >= 0 && std::find(islands.begin(), islands.end(), island) == islands.end()) {
-        islands.push_back(island);
-        island_area.push_back(static_cast<double>(nav.NavigableArea(island)) +
-                              (island_area.empty() ? 0.0 : island_area.back()));
+      if (island >= 0 && std::find(cs.islands.begin(), cs.islands.end(), island) == cs.islands.end()) {
+        cs.islands.push_back(island);
+        cs.cumulative_area.push_back(static_cast<double>(nav.NavigableArea(island)) +
+                                     (cs.cumulative_area.empty() ? 0.0 : cs.cumulative_area.back()));
       }
     }
-    for (int k = 0; k < budget; ++k) {
-      bool placed = false;
-      for (int attempt = 0; attempt < config.max_attempts_per_episode && !placed; ++attempt) {
-        ++st.attempts;
-        CounterRng rng(config.seed, category_key + static_cast<uint64_t>(k), static_cast<uint64_t>(attempt));
-        const double pick = rng.Uniform() * island_area.back();
-        const size_t which = std::min(static_cast<size_t>(std::upper_bound(island_area.begin(), island_area.end(), pick) -
-                                                          island_area.begin()),
-                                      islands.size() - 1);
-        auto start = nav.RandomNavigablePoint(rng, islands[which]);
-        if (!start) continue;
-        const int island = nav.IslandId(*start);
-        if (island < 0 || nav.IslandRadius(island) < config.island_radius_min_m) continue;
-        int closest = -1;
-        const float d = nav.GeodesicDistance(*start, targets, &closest);
-        if (!std::isfinite(d) || d < config.min_geodesic_m || d > config.max_geodesic_m || closest < 0) continue;
-        const ObjectGoal& goal = cg.goals[cg.view_point_goal[static_cast<size_t>(closest)]];
-        const Vec3f centre = ToVec3f(goal.position);
-        const float euclid_centre = Distance(*start, centre);
-        const float r = euclid_centre > 0 ? d / euclid_centre : INFINITY;
-        if (r < config.easy_ratio) {
-          const double keep = 20.0 * (r - 0.98) * (r - 0.98);
-          if (r < 0.98 || rng.Uniform() >= keep) continue;
+  }
+
+  // One episode of category c, or false when max_attempts_per_episode draws all fail the rules.
+  auto place = [&](size_t c) -> bool {
+    const CategoryGoals& cg = categories[c];
+    CategorySampler& cs = samplers[c];
+    const int k = cs.drawn++;
+    for (int attempt = 0; attempt < config.max_attempts_per_episode; ++attempt) {
+      ++st.attempts;
+      CounterRng rng(config.seed, cs.key + static_cast<uint64_t>(k), static_cast<uint64_t>(attempt));
+      const double pick = rng.Uniform() * cs.cumulative_area.back();
+      const size_t which = std::min(
+          static_cast<size_t>(std::upper_bound(cs.cumulative_area.begin(), cs.cumulative_area.end(), pick) -
+                              cs.cumulative_area.begin()),
+          cs.islands.size() - 1);
+      auto start = nav.RandomNavigablePoint(rng, cs.islands[which]);
+      if (!start) continue;
+      const int island = nav.IslandId(*start);
+      if (island < 0 || nav.IslandRadius(island) < config.island_radius_min_m) {
+        ++st.rejected_island;
+        continue;
+      }
+      int closest = -1;
+      const float d = nav.GeodesicDistance(*start, cs.targets, &closest);
+      if (!std::isfinite(d) || closest < 0) {
+        ++st.rejected_unreachable;
+        continue;
+      }
+      if (d < config.min_geodesic_m || d > config.max_geodesic_m) {
+        ++(d < config.min_geodesic_m ? st.rejected_too_near : st.rejected_too_far);
+        continue;
+      }
+      const ObjectGoal& goal = cg.goals[cg.view_point_goal[static_cast<size_t>(closest)]];
+      const float euclid_centre = Distance(*start, ToVec3f(goal.position));
+      const float r = euclid_centre > 0 ? d / euclid_centre : INFINITY;
+      if (r < config.easy_ratio) {
+        const double keep = 20.0 * (r - 0.98) * (r - 0.98);
+        if (r < 0.98 || rng.Uniform() >= keep) {
+          ++st.rejected_easy;
+          continue;
         }
-        const double yaw = rng.Uniform(-M_PI, M_PI);
-        Episode e;
-        e.episode_id = std::to_string(next_id++);
-        e.scene_id = scene_id;
-        e.start_position = {ShortestRepr(start->x), ShortestRepr(start->y), ShortestRepr(start->z)};
-        e.start_rotation = QuaternionFromYaw(yaw);
-        e.start_yaw_rad = YawFromQuaternion(e.start_rotation);
-        EpisodeInfo info;
-        info.geodesic_distance_m = ShortestRepr(d);
-        info.euclidean_distance_m = ShortestRepr(Distance(*start, cg.view_points[static_cast<size_t>(closest)]));
-        info.closest_goal_object_id = goal.object_id;
-        e.info = info;
-        e.object_category = cg.category;
-        dataset->episodes.push_back(std::move(e));
-        placed = true;
       }
-      if (!placed) {
-        return InvalidArgument("scene " + scene_id + ", category " + cg.category + ": no start within " +
-                               std::to_string(config.min_geodesic_m) + "-" + std::to_string(config.max_geodesic_m) +
-                               " m geodesic found in " + std::to_string(config.max_attempts_per_episode) +
-                               " attempts");
+      const double yaw = rng.Uniform(-M_PI, M_PI);
+      Episode e;
+      e.episode_id = std::to_string(next_id++);
+      e.scene_id = scene_id;
+      e.start_position = {ShortestRepr(start->x), ShortestRepr(start->y), ShortestRepr(start->z)};
+      e.start_rotation = QuaternionFromYaw(yaw);
+      e.start_yaw_rad = YawFromQuaternion(e.start_rotation);
+      EpisodeInfo info;
+      info.geodesic_distance_m = ShortestRepr(d);
+      info.euclidean_distance_m = ShortestRepr(Distance(*start, cg.view_points[static_cast<size_t>(closest)]));
+      info.closest_goal_object_id = goal.object_id;
+      e.info = info;
+      e.object_category = cg.category;
+      dataset->episodes.push_back(std::move(e));
+      return true;
+    }
+    return false;
+  };
+
+  // Even shares first; a category whose draws run dry (e.g. every start sees its goal in a straight line)
+  // hands the rest of its share to the categories after it, round robin.
+  int deficit = 0;
+  for (int c = 0; c < n_categories; ++c) {
+    const int budget = config.episodes / n_categories + (c < config.episodes % n_categories ? 1 : 0);
+    for (int k = 0; k < budget; ++k) {
+      if (samplers[static_cast<size_t>(c)].exhausted || !place(static_cast<size_t>(c))) {
+        samplers[static_cast<size_t>(c)].exhausted = true;
+        ++deficit;
       }
     }
+  }
+  for (int c = 0; deficit > 0; c = (c + 1) % n_categories) {
+    bool any_left = false;
+    for (const auto& cs : samplers) any_left = any_left || !cs.exhausted;
+    if (!any_left) {
+      return InvalidArgument("scene " + scene_id + ": only " +
+                             std::to_string(config.episodes - deficit) + " of " + std::to_string(config.episodes) +
+                             " episodes satisfy the rules (start draws rejected: " +
+                             std::to_string(st.rejected_island) + " small island, " +
+                             std::to_string(st.rejected_unreachable) + " unreachable, " +
+                             std::to_string(st.rejected_too_near) + " nearer than " +
+                             std::to_string(config.min_geodesic_m) + " m, " + std::to_string(st.rejected_too_far) +
+                             " farther than " + std::to_string(config.max_geodesic_m) + " m, " +
+                             std::to_string(st.rejected_easy) + " too straight)");
+    }
+    CategorySampler& cs = samplers[static_cast<size_t>(c)];
+    if (cs.exhausted) continue;
+    if (place(static_cast<size_t>(c))) {
+      --deficit;
+    } else {
+      cs.exhausted = true;
+    }
+  }
+  for (const CategoryGoals& cg : categories) {
     Episode key_of;
     key_of.scene_id = scene_id;
     key_of.object_category = cg.category;

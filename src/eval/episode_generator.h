@@ -14,7 +14,9 @@
 // (by area) drawn navmesh point with island radius >= 1.5 m, its geodesic distance d to the nearest view point
 // of the category must lie in [min_geodesic_m, max_geodesic_m] (1-30 m, GEN-v2's HM3D limits), and with
 // r = d / Euclidean distance to the nearest goal's centre, an episode with r < 1.05 is kept only with
-// probability 20 (r - 0.98)^2 (Habitat's easy-episode filter). Start yaw is uniform. Every draw comes from a
+// probability 20 (r - 0.98)^2 (Habitat's easy-episode filter). Start yaw is uniform. A category whose draws
+// run dry (max_attempts_per_episode rejected draws for one episode) gives the rest of its share to the other
+// categories, so small open-plan houses still get their episodes. Every draw comes from a
 // CounterRng keyed by (seed, scene, category, episode, attempt), so the dataset depends on the seed only.
 #include <cstdint>
 #include <string>
@@ -46,12 +48,15 @@ struct EpisodeGenConfig {
 
 struct EpisodeGenStats {
   int goals = 0, view_points = 0, dropped_goals = 0, attempts = 0;
+  // Why start draws were rejected.
+  int rejected_island = 0, rejected_unreachable = 0, rejected_too_near = 0, rejected_too_far = 0,
+      rejected_easy = 0;
 };
 
 // Appends the scene's goals (to dataset->goals_by_category) and episodes (to dataset->episodes). `scene_id` is
 // stored in the episodes as given. Category ids come from dataset->category_to_task_category_id (categories not
 // in it are added). Fails when no goal category has a goal with a view point, or when episodes cannot be
-// drawn within the attempt budget (names the scene and category).
+// drawn within the attempt budget (names the scene and says which rules rejected the draws).
 Status GenerateEpisodes(const SceneMesh& mesh, const RenderScene& render, const NavMesh& navmesh,
                         const std::string& scene_id, const EpisodeGenConfig& config, Dataset* dataset,
                         EpisodeGenStats* stats = nullptr);

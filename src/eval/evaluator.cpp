@@ -157,6 +157,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   };
 
   while (remaining > 0 || std::any_of(slot_episode.begin(), slot_episode.end(), [](int64_t e) { return e >= 0; })) {
+    if (options.time_limit_s > 0 && SecondsSince(run_start) > options.time_limit_s) break;
     // Refill free slots, preferring episodes whose scene is loaded (in file order), then the next in file order.
     const auto reset_start = Clock::now();
     std::vector<int> reset_slots;
@@ -279,6 +280,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   result.summary.agent_steps = agent_steps;  // this invocation's steps over this invocation's time
   result.summary.steps_per_s = wall_s > 0 ? static_cast<double>(agent_steps) / wall_s : 0;
   result.privileged_controller = policy->privileged();
+  result.scene_load_s = pool.load_seconds();
   result.table = FormatResultsTable(options.method, result.summary, result.privileged_controller);
   result.episodes_path = (std::filesystem::path(options.out_dir) / "episodes.jsonl").string();
   result.summary_path = (std::filesystem::path(options.out_dir) / "summary.json").string();
@@ -318,6 +320,9 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     p["plan_s"] = times.plan;
     p["score_s"] = times.score;
     p["io_s"] = times.io;
+    const std::string policy_profile = policy->ProfileJson();
+    if (!policy_profile.empty()) p["policy"] = nlohmann::ordered_json::parse(policy_profile, nullptr, false);
+    result.profile_json = p.dump();
     j["profile"] = p;
     char buf[512];
     std::snprintf(buf, sizeof(buf),

@@ -26,6 +26,7 @@ struct EvalOptions {
   bool profile = false;              // time per stage in the summary and on stdout
   bool progress = true;              // live progress line (periodic lines when stdout is not a terminal)
   double progress_interval_s = 10;   // for non-terminal output
+  double time_limit_s = 0;           // > 0: stop stepping after this long (benchmarks); unfinished episodes are dropped
   SimConfig sim;
   NavMeshSettings navmesh;
   std::string resolved_config_json = "{}";  // recorded in summary.json
@@ -38,6 +39,8 @@ struct EvalResult {
   bool privileged_controller = false;
   std::string table;   // the printed results table
   std::string summary_path, episodes_path;
+  double scene_load_s = 0;      // of wall_s, time spent loading scenes and navmeshes
+  std::string profile_json;     // per-stage seconds (and the policy's per-kernel times) when options.profile
 };
 
 // Fatal input (missing split file, unreadable output dir, bad options) is an error Status; per-episode

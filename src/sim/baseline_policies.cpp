@@ -50,9 +50,9 @@ class OraclePolicy final : public Policy {
 
 class RandomPolicy final : public Policy {
  public:
-  RandomPolicy(int, uint64_t seed) : seed_(seed) {}
+  RandomPolicy(int, uint64_t seed, bool allow_stop) : seed_(seed), allow_stop_(allow_stop) {}
 
-  std::string name() const override { return "random"; }
+  std::string name() const override { return allow_stop_ ? "random" : "sensor_only"; }
   bool privileged() const override { return false; }
   void Reset(int, const BatchSimulator&) override {}
 
@@ -61,7 +61,8 @@ class RandomPolicy final : public Policy {
     for (int s = 0; s < b.num_slots; ++s) {
       if (!sim.Running(s)) continue;
       CounterRng rng(seed_, b.episode[s]->key, static_cast<uint64_t>(b.steps[s]));
-      actions[s] = static_cast<Action>(rng.UniformInt(kNumActions));
+      actions[s] = allow_stop_ ? static_cast<Action>(rng.UniformInt(kNumActions))
+                               : static_cast<Action>(1 + rng.UniformInt(kNumActions - 1));
     }
   }
 
@@ -69,13 +70,17 @@ class RandomPolicy final : public Policy {
 
  private:
   uint64_t seed_;
+  bool allow_stop_;
 };
 
 }  // namespace
 
 std::unique_ptr<Policy> MakeOraclePolicy(int num_slots) { return std::make_unique<OraclePolicy>(num_slots); }
 std::unique_ptr<Policy> MakeRandomPolicy(int num_slots, uint64_t seed) {
-  return std::make_unique<RandomPolicy>(num_slots, seed);
+  return std::make_unique<RandomPolicy>(num_slots, seed, /*allow_stop=*/true);
+}
+std::unique_ptr<Policy> MakeSensorOnlyPolicy(int num_slots, uint64_t seed) {
+  return std::make_unique<RandomPolicy>(num_slots, seed, /*allow_stop=*/false);
 }
 
 }  // namespace bn

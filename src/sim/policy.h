@@ -41,6 +41,8 @@ class Policy {
   // A frozen slot waits (e.g. for an LLM reply) and takes no step.
   virtual bool Frozen(int slot) const { return false; }
   virtual PolicyEpisodeStats Stats(int slot) const = 0;
+  // Per-kernel / per-stage seconds accumulated so far as a JSON object, or "" (for --profile).
+  virtual std::string ProfileJson() const { return ""; }
 };
 
 // The ground-truth upper bound: habitat's greedy geodesic follower to the nearest goal view point, STOP
@@ -49,5 +51,8 @@ std::unique_ptr<Policy> MakeOraclePolicy(int num_slots);
 // The lower bound: uniform random actions (STOP included), from a counter-based stream keyed by
 // (seed, episode, step).
 std::unique_ptr<Policy> MakeRandomPolicy(int num_slots, uint64_t seed);
+// For the sensor-only benchmark: random MOVE_FORWARD / TURN_LEFT / TURN_RIGHT (never STOP), no mapping or
+// planning, so a run measures the simulator alone (move, sense, score).
+std::unique_ptr<Policy> MakeSensorOnlyPolicy(int num_slots, uint64_t seed);
 
 }  // namespace bn
