@@ -5,6 +5,16 @@
 
 namespace bn::kernels {
 
+namespace {
+
+// The id under pixel index p = r * W + c. Contiguous images (every renderer buffer) index directly, which
+// keeps the per-point division out of the two point passes.
+inline int32_t IdAt(const ConstGridView<int32_t>& ids, int32_t p) {
+  return ids.stride == ids.width ? ids.data[p] : ids(p % ids.width, p / ids.width);
+}
+
+}  // namespace
+
 KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, Span<const Point3f> points, Span<const int32_t> pixel_index,
                                    Span<const uint8_t> flags, const SeenObjectRule& rule, const GridGeometry& fine,
                                    GridView<uint8_t> target_cells, Span<SeenObject> objects, SeenObjectScratch* s,
@@ -33,7 +43,7 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, Span<const Point3
       for (int32_t id : s->touched) s->pixels[id] = s->valid_points[id] = 0;
       return KernelStatus::kInvalidArgument;
     }
-    const int32_t id = ids(p % ids.width, p / ids.width);
+    const int32_t id = IdAt(ids, p);
     if (id < 0 || id >= n_obj || !(flags[id] & kObjectEligible)) continue;
     ++s->valid_points[id];
   }
@@ -62,7 +72,7 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, Span<const Point3
   const bool paint = !target_cells.empty();
   for (std::size_t i = 0; i < points.size(); ++i) {
     const int32_t p = pixel_index[i];
-    const int32_t id = ids(p % ids.width, p / ids.width);
+    const int32_t id = IdAt(ids, p);
     if (id < 0 || id >= n_obj || !(flags[id] & kObjectEligible) || s->valid_points[id] < 0) continue;
     SeenObject& o = objects[id];
     const Point3f& q = points[i];

@@ -75,20 +75,40 @@ KernelStatus VoxelDownsample(Span<const Point3f> points, float voxel_m, VoxelScr
     }
     s->used.clear();
   }
+  // Neighbouring pixels often share a voxel: the current voxel's sums stay in registers while the key repeats
+  // (the same additions in the same order as summing in the table, without a store-to-load chain per point).
   int64_t last_key = kEmpty;
-  int32_t last_slot = -1;
+  int32_t slot = -1;
+  double sx = 0, sy = 0, sh = 0;
+  int32_t count = 0;
   for (const Point3f& p : points) {
     const int64_t key = Pack(static_cast<int64_t>(std::floor(p.x / voxel_m)), static_cast<int64_t>(std::floor(p.y / voxel_m)),
                              static_cast<int64_t>(std::floor(p.h / voxel_m)));
-    // Neighbouring pixels often share a voxel.
-    if (key != last_key && s->used.size() * 2 >= s->keys.size()) Grow(s);
-    const int32_t slot = key == last_key ? last_slot : Slot(s, key);
-    last_key = key;
-    last_slot = slot;
-    s->sum_x[slot] += p.x;
-    s->sum_y[slot] += p.y;
-    s->sum_h[slot] += p.h;
-    s->count[slot] += 1;
+    if (key != last_key) {
+      if (slot >= 0) {
+        s->sum_x[slot] = sx;
+        s->sum_y[slot] = sy;
+        s->sum_h[slot] = sh;
+        s->count[slot] = count;
+      }
+      if (s->used.size() * 2 >= s->keys.size()) Grow(s);
+      slot = Slot(s, key);
+      last_key = key;
+      sx = s->sum_x[slot];
+      sy = s->sum_y[slot];
+      sh = s->sum_h[slot];
+      count = s->count[slot];
+    }
+    sx += p.x;
+    sy += p.y;
+    sh += p.h;
+    count += 1;
+  }
+  if (slot >= 0) {
+    s->sum_x[slot] = sx;
+    s->sum_y[slot] = sy;
+    s->sum_h[slot] = sh;
+    s->count[slot] = count;
   }
   if (out.size() < s->used.size()) return KernelStatus::kBufferTooSmall;
   std::size_t n = 0;
