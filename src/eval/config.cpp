@@ -336,6 +336,51 @@ void AddEvalConfigKeys(ConfigSchema& s) {
   s.Int("eval.threads", 0, ConfigRange::Closed(0, 4096), "worker threads; 0 = all hardware threads");
 }
 
+void AddFpeConfigKeys(ConfigSchema& s) {
+  // map.*: the per-episode map (seed-code-facts §2-§4).
+  s.Double("map.resolution_m", 0.05, ConfigRange::OpenClosed(0, 1),
+           "fine map cell and per-frame voxel size (the seed's --mapper_resolution)");
+  s.Double("map.grid_resolution_m", 0.2, ConfigRange::OpenClosed(0, 5),
+           "frontier/planning grid cell and per-frame navigable voxel (the seed's --path_resolution)");
+  s.Double("map.margin_m", 0.5, ConfigRange::Closed(0, 100), "fine grid margin around the scene's mesh bounds");
+  s.Double("map.max_extent_m", 50, ConfigRange::Closed(1, 10000),
+           "largest fine grid side; a bigger scene gets a window of this size around the start");
+  s.Int("map.pixel_stride", 1, ConfigRange::Closed(1, 64), "back-project every n-th row and column (1 = every pixel, the seed)");
+  s.Enum("map.height_bands", "scrutinized", {"scrutinized", "instructnav"},
+         "navigable height thresholds: the paper's code (seeds < floor+0.4, band < floor+0.3) or original InstructNav");
+  s.Double("map.object_min_area_fraction", 0.001, ConfigRange::Closed(0, 1),
+           "a GT instance counts in a frame above this fraction of the image ...");
+  s.Int("map.object_min_points", 10, ConfigRange::Closed(1, 100000000), "... and with at least this many valid-depth pixels");
+  s.StringList("map.ignored_categories", {"unknown", "wall", "ceiling", "floor", "stairs", "beam", "book"},
+               "GT categories the perception ignores");
+  // policy.*: the FPE plan, state machine and controller (seed-code-facts §5-§7).
+  s.Enum("policy.frontier", "code", {"code", "paper"},
+         "frontiers: outer contour of the navigable blobs minus dilated obstacles (code) or explored/unknown boundary (paper)");
+  s.Enum("policy.normalization", "code", {"code", "paper"}, "distance normalisation: (d-min)/(max-min+1e-6) (code) or d/max (paper)");
+  s.Enum("policy.fusion", "code", {"code", "paper"},
+         "value fusion: (S+A+H)/3 clipped to [0.1, 1] and masked (code) or the sum A+H, masked (paper)");
+  s.Double("policy.r_fpe_m", 0.2, ConfigRange::OpenClosed(0, 100), "FPE action map radius r_FPE");
+  s.Double("policy.semantic_radius_m", 1.5, ConfigRange::OpenClosed(0, 100), "semantic map radius of a normal plan");
+  s.Double("policy.approach_radius_m", 0.1, ConfigRange::OpenClosed(0, 100), "semantic map radius of the approach plan");
+  s.Double("policy.obstacle_clearance_m", 0.25, ConfigRange::OpenClosed(0, 10), "obstacle mask: 3-D clearance");
+  s.Enum("policy.astar_heuristic", "octile_min_weight", {"octile_min_weight", "octile_node_weight", "octile", "zero"},
+         "A* heuristic (python-pathfinding 1.0.x: octile x min walkable weight)");
+  s.Int("policy.scan_turns", 12, ConfigRange::Closed(0, 1000), "right turns before the first plan (a replan turns one more)");
+  s.Double("policy.replan_distance_m", 3.0, ConfigRange::OpenClosed(0, 1000), "replan after moving this far from the last plan");
+  s.Double("policy.waypoint_advance_m", 0.6, ConfigRange::OpenClosed(0, 100), "advance the waypoint inside this distance");
+  s.Double("policy.goal_radius_m", 0.5, ConfigRange::OpenClosed(0, 100), "the controller's STOP radius around the waypoint");
+  s.Enum("policy.controller", "gt_follower", {"gt_follower", "map"},
+         "low-level control: habitat's greedy follower on the GT navmesh (the code; privileged) or A* on the own map");
+  s.Double("policy.heading_tolerance_deg", 15, ConfigRange::Open(0, 180), "map controller: move forward within this heading error");
+  s.Int("policy.max_collisions_per_plan", 8, ConfigRange::Closed(0, 1000000), "map controller: more collisions since a plan = failure");
+  s.Double("policy.bump_radius_m", 0.1, ConfigRange::Closed(0, 5), "map controller: obstacle disc marked at a collision");
+  s.Check([](const ConfigTree& c) -> std::string {
+    if (c.get<double>("map.grid_resolution_m") >= c.get<double>("map.resolution_m")) return "";
+    return "map.grid_resolution_m (" + c.ValueText("map.grid_resolution_m") + ", " + c.Origin("map.grid_resolution_m") +
+           ") must be >= map.resolution_m (" + c.ValueText("map.resolution_m") + ", " + c.Origin("map.resolution_m") + ")";
+  });
+}
+
 ConfigSchema DefaultSchema() {
   ConfigSchema s;
   AddDatasetConfigKeys(s);
@@ -344,6 +389,7 @@ ConfigSchema DefaultSchema() {
   AddNavmeshConfigKeys(s);
   AddPolicyConfigKeys(s);
   AddEvalConfigKeys(s);
+  AddFpeConfigKeys(s);
   // Other modules: add one line per module here, e.g. AddLlmConfigKeys(s);
   return s;
 }

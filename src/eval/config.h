@@ -108,6 +108,7 @@ void AddCameraConfigKeys(ConfigSchema& schema);   // camera.*
 void AddNavmeshConfigKeys(ConfigSchema& schema);  // navmesh.*
 void AddPolicyConfigKeys(ConfigSchema& schema);   // policy.name
 void AddEvalConfigKeys(ConfigSchema& schema);     // eval.*
+void AddFpeConfigKeys(ConfigSchema& schema);      // map.* and the FPE pipeline's policy.* (src/sim/fpe_policy.h)
 // Every key batchnav knows: calls each module's Add*ConfigKeys.
 ConfigSchema DefaultSchema();
 

@@ -1,6 +1,7 @@
 #include "src/eval/eval_setup.h"
 
 #include "src/eval/config.h"
+#include "src/sim/fpe_policy.h"
 
 namespace bn {
 
@@ -23,11 +24,60 @@ Result<SimConfig> SimConfigFromConfig(const ConfigTree& c) {
   return sim;
 }
 
+namespace {
+
+// policy.* / map.* -> FpeConfig (the keys of AddFpeConfigKeys).
+Result<FpeConfig> FpeConfigFromConfig(const ConfigTree& c) {
+  FpeConfig f;
+  f.map.resolution_m = c.get<double>("map.resolution_m");
+  f.map.grid_resolution_m = c.get<double>("map.grid_resolution_m");
+  f.map.margin_m = c.get<double>("map.margin_m");
+  f.map.max_extent_m = c.get<double>("map.max_extent_m");
+  f.map.pixel_stride = c.get<int>("map.pixel_stride");
+  f.map.bands = c.get<std::string>("map.height_bands") == "instructnav" ? kernels::HeightBands::InstructNavOriginal()
+                                                                         : kernels::HeightBands::Scrutinized();
+  f.map.object_rule.min_area_fraction = c.get<double>("map.object_min_area_fraction");
+  f.map.object_rule.min_valid_points = c.get<int>("map.object_min_points");
+  f.map.ignored_categories = c.get<std::vector<std::string>>("map.ignored_categories");
+  f.plan.grid_resolution_m = f.map.grid_resolution_m;
+  f.plan.frontier = c.get<std::string>("policy.frontier") == "paper" ? kernels::FrontierRule::kPaperExploredUnknown
+                                                                     : kernels::FrontierRule::kCodeOuterContour;
+  f.plan.normalization = c.get<std::string>("policy.normalization") == "paper" ? kernels::Normalization::kPaperMax
+                                                                               : kernels::Normalization::kCodeMinMax;
+  f.plan.fusion = c.get<std::string>("policy.fusion") == "paper" ? FpeFusion::kPaperSum : FpeFusion::kCodeMean3;
+  f.plan.r_fpe_m = c.get<float>("policy.r_fpe_m");
+  f.plan.semantic_radius_m = c.get<float>("policy.semantic_radius_m");
+  f.plan.approach_radius_m = c.get<float>("policy.approach_radius_m");
+  f.plan.obstacle.clearance_m = c.get<float>("policy.obstacle_clearance_m");
+  const std::string h = c.get<std::string>("policy.astar_heuristic");
+  f.plan.astar.heuristic = h == "octile_node_weight" ? kernels::AStarHeuristic::kOctileTimesNodeWeight
+                           : h == "octile"           ? kernels::AStarHeuristic::kOctile
+                           : h == "zero"             ? kernels::AStarHeuristic::kZero
+                                                     : kernels::AStarHeuristic::kOctileTimesMinWeight;
+  f.scan_turns = c.get<int>("policy.scan_turns");
+  f.replan_distance_m = c.get<double>("policy.replan_distance_m");
+  f.waypoint_advance_m = c.get<double>("policy.waypoint_advance_m");
+  f.follower_goal_radius_m = c.get<float>("policy.goal_radius_m");
+  f.controller = c.get<std::string>("policy.controller") == "map" ? FpeController::kMap : FpeController::kGtFollower;
+  f.heading_tolerance_deg = c.get<double>("policy.heading_tolerance_deg");
+  f.max_collisions_per_plan = c.get<int>("policy.max_collisions_per_plan");
+  f.bump_radius_m = c.get<double>("policy.bump_radius_m");
+  Status status = ValidateFpeConfig(f);
+  if (!status.ok()) return status.With(c.source_file().empty() ? "config" : c.source_file());
+  return f;
+}
+
+}  // namespace
+
 Result<std::unique_ptr<Policy>> MakePolicyFromConfig(const ConfigTree& c, const SimConfig& sim, int num_slots) {
   const std::string name = c.get<std::string>("policy.name");
   const uint64_t seed = static_cast<uint64_t>(c.get<int64_t>("sim.seed"));
   if (name == "oracle") return MakeOraclePolicy(num_slots);
   if (name == "random") return MakeRandomPolicy(num_slots, seed);
+  if (name == "fpe") {
+    BN_ASSIGN_OR_RETURN(FpeConfig fpe, FpeConfigFromConfig(c));
+    return MakeFpePolicy(num_slots, fpe);
+  }
   return InvalidArgument("policy.name: '" + name + "' is not available in this build yet (" +
                          c.Origin("policy.name") + ")");
 }

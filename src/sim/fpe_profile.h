@@ -1,0 +1,72 @@
+#pragma once
+// Per-kernel time accounting of the FPE stages. One FpeProfile per worker thread (no sharing, no atomics);
+// the policy sums them for ProfileJson().
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace bn {
+
+enum class FpeKernel : int {
+  // map stage
+  kBackproject = 0,
+  kVoxelDownsample,
+  kSceneLayers,
+  kNavigableRays,
+  kTrajectory,
+  kSeenObjects,
+  // plan stage
+  kCollectNavigable,
+  kFrontiers,
+  kFrontierDistance,
+  kTrajectoryMap,
+  kSemanticMap,
+  kObstacleMask,
+  kFusion,
+  kCostmap,
+  kAStar,
+  // act stage
+  kFollower,
+  kMapController,
+  kCount
+};
+
+const char* FpeKernelName(FpeKernel kernel);
+const char* FpeKernelStage(FpeKernel kernel);  // "map", "plan" or "act"
+
+struct FpeProfile {
+  std::array<double, static_cast<size_t>(FpeKernel::kCount)> seconds{};
+  std::array<int64_t, static_cast<size_t>(FpeKernel::kCount)> calls{};
+  void Add(FpeKernel k, double s) {
+    seconds[static_cast<size_t>(k)] += s;
+    calls[static_cast<size_t>(k)] += 1;
+  }
+  void Merge(const FpeProfile& o);
+};
+
+// Times one scope into a profile (nullptr: no timing).
+class FpeTimer {
+ public:
+  FpeTimer(FpeProfile* profile, FpeKernel kernel)
+      : profile_(profile), kernel_(kernel), start_(profile ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{}) {}
+  ~FpeTimer() { Stop(); }
+  void Stop() {
+    if (!profile_) return;
+    profile_->Add(kernel_, std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count());
+    profile_ = nullptr;
+  }
+  FpeTimer(const FpeTimer&) = delete;
+  FpeTimer& operator=(const FpeTimer&) = delete;
+
+ private:
+  FpeProfile* profile_;
+  FpeKernel kernel_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+// {"map": {"backproject": {"s": .., "calls": ..}, ...}, "plan": {...}, "act": {...}}
+std::string FpeProfileJson(const FpeProfile& profile);
+
+}  // namespace bn
