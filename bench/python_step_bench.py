@@ -1,9 +1,10 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """The Python loop's overhead: a Python `for` loop calling BatchEnv.step with precomputed actions, against the same
-Step loop run in C++ (BatchEnv.benchmark_cpp), on the same env, episodes and actions, in the same process.
-Both start from reset(), so they simulate and render exactly the same frames (no policy: move, sense, score).
-Rounds alternate C++ / Python so that load from other processes hits both alike. Prints JSON lines: one per
-round and mode, then a summary with the ratio of the medians (python / cpp).
+Step loop run in C++ (BatchEnv.benchmark_cpp), in the same process. Two identical envs get the same actions
+from reset(), so both simulate and render exactly the same frames (no policy: move, sense, score). They advance
+in alternating chunks of --chunk steps (C++ chunk on one env, Python chunk on the other), so that load from other
+processes hits both alike. Prints JSON lines: one per round and mode (wall and CPU time), then a summary with the
+ratio python / cpp of agent-steps/s summed over all rounds.
 
     PYTHONPATH=build/python /usr/bin/python3 bench/python_step_bench.py                 # 640x480, 8 envs
     PYTHONPATH=build/python /usr/bin/python3 bench/python_step_bench.py --dataset data/proc-val --num-envs 32
@@ -29,6 +30,7 @@ def main():
     p.add_argument("--num-envs", type=int, default=8)
     p.add_argument("--steps", type=int, default=200, help="steps per round")
     p.add_argument("--rounds", type=int, default=3)
+    p.add_argument("--chunk", type=int, default=5, help="steps per alternation between the C++ and Python loops")
     p.add_argument("--width", type=int, default=640)
     p.add_argument("--height", type=int, default=480)
     p.add_argument("--threads", type=int, default=0, help="worker threads (0 = all cores)")
@@ -42,36 +44,54 @@ def main():
         dataset = tmp.name
         batchnav.gen_houses(dataset, scenes=2, episodes_per_scene=10, seed=args.seed)
     overrides = {"dataset.path": dataset, "camera.width": args.width, "camera.height": args.height}
-    env = batchnav.BatchEnv(args.config, num_envs=args.num_envs, overrides=overrides, threads=args.threads)
+    envs = {mode: batchnav.BatchEnv(args.config, num_envs=args.num_envs, overrides=overrides, threads=args.threads)
+            for mode in ("cpp", "python")}
+    n = envs["cpp"].num_envs
     # Moves and turns only (no STOP): every slot runs every step; episodes end at the step limit and refill.
     rng = np.random.default_rng(args.seed)
-    actions = rng.choice([1, 2, 3], size=(args.steps, env.num_envs), p=[0.6, 0.2, 0.2]).astype(np.int32)
+    actions = rng.choice([1, 2, 3], size=(args.steps, n), p=[0.6, 0.2, 0.2]).astype(np.int32)
 
-    common = {"num_envs": env.num_envs, "width": env.width, "height": env.height, "steps": args.steps,
-              "threads": args.threads, "python": sys.version.split()[0]}
-    env.reset()
-    env.benchmark_cpp(actions[: min(20, args.steps)])  # warm up: scene loads, page faults, thread pool
-    rates = {"cpp": [], "python": []}
+    common = {"num_envs": n, "width": envs["cpp"].width, "height": envs["cpp"].height, "steps": args.steps,
+              "chunk": args.chunk, "threads": args.threads, "python": sys.version.split()[0]}
+    for env in envs.values():  # warm up: scene loads, page faults, the thread pool
+        env.reset()
+        env.benchmark_cpp(actions[: min(10, args.steps)])
+    totals = {m: {"agent_steps": 0, "seconds": 0.0, "cpu_seconds": 0.0} for m in envs}
     for r in range(args.rounds):
-        env.reset()
-        cpp = env.benchmark_cpp(actions)
-        rates["cpp"].append(cpp["agent_steps_per_s"])
-        print(json.dumps({"round": r, "mode": "cpp", **common, **cpp}), flush=True)
+        rounds = {m: {"agent_steps": 0, "seconds": 0.0, "cpu_seconds": 0.0} for m in envs}
+        for env in envs.values():
+            env.reset()
+        for begin in range(0, args.steps, args.chunk):
+            chunk = actions[begin: begin + args.chunk]
+            env, t = envs["cpp"], rounds["cpp"]
+            cpu = time.process_time()
+            timing = env.benchmark_cpp(chunk)
+            t["cpu_seconds"] += time.process_time() - cpu
+            t["seconds"] += timing["seconds"]
+            t["agent_steps"] += timing["agent_steps"]
 
-        env.reset()
-        before = env.agent_steps
-        start = time.perf_counter()
-        for t in range(args.steps):
-            env.step(actions[t])
-        seconds = time.perf_counter() - start
-        steps = env.agent_steps - before
-        rates["python"].append(steps / seconds)
-        print(json.dumps({"round": r, "mode": "python", **common, "agent_steps": steps, "seconds": seconds,
-                          "agent_steps_per_s": steps / seconds}), flush=True)
-    cpp, py = statistics.median(rates["cpp"]), statistics.median(rates["python"])
-    overhead_us = (1 / py - 1 / cpp) * env.num_envs * 1e6
-    print(json.dumps({"summary": True, **common, "cpp_agent_steps_per_s": cpp, "python_agent_steps_per_s": py,
-                      "ratio": py / cpp, "python_overhead_us_per_step": overhead_us}), flush=True)
+            env, t = envs["python"], rounds["python"]
+            before = env.agent_steps
+            cpu, start = time.process_time(), time.perf_counter()
+            for a in chunk:
+                env.step(a)
+            t["seconds"] += time.perf_counter() - start
+            t["cpu_seconds"] += time.process_time() - cpu
+            t["agent_steps"] += env.agent_steps - before
+        for m, t in rounds.items():
+            for k in t:
+                totals[m][k] += t[k]
+            print(json.dumps({"round": r, "mode": m, **common, **t, "agent_steps_per_s": t["agent_steps"] / t["seconds"],
+                              "agent_steps_per_cpu_s": t["agent_steps"] / t["cpu_seconds"]}), flush=True)
+    assert totals["cpp"]["agent_steps"] == totals["python"]["agent_steps"]
+    cpp = totals["cpp"]["agent_steps"] / totals["cpp"]["seconds"]
+    py = totals["python"]["agent_steps"] / totals["python"]["seconds"]
+    cpp_cpu = totals["cpp"]["agent_steps"] / totals["cpp"]["cpu_seconds"]
+    py_cpu = totals["python"]["agent_steps"] / totals["python"]["cpu_seconds"]
+    overhead_us = (totals["python"]["seconds"] - totals["cpp"]["seconds"]) / (args.rounds * args.steps) * 1e6
+    print(json.dumps({"summary": True, **common, "rounds": args.rounds, "cpp_agent_steps_per_s": cpp,
+                      "python_agent_steps_per_s": py, "ratio": py / cpp, "ratio_cpu_time": py_cpu / cpp_cpu,
+                      "python_overhead_us_per_step": overhead_us}), flush=True)
     if tmp:
         tmp.cleanup()
 

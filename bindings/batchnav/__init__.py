@@ -97,6 +97,7 @@ class BatchEnv(BatchEnvCore):
                          -1 if max_episodes is None else int(max_episodes), -1 if threads is None else int(threads),
                          bool(rgb), bool(cycle), bool(expert))
         self.closed = False
+        self.last_info = None  # the info of the last reset() or step()
 
     def reset(self):
         """Starts the slots on the first episodes in file order; returns the observation views."""

@@ -217,3 +217,36 @@ def test_gym_wrapper(small):
     envs.close()
     with pytest.raises(RuntimeError):
         envs.step(actions)
+
+
+def test_gil_is_released_during_step(small):
+    import threading
+    import time
+    env = batchnav.BatchEnv(config("random"), num_envs=2, overrides={**small, "camera.width": 64, "camera.height": 48})
+    env.reset()
+    actions = np.full((2000, 2), batchnav.TURN_LEFT, dtype=np.int32)
+    go, stop = threading.Event(), threading.Event()
+    result = {"ticks": 0, "error": None}
+
+    def other_thread():
+        go.wait()
+        time.sleep(0.05)  # the main thread is inside benchmark_cpp by now
+        try:
+            env.step(actions[0])
+        except RuntimeError as e:
+            result["error"] = str(e)
+        while not stop.is_set():
+            result["ticks"] += 1  # runs only while the main thread does not hold the GIL
+
+    worker = threading.Thread(target=other_thread)
+    worker.start()
+    go.set()
+    try:
+        timing = env.benchmark_cpp(actions)
+        ticks = result["ticks"]
+    finally:
+        stop.set()
+        worker.join()
+    assert timing["agent_steps"] == 4000
+    assert ticks > 0, "the other thread never ran during the C++ loop"
+    assert result["error"] and "another thread" in result["error"]

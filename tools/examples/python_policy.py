@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """A custom Python policy driving batchnav.BatchEnv: a reactive explorer with ground-truth semantics, vectorised
 over the batch with numpy. Each step, per slot:
   - goal pixels in view (the semantic image's instance ids that belong to the goal, from goal_object_mask):

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """A random agent stepping batchnav.BatchEnv from Python: N episodes in lockstep, finished slots refilled
 automatically, each finished episode's metrics printed as it ends.
 
