@@ -5,6 +5,9 @@
 #
 # Use Debian's interpreter (tools/setup.sh passes -DPython_EXECUTABLE=/usr/bin/python3): the pyenv `python3` on
 # PATH may lack numpy, and the module only loads into the interpreter it was built for.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
 find_package(Python COMPONENTS Interpreter Development.Module)
 if(NOT Python_FOUND)
   message(STATUS "batchnav: Python development files not found; the Python module is not built")
