@@ -119,7 +119,7 @@ Status BatchEnv::Refill(std::vector<int> free_slots) {
         // Every episode of a whole pass failed to start: cycling would spin forever.
         if (failures_in_a_row_ >= episodes_.size()) {
           return InvalidArgument("none of the " + std::to_string(episodes_.size()) + " episodes of " + split_file_ +
-                                 " could start (first error: " + (errors_.empty() ? "" : *errors_.front().error) + ")");
+                                 " could start" + (errors_.empty() ? "" : " (first error: " + *errors_.front().error + ")"));
         }
         RunEpisode& episode = episodes_[TakeNext()];
         if (!episode.error.empty()) {

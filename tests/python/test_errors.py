@@ -106,3 +106,20 @@ def test_expert_actions_without_expert(small):
 def test_gen_houses_bad_arguments(tmp_path):
     with pytest.raises(ValueError, match="scenes"):
         batchnav.gen_houses(str(tmp_path), scenes=0, episodes_per_scene=1)
+
+
+def test_no_episode_can_start_while_cycling(small, tmp_path):
+    env = batchnav.BatchEnv(config("random"), num_envs=2, overrides={**small, "dataset.scenes_dir": str(tmp_path)},
+                            max_episodes=3)
+    with pytest.raises(ValueError, match=r"none of the 3 episodes .* could start \(first error: scene "):
+        env.reset()
+
+
+def test_episodes_that_cannot_start_are_reported_once(small, tmp_path):
+    env = batchnav.BatchEnv(config("random"), num_envs=2, overrides={**small, "dataset.scenes_dir": str(tmp_path)},
+                            max_episodes=3, cycle=False)
+    env.reset()
+    errors = env.last_info["errors"]
+    assert [e["episode_id"] for e in errors] == ["0", "1", "2"]
+    assert all(e["failure_cause"] == "error" and str(tmp_path) in e["error"] for e in errors)
+    assert env.exhausted and not env.active.any()
