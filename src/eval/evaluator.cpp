@@ -14,6 +14,7 @@
 #include "src/core/parallel.h"
 #include "src/core/rng.h"
 #include "src/data/episode_io.h"
+#include "src/eval/episode_rows.h"
 #include "src/eval/episode_source.h"
 
 namespace bn {
@@ -23,27 +24,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 double SecondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-const char* FailureCause(const EpisodeBatch& b, int slot, const PolicyEpisodeStats& stats) {
-  if (b.metrics[slot].success > 0) return "success";
-  if (b.stop_called[slot]) return "bad_stop";
-  if (!b.target_seen[slot]) return "never_saw_target";
-  // Out of steps: having registered the goal, it was on its way (timeout); otherwise it saw the goal
-  // without ever going for it.
-  return stats.target_detected ? "timeout" : "saw_target_not_reached";
-}
-
-EpisodeRow ErrorRow(const EpisodeSpec& spec, const std::string& error) {
-  EpisodeRow row;
-  row.scene_id = spec.scene_id;
-  row.episode_id = spec.episode_id;
-  row.object_category = spec.object_category;
-  row.failure_cause = "error";
-  row.error = error;
-  return row;
-}
-
-double Finite(double v) { return std::isfinite(v) ? v : -1.0; }
 
 // Stage timers for --profile.
 struct StageTimes {
@@ -179,7 +159,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
       --remaining;
       RunEpisode& episode = episodes[pending[pick]];
       if (!episode.error.empty()) {
-        BN_RETURN_IF_ERROR(append(ErrorRow(episode.spec, episode.error)));
+        BN_RETURN_IF_ERROR(append(ErrorEpisodeRow(episode.spec, episode.error)));
         finish_use(episode.spec.scene_id);
         --s;  // the slot is still free
         continue;
@@ -188,7 +168,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
       if (!scene.ok()) {
         episode.error = "scene " + episode.scene_path + ": " + scene.status().message();
         LogWarning(episode.error);
-        BN_RETURN_IF_ERROR(append(ErrorRow(episode.spec, episode.error)));
+        BN_RETURN_IF_ERROR(append(ErrorEpisodeRow(episode.spec, episode.error)));
         finish_use(episode.spec.scene_id);
         --s;
         continue;
@@ -203,7 +183,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
       for (size_t i = 0; i < reset_slots.size(); ++i) {
         const int s = reset_slots[i];
         if (!status[i].ok()) {
-          BN_RETURN_IF_ERROR(append(ErrorRow(*reset_specs[i], status[i].message())));
+          BN_RETURN_IF_ERROR(append(ErrorEpisodeRow(*reset_specs[i], status[i].message())));
           finish_use(reset_specs[i]->scene_id);
           slot_episode[s] = -1;
           continue;
@@ -238,33 +218,8 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     times.score += SecondsSince(t);
 
     for (int s : sim->finished()) {
-      const EpisodeBatch& b = sim->batch();
       const RunEpisode& episode = episodes[static_cast<size_t>(slot_episode[s])];
-      const PolicyEpisodeStats stats = policy->Stats(s);
-      EpisodeRow row;
-      row.scene_id = episode.spec.scene_id;
-      row.episode_id = episode.spec.episode_id;
-      row.object_category = episode.spec.object_category;
-      row.success = b.metrics[s].success;
-      row.spl = b.metrics[s].spl;
-      row.soft_spl = b.metrics[s].soft_spl;
-      row.aspl = b.metrics[s].aspl;
-      row.steps = b.steps[s];
-      row.path_length_m = b.path_length_m[s];
-      row.geodesic_m = b.start_distance_m[s];
-      row.optimal_actions = b.optimal_actions[s];
-      row.distance_to_goal_m = Finite(b.distance_to_goal_m[s]);
-      row.failure_cause = FailureCause(b, s, stats);
-      row.plans = stats.plans;
-      row.empty_avm_plans = stats.empty_avm_plans;
-      row.api_calls = stats.api_calls;
-      row.prompt_tokens = stats.prompt_tokens;
-      row.completion_tokens = stats.completion_tokens;
-      row.cost_usd = stats.cost_usd;
-      row.llm_fallbacks = stats.llm_fallbacks;
-      row.llm_retries = stats.llm_retries;
-      row.llm_wait_s = stats.llm_wait_s;
-      row.wall_s = SecondsSince(slot_start[s]);
+      const EpisodeRow row = FinishedEpisodeRow(*sim, s, policy->Stats(s), SecondsSince(slot_start[s]));
       BN_RETURN_IF_ERROR(append(row));
       sim->Release(s);
       slot_episode[s] = -1;
