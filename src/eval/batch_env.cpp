@@ -246,6 +246,7 @@ Status BatchEnv::ExpertAct(int32_t* actions) {
   if (!started_) return InvalidArgument("expert_actions() before reset()");
   auto limit = LimitThreads(threads_);
   std::vector<Action> out(static_cast<size_t>(num_envs()), Action::kStop);
+  expert_->Pump();
   expert_->Act(*sim_, out.data());
   for (int s = 0; s < num_envs(); ++s) actions[s] = sim_->Running(s) ? static_cast<int32_t>(out[static_cast<size_t>(s)]) : 0;
   return Status::Ok();

@@ -196,6 +196,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
 
     // One step: act, move, sense, map, plan, score.
     auto t = Clock::now();
+    policy->Pump();
     policy->Act(*sim, actions.data());
     times.act += SecondsSince(t);
     t = Clock::now();

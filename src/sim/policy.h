@@ -33,6 +33,9 @@ class Policy {
   virtual bool privileged() const = 0;
   // The simulator just reset `slot` successfully.
   virtual void Reset(int slot, const BatchSimulator& sim) = 0;
+  // Once per step on the calling thread, outside every parallel loop, before act: drives asynchronous work
+  // such as the LLM client (submits queued prompts, collects replies, unfreezes slots).
+  virtual void Pump() {}
   // act: actions[s] for every running slot s that is not frozen.
   virtual void Act(const BatchSimulator& sim, Action* actions) = 0;
   // map and plan: after the simulator sensed; only running slots.
