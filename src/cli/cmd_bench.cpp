@@ -15,8 +15,11 @@
 
 #include "src/cli/command.h"
 #include "src/core/parallel.h"
+#include "src/eval/repo_paths.h"
 #include "src/render/renderer.h"
 #include "src/render/test_scenes.h"
+#include "src/scene/house_config.h"
+#include "src/scene/house_generator.h"
 
 namespace bn::cli {
 namespace {
@@ -33,7 +36,9 @@ struct BenchOptions {
   int slots = 32;           // images per Render call (episodes in flight)
   bool rgb = false;
   std::string scene = "apartment";
-  int subdivisions = 3;     // apartment: quads per box-face edge (3: 6.7k triangles, 8: 48k, 24: 430k)
+  int subdivisions = 3;     // apartment: quads per box-face edge (3: 6.5k triangles, 8: 46k, 24: 415k)
+  int house_index = 0;      // house: which procedural house of seed 1
+  std::string house_config = "configs/house_rooms.yaml";
 };
 
 // A benchmark scene and the views rendered in it.
@@ -43,17 +48,26 @@ struct BenchScene {
   std::vector<AgentPose> poses;
 };
 
-// The scene the sensor benchmark renders; new scene kinds (e.g. generated houses) go here.
+// The scene the sensor benchmark renders, and views on its floor (y = 0 in both kinds).
+//   apartment: the synthetic box apartment of src/render/test_scenes.h (--subdivisions scales it);
+//   house:     procedural house --house-index of seed 1 (src/scene/house_generator.h).
 Result<BenchScene> MakeBenchScene(const BenchOptions& options) {
-  if (options.scene != "apartment") {
-    return InvalidArgument("--scene: unknown scene '" + options.scene + "' (expected apartment)");
-  }
-  ApartmentOptions apartment;
-  apartment.subdivisions = options.subdivisions;
   BenchScene bench;
-  bench.name = "apartment-sub" + std::to_string(options.subdivisions);
-  BN_ASSIGN_OR_RETURN(bench.scene,
-                      RenderScene::Build(std::make_shared<const SceneMesh>(MakeSyntheticApartment(apartment))));
+  std::shared_ptr<const SceneMesh> mesh;
+  if (options.scene == "apartment") {
+    ApartmentOptions apartment;
+    apartment.subdivisions = options.subdivisions;
+    bench.name = "apartment-sub" + std::to_string(options.subdivisions);
+    mesh = std::make_shared<const SceneMesh>(MakeSyntheticApartment(apartment));
+  } else if (options.scene == "house") {
+    BN_ASSIGN_OR_RETURN(HouseConfig config, LoadHouseConfig(FindRepoFile(options.house_config)));
+    BN_ASSIGN_OR_RETURN(GeneratedHouse house, GenerateHouse(config, 1, options.house_index));
+    bench.name = house.id;
+    mesh = std::make_shared<const SceneMesh>(std::move(house.mesh));
+  } else {
+    return InvalidArgument("--scene: unknown scene '" + options.scene + "' (expected apartment or house)");
+  }
+  BN_ASSIGN_OR_RETURN(bench.scene, RenderScene::Build(mesh));
   bench.poses = SampleViewPoses(*bench.scene, 0.f, options.slots, 1);
   if (static_cast<int>(bench.poses.size()) < options.slots) {
     return Internal("could not place " + std::to_string(options.slots) + " views in " + bench.name);
@@ -159,8 +173,10 @@ RunFn Setup(CLI::App& sub) {
   sub.add_option("--height", options->height, "image height in pixels");
   sub.add_option("--slots", options->slots, "images per render call");
   sub.add_flag("--rgb", options->rgb, "also shade RGB");
-  sub.add_option("--scene", options->scene, "benchmark scene: apartment");
+  sub.add_option("--scene", options->scene, "benchmark scene: apartment (synthetic boxes) or house (procedural)");
   sub.add_option("--subdivisions", options->subdivisions, "apartment box-face subdivisions (triangle count)");
+  sub.add_option("--house-index", options->house_index, "house: index of the procedural house (seed 1)");
+  sub.add_option("--house-config", options->house_config, "house: room/furniture table");
   return [options]() -> int {
     const auto& modes = BenchModes();
     auto it = modes.find(options->mode);
