@@ -1,5 +1,7 @@
 // `batchnav bench <mode>`: throughput drivers that print one JSON line per configuration.
 //   sensor   – the batch renderer alone: single-ray reference vs coherent packets, same poses, same run.
+//   pipeline – a whole evaluation loop: the config's policy ("full") vs random non-STOP actions with no
+//              mapping or planning ("sensor_only"), same episodes, same run (src/eval/pipeline_bench.h).
 // Each mode is one Run*Bench function over the shared BenchOptions, listed in BenchModes().
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -15,6 +17,9 @@
 
 #include "src/cli/command.h"
 #include "src/core/parallel.h"
+#include "src/eval/config.h"
+#include "src/eval/eval_setup.h"
+#include "src/eval/pipeline_bench.h"
 #include "src/eval/repo_paths.h"
 #include "src/render/renderer.h"
 #include "src/render/test_scenes.h"
@@ -39,6 +44,10 @@ struct BenchOptions {
   int subdivisions = 3;     // apartment: quads per box-face edge (3: 6.5k triangles, 8: 46k, 24: 415k)
   int house_index = 0;      // house: which procedural house of seed 1
   std::string house_config = "configs/house_rooms.yaml";
+  std::string config = "configs/fpe.yaml";  // pipeline: the experiment config
+  std::vector<std::string> overrides;       // pipeline: --set a.b=v
+  bool profile = false;                     // pipeline: per-stage seconds in each line
+  bool slots_given = false;
 };
 
 // A benchmark scene and the views rendered in it.
@@ -154,24 +163,46 @@ int RunSensorBench(const BenchOptions& options) {
   return 0;
 }
 
+int RunPipelineBenchMode(const BenchOptions& options) {
+  auto config = LoadConfig(FindRepoFile(options.config), options.overrides);
+  if (!config.ok()) return FatalInput(kCommand, config.status().message());
+  auto eval = EvalOptionsFromConfig(*config);
+  if (!eval.ok()) return FatalInput(kCommand, eval.status().message());
+  eval->threads = options.threads;
+  if (options.slots_given) eval->batch = options.slots;
+  eval->profile = options.profile;
+  for (int r = 0; r < options.repeats; ++r) {
+    auto lines = RunPipelineBench(*eval, options.seconds);
+    if (!lines.ok()) return FatalInput(kCommand, lines.status().message());
+    for (const auto& line : *lines) std::printf("%s\n", line.ToJson().c_str());
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
 using BenchFn = int (*)(const BenchOptions&);
 
 const std::map<std::string, BenchFn>& BenchModes() {
   static const std::map<std::string, BenchFn> modes = {
       {"sensor", &RunSensorBench},
+      {"pipeline", &RunPipelineBenchMode},
   };
   return modes;
 }
 
 RunFn Setup(CLI::App& sub) {
   auto options = std::make_shared<BenchOptions>();
-  sub.add_option("mode", options->mode, "what to benchmark: sensor")->required();
+  sub.add_option("mode", options->mode, "what to benchmark: sensor | pipeline")->required();
+  sub.add_option("--config", options->config, "pipeline: experiment config (default configs/fpe.yaml)");
+  sub.add_option("--set", options->overrides, "pipeline: override a config key, --set a.b=v (repeatable)");
+  sub.add_flag("--profile", options->profile, "pipeline: seconds per stage and per kernel in each line");
   sub.add_option("--threads", options->threads, "worker threads (0 = all cores)");
   sub.add_option("--seconds", options->seconds, "timed seconds per repetition");
   sub.add_option("--repeats", options->repeats, "repetitions per configuration (median reported)");
   sub.add_option("--width", options->width, "image width in pixels");
   sub.add_option("--height", options->height, "image height in pixels");
-  sub.add_option("--slots", options->slots, "images per render call");
+  sub.add_option("--slots", options->slots, "images per render call (pipeline: episodes in flight)")
+      ->each([options](const std::string&) { options->slots_given = true; });
   sub.add_flag("--rgb", options->rgb, "also shade RGB");
   sub.add_option("--scene", options->scene, "benchmark scene: apartment (synthetic boxes) or house (procedural)");
   sub.add_option("--subdivisions", options->subdivisions, "apartment box-face subdivisions (triangle count)");
@@ -192,7 +223,7 @@ RunFn Setup(CLI::App& sub) {
   };
 }
 
-const bool kRegistered = RegisterCommand({kCommand, "throughput benchmarks (JSON lines): sensor", &Setup});
+const bool kRegistered = RegisterCommand({kCommand, "throughput benchmarks (JSON lines): sensor, pipeline", &Setup});
 
 }  // namespace
 }  // namespace bn::cli
