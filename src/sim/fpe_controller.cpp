@@ -18,11 +18,19 @@ double WrapAngle(double a) {
   return a;
 }
 
-void BlockPoint(const k::Point2d& p, MapControllerState* s) {
+// Blocks every controller cell whose centre lies within radius_m of p.
+void BlockDisc(const k::Point2d& p, double radius_m, MapControllerState* s) {
+  const k::GridGeometry& g = s->grid;
   if (s->weights.empty()) return;
-  const int32_t ix = s->grid.CellX(p.x), iy = s->grid.CellY(p.y);
-  if (!s->grid.Contains(ix, iy)) return;
-  s->weights[static_cast<size_t>(iy) * s->grid.width + ix] = 0;
+  const int32_t r = static_cast<int32_t>(std::ceil(radius_m / g.resolution_m)) + 1;
+  const int32_t cx = g.CellX(p.x), cy = g.CellY(p.y);
+  for (int32_t y = cy - r; y <= cy + r; ++y) {
+    for (int32_t x = cx - r; x <= cx + r; ++x) {
+      if (!g.Contains(x, y)) continue;
+      const double dx = g.CenterX(x) - p.x, dy = g.CenterY(y) - p.y;
+      if (dx * dx + dy * dy <= radius_m * radius_m) s->weights[static_cast<size_t>(y) * g.width + x] = 0;
+    }
+  }
 }
 
 }  // namespace
@@ -30,25 +38,60 @@ void BlockPoint(const k::Point2d& p, MapControllerState* s) {
 void ResetMapController(MapControllerState* s) {
   s->grid = {};
   s->weights.clear();
-  s->bumps.clear();
   s->collisions_since_plan = 0;
+  s->collisions = 0;
 }
 
-void MapControllerOnPlan(const FpePlanResult& plan, MapControllerState* s) {
-  s->grid = plan.plan_grid;
-  s->weights.assign(plan.plan_weights.begin(), plan.plan_weights.end());
-  for (const k::Point2d& b : s->bumps) BlockPoint(b, s);
+void MapControllerOnPlan(const MapControllerParams& p, const FpeEpisodeMap& map, MapControllerState* s,
+                         MapControllerScratch* scratch) {
+  const k::GridGeometry& fine = map.fine;
+  const int32_t f = std::max(1, p.cell_factor);
+  k::GridGeometry& g = s->grid;
+  g.origin_x_m = fine.origin_x_m;
+  g.origin_y_m = fine.origin_y_m;
+  g.resolution_m = fine.resolution_m * f;
+  g.width = (fine.width + f - 1) / f;
+  g.height = (fine.height + f - 1) / f;
   s->collisions_since_plan = 0;
+
+  // Planar distance of every fine cell to the nearest observed obstacle column.
+  const size_t cells = fine.cell_count();
+  scratch->seeds.resize(cells);
+  for (size_t i = 0; i < cells; ++i) scratch->seeds[i] = std::isfinite(map.obstacle_min_h[i]) ? 1 : 0;
+  scratch->dist2.resize(cells);
+  k::EuclideanDistanceTransform(k::ConstGridView<uint8_t>(scratch->seeds.data(), fine.width, fine.height), &scratch->edt,
+                                k::GridView<float>(scratch->dist2.data(), fine.width, fine.height), {});
+
+  s->weights.assign(g.cell_count(), 0);
+  const double span = std::max(1e-6, p.clearance_m - p.blocked_radius_m);
+  for (int32_t cy = 0; cy < g.height; ++cy) {
+    for (int32_t cx = 0; cx < g.width; ++cx) {
+      float d2 = k::kInfiniteDistance;
+      bool known = false;
+      for (int32_t y = cy * f; y < std::min(fine.height, (cy + 1) * f); ++y) {
+        for (int32_t x = cx * f; x < std::min(fine.width, (cx + 1) * f); ++x) {
+          const size_t i = static_cast<size_t>(y) * fine.width + x;
+          d2 = std::min(d2, scratch->dist2[i]);
+          known = known || !std::isnan(map.nav_h[i]);
+        }
+      }
+      const double d = std::sqrt(static_cast<double>(d2)) * fine.resolution_m;
+      if (d < p.blocked_radius_m) continue;  // blocked
+      // Known free space is cheap, unknown space passable but dearer; both cost more near obstacles.
+      const double near = std::max(0.0, p.clearance_m - d) / span;
+      s->weights[static_cast<size_t>(cy) * g.width + cx] = (known ? 2 : 8) + static_cast<int32_t>(std::lround(20.0 * near));
+    }
+  }
 }
 
 void MapControllerOnCollision(const MapControllerParams& p, const k::MapCameraPose& cam, const k::HeightBands& bands,
                               MapControllerState* s, FpeEpisodeMap* map) {
   ++s->collisions_since_plan;
+  ++s->collisions;
   const k::Point2d bump{cam.x_m - std::sin(cam.yaw_rad) * p.bump_ahead_m, cam.y_m - std::cos(cam.yaw_rad) * p.bump_ahead_m};
-  s->bumps.push_back(bump);
-  BlockPoint(bump, s);
-  // The fine map gets an obstacle column at the obstacle band's floor, so the obstacle mask and the
-  // frontier labels of later plans see it like a low obstacle point.
+  BlockDisc(bump, p.bump_radius_m + p.blocked_radius_m, s);
+  // The fine map gets an obstacle column at the obstacle band's floor, so the obstacle mask and the frontier
+  // labels of later plans (and the next controller grid) see it like a low obstacle point.
   const k::GridGeometry& g = map->fine;
   const int32_t r = static_cast<int32_t>(std::ceil(p.bump_radius_m / g.resolution_m));
   const int32_t cx = g.CellX(bump.x), cy = g.CellY(bump.y);
@@ -74,12 +117,31 @@ MapControllerDecision MapControllerStep(const MapControllerParams& p, const k::M
   }
   const k::GridGeometry& g = s->grid;
   const k::Cell start{g.ClampedCellX(cam.x_m), g.ClampedCellY(cam.y_m)};
-  const k::Cell goal{g.ClampedCellX(wp.x), g.ClampedCellY(wp.y)};
-  // The own cell and the waypoint's are always enterable (the seed's target cell can weigh 0 when V > 0.99).
+  // Waypoints often hug obstacles (an approach target lies within 0.1 m of the object): aim at the passable
+  // cell nearest to it inside the STOP radius instead, when there is one.
+  k::Cell goal{g.ClampedCellX(wp.x), g.ClampedCellY(wp.y)};
+  if (s->weights[static_cast<size_t>(goal.y) * g.width + goal.x] == 0) {
+    const double reach = p.goal_radius_m - 0.5 * g.resolution_m;
+    const int32_t r = static_cast<int32_t>(std::ceil(reach / g.resolution_m));
+    double best = reach * reach;
+    for (int32_t y = goal.y - r; y <= goal.y + r; ++y) {
+      for (int32_t x = goal.x - r; x <= goal.x + r; ++x) {
+        if (!g.Contains(x, y) || s->weights[static_cast<size_t>(y) * g.width + x] == 0) continue;
+        const double ex = g.CenterX(x) - wp.x, ey = g.CenterY(y) - wp.y;
+        if (ex * ex + ey * ey < best) {
+          best = ex * ex + ey * ey;
+          goal = {x, y};
+        }
+      }
+    }
+  }
+  // The own cell and the waypoint's are always enterable (the waypoint may hug an obstacle).
   scratch->weights.assign(s->weights.begin(), s->weights.end());
   auto& ws = scratch->weights;
-  ws[static_cast<size_t>(start.y) * g.width + start.x] = std::max(ws[static_cast<size_t>(start.y) * g.width + start.x], 1);
-  ws[static_cast<size_t>(goal.y) * g.width + goal.x] = std::max(ws[static_cast<size_t>(goal.y) * g.width + goal.x], 1);
+  int32_t& ws_start = ws[static_cast<size_t>(start.y) * g.width + start.x];
+  ws_start = std::max(ws_start, 1);
+  int32_t& ws_goal = ws[static_cast<size_t>(goal.y) * g.width + goal.x];
+  ws_goal = std::max(ws_goal, 1);
   scratch->path.resize(g.cell_count());
   size_t len = 0;
   k::AStarStats stats;
@@ -89,10 +151,10 @@ MapControllerDecision MapControllerStep(const MapControllerParams& p, const k::M
     d.error = true;
     return d;
   }
-  // Steer at the path cell two ahead (its centre), or at the waypoint itself inside the last cells.
+  // Steer at a path cell a few ahead (its centre), or at the waypoint itself near the end of the path.
   k::Point2d aim = wp;
-  if (len >= 3) {
-    const k::Cell c = scratch->path[2];
+  if (len > static_cast<size_t>(p.lookahead_cells)) {
+    const k::Cell c = scratch->path[static_cast<size_t>(p.lookahead_cells)];
     aim = {g.CenterX(c.x), g.CenterY(c.y)};
   }
   const double err = WrapAngle(YawTowards(aim.x - cam.x_m, aim.y - cam.y_m) - cam.yaw_rad);

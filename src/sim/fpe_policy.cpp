@@ -168,7 +168,7 @@ void FpePolicy::MapSlot(int s, const BatchSimulator& sim, ThreadScratch& ts) {
 namespace {
 
 void PlanOne(const FpeConfig& config, FpePolicy::Slot& st, const k::MapCameraPose& cam, FpePlanScratch* scratch,
-             FpeProfile* profile);
+             MapControllerScratch* controller_scratch, FpeProfile* profile);
 
 }  // namespace
 
@@ -186,7 +186,7 @@ void FpePolicy::Act(const BatchSimulator& sim, Action* actions) {
         st.needs_initial_map = false;
         MapSlot(s, sim, ts);
         if (st.rotation_count == config_.scan_turns) {
-          PlanOne(config_, st, CameraPose(st.map, sim.batch(), s, sim.config().camera.height_m), &ts.plan, &ts.profile);
+          PlanOne(config_, st, CameraPose(st.map, sim.batch(), s, sim.config().camera.height_m), &ts.plan, &ts.controller, &ts.profile);
         }
       }
       actions[i] = Decide(s, sim, ts);
@@ -208,7 +208,7 @@ void FpePolicy::Map(const BatchSimulator& sim) {
 namespace {
 
 void PlanOne(const FpeConfig& config, FpePolicy::Slot& st, const k::MapCameraPose& cam, FpePlanScratch* scratch,
-             FpeProfile* profile) {
+             MapControllerScratch* controller_scratch, FpeProfile* profile) {
   st.rotation_mode = false;
   st.rotation_count = 0;
   FpePlanRequest req;
@@ -224,7 +224,10 @@ void PlanOne(const FpeConfig& config, FpePolicy::Slot& st, const k::MapCameraPos
   st.plan_position = {static_cast<float>(cam.x_m), static_cast<float>(cam.y_m), static_cast<float>(cam.h_m)};
   st.path_begin = 0;
   st.waypoint = st.plan.waypoint;
-  if (config.controller == FpeController::kMap) MapControllerOnPlan(st.plan, &st.controller);
+  if (config.controller == FpeController::kMap) {
+    FpeTimer t(profile, FpeKernel::kControllerGrid);
+    MapControllerOnPlan(ControllerParams(config), st.map, &st.controller, controller_scratch);
+  }
 }
 
 }  // namespace
@@ -237,7 +240,7 @@ void FpePolicy::Plan(const BatchSimulator& sim) {
       Slot& st = *slots_[i];
       if (!NeedsFrame(sim, s) || st.rotation_count != config_.scan_turns) continue;
       ThreadScratch& ts = Scratch();
-      PlanOne(config_, st, CameraPose(st.map, sim.batch(), s, sim.config().camera.height_m), &ts.plan, &ts.profile);
+      PlanOne(config_, st, CameraPose(st.map, sim.batch(), s, sim.config().camera.height_m), &ts.plan, &ts.controller, &ts.profile);
     }
   }, 1);
   for (size_t i = 0; i < slots_.size(); ++i) {

@@ -21,6 +21,7 @@ const char* FpeKernelName(FpeKernel kernel) {
     case FpeKernel::kFusion: return "fusion";
     case FpeKernel::kCostmap: return "costmap";
     case FpeKernel::kAStar: return "astar";
+    case FpeKernel::kControllerGrid: return "controller_grid";
     case FpeKernel::kFollower: return "gt_follower";
     case FpeKernel::kMapController: return "map_controller";
     case FpeKernel::kCount: break;
@@ -30,7 +31,7 @@ const char* FpeKernelName(FpeKernel kernel) {
 
 const char* FpeKernelStage(FpeKernel kernel) {
   if (kernel <= FpeKernel::kSeenObjects) return "map";
-  if (kernel <= FpeKernel::kAStar) return "plan";
+  if (kernel <= FpeKernel::kControllerGrid) return "plan";
   return "act";
 }
 

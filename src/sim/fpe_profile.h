@@ -27,6 +27,7 @@ enum class FpeKernel : int {
   kFusion,
   kCostmap,
   kAStar,
+  kControllerGrid,
   // act stage
   kFollower,
   kMapController,
