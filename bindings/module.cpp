@@ -14,7 +14,7 @@
 #include "src/eval/batch_env.h"
 #include "src/eval/config.h"
 #include "src/eval/house_dataset.h"
-#include "src/eval/repo_paths.h"
+#include "src/core/repo_paths.h"
 #include "src/eval/results.h"
 
 namespace py = pybind11;

@@ -20,7 +20,7 @@
 #include "src/eval/config.h"
 #include "src/eval/eval_setup.h"
 #include "src/eval/pipeline_bench.h"
-#include "src/eval/repo_paths.h"
+#include "src/core/repo_paths.h"
 #include "src/render/renderer.h"
 #include "src/render/test_scenes.h"
 #include "src/scene/house_config.h"

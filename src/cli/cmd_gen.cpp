@@ -8,7 +8,7 @@
 
 #include "src/cli/command.h"
 #include "src/eval/house_dataset.h"
-#include "src/eval/repo_paths.h"
+#include "src/core/repo_paths.h"
 #include "src/nav/navmesh_settings.h"
 
 namespace bn::cli {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "src/cli/command.h"
+#include "src/core/repo_paths.h"
 #include "src/llm/client.h"
 #include "src/llm/prompts.h"
 #include "src/llm/server.h"
@@ -48,7 +49,7 @@ int Run(const LlmBenchArgs& args) {
   std::string base_url;
   if (args.port == 0) {
     bn::llm::LlmServerOptions o;
-    o.cooccurrence_path = bn::llm::ResolveRepoPath(args.cooccurrence);
+    o.cooccurrence_path = bn::FindRepoFile(args.cooccurrence);
     o.threads = std::max(args.server_threads, args.in_flight + 8);
     o.latency_ms = args.latency_ms;
     auto s = bn::llm::LlmServer::Start(o);
@@ -63,7 +64,7 @@ int Run(const LlmBenchArgs& args) {
   config.model = "batchnav-cooccurrence";
   config.api_key_env = "";
   config.max_in_flight = args.in_flight;
-  config.prices_path = bn::llm::ResolveRepoPath(args.prices);
+  config.prices_path = bn::FindRepoFile(args.prices);
   config.timeout_ms = 30000;
   config.max_retries = 2;
   auto client = bn::llm::LlmClient::Create(config);

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "src/cli/command.h"
+#include "src/core/repo_paths.h"
 #include "src/llm/server.h"
 
 namespace bn::cli {
@@ -34,7 +35,7 @@ int Run(const ServeArgs& args) {
   else if (args.n_mode == "ignore") options.n_mode = bn::llm::ServerNMode::kIgnore;
   else return FatalInput(kCommand, "--n-mode must be supported, reject or ignore");
   options.report_usage = !args.no_usage;
-  options.cooccurrence_path = bn::llm::ResolveRepoPath(options.cooccurrence_path);
+  options.cooccurrence_path = bn::FindRepoFile(options.cooccurrence_path);
 
   // Handle SIGINT/SIGTERM synchronously: block them before the server's threads exist.
   sigset_t signals;

@@ -11,4 +11,3 @@ bn_add_library(batchnav_eval
   SOURCES ${eval_sources}
   PUBLIC_LIBS ${eval_deps}
   PRIVATE_LIBS yaml-cpp nlohmann_json::nlohmann_json)
-target_compile_definitions(batchnav_eval PRIVATE BN_REPO_DIR="${CMAKE_SOURCE_DIR}")

@@ -532,18 +532,6 @@ bool LlmServer::Stopping() const {
   return impl_->stop_requested;
 }
 
-std::string ResolveRepoPath(const std::string& path) {
-  std::error_code ec;
-  if (path.empty() || std::filesystem::exists(path, ec) || std::filesystem::path(path).is_absolute()) return path;
-  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (ec) return path;
-  for (std::filesystem::path dir = exe.parent_path(); !dir.empty() && dir != dir.root_path(); dir = dir.parent_path()) {
-    const std::filesystem::path candidate = dir / path;
-    if (std::filesystem::exists(candidate, ec)) return candidate.string();
-  }
-  return path;
-}
-
 LlmServerStats LlmServer::stats() const {
   LlmServerStats s;
   s.chat_requests = impl_->arrivals.load();

@@ -64,10 +64,6 @@ bool IsKnownFault(std::string_view kind);
 // non-space character 1, whitespace 0; an image part costs 85.
 int64_t LocalTokenCount(std::string_view text);
 
-// `path` if it exists, else the same relative path under the repository that holds the running
-// executable (<repo>/build*/bin/batchnav), so `configs/...` defaults work from any directory.
-std::string ResolveRepoPath(const std::string& path);
-
 class LlmServer {
  public:
   static Result<std::unique_ptr<LlmServer>> Start(const LlmServerOptions& options);

@@ -13,7 +13,7 @@
 #include "src/eval/eval_setup.h"
 #include "src/eval/evaluator.h"
 #include "src/eval/house_dataset.h"
-#include "src/eval/repo_paths.h"
+#include "src/core/repo_paths.h"
 
 namespace bn::testing {
 

@@ -1,4 +1,4 @@
-#include "src/eval/repo_paths.h"
+#include "src/core/repo_paths.h"
 
 #include <filesystem>
 
