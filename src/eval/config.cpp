@@ -12,6 +12,7 @@
 
 #include "src/data/gzip.h"
 #include "src/data/json_writer.h"
+#include "src/eval/shf_setup.h"
 
 namespace bn {
 
@@ -390,6 +391,7 @@ ConfigSchema DefaultSchema() {
   AddPolicyConfigKeys(s);
   AddEvalConfigKeys(s);
   AddFpeConfigKeys(s);
+  AddShfConfigKeys(s);
   // Other modules: add one line per module here, e.g. AddLlmConfigKeys(s);
   return s;
 }

@@ -1,6 +1,7 @@
 #include "src/eval/eval_setup.h"
 
 #include "src/eval/config.h"
+#include "src/eval/shf_setup.h"
 #include "src/sim/fpe_policy.h"
 
 namespace bn {
@@ -77,6 +78,12 @@ Result<std::unique_ptr<Policy>> MakePolicyFromConfig(const ConfigTree& c, const 
   if (name == "fpe") {
     BN_ASSIGN_OR_RETURN(FpeConfig fpe, FpeConfigFromConfig(c));
     return MakeFpePolicy(num_slots, fpe);
+  }
+  if (name == "shf" || name == "lfg") {
+    BN_ASSIGN_OR_RETURN(FpeConfig fpe, FpeConfigFromConfig(c));
+    BN_ASSIGN_OR_RETURN(ShfConfig shf, ShfConfigFromConfig(c, fpe));
+    BN_ASSIGN_OR_RETURN(std::unique_ptr<ShfPolicy> policy, ShfPolicy::Create(num_slots, shf));
+    return std::unique_ptr<Policy>(std::move(policy));
   }
   return InvalidArgument("policy.name: '" + name + "' is not available in this build yet (" +
                          c.Origin("policy.name") + ")");
