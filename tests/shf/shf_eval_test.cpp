@@ -172,6 +172,19 @@ TEST(ShfEval, FailingServerFallsBackToTheFpeMap) {
   }
 }
 
+TEST(ShfEval, PaperRescaleLeavesFewerEmptyActionMaps) {
+  // code: min-max over clusters, so a lone cluster or a tie gives an all-zero map; paper: alpha = (H + k)/2k
+  // is zero only when all k samples vote against a cluster and none for it.
+  auto code = RunConfig("shf", TmpDir("shf-code"), 2, 4, Server().base_url());
+  auto paper = RunConfig("shf", TmpDir("shf-paper"), 2, 4, Server().base_url(), {"policy.rescale=paper", "policy.parse=tolerant"});
+  ASSERT_TRUE(code.ok() && paper.ok());
+  EXPECT_EQ(paper->summary.errors, 0);
+  const Totals tc = Sum(Rows(code->episodes_path)), tp = Sum(Rows(paper->episodes_path));
+  EXPECT_GT(tp.api_calls, 0);
+  EXPECT_LT(paper->summary.empty_avm_rate, code->summary.empty_avm_rate);
+  EXPECT_NE(Comparable(code->episodes_path), Comparable(paper->episodes_path));
+}
+
 TEST(ShfEval, BadLlmConfigNamesTheKey) {
   auto r = RunConfig("shf", TmpDir("shf-bad"), 1, 1, Server().base_url(), {"llm.cache_mode=read-write"});
   ASSERT_FALSE(r.ok());
