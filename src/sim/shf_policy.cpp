@@ -59,6 +59,7 @@ struct ShfPolicy::Slot {
   bool llm_ok = false;                               // scores came back; false: the FPE map stands in
   bool retry_used = false;                           // max V == 0 already recomputed once
   bool full_fusion = false;                          // LFG's fallback: the full (S + A + H) / 3 stack
+  bool landmark = false;                             // after an empty approach map: S (1.5 m) joins the fusion
   std::vector<float> cluster_scores;
   LlmWait wait = LlmWait::kNone;
   llm::RequestId pos_id = 0, neg_id = 0;
@@ -313,9 +314,14 @@ void ShfPolicy::StartPlan(int s, const BatchSimulator& sim, ThreadScratch& ts) {
     req.camera_x_m = st.plan_camera.x_m;
     req.camera_y_m = st.plan_camera.y_m;
     MakeFpePlan(p, st.map, req, &ts.plan, &ts.profile, &st.plan);
-    ApplyPlan(config_.fpe, st, st.plan_camera, &ts.controller, &ts.profile);
-    return;
+    if (!(found && !st.failed_mode && st.plan.fell_back && n > 0)) {
+      ApplyPlan(config_.fpe, st, st.plan_camera, &ts.controller, &ts.profile);
+      return;
+    }
+    // An empty approach map: the code recomputes a normal plan, i.e. an 'LLM' plan (without action_only)
+    // with the goal as the landmark, and forgets the goal. That is the plan's one fallback.
   }
+  const bool approach_fallback = found && !st.failed_mode;
   {
     FpeTimer t(&ts.profile, FpeKernel::kFrontiers);
     Frontiers(p, st.map, &ts.plan, &st.frontier_points);
@@ -357,8 +363,9 @@ void ShfPolicy::StartPlan(int s, const BatchSimulator& sim, ThreadScratch& ts) {
     }
   }
   st.llm_plan = any_entity && st.clusters > 0;  // else the code's 'LLM' -> 'Explore' fallback
-  st.retry_used = false;
-  st.full_fusion = false;
+  st.retry_used = approach_fallback;
+  st.full_fusion = approach_fallback;
+  st.landmark = approach_fallback;
   st.llm_ok = false;
   if (!st.llm_plan) {
     FinishPlan(s, sim, ts);
@@ -455,8 +462,16 @@ void ShfPolicy::FinishPlan(int s, const BatchSimulator& sim, ThreadScratch& ts) 
       k::FuseValueMaps({}, ps->action, {}, {}, {}, k::FusionParams::ActionOnly(), ps->values);
     } else {
       trajectory_and_mask();
+      if (st.landmark) {
+        FpeTimer t(profile, FpeKernel::kSemanticMap);
+        ps->seeds.assign(st.map.target.begin(), st.map.target.end());
+        PlanarDistances(fine, nav, ps, &ps->d_target);
+        ps->semantic.resize(n);
+        k::ProximityValueMap(ps->d_target, p.semantic_radius_m, p.normalization, ps->semantic);
+      }
       FpeTimer t(profile, FpeKernel::kFusion);
-      k::FuseValueMaps({}, ps->action, ps->trajectory, {}, ps->blocked,
+      k::FuseValueMaps(st.landmark ? k::Span<const float>(ps->semantic) : k::Span<const float>(), ps->action,
+                       ps->trajectory, {}, ps->blocked,
                        p.fusion == FpeFusion::kPaperSum ? k::FusionParams::PaperSum() : k::FusionParams::CodeMean3(),
                        ps->values);
     }
