@@ -14,3 +14,6 @@ policy:
 map:
   resolution_m: 0.05
   grid_resolution_m: 0.2
+  # FPE only ever looks at goal-class objects, so remembering just those (the seed's --track_target_only)
+  # changes nothing but the time the map stage takes.
+  track_target_only: true

@@ -36,6 +36,15 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, Span<const Point3
       if (s->pixels[id]++ == 0) s->touched.push_back(id);
     }
   }
+  // No instance covers enough of the image: nothing can be accepted, so the point passes are skipped (the
+  // common frame when only goal classes are eligible).
+  const double min_pixels = rule.min_area_fraction * static_cast<double>(n_pix);
+  bool any_large = false;
+  for (int32_t id : s->touched) any_large = any_large || static_cast<double>(s->pixels[id]) > min_pixels;
+  if (!any_large) {
+    for (int32_t id : s->touched) s->pixels[id] = 0;
+    return KernelStatus::kOk;
+  }
   // Pass 2: valid-depth points per instance.
   for (std::size_t i = 0; i < points.size(); ++i) {
     const int32_t p = pixel_index[i];
@@ -50,7 +59,6 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, Span<const Point3
   std::sort(s->touched.begin(), s->touched.end());
 
   // Accept: area strictly above the fraction, enough valid points.
-  const double min_pixels = rule.min_area_fraction * static_cast<double>(n_pix);
   std::size_t n_acc = 0;
   bool too_small = false;
   for (int32_t id : s->touched) {

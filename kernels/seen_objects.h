@@ -51,7 +51,8 @@ struct SeenObjectScratch {
 // receiving 1 under each point of a kObjectPaintTarget instance accepted this frame. objects: the memory,
 // updated in place. accepted_out [opt]: instance ids accepted this frame, ascending.
 // Errors: kInvalidArgument when spans disagree in length (points vs pixel_index, flags vs objects) or a
-// pixel index is outside the image; kBufferTooSmall when accepted_out cannot hold the accepted ids.
+// pixel index is outside the image (checked only when some instance passes the area test: a frame where none
+// does returns after the pixel pass); kBufferTooSmall when accepted_out cannot hold the accepted ids.
 KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> instance_ids, Span<const Point3f> points,
                                    Span<const int32_t> pixel_index, Span<const uint8_t> instance_flags,
                                    const SeenObjectRule& rule, const GridGeometry& fine, GridView<uint8_t> target_cells,

@@ -352,6 +352,8 @@ void AddFpeConfigKeys(ConfigSchema& s) {
   s.Double("map.object_min_area_fraction", 0.001, ConfigRange::Closed(0, 1),
            "a GT instance counts in a frame above this fraction of the image ...");
   s.Int("map.object_min_points", 10, ConfigRange::Closed(1, 100000000), "... and with at least this many valid-depth pixels");
+  s.Bool("map.track_target_only", false,
+         "only goal-class instances enter the object memory (the seed's --track_target_only; FPE acts the same either way)");
   s.StringList("map.ignored_categories", {"unknown", "wall", "ceiling", "floor", "stairs", "beam", "book"},
                "GT categories the perception ignores");
   // policy.*: the FPE plan, state machine and controller (seed-code-facts §5-§7).

@@ -40,6 +40,7 @@ Result<FpeConfig> FpeConfigFromConfig(const ConfigTree& c) {
   f.map.object_rule.min_area_fraction = c.get<double>("map.object_min_area_fraction");
   f.map.object_rule.min_valid_points = c.get<int>("map.object_min_points");
   f.map.ignored_categories = c.get<std::vector<std::string>>("map.ignored_categories");
+  f.map.track_target_only = c.get<bool>("map.track_target_only");
   f.plan.grid_resolution_m = f.map.grid_resolution_m;
   f.plan.frontier = c.get<std::string>("policy.frontier") == "paper" ? kernels::FrontierRule::kPaperExploredUnknown
                                                                      : kernels::FrontierRule::kCodeOuterContour;

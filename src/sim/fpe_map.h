@@ -32,6 +32,9 @@ struct FpeMapParams {
   kernels::HeightBands bands = kernels::HeightBands::Scrutinized();
   kernels::DepthValidRange depth_valid;
   kernels::SeenObjectRule object_rule;
+  // The seed's --track_target_only: only goal-class instances enter the memory. FPE reads nothing else (the
+  // goal check and the semantic map use goal instances only), so its behaviour is the same either way.
+  bool track_target_only = false;
   // GT classes the perception ignores (GT_Percevior's list).
   std::vector<std::string> ignored_categories = {"unknown", "wall", "ceiling", "floor", "stairs", "beam", "book"};
 };

@@ -115,6 +115,18 @@ TEST(FpeEval, PaperSwitchesRun) {
   EXPECT_NE(summary.find("\"fusion\": \"paper\""), std::string::npos);
 }
 
+TEST(FpeEval, TrackingOnlyGoalObjectsChangesNothing) {
+  // configs/fpe.yaml remembers goal-class objects only (speed); the full memory must give the same episodes.
+  const std::vector<std::string> small = {"camera.width=320", "camera.height=240"};
+  std::vector<std::string> all = small;
+  all.push_back("map.track_target_only=false");
+  auto a = RunSmall("fpe", TmpDir("track-goals"), 2, 4, small, 8);
+  auto b = RunSmall("fpe", TmpDir("track-all"), 2, 4, all, 8);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(ComparableLines(a->episodes_path).size(), 8u);
+  EXPECT_EQ(ComparableLines(a->episodes_path), ComparableLines(b->episodes_path));
+}
+
 // ---- config keys (one test per bad input) ----
 
 TEST(FpeConfig, DefaultConfigLoadsWithTheCodeDefaults) {
