@@ -38,6 +38,7 @@ Result<ShfConfig> ShfConfigFromConfig(const ConfigTree& c, const FpeConfig& fpe)
   f.cluster_eps_m = c.get<double>("policy.cluster_eps_m");
   f.rescale = c.get<std::string>("policy.rescale") == "paper" ? ShfRescale::kPaperAlpha : ShfRescale::kCodeMinMax;
   f.tolerant_parse = c.get<std::string>("policy.parse") == "tolerant";
+  f.sample_seed = static_cast<uint64_t>(c.get<int64_t>("sim.seed"));
   const std::string file = c.source_file().empty() ? "config" : c.source_file();
   for (const char* key : {"base_url", "model", "api_key_env", "max_in_flight", "timeout_ms", "max_retries", "cache_mode",
                           "cache_path", "prices_path"}) {

@@ -10,6 +10,7 @@
 #include "kernels/map_layers.h"
 #include "kernels/waypoint.h"
 #include "src/core/parallel.h"
+#include "src/core/rng.h"
 #include "src/scene/scene_mesh.h"
 #include "src/llm/prompts.h"
 #include "src/sim/batch_simulator.h"
@@ -35,6 +36,8 @@ struct ShfPolicy::Slot {
   FpeEpisodeMap map;
   const SceneResources* scene = nullptr;
   std::string goal;  // the raw episode category, as the code puts it into the prompt
+  uint64_t episode_key = 0;   // HashString(scene_id/episode_id): the request seeds' stream
+  uint64_t submissions = 0;   // request pairs sent this episode
   bool needs_initial_map = false;
   bool rotation_mode = true;
   int rotation_count = 0;
@@ -168,6 +171,8 @@ void ShfPolicy::Reset(int slot, const BatchSimulator& sim) {
   ResetEpisodeMap(config_.fpe.map, info, &st.map);
   st.scene = &scene;
   st.goal = episode.object_category;
+  st.episode_key = HashString(episode.scene_id + "/" + episode.episode_id);
+  st.submissions = 0;
   st.needs_initial_map = true;
   st.rotation_mode = true;
   st.rotation_count = 0;
@@ -204,10 +209,14 @@ void ShfPolicy::SubmitPrompts(Slot& st) {
     r.n = config_.k;
     r.temperature = config_.temperature;
     r.tag = polarity == llm::VotePolarity::kPositive ? "shf_pos" : "shf_neg";
+    // A temperature-1 API samples afresh at every plan; a per-(episode, plan) seed gives a seeded server
+    // the same behaviour (repeated prompts get new samples) while replies stay reproducible.
+    r.seed = CounterRng(config_.sample_seed, st.episode_key, st.submissions).NextU64() >> 11;
     return client_->Submit(std::move(r));
   };
   st.pos_id = request(llm::VotePolarity::kPositive);
   st.neg_id = request(llm::VotePolarity::kNegative);
+  st.submissions += 1;
   st.wait = LlmWait::kSent;
 }
 

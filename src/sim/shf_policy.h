@@ -35,6 +35,7 @@ struct ShfConfig {
   double cluster_eps_m = 1.0;       // DBSCAN eps of the frontier clustering (min_samples 1)
   ShfRescale rescale = ShfRescale::kCodeMinMax;
   bool tolerant_parse = false;      // false: the code's strict parser (prompts.h ParseShfAnswer)
+  uint64_t sample_seed = 0;         // request seeds = CounterRng(sample_seed, episode, plan) (the run's sim.seed)
   llm::LlmClientConfig llm;
 };
 
