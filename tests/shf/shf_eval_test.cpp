@@ -185,6 +185,32 @@ TEST(ShfEval, PaperRescaleLeavesFewerEmptyActionMaps) {
   EXPECT_NE(Comparable(code->episodes_path), Comparable(paper->episodes_path));
 }
 
+TEST(ShfEval, ReplayFromTheCacheGivesTheSameEpisodesForFree) {
+  const std::string cache = TmpDir("cache") + "/llm.sqlite";
+  auto first = RunConfig("shf", TmpDir("shf-record"), 2, 4, Server().base_url(),
+                         {"llm.cache_mode=read-write", "llm.cache_path=" + cache});
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  // Replay-only (the cache key holds the endpoint, so the same server): a miss would be a fallback.
+  auto replay = RunConfig("shf", TmpDir("shf-replay"), 1, 2, Server().base_url(),
+                          {"llm.cache_mode=replay-only", "llm.cache_path=" + cache});
+  ASSERT_TRUE(replay.ok()) << replay.status().ToString();
+  const Totals a = Sum(Rows(first->episodes_path)), b = Sum(Rows(replay->episodes_path));
+  EXPECT_GT(a.cost_usd, 0.0);
+  EXPECT_EQ(b.cost_usd, 0.0);
+  EXPECT_EQ(b.fallbacks, 0);
+  EXPECT_EQ(a.api_calls, b.api_calls);
+  std::vector<std::string> x, y;
+  for (EpisodeRow r : Rows(first->episodes_path)) {
+    r.wall_s = r.llm_wait_s = r.cost_usd = 0;
+    x.push_back(EpisodeRowToJson(r));
+  }
+  for (EpisodeRow r : Rows(replay->episodes_path)) {
+    r.wall_s = r.llm_wait_s = r.cost_usd = 0;
+    y.push_back(EpisodeRowToJson(r));
+  }
+  EXPECT_EQ(x, y);
+}
+
 TEST(ShfEval, BadLlmConfigNamesTheKey) {
   auto r = RunConfig("shf", TmpDir("shf-bad"), 1, 1, Server().base_url(), {"llm.cache_mode=read-write"});
   ASSERT_FALSE(r.ok());
