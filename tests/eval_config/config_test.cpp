@@ -337,21 +337,24 @@ TEST(Config, ToJsonIsNestedInSchemaOrder) {
   EXPECT_EQ(j["sim"]["forward_step_m"], 0.25);
   EXPECT_EQ(j["policy"]["name"], "lfg");
   EXPECT_EQ(j["dataset"]["path"], "data/proc-val");
+  // The core sections come first, in schema order; modules (map, llm, ...) add theirs after.
   std::vector<std::string> sections;
   for (const auto& [k, v] : j.items()) sections.push_back(k);
-  EXPECT_EQ(sections, (std::vector<std::string>{"dataset", "sim", "camera", "navmesh", "policy", "eval"}));
+  ASSERT_GE(sections.size(), 6u);
+  EXPECT_EQ(std::vector<std::string>(sections.begin(), sections.begin() + 6),
+            (std::vector<std::string>{"dataset", "sim", "camera", "navmesh", "policy", "eval"}));
   EXPECT_EQ(cfg->ToJson(-1).find('\n'), std::string::npos);
 }
 
 TEST(ConfigSchemaTest, ModulesRegisterTheirOwnKeys) {
   ConfigSchema schema = DefaultSchema();
-  schema.Double("policy.r_fpe_m", 0.2, ConfigRange::Positive(), "FPE explore radius");
-  auto cfg = LoadConfigFromString("policy:\n  name: fpe\n  r_fpe_m: 0.4\n", "fpe.yaml", {}, schema);
+  schema.Double("policy.test_only_radius_m", 0.2, ConfigRange::Positive(), "a key only this test declares");
+  auto cfg = LoadConfigFromString("policy:\n  name: fpe\n  test_only_radius_m: 0.4\n", "fpe.yaml", {}, schema);
   ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
-  EXPECT_EQ(cfg->get<double>("policy.r_fpe_m"), 0.4);
+  EXPECT_EQ(cfg->get<double>("policy.test_only_radius_m"), 0.4);
   // Without the registration the same file is rejected.
-  const std::string m = ErrorOf(LoadConfigFromString("policy:\n  r_fpe_m: 0.4\n", "fpe.yaml"));
-  EXPECT_TRUE(Contains(m, "unknown key 'policy.r_fpe_m'")) << m;
+  const std::string m = ErrorOf(LoadConfigFromString("policy:\n  test_only_radius_m: 0.4\n", "fpe.yaml"));
+  EXPECT_TRUE(Contains(m, "unknown key 'policy.test_only_radius_m'")) << m;
 }
 
 TEST(ConfigSchemaTest, BadDeclarationsFailTheLoad) {
