@@ -18,18 +18,36 @@ double WrapAngle(double a) {
   return a;
 }
 
-// Blocks every controller cell whose centre lies within radius_m of p.
-void BlockDisc(const k::Point2d& p, double radius_m, MapControllerState* s) {
+// Marks every controller cell whose centre lies within radius_m of p as bumped (blocked).
+void BumpDisc(const k::Point2d& p, double radius_m, MapControllerState* s) {
   const k::GridGeometry& g = s->grid;
-  if (s->weights.empty()) return;
+  if (s->flags.empty()) return;
   const int32_t r = static_cast<int32_t>(std::ceil(radius_m / g.resolution_m)) + 1;
   const int32_t cx = g.CellX(p.x), cy = g.CellY(p.y);
   for (int32_t y = cy - r; y <= cy + r; ++y) {
     for (int32_t x = cx - r; x <= cx + r; ++x) {
       if (!g.Contains(x, y)) continue;
       const double dx = g.CenterX(x) - p.x, dy = g.CenterY(y) - p.y;
-      if (dx * dx + dy * dy <= radius_m * radius_m) s->weights[static_cast<size_t>(y) * g.width + x] = 0;
+      if (dx * dx + dy * dy <= radius_m * radius_m) s->flags[static_cast<size_t>(y) * g.width + x] |= MapControllerState::kBumped;
     }
+  }
+}
+
+// A* weights for one blocking radius: blocked (0) when bumped or (not visited and) closer than blocked_m to an
+// obstacle; known free space is cheap, unknown space passable but dearer; both cost more near obstacles.
+void BuildWeights(const MapControllerParams& p, const MapControllerState& s, double blocked_m, std::vector<int32_t>* out) {
+  out->resize(s.flags.size());
+  const double span = std::max(1e-6, p.clearance_m - p.blocked_radius_m);
+  for (size_t i = 0; i < s.flags.size(); ++i) {
+    const uint8_t f = s.flags[i];
+    const double d = s.clearance_m[i];
+    if ((f & MapControllerState::kBumped) || (!(f & MapControllerState::kVisited) && d < blocked_m)) {
+      (*out)[i] = 0;
+      continue;
+    }
+    const double near = std::max(0.0, p.clearance_m - d) / span;
+    (*out)[i] = ((f & (MapControllerState::kKnown | MapControllerState::kVisited)) ? 2 : 8) +
+                static_cast<int32_t>(std::lround(20.0 * std::min(near, 1.0)));
   }
 }
 
@@ -37,7 +55,8 @@ void BlockDisc(const k::Point2d& p, double radius_m, MapControllerState* s) {
 
 void ResetMapController(MapControllerState* s) {
   s->grid = {};
-  s->weights.clear();
+  s->clearance_m.clear();
+  s->flags.clear();
   s->collisions_since_plan = 0;
   s->collisions = 0;
 }
@@ -54,7 +73,8 @@ void MapControllerOnPlan(const MapControllerParams& p, const FpeEpisodeMap& map,
   g.height = (fine.height + f - 1) / f;
   s->collisions_since_plan = 0;
 
-  // Planar distance of every fine cell to the nearest observed obstacle column.
+  // Planar distance of every fine cell to the nearest observed obstacle column (collisions included: they
+  // were written into the fine map as obstacles).
   const size_t cells = fine.cell_count();
   scratch->seeds.resize(cells);
   for (size_t i = 0; i < cells; ++i) scratch->seeds[i] = std::isfinite(map.obstacle_min_h[i]) ? 1 : 0;
@@ -62,24 +82,23 @@ void MapControllerOnPlan(const MapControllerParams& p, const FpeEpisodeMap& map,
   k::EuclideanDistanceTransform(k::ConstGridView<uint8_t>(scratch->seeds.data(), fine.width, fine.height), &scratch->edt,
                                 k::GridView<float>(scratch->dist2.data(), fine.width, fine.height), {});
 
-  s->weights.assign(g.cell_count(), 0);
-  const double span = std::max(1e-6, p.clearance_m - p.blocked_radius_m);
+  s->clearance_m.assign(g.cell_count(), 0.f);
+  s->flags.assign(g.cell_count(), 0);
   for (int32_t cy = 0; cy < g.height; ++cy) {
     for (int32_t cx = 0; cx < g.width; ++cx) {
       float d2 = k::kInfiniteDistance;
-      bool known = false;
+      uint8_t flags = 0;
       for (int32_t y = cy * f; y < std::min(fine.height, (cy + 1) * f); ++y) {
         for (int32_t x = cx * f; x < std::min(fine.width, (cx + 1) * f); ++x) {
           const size_t i = static_cast<size_t>(y) * fine.width + x;
           d2 = std::min(d2, scratch->dist2[i]);
-          known = known || !std::isnan(map.nav_h[i]);
+          if (!std::isnan(map.nav_h[i])) flags |= MapControllerState::kKnown;
+          if (!std::isnan(map.traj_h[i])) flags |= MapControllerState::kVisited;
         }
       }
-      const double d = std::sqrt(static_cast<double>(d2)) * fine.resolution_m;
-      if (d < p.blocked_radius_m) continue;  // blocked
-      // Known free space is cheap, unknown space passable but dearer; both cost more near obstacles.
-      const double near = std::max(0.0, p.clearance_m - d) / span;
-      s->weights[static_cast<size_t>(cy) * g.width + cx] = (known ? 2 : 8) + static_cast<int32_t>(std::lround(20.0 * near));
+      const size_t c = static_cast<size_t>(cy) * g.width + cx;
+      s->clearance_m[c] = static_cast<float>(std::sqrt(static_cast<double>(d2)) * fine.resolution_m);
+      s->flags[c] = flags;
     }
   }
 }
@@ -89,7 +108,7 @@ void MapControllerOnCollision(const MapControllerParams& p, const k::MapCameraPo
   ++s->collisions_since_plan;
   ++s->collisions;
   const k::Point2d bump{cam.x_m - std::sin(cam.yaw_rad) * p.bump_ahead_m, cam.y_m - std::cos(cam.yaw_rad) * p.bump_ahead_m};
-  BlockDisc(bump, p.bump_radius_m + p.blocked_radius_m, s);
+  BumpDisc(bump, p.bump_radius_m, s);
   // The fine map gets an obstacle column at the obstacle band's floor, so the obstacle mask and the frontier
   // labels of later plans (and the next controller grid) see it like a low obstacle point.
   const k::GridGeometry& g = map->fine;
@@ -111,42 +130,46 @@ MapControllerDecision MapControllerStep(const MapControllerParams& p, const k::M
   MapControllerDecision d;
   const double dx = wp.x - cam.x_m, dy = wp.y - cam.y_m;
   if (std::sqrt(dx * dx + dy * dy) < p.goal_radius_m) return d;  // STOP: the waypoint is reached
-  if (s->collisions_since_plan > p.max_collisions_per_plan || s->weights.empty()) {
+  if (s->collisions_since_plan > p.max_collisions_per_plan || s->flags.empty()) {
     d.error = true;
     return d;
   }
   const k::GridGeometry& g = s->grid;
   const k::Cell start{g.ClampedCellX(cam.x_m), g.ClampedCellY(cam.y_m)};
-  // Waypoints often hug obstacles (an approach target lies within 0.1 m of the object): aim at the passable
-  // cell nearest to it inside the STOP radius instead, when there is one.
-  k::Cell goal{g.ClampedCellX(wp.x), g.ClampedCellY(wp.y)};
-  if (s->weights[static_cast<size_t>(goal.y) * g.width + goal.x] == 0) {
-    const double reach = p.goal_radius_m - 0.5 * g.resolution_m;
-    const int32_t r = static_cast<int32_t>(std::ceil(reach / g.resolution_m));
-    double best = reach * reach;
-    for (int32_t y = goal.y - r; y <= goal.y + r; ++y) {
-      for (int32_t x = goal.x - r; x <= goal.x + r; ++x) {
-        if (!g.Contains(x, y) || s->weights[static_cast<size_t>(y) * g.width + x] == 0) continue;
-        const double ex = g.CenterX(x) - wp.x, ey = g.CenterY(y) - wp.y;
-        if (ex * ex + ey * ey < best) {
-          best = ex * ex + ey * ey;
-          goal = {x, y};
+  size_t len = 0;
+  // First with the clearance radius; when that walls the agent in, only cells holding obstacles block.
+  for (const double blocked_m : {p.blocked_radius_m, 0.5 * g.resolution_m}) {
+    BuildWeights(p, *s, blocked_m, &scratch->weights);
+    auto& ws = scratch->weights;
+    // Waypoints often hug obstacles (an approach target lies within 0.1 m of the object): aim at the passable
+    // cell nearest to it inside the STOP radius instead, when there is one.
+    k::Cell goal{g.ClampedCellX(wp.x), g.ClampedCellY(wp.y)};
+    if (ws[static_cast<size_t>(goal.y) * g.width + goal.x] == 0) {
+      const double reach = p.goal_radius_m - 0.5 * g.resolution_m;
+      const int32_t r = static_cast<int32_t>(std::ceil(reach / g.resolution_m));
+      double best = reach * reach;
+      for (int32_t y = goal.y - r; y <= goal.y + r; ++y) {
+        for (int32_t x = goal.x - r; x <= goal.x + r; ++x) {
+          if (!g.Contains(x, y) || ws[static_cast<size_t>(y) * g.width + x] == 0) continue;
+          const double ex = g.CenterX(x) - wp.x, ey = g.CenterY(y) - wp.y;
+          if (ex * ex + ey * ey < best) {
+            best = ex * ex + ey * ey;
+            goal = {x, y};
+          }
         }
       }
     }
+    // The own cell and the goal cell are always enterable.
+    int32_t& w_start = ws[static_cast<size_t>(start.y) * g.width + start.x];
+    w_start = std::max(w_start, 1);
+    int32_t& w_goal = ws[static_cast<size_t>(goal.y) * g.width + goal.x];
+    w_goal = std::max(w_goal, 1);
+    scratch->path.resize(g.cell_count());
+    k::AStarStats stats;
+    k::AStarPathfinding(k::ConstGridView<int32_t>(ws.data(), g.width, g.height), start, goal, p.astar, &scratch->astar,
+                        scratch->path, &len, &stats);
+    if (len > 0) break;
   }
-  // The own cell and the waypoint's are always enterable (the waypoint may hug an obstacle).
-  scratch->weights.assign(s->weights.begin(), s->weights.end());
-  auto& ws = scratch->weights;
-  int32_t& ws_start = ws[static_cast<size_t>(start.y) * g.width + start.x];
-  ws_start = std::max(ws_start, 1);
-  int32_t& ws_goal = ws[static_cast<size_t>(goal.y) * g.width + goal.x];
-  ws_goal = std::max(ws_goal, 1);
-  scratch->path.resize(g.cell_count());
-  size_t len = 0;
-  k::AStarStats stats;
-  k::AStarPathfinding(k::ConstGridView<int32_t>(ws.data(), g.width, g.height), start, goal, p.astar, &scratch->astar,
-                      scratch->path, &len, &stats);
   if (len == 0) {
     d.error = true;
     return d;

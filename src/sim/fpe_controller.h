@@ -7,7 +7,8 @@
 // the path point a few cells ahead and moves forward. A collision (the agent's bump signal) marks the point
 // ahead as an obstacle - in the controller grid at once and in the fine map, so later plans avoid it too. It
 // answers like the follower: an action, STOP within the goal radius of the waypoint, or an error (no path
-// on the own map, or too many collisions since the last plan).
+// on the own map even with only obstacle-holding cells blocked, or too many collisions since the last plan).
+// Cells the agent has stood on are never blocked by clearance (they are known to be passable).
 #include <cstdint>
 #include <vector>
 
@@ -35,11 +36,13 @@ struct MapControllerParams {
 
 // Per-episode controller state.
 struct MapControllerState {
-  kernels::GridGeometry grid;             // controller cells over the fine map
-  std::vector<int32_t> weights;           // A* weights (ix, iy); 0 = blocked
+  kernels::GridGeometry grid;      // controller cells over the fine map
+  std::vector<float> clearance_m;  // per cell: planar distance from its fine cells to the nearest obstacle column
+  std::vector<uint8_t> flags;      // per cell: kKnown (navigable mapped), kVisited (on the trajectory), kBumped
   int collisions_since_plan = 0;
   int64_t collisions = 0;
-  size_t Bytes() const { return weights.size() * sizeof(int32_t); }
+  enum : uint8_t { kKnown = 1, kVisited = 2, kBumped = 4 };
+  size_t Bytes() const { return clearance_m.size() * sizeof(float) + flags.size(); }
 };
 
 struct MapControllerScratch {

@@ -63,7 +63,7 @@ class FpePolicy final : public Policy {
 
   // Per-kernel seconds and calls per stage, summed over threads: {"map": {...}, "plan": {...}, "act": {...},
   // "episode_bytes_max": N}.
-  std::string ProfileJson() const;
+  std::string ProfileJson() const override;
   // Bytes of the slot's per-episode state (map layers, object memory, path, controller grid).
   size_t EpisodeBytes(int slot) const;
   size_t MaxEpisodeBytes() const { return max_episode_bytes_; }
