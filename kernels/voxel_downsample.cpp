@@ -48,6 +48,7 @@ int32_t Slot(VoxelScratch* s, int64_t key) {
 void Grow(VoxelScratch* s) {
   VoxelScratch old;
   std::swap(old, *s);
+  std::swap(old.point_keys, s->point_keys);  // the caller is iterating over them
   Init(s, old.keys.size() * 2);
   for (int32_t i : old.used) {
     const int32_t j = Slot(s, old.keys[i]);
@@ -81,9 +82,19 @@ KernelStatus VoxelDownsample(Span<const Point3f> points, float voxel_m, VoxelScr
   int32_t slot = -1;
   double sx = 0, sy = 0, sh = 0;
   int32_t count = 0;
-  for (const Point3f& p : points) {
-    const int64_t key = Pack(static_cast<int64_t>(std::floor(p.x / voxel_m)), static_cast<int64_t>(std::floor(p.y / voxel_m)),
-                             static_cast<int64_t>(std::floor(p.h / voxel_m)));
+  // Pass 1: voxel keys (floor in float32, converted through int32: every key the pack can hold fits).
+  const std::size_t np = points.size();
+  if (s->point_keys.size() < np) s->point_keys.resize(np);
+  int64_t* keys = s->point_keys.data();
+  const Point3f* pts = points.data();
+  for (std::size_t i = 0; i < np; ++i) {
+    keys[i] = Pack(static_cast<int32_t>(std::floor(pts[i].x / voxel_m)), static_cast<int32_t>(std::floor(pts[i].y / voxel_m)),
+                   static_cast<int32_t>(std::floor(pts[i].h / voxel_m)));
+  }
+  // Pass 2: sums per voxel.
+  for (std::size_t i = 0; i < np; ++i) {
+    const Point3f& p = pts[i];
+    const int64_t key = keys[i];
     if (key != last_key) {
       if (slot >= 0) {
         s->sum_x[slot] = sx;

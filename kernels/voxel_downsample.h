@@ -17,6 +17,7 @@ struct VoxelScratch {
   std::vector<double> sum_x, sum_y, sum_h;
   std::vector<int32_t> count;
   std::vector<int32_t> used;  // slots in first-insertion order
+  std::vector<int64_t> point_keys;  // per input point: the keys are computed in a separate, vectorisable pass
 };
 
 // points_out receives one mean per occupied voxel, in order of each voxel's first point (Open3D's order is
