@@ -13,6 +13,7 @@
 #include "src/eval/eval_setup.h"
 #include "src/eval/evaluator.h"
 #include "src/eval/house_dataset.h"
+#include "tests/common/test_datasets.h"
 #include "src/core/repo_paths.h"
 
 namespace bn::testing {
@@ -26,21 +27,7 @@ inline std::string TmpDir(const std::string& name) {
 
 // 2 houses x 10 episodes, seed 7.
 inline const std::string& SmallDataset() {
-  static const std::string path = [] {
-    const std::string dir = std::string(BN_TEST_TMP) + "/eval/dataset-seed7";
-    if (!std::filesystem::exists(dir + "/episodes/val/val.json.gz")) {
-      std::filesystem::remove_all(dir);
-      HouseDatasetConfig config;
-      config.out_dir = dir;
-      config.scenes = 2;
-      config.episodes_per_scene = 10;
-      config.seed = 7;
-      config.house_config_path = std::string(BN_SOURCE_DIR) + "/configs/house_rooms.yaml";
-      Status s = GenerateHouseDataset(config);
-      EXPECT_TRUE(s.ok()) << s.ToString();
-    }
-    return dir;
-  }();
+  static const std::string path = CachedHouseDataset(2, 10, 7);
   return path;
 }
 

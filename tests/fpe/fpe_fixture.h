@@ -17,6 +17,7 @@
 #include "src/eval/eval_setup.h"
 #include "src/eval/evaluator.h"
 #include "src/eval/house_dataset.h"
+#include "tests/common/test_datasets.h"
 #include "src/sim/batch_simulator.h"
 #include "src/sim/fpe_policy.h"
 
@@ -31,21 +32,7 @@ inline std::string TmpDir(const std::string& name) {
 
 // 2 houses x 10 episodes.
 inline const std::string& Dataset2x10() {
-  static const std::string path = [] {
-    const std::string dir = std::string(BN_TEST_TMP) + "/fpe/houses-2x10-seed1";
-    if (!std::filesystem::exists(dir + "/episodes/val/val.json.gz")) {
-      std::filesystem::remove_all(dir);
-      HouseDatasetConfig config;
-      config.out_dir = dir;
-      config.scenes = 2;
-      config.episodes_per_scene = 10;
-      config.seed = 1;
-      config.house_config_path = std::string(BN_SOURCE_DIR) + "/configs/house_rooms.yaml";
-      const Status s = GenerateHouseDataset(config);
-      EXPECT_TRUE(s.ok()) << s.ToString();
-    }
-    return dir;
-  }();
+  static const std::string path = bn::testing::CachedHouseDataset(2, 10, 1);
   return path;
 }
 

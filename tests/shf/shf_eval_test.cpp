@@ -14,6 +14,7 @@
 #include "src/eval/eval_setup.h"
 #include "src/eval/evaluator.h"
 #include "src/eval/house_dataset.h"
+#include "tests/common/test_datasets.h"
 #include "src/eval/results.h"
 #include "src/llm/server.h"
 
@@ -28,21 +29,7 @@ std::string TmpDir(const std::string& name) {
 }
 
 const std::string& Dataset() {
-  static const std::string path = [] {
-    const std::string dir = std::string(BN_TEST_TMP) + "/shf/houses-2x4-seed1";
-    if (!std::filesystem::exists(dir + "/episodes/val/val.json.gz")) {
-      std::filesystem::remove_all(dir);
-      HouseDatasetConfig config;
-      config.out_dir = dir;
-      config.scenes = 2;
-      config.episodes_per_scene = 4;
-      config.seed = 1;
-      config.house_config_path = std::string(BN_SOURCE_DIR) + "/configs/house_rooms.yaml";
-      const Status s = GenerateHouseDataset(config);
-      EXPECT_TRUE(s.ok()) << s.ToString();
-    }
-    return dir;
-  }();
+  static const std::string path = bn::testing::CachedHouseDataset(2, 4, 1);
   return path;
 }
 

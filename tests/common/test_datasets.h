@@ -1,0 +1,38 @@
+#pragma once
+// Small generated house datasets shared by the test binaries. ctest runs tests as separate processes in
+// parallel, so a dataset is generated into a private folder and renamed into place: whoever renames first
+// wins and everyone else uses that copy (never a half-written one).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+
+#include "src/eval/house_dataset.h"
+
+namespace bn::testing {
+
+// <BN_TEST_TMP>/datasets/houses-<scenes>x<episodes>-seed<seed>, generated on first use.
+inline std::string CachedHouseDataset(int scenes, int episodes_per_scene, uint64_t seed) {
+  namespace fs = std::filesystem;
+  const std::string name = "houses-" + std::to_string(scenes) + "x" + std::to_string(episodes_per_scene) + "-seed" +
+                           std::to_string(seed);
+  const fs::path dir = fs::path(BN_TEST_TMP) / "datasets" / name;
+  if (fs::exists(dir / "episodes/val/val.json.gz")) return dir.string();
+  const fs::path staging = fs::path(BN_TEST_TMP) / "datasets" / (name + ".tmp" + std::to_string(getpid()));
+  fs::remove_all(staging);
+  HouseDatasetConfig config;
+  config.out_dir = staging.string();
+  config.scenes = scenes;
+  config.episodes_per_scene = episodes_per_scene;
+  config.seed = seed;
+  config.house_config_path = std::string(BN_SOURCE_DIR) + "/configs/house_rooms.yaml";
+  const Status s = GenerateHouseDataset(config);
+  EXPECT_TRUE(s.ok()) << s.ToString();
+  std::error_code ec;
+  fs::rename(staging, dir, ec);  // fails when another process got there first: use theirs
+  fs::remove_all(staging, ec);
+  return dir.string();
+}
+
+}  // namespace bn::testing
