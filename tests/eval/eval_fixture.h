@@ -1,6 +1,7 @@
 #pragma once
 // A small generated dataset shared by the evaluator tests (made once per test binary).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -19,7 +20,8 @@
 namespace bn::testing {
 
 inline std::string TmpDir(const std::string& name) {
-  const std::string dir = std::string(BN_TEST_TMP) + "/eval/" + name;
+  // Per process: ctest runs the tests of one binary as parallel processes.
+  const std::string dir = std::string(BN_TEST_TMP) + "/eval/" + std::to_string(getpid()) + "/" + name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

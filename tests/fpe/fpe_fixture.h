@@ -3,6 +3,7 @@
 // loading, and a manual stepping harness that drives a BatchSimulator + FpePolicy exactly in the
 // evaluator's stage order (act, move, sense, map, plan, score) so a test can look at the policy between steps.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -24,7 +25,8 @@
 namespace bn::fpe_testing {
 
 inline std::string TmpDir(const std::string& name) {
-  const std::string dir = std::string(BN_TEST_TMP) + "/fpe/" + name;
+  // Per process: ctest runs the tests of one binary as parallel processes.
+  const std::string dir = std::string(BN_TEST_TMP) + "/fpe/" + std::to_string(getpid()) + "/" + name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

@@ -2,6 +2,7 @@
 // served by the in-process cooccurrence server: runs complete and pay for their calls, the episodes do not
 // depend on threads, batch size or latency, and a failing server falls back to FPE's map.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -22,7 +23,8 @@ namespace bn {
 namespace {
 
 std::string TmpDir(const std::string& name) {
-  const std::string dir = std::string(BN_TEST_TMP) + "/shf/" + name;
+  // Per process: ctest runs the tests of one binary as parallel processes.
+  const std::string dir = std::string(BN_TEST_TMP) + "/shf/" + std::to_string(getpid()) + "/" + name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
