@@ -1,6 +1,7 @@
 // The HM3D-layout files of a generated house: deterministic bytes, valid glb, semantic.txt consistent with
 // the semantic.glb colours, and (when available) a round trip through LoadScene and `assimp info`.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -39,7 +40,8 @@ const GeneratedHouse& House() {
 }
 
 std::string TmpDir(const std::string& name) {
-  const fs::path p = fs::path(BN_TEST_TMP) / "house" / name;
+  // Per process: ctest runs this binary's tests as parallel processes.
+  const fs::path p = fs::path(BN_TEST_TMP) / "house" / std::to_string(getpid()) / name;
   fs::remove_all(p);
   fs::create_directories(p);
   return p.string();

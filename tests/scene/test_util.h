@@ -3,14 +3,15 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <filesystem>
+#include <unistd.h>
 #include <string>
 #include <vector>
 
 namespace bn::testing {
 
-// A fresh, empty directory BN_TEST_TMP/scene/<name>.
+// A fresh, empty directory BN_TEST_TMP/scene/<pid>/<name> (per process: ctest runs tests in parallel).
 inline std::string TmpDir(const std::string& name) {
-  std::filesystem::path dir = std::filesystem::path(BN_TEST_TMP) / "scene" / name;
+  std::filesystem::path dir = std::filesystem::path(BN_TEST_TMP) / "scene" / std::to_string(getpid()) / name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir.string();
