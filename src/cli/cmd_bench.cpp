@@ -40,6 +40,7 @@ struct BenchOptions {
   int height = 480;
   int slots = 32;           // images per Render call (episodes in flight)
   bool rgb = false;
+  int packet_width = 0;     // 0 = auto (16 with AVX-512, else 8)
   std::string scene = "apartment";
   int subdivisions = 3;     // apartment: quads per box-face edge (3: 6.5k triangles, 8: 46k, 24: 415k)
   int house_index = 0;      // house: which procedural house of seed 1
@@ -109,7 +110,7 @@ int RunSensorBench(const BenchOptions& options) {
   }
   Result<BenchScene> bench = MakeBenchScene(options);
   if (!bench.ok()) return FatalInput(kCommand, bench.status().message());
-  auto renderer = BatchRenderer::Create(camera, options.slots, options.rgb);
+  auto renderer = BatchRenderer::Create(camera, options.slots, options.rgb, options.packet_width);
   if (!renderer.ok()) return FatalInput(kCommand, renderer.status().message());
 
   ThreadLimit limit(options.threads);
@@ -204,6 +205,7 @@ RunFn Setup(CLI::App& sub) {
   sub.add_option("--slots", options->slots, "images per render call (pipeline: episodes in flight)")
       ->each([options](const std::string&) { options->slots_given = true; });
   sub.add_flag("--rgb", options->rgb, "also shade RGB");
+  sub.add_option("--packet-width", options->packet_width, "packet mode: 16, 8 or 0 = auto");
   sub.add_option("--scene", options->scene, "benchmark scene: apartment (synthetic boxes) or house (procedural)");
   sub.add_option("--subdivisions", options->subdivisions, "apartment box-face subdivisions (triangle count)");
   sub.add_option("--house-index", options->house_index, "house: index of the procedural house (seed 1)");
