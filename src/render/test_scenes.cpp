@@ -152,7 +152,7 @@ SceneMesh MakeSyntheticApartment(const ApartmentOptions& options) {
                   options.seed, &mesh);
 
   // Interior walls, 0.1 m thick, with 1 m door gaps: x = 4 (three segments), z = 5 west of it (two),
-  // z = 6 east of it (two) and a stub at x = 7 in the south-east room.
+  // z = 6 east of it (two) and a short wall piece at x = 7 in the south-east room.
   const std::vector<Aabb> walls = {
       Box(3.95f, 0, 0, 4.05f, kCeilingM, 2), Box(3.95f, 0, 3, 4.05f, kCeilingM, 7),
       Box(3.95f, 0, 8, 4.05f, kCeilingM, 10), Box(0, 0, 4.95f, 1.5f, kCeilingM, 5.05f),
