@@ -5,8 +5,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <string>
+#include <vector>
 
 #include "src/eval/house_dataset.h"
 
@@ -33,6 +36,27 @@ inline std::string CachedHouseDataset(int scenes, int episodes_per_scene, uint64
   fs::rename(staging, dir, ec);  // fails when another process got there first: use theirs
   fs::remove_all(staging, ec);
   return dir.string();
+}
+
+inline std::vector<std::string> ReadLines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  std::string line;
+  while (std::getline(in, line)) lines.push_back(line);
+  return lines;
+}
+
+// episodes.jsonl lines without the timing field wall_s, sorted: what must not depend on threads or batch size.
+inline std::vector<std::string> ComparableLines(const std::string& path) {
+  std::vector<std::string> lines = ReadLines(path);
+  for (auto& line : lines) {
+    const size_t at = line.find("\"wall_s\":");
+    if (at == std::string::npos) continue;
+    const size_t end = line.find(',', at);
+    line.erase(at, end - at + 1);
+  }
+  std::sort(lines.begin(), lines.end());
+  return lines;
 }
 
 }  // namespace bn::testing

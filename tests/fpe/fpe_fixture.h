@@ -58,26 +58,8 @@ inline Result<EvalResult> RunSmall(const std::string& config_name, const std::st
   return RunEvaluation(*options);
 }
 
-inline std::vector<std::string> ReadLines(const std::string& path) {
-  std::ifstream in(path);
-  std::vector<std::string> lines;
-  std::string line;
-  while (std::getline(in, line)) lines.push_back(line);
-  return lines;
-}
-
-// episodes.jsonl lines without wall_s, sorted: what must not depend on threads or batch size.
-inline std::vector<std::string> ComparableLines(const std::string& path) {
-  std::vector<std::string> lines = ReadLines(path);
-  for (auto& line : lines) {
-    const size_t at = line.find("\"wall_s\":");
-    if (at == std::string::npos) continue;
-    const size_t end = line.find(',', at);
-    line.erase(at, end - at + 1);
-  }
-  std::sort(lines.begin(), lines.end());
-  return lines;
-}
+using bn::testing::ComparableLines;
+using bn::testing::ReadLines;
 
 // One simulator slot per episode index, stepped by hand.
 class Harness {
