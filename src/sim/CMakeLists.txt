@@ -6,3 +6,6 @@ foreach(lib batchnav_scene batchnav_render batchnav_nav batchnav_data batchnav_l
   endif()
 endforeach()
 bn_add_library(batchnav_sim SOURCES ${sim_sources} PUBLIC_LIBS ${sim_libs} PRIVATE_LIBS TBB::tbb)
+# InstructNav's panorama (instructnav_panorama.cpp) stamps and JPEG-encodes with OpenCV, kept private.
+target_link_libraries(batchnav_sim PRIVATE ${OpenCV_LIBS})
+target_include_directories(batchnav_sim PRIVATE ${OpenCV_INCLUDE_DIRS})
