@@ -1,4 +1,5 @@
 // batchnav eval --config FILE [--set k=v]... [--episodes N] [--threads T] [--batch B] [--out DIR] [--resume]
+//               [--profile] [--quiet] [--save-vis N]
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -30,6 +31,9 @@ RunFn Setup(CLI::App& sub) {
   sub.add_flag("--resume", args->resume, "skip episodes already in <out>/episodes.jsonl");
   sub.add_flag("--profile", args->profile, "time per stage, printed and written to summary.json");
   sub.add_flag("--quiet{false}", args->progress, "no progress line");
+  sub.add_option("--save-vis", args->save_vis,
+                 "top-down PNGs (map, values, trajectory) of the first N episodes in <out>/vis; 0 = off")
+      ->check(CLI::NonNegativeNumber);
   return [args] { return RunEval(*args); };
 }
 

@@ -273,6 +273,7 @@ Result<EvalResult> EvaluateConfig(const ConfigEvalOptions& o) {
   options.resume = o.resume;
   options.profile = o.profile;
   options.progress = o.progress;
+  options.save_vis = o.save_vis;
   return RunEvaluation(options);
 }
 

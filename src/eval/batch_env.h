@@ -144,6 +144,7 @@ struct ConfigEvalOptions {
   bool resume = false;
   bool profile = false;
   bool progress = false;  // the live progress line on stdout
+  int64_t save_vis = 0;   // --save-vis N: PNGs of the first N episodes (EvalOptions::save_vis)
 };
 Result<EvalResult> EvaluateConfig(const ConfigEvalOptions& options);
 

@@ -16,6 +16,7 @@
 #include "src/data/episode_io.h"
 #include "src/eval/episode_rows.h"
 #include "src/eval/episode_source.h"
+#include "src/eval/episode_vis.h"
 
 namespace bn {
 
@@ -89,6 +90,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   const auto run_start = Clock::now();
   if (options.batch <= 0) return InvalidArgument("--batch must be positive (got " + std::to_string(options.batch) + ")");
   if (options.threads < 0) return InvalidArgument("--threads must be >= 0 (got " + std::to_string(options.threads) + ")");
+  if (options.save_vis < 0) return InvalidArgument("--save-vis must be >= 0 (got " + std::to_string(options.save_vis) + ")");
   if (!options.make_policy) return InvalidArgument("no policy given");
   ThreadLimit thread_limit(options.threads);
 
@@ -119,6 +121,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   std::vector<Clock::time_point> slot_start(static_cast<size_t>(slots));
   std::vector<Action> actions(static_cast<size_t>(slots), Action::kStop);
   StageTimes times;
+  EvalVis vis(options.out_dir, options.save_vis, slots);  // --save-vis; does nothing when off
   Progress progress(options.progress, options.progress_interval_s, static_cast<int64_t>(count));
   progress.SetResumed(resumed);
   int64_t agent_steps = 0;
@@ -189,6 +192,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
           continue;
         }
         policy->Reset(s, *sim);
+        if (vis.enabled()) vis.OnReset(s, static_cast<size_t>(slot_episode[s]), *sim, policy.get());
         slot_start[s] = Clock::now();
       }
     }
@@ -204,6 +208,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
       if (sim->Running(s) && !policy->Frozen(s)) ++agent_steps;
     }
     sim->Move(actions.data(), [&](int s) { return policy->Frozen(s); });
+    if (vis.enabled()) vis.OnMove(*sim);
     times.move += SecondsSince(t);
     t = Clock::now();
     sim->Sense();
@@ -222,12 +227,14 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
       const RunEpisode& episode = episodes[static_cast<size_t>(slot_episode[s])];
       const EpisodeRow row = FinishedEpisodeRow(*sim, s, policy->Stats(s), SecondsSince(slot_start[s]));
       BN_RETURN_IF_ERROR(append(row));
+      if (vis.enabled()) vis.OnFinish(s, *sim, policy.get(), row);
       sim->Release(s);
       slot_episode[s] = -1;
       finish_use(episode.spec.scene_id);
     }
     progress.Update(log.rows(), agent_steps, SecondsSince(run_start));
   }
+  vis.Close(*sim, policy.get());  // episodes a --time-limit cut short
   const double wall_s = SecondsSince(run_start);
   progress.Update(log.rows(), agent_steps, wall_s, /*final=*/true);
 

@@ -27,6 +27,7 @@ struct EvalOptions {
   bool progress = true;              // live progress line (periodic lines when stdout is not a terminal)
   double progress_interval_s = 10;   // for non-terminal output
   double time_limit_s = 0;           // > 0: stop stepping after this long (benchmarks); unfinished episodes are dropped
+  int64_t save_vis = 0;              // --save-vis N: PNGs of the first N episodes in file order under <out>/vis (episode_vis.h)
   SimConfig sim;
   NavMeshSettings navmesh;
   std::string resolved_config_json = "{}";  // recorded in summary.json
