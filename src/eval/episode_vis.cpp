@@ -96,7 +96,7 @@ int TextWidth(const std::string& s) {
 }
 
 // ---- Markers ----
-enum class Swatch { kFill, kDot, kLine, kOutlinedLine, kRing, kCross, kSquare, kHollowSquare };
+enum class Swatch { kFill, kDot, kHollowCircle, kLine, kOutlinedLine, kRing, kCross, kSquare, kHollowSquare };
 struct LegendItem {
   Swatch kind;
   Rgb color;
@@ -124,6 +124,9 @@ void DrawSwatch(cv::Mat& img, const LegendItem& item, cv::Point at) {
       break;
     case Swatch::kLine:
       cv::line(img, {at.x, at.y}, {at.x + 14, at.y}, item.color.S(), 3, cv::LINE_AA);
+      break;
+    case Swatch::kHollowCircle:
+      cv::circle(img, c, 5, item.color.S(), 2);
       break;
     case Swatch::kOutlinedLine:
       cv::line(img, {at.x, at.y}, {at.x + 14, at.y}, kBlack.S(), 4, cv::LINE_AA);
@@ -232,7 +235,8 @@ std::vector<uint8_t> KnownArea(const FpeEpisodeMap& map) {
 void DrawObstacles(cv::Mat& img, const VisFrame& f, const FpeEpisodeMap& map) {
   for (int32_t iy = 0; iy < f.grid.height; ++iy) {
     for (int32_t ix = 0; ix < f.grid.width; ++ix) {
-      if (std::isfinite(map.obstacle_min_h[static_cast<size_t>(iy) * f.grid.width + ix])) FillCell(img, f, ix, iy, kObstacle);
+      const size_t i = static_cast<size_t>(iy) * f.grid.width + ix;
+      if (std::isfinite(map.obstacle_min_h[i])) FillCell(img, f, ix, iy, kObstacle);
     }
   }
 }
@@ -316,12 +320,18 @@ void DrawTrajectory(cv::Mat& img, const VisFrame& f, const std::vector<Vec3f>* t
   cv::polylines(img, pts, false, kTrajectory.S(), thickness, cv::LINE_AA);
 }
 
-void DrawFrontiers(cv::Mat& img, const VisFrame& f, const kernels::Point2d* points, size_t n) {
-  const int r = std::max(3, f.scale);
+// Filled dots, or rings (radius FrontierRadius, 2 px wide) that leave the values under them visible.
+int FrontierRadius(const VisFrame& f) { return std::max(3, f.scale); }
+void DrawFrontiers(cv::Mat& img, const VisFrame& f, const kernels::Point2d* points, size_t n, bool rings) {
+  const int r = FrontierRadius(f);
   for (size_t i = 0; i < n; ++i) {
     const cv::Point p = Px(f, points[i].x, points[i].y);
-    cv::circle(img, p, r + 1, kBlack.S(), cv::FILLED);
-    cv::circle(img, p, r, kFrontier.S(), cv::FILLED);
+    if (rings) {
+      cv::circle(img, p, r, kFrontier.S(), 2);
+    } else {
+      cv::circle(img, p, r + 1, kBlack.S(), cv::FILLED);
+      cv::circle(img, p, r, kFrontier.S(), cv::FILLED);
+    }
   }
 }
 
@@ -358,8 +368,10 @@ void RasterTriangle(const double a[2], const double b[2], const double c[2], int
   const double min_x = std::min({a[0], b[0], c[0]}), max_x = std::max({a[0], b[0], c[0]});
   const double min_y = std::min({a[1], b[1], c[1]}), max_y = std::max({a[1], b[1], c[1]});
   if (max_x < 0 || max_y < 0 || min_x >= w || min_y >= h) return;
-  const int x0 = std::max(0, static_cast<int>(std::floor(min_x))), x1 = std::min(w - 1, static_cast<int>(std::floor(max_x)));
-  const int y0 = std::max(0, static_cast<int>(std::floor(min_y))), y1 = std::min(h - 1, static_cast<int>(std::floor(max_y)));
+  const int x0 = std::max(0, static_cast<int>(std::floor(min_x)));
+  const int x1 = std::min(w - 1, static_cast<int>(std::floor(max_x)));
+  const int y0 = std::max(0, static_cast<int>(std::floor(min_y)));
+  const int y1 = std::min(h - 1, static_cast<int>(std::floor(max_y)));
   const double area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
   if (std::fabs(area) > 1e-9) {
     for (int y = y0; y <= y1; ++y) {
@@ -406,7 +418,7 @@ std::string Sanitize(const std::string& s) {
 VisFrame MakeVisFrame(const FpeEpisodeMap* map, const SceneMesh* mesh, const Vec3f& start_base_world) {
   VisFrame f;
   f.floor_y = start_base_world.y;
-  if (map) {
+  if (map && map->fine.width > 0 && map->fine.height > 0 && map->fine.resolution_m > 0) {
     f.grid = map->fine;
     f.origin_world = map->origin_world;
   } else {
@@ -524,23 +536,28 @@ VisImage RenderEpisodeImage(const VisEpisodeDrawing& d) {
   cv::Mat img = Canvas(width, legend_top + LegendRows(legend, notes, width));
 
   DrawFloorPlanAndMap(img, f, d.floor_plan, d.map);
-  DrawGoals(img, f, d.goals, /*filled=*/true);
-  if (d.frontier_points) DrawFrontiers(img, f, d.frontier_points->data(), d.frontier_points->size());
-  DrawTrajectory(img, f, d.trajectory, std::max(2, f.scale / 2 + 1));
+  // Markers stay inside the map (a goal outside a capped map window must not run into the title).
+  cv::Mat view = img(cv::Rect(f.left, f.top, f.MapWidthPx(), f.MapHeightPx()));
+  VisFrame local = f;
+  local.left = 0;
+  local.top = 0;
+  DrawGoals(view, local, d.goals, /*filled=*/true);
+  if (d.frontier_points) DrawFrontiers(view, local, d.frontier_points->data(), d.frontier_points->size(), false);
+  DrawTrajectory(view, local, d.trajectory, std::max(2, f.scale / 2 + 1));
   if (d.trajectory && !d.trajectory->empty()) {
     const kernels::Point2d s = f.ToMap(d.trajectory->front());
     const kernels::Point2d e = f.ToMap(d.trajectory->back());
-    const cv::Point ps = Px(f, s.x, s.y), pe = Px(f, e.x, e.y);
+    const cv::Point ps = Px(local, s.x, s.y), pe = Px(local, e.x, e.y);
     const Rgb end_color = kStop;
     if (d.outcome.stop_called) {
-      cv::rectangle(img, {pe.x - 6, pe.y - 6}, {pe.x + 6, pe.y + 6}, end_color.S(), cv::FILLED);
-      cv::rectangle(img, {pe.x - 6, pe.y - 6}, {pe.x + 6, pe.y + 6}, kBlack.S(), 1);
+      cv::rectangle(view, {pe.x - 6, pe.y - 6}, {pe.x + 6, pe.y + 6}, end_color.S(), cv::FILLED);
+      cv::rectangle(view, {pe.x - 6, pe.y - 6}, {pe.x + 6, pe.y + 6}, kBlack.S(), 1);
     } else {
-      cv::rectangle(img, {pe.x - 6, pe.y - 6}, {pe.x + 6, pe.y + 6}, end_color.S(), 2);
+      cv::rectangle(view, {pe.x - 6, pe.y - 6}, {pe.x + 6, pe.y + 6}, end_color.S(), 2);
     }
     // The start on top: it is the marker a reader looks for first.
-    cv::circle(img, ps, 7, kStart.S(), cv::FILLED, cv::LINE_AA);
-    cv::circle(img, ps, 7, kBlack.S(), 1, cv::LINE_AA);
+    cv::circle(view, ps, 7, kStart.S(), cv::FILLED, cv::LINE_AA);
+    cv::circle(view, ps, 7, kBlack.S(), 1, cv::LINE_AA);
   }
 
   const VisOutcome& o = d.outcome;
@@ -573,7 +590,7 @@ VisImage RenderPlanImage(const VisPlanDrawing& d, const PlanSnapshotView& plan) 
       {Swatch::kFill, kUnknown, "unknown"},
       {Swatch::kFill, kExploredPlain, "explored"},
       {Swatch::kFill, kObstacle, "obstacle"},
-      {Swatch::kDot, kFrontier, "frontier point"},
+      {Swatch::kHollowCircle, kFrontier, "frontier point"},
       {Swatch::kOutlinedLine, kPath, "A* path"},
       {Swatch::kRing, kBlack, "waypoint"},
       {Swatch::kCross, kWhite, "p*"},
@@ -624,7 +641,8 @@ VisImage RenderPlanImage(const VisPlanDrawing& d, const PlanSnapshotView& plan) 
       DrawObstacles(img, *f, *map);
       if (map->target.size() == cells) {
         for (size_t i = 0; i < cells; ++i) {
-          if (map->target[i]) FillCell(img, *f, static_cast<int32_t>(i % g.width), static_cast<int32_t>(i / g.width), kGoal);
+          if (!map->target[i]) continue;
+          FillCell(img, *f, static_cast<int32_t>(i % g.width), static_cast<int32_t>(i / g.width), kGoal);
         }
       }
     }
@@ -633,12 +651,13 @@ VisImage RenderPlanImage(const VisPlanDrawing& d, const PlanSnapshotView& plan) 
   const FpePlanResult* result = plan.plan;
   for (const VisFrame* f : {&left, &right}) {
     // Overlays must not spill into the other panel: draw into a view clipped to this one.
-    cv::Mat view = img(cv::Rect(f->left, 0, f->MapWidthPx(), f->top + f->MapHeightPx()));
+    cv::Mat view = img(cv::Rect(f->left, f->top, f->MapWidthPx(), f->MapHeightPx()));
     VisFrame local = *f;
     local.left = 0;
+    local.top = 0;
     DrawGoals(view, local, d.goals, /*filled=*/false);
     DrawTrajectory(view, local, d.trajectory, 1);
-    DrawFrontiers(view, local, plan.frontier_points.data(), plan.frontier_points.size());
+    DrawFrontiers(view, local, plan.frontier_points.data(), plan.frontier_points.size(), /*rings=*/true);
     if (result) {
       if (result->path.size() >= 2) {
         std::vector<cv::Point> pts;

@@ -73,7 +73,7 @@ constexpr double kVisBlockM = 0.2;
 constexpr int kVisTitleRows = 44;
 constexpr int kVisLegendLineRows = 22;
 
-// The frame of an episode: the map's fine grid when there is a map, else the scene's xz bounds (+0.5 m) at
+// The frame of an episode: the map's fine grid when there is a (non-empty) map, else the scene's xz bounds (+0.5 m) at
 // 0.05 m (coarser for scenes over 75 m), in the mapper frame of `start_base` (+ camera height when there is
 // no map: only x and z matter for the picture). The scale makes the long side about 700 px (1..6 px a cell).
 VisFrame MakeVisFrame(const FpeEpisodeMap* map, const SceneMesh* mesh, const Vec3f& start_base_world);

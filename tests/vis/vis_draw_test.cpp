@@ -285,8 +285,9 @@ TEST(VisPlanImage, TwoPanelsWithJetValuesAndOverlays) {
   // The agent (orange) at cell (20, 50); the waypoint centre (white dot in black) at cell (20, 30).
   EXPECT_COLOR(img, right + f.CellPixelX(20), f.CellPixelY(50), 255, 140, 0);
   EXPECT_COLOR(img, f.CellPixelX(20), f.CellPixelY(30), 255, 255, 255);
-  // Frontier point: magenta.
-  EXPECT_COLOR(img, right + static_cast<int>(f.PixelX(-0.6)), static_cast<int>(f.PixelY(0.0)), 255, 0, 255);
+  // Frontier point: a magenta ring of radius 6 px (= scale), so the values under it stay visible.
+  EXPECT_COLOR(img, right + static_cast<int>(f.PixelX(-0.6)) + 6, static_cast<int>(f.PixelY(0.0)), 255, 0, 255);
+  EXPECT_COLOR(img, right + static_cast<int>(f.PixelX(-0.6)), static_cast<int>(f.PixelY(0.0)), 244, 244, 244);
   // Background: obstacle column, explored non-navigable cells are none here, unknown right half.
   EXPECT_COLOR(img, right + f.CellPixelX(10), f.CellPixelY(57), 60, 60, 60);
   EXPECT_COLOR(img, right + f.CellPixelX(70), f.CellPixelY(57), 215, 215, 215);
