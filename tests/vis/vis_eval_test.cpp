@@ -24,6 +24,8 @@
 #include "src/eval/eval_setup.h"
 #include "src/eval/evaluator.h"
 #include "src/eval/results.h"
+#include "src/sim/batch_simulator.h"
+#include "src/sim/policy.h"
 #include "tests/common/test_datasets.h"
 
 namespace bn {
@@ -242,6 +244,84 @@ TEST(VisEval, TheCliFlagWritesTheFolder) {
   const std::string bad = std::string(BN_BATCHNAV_BIN) + " eval --config " + BN_SOURCE_DIR +
                           "/configs/oracle.yaml --save-vis -3 --out " + out + "/bad > /dev/null 2>&1";
   EXPECT_NE(std::system(bad.c_str()), 0);
+}
+
+// Moves forward and records which observer each slot was given.
+class SpyPolicy final : public Policy {
+ public:
+  explicit SpyPolicy(int slots) : observers(static_cast<size_t>(slots), nullptr) {}
+  std::string name() const override { return "spy"; }
+  bool privileged() const override { return false; }
+  void Reset(int, const BatchSimulator&) override {}
+  void Act(const BatchSimulator& sim, Action* actions) override {
+    for (int s = 0; s < sim.num_slots(); ++s) actions[s] = Action::kMoveForward;
+  }
+  PolicyEpisodeStats Stats(int) const override { return {}; }
+  void SetPlanObserver(int slot, PlanObserver* observer) override { observers[static_cast<size_t>(slot)] = observer; }
+  std::vector<PlanObserver*> observers;
+};
+
+// EvalVis on its own: only the episodes below N get a recorder, positions are recorded once per step taken,
+// and Close draws the episodes still running (a time limit) and detaches every recorder.
+TEST(VisEvalPlumbing, AttachesTheFirstNRecordsStepsAndClosesUnfinishedEpisodes) {
+  auto options = Options("oracle", TmpDir("plumbing-order"), 1, 2, 2, 1);
+  ASSERT_TRUE(options.ok());
+  auto dataset = LoadDataset(options->split_file);
+  ASSERT_TRUE(dataset.ok());
+  auto episodes = BuildRunEpisodes(*dataset, options->scenes_dir, 2);
+  ASSERT_TRUE(episodes.ok());
+  ASSERT_EQ(episodes->size(), 2u);
+  ScenePool pool(options->navmesh);
+  auto sim = BatchSimulator::Create(options->sim, 2);
+  ASSERT_TRUE(sim.ok());
+  std::vector<const EpisodeSpec*> specs;
+  std::vector<const SceneResources*> scenes;
+  for (const RunEpisode& e : *episodes) {
+    auto scene = pool.Acquire(e.spec.scene_id, e.scene_path);
+    ASSERT_TRUE(scene.ok()) << scene.status().ToString();
+    specs.push_back(&e.spec);
+    scenes.push_back(*scene);
+  }
+  for (const Status& st : (*sim)->Reset({0, 1}, specs, scenes)) ASSERT_TRUE(st.ok()) << st.ToString();
+
+  const std::string out = TmpDir("plumbing");
+  SpyPolicy policy(2);
+  EvalVis vis(out, /*first_n=*/1, 2);
+  ASSERT_TRUE(vis.enabled());
+  vis.OnReset(0, 0, **sim, &policy);
+  vis.OnReset(1, 1, **sim, &policy);
+  ASSERT_NE(policy.observers[0], nullptr);
+  EXPECT_EQ(policy.observers[1], nullptr);
+  auto* recorder = dynamic_cast<EpisodeVisRecorder*>(policy.observers[0]);
+  ASSERT_NE(recorder, nullptr);
+  EXPECT_EQ(recorder->trajectory().size(), 1u);  // the start
+
+  std::vector<Action> actions(2);
+  for (int step = 0; step < 3; ++step) {
+    policy.Act(**sim, actions.data());
+    (*sim)->Move(actions.data());
+    vis.OnMove(**sim);
+    vis.OnMove(**sim);  // a second call without a step adds nothing
+    (*sim)->Sense();
+    (*sim)->Score();
+  }
+  EXPECT_EQ(recorder->trajectory().size(), 4u);
+  EXPECT_EQ(recorder->trajectory().back(), (*sim)->batch().position[0]);
+
+  vis.Close(**sim, &policy);
+  EXPECT_EQ(policy.observers[0], nullptr);
+  const std::string folder = out + "/vis/" + VisFolderName(specs[0]->scene_id, specs[0]->episode_id);
+  EXPECT_EQ(Files(folder), std::set<std::string>{"episode.png"});
+  EXPECT_EQ(Subfolders(out + "/vis").size(), 1u);
+  EXPECT_EQ(vis.sink().files(), 1);
+  EXPECT_EQ(vis.sink().failures(), 0);
+}
+
+TEST(VisEvalPlumbing, OffDoesNothing) {
+  const std::string out = TmpDir("plumbing-off");
+  EvalVis vis(out, 0, 2);
+  EXPECT_FALSE(vis.enabled());
+  EXPECT_FALSE(fs::exists(out + "/vis"));
 }
 
 }  // namespace
