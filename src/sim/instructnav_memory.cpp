@@ -61,12 +61,17 @@ void ObserveFrame(const FpeMapParams& p, const FpeFrame& f, const FpeEpisodeMap&
   if (any_accepted && f.instance_ids) {
     // The same cell rule as AccumulateSeenObjects' target painting.
     s->keys.clear();
+    if (s->cell_stamp.size() < map.fine.cell_count()) s->cell_stamp.assign(map.fine.cell_count(), 0);
+    const uint64_t call = ++s->calls << 32;
     for (size_t i = 0; i < n; ++i) {
       const int32_t id = f.instance_ids[s->pixel_index[i]];
       if (id < 0 || static_cast<size_t>(id) >= n_obj || !s->accepted_now[static_cast<size_t>(id)]) continue;
       k::Cell c;
       if (!k::PointToCell(map.fine, s->points[i].x, s->points[i].y, 0.0, &c)) continue;
-      const uint64_t cell = static_cast<uint64_t>(c.y) * static_cast<uint64_t>(map.fine.width) + static_cast<uint64_t>(c.x);
+      const size_t cell = static_cast<size_t>(c.y) * static_cast<size_t>(map.fine.width) + static_cast<size_t>(c.x);
+      const uint64_t stamp = call | static_cast<uint64_t>(id + 1);
+      if (s->cell_stamp[cell] == stamp) continue;  // another point of this instance in this cell, this frame
+      s->cell_stamp[cell] = stamp;
       s->keys.push_back(static_cast<uint64_t>(id) << 32 | cell);
     }
     std::sort(s->keys.begin(), s->keys.end());

@@ -41,6 +41,10 @@ struct InstructNavMemoryScratch {
   kernels::VoxelScratch voxel;
   std::vector<uint8_t> accepted_now;  // per instance id
   std::vector<uint64_t> keys, merged;
+  // Per fine cell: (call << 32 | instance id + 1) of the last key written, so a frame's many points in one
+  // cell produce one key without sorting them all.
+  std::vector<uint64_t> cell_stamp;
+  uint64_t calls = 0;
 };
 
 // A new episode: no entities, no views. `map` must be reset for the episode already (its object table).
