@@ -39,4 +39,10 @@ void BuildPointTree(Span<const Point3f> points, PointTree* tree);
 KernelStatus NearestPointDistance3d(const PointTree& tree, Span<const Point3f> queries, double max_distance_m,
                                     Span<float> out);
 
+// max_i min_j |q_i - s_j|: the largest nearest-point distance over the queries, equal to the maximum of
+// NearestPointDistance3d's outputs (what a min-max normalisation needs besides the values within a radius).
+// Much cheaper than every distance: a query is settled as soon as some point lies within the largest
+// distance found so far. Empty tree or no queries: -1.
+float FarthestNearestPointDistance3d(const PointTree& tree, Span<const Point3f> queries);
+
 }  // namespace bn::kernels

@@ -76,8 +76,19 @@ KernelStatus CloudProximityValueMap(Span<const Point3f> nav_points, const PointT
                                     Normalization normalization, std::vector<float>* d, Span<float> out) {
   if (out.size() != nav_points.size()) return KernelStatus::kInvalidArgument;
   d->resize(nav_points.size());
-  // Every distance is needed: the normalisation spans all navigable points, not only those within radius.
-  NearestPointDistance3d(cloud, nav_points, kInfiniteDistance, *d);
+  // Only distances within the radius survive, but the normalisation spans all navigable points: exact
+  // distances a little past the radius (so float rounding at the boundary matches a full computation), the
+  // rest replaced by the largest nearest distance, which leaves min, max and the zeroed entries unchanged.
+  const double reach = static_cast<double>(radius_m) * (1 + 1e-6) + 1e-9;
+  NearestPointDistance3d(cloud, nav_points, reach, *d);
+  bool any_within = false;
+  for (float v : *d) any_within = any_within || v != kInfiniteDistance;
+  if (any_within) {
+    const float farthest = FarthestNearestPointDistance3d(cloud, nav_points);
+    for (float& v : *d) {
+      if (v == kInfiniteDistance) v = farthest;
+    }
+  }
   ProximityValueMap(*d, radius_m, normalization, out);
   return KernelStatus::kOk;
 }

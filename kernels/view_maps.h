@@ -9,7 +9,8 @@
 //              (1.5, 2.5) m; A = 1 - norm(d_F), zeroed where d_F > 0.1 m;
 //   intuition: the full point cloud of the panorama view the VLM chose (voxel means, all heights);
 //              I = 1 - norm(d_view), zeroed where d_view > 0.1 m.
-// d is the exact 3-D nearest-neighbour distance (nearest_points.h), norm the min-max over all navigable points.
+// d is the exact 3-D nearest-neighbour distance (nearest_points.h), norm the min-max over all navigable points
+// (computed from the distances within the radius and the largest one, which is all the result depends on).
 #include <cstddef>
 #include <cstdint>
 #include <vector>

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -83,6 +84,22 @@ TEST(NearestPointDistance3d, EmptyTreeAndLengthMismatch) {
   EXPECT_EQ(out[0], kInfiniteDistance);
   std::vector<float> wrong(2);
   EXPECT_EQ(NearestPointDistance3d(tree, queries, kInfiniteDistance, wrong), KernelStatus::kInvalidArgument);
+}
+
+TEST(FarthestNearestPointDistance3d, IsTheMaximumOfAllNearestDistances) {
+  std::mt19937 rng(17);
+  for (size_t n : {1u, 5u, 300u, 3000u}) {
+    const auto sources = RandomPoints(rng, n, 2.0f, -1.0f, 0.8f);
+    const auto queries = RandomPoints(rng, 2000, 6.0f, -0.9f, -0.85f);
+    PointTree tree;
+    BuildPointTree(sources, &tree);
+    const std::vector<float> d = BruteNearest(queries, sources);
+    EXPECT_EQ(FarthestNearestPointDistance3d(tree, queries), *std::max_element(d.begin(), d.end())) << n;
+  }
+  PointTree empty;
+  BuildPointTree({}, &empty);
+  std::vector<Point3f> q = {{0, 0, 0}};
+  EXPECT_EQ(FarthestNearestPointDistance3d(empty, q), -1.0f);
 }
 
 // project_to_camera + the filter of get_action_affordance, written the code's way: a rotation matrix for
@@ -253,6 +270,12 @@ TEST(CloudProximityValueMap, IntuitionMapEqualsBruteForce) {
   PointTree empty;
   BuildPointTree({}, &empty);
   CloudProximityValueMap(nav, empty, 0.1f, Normalization::kCodeMinMax, &scratch, got);
+  for (float v : got) ASSERT_EQ(v, 0.f);
+  // A cloud that no navigable point comes within 0.1 m of: zeros too.
+  std::vector<Point3f> far = {{10.f, 10.f, 0.f}, {11.f, 10.f, 0.5f}};
+  PointTree far_tree;
+  BuildPointTree(far, &far_tree);
+  CloudProximityValueMap(nav, far_tree, 0.1f, Normalization::kCodeMinMax, &scratch, got);
   for (float v : got) ASSERT_EQ(v, 0.f);
 }
 
