@@ -10,6 +10,7 @@
 #include "kernels/frontier.h"
 #include "kernels/grid.h"
 #include "kernels/grid_astar.h"
+#include "kernels/span.h"
 #include "kernels/value_maps.h"
 #include "src/sim/fpe_map.h"
 #include "src/sim/fpe_profile.h"
@@ -71,7 +72,7 @@ struct FpePlanScratch {
   std::vector<float> dist2;
   std::vector<int32_t> nearest;
   kernels::EdtScratch edt;
-  std::vector<float> d_frontier, d_traj, d_target;
+  std::vector<float> d_frontier, d_traj, d_target, d_landmark;
   std::vector<float> action, trajectory, semantic, values;
   std::vector<uint8_t> blocked;
   kernels::ObstacleMaskScratch obstacle;
@@ -80,6 +81,52 @@ struct FpePlanScratch {
   kernels::AStarScratch astar;
   std::vector<kernels::Cell> path_nodes;
 };
+
+// The value maps of one plan over the navigable cells `nav` (the seed's mapper functions), each computed
+// at most once per plan and left in the scratch: frontier_points, action (A), trajectory (H), blocked (the
+// obstacle mask) and semantic (S). Every map-based policy builds its fusion from these.
+class FpePlanMaps {
+ public:
+  FpePlanMaps(const FpePlanParams& params, const FpeEpisodeMap& map, kernels::Span<const int32_t> nav,
+              FpePlanScratch* scratch, FpeProfile* profile)
+      : p_(params), map_(map), nav_(nav), s_(scratch), profile_(profile) {}
+
+  // The seed's frontier points (bounding grid over obstacle U navigable, the configured rule) into
+  // scratch->frontier_points.
+  void Frontiers();
+  // Takes frontier points computed earlier on the same map (a plan that waited for an LLM reply).
+  void UseFrontiers(kernels::Span<const kernels::Point2d> points);
+  // A: 'Explore' within r_FPE of scratch->frontier_points (computes the frontiers first if needed).
+  void ExploreAction();
+  // H: normalised 3-D distance to the camera positions.
+  void Trajectory();
+  // The obstacle mask (clearance, 3-D).
+  void Blocked();
+  // S: proximity within radius_m of the goal-object layer (map.target).
+  void Semantic(float radius_m);
+  // S of any fine-cell seed layer (e.g. an InstructNav landmark's cells); not cached.
+  void SemanticOf(kernels::Span<const uint8_t> seeds, float radius_m);
+  // Planar distances from every navigable cell to the fine cells where seeds != 0 (exact EDT).
+  void PlanarDistances(kernels::Span<const uint8_t> seeds, std::vector<float>* out);
+  bool frontiers_computed() const { return have_frontiers_; }
+  bool action_computed() const { return have_action_; }
+
+ private:
+  const FpePlanParams& p_;
+  const FpeEpisodeMap& map_;
+  kernels::Span<const int32_t> nav_;
+  FpePlanScratch* s_;
+  FpeProfile* profile_;
+  bool have_frontiers_ = false, have_action_ = false, have_trajectory_ = false, have_blocked_ = false;
+  bool have_target_distance_ = false;
+};
+
+// The plan's tail once its values are fused: p* = `best` (a navigable cell index into nav), the costmap
+// over the navigable bounding box, the seed's transposed pathfinding weights, A* from the camera cell,
+// the path, the first waypoint and the planning grid for the map controller.
+void FinishFpePlanPath(const FpePlanParams& params, const FpeEpisodeMap& map, kernels::Span<const int32_t> nav,
+                       kernels::Span<const float> values, const kernels::ValueArgmax& best, double camera_x_m,
+                       double camera_y_m, FpePlanScratch* scratch, FpeProfile* profile, FpePlanResult* result);
 
 // One plan. Deterministic: the result depends on the map and the request only.
 void MakeFpePlan(const FpePlanParams& params, const FpeEpisodeMap& map, const FpePlanRequest& request,

@@ -18,35 +18,10 @@
 #include <string>
 #include <vector>
 
-#include "src/nav/greedy_follower.h"
-#include "src/sim/fpe_map.h"
-#include "src/sim/fpe_plan.h"
-#include "src/sim/fpe_profile.h"
+#include "src/sim/fpe_agent.h"
 #include "src/sim/policy.h"
 
 namespace bn {
-
-enum class FpeController {
-  kGtFollower,  // habitat's ShortestPathFollower on the ground-truth navmesh (the seed; privileged)
-  kMap,         // follows A* on the agent's own planning grid; collisions mark cells blocked (not privileged)
-};
-
-struct FpeConfig {
-  FpeMapParams map;
-  FpePlanParams plan;
-  FpeController controller = FpeController::kGtFollower;
-  int scan_turns = 12;               // right turns before the first plan; a replan costs scan_turns + 1
-  double replan_distance_m = 3.0;    // replan once this far (3-D camera distance) from the last plan's pose
-  double waypoint_advance_m = 0.6;   // waypoint advance radius (skip 5, look ahead 2)
-  float follower_goal_radius_m = 0.5f;  // ShortestPathFollower(goal_radius=0.5): STOP inside it
-  // Map controller.
-  double heading_tolerance_deg = 15;   // move forward when the heading error is within this
-  int max_collisions_per_plan = 8;     // more collisions since the last plan count as a controller error
-  double bump_radius_m = 0.1;          // fine cells marked as obstacles around a collision point
-};
-
-// Checks ranges once (errors name the config key).
-Status ValidateFpeConfig(const FpeConfig& config);
 
 class FpePolicy final : public Policy {
  public:
@@ -82,18 +57,13 @@ class FpePolicy final : public Policy {
   const FpeEpisodeMap& EpisodeMap(int slot) const;
   const FpePlanResult& LastPlan(int slot) const;
 
-  struct Slot;
-  struct ThreadScratch;
+  void SetPlanObserver(int slot, PlanObserver* observer) override;
+  const FpeEpisodeMap* EpisodeMapOf(int slot) const override { return &EpisodeMap(slot); }
 
  private:
-  ThreadScratch& Scratch();
-  void EnsureScratch();
-  Action Decide(int slot, const BatchSimulator& sim, ThreadScratch& scratch);
-  void MapSlot(int slot, const BatchSimulator& sim, ThreadScratch& scratch);
-
   FpeConfig config_;
-  std::vector<std::unique_ptr<Slot>> slots_;
-  std::vector<std::unique_ptr<ThreadScratch>> scratch_;  // [MaxThreads()]
+  std::vector<std::unique_ptr<FpeAgentSlot>> slots_;
+  PerThread<FpeAgentScratch> scratch_;
   size_t max_episode_bytes_ = 0;
 };
 

@@ -38,6 +38,9 @@ class Policy {
   // Once per step on the calling thread, outside every parallel loop, before act: drives asynchronous work
   // such as the LLM client (submits queued prompts, collects replies, unfreezes slots).
   virtual void Pump() {}
+  // The evaluator calls this instead of stepping when every running slot is frozen: block up to max_ms
+  // until some awaited reply arrives (the time is the run's LLM wait), rather than spin on Pump().
+  virtual void WaitForReplies(double max_ms) {}
   // act: actions[s] for every running slot s that is not frozen.
   virtual void Act(const BatchSimulator& sim, Action* actions) = 0;
   // map and plan: after the simulator sensed; only running slots.

@@ -51,6 +51,7 @@ class ShfPolicy final : public Policy {
   bool privileged() const override { return config_.fpe.controller == FpeController::kGtFollower; }
   void Reset(int slot, const BatchSimulator& sim) override;
   void Pump() override;
+  void WaitForReplies(double max_ms) override { client_->WaitAny(max_ms); }
   void Act(const BatchSimulator& sim, Action* actions) override;
   void Map(const BatchSimulator& sim) override;
   void Plan(const BatchSimulator& sim) override;
@@ -58,23 +59,22 @@ class ShfPolicy final : public Policy {
   PolicyEpisodeStats Stats(int slot) const override;
   std::string ProfileJson() const override;
 
+  void SetPlanObserver(int slot, PlanObserver* observer) override;
+  const FpeEpisodeMap* EpisodeMapOf(int slot) const override;
+
   struct Slot;
   struct ThreadScratch;
 
  private:
   ShfPolicy(int num_slots, const ShfConfig& config, std::unique_ptr<llm::LlmClient> client);
-  ThreadScratch& Scratch();
-  void EnsureScratch();
-  void MapSlot(int slot, const BatchSimulator& sim, ThreadScratch& scratch);
   void StartPlan(int slot, const BatchSimulator& sim, ThreadScratch& scratch);
   void FinishPlan(int slot, const BatchSimulator& sim, ThreadScratch& scratch);
   void SubmitPrompts(Slot& st);
-  Action Decide(int slot, const BatchSimulator& sim, ThreadScratch& scratch);
 
   ShfConfig config_;
   std::unique_ptr<llm::LlmClient> client_;
   std::vector<std::unique_ptr<Slot>> slots_;
-  std::vector<std::unique_ptr<ThreadScratch>> scratch_;
+  PerThread<ThreadScratch> scratch_;
 };
 
 }  // namespace bn

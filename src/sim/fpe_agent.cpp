@@ -1,0 +1,203 @@
+#include "src/sim/fpe_agent.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "kernels/waypoint.h"
+#include "src/scene/scene_mesh.h"
+#include "src/sim/batch_simulator.h"
+
+namespace bn {
+
+namespace k = bn::kernels;
+
+Status ValidateFpeConfig(const FpeConfig& c) {
+  auto bad = [](const std::string& key, const std::string& why) { return InvalidArgument(key + " " + why); };
+  if (!(c.map.resolution_m > 0)) return bad("map.resolution_m", "must be positive");
+  if (!(c.map.grid_resolution_m >= c.map.resolution_m)) return bad("map.grid_resolution_m", "must be >= map.resolution_m");
+  if (std::abs(c.plan.grid_resolution_m - c.map.grid_resolution_m) > 1e-12) {
+    return bad("policy grid resolution", "must equal map.grid_resolution_m");
+  }
+  if (!(c.map.margin_m >= 0)) return bad("map.margin_m", "must be >= 0");
+  if (!(c.map.max_extent_m >= 1)) return bad("map.max_extent_m", "must be >= 1");
+  if (c.map.pixel_stride < 1) return bad("map.pixel_stride", "must be >= 1");
+  if (!(c.plan.r_fpe_m > 0)) return bad("policy.r_fpe_m", "must be positive");
+  if (!(c.plan.semantic_radius_m > 0)) return bad("policy.semantic_radius_m", "must be positive");
+  if (!(c.plan.approach_radius_m > 0)) return bad("policy.approach_radius_m", "must be positive");
+  if (!(c.plan.obstacle.clearance_m > 0)) return bad("policy.obstacle_clearance_m", "must be positive");
+  if (c.scan_turns < 0) return bad("policy.scan_turns", "must be >= 0");
+  if (!(c.replan_distance_m > 0)) return bad("policy.replan_distance_m", "must be positive");
+  if (!(c.waypoint_advance_m > 0)) return bad("policy.waypoint_advance_m", "must be positive");
+  if (!(c.follower_goal_radius_m > 0)) return bad("policy.goal_radius_m", "must be positive");
+  if (!(c.heading_tolerance_deg > 0)) return bad("policy.heading_tolerance_deg", "must be positive");
+  return Status::Ok();
+}
+
+namespace {
+
+MapControllerParams ControllerParams(const FpeConfig& c) {
+  MapControllerParams p;
+  p.goal_radius_m = c.follower_goal_radius_m;
+  p.heading_tolerance_deg = c.heading_tolerance_deg;
+  p.max_collisions_per_plan = c.max_collisions_per_plan;
+  p.bump_radius_m = c.bump_radius_m;
+  p.astar = c.plan.astar;
+  return p;
+}
+
+}  // namespace
+
+k::MapCameraPose AgentCameraPose(const FpeAgentSlot& agent, const BatchSimulator& sim, int s) {
+  const EpisodeBatch& b = sim.batch();
+  const FpeEpisodeMap& m = agent.map;
+  const Vec3f cam = b.position[s] + Vec3f{0.f, sim.config().camera.height_m, 0.f};
+  return k::MapPoseFromHabitat(cam.x, cam.y, cam.z, b.yaw_rad[s], m.origin_world.x, m.origin_world.y, m.origin_world.z);
+}
+
+bool SlotNeedsFrame(const BatchSimulator& sim, int s) {
+  const EpisodeBatch& b = sim.batch();
+  return sim.Running(s) && b.last_action[s] != static_cast<int32_t>(Action::kStop) && b.steps[s] < sim.config().max_steps;
+}
+
+void ResetFpeAgent(const FpeConfig& config, const BatchSimulator& sim, int slot, FpeAgentSlot* st) {
+  const EpisodeBatch& b = sim.batch();
+  const SceneResources& scene = *b.scene[slot];
+  const EpisodeSpec& episode = *b.episode[slot];
+
+  FpeMapEpisodeInfo info;
+  if (scene.mesh) info.scene_bounds = scene.mesh->bounds;
+  info.initial_camera_world = b.position[slot] + Vec3f{0.f, sim.config().camera.height_m, 0.f};
+  info.object_category = &scene.object_category;
+  info.category_names = &scene.category_names;
+  // The goal classes: the episode's category, plus the scene category of every goal instance (the seed's
+  // goals set from episode.goals; for HM3D it takes object_name.split('_')[0]).
+  info.goal_categories.push_back(episode.object_category);
+  for (int32_t id : episode.goal_object_ids) {
+    if (id < 0 || static_cast<size_t>(id) >= scene.object_category.size()) continue;
+    const int32_t c = scene.object_category[static_cast<size_t>(id)];
+    if (c < 0) continue;
+    const std::string& name = scene.category_names[static_cast<size_t>(c)];
+    if (std::find(info.goal_categories.begin(), info.goal_categories.end(), name) == info.goal_categories.end()) {
+      info.goal_categories.push_back(name);
+    }
+  }
+  ResetEpisodeMap(config.map, info, &st->map);
+
+  st->needs_initial_map = true;
+  st->rotation_mode = true;
+  st->rotation_count = 0;
+  st->failed_mode = false;
+  st->found_goal = false;
+  st->plan_position = {};
+  st->plan.path.clear();
+  st->plan.plan_weights.clear();
+  st->plan.kind = FpePlanKind::kNormal;
+  st->path_begin = 0;
+  st->waypoint = {};
+  st->stats = PolicyEpisodeStats{};
+  ResetMapController(&st->controller);
+  if (config.controller == FpeController::kGtFollower) {
+    GreedyFollowerConfig fc;
+    fc.goal_radius_m = config.follower_goal_radius_m;
+    fc.dynamics = sim.config().dynamics;
+    st->follower.emplace(*scene.navmesh, fc);
+  } else {
+    st->follower.reset();
+  }
+}
+
+void MapAgentFrame(const FpeConfig& config, const BatchSimulator& sim, int s, FpeAgentSlot* st, FpeAgentScratch* ts) {
+  const CameraIntrinsics ki = sim.intrinsics();
+  FpeFrame frame;
+  frame.depth_m = sim.depth(s);
+  frame.instance_ids = sim.semantic(s);
+  frame.intrinsics = {sim.config().camera.width, sim.config().camera.height, ki.f_px, ki.cx, ki.cy};
+  frame.camera = AgentCameraPose(*st, sim, s);
+  MapFrame(config.map, frame, &st->map, &ts->map, &ts->profile);
+}
+
+void BeginFpePlan(FpeAgentSlot* st) {
+  st->rotation_mode = false;
+  st->rotation_count = 0;
+}
+
+void ApplyFpePlan(const FpeConfig& config, const k::MapCameraPose& cam, int64_t step, const PlanValuesView& maps,
+                  FpeAgentSlot* st, FpeAgentScratch* ts) {
+  st->found_goal = st->plan.found_goal;
+  st->stats.plans += 1;
+  if (!st->plan.non_empty_action_map) st->stats.empty_avm_plans += 1;
+  if (st->found_goal) st->stats.target_detected = true;
+  st->plan_position = {static_cast<float>(cam.x_m), static_cast<float>(cam.y_m), static_cast<float>(cam.h_m)};
+  st->path_begin = 0;
+  st->waypoint = st->plan.waypoint;
+  if (config.controller == FpeController::kMap) {
+    FpeTimer t(&ts->profile, FpeKernel::kControllerGrid);
+    MapControllerOnPlan(ControllerParams(config), st->map, &st->controller, &ts->controller);
+  }
+  if (st->observer) {
+    PlanSnapshotView v;
+    v.step = step;
+    v.map = &st->map;
+    v.nav_cells = maps.nav_cells;
+    v.values = maps.values;
+    v.action = maps.action;
+    v.frontier_points = maps.frontier_points;
+    v.plan = &st->plan;
+    v.camera = cam;
+    st->observer->OnPlan(v);
+  }
+}
+
+Action DecideFpeAgent(const FpeConfig& config, const BatchSimulator& sim, int s, FpeAgentSlot* st, FpeAgentScratch* ts) {
+  if (st->rotation_mode) {
+    st->rotation_count += 1;
+    return Action::kTurnRight;
+  }
+  const EpisodeBatch& b = sim.batch();
+  const k::MapCameraPose cam = AgentCameraPose(*st, sim, s);
+  k::WaypointAdvanceParams wp;
+  wp.advance_radius_m = config.waypoint_advance_m;
+  k::AdvanceWaypoint(st->plan.path, &st->path_begin, cam.x_m, cam.y_m, wp, &st->waypoint);
+
+  Action action = Action::kStop;
+  bool error = false;
+  if (config.controller == FpeController::kGtFollower) {
+    FpeTimer t(&ts->profile, FpeKernel::kFollower);
+    // The waypoint goes back to Habitat at the agent base's height (objnav_agent: pid_waypoint).
+    const Vec3f goal{static_cast<float>(st->waypoint.x + st->map.origin_world.x), b.position[s].y,
+                     static_cast<float>(st->waypoint.y + st->map.origin_world.z)};
+    const FollowerDecision d = st->follower->NextAction(b.Pose(s), goal);
+    error = d.status != FollowerStatus::kOk;  // GreedyFollowerError -> a = None
+    action = d.action;
+  } else {
+    FpeTimer t(&ts->profile, FpeKernel::kMapController);
+    const MapControllerParams params = ControllerParams(config);
+    if (b.last_action[s] == static_cast<int32_t>(Action::kMoveForward) && b.collided[s]) {
+      MapControllerOnCollision(params, cam, config.map.bands, &st->controller, &st->map);
+    }
+    const MapControllerDecision d = MapControllerStep(params, cam, st->waypoint, &st->controller, &ts->controller);
+    error = d.error;
+    action = d.action;
+  }
+
+  const double mx = cam.x_m - st->plan_position.x, my = cam.y_m - st->plan_position.y, mh = cam.h_m - st->plan_position.h;
+  const double moved = std::sqrt(mx * mx + my * my + mh * mh);
+  if (error) {
+    st->failed_mode = true;
+    st->rotation_mode = true;
+    return Action::kTurnRight;
+  }
+  if ((action == Action::kStop || moved > config.replan_distance_m) && (!st->found_goal || st->failed_mode)) {
+    st->failed_mode = false;
+    st->rotation_mode = true;
+    return Action::kTurnRight;
+  }
+  return action;  // STOP here ends the episode: the goal was found and the controller reached its waypoint
+}
+
+size_t FpeAgentBytes(const FpeAgentSlot& st) {
+  return sizeof(FpeAgentSlot) + st.map.Bytes() + st.plan.path.size() * sizeof(k::Point2d) +
+         st.plan.plan_weights.size() * sizeof(int32_t) + st.controller.Bytes();
+}
+
+}  // namespace bn
