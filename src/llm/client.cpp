@@ -831,6 +831,12 @@ bool LlmClient::Wait(RequestId id, double timeout_ms) {
   return impl_->PumpUntil(timeout_ms, [&] { return IsDone(id); });
 }
 
+bool LlmClient::WaitAny(double timeout_ms) {
+  const int64_t before = impl_->outstanding.load();
+  if (before == 0) return false;
+  return impl_->PumpUntil(timeout_ms, [&] { return impl_->outstanding.load() < before; });
+}
+
 int64_t LlmClient::Outstanding() const { return impl_->outstanding.load(); }
 
 LlmClientStats LlmClient::Stats() const {

@@ -102,6 +102,9 @@ class LlmClient {
   bool WaitAll(double timeout_ms);
   // Pumps until `id` is done; false on timeout.
   bool Wait(RequestId id, double timeout_ms);
+  // Pumps (sleeping in curl_multi_poll) until some outstanding request finishes; false on timeout or when
+  // nothing is outstanding. For a caller with nothing else to do, instead of spinning on Pump().
+  bool WaitAny(double timeout_ms);
   // Submitted requests whose result is not ready yet.
   int64_t Outstanding() const;
   LlmClientStats Stats() const;

@@ -107,6 +107,28 @@ TEST(ClientServer, Success) {
   EXPECT_EQ(client->Outstanding(), 0);
 }
 
+TEST(ClientServer, WaitAnyBlocksUntilAReplyThenReturnsFalseWhenIdle) {
+  LlmServerOptions o = ServerOptions();
+  o.latency_ms = 150;
+  auto server = StartServer(o);
+  ASSERT_TRUE(server);
+  auto client = MakeClient(ClientConfig(*server));
+  ASSERT_TRUE(client);
+  EXPECT_FALSE(client->WaitAny(10));  // nothing outstanding: returns at once
+  const RequestId a = client->Submit(ShfRequest());
+  const RequestId b = client->Submit(ShfRequest(VotePolarity::kNegative));
+  int finished = 0;
+  while (finished < 2) {
+    ASSERT_TRUE(client->WaitAny(10000)) << "no reply within 10 s";
+    finished = static_cast<int>(client->IsDone(a)) + static_cast<int>(client->IsDone(b));
+    EXPECT_GE(finished, 1);
+  }
+  EXPECT_EQ(client->Outstanding(), 0);
+  EXPECT_FALSE(client->WaitAny(10));
+  EXPECT_TRUE(client->TakeResult(a)->ok());
+  EXPECT_TRUE(client->TakeResult(b)->ok());
+}
+
 TEST(ClientServer, CostFollowsThePriceTable) {
   auto server = StartServer();
   ASSERT_TRUE(server);
