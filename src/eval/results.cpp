@@ -163,6 +163,9 @@ RunSummary Summarize(const std::vector<EpisodeRow>& rows, double wall_s) {
     s.agent_steps += r.steps;
     s.plans += r.plans;
     s.empty_avm_plans += r.empty_avm_plans;
+    s.llm_fallbacks += r.llm_fallbacks;
+    s.llm_retries += r.llm_retries;
+    s.llm_wait_s += r.llm_wait_s;
     if (r.error) {
       ++s.errors;
       continue;
@@ -190,16 +193,33 @@ RunSummary Summarize(const std::vector<EpisodeRow>& rows, double wall_s) {
 std::string FormatResultsTable(const std::string& method, const RunSummary& s, bool privileged_controller) {
   char buf[1024];
   std::ostringstream out;
-  out << "| Method | Episodes | Errors | SR (%) | SPL (%) | SoftSPL (%) | ASPL (%) | Empty AVM (%) | API calls | Cost (USD) | Runtime |\n";
-  out << "|---|---|---|---|---|---|---|---|---|---|---|\n";
-  const double minutes = s.wall_s / 60.0;
-  std::snprintf(buf, sizeof(buf), "| %s%s | %lld | %lld | %.1f | %.1f | %.1f | %.1f | %.1f | %lld | %.2f | %.1f min |\n",
-                method.c_str(), privileged_controller ? " (GT follower)" : "", static_cast<long long>(s.episodes),
-                static_cast<long long>(s.errors), 100 * s.success_rate, 100 * s.spl, 100 * s.soft_spl, 100 * s.aspl,
-                100 * s.empty_avm_rate, static_cast<long long>(s.api_calls), s.cost_usd, minutes);
+  const std::string name = method + (privileged_controller ? " (GT follower)" : "");
+  const long long episodes = static_cast<long long>(s.episodes), errors = static_cast<long long>(s.errors);
+  out << "Success (paper Table 1)\n";
+  out << "| Method | Episodes | Errors | SR (%) | SPL (%) | SoftSPL (%) | ASPL (%) |\n";
+  out << "|---|---|---|---|---|---|---|\n";
+  std::snprintf(buf, sizeof(buf), "| %s | %lld | %lld | %.1f | %.1f | %.1f | %.1f |\n", name.c_str(), episodes, errors,
+                100 * s.success_rate, 100 * s.spl, 100 * s.soft_spl, 100 * s.aspl);
   out << buf;
-  std::snprintf(buf, sizeof(buf), "agent steps: %lld (%.0f steps/s), mean steps per episode: %.1f\n",
-                static_cast<long long>(s.agent_steps), s.steps_per_s, s.mean_steps);
+
+  const double all = static_cast<double>(s.episodes + s.errors);
+  out << "\nCost and runtime (paper Table 2)\n";
+  out << "| Method | API calls | Prompt tokens | Completion tokens | Cost (USD) | USD / episode | Runtime (h) | s / episode | LLM fallbacks | LLM retries |\n";
+  out << "|---|---|---|---|---|---|---|---|---|---|\n";
+  std::snprintf(buf, sizeof(buf), "| %s | %lld | %lld | %lld | %.2f | %.4f | %.3f | %.2f | %lld | %lld |\n", name.c_str(),
+                static_cast<long long>(s.api_calls), static_cast<long long>(s.prompt_tokens),
+                static_cast<long long>(s.completion_tokens), s.cost_usd, all > 0 ? s.cost_usd / all : 0.0, s.wall_s / 3600.0,
+                all > 0 ? s.wall_s / all : 0.0, static_cast<long long>(s.llm_fallbacks), static_cast<long long>(s.llm_retries));
+  out << buf;
+
+  out << "\nEmpty action value maps (paper Table 5)\n";
+  out << "| Method | Plans | Empty AVMs | Empty AVM (%) |\n";
+  out << "|---|---|---|---|\n";
+  std::snprintf(buf, sizeof(buf), "| %s | %lld | %lld | %.1f |\n", name.c_str(), static_cast<long long>(s.plans),
+                static_cast<long long>(s.empty_avm_plans), 100 * s.empty_avm_rate);
+  out << buf;
+  std::snprintf(buf, sizeof(buf), "\nagent steps: %lld (%.0f steps/s), mean steps per episode: %.1f, runtime %.1f min\n",
+                static_cast<long long>(s.agent_steps), s.steps_per_s, s.mean_steps, s.wall_s / 60.0);
   out << buf;
   return out.str();
 }

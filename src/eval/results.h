@@ -73,12 +73,15 @@ struct RunSummary {
   double steps_per_s = 0;
   int64_t plans = 0, empty_avm_plans = 0;
   double empty_avm_rate = 0;        // empty_avm_plans / plans over all episodes
+  int64_t llm_fallbacks = 0, llm_retries = 0;
+  double llm_wait_s = 0;            // summed over episodes (each episode's time frozen waiting for replies)
 };
 
 // Means over the rows without error; errors are counted. wall_s is the run's wall time.
 RunSummary Summarize(const std::vector<EpisodeRow>& rows, double wall_s);
 
-// The paper's Table 1-2 layout: method, SR, SPL, ASPL, cost, runtime (plus episodes and errors).
+// Three tables in the paper's layouts: Table 1 (SR, SPL, ASPL; "GT follower" marks the privileged
+// controller), Table 2 (API cost, tokens and runtime) and Table 5 (the empty action-value-map rate).
 std::string FormatResultsTable(const std::string& method, const RunSummary& summary, bool privileged_controller);
 
 }  // namespace bn

@@ -54,6 +54,9 @@ TEST(Results, SummaryAveragesOverEpisodesWithoutError) {
   EXPECT_DOUBLE_EQ(s.steps_per_s, 60);
   const std::string table = FormatResultsTable("fpe", s, true);
   EXPECT_NE(table.find("| fpe (GT follower) | 2 | 1 | 50.0 | 40.0 |"), std::string::npos) << table;
+  // Table 5: 4 of 10 plans had an empty action value map; Table 2: runtime 10 s over 3 episodes.
+  EXPECT_NE(table.find("| fpe (GT follower) | 10 | 4 | 40.0 |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| 0.003 | 3.33 |"), std::string::npos) << table;
 }
 
 TEST(Results, EpisodeLogRejectsCorruptMiddleLine) {
