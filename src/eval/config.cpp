@@ -12,6 +12,7 @@
 
 #include "src/data/gzip.h"
 #include "src/data/json_writer.h"
+#include "src/eval/instructnav_setup.h"
 #include "src/eval/shf_setup.h"
 
 namespace bn {
@@ -394,6 +395,7 @@ ConfigSchema DefaultSchema() {
   AddEvalConfigKeys(s);
   AddFpeConfigKeys(s);
   AddShfConfigKeys(s);
+  AddInstructNavConfigKeys(s);
   // Other modules: add one line per module here, e.g. AddLlmConfigKeys(s);
   return s;
 }

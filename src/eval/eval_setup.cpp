@@ -1,6 +1,7 @@
 #include "src/eval/eval_setup.h"
 
 #include "src/eval/config.h"
+#include "src/eval/instructnav_setup.h"
 #include "src/eval/shf_setup.h"
 #include "src/sim/fpe_policy.h"
 
@@ -84,6 +85,12 @@ Result<std::unique_ptr<Policy>> MakePolicyFromConfig(const ConfigTree& c, const 
     BN_ASSIGN_OR_RETURN(FpeConfig fpe, FpeConfigFromConfig(c));
     BN_ASSIGN_OR_RETURN(ShfConfig shf, ShfConfigFromConfig(c, fpe));
     BN_ASSIGN_OR_RETURN(std::unique_ptr<ShfPolicy> policy, ShfPolicy::Create(num_slots, shf));
+    return std::unique_ptr<Policy>(std::move(policy));
+  }
+  if (name == "instructnav_gt") {
+    BN_ASSIGN_OR_RETURN(FpeConfig fpe, FpeConfigFromConfig(c));
+    BN_ASSIGN_OR_RETURN(InstructNavConfig inav, InstructNavConfigFromConfig(c, fpe));
+    BN_ASSIGN_OR_RETURN(std::unique_ptr<InstructNavPolicy> policy, InstructNavPolicy::Create(num_slots, inav));
     return std::unique_ptr<Policy>(std::move(policy));
   }
   return InvalidArgument("policy.name: '" + name + "' is not available in this build yet (" +

@@ -1,0 +1,575 @@
+#include "src/sim/instructnav_policy.h"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include "kernels/map_layers.h"
+#include "kernels/value_maps.h"
+#include "kernels/view_maps.h"
+#include "src/core/rng.h"
+#include "src/llm/prompts.h"
+#include "src/sim/batch_simulator.h"
+#include "src/sim/instructnav_memory.h"
+#include "src/sim/instructnav_panorama.h"
+
+namespace bn {
+
+namespace k = bn::kernels;
+using Clock = std::chrono::steady_clock;
+
+Status ValidateInstructNavConfig(const InstructNavConfig& c) {
+  BN_RETURN_IF_ERROR(ValidateFpeConfig(c.fpe));
+  if (c.max_parse_attempts < 1) return InvalidArgument("policy.max_parse_attempts must be >= 1");
+  if (!(c.temperature >= 0)) return InvalidArgument("policy.temperature must be >= 0");
+  if (c.max_tokens < 1) return InvalidArgument("policy.max_tokens must be >= 1");
+  if (c.jpeg_quality < 1 || c.jpeg_quality > 100) return InvalidArgument("policy.jpeg_quality must be in [1, 100]");
+  if (!c.image_detail.empty() && c.image_detail != "low" && c.image_detail != "high" && c.image_detail != "auto") {
+    return InvalidArgument("policy.image_detail must be one of none, low, high, auto");
+  }
+  if (c.intuition && c.fpe.scan_turns != kPanoramaViews) {
+    // The panorama's "Direction i" means view i of a 12 x 30 deg scan.
+    return InvalidArgument("policy.intuition needs policy.scan_turns = 12 (got " + std::to_string(c.fpe.scan_turns) + ")");
+  }
+  if (!(c.view_action_radius_m > 0) || !(c.intuition_radius_m > 0) || !(c.door_radius_m > 0)) {
+    return InvalidArgument("InstructNav map radii must be positive");
+  }
+  if (!(c.view_min_depth_m < c.view_max_depth_m)) return InvalidArgument("InstructNav view depth band is empty");
+  return llm::ValidateLlmClientConfig(c.llm);
+}
+
+namespace {
+
+enum class Phase { kNone, kDcon, kIntuition, kReady };
+enum class Wait { kNone, kQueued, kSent };
+
+// The action strings get_action_affordance knows (exact equality, after the parser's space handling).
+enum class ActionMap { kNone, kExplore, kForward, kLeft, kRight, kAround, kDoor };
+
+ActionMap ActionMapOf(const std::string& raw, bool strip_spaces) {
+  std::string a = raw;
+  // Without the code's space stripping, the prompt's own spellings ('Move Forward') name the maps.
+  if (!strip_spaces) std::replace(a.begin(), a.end(), ' ', '_');
+  if (a == "Explore") return ActionMap::kExplore;
+  if (a == "Move_Forward") return ActionMap::kForward;
+  if (a == "Turn_Left") return ActionMap::kLeft;
+  if (a == "Turn_Right") return ActionMap::kRight;
+  if (a == "Turn_Around") return ActionMap::kAround;
+  if (a == "Enter" || a == "Exit") return ActionMap::kDoor;
+  return ActionMap::kNone;  // 'Approach', 'MoveForward', None, ...: all zeros
+}
+
+// Seconds per InstructNav-only stage, per thread (merged for ProfileJson).
+enum class InavKernel : int { kObserve = 0, kPanorama, kViewAction, kIntuitionMap, kLandmarkSeeds, kCount };
+const char* InavKernelName(InavKernel k) {
+  switch (k) {
+    case InavKernel::kObserve: return "observe_frame";
+    case InavKernel::kPanorama: return "panorama_jpeg";
+    case InavKernel::kViewAction: return "view_action_map";
+    case InavKernel::kIntuitionMap: return "intuition_map";
+    case InavKernel::kLandmarkSeeds: return "landmark_seeds";
+    case InavKernel::kCount: break;
+  }
+  return "?";
+}
+
+struct InavProfile {
+  std::array<double, static_cast<size_t>(InavKernel::kCount)> seconds{};
+  std::array<int64_t, static_cast<size_t>(InavKernel::kCount)> calls{};
+};
+
+class InavTimer {
+ public:
+  InavTimer(InavProfile* p, InavKernel k) : p_(p), k_(k), start_(Clock::now()) {}
+  ~InavTimer() {
+    p_->seconds[static_cast<size_t>(k_)] += std::chrono::duration<double>(Clock::now() - start_).count();
+    p_->calls[static_cast<size_t>(k_)] += 1;
+  }
+  InavTimer(const InavTimer&) = delete;
+  InavTimer& operator=(const InavTimer&) = delete;
+
+ private:
+  InavProfile* p_;
+  InavKernel k_;
+  Clock::time_point start_;
+};
+
+}  // namespace
+
+struct InstructNavPolicy::Slot {
+  FpeAgentSlot agent;  // map, state machine, controller, last plan, counters
+  InstructNavMemory memory;
+  const SceneResources* scene = nullptr;
+  std::string instruct_goal;       // "Find the <X>." (translate_objnav)
+  std::string trajectory_summary;  // "A1-L1-A2-L2..."
+  uint64_t episode_key = 0;        // HashString(scene_id/episode_id): the request seeds' stream
+  uint64_t submissions = 0;        // requests sent this episode (each attempt gets its own seed)
+  uint64_t plans_started = 0;      // keys the intuition fallback's draw
+
+  // The plan in progress (the map does not change while the slot waits).
+  Phase phase = Phase::kNone;
+  Wait wait = Wait::kNone;
+  llm::RequestId request = 0;
+  Clock::time_point wait_start;
+  k::MapCameraPose plan_camera;
+  k::PinholeIntrinsics intrinsics;    // the camera the Move/Turn maps project into
+  int64_t plan_step = 0;
+  std::vector<std::string> observed;  // the prompt's 'observed object' list
+  std::string panorama_url;           // "" without the intuition call
+  llm::DconAnswer answer;
+  InstructNavPlanInfo info;           // the plan in progress, then the last finished one
+};
+
+struct InstructNavPolicy::ThreadScratch {
+  FpeAgentScratch agent;
+  InstructNavMemoryScratch memory;
+  k::ViewMapScratch view;
+  k::PointTree cloud;
+  std::vector<k::Point3f> nav_points;
+  std::vector<float> d_cloud, intuition;
+  std::vector<uint8_t> seeds;
+  InavProfile profile;
+};
+
+Result<std::unique_ptr<InstructNavPolicy>> InstructNavPolicy::Create(int num_slots, const InstructNavConfig& config) {
+  BN_RETURN_IF_ERROR(ValidateInstructNavConfig(config));
+  BN_ASSIGN_OR_RETURN(std::unique_ptr<llm::LlmClient> client, llm::LlmClient::Create(config.llm));
+  return std::unique_ptr<InstructNavPolicy>(new InstructNavPolicy(num_slots, config, std::move(client)));
+}
+
+InstructNavPolicy::InstructNavPolicy(int num_slots, const InstructNavConfig& config, std::unique_ptr<llm::LlmClient> client)
+    : config_(config), client_(std::move(client)) {
+  for (int i = 0; i < num_slots; ++i) slots_.push_back(std::make_unique<Slot>());
+}
+
+InstructNavPolicy::~InstructNavPolicy() {
+  // Replies still in flight belong to nobody; give them a moment so the client shuts down cleanly.
+  if (client_) client_->WaitAll(1000);
+}
+
+void InstructNavPolicy::Reset(int slot, const BatchSimulator& sim) {
+  Slot& st = *slots_[static_cast<size_t>(slot)];
+  ResetFpeAgent(config_.fpe, sim, slot, &st.agent);
+  ResetInstructNavMemory(st.agent.map, &st.memory);
+  const EpisodeSpec& episode = *sim.batch().episode[slot];
+  st.scene = sim.batch().scene[slot];
+  st.instruct_goal = llm::InstructNavGoal(episode.object_category);
+  st.trajectory_summary.clear();
+  st.episode_key = HashString(episode.scene_id + "/" + episode.episode_id);
+  st.submissions = 0;
+  st.plans_started = 0;
+  st.phase = Phase::kNone;
+  st.wait = Wait::kNone;
+  st.info = InstructNavPlanInfo{};
+}
+
+void InstructNavPolicy::SetPlanObserver(int slot, PlanObserver* observer) {
+  slots_[static_cast<size_t>(slot)]->agent.observer = observer;
+}
+
+const FpeEpisodeMap* InstructNavPolicy::EpisodeMapOf(int slot) const { return &slots_[static_cast<size_t>(slot)]->agent.map; }
+
+const InstructNavPlanInfo& InstructNavPolicy::LastPlanInfo(int slot) const { return slots_[static_cast<size_t>(slot)]->info; }
+
+const FpePlanResult& InstructNavPolicy::LastPlan(int slot) const { return slots_[static_cast<size_t>(slot)]->agent.plan; }
+
+bool InstructNavPolicy::Frozen(int slot) const {
+  const Phase p = slots_[static_cast<size_t>(slot)]->phase;
+  return p == Phase::kDcon || p == Phase::kIntuition;
+}
+
+PolicyEpisodeStats InstructNavPolicy::Stats(int slot) const { return slots_[static_cast<size_t>(slot)]->agent.stats; }
+
+// ------------------------------------------------------------------------------------------- LLM exchange
+
+void InstructNavPolicy::Submit(Slot& st) {
+  llm::ChatRequest r;
+  if (st.phase == Phase::kDcon) {
+    r.messages = llm::DconMessages(st.instruct_goal, st.trajectory_summary, st.observed);
+    r.tag = "dcon";
+  } else {
+    r.messages = llm::IntuitionMessages(st.instruct_goal, st.trajectory_summary, st.panorama_url);
+    if (!config_.image_detail.empty()) {
+      for (auto& part : r.messages.back().parts) {
+        if (part.kind == llm::ContentPart::Kind::kImageUrl) part.image_detail = config_.image_detail;
+      }
+    }
+    r.tag = "intuition";
+  }
+  r.n = 1;
+  r.temperature = config_.temperature;
+  r.max_tokens = config_.max_tokens;
+  // Every attempt is a new paid call with its own seed: a seeded server then answers a re-ask afresh, as a
+  // temperature-1 API does, while a run stays reproducible and cacheable.
+  r.seed = CounterRng(config_.sample_seed, st.episode_key, st.submissions).NextU64() >> 11;
+  st.submissions += 1;
+  st.request = client_->Submit(std::move(r));
+  st.wait = Wait::kSent;
+}
+
+void InstructNavPolicy::OnReply(Slot& st, const llm::ChatResponse& reply) {
+  PolicyEpisodeStats& stats = st.agent.stats;
+  stats.api_calls += 1;
+  stats.prompt_tokens += reply.usage.prompt_tokens;
+  stats.completion_tokens += reply.usage.completion_tokens;
+  stats.cost_usd += reply.cost_usd;
+  stats.llm_retries += reply.retries;
+  const bool have_text = reply.ok() && !reply.choices.empty();
+  // A failed request counts as a failed attempt, as the code's bare except around gpt_response does.
+  auto finish_waiting = [&] { stats.llm_wait_s += std::chrono::duration<double>(Clock::now() - st.wait_start).count(); };
+
+  if (st.phase == Phase::kDcon) {
+    st.info.dcon_requests += 1;
+    std::optional<llm::DconAnswer> answer;
+    if (have_text) {
+      llm::DconParseOptions o;
+      o.strip_spaces = config_.strip_spaces;
+      o.tolerant = config_.tolerant_parse;
+      Result<llm::DconAnswer> a = llm::ParseDconAnswer(reply.choices.front().content, o);
+      if (a.ok()) answer = *a;
+    }
+    if (!answer && st.info.dcon_requests < config_.max_parse_attempts) {
+      st.wait = Wait::kQueued;
+      return;
+    }
+    if (!answer) {
+      // SCR objnav_agent :239-240: {'Action': None, 'Landmark': None, 'Flag': False}.
+      answer = llm::DconAnswer{"", "None", "None", false};
+      st.info.dcon_fallback = true;
+      stats.llm_fallbacks += 1;
+    }
+    st.answer = *answer;
+    st.trajectory_summary = llm::AppendTrajectorySummary(st.trajectory_summary, st.answer);
+    st.info.action = st.answer.action;
+    st.info.landmark = st.answer.landmark;
+    st.info.flag = st.answer.flag;
+    st.info.trajectory_summary = st.trajectory_summary;
+    if (config_.intuition && !st.panorama_url.empty()) {
+      // query_gpt4v comes after query_chainon: its sub-instruction is the Action-Landmark just appended.
+      st.phase = Phase::kIntuition;
+      st.wait = Wait::kQueued;
+      return;
+    }
+    finish_waiting();
+    st.phase = Phase::kReady;
+    st.wait = Wait::kNone;
+    return;
+  }
+
+  st.info.intuition_requests += 1;
+  int view = -1;
+  if (have_text) {
+    llm::IntuitionParseOptions o;
+    o.tolerant = config_.tolerant_parse;
+    Result<int> d = llm::ParseIntuitionAnswer(reply.choices.front().content, o);
+    // temporary_pcd[d]: Python indexing, so -12..-1 count from the end. Any other number would raise
+    // IndexError in the code (a crash); here it is an answer that did not parse.
+    if (d.ok() && *d >= -kPanoramaViews && *d < kPanoramaViews) view = *d < 0 ? *d + kPanoramaViews : *d;
+  }
+  if (view < 0 && st.info.intuition_requests < config_.max_parse_attempts) {
+    st.wait = Wait::kQueued;
+    return;
+  }
+  if (view < 0) {
+    // np.random.randint(0, 12), here from a stream keyed by the run, the episode and the plan.
+    CounterRng rng(config_.sample_seed ^ HashString("instructnav/intuition-fallback"), st.episode_key, st.plans_started);
+    view = static_cast<int>(rng.UniformInt(kPanoramaViews));
+    st.info.intuition_fallback = true;
+    stats.llm_fallbacks += 1;
+  }
+  st.info.view = view;
+  finish_waiting();
+  st.phase = Phase::kReady;
+  st.wait = Wait::kNone;
+}
+
+void InstructNavPolicy::Pump() {
+  // Submission in slot order keeps the request order reproducible for a given set of waiting slots.
+  for (auto& sp : slots_) {
+    if (sp->wait == Wait::kQueued) Submit(*sp);
+  }
+  client_->Pump();
+  for (auto& sp : slots_) {
+    Slot& st = *sp;
+    if (st.wait != Wait::kSent || !client_->IsDone(st.request)) continue;
+    std::optional<llm::ChatResponse> reply = client_->TakeResult(st.request);
+    if (!reply) continue;
+    OnReply(st, *reply);
+    // A re-ask goes out in this same Pump, so a parse failure costs no extra step of waiting.
+    if (st.wait == Wait::kQueued) Submit(st);
+  }
+}
+
+void InstructNavPolicy::WaitForReplies(double max_ms) { client_->WaitAny(max_ms); }
+
+// ------------------------------------------------------------------------------------------------- stages
+
+void InstructNavPolicy::MapSlot(int s, const BatchSimulator& sim, ThreadScratch& ts) {
+  Slot& st = *slots_[static_cast<size_t>(s)];
+  MapAgentFrame(config_.fpe, sim, s, &st.agent, &ts.agent);
+  // The frame MapAgentFrame just mapped (the same fields it builds).
+  const CameraIntrinsics ki = sim.intrinsics();
+  FpeFrame frame;
+  frame.depth_m = sim.depth(s);
+  frame.instance_ids = sim.semantic(s);
+  frame.intrinsics = {sim.config().camera.width, sim.config().camera.height, ki.f_px, ki.cx, ki.cy};
+  frame.camera = AgentCameraPose(st.agent, sim, s);
+  // The next Act turns right at scan step rotation_count, storing this frame as that view first.
+  int view = -1;
+  if (st.agent.rotation_mode && st.agent.rotation_count < config_.fpe.scan_turns && st.agent.rotation_count < kPanoramaViews) {
+    view = st.agent.rotation_count;
+    if (view == 0) ClearScanViews(&st.memory);
+  }
+  const uint8_t* rgb = (view >= 0 && config_.intuition && PanoramaLayout::Tiled(view)) ? sim.rgb(s) : nullptr;
+  InavTimer t(&ts.profile, InavKernel::kObserve);
+  ObserveFrame(config_.fpe.map, frame, st.agent.map, rgb, view, &ts.memory, &st.memory);
+}
+
+void InstructNavPolicy::StartPlan(int s, const BatchSimulator& sim, ThreadScratch& ts) {
+  Slot& st = *slots_[static_cast<size_t>(s)];
+  FpeAgentSlot& agent = st.agent;
+  BeginFpePlan(&agent);
+  st.plan_camera = AgentCameraPose(agent, sim, s);
+  st.plan_step = sim.batch().steps[s];
+  const CameraIntrinsics ki = sim.intrinsics();
+  st.intrinsics = {sim.config().camera.width, sim.config().camera.height, ki.f_px, ki.cx, ki.cy};
+  st.plans_started += 1;
+  st.info = InstructNavPlanInfo{};
+  size_t n = 0;
+  {
+    FpeTimer t(&ts.agent.profile, FpeKernel::kCollectNavigable);
+    ts.agent.plan.nav_cells.resize(agent.map.fine.cell_count());
+    k::CollectNavigableCells(agent.map.NavView(), ts.agent.plan.nav_cells, &n);
+  }
+  if (n == 0) {
+    // Nothing navigable yet: the code would fail on an empty argmax before using any answer; FPE's
+    // no-navigable plan (no target, no LLM call).
+    FpePlanRequest req;
+    req.failed_mode = agent.failed_mode;
+    req.camera_x_m = st.plan_camera.x_m;
+    req.camera_y_m = st.plan_camera.y_m;
+    MakeFpePlan(config_.fpe.plan, agent.map, req, &ts.agent.plan, &ts.agent.profile, &agent.plan);
+    ApplyFpePlan(config_.fpe, st.plan_camera, st.plan_step, {}, &agent, &ts.agent);
+    return;
+  }
+  st.observed = ObservedObjectNames(st.memory, st.scene->object_category, st.scene->category_names);
+  st.panorama_url.clear();
+  if (config_.intuition) {
+    InavTimer t(&ts.profile, InavKernel::kPanorama);
+    std::array<const uint8_t*, kPanoramaViews> views{};
+    for (int i = 0; i < kPanoramaViews; ++i) {
+      const auto& rgb = st.memory.view_rgb[static_cast<size_t>(i)];
+      if (st.memory.view_captured[static_cast<size_t>(i)] && !rgb.empty()) views[static_cast<size_t>(i)] = rgb.data();
+    }
+    // Encoded here, in the parallel plan stage, so Pump only sends it.
+    Result<std::string> url =
+        PanoramaDataUrl(PanoramaLayout{sim.config().camera.width, sim.config().camera.height}, views, config_.jpeg_quality);
+    if (url.ok()) st.panorama_url = std::move(*url);
+  }
+  st.phase = Phase::kDcon;
+  st.wait = Wait::kQueued;
+  st.wait_start = Clock::now();
+}
+
+void InstructNavPolicy::FinishPlan(int s, ThreadScratch& ts) {
+  Slot& st = *slots_[static_cast<size_t>(s)];
+  FpeAgentSlot& agent = st.agent;
+  st.phase = Phase::kNone;
+  const FpePlanParams& p = config_.fpe.plan;
+  const FpeEpisodeMap& map = agent.map;
+  FpePlanScratch* ps = &ts.agent.plan;
+  FpeProfile* profile = &ts.agent.profile;
+  FpePlanResult* r = &agent.plan;
+  size_t n = 0;
+  ps->nav_cells.resize(map.fine.cell_count());
+  k::CollectNavigableCells(map.NavView(), ps->nav_cells, &n);
+  const k::Span<const int32_t> nav(ps->nav_cells.data(), n);
+  FpePlanMaps maps(p, map, nav, ps, profile);
+
+  bool have_points = false;
+  auto nav_points = [&]() -> k::Span<const k::Point3f> {
+    if (!have_points) {
+      have_points = true;
+      ts.nav_points.resize(n);
+      k::NavigablePoints3d(map.fine, map.NavView(), nav, ts.nav_points);
+    }
+    return ts.nav_points;
+  };
+  auto class_seeds = [&](const std::vector<std::string>& classes) {
+    InavTimer t(&ts.profile, InavKernel::kLandmarkSeeds);
+    EntityClassSeeds(st.memory, map, st.scene->object_category, st.scene->category_names, classes, &ts.seeds);
+  };
+  const std::vector<std::string> landmark = {st.answer.landmark};
+
+  // get_objnav_affordance_map(Action, Landmark, gpt4v_pcd, complete_flag, failure_mode) into ps->values;
+  // returns the recorded action_map.any() (§8: False for the approach branch).
+  auto affordance = [&](bool complete_flag, FpePlanKind* kind) -> bool {
+    ps->values.resize(n);
+    if (agent.failed_mode) {
+      *kind = FpePlanKind::kFailure;
+      maps.ExploreAction();
+      maps.Blocked();
+      k::FuseValueMaps({}, ps->action, {}, {}, ps->blocked, k::FusionParams::FailureMode(), ps->values);
+      return k::AnyNonZero(ps->action);
+    }
+    if (complete_flag) {
+      *kind = FpePlanKind::kApproach;
+      class_seeds(landmark);
+      maps.SemanticOf(ts.seeds, p.approach_radius_m);
+      std::copy(ps->semantic.begin(), ps->semantic.end(), ps->values.begin());
+      return false;
+    }
+    *kind = FpePlanKind::kNormal;
+    // A (the DCoN's Action). The door map goes through the semantic scratch, so it comes before S.
+    const ActionMap which = ActionMapOf(st.answer.action, config_.strip_spaces);
+    switch (which) {
+      case ActionMap::kExplore:
+        maps.ExploreAction();
+        break;
+      case ActionMap::kForward:
+      case ActionMap::kLeft:
+      case ActionMap::kRight:
+      case ActionMap::kAround: {
+        InavTimer t(&ts.profile, InavKernel::kViewAction);
+        const k::ViewTurn turn = which == ActionMap::kForward ? k::ViewTurn::kForward
+                                 : which == ActionMap::kLeft  ? k::ViewTurn::kLeft
+                                 : which == ActionMap::kRight ? k::ViewTurn::kRight
+                                                              : k::ViewTurn::kAround;
+        k::ViewFrustumParams vf;
+        vf.min_depth_m = config_.view_min_depth_m;
+        vf.max_depth_m = config_.view_max_depth_m;
+        ps->action.resize(n);
+        k::ViewActionValueMap(nav_points(), st.intrinsics, st.plan_camera, turn, vf, config_.view_action_radius_m,
+                              p.normalization, &ts.view, ps->action);
+        break;
+      }
+      case ActionMap::kDoor:
+        class_seeds(config_.door_classes);
+        maps.SemanticOf(ts.seeds, config_.door_radius_m);
+        ps->action.assign(ps->semantic.begin(), ps->semantic.end());
+        break;
+      case ActionMap::kNone:
+        ps->action.assign(n, 0.f);
+        break;
+    }
+    // S: the Landmark's entities within 1.5 m (2-D).
+    class_seeds(landmark);
+    maps.SemanticOf(ts.seeds, p.semantic_radius_m);
+    // I: the chosen view's cloud within 0.1 m (3-D); zeros without the intuition call (the scrutinized code
+    // passes an empty cloud and still divides by 4).
+    ts.intuition.assign(n, 0.f);
+    if (st.info.view >= 0) {
+      InavTimer t(&ts.profile, InavKernel::kIntuitionMap);
+      k::BuildPointTree(st.memory.view_clouds[static_cast<size_t>(st.info.view)], &ts.cloud);
+      k::CloudProximityValueMap(nav_points(), ts.cloud, config_.intuition_radius_m, p.normalization, &ts.d_cloud,
+                                ts.intuition);
+    }
+    maps.Trajectory();
+    maps.Blocked();
+    FpeTimer t(profile, FpeKernel::kFusion);
+    k::FuseValueMaps(ps->semantic, ps->action, ps->trajectory, ts.intuition, ps->blocked,
+                     p.fusion == FpeFusion::kPaperSum ? k::FusionParams::PaperSum() : k::FusionParams::CodeMean4(),
+                     ps->values);
+    return k::AnyNonZero(ps->action);
+  };
+
+  FpePlanKind kind = FpePlanKind::kNormal;
+  r->found_goal = st.answer.flag;
+  r->fell_back = false;
+  r->non_empty_action_map = affordance(st.answer.flag, &kind);
+  k::ValueArgmax best = k::ArgmaxFirst(ps->values);
+  if (best.value == 0) {
+    // objnav_agent :281-287: recompute with complete_flag = False (same failure flag) and forget the goal.
+    r->fell_back = true;
+    r->found_goal = false;
+    if (kind == FpePlanKind::kApproach) {
+      r->non_empty_action_map = affordance(false, &kind);
+      best = k::ArgmaxFirst(ps->values);
+    }
+  }
+  r->kind = kind;
+  r->navigable_cells = n;
+  r->frontier_points = maps.frontiers_computed() ? ps->frontier_points.size() : 0;
+  FinishFpePlanPath(p, map, nav, ps->values, best, st.plan_camera.x_m, st.plan_camera.y_m, ps, profile, r);
+  PlanValuesView views;
+  if (agent.observer) {
+    views.nav_cells = nav;
+    views.values = ps->values;
+    if (kind != FpePlanKind::kApproach) views.action = ps->action;
+    views.frontier_points = k::Span<const k::Point2d>(ps->frontier_points.data(), r->frontier_points);
+  }
+  ApplyFpePlan(config_.fpe, st.plan_camera, st.plan_step, views, &agent, &ts.agent);
+}
+
+void InstructNavPolicy::Act(const BatchSimulator& sim, Action* actions) {
+  scratch_.Ensure();
+  ParallelFor(static_cast<size_t>(sim.num_slots()), [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      const int s = static_cast<int>(i);
+      if (!sim.Running(s)) continue;
+      ThreadScratch& ts = scratch_.Local();
+      Slot& st = *slots_[i];
+      actions[i] = Action::kStop;  // ignored while frozen
+      if (st.agent.needs_initial_map) {
+        // The reset observation: the seed's first act(obs) maps it before deciding.
+        st.agent.needs_initial_map = false;
+        MapSlot(s, sim, ts);
+        if (st.agent.rotation_count == config_.fpe.scan_turns) StartPlan(s, sim, ts);
+      }
+      if (st.phase == Phase::kReady) FinishPlan(s, ts);
+      if (Frozen(s)) continue;
+      actions[i] = DecideFpeAgent(config_.fpe, sim, s, &st.agent, &ts.agent);
+    }
+  }, 1);
+}
+
+void InstructNavPolicy::Map(const BatchSimulator& sim) {
+  scratch_.Ensure();
+  ParallelFor(static_cast<size_t>(sim.num_slots()), [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      const int s = static_cast<int>(i);
+      // A frozen slot did not move: its frame was mapped already.
+      if (!SlotNeedsFrame(sim, s) || slots_[i]->phase != Phase::kNone) continue;
+      MapSlot(s, sim, scratch_.Local());
+    }
+  }, 1);
+}
+
+void InstructNavPolicy::Plan(const BatchSimulator& sim) {
+  scratch_.Ensure();
+  ParallelFor(static_cast<size_t>(sim.num_slots()), [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      const int s = static_cast<int>(i);
+      Slot& st = *slots_[i];
+      if (!SlotNeedsFrame(sim, s) || st.phase != Phase::kNone || st.agent.rotation_count != config_.fpe.scan_turns) continue;
+      StartPlan(s, sim, scratch_.Local());
+    }
+  }, 1);
+}
+
+std::string InstructNavPolicy::ProfileJson() const {
+  FpeProfile total;
+  InavProfile inav;
+  for (const auto& s : scratch_.all()) {
+    total.Merge(s->agent.profile);
+    for (size_t k = 0; k < inav.seconds.size(); ++k) {
+      inav.seconds[k] += s->profile.seconds[k];
+      inav.calls[k] += s->profile.calls[k];
+    }
+  }
+  const llm::LlmClientStats c = client_->Stats();
+  std::string j = FpeProfileJson(total);
+  j.pop_back();
+  j += ", \"instructnav\": {";
+  for (size_t k = 0; k < inav.seconds.size(); ++k) {
+    if (k) j += ", ";
+    j += "\"" + std::string(InavKernelName(static_cast<InavKernel>(k))) + "\": {\"s\": " + std::to_string(inav.seconds[k]) +
+         ", \"calls\": " + std::to_string(inav.calls[k]) + "}";
+  }
+  j += "}, \"llm\": {\"submitted\": " + std::to_string(c.submitted) + ", \"http_requests\": " +
+       std::to_string(c.http_requests) + ", \"retries\": " + std::to_string(c.retries) + ", \"failed\": " +
+       std::to_string(c.failed) + "}}";
+  return j;
+}
+
+}  // namespace bn
