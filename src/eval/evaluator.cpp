@@ -29,6 +29,7 @@ double SecondsSince(Clock::time_point t) { return std::chrono::duration<double>(
 // Stage timers for --profile.
 struct StageTimes {
   double reset = 0, act = 0, move = 0, sense = 0, map = 0, plan = 0, score = 0, io = 0;
+  double llm_wait = 0;  // steps in which every running slot was frozen on an LLM reply (no compute to do)
 };
 
 class Progress {
@@ -201,6 +202,19 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     // One step: act, move, sense, map, plan, score.
     auto t = Clock::now();
     policy->Pump();
+    bool any_running = false, any_stepping = false;
+    for (int s = 0; s < slots; ++s) {
+      if (!sim->Running(s)) continue;
+      any_running = true;
+      any_stepping = any_stepping || !policy->Frozen(s);
+    }
+    if (any_running && !any_stepping) {
+      // Nothing to compute until a reply arrives: sleep in the client instead of spinning.
+      policy->WaitForReplies(50);
+      policy->Pump();
+      times.llm_wait += SecondsSince(t);
+      t = Clock::now();
+    }
     policy->Act(*sim, actions.data());
     times.act += SecondsSince(t);
     t = Clock::now();
@@ -234,7 +248,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     }
     progress.Update(log.rows(), agent_steps, SecondsSince(run_start));
   }
-  vis.Close(*sim, policy.get());  // episodes a --time-limit cut short
+  vis.Close(*sim, policy.get());  // episodes a time limit cut short
   const double wall_s = SecondsSince(run_start);
   progress.Update(log.rows(), agent_steps, wall_s, /*final=*/true);
 
@@ -265,6 +279,11 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   j["agent_steps"] = s.agent_steps;
   j["steps_per_s"] = s.steps_per_s;
   j["empty_avm_rate"] = s.empty_avm_rate;
+  j["plans"] = s.plans;
+  j["empty_avm_plans"] = s.empty_avm_plans;
+  j["llm_fallbacks"] = s.llm_fallbacks;
+  j["llm_retries"] = s.llm_retries;
+  j["llm_wait_s"] = s.llm_wait_s;
   j["errors"] = s.errors;
   j["privileged_controller"] = result.privileged_controller;
   j["resumed_episodes"] = resumed;
@@ -283,6 +302,8 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     p["plan_s"] = times.plan;
     p["score_s"] = times.score;
     p["io_s"] = times.io;
+    p["llm_wait_s"] = times.llm_wait;
+    p["compute_s"] = wall_s - times.llm_wait;
     const std::string policy_profile = policy->ProfileJson();
     if (!policy_profile.empty()) p["policy"] = nlohmann::ordered_json::parse(policy_profile, nullptr, false);
     result.profile_json = p.dump();
@@ -290,9 +311,9 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     char buf[512];
     std::snprintf(buf, sizeof(buf),
                   "profile (s): scene load %.2f | reset %.2f (incl. loads) | act %.2f | move %.2f | sense %.2f | "
-                  "map %.2f | plan %.2f | score %.2f | io %.2f\n",
+                  "map %.2f | plan %.2f | score %.2f | io %.2f | LLM wait (all slots frozen) %.2f of %.2f wall\n",
                   pool.load_seconds(), times.reset, times.act, times.move, times.sense, times.map, times.plan,
-                  times.score, times.io);
+                  times.score, times.io, times.llm_wait, wall_s);
     result.table += buf;
   }
   std::ofstream out(result.summary_path);
