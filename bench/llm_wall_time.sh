@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# Wall time of the LLM policies relative to FPE on the same episodes (issue 5's benchmark): a local
+# `batchnav serve-llm --latency-ms L` stands in for the API, every policy runs the first N episodes of the
+# dataset with the same batch and threads, rounds alternate the policies so load drifts hit all of them.
+#   bench/llm_wall_time.sh [--episodes 200] [--batch 32] [--threads 2] [--latency-ms 300] [--rounds 1]
+#                          [--policies "fpe shf instructnav_gt"] [--dataset data/proc-val] [--out results/bench-llm]
+# Prints one JSON line per run and the ratio of each policy's mean wall time to FPE's.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+episodes=200 batch=32 threads=2 latency=300 rounds=1 policies="fpe shf instructnav_gt" dataset=data/proc-val
+out=results/bench-llm bin=build/bin/batchnav
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --episodes) episodes=$2; shift 2 ;;
+    --batch) batch=$2; shift 2 ;;
+    --threads) threads=$2; shift 2 ;;
+    --latency-ms) latency=$2; shift 2 ;;
+    --rounds) rounds=$2; shift 2 ;;
+    --policies) policies=$2; shift 2 ;;
+    --dataset) dataset=$2; shift 2 ;;
+    --out) out=$2; shift 2 ;;
+    --bin) bin=$2; shift 2 ;;
+    *) echo "llm_wall_time.sh: unknown option $1" >&2; exit 2 ;;
+  esac
+done
+[[ -x $bin ]] || { echo "llm_wall_time.sh: $bin not found (run tools/setup.sh)" >&2; exit 2; }
+[[ -d $dataset ]] || { echo "llm_wall_time.sh: dataset $dataset not found (tools/demo.sh makes data/proc-val)" >&2; exit 2; }
+mkdir -p "$out"
+
+# The server picks a free port and prints it.
+"$bin" serve-llm --port 0 --latency-ms "$latency" > "$out/server.log" 2>&1 &
+server=$!
+trap 'kill $server 2>/dev/null || true' EXIT
+port=""
+for _ in $(seq 100); do
+  port=$(grep -o "\"port\":[0-9]*" "$out/server.log" | head -1 | cut -d: -f2 || true)
+  [[ -n $port ]] && break
+  sleep 0.1
+done
+[[ -n $port ]] || { echo "llm_wall_time.sh: serve-llm did not start: $(cat "$out/server.log")" >&2; exit 1; }
+
+for round in $(seq "$rounds"); do
+  for policy in $policies; do
+    dir="$out/$policy-r$round"
+    "$bin" eval --config "configs/$policy.yaml" --set "dataset.path=$dataset" \
+      --set "llm.base_url=http://127.0.0.1:$port/v1" --episodes "$episodes" --batch "$batch" --threads "$threads" \
+      --profile --quiet --out "$dir" > "$dir.log" 2>&1 ||
+      { echo "llm_wall_time.sh: $policy failed, see $dir.log" >&2; exit 1; }
+    python3 - "$dir/summary.json" "$policy" "$round" "$latency" <<'EOF'
+import json, sys
+s = json.load(open(sys.argv[1]))
+p = s.get("profile", {})
+print(json.dumps({"policy": sys.argv[2], "round": int(sys.argv[3]), "latency_ms": float(sys.argv[4]),
+                  "episodes": s["episodes"], "wall_s": round(s["wall_s"], 2), "success_rate": s["success_rate"],
+                  "api_calls": s["api_calls"], "llm_wait_all_frozen_s": round(p.get("llm_wait_s", 0), 2),
+                  "agent_steps_per_s": round(s["steps_per_s"], 1)}))
+EOF
+  done
+done | tee "$out/runs.jsonl"
+
+python3 - "$out/runs.jsonl" <<'EOF'
+import collections, json, sys
+walls = collections.defaultdict(list)
+for line in open(sys.argv[1]):
+    r = json.loads(line)
+    walls[r["policy"]].append(r["wall_s"])
+if "fpe" in walls:
+    base = sum(walls["fpe"]) / len(walls["fpe"])
+    for policy, w in walls.items():
+        print(json.dumps({"policy": policy, "mean_wall_s": round(sum(w) / len(w), 2),
+                          "wall_time_vs_fpe": round(sum(w) / len(w) / base, 3)}))
+EOF
