@@ -251,7 +251,7 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
 
   m.def("evaluate_config",
         [](const std::string& config, const std::vector<std::string>& overrides, int64_t episodes, int threads,
-           int batch, const std::string& out, bool resume, bool profile, bool progress) {
+           int batch, const std::string& out, bool resume, bool profile, bool progress, int64_t save_vis) {
           bn::ConfigEvalOptions o;
           o.config_path = config;
           o.overrides = overrides;
@@ -262,6 +262,7 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
           o.resume = resume;
           o.profile = profile;
           o.progress = progress;
+          o.save_vis = save_vis;
           bn::Result<bn::EvalResult> result = [&] {
             py::gil_scoped_release release;
             return bn::EvaluateConfig(o);
@@ -275,7 +276,7 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
         },
         py::arg("config"), py::arg("overrides") = std::vector<std::string>{}, py::arg("episodes") = -1,
         py::arg("threads") = -1, py::arg("batch") = -1, py::arg("out") = "", py::arg("resume") = false,
-        py::arg("profile") = false, py::arg("progress") = false,
+        py::arg("profile") = false, py::arg("progress") = false, py::arg("save_vis") = 0,
         "`batchnav eval` in-process; returns summary_path, episodes_path and the results table.");
 
   m.def("gen_houses",

@@ -77,6 +77,15 @@ def test_evaluate_keyword_overrides(small, tmp_path):
     assert summary["episodes"] == 2
 
 
+def test_evaluate_save_vis_draws_the_first_episodes_only(small, tmp_path):
+    batchnav.evaluate(config("oracle"), small, episodes=3, out=tmp_path, save_vis=2)
+    folders = sorted(p for p in (tmp_path / "vis").iterdir())
+    assert len(folders) == 2
+    assert all((p / "episode.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in folders)
+    batchnav.evaluate(config("oracle"), small, episodes=3, out=tmp_path / "off")
+    assert not (tmp_path / "off" / "vis").exists()
+
+
 def test_load_results_rows(small, tmp_path):
     batchnav.evaluate(config("random"), small, episodes=4, out=tmp_path)
     rows = batchnav.load_results(tmp_path)
