@@ -1,6 +1,7 @@
 #include "src/sim/instructnav_policy.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <optional>
 
@@ -102,8 +103,7 @@ struct InstructNavPolicy::Slot {
   const SceneResources* scene = nullptr;
   std::string instruct_goal;       // "Find the <X>." (translate_objnav)
   std::string trajectory_summary;  // "A1-L1-A2-L2..."
-  uint64_t episode_key = 0;        // HashString(scene_id/episode_id): the request seeds' stream
-  uint64_t submissions = 0;        // requests sent this episode (each attempt gets its own seed)
+  LlmSeedStream seeds;             // one seed per request (each attempt gets its own)
   uint64_t plans_started = 0;      // keys the intuition fallback's draw
 
   // The plan in progress (the map does not change while the slot waits).
@@ -138,14 +138,11 @@ Result<std::unique_ptr<InstructNavPolicy>> InstructNavPolicy::Create(int num_slo
 }
 
 InstructNavPolicy::InstructNavPolicy(int num_slots, const InstructNavConfig& config, std::unique_ptr<llm::LlmClient> client)
-    : config_(config), client_(std::move(client)) {
+    : LlmClientPolicy(std::move(client)), config_(config) {
   for (int i = 0; i < num_slots; ++i) slots_.push_back(std::make_unique<Slot>());
 }
 
-InstructNavPolicy::~InstructNavPolicy() {
-  // Replies still in flight belong to nobody; give them a moment so the client shuts down cleanly.
-  if (client_) client_->WaitAll(1000);
-}
+InstructNavPolicy::~InstructNavPolicy() = default;
 
 void InstructNavPolicy::Reset(int slot, const BatchSimulator& sim) {
   Slot& st = *slots_[static_cast<size_t>(slot)];
@@ -155,8 +152,7 @@ void InstructNavPolicy::Reset(int slot, const BatchSimulator& sim) {
   st.scene = sim.batch().scene[slot];
   st.instruct_goal = llm::InstructNavGoal(episode.object_category);
   st.trajectory_summary.clear();
-  st.episode_key = HashString(episode.scene_id + "/" + episode.episode_id);
-  st.submissions = 0;
+  st.seeds.Reset(episode);
   st.plans_started = 0;
   st.phase = Phase::kNone;
   st.wait = Wait::kNone;
@@ -199,24 +195,18 @@ void InstructNavPolicy::Submit(Slot& st) {
   r.n = 1;
   r.temperature = config_.temperature;
   r.max_tokens = config_.max_tokens;
-  // Every attempt is a new paid call with its own seed: a seeded server then answers a re-ask afresh, as a
-  // temperature-1 API does, while a run stays reproducible and cacheable.
-  r.seed = CounterRng(config_.sample_seed, st.episode_key, st.submissions).NextU64() >> 11;
-  st.submissions += 1;
+  // Every attempt is a new paid call with its own seed: a seeded server then answers a re-ask afresh.
+  r.seed = st.seeds.Next(config_.sample_seed);
   st.request = client_->Submit(std::move(r));
   st.wait = Wait::kSent;
 }
 
 void InstructNavPolicy::OnReply(Slot& st, const llm::ChatResponse& reply) {
   PolicyEpisodeStats& stats = st.agent.stats;
-  stats.api_calls += 1;
-  stats.prompt_tokens += reply.usage.prompt_tokens;
-  stats.completion_tokens += reply.usage.completion_tokens;
-  stats.cost_usd += reply.cost_usd;
-  stats.llm_retries += reply.retries;
+  CountLlmReply(reply, &stats);
   const bool have_text = reply.ok() && !reply.choices.empty();
   // A failed request counts as a failed attempt, as the code's bare except around gpt_response does.
-  auto finish_waiting = [&] { stats.llm_wait_s += std::chrono::duration<double>(Clock::now() - st.wait_start).count(); };
+  auto finish_waiting = [&] { AddLlmWait(st.wait_start, &stats); };
 
   if (st.phase == Phase::kDcon) {
     st.info.dcon_requests += 1;
@@ -272,7 +262,8 @@ void InstructNavPolicy::OnReply(Slot& st, const llm::ChatResponse& reply) {
   }
   if (view < 0) {
     // np.random.randint(0, 12), here from a stream keyed by the run, the episode and the plan.
-    CounterRng rng(config_.sample_seed ^ HashString("instructnav/intuition-fallback"), st.episode_key, st.plans_started);
+    CounterRng rng(config_.sample_seed ^ HashString("instructnav/intuition-fallback"), st.seeds.episode_key,
+                   st.plans_started);
     view = static_cast<int>(rng.UniformInt(kPanoramaViews));
     st.info.intuition_fallback = true;
     stats.llm_fallbacks += 1;
@@ -299,8 +290,6 @@ void InstructNavPolicy::Pump() {
     if (st.wait == Wait::kQueued) Submit(st);
   }
 }
-
-void InstructNavPolicy::WaitForReplies(double max_ms) { client_->WaitAny(max_ms); }
 
 // ------------------------------------------------------------------------------------------------- stages
 
@@ -557,7 +546,6 @@ std::string InstructNavPolicy::ProfileJson() const {
       inav.calls[k] += s->profile.calls[k];
     }
   }
-  const llm::LlmClientStats c = client_->Stats();
   std::string j = FpeProfileJson(total);
   j.pop_back();
   j += ", \"instructnav\": {";
@@ -566,10 +554,7 @@ std::string InstructNavPolicy::ProfileJson() const {
     j += "\"" + std::string(InavKernelName(static_cast<InavKernel>(k))) + "\": {\"s\": " + std::to_string(inav.seconds[k]) +
          ", \"calls\": " + std::to_string(inav.calls[k]) + "}";
   }
-  j += "}, \"llm\": {\"submitted\": " + std::to_string(c.submitted) + ", \"http_requests\": " +
-       std::to_string(c.http_requests) + ", \"retries\": " + std::to_string(c.retries) + ", \"failed\": " +
-       std::to_string(c.failed) + "}}";
-  return j;
+  return WithLlmProfile(j + "}}");
 }
 
 }  // namespace bn

@@ -28,7 +28,6 @@
 // The requests go through the LlmClient; the slot is frozen while its plan waits and the plan finishes in
 // its next Act, so episodes never depend on latency, threads or batching.
 #include <array>
-#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -36,6 +35,7 @@
 
 #include "src/llm/client.h"
 #include "src/sim/fpe_agent.h"
+#include "src/sim/llm_policy_support.h"
 #include "src/sim/policy.h"
 
 namespace bn {
@@ -73,7 +73,7 @@ struct InstructNavPlanInfo {
   std::string trajectory_summary; // after this plan
 };
 
-class InstructNavPolicy final : public Policy {
+class InstructNavPolicy final : public LlmClientPolicy {
  public:
   // Creates the LLM client (loads the price table); errors name the llm.* key or file.
   static Result<std::unique_ptr<InstructNavPolicy>> Create(int num_slots, const InstructNavConfig& config);
@@ -83,7 +83,6 @@ class InstructNavPolicy final : public Policy {
   bool privileged() const override { return config_.fpe.controller == FpeController::kGtFollower; }
   void Reset(int slot, const BatchSimulator& sim) override;
   void Pump() override;
-  void WaitForReplies(double max_ms) override;
   void Act(const BatchSimulator& sim, Action* actions) override;
   void Map(const BatchSimulator& sim) override;
   void Plan(const BatchSimulator& sim) override;
@@ -108,7 +107,6 @@ class InstructNavPolicy final : public Policy {
   void OnReply(Slot& st, const llm::ChatResponse& reply);
 
   InstructNavConfig config_;
-  std::unique_ptr<llm::LlmClient> client_;
   std::vector<std::unique_ptr<Slot>> slots_;
   PerThread<ThreadScratch> scratch_;
 };

@@ -1,6 +1,7 @@
 #include "src/sim/shf_policy.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <optional>
@@ -10,7 +11,6 @@
 #include "kernels/map_layers.h"
 #include "kernels/waypoint.h"
 #include "src/core/parallel.h"
-#include "src/core/rng.h"
 #include "src/scene/scene_mesh.h"
 #include "src/llm/prompts.h"
 #include "src/sim/batch_simulator.h"
@@ -36,8 +36,7 @@ struct ShfPolicy::Slot {
   FpeAgentSlot agent;  // map, state machine, controller, last plan, counters
   const SceneResources* scene = nullptr;
   std::string goal;  // the raw episode category, as the code puts it into the prompt
-  uint64_t episode_key = 0;   // HashString(scene_id/episode_id): the request seeds' stream
-  uint64_t submissions = 0;   // request pairs sent this episode
+  LlmSeedStream seeds;  // one seed per request pair (both polarities share it)
 
   // The normal plan in progress (kept while the slot waits; the map does not change meanwhile).
   k::MapCameraPose plan_camera;
@@ -71,14 +70,11 @@ Result<std::unique_ptr<ShfPolicy>> ShfPolicy::Create(int num_slots, const ShfCon
 }
 
 ShfPolicy::ShfPolicy(int num_slots, const ShfConfig& config, std::unique_ptr<llm::LlmClient> client)
-    : config_(config), client_(std::move(client)) {
+    : LlmClientPolicy(std::move(client)), config_(config) {
   for (int i = 0; i < num_slots; ++i) slots_.push_back(std::make_unique<Slot>());
 }
 
-ShfPolicy::~ShfPolicy() {
-  // Replies still in flight belong to nobody; give them a moment so the client shuts down cleanly.
-  if (client_) client_->WaitAll(1000);
-}
+ShfPolicy::~ShfPolicy() = default;
 
 void ShfPolicy::Reset(int slot, const BatchSimulator& sim) {
   Slot& st = *slots_[static_cast<size_t>(slot)];
@@ -86,8 +82,7 @@ void ShfPolicy::Reset(int slot, const BatchSimulator& sim) {
   const EpisodeSpec& episode = *sim.batch().episode[slot];
   st.scene = sim.batch().scene[slot];
   st.goal = episode.object_category;
-  st.episode_key = HashString(episode.scene_id + "/" + episode.episode_id);
-  st.submissions = 0;
+  st.seeds.Reset(episode);
   st.wait = LlmWait::kNone;
 }
 
@@ -103,20 +98,18 @@ bool ShfPolicy::Frozen(int slot) const {
 }
 
 void ShfPolicy::SubmitPrompts(Slot& st) {
+  const uint64_t seed = st.seeds.Next(config_.sample_seed);
   auto request = [&](llm::VotePolarity polarity) {
     llm::ChatRequest r;
     r.messages = llm::ShfMessages(st.options, st.goal, polarity);
     r.n = config_.k;
     r.temperature = config_.temperature;
     r.tag = polarity == llm::VotePolarity::kPositive ? "shf_pos" : "shf_neg";
-    // A temperature-1 API samples afresh at every plan; a per-(episode, plan) seed gives a seeded server
-    // the same behaviour (repeated prompts get new samples) while replies stay reproducible.
-    r.seed = CounterRng(config_.sample_seed, st.episode_key, st.submissions).NextU64() >> 11;
+    r.seed = seed;
     return client_->Submit(std::move(r));
   };
   st.pos_id = request(llm::VotePolarity::kPositive);
   st.neg_id = request(llm::VotePolarity::kNegative);
-  st.submissions += 1;
   st.wait = LlmWait::kSent;
 }
 
@@ -132,14 +125,9 @@ void ShfPolicy::Pump() {
     if (st.wait != LlmWait::kSent || !client_->IsDone(st.pos_id) || !client_->IsDone(st.neg_id)) continue;
     const std::optional<llm::ChatResponse> pos = client_->TakeResult(st.pos_id), neg = client_->TakeResult(st.neg_id);
     st.wait = LlmWait::kReady;
-    st.agent.stats.llm_wait_s += std::chrono::duration<double>(Clock::now() - st.wait_start).count();
+    AddLlmWait(st.wait_start, &st.agent.stats);
     for (const auto* r : {&pos, &neg}) {
-      if (!r->has_value()) continue;
-      st.agent.stats.api_calls += 1;
-      st.agent.stats.prompt_tokens += (*r)->usage.prompt_tokens;
-      st.agent.stats.completion_tokens += (*r)->usage.completion_tokens;
-      st.agent.stats.cost_usd += (*r)->cost_usd;
-      st.agent.stats.llm_retries += (*r)->retries;
+      if (r->has_value()) CountLlmReply(**r, &st.agent.stats);
     }
     st.llm_ok = pos.has_value() && neg.has_value() && pos->ok() && neg->ok();
     if (!st.llm_ok) {
@@ -416,12 +404,7 @@ PolicyEpisodeStats ShfPolicy::Stats(int slot) const { return slots_[static_cast<
 std::string ShfPolicy::ProfileJson() const {
   FpeProfile total;
   for (const auto& s : scratch_.all()) total.Merge(s->agent.profile);
-  const llm::LlmClientStats c = client_->Stats();
-  std::string j = FpeProfileJson(total);
-  j.pop_back();
-  return j + ", \"llm\": {\"submitted\": " + std::to_string(c.submitted) + ", \"http_requests\": " +
-         std::to_string(c.http_requests) + ", \"retries\": " + std::to_string(c.retries) + ", \"failed\": " +
-         std::to_string(c.failed) + "}}";
+  return WithLlmProfile(FpeProfileJson(total));
 }
 
 }  // namespace bn

@@ -10,7 +10,6 @@
 // The prompts go out through the LlmClient; the slot is frozen (takes no step) until both replies are in,
 // then the plan finishes in the next Act. Results therefore never depend on latency or batching.
 // Approach (goal seen) and failure plans are FPE's (MakeFpePlan): the seed makes them without the LLM.
-#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -18,6 +17,7 @@
 
 #include "src/llm/client.h"
 #include "src/sim/fpe_policy.h"
+#include "src/sim/llm_policy_support.h"
 
 namespace bn {
 
@@ -41,7 +41,7 @@ struct ShfConfig {
 
 Status ValidateShfConfig(const ShfConfig& config);
 
-class ShfPolicy final : public Policy {
+class ShfPolicy final : public LlmClientPolicy {
  public:
   // Creates the LLM client (loads the price table); errors name the llm.* key or file.
   static Result<std::unique_ptr<ShfPolicy>> Create(int num_slots, const ShfConfig& config);
@@ -51,7 +51,6 @@ class ShfPolicy final : public Policy {
   bool privileged() const override { return config_.fpe.controller == FpeController::kGtFollower; }
   void Reset(int slot, const BatchSimulator& sim) override;
   void Pump() override;
-  void WaitForReplies(double max_ms) override { client_->WaitAny(max_ms); }
   void Act(const BatchSimulator& sim, Action* actions) override;
   void Map(const BatchSimulator& sim) override;
   void Plan(const BatchSimulator& sim) override;
@@ -72,7 +71,6 @@ class ShfPolicy final : public Policy {
   void SubmitPrompts(Slot& st);
 
   ShfConfig config_;
-  std::unique_ptr<llm::LlmClient> client_;
   std::vector<std::unique_ptr<Slot>> slots_;
   PerThread<ThreadScratch> scratch_;
 };

@@ -1,0 +1,45 @@
+#include "src/sim/llm_policy_support.h"
+
+#include <utility>
+
+#include "src/core/rng.h"
+#include "src/sim/episode_spec.h"
+
+namespace bn {
+
+LlmClientPolicy::LlmClientPolicy(std::unique_ptr<llm::LlmClient> client) : client_(std::move(client)) {}
+
+LlmClientPolicy::~LlmClientPolicy() {
+  if (client_) client_->WaitAll(1000);
+}
+
+std::string LlmClientPolicy::WithLlmProfile(std::string profile_json) const {
+  const llm::LlmClientStats c = client_->Stats();
+  profile_json.pop_back();  // the object's closing brace
+  return profile_json + ", \"llm\": {\"submitted\": " + std::to_string(c.submitted) + ", \"http_requests\": " +
+         std::to_string(c.http_requests) + ", \"retries\": " + std::to_string(c.retries) + ", \"failed\": " +
+         std::to_string(c.failed) + "}}";
+}
+
+void LlmSeedStream::Reset(const EpisodeSpec& episode) {
+  episode_key = HashString(episode.scene_id + "/" + episode.episode_id);
+  submissions = 0;
+}
+
+uint64_t LlmSeedStream::Next(uint64_t sample_seed) {
+  return CounterRng(sample_seed, episode_key, submissions++).NextU64() >> 11;
+}
+
+void CountLlmReply(const llm::ChatResponse& reply, PolicyEpisodeStats* stats) {
+  stats->api_calls += 1;
+  stats->prompt_tokens += reply.usage.prompt_tokens;
+  stats->completion_tokens += reply.usage.completion_tokens;
+  stats->cost_usd += reply.cost_usd;
+  stats->llm_retries += reply.retries;
+}
+
+void AddLlmWait(std::chrono::steady_clock::time_point start, PolicyEpisodeStats* stats) {
+  stats->llm_wait_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace bn
