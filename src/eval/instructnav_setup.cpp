@@ -35,9 +35,8 @@ Result<InstructNavConfig> InstructNavConfigFromConfig(const ConfigTree& c, const
   const std::string detail = c.get<std::string>("policy.image_detail");
   f.image_detail = detail == "none" ? "" : detail;
   f.sample_seed = static_cast<uint64_t>(c.get<int64_t>("sim.seed"));
-  // The llm.* keys are SHF's (one client config for every LLM policy); its reader resolves and checks them.
-  BN_ASSIGN_OR_RETURN(ShfConfig shf, ShfConfigFromConfig(c, fpe));
-  f.llm = shf.llm;
+  // The llm.* keys are SHF's (one client config for every LLM policy).
+  BN_ASSIGN_OR_RETURN(f.llm, LlmClientConfigFromConfig(c));
   const std::string file = c.source_file().empty() ? "config" : c.source_file();
   Status status = ValidateInstructNavConfig(f);
   if (!status.ok()) return status.With(file);

@@ -8,6 +8,13 @@
 
 namespace bn {
 
+namespace {
+
+// What errors name as the file.
+std::string ConfigFileName(const ConfigTree& c) { return c.source_file().empty() ? "config" : c.source_file(); }
+
+}  // namespace
+
 void AddShfConfigKeys(ConfigSchema& s) {
   s.Int("policy.k", 5, ConfigRange::Closed(1, 128), "SHF/LFG: samples per polarity (positive and negative prompt)");
   s.Double("policy.temperature", 1.0, ConfigRange::Closed(0, 2), "SHF/LFG: sampling temperature");
@@ -39,7 +46,15 @@ Result<ShfConfig> ShfConfigFromConfig(const ConfigTree& c, const FpeConfig& fpe)
   f.rescale = c.get<std::string>("policy.rescale") == "paper" ? ShfRescale::kPaperAlpha : ShfRescale::kCodeMinMax;
   f.tolerant_parse = c.get<std::string>("policy.parse") == "tolerant";
   f.sample_seed = static_cast<uint64_t>(c.get<int64_t>("sim.seed"));
-  const std::string file = c.source_file().empty() ? "config" : c.source_file();
+  BN_ASSIGN_OR_RETURN(f.llm, LlmClientConfigFromConfig(c));
+  Status status = ValidateShfConfig(f);
+  if (!status.ok()) return status.With(ConfigFileName(c));
+  return f;
+}
+
+Result<llm::LlmClientConfig> LlmClientConfigFromConfig(const ConfigTree& c) {
+  llm::LlmClientConfig llm;
+  const std::string file = ConfigFileName(c);
   for (const char* key : {"base_url", "model", "api_key_env", "max_in_flight", "timeout_ms", "max_retries", "cache_mode",
                           "cache_path", "prices_path"}) {
     const std::string path = std::string("llm.") + key;
@@ -47,12 +62,12 @@ Result<ShfConfig> ShfConfigFromConfig(const ConfigTree& c, const FpeConfig& fpe)
     const bool is_int = k == "max_in_flight" || k == "timeout_ms" || k == "max_retries";
     std::string value = is_int ? std::to_string(c.get<int64_t>(path)) : c.get<std::string>(path);
     if (path == "llm.prices_path") value = FindRepoFile(value);
-    Status status = llm::SetLlmClientOption(&f.llm, key, value);
+    Status status = llm::SetLlmClientOption(&llm, key, value);
     if (!status.ok()) return status.With(file + " (" + c.Origin(path) + ")");
   }
-  Status status = ValidateShfConfig(f);
+  Status status = llm::ValidateLlmClientConfig(llm);
   if (!status.ok()) return status.With(file);
-  return f;
+  return llm;
 }
 
 }  // namespace bn

@@ -16,4 +16,8 @@ void AddShfConfigKeys(ConfigSchema& schema);
 // `fpe` is FPE's config from the same tree. Errors name the config file and key.
 Result<ShfConfig> ShfConfigFromConfig(const ConfigTree& config, const FpeConfig& fpe);
 
+// The llm.* keys as the client config of every LLM policy (llm.prices_path resolved in the repo), checked.
+// Errors name the config file and key.
+Result<llm::LlmClientConfig> LlmClientConfigFromConfig(const ConfigTree& config);
+
 }  // namespace bn
