@@ -1,7 +1,6 @@
 #pragma once
 // A small generated dataset shared by the evaluator tests (made once per test binary).
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -14,18 +13,13 @@
 #include "src/eval/eval_setup.h"
 #include "src/eval/evaluator.h"
 #include "src/eval/house_dataset.h"
+#include "tests/common/eval_run.h"
 #include "tests/common/test_datasets.h"
 #include "src/core/repo_paths.h"
 
 namespace bn::testing {
 
-inline std::string TmpDir(const std::string& name) {
-  // Per process: ctest runs the tests of one binary as parallel processes.
-  const std::string dir = std::string(BN_TEST_TMP) + "/eval/" + std::to_string(getpid()) + "/" + name;
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+inline std::string TmpDir(const std::string& name) { return ScratchDir("eval", name); }
 
 // 2 houses x 10 episodes, seed 7.
 inline const std::string& SmallDataset() {
@@ -39,18 +33,8 @@ inline Result<EvalResult> RunSmall(const std::string& config_file, const std::st
                                    bool resume = false) {
   // The caller's overrides come last, so they win.
   overrides.insert(overrides.begin(), {"dataset.path=" + SmallDataset(), "camera.width=160", "camera.height=120"});
-  auto config = LoadConfig(std::string(BN_SOURCE_DIR) + "/" + config_file, overrides);
-  if (!config.ok()) return config.status();
-  auto options = EvalOptionsFromConfig(*config);
-  if (!options.ok()) return options.status();
-  options->out_dir = out_dir;
-  options->threads = threads;
-  options->batch = batch;
-  options->max_episodes = episodes;
-  options->resume = resume;
-  options->progress = false;
-  return RunEvaluation(*options);
+  return RunEvalConfig(LoadConfig(std::string(BN_SOURCE_DIR) + "/" + config_file, overrides), out_dir, threads, batch,
+                       episodes, resume);
 }
-
 
 }  // namespace bn::testing

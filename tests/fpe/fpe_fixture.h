@@ -3,7 +3,6 @@
 // loading, and a manual stepping harness that drives a BatchSimulator + FpePolicy exactly in the
 // evaluator's stage order (act, move, sense, map, plan, score) so a test can look at the policy between steps.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -18,19 +17,14 @@
 #include "src/eval/eval_setup.h"
 #include "src/eval/evaluator.h"
 #include "src/eval/house_dataset.h"
+#include "tests/common/eval_run.h"
 #include "tests/common/test_datasets.h"
 #include "src/sim/batch_simulator.h"
 #include "src/sim/fpe_policy.h"
 
 namespace bn::fpe_testing {
 
-inline std::string TmpDir(const std::string& name) {
-  // Per process: ctest runs the tests of one binary as parallel processes.
-  const std::string dir = std::string(BN_TEST_TMP) + "/fpe/" + std::to_string(getpid()) + "/" + name;
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+inline std::string TmpDir(const std::string& name) { return bn::testing::ScratchDir("fpe", name); }
 
 // 2 houses x 10 episodes.
 inline const std::string& Dataset2x10() {
@@ -46,16 +40,7 @@ inline Result<ConfigTree> SmallConfig(const std::string& config_name, std::vecto
 
 inline Result<EvalResult> RunSmall(const std::string& config_name, const std::string& out_dir, int threads, int batch,
                                    std::vector<std::string> overrides = {}, int64_t episodes = -1) {
-  auto config = SmallConfig(config_name, std::move(overrides));
-  if (!config.ok()) return config.status();
-  auto options = EvalOptionsFromConfig(*config);
-  if (!options.ok()) return options.status();
-  options->out_dir = out_dir;
-  options->threads = threads;
-  options->batch = batch;
-  options->max_episodes = episodes;
-  options->progress = false;
-  return RunEvaluation(*options);
+  return bn::testing::RunEvalConfig(SmallConfig(config_name, std::move(overrides)), out_dir, threads, batch, episodes);
 }
 
 using bn::testing::ComparableLines;

@@ -1,0 +1,67 @@
+#pragma once
+// Running the evaluator from a test: a per-process scratch folder, one quiet run of a loaded config, and
+// episodes.jsonl read back as rows.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "src/eval/config.h"
+#include "src/eval/eval_setup.h"
+#include "src/eval/evaluator.h"
+#include "src/eval/results.h"
+#include "tests/common/test_datasets.h"
+
+namespace bn::testing {
+
+// <BN_TEST_TMP>/<area>/<pid>/<name>, empty. Per process: ctest runs the tests of one binary as parallel
+// processes.
+inline std::string ScratchDir(const std::string& area, const std::string& name) {
+  const std::string dir = std::string(BN_TEST_TMP) + "/" + area + "/" + std::to_string(getpid()) + "/" + name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+// One evaluation of `config` (or its load error) into out_dir, without the progress line.
+inline Result<EvalResult> RunEvalConfig(const Result<ConfigTree>& config, const std::string& out_dir, int threads,
+                                        int batch, int64_t max_episodes = -1, bool resume = false) {
+  if (!config.ok()) return config.status();
+  auto options = EvalOptionsFromConfig(*config);
+  if (!options.ok()) return options.status();
+  options->out_dir = out_dir;
+  options->threads = threads;
+  options->batch = batch;
+  options->max_episodes = max_episodes;
+  options->resume = resume;
+  options->progress = false;
+  return RunEvaluation(*options);
+}
+
+// episodes.jsonl as rows, by (scene, episode).
+inline std::vector<EpisodeRow> EpisodeRows(const std::string& path) {
+  std::vector<EpisodeRow> rows;
+  for (const std::string& line : ReadLines(path)) {
+    auto row = EpisodeRowFromJson(line);
+    EXPECT_TRUE(row.ok()) << line;
+    if (row.ok()) rows.push_back(*row);
+  }
+  std::sort(rows.begin(), rows.end(), [](const EpisodeRow& a, const EpisodeRow& b) { return a.Key() < b.Key(); });
+  return rows;
+}
+
+// episodes.jsonl lines with the timing fields (wall_s, llm_wait_s) zeroed, by episode.
+inline std::vector<std::string> ComparableRows(const std::string& path) {
+  std::vector<std::string> out;
+  for (EpisodeRow row : EpisodeRows(path)) {
+    row.wall_s = 0;
+    row.llm_wait_s = 0;
+    out.push_back(EpisodeRowToJson(row));
+  }
+  return out;
+}
+
+}  // namespace bn::testing
