@@ -108,6 +108,7 @@ void MapFrame(const FpeMapParams& p, const FpeFrame& f, FpeEpisodeMap* m, FpeMap
     s->voxels.resize(sampled);
   }
   size_t n = 0;
+  s->frame_points = s->frame_voxels = 0;
   {
     FpeTimer t(profile, FpeKernel::kBackproject);
     k::BackprojectParams bp;
@@ -127,6 +128,8 @@ void MapFrame(const FpeMapParams& p, const FpeFrame& f, FpeEpisodeMap* m, FpeMap
     k::VoxelDownsample(raw, static_cast<float>(p.resolution_m), &s->voxel, s->voxels, &nv);
   }
   const k::Span<const k::Point3f> voxels(s->voxels.data(), nv);
+  s->frame_points = n;
+  s->frame_voxels = nv;
   {
     FpeTimer t(profile, FpeKernel::kSceneLayers);
     k::SceneUpdateStats stats;

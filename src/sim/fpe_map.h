@@ -96,6 +96,9 @@ struct FpeMapScratch {
   kernels::NavRayScratch nav;
   kernels::SeenObjectScratch seen;
   std::vector<int32_t> accepted;
+  // What the last MapFrame call left in points / pixel_index (the frame's back-projected points) and voxels
+  // (their 0.05 m means), for a policy that reads the same frame again; 0 when it had no valid depth.
+  size_t frame_points = 0, frame_voxels = 0;
 };
 
 struct FpeFrame {

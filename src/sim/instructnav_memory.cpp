@@ -30,7 +30,7 @@ void ClearScanViews(InstructNavMemory* m) {
 }
 
 void ObserveFrame(const FpeMapParams& p, const FpeFrame& f, const FpeEpisodeMap& map, const uint8_t* rgb, int view,
-                  InstructNavMemoryScratch* s, InstructNavMemory* m) {
+                  InstructNavMemoryScratch* s, InstructNavMemory* m, const FpeMapScratch* mapped) {
   const size_t n_obj = map.objects.size();
   if (m->frames_accepted.size() != n_obj) m->frames_accepted.assign(n_obj, 0);
   s->accepted_now.assign(n_obj, 0);
@@ -47,16 +47,26 @@ void ObserveFrame(const FpeMapParams& p, const FpeFrame& f, const FpeEpisodeMap&
   if (!any_accepted && !capture) return;
 
   const int32_t w = f.intrinsics.width_px, h = f.intrinsics.height_px;
-  const size_t sampled = static_cast<size_t>((h + p.pixel_stride - 1) / p.pixel_stride) *
-                         static_cast<size_t>((w + p.pixel_stride - 1) / p.pixel_stride);
-  s->points.resize(sampled);
-  s->pixel_index.resize(sampled);
   size_t n = 0;
-  k::BackprojectParams bp;
-  bp.valid = p.depth_valid;
-  bp.pixel_stride = p.pixel_stride;
-  // MapFrame ran on the same frame with the same arguments, so this cannot fail.
-  k::BackprojectDepth(k::ConstGridView<float>(f.depth_m, w, h), f.intrinsics, f.camera, bp, s->points, s->pixel_index, &n);
+  const k::Point3f* points = nullptr;
+  const int32_t* pixel_index = nullptr;
+  if (mapped) {
+    n = mapped->frame_points;
+    points = mapped->points.data();
+    pixel_index = mapped->pixel_index.data();
+  } else {
+    const size_t sampled = static_cast<size_t>((h + p.pixel_stride - 1) / p.pixel_stride) *
+                           static_cast<size_t>((w + p.pixel_stride - 1) / p.pixel_stride);
+    s->points.resize(sampled);
+    s->pixel_index.resize(sampled);
+    k::BackprojectParams bp;
+    bp.valid = p.depth_valid;
+    bp.pixel_stride = p.pixel_stride;
+    // MapFrame ran on the same frame with the same arguments, so this cannot fail.
+    k::BackprojectDepth(k::ConstGridView<float>(f.depth_m, w, h), f.intrinsics, f.camera, bp, s->points, s->pixel_index, &n);
+    points = s->points.data();
+    pixel_index = s->pixel_index.data();
+  }
 
   if (any_accepted && f.instance_ids) {
     // The same cell rule as AccumulateSeenObjects' target painting.
@@ -64,10 +74,10 @@ void ObserveFrame(const FpeMapParams& p, const FpeFrame& f, const FpeEpisodeMap&
     if (s->cell_stamp.size() < map.fine.cell_count()) s->cell_stamp.assign(map.fine.cell_count(), 0);
     const uint64_t call = ++s->calls << 32;
     for (size_t i = 0; i < n; ++i) {
-      const int32_t id = f.instance_ids[s->pixel_index[i]];
+      const int32_t id = f.instance_ids[pixel_index[i]];
       if (id < 0 || static_cast<size_t>(id) >= n_obj || !s->accepted_now[static_cast<size_t>(id)]) continue;
       k::Cell c;
-      if (!k::PointToCell(map.fine, s->points[i].x, s->points[i].y, 0.0, &c)) continue;
+      if (!k::PointToCell(map.fine, points[i].x, points[i].y, 0.0, &c)) continue;
       const size_t cell = static_cast<size_t>(c.y) * static_cast<size_t>(map.fine.width) + static_cast<size_t>(c.x);
       const uint64_t stamp = call | static_cast<uint64_t>(id + 1);
       if (s->cell_stamp[cell] == stamp) continue;  // another point of this instance in this cell, this frame
@@ -84,13 +94,17 @@ void ObserveFrame(const FpeMapParams& p, const FpeFrame& f, const FpeEpisodeMap&
 
   if (capture) {
     const size_t v = static_cast<size_t>(view);
-    s->voxels.resize(std::max<size_t>(n, 1));
-    size_t nv = 0;
-    if (n > 0) {
-      k::VoxelDownsample(k::Span<const k::Point3f>(s->points.data(), n), static_cast<float>(p.resolution_m), &s->voxel,
-                         s->voxels, &nv);
+    if (mapped) {
+      // MapFrame's voxel means of this frame: the same 0.05 m voxels of the same points.
+      m->view_clouds[v].assign(mapped->voxels.begin(), mapped->voxels.begin() + static_cast<std::ptrdiff_t>(mapped->frame_voxels));
+    } else {
+      s->voxels.resize(std::max<size_t>(n, 1));
+      size_t nv = 0;
+      if (n > 0) {
+        k::VoxelDownsample(k::Span<const k::Point3f>(points, n), static_cast<float>(p.resolution_m), &s->voxel, s->voxels, &nv);
+      }
+      m->view_clouds[v].assign(s->voxels.begin(), s->voxels.begin() + static_cast<std::ptrdiff_t>(nv));
     }
-    m->view_clouds[v].assign(s->voxels.begin(), s->voxels.begin() + static_cast<std::ptrdiff_t>(nv));
     if (rgb) {
       m->view_rgb[v].resize(static_cast<size_t>(w) * h * 3);
       std::memcpy(m->view_rgb[v].data(), rgb, m->view_rgb[v].size());

@@ -57,8 +57,11 @@ void ClearScanViews(InstructNavMemory* memory);
 // ones accepted for the first time join `entities` and the fine cells of all their points (valid depth,
 // params' stride and depth range, BackprojectDepth's rule) join `cells`. When view >= 0 the frame is also
 // stored as scan view `view` (its 0.05 m voxel means; with rgb != nullptr, its RGB [H][W][3] too).
+// `mapped`: the scratch of the MapFrame call on this very frame; its points and voxel means are reused
+// instead of back-projecting again (nullptr: recompute; the results are the same).
 void ObserveFrame(const FpeMapParams& params, const FpeFrame& frame, const FpeEpisodeMap& map, const uint8_t* rgb,
-                  int view, InstructNavMemoryScratch* scratch, InstructNavMemory* memory);
+                  int view, InstructNavMemoryScratch* scratch, InstructNavMemory* memory,
+                  const FpeMapScratch* mapped = nullptr);
 
 // The DCoN's 'observed object' list: the class name of every entity, in `entities` order.
 std::vector<std::string> ObservedObjectNames(const InstructNavMemory& memory, const std::vector<int32_t>& object_category,

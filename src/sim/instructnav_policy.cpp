@@ -311,7 +311,7 @@ void InstructNavPolicy::MapSlot(int s, const BatchSimulator& sim, ThreadScratch&
   }
   const uint8_t* rgb = (view >= 0 && config_.intuition && PanoramaLayout::Tiled(view)) ? sim.rgb(s) : nullptr;
   InavTimer t(&ts.profile, InavKernel::kObserve);
-  ObserveFrame(config_.fpe.map, frame, st.agent.map, rgb, view, &ts.memory, &st.memory);
+  ObserveFrame(config_.fpe.map, frame, st.agent.map, rgb, view, &ts.memory, &st.memory, &ts.agent.map);
 }
 
 void InstructNavPolicy::StartPlan(int s, const BatchSimulator& sim, ThreadScratch& ts) {

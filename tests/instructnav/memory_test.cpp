@@ -57,10 +57,11 @@ struct Fixture {
     f.camera = {0, 0, 0, yaw};
     return f;
   }
-  void Observe(int view = -1, double yaw = 0) {
+  // reuse: hand ObserveFrame the MapFrame scratch of the same frame (what the policy does).
+  void Observe(int view = -1, double yaw = 0, bool reuse = false) {
     const FpeFrame f = Frame(yaw);
     MapFrame(params, f, &map, &map_scratch, nullptr);
-    ObserveFrame(params, f, map, view >= 0 ? rgb.data() : nullptr, view, &scratch, &memory);
+    ObserveFrame(params, f, map, view >= 0 ? rgb.data() : nullptr, view, &scratch, &memory, reuse ? &map_scratch : nullptr);
   }
 };
 
@@ -105,6 +106,36 @@ TEST(InstructNavMemory, GoalClassCellsEqualFpesTargetLayer) {
   EXPECT_EQ(EntityClassSeeds(fx.memory, fx.map, kCategory, kNames, {"Chair"}, &none), 0u);
   EXPECT_EQ(EntityClassSeeds(fx.memory, fx.map, kCategory, kNames, {"None"}, &none), 0u);
   for (uint8_t v : none) ASSERT_EQ(v, 0);
+}
+
+TEST(InstructNavMemory, ReusingMapFramesPointsGivesTheSameMemory) {
+  Fixture recompute, reuse;
+  for (Fixture* fx : {&recompute, &reuse}) {
+    fx->Paint(0, 20, 3);
+    fx->Paint(20, 40, 2);
+  }
+  const double yaws[] = {0, 0.5, 1.0, -0.7};
+  for (int i = 0; i < 4; ++i) {
+    if (i == 2) {
+      for (Fixture* fx : {&recompute, &reuse}) fx->Paint(40, 60, 4);
+    }
+    recompute.Observe(i, yaws[i], false);
+    reuse.Observe(i, yaws[i], true);
+  }
+  EXPECT_EQ(reuse.memory.entities, recompute.memory.entities);
+  EXPECT_EQ(reuse.memory.cells, recompute.memory.cells);
+  EXPECT_FALSE(reuse.memory.cells.empty());
+  for (int v = 0; v < 4; ++v) {
+    const auto& a = reuse.memory.view_clouds[static_cast<size_t>(v)];
+    const auto& b = recompute.memory.view_clouds[static_cast<size_t>(v)];
+    ASSERT_EQ(a.size(), b.size()) << "view " << v;
+    ASSERT_FALSE(a.empty());
+    for (size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i].x, b[i].x);
+      EXPECT_EQ(a[i].y, b[i].y);
+      EXPECT_EQ(a[i].h, b[i].h);
+    }
+  }
 }
 
 TEST(InstructNavMemory, ScanViewsKeepTheFramesVoxelCloudAndRgb) {
