@@ -25,7 +25,7 @@ llm:
   base_url: http://127.0.0.1:8000/v1   # `batchnav serve-llm` (cooccurrence backend); e.g. https://api.openai.com/v1
   model: gpt-4.1              # one model for text and vision, as the scrutinized code; cost_usd from configs/prices.yaml
   api_key_env: OPENAI_API_KEY
-  max_in_flight: 16
+  max_in_flight: 64      # concurrent HTTP requests: with a batch of 32 every slot's prompts can be in flight at once
   timeout_ms: 60000
   max_retries: 5
   cache_mode: "off"
