@@ -1,6 +1,6 @@
 #pragma once
 // Running the evaluator from a test: a per-process scratch folder, one quiet run of a loaded config, and
-// episodes.jsonl read back as rows.
+// episodes.jsonl read back as rows and their totals.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -62,6 +62,13 @@ inline std::vector<std::string> ComparableRows(const std::string& path) {
     out.push_back(EpisodeRowToJson(row));
   }
   return out;
+}
+
+// The rows' totals (Summarize: api_calls, tokens, cost_usd, plans, empty_avm_plans, llm_fallbacks, ...);
+// every row must count no more empty-AVM plans than plans.
+inline RunSummary SummarizeRows(const std::vector<EpisodeRow>& rows) {
+  for (const auto& r : rows) EXPECT_LE(r.empty_avm_plans, r.plans) << r.episode_id;
+  return Summarize(rows, 0);
 }
 
 }  // namespace bn::testing

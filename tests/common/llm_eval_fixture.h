@@ -1,7 +1,6 @@
 #pragma once
 // The LLM policies' end-to-end tests (SHF / LFG, InstructNav-GT): a generated 2-house x 4-episode dataset at
-// 160 x 120, the in-process cooccurrence server, runs of configs/<name>.yaml against an endpoint, and the
-// episodes' LLM totals.
+// 160 x 120, the in-process cooccurrence server, and runs of configs/<name>.yaml against an endpoint.
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -54,27 +53,6 @@ inline Result<EvalResult> RunLlmConfig(const std::string& config_name, const std
                                        "sim.max_steps=300"});
   return RunEvalConfig(LoadConfig(std::string(BN_SOURCE_DIR) + "/configs/" + config_name + ".yaml", overrides),
                        out_dir, threads, batch);
-}
-
-struct LlmTotals {
-  int64_t api_calls = 0, prompt_tokens = 0, completion_tokens = 0, fallbacks = 0, plans = 0, empty = 0;
-  double cost_usd = 0;
-};
-
-// The rows' LLM counters summed; every row must count no more empty-AVM plans than plans.
-inline LlmTotals SumLlmRows(const std::vector<EpisodeRow>& rows) {
-  LlmTotals t;
-  for (const auto& r : rows) {
-    t.api_calls += r.api_calls;
-    t.prompt_tokens += r.prompt_tokens;
-    t.completion_tokens += r.completion_tokens;
-    t.fallbacks += r.llm_fallbacks;
-    t.plans += r.plans;
-    t.empty += r.empty_avm_plans;
-    t.cost_usd += r.cost_usd;
-    EXPECT_LE(r.empty_avm_plans, r.plans);
-  }
-  return t;
 }
 
 }  // namespace bn::testing

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "src/eval/results.h"
+#include "tests/common/base64_decode.h"
 #include "tests/common/eval_run.h"
 #include "tests/common/llm_eval_fixture.h"
 #include "tests/instructnav/scripted_server.h"
@@ -17,14 +18,14 @@
 namespace bn {
 namespace {
 
+using bn::testing::Base64Decode;
 using bn::testing::ComparableRows;
 using bn::testing::EpisodeRows;
 using bn::testing::kLlmTestHeight;
 using bn::testing::kLlmTestWidth;
-using bn::testing::LlmTotals;
 using bn::testing::SharedCooccurrenceServer;
 using bn::testing::StartCooccurrenceServer;
-using bn::testing::SumLlmRows;
+using bn::testing::SummarizeRows;
 
 std::string TmpDir(const std::string& name) { return bn::testing::ScratchDir("instructnav", name); }
 
@@ -40,13 +41,13 @@ TEST(InstructNavEval, PaysForLlmCallsSucceedsAndIsDeterministic) {
   EXPECT_EQ(t2->summary.errors, 0);
   EXPECT_TRUE(t2->privileged_controller);
   const std::vector<EpisodeRow> rows = EpisodeRows(t2->episodes_path);
-  const LlmTotals t = SumLlmRows(rows);
+  const RunSummary t = SummarizeRows(rows);
   EXPECT_GT(t.plans, 8);
   EXPECT_GT(t.api_calls, t.plans);  // a DCoN and an intuition request per plan
   EXPECT_GT(t.prompt_tokens, 0);
   EXPECT_GT(t.completion_tokens, 0);
   EXPECT_GT(t.cost_usd, 0.0);
-  EXPECT_EQ(t.fallbacks, 0);
+  EXPECT_EQ(t.llm_fallbacks, 0);
   EXPECT_GT(t2->summary.success_rate, 0.0);
   for (const auto& r : rows) EXPECT_EQ(r.api_calls % 2, 0) << "DCoN + intuition per plan: " << r.episode_id;
 
@@ -67,8 +68,8 @@ TEST(InstructNavEval, FailingServerFallsBackAndCountsIt) {
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_EQ(r->summary.errors, 0);
   const std::vector<EpisodeRow> rows = EpisodeRows(r->episodes_path);
-  const LlmTotals t = SumLlmRows(rows);
-  EXPECT_GT(t.fallbacks, 0);
+  const RunSummary t = SummarizeRows(rows);
+  EXPECT_GT(t.llm_fallbacks, 0);
   EXPECT_EQ(t.cost_usd, 0.0);
   for (const auto& row : rows) {
     EXPECT_EQ(row.api_calls, 10 * row.llm_fallbacks) << row.episode_id;
@@ -77,37 +78,13 @@ TEST(InstructNavEval, FailingServerFallsBackAndCountsIt) {
     EXPECT_EQ(row.llm_retries, 0) << row.episode_id;
   }
   // Action None selects no action map: the normal plans' AVMs are empty (failure plans use 'Explore').
-  EXPECT_GE(t.empty, t.plans - t.plans / 10) << t.plans;
+  EXPECT_GE(t.empty_avm_plans, t.plans - t.plans / 10) << t.plans;
 }
 
 // ------------------------------------------------------------------------------------- scripted replies
 
 const char* kExplore = "Answer={'Reason':'the bed is near', 'Action':'Explore', 'Landmark':'bed', 'Flag':False}";
 const char* kDirection3 = "Thinking Process: open space on the right.\nJudgement: Direction 3";
-
-std::string Base64Decode(const std::string& s) {
-  auto val = [](char c) -> int {
-    if (c >= 'A' && c <= 'Z') return c - 'A';
-    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
-    if (c >= '0' && c <= '9') return c - '0' + 52;
-    if (c == '+') return 62;
-    if (c == '/') return 63;
-    return -1;
-  };
-  std::string out;
-  int buf = 0, bits = 0;
-  for (char c : s) {
-    const int v = val(c);
-    if (v < 0) continue;
-    buf = (buf << 6) | v;
-    bits += 6;
-    if (bits >= 8) {
-      bits -= 8;
-      out.push_back(static_cast<char>((buf >> bits) & 0xff));
-    }
-  }
-  return out;
-}
 
 TEST(InstructNavEval, PanoramaGoesOutAsAJpegDataUrlAfterEachDcon) {
   bn::testing::ScriptedLlmServer server([](const bn::testing::ScriptedLlmServer::Request& q, int) { return std::string(q.intuition ? kDirection3 : kExplore); });
@@ -136,12 +113,12 @@ TEST(InstructNavEval, PanoramaGoesOutAsAJpegDataUrlAfterEachDcon) {
   }
   EXPECT_GT(dcon, 8);
   EXPECT_EQ(dcon, intuition);
-  const LlmTotals t = SumLlmRows(EpisodeRows(r->episodes_path));
+  const RunSummary t = SummarizeRows(EpisodeRows(r->episodes_path));
   EXPECT_EQ(t.api_calls, static_cast<int64_t>(requests.size()));
   EXPECT_EQ(t.prompt_tokens, 100 * t.api_calls);
-  EXPECT_EQ(t.fallbacks, 0);
+  EXPECT_EQ(t.llm_fallbacks, 0);
   // 'Explore' is FPE's frontier map: rarely empty.
-  EXPECT_LT(t.empty, t.plans);
+  EXPECT_LT(t.empty_avm_plans, t.plans);
 
   // Without the intuition call (the scrutinized code): one DCoN request per plan, no image.
   bn::testing::ScriptedLlmServer text_only([](const bn::testing::ScriptedLlmServer::Request& q, int) { return std::string(q.intuition ? kDirection3 : kExplore); });
@@ -151,7 +128,7 @@ TEST(InstructNavEval, PanoramaGoesOutAsAJpegDataUrlAfterEachDcon) {
     EXPECT_FALSE(q.intuition);
     EXPECT_TRUE(q.image_urls.empty());
   }
-  const LlmTotals o = SumLlmRows(EpisodeRows(off->episodes_path));
+  const RunSummary o = SummarizeRows(EpisodeRows(off->episodes_path));
   EXPECT_EQ(o.api_calls, static_cast<int64_t>(text_only.requests().size()));
   EXPECT_GT(o.api_calls, 0);
   EXPECT_LE(o.api_calls, o.plans);
@@ -166,16 +143,16 @@ TEST(InstructNavEval, SpaceStrippingDecidesWhetherMoveForwardHasAMap) {
   bn::testing::ScriptedLlmServer a(reply);
   auto code = RunInav(TmpDir("strip"), 2, 4, a.base_url(), {"sim.max_steps=100"});
   ASSERT_TRUE(code.ok()) << code.status().ToString();
-  const LlmTotals tc = SumLlmRows(EpisodeRows(code->episodes_path));
+  const RunSummary tc = SummarizeRows(EpisodeRows(code->episodes_path));
   EXPECT_GT(tc.plans, 8);
-  EXPECT_GE(tc.empty, tc.plans - tc.plans / 10) << tc.plans;
+  EXPECT_GE(tc.empty_avm_plans, tc.plans - tc.plans / 10) << tc.plans;
   // The switch: spaces kept, 'Move Forward' is Move_Forward and paints the view ahead.
   bn::testing::ScriptedLlmServer b(reply);
   auto kept = RunInav(TmpDir("keep"), 2, 4, b.base_url(), {"sim.max_steps=100", "policy.strip_spaces=false"});
   ASSERT_TRUE(kept.ok()) << kept.status().ToString();
-  const LlmTotals tk = SumLlmRows(EpisodeRows(kept->episodes_path));
+  const RunSummary tk = SummarizeRows(EpisodeRows(kept->episodes_path));
   EXPECT_GT(tk.plans, 8);
-  EXPECT_LE(2 * tk.empty, tk.plans) << tk.empty << " of " << tk.plans;
+  EXPECT_LE(2 * tk.empty_avm_plans, tk.plans) << tk.empty_avm_plans << " of " << tk.plans;
 }
 
 TEST(InstructNavEval, UnparsableRepliesAreAskedAgainThenFallBack) {
@@ -212,7 +189,7 @@ TEST(InstructNavEval, UnparsableRepliesAreAskedAgainThenFallBack) {
   auto strict = RunInav(TmpDir("fenced-strict"), 2, 4, fenced.base_url(), {"sim.max_steps=60", "policy.max_parse_attempts=2"});
   ASSERT_TRUE(strict.ok());
   // JSON false is not a Python literal; no 'Judgement: Direction'.
-  EXPECT_GT(SumLlmRows(EpisodeRows(strict->episodes_path)).fallbacks, 0);
+  EXPECT_GT(SummarizeRows(EpisodeRows(strict->episodes_path)).llm_fallbacks, 0);
   bn::testing::ScriptedLlmServer fenced2([](const bn::testing::ScriptedLlmServer::Request& q, int) {
     return std::string(q.intuition ? "**Judgement:** Direction 11"
                                  : "```json\nAnswer={\"Reason\": \"x\", \"Action\": \"Explore\", \"Landmark\": \"bed\", \"Flag\": false}\n```");
@@ -220,8 +197,8 @@ TEST(InstructNavEval, UnparsableRepliesAreAskedAgainThenFallBack) {
   auto tolerant = RunInav(TmpDir("fenced-tolerant"), 2, 4, fenced2.base_url(),
                           {"sim.max_steps=60", "policy.max_parse_attempts=2", "policy.parse=tolerant"});
   ASSERT_TRUE(tolerant.ok());
-  const LlmTotals tt = SumLlmRows(EpisodeRows(tolerant->episodes_path));
-  EXPECT_EQ(tt.fallbacks, 0);
+  const RunSummary tt = SummarizeRows(EpisodeRows(tolerant->episodes_path));
+  EXPECT_EQ(tt.llm_fallbacks, 0);
   EXPECT_GT(tt.api_calls, 0);
 }
 

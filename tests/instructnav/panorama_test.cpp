@@ -10,8 +10,12 @@
 #include <string>
 #include <vector>
 
+#include "tests/common/base64_decode.h"
+
 namespace bn {
 namespace {
+
+using bn::testing::Base64Decode;
 
 // A view filled with one colour per view index.
 std::vector<uint8_t> SolidView(int w, int h, int i) {
@@ -91,30 +95,6 @@ TEST(RenderPanorama, MissingViewLeavesItsTileBlackAndEmptyLayoutFails) {
   ASSERT_TRUE(RenderPanorama(l, ptr, &canvas).ok());
   for (uint8_t v : canvas) ASSERT_EQ(v, 0);
   EXPECT_FALSE(RenderPanorama(PanoramaLayout{0, 48}, ptr, &canvas).ok());
-}
-
-std::string Base64Decode(const std::string& s) {
-  auto val = [](char c) -> int {
-    if (c >= 'A' && c <= 'Z') return c - 'A';
-    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
-    if (c >= '0' && c <= '9') return c - '0' + 52;
-    if (c == '+') return 62;
-    if (c == '/') return 63;
-    return -1;
-  };
-  std::string out;
-  int buf = 0, bits = 0;
-  for (char c : s) {
-    const int v = val(c);
-    if (v < 0) continue;
-    buf = (buf << 6) | v;
-    bits += 6;
-    if (bits >= 8) {
-      bits -= 8;
-      out.push_back(static_cast<char>((buf >> bits) & 0xff));
-    }
-  }
-  return out;
 }
 
 TEST(PanoramaDataUrl, DecodesBackToAJpegOfTheCanvasSize) {

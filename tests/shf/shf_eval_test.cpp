@@ -15,18 +15,17 @@ namespace {
 
 using bn::testing::ComparableRows;
 using bn::testing::EpisodeRows;
-using bn::testing::LlmTotals;
 using bn::testing::RunLlmConfig;
 using bn::testing::SharedCooccurrenceServer;
 using bn::testing::StartCooccurrenceServer;
 
 std::string TmpDir(const std::string& name) { return bn::testing::ScratchDir("shf", name); }
 
-LlmTotals Sum(const std::vector<EpisodeRow>& rows) {
+RunSummary Sum(const std::vector<EpisodeRow>& rows) {
   for (const auto& r : rows) {
     EXPECT_EQ(r.api_calls % 2, 0) << "one positive and one negative request per LLM plan: " << r.episode_id;
   }
-  return bn::testing::SumLlmRows(rows);
+  return bn::testing::SummarizeRows(rows);
 }
 
 void ExpectPaidRun(const std::string& config_name) {
@@ -35,12 +34,12 @@ void ExpectPaidRun(const std::string& config_name) {
   EXPECT_EQ(t2->summary.episodes, 8);
   EXPECT_EQ(t2->summary.errors, 0);
   EXPECT_GT(t2->summary.success_rate, 0.0);
-  const LlmTotals t = Sum(EpisodeRows(t2->episodes_path));
+  const RunSummary t = Sum(EpisodeRows(t2->episodes_path));
   EXPECT_GT(t.api_calls, 0);
   EXPECT_GT(t.prompt_tokens, 0);
   EXPECT_GT(t.completion_tokens, 0);
   EXPECT_GT(t.cost_usd, 0.0);
-  EXPECT_EQ(t.fallbacks, 0);
+  EXPECT_EQ(t.llm_fallbacks, 0);
 
   // One thread, one slot, and a slower server with jitter: the same episodes (timing fields aside).
   auto slow = StartCooccurrenceServer(0, 5, 10);
@@ -65,8 +64,8 @@ TEST(ShfEval, FailingServerFallsBackToTheFpeMap) {
   ASSERT_TRUE(fpe.ok()) << fpe.status().ToString();
   const std::vector<EpisodeRow> a = EpisodeRows(shf->episodes_path), b = EpisodeRows(fpe->episodes_path);
   ASSERT_EQ(a.size(), b.size());
-  const LlmTotals t = Sum(a);
-  EXPECT_GT(t.fallbacks, 0);
+  const RunSummary t = Sum(a);
+  EXPECT_GT(t.llm_fallbacks, 0);
   EXPECT_GT(t.api_calls, 0);
   EXPECT_EQ(t.cost_usd, 0.0);
   for (size_t i = 0; i < a.size(); ++i) {
@@ -87,7 +86,8 @@ TEST(ShfEval, PaperRescaleLeavesFewerEmptyActionMaps) {
                             {"policy.rescale=paper", "policy.parse=tolerant"});
   ASSERT_TRUE(code.ok() && paper.ok());
   EXPECT_EQ(paper->summary.errors, 0);
-  const LlmTotals tc = Sum(EpisodeRows(code->episodes_path)), tp = Sum(EpisodeRows(paper->episodes_path));
+  const RunSummary tc = Sum(EpisodeRows(code->episodes_path)), tp = Sum(EpisodeRows(paper->episodes_path));
+  EXPECT_GT(tc.api_calls, 0);
   EXPECT_GT(tp.api_calls, 0);
   EXPECT_LT(paper->summary.empty_avm_rate, code->summary.empty_avm_rate);
   EXPECT_NE(ComparableRows(code->episodes_path), ComparableRows(paper->episodes_path));
@@ -102,10 +102,10 @@ TEST(ShfEval, ReplayFromTheCacheGivesTheSameEpisodesForFree) {
   auto replay = RunLlmConfig("shf", TmpDir("shf-replay"), 1, 2, SharedCooccurrenceServer().base_url(),
                           {"llm.cache_mode=replay-only", "llm.cache_path=" + cache});
   ASSERT_TRUE(replay.ok()) << replay.status().ToString();
-  const LlmTotals a = Sum(EpisodeRows(first->episodes_path)), b = Sum(EpisodeRows(replay->episodes_path));
+  const RunSummary a = Sum(EpisodeRows(first->episodes_path)), b = Sum(EpisodeRows(replay->episodes_path));
   EXPECT_GT(a.cost_usd, 0.0);
   EXPECT_EQ(b.cost_usd, 0.0);
-  EXPECT_EQ(b.fallbacks, 0);
+  EXPECT_EQ(b.llm_fallbacks, 0);
   EXPECT_EQ(a.api_calls, b.api_calls);
   std::vector<std::string> x, y;
   for (EpisodeRow r : EpisodeRows(first->episodes_path)) {
