@@ -27,7 +27,7 @@ void AddShfConfigKeys(ConfigSchema& s) {
   s.String("llm.base_url", "http://127.0.0.1:8000/v1", "OpenAI-compatible endpoint (default: `batchnav serve-llm`)");
   s.String("llm.model", "gpt-4.1", "model name sent with every request; prices come from llm.prices_path");
   s.String("llm.api_key_env", "OPENAI_API_KEY", "NAME of the environment variable holding the API key (\"\" = none)");
-  s.Int("llm.max_in_flight", 16, ConfigRange::Closed(1, 4096), "concurrent HTTP requests");
+  s.Int("llm.max_in_flight", 64, ConfigRange::Closed(1, 4096), "concurrent HTTP requests");
   s.Int("llm.timeout_ms", 60000, ConfigRange::Closed(1, 3600000), "per attempt");
   s.Int("llm.max_retries", 5, ConfigRange::Closed(0, 100), "retries after the first attempt (the code: @retry(tries=5))");
   s.Enum("llm.cache_mode", "off", {"off", "read-write", "replay-only"}, "SQLite reply cache");

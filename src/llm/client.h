@@ -40,7 +40,7 @@ struct LlmClientConfig {
   // auto: yes for OpenAI/Azure/vLLM/batchnav/generic, no for Ollama/llama.cpp; in auto mode a server
   // that rejects n > 1 or answers with fewer choices switches the client to fan-out for good.
   NSupport supports_n = NSupport::kAuto;
-  int max_in_flight = 16;         // concurrent HTTP requests
+  int max_in_flight = 64;         // concurrent HTTP requests (a batch of 32 slots, two prompts each)
   int timeout_ms = 60000;         // per attempt
   int connect_timeout_ms = 5000;
   int max_retries = 5;            // retries after the first attempt

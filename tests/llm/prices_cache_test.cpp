@@ -192,12 +192,12 @@ TEST(Cache, ModeNames) {
 
 TEST(ClientConfig, SetsOptionsFromText) {
   LlmClientConfig c;
-  ASSERT_TRUE(SetLlmClientOption(&c, "max_in_flight", "64").ok());
+  ASSERT_TRUE(SetLlmClientOption(&c, "max_in_flight", "128").ok());
   ASSERT_TRUE(SetLlmClientOption(&c, "temperature", "1").ok());
   ASSERT_TRUE(SetLlmClientOption(&c, "supports_n", "false").ok());
   ASSERT_TRUE(SetLlmClientOption(&c, "cache", "read-write").ok());
   ASSERT_TRUE(SetLlmClientOption(&c, "seed", "42").ok());
-  EXPECT_EQ(c.max_in_flight, 64);
+  EXPECT_EQ(c.max_in_flight, 128);
   EXPECT_EQ(*c.temperature, 1.0);
   EXPECT_EQ(c.supports_n, NSupport::kNo);
   EXPECT_EQ(c.cache_mode, CacheMode::kReadWrite);
