@@ -225,7 +225,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     if (vis.enabled()) vis.OnMove(*sim);
     times.move += SecondsSince(t);
     t = Clock::now();
-    sim->Sense();
+    sim->Sense([&](int s) { return policy->WantsRgb(s); });
     times.sense += SecondsSince(t);
     t = Clock::now();
     policy->Map(*sim);

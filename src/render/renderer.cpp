@@ -527,7 +527,7 @@ Result<std::unique_ptr<BatchRenderer>> BatchRenderer::Create(const CameraSpec& c
 BatchRenderer::~BatchRenderer() = default;
 
 Status BatchRenderer::Render(const RenderScene* const* scenes, const AgentPose* poses, const uint8_t* active, int n,
-                             SensorMode mode) {
+                             SensorMode mode, const uint8_t* rgb_wanted) {
   if (n < 0 || n > num_slots_) {
     return InvalidArgument("BatchRenderer::Render: " + std::to_string(n) + " slots requested but the renderer has " +
                            std::to_string(num_slots_));
@@ -569,7 +569,8 @@ Status BatchRenderer::Render(const RenderScene* const* scenes, const AgentPose* 
                         cos_yaw, sin_yaw,
                         depth_.data() + slot * pixels_per_slot,
                         semantic_.data() + slot * pixels_per_slot,
-                        rgb_enabled_ ? rgb_.data() + 3 * slot * pixels_per_slot : nullptr};
+                        rgb_enabled_ && (!rgb_wanted || rgb_wanted[slot]) ? rgb_.data() + 3 * slot * pixels_per_slot
+                                                                          : nullptr};
       if (mode == SensorMode::kSingle) {
         TraceSingleBand(fc, s, band, band_rows);
       } else if (packet_width == 16) {

@@ -68,9 +68,10 @@ class BatchRenderer {
   // Renders slot i for every i < n with active[i] != 0 (active == nullptr: all n slots) from scenes[i]
   // and poses[i]: camera at pose.position + (0, height_m, 0), facing ForwardOf(pose.yaw_rad), no tilt.
   // Slots not rendered keep their previous contents. InvalidArgument when n > num_slots() or an active
-  // slot has no scene.
+  // slot has no scene. With RGB enabled, rgb_wanted (nullptr: every slot) limits the colour shading to the
+  // slots with rgb_wanted[i] != 0; the other rendered slots keep their previous RGB (depth and ids are new).
   Status Render(const RenderScene* const* scenes, const AgentPose* poses, const uint8_t* active, int n,
-                SensorMode mode = SensorMode::kPacket);
+                SensorMode mode = SensorMode::kPacket, const uint8_t* rgb_wanted = nullptr);
 
   // Per-slot images, row 0 at the top. The slots are contiguous: depth(0) is the whole [N][H][W] buffer.
   const float* depth(int slot) const;       // [H][W] z-depth in metres, hits clamped to [min, max], miss 0

@@ -190,9 +190,17 @@ void BatchSimulator::Move(const Action* actions, const std::function<bool(int)>&
   }, 4);
 }
 
-void BatchSimulator::Sense() { RenderSlots(render_mask_); }
+void BatchSimulator::Sense(const std::function<bool(int)>& rgb_wanted) {
+  if (!rgb_wanted || !config_.rgb) {
+    RenderSlots(render_mask_);
+    return;
+  }
+  rgb_mask_.resize(render_mask_.size());
+  for (size_t s = 0; s < render_mask_.size(); ++s) rgb_mask_[s] = render_mask_[s] && rgb_wanted(static_cast<int>(s)) ? 1 : 0;
+  RenderSlots(render_mask_, rgb_mask_.data());
+}
 
-void BatchSimulator::RenderSlots(const std::vector<uint8_t>& mask) {
+void BatchSimulator::RenderSlots(const std::vector<uint8_t>& mask, const uint8_t* rgb_wanted) {
   bool any = false;
   for (int s = 0; s < batch_.num_slots; ++s) {
     scenes_[s] = batch_.scene[s] ? batch_.scene[s]->render.get() : nullptr;
@@ -201,7 +209,7 @@ void BatchSimulator::RenderSlots(const std::vector<uint8_t>& mask) {
   }
   if (!any) return;
   // Every masked slot has a scene (set at reset), so Render cannot fail here.
-  renderer_->Render(scenes_.data(), poses_.data(), mask.data(), batch_.num_slots);
+  renderer_->Render(scenes_.data(), poses_.data(), mask.data(), batch_.num_slots, SensorMode::kPacket, rgb_wanted);
 }
 
 void BatchSimulator::CheckTargetSeen(int slot) {

@@ -78,7 +78,9 @@ class BatchSimulator {
   // The stages of one step, in order. Each runs over every running slot (active and not done).
   // actions[N]; ignored for slots not running and for slots `frozen(slot)` says wait (e.g. for an LLM).
   void Move(const Action* actions, const std::function<bool(int)>& frozen = nullptr);
-  void Sense();                      // renders the slots that moved this step
+  // Renders the slots that moved this step. With config.rgb, rgb_wanted(slot) == false skips the colour
+  // shading of that slot's frame (its rgb() then holds an older frame); empty: every slot gets RGB.
+  void Sense(const std::function<bool(int)>& rgb_wanted = {});
   void Score();                      // target visibility; metrics and done flags of finished slots
   // Move, Sense and Score.
   void Step(const Action* actions);
@@ -99,7 +101,7 @@ class BatchSimulator {
  private:
   BatchSimulator() = default;
   Status ResetOne(int slot, const EpisodeSpec& episode, const SceneResources& scene);
-  void RenderSlots(const std::vector<uint8_t>& mask);
+  void RenderSlots(const std::vector<uint8_t>& mask, const uint8_t* rgb_wanted = nullptr);
   void CheckTargetSeen(int slot);  // goal pixels in the slot's current semantic image
 
   SimConfig config_;
@@ -109,6 +111,7 @@ class BatchSimulator {
   std::vector<AgentPose> poses_;              // scratch: poses for the renderer
   std::vector<const RenderScene*> scenes_;    // scratch: scenes for the renderer
   std::vector<uint8_t> render_mask_;          // scratch: slots to render
+  std::vector<uint8_t> rgb_mask_;             // scratch: rendered slots that also want RGB
   std::vector<uint8_t> just_finished_;        // scratch: slots the current Score finished
   std::vector<int> finished_;
 };

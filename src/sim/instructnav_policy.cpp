@@ -293,6 +293,13 @@ void InstructNavPolicy::Pump() {
 
 // ------------------------------------------------------------------------------------------------- stages
 
+bool InstructNavPolicy::WantsRgb(int slot) const {
+  // MapSlot stores the coming frame as scan view rotation_count (the same test as there).
+  const FpeAgentSlot& agent = slots_[static_cast<size_t>(slot)]->agent;
+  return config_.intuition && agent.rotation_mode && agent.rotation_count < config_.fpe.scan_turns &&
+         PanoramaLayout::Tiled(agent.rotation_count);
+}
+
 void InstructNavPolicy::MapSlot(int s, const BatchSimulator& sim, ThreadScratch& ts) {
   Slot& st = *slots_[static_cast<size_t>(s)];
   MapAgentFrame(config_.fpe, sim, s, &st.agent, &ts.agent);

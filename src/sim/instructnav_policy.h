@@ -87,6 +87,8 @@ class InstructNavPolicy final : public LlmClientPolicy {
   void Map(const BatchSimulator& sim) override;
   void Plan(const BatchSimulator& sim) override;
   bool Frozen(int slot) const override;
+  // Only the frames that become panorama tiles (odd scan views, intuition on) need colour.
+  bool WantsRgb(int slot) const override;
   PolicyEpisodeStats Stats(int slot) const override;
   std::string ProfileJson() const override;
   void SetPlanObserver(int slot, PlanObserver* observer) override;

@@ -48,6 +48,9 @@ class Policy {
   virtual void Plan(const BatchSimulator& sim) {}
   // A frozen slot waits (e.g. for an LLM reply) and takes no step.
   virtual bool Frozen(int slot) const { return false; }
+  // With sim.rgb on: whether slot's coming frame needs colour (asked before the sense stage); the others skip
+  // the RGB shading. Default: every frame.
+  virtual bool WantsRgb(int slot) const { return true; }
   virtual PolicyEpisodeStats Stats(int slot) const = 0;
   // Per-kernel / per-stage seconds accumulated so far as a JSON object, or "" (for --profile).
   virtual std::string ProfileJson() const { return ""; }

@@ -293,6 +293,33 @@ TEST(BatchRenderer, ThreadCountDoesNotChangeImages) {
   EXPECT_EQ(std::memcmp(one->rgb(0), two->rgb(0), pixels * 3), 0);
 }
 
+TEST(BatchRenderer, RgbWantedLimitsShadingToThoseSlots) {
+  auto scene = BuildOrDie(MakeSyntheticApartment());
+  const std::vector<AgentPose> poses = SampleViewPoses(*scene, 0.f, 4, 11);
+  ASSERT_EQ(poses.size(), 4u);
+  CameraSpec camera;
+  camera.width = 64;
+  camera.height = 48;
+  auto all = CreateOrDie(camera, 4, true);
+  auto some = CreateOrDie(camera, 4, true);
+  RenderAll(all.get(), scene.get(), poses, SensorMode::kPacket);
+  std::vector<const RenderScene*> scenes(poses.size(), scene.get());
+  const uint8_t wanted[4] = {1, 0, 1, 0};
+  ASSERT_TRUE(some->Render(scenes.data(), poses.data(), nullptr, 4, SensorMode::kPacket, wanted).ok());
+  const size_t pixels = static_cast<size_t>(camera.width) * camera.height;
+  for (int s = 0; s < 4; ++s) {
+    EXPECT_EQ(std::memcmp(all->depth(s), some->depth(s), pixels * sizeof(float)), 0) << s;
+    EXPECT_EQ(std::memcmp(all->semantic(s), some->semantic(s), pixels * sizeof(int32_t)), 0) << s;
+    size_t lit = 0;
+    for (size_t p = 0; p < 3 * pixels; ++p) lit += some->rgb(s)[p] != 0;
+    if (wanted[s]) {
+      EXPECT_EQ(std::memcmp(all->rgb(s), some->rgb(s), pixels * 3), 0) << s;
+    } else {
+      EXPECT_EQ(lit, 0u) << "slot " << s << " was shaded";  // still the zero-initialised buffer
+    }
+  }
+}
+
 TEST(BatchRenderer, InactiveSlotsKeepTheirImages) {
   const Aabb room{{-2.f, 0.f, -3.f}, {2.f, 2.5f, 3.f}};
   auto scene = BuildOrDie(MakeBoxRoom(room));
