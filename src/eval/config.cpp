@@ -738,7 +738,7 @@ struct Loader {
 Result<ConfigTree> LoadConfigFromString(const std::string& yaml_text, const std::string& virtual_path,
                                         const std::vector<std::string>& overrides, const ConfigSchema& schema) {
   if (!schema.status().ok()) return schema.status();
-  Loader loader{schema, {}, {}, {}, {}};
+  Loader loader{schema, {}, {}, {}, {}, {}};
   for (const auto& key : schema.keys()) loader.tree.SetValue(key.path, key.default_value, "default");
   if (!virtual_path.empty() || !yaml_text.empty()) {
     BN_RETURN_IF_ERROR(loader.ApplyText(yaml_text, virtual_path.empty() ? "<config>" : virtual_path));
