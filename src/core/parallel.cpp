@@ -1,5 +1,8 @@
 #include "src/core/parallel.h"
 
+#include <algorithm>
+#include <thread>
+
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
@@ -26,6 +29,12 @@ int ThreadIndex() {
 
 int MaxThreads() {
   return static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+}
+
+int ThreadIndexBound() {
+  // Read once: hardware_concurrency() can read /sys on every call, and the stages ask for this every step.
+  static const int cores = static_cast<int>(std::thread::hardware_concurrency());
+  return std::max({MaxThreads(), cores, 1});
 }
 
 struct ThreadLimit::Impl {

@@ -13,6 +13,9 @@ void ParallelFor(size_t n, const std::function<void(size_t begin, size_t end)>& 
 int ThreadIndex();
 // Upper bound on ThreadIndex()+1 under the current limit.
 int MaxThreads();
+// How many per-thread scratch objects cover every ThreadIndex() a loop can see: TBB may hand out arena slot
+// indices up to the hardware concurrency even under a lower thread limit, so max(MaxThreads(), cores, 1).
+int ThreadIndexBound();
 
 // While alive, at most `threads` workers run parallel loops (0 = all cores).
 class ThreadLimit {

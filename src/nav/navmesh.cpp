@@ -15,7 +15,6 @@
 #include <limits>
 #include <mutex>
 #include <numeric>
-#include <thread>
 
 #include "src/core/parallel.h"
 #include "src/scene/scene_mesh.h"
@@ -466,7 +465,7 @@ Status NavMesh::Impl::Finalize() {
   // Queries.
   spare.reset(dtAllocNavMeshQuery());
   BN_RETURN_IF_ERROR(ValidateQuery(spare.get()));
-  num_slots = static_cast<size_t>(std::max({MaxThreads(), static_cast<int>(std::thread::hardware_concurrency()), 1}));
+  num_slots = static_cast<size_t>(ThreadIndexBound());
   slots.reset(new Slot[num_slots]);
   return Status::Ok();
 }

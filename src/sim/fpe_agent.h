@@ -14,7 +14,6 @@
 #include <memory>
 #include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "kernels/depth_projection.h"
@@ -89,11 +88,9 @@ struct FpeAgentScratch {
 template <class T>
 class PerThread {
  public:
-  // Call before a parallel stage. TBB may hand out arena slot indices up to the hardware concurrency even
-  // under a lower thread limit.
+  // Call before a parallel stage (see ThreadIndexBound).
   void Ensure() {
-    const int hw = static_cast<int>(std::thread::hardware_concurrency());
-    const size_t n = static_cast<size_t>(std::max(std::max(MaxThreads(), hw), 1));
+    const size_t n = static_cast<size_t>(ThreadIndexBound());
     while (items_.size() < n) items_.push_back(std::make_unique<T>());
   }
   T& Local() { return *items_[static_cast<size_t>(ThreadIndex()) % items_.size()]; }

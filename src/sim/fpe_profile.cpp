@@ -14,6 +14,7 @@ const char* FpeKernelName(FpeKernel kernel) {
     case FpeKernel::kSeenObjects: return "seen_objects";
     case FpeKernel::kCollectNavigable: return "collect_navigable";
     case FpeKernel::kFrontiers: return "frontiers";
+    case FpeKernel::kFrontierClusters: return "frontier_clusters";
     case FpeKernel::kFrontierDistance: return "frontier_distance";
     case FpeKernel::kTrajectoryMap: return "trajectory_map";
     case FpeKernel::kSemanticMap: return "semantic_map";

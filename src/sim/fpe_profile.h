@@ -20,6 +20,7 @@ enum class FpeKernel : int {
   // plan stage
   kCollectNavigable,
   kFrontiers,
+  kFrontierClusters,  // SHF/LFG: DBSCAN over the frontier points
   kFrontierDistance,
   kTrajectoryMap,
   kSemanticMap,

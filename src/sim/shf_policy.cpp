@@ -202,7 +202,7 @@ void ShfPolicy::StartPlan(int s, const BatchSimulator& sim, ThreadScratch& ts) {
     FpePlanMaps maps(p, map, k::Span<const int32_t>(as.plan.nav_cells.data(), n), &as.plan, &as.profile);
     maps.Frontiers();
     st.frontier_points = as.plan.frontier_points;
-    FpeTimer t(&as.profile, FpeKernel::kFrontiers);
+    FpeTimer t(&as.profile, FpeKernel::kFrontierClusters);
     st.labels.resize(st.frontier_points.size());
     st.clusters = 0;
     if (!st.frontier_points.empty()) {
@@ -246,7 +246,7 @@ void ShfPolicy::StartPlan(int s, const BatchSimulator& sim, ThreadScratch& ts) {
   st.landmark = approach_fallback;
   st.llm_ok = false;
   if (!st.llm_plan) {
-    FinishPlan(s, sim, ts);
+    FinishPlan(s, ts);
     return;
   }
   // Unique non-empty sets, each sorted, numbered in sorted order (the code's order is Python hash order).
@@ -267,8 +267,7 @@ void ShfPolicy::StartPlan(int s, const BatchSimulator& sim, ThreadScratch& ts) {
   st.wait_start = Clock::now();
 }
 
-void ShfPolicy::FinishPlan(int s, const BatchSimulator& sim, ThreadScratch& ts) {
-  (void)sim;
+void ShfPolicy::FinishPlan(int s, ThreadScratch& ts) {
   Slot& st = *slots_[static_cast<size_t>(s)];
   FpeAgentSlot& agent = st.agent;
   st.wait = LlmWait::kNone;
@@ -368,7 +367,7 @@ void ShfPolicy::Act(const BatchSimulator& sim, Action* actions) {
         MapAgentFrame(config_.fpe, sim, s, &st.agent, &ts.agent);
         if (st.agent.rotation_count == config_.fpe.scan_turns) StartPlan(s, sim, ts);
       }
-      if (st.wait == LlmWait::kReady) FinishPlan(s, sim, ts);
+      if (st.wait == LlmWait::kReady) FinishPlan(s, ts);
       if (Frozen(s)) continue;
       actions[i] = DecideFpeAgent(config_.fpe, sim, s, &st.agent, &ts.agent);
     }

@@ -67,7 +67,7 @@ class ShfPolicy final : public LlmClientPolicy {
  private:
   ShfPolicy(int num_slots, const ShfConfig& config, std::unique_ptr<llm::LlmClient> client);
   void StartPlan(int slot, const BatchSimulator& sim, ThreadScratch& scratch);
-  void FinishPlan(int slot, const BatchSimulator& sim, ThreadScratch& scratch);
+  void FinishPlan(int slot, ThreadScratch& scratch);
   void SubmitPrompts(Slot& st);
 
   ShfConfig config_;
