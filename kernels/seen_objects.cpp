@@ -21,79 +21,129 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, Span<const Point3
                                    Span<int32_t> accepted_out, std::size_t* num_accepted) {
   if (num_accepted) *num_accepted = 0;
   if (points.size() != pixel_index.size() || flags.size() != objects.size()) return KernelStatus::kInvalidArgument;
-  const int64_t n_obj = static_cast<int64_t>(objects.size());
+  const uint32_t n_obj = static_cast<uint32_t>(objects.size());
   const int64_t n_pix = static_cast<int64_t>(ids.width) * ids.height;
   s->pixels.resize(objects.size(), 0);
   s->valid_points.resize(objects.size(), 0);
+  s->sums.resize(objects.size());
   s->touched.clear();
 
-  // Pass 1: mask areas (every pixel, valid depth or not).
+  // Pass 1: mask areas (every pixel, valid depth or not). Neighbouring pixels mostly share an id, so runs
+  // are counted in a register and flushed when the id changes.
+  auto flush_area = [&](int32_t id, int32_t run) {
+    if (static_cast<uint32_t>(id) >= n_obj || !(flags[id] & kObjectEligible)) return;
+    if (s->pixels[id] == 0) s->touched.push_back(id);
+    s->pixels[id] += run;
+  };
   for (int32_t y = 0; y < ids.height; ++y) {
     const int32_t* r = ids.row(y);
+    int32_t run_id = r[0], run = 0;
     for (int32_t x = 0; x < ids.width; ++x) {
-      const int32_t id = r[x];
-      if (id < 0 || id >= n_obj || !(flags[id] & kObjectEligible)) continue;
-      if (s->pixels[id]++ == 0) s->touched.push_back(id);
+      if (r[x] == run_id) {
+        ++run;
+        continue;
+      }
+      flush_area(run_id, run);
+      run_id = r[x];
+      run = 1;
+    }
+    if (run > 0) flush_area(run_id, run);
+  }
+  // Only instances above the area threshold can be accepted; they are the candidates of the point pass,
+  // marked by valid_points = 1 (the count is kept off by one so that 0 means "not a candidate", which is
+  // also what every untouched or ineligible id holds). No candidate: the point pass is skipped (the common
+  // frame when only goal classes are eligible).
+  const double min_pixels = rule.min_area_fraction * static_cast<double>(n_pix);
+  bool any_candidate = false;
+  for (int32_t id : s->touched) {
+    if (static_cast<double>(s->pixels[id]) > min_pixels) {
+      s->valid_points[id] = 1;
+      s->sums[id] = {0, 0, 0};
+      any_candidate = true;
     }
   }
-  // No instance covers enough of the image: nothing can be accepted, so the point passes are skipped (the
-  // common frame when only goal classes are eligible).
-  const double min_pixels = rule.min_area_fraction * static_cast<double>(n_pix);
-  bool any_large = false;
-  for (int32_t id : s->touched) any_large = any_large || static_cast<double>(s->pixels[id]) > min_pixels;
-  if (!any_large) {
-    for (int32_t id : s->touched) s->pixels[id] = 0;
+  auto clear = [&] {
+    for (int32_t id : s->touched) s->pixels[id] = s->valid_points[id] = 0;
+  };
+  if (!any_candidate) {
+    clear();
     return KernelStatus::kOk;
   }
-  // Pass 2: valid-depth points per instance.
+  // Pass 2: valid-depth points and coordinate sums of the candidates. The sums are per frame and added to
+  // the memory once per accepted instance, so a rejected instance's points never reach it. Points come in
+  // pixel order, so runs of one id are again summed in registers.
+  int32_t run_id = -1, run = 0;
+  bool run_candidate = false;
+  double rx = 0, ry = 0, rh = 0;
+  auto flush_points = [&] {
+    if (!run_candidate) return;
+    s->valid_points[run_id] += run;
+    SeenObjectScratch::Sum& sum = s->sums[run_id];
+    sum.x += rx;
+    sum.y += ry;
+    sum.h += rh;
+  };
   for (std::size_t i = 0; i < points.size(); ++i) {
     const int32_t p = pixel_index[i];
     if (p < 0 || p >= n_pix) {
-      for (int32_t id : s->touched) s->pixels[id] = s->valid_points[id] = 0;
+      clear();
       return KernelStatus::kInvalidArgument;
     }
     const int32_t id = IdAt(ids, p);
-    if (id < 0 || id >= n_obj || !(flags[id] & kObjectEligible)) continue;
-    ++s->valid_points[id];
+    if (id != run_id) {
+      flush_points();
+      run_id = id;
+      run = 0;
+      rx = ry = rh = 0;
+      run_candidate = static_cast<uint32_t>(id) < n_obj && s->valid_points[id] != 0;
+    }
+    if (!run_candidate) continue;
+    ++run;
+    const Point3f& q = points[i];
+    rx += q.x;
+    ry += q.y;
+    rh += q.h;
   }
+  flush_points();
   std::sort(s->touched.begin(), s->touched.end());
 
-  // Accept: area strictly above the fraction, enough valid points.
+  // Accept: area strictly above the fraction, enough valid points. Accepted instances that paint are
+  // re-marked -1 for pass 3.
+  const bool paint = !target_cells.empty();
+  bool any_paint = false;
   std::size_t n_acc = 0;
   bool too_small = false;
   for (int32_t id : s->touched) {
-    const bool ok = static_cast<double>(s->pixels[id]) > min_pixels && s->valid_points[id] >= rule.min_valid_points;
-    if (!ok) {
-      s->valid_points[id] = -1;  // marks "rejected" for pass 3
-      continue;
-    }
+    const int32_t valid = s->valid_points[id] - 1;
+    if (valid < rule.min_valid_points) continue;  // also every non-candidate (valid = -1)
     SeenObject& o = objects[id];
     o.frames_accepted += 1;
     o.last_pixels = s->pixels[id];
+    o.points += valid;
+    o.sum_x += s->sums[id].x;
+    o.sum_y += s->sums[id].y;
+    o.sum_h += s->sums[id].h;
+    if (paint && (flags[id] & kObjectPaintTarget)) {
+      s->valid_points[id] = -1;
+      any_paint = true;
+    }
     if (!accepted_out.empty() || num_accepted) {
       if (n_acc < accepted_out.size()) accepted_out[n_acc] = id;
       else if (!accepted_out.empty()) too_small = true;
       ++n_acc;
     }
   }
-  // Pass 3: points of accepted instances -> sums and target cells.
-  const bool paint = !target_cells.empty();
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const int32_t p = pixel_index[i];
-    const int32_t id = IdAt(ids, p);
-    if (id < 0 || id >= n_obj || !(flags[id] & kObjectEligible) || s->valid_points[id] < 0) continue;
-    SeenObject& o = objects[id];
-    const Point3f& q = points[i];
-    o.points += 1;
-    o.sum_x += q.x;
-    o.sum_y += q.y;
-    o.sum_h += q.h;
-    if (paint && (flags[id] & kObjectPaintTarget)) {
+  // Pass 3 (only when an accepted instance paints, i.e. a goal is in view): its points' fine cells.
+  if (any_paint) {
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const int32_t id = IdAt(ids, pixel_index[i]);
+      if (static_cast<uint32_t>(id) >= n_obj || s->valid_points[id] != -1) continue;
+      const Point3f& q = points[i];
       Cell c;
       if (PointToCell(fine, q.x, q.y, 0.0, &c) && target_cells.contains(c.x, c.y)) target_cells(c.x, c.y) = 1;
     }
   }
-  for (int32_t id : s->touched) s->pixels[id] = s->valid_points[id] = 0;
+  clear();
   if (num_accepted) *num_accepted = accepted_out.empty() ? n_acc : std::min(n_acc, accepted_out.size());
   return too_small ? KernelStatus::kBufferTooSmall : KernelStatus::kOk;
 }

@@ -40,8 +40,12 @@ struct SeenObject {
 };
 
 struct SeenObjectScratch {
+  struct Sum {
+    double x, y, h;
+  };
   std::vector<int32_t> pixels;        // per instance, this frame
-  std::vector<int32_t> valid_points;  // per instance, this frame
+  std::vector<int32_t> valid_points;  // per instance, this frame (0 = not a candidate, else 1 + count)
+  std::vector<Sum> sums;              // per candidate instance, this frame: valid points' coordinate sums
   std::vector<int32_t> touched;       // instances with a non-zero pixel count this frame
 };
 
