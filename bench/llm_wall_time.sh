@@ -42,16 +42,21 @@ done
 for round in $(seq "$rounds"); do
   for policy in $policies; do
     dir="$out/$policy-r$round"
-    "$bin" eval --config "configs/$policy.yaml" --set "dataset.path=$dataset" \
-      --set "llm.base_url=http://127.0.0.1:$port/v1" --episodes "$episodes" --batch "$batch" --threads "$threads" \
-      --profile --quiet --out "$dir" > "$dir.log" 2>&1 ||
+    # The shell's `time` gives the run's user + system CPU seconds: on a shared machine other jobs stretch
+    # the wall time far more than the CPU time, so both are reported.
+    TIMEFORMAT='%U %S'
+    { time "$bin" eval --config "configs/$policy.yaml" --set "dataset.path=$dataset" \
+        --set "llm.base_url=http://127.0.0.1:$port/v1" --episodes "$episodes" --batch "$batch" --threads "$threads" \
+        --profile --quiet --out "$dir" > "$dir.log" 2>&1 ; } 2> "$dir.cpu" ||
       { echo "llm_wall_time.sh: $policy failed, see $dir.log" >&2; exit 1; }
-    python3 - "$dir/summary.json" "$policy" "$round" "$latency" <<'EOF'
+    python3 - "$dir/summary.json" "$policy" "$round" "$latency" "$dir.cpu" <<'EOF'
 import json, sys
 s = json.load(open(sys.argv[1]))
 p = s.get("profile", {})
+user, system = (float(x) for x in open(sys.argv[5]).read().split()[-2:])
 print(json.dumps({"policy": sys.argv[2], "round": int(sys.argv[3]), "latency_ms": float(sys.argv[4]),
-                  "episodes": s["episodes"], "wall_s": round(s["wall_s"], 2), "success_rate": s["success_rate"],
+                  "episodes": s["episodes"], "wall_s": round(s["wall_s"], 2), "cpu_s": round(user + system, 2),
+                  "success_rate": s["success_rate"], "agent_steps": round(s["steps_per_s"] * s["wall_s"]),
                   "api_calls": s["api_calls"], "llm_wait_all_frozen_s": round(p.get("llm_wait_s", 0), 2),
                   "agent_steps_per_s": round(s["steps_per_s"], 1)}))
 EOF
@@ -59,14 +64,25 @@ EOF
 done | tee "$out/runs.jsonl"
 
 python3 - "$out/runs.jsonl" <<'EOF'
-import collections, json, sys
-walls = collections.defaultdict(list)
+import collections, json, statistics, sys
+runs = collections.defaultdict(dict)
 for line in open(sys.argv[1]):
     r = json.loads(line)
-    walls[r["policy"]].append(r["wall_s"])
-if "fpe" in walls:
-    base = sum(walls["fpe"]) / len(walls["fpe"])
-    for policy, w in walls.items():
-        print(json.dumps({"policy": policy, "mean_wall_s": round(sum(w) / len(w), 2),
-                          "wall_time_vs_fpe": round(sum(w) / len(w) / base, 3)}))
+    runs[r["policy"]][r["round"]] = r
+if "fpe" in runs:
+    base = runs["fpe"]
+    mean = lambda key, rs: sum(r[key] for r in rs) / len(rs)
+    for policy, rounds in runs.items():
+        same = [k for k in rounds if k in base]
+        wall = mean("wall_s", rounds.values())
+        # Per-round ratios pair each run with the FPE run of its round (next to it in time, so roughly the
+        # same machine load).
+        print(json.dumps({"policy": policy, "mean_wall_s": round(wall, 2),
+                          "wall_time_vs_fpe": round(wall / mean("wall_s", base.values()), 3),
+                          "median_round_wall_ratio":
+                              round(statistics.median(rounds[k]["wall_s"] / base[k]["wall_s"] for k in same), 3),
+                          "median_round_cpu_ratio":
+                              round(statistics.median(rounds[k]["cpu_s"] / base[k]["cpu_s"] for k in same), 3),
+                          "agent_steps_vs_fpe":
+                              round(mean("agent_steps", rounds.values()) / mean("agent_steps", base.values()), 3)}))
 EOF
