@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <random>
 #include <vector>
 
 namespace bn::kernels {
@@ -149,6 +151,112 @@ TEST(AccumulateSeenObjects, ReportsATooSmallAcceptedList) {
                                   objects, &scratch, accepted, &n),
             KernelStatus::kBufferTooSmall);
   EXPECT_EQ(accepted[0], 1);
+}
+
+// The plain per-pixel rule, written without runs or candidate passes, as the reference for the kernel.
+struct Reference {
+  std::vector<SeenObject> objects;
+  std::vector<uint8_t> target;
+  std::vector<int32_t> accepted;
+  void Frame(const std::vector<int32_t>& ids, int w, int h, int stride, const std::vector<Point3f>& points,
+             const std::vector<int32_t>& pixel, const std::vector<uint8_t>& flags, const GridGeometry& fine) {
+    const int n_obj = static_cast<int>(objects.size());
+    std::vector<int64_t> area(objects.size(), 0), valid(objects.size(), 0);
+    auto id_at = [&](int p) { return ids[(p / w) * stride + p % w]; };
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const int id = ids[y * stride + x];
+        if (id >= 0 && id < n_obj && (flags[id] & kObjectEligible)) ++area[id];
+      }
+    }
+    for (int32_t p : pixel) {
+      const int id = id_at(p);
+      if (id >= 0 && id < n_obj && (flags[id] & kObjectEligible)) ++valid[id];
+    }
+    accepted.clear();
+    for (int id = 0; id < n_obj; ++id) {
+      if (!(area[id] > 0.001 * w * h && valid[id] >= 10)) continue;
+      accepted.push_back(id);
+      objects[id].frames_accepted += 1;
+      objects[id].last_pixels = static_cast<int32_t>(area[id]);
+    }
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const int id = id_at(pixel[i]);
+      if (!std::binary_search(accepted.begin(), accepted.end(), id)) continue;
+      SeenObject& o = objects[id];
+      o.points += 1;
+      o.sum_x += points[i].x;
+      o.sum_y += points[i].y;
+      o.sum_h += points[i].h;
+      Cell c;
+      if ((flags[id] & kObjectPaintTarget) && PointToCell(fine, points[i].x, points[i].y, 0.0, &c) &&
+          c.x >= 0 && c.x < fine.width && c.y >= 0 && c.y < fine.height) {
+        target[static_cast<std::size_t>(c.y) * fine.width + c.x] = 1;
+      }
+    }
+  }
+};
+
+TEST(AccumulateSeenObjects, MatchesThePerPixelRuleOnRandomBlockyFrames) {
+  constexpr int W = 48, H = 30, kStride = 53, kObjects = 9;
+  const GridGeometry fine{-1.0, -1.0, 0.1, 30, 30};
+  std::mt19937 rng(11);
+  std::vector<uint8_t> flags(kObjects);
+  for (int id = 0; id < kObjects; ++id) {
+    flags[id] = id == 0 ? 0 : static_cast<uint8_t>(kObjectEligible | (id % 3 == 0 ? kObjectPaintTarget : 0));
+  }
+  flags[5] = kObjectPaintTarget;  // not eligible: ignored even though it would paint
+  Reference ref;
+  ref.objects.resize(kObjects);
+  ref.target.assign(fine.cell_count(), 0);
+  std::vector<SeenObject> objects(kObjects);
+  std::vector<uint8_t> target(fine.cell_count(), 0);
+  SeenObjectScratch scratch;
+  for (int frame = 0; frame < 40; ++frame) {
+    // Runs of random length with ids in [-1, kObjects + 1) (out-of-range ids must be ignored), some runs
+    // crossing row ends; the padding beyond W in each row holds ids the view must never read.
+    std::vector<int32_t> ids(static_cast<std::size_t>(kStride) * H, 3);
+    int id = 0, left = 0;
+    for (int y = 0; y < H; ++y) {
+      for (int x = 0; x < W; ++x) {
+        if (left-- <= 0) {
+          id = static_cast<int>(rng() % (kObjects + 2)) - 1;
+          left = static_cast<int>(rng() % 90);
+        }
+        ids[static_cast<std::size_t>(y) * kStride + x] = id;
+      }
+    }
+    std::vector<Point3f> points;
+    std::vector<int32_t> pixel;
+    for (int p = 0; p < W * H; ++p) {
+      if (rng() % 4 == 0) continue;  // no valid depth
+      pixel.push_back(p);
+      points.push_back({static_cast<float>(rng() % 2000) / 1000.0f - 1.0f, static_cast<float>(rng() % 2000) / 1000.0f - 1.0f,
+                        static_cast<float>(rng() % 1000) / 1000.0f});
+    }
+    ref.Frame(ids, W, H, kStride, points, pixel, flags, fine);
+    std::vector<int32_t> accepted(kObjects);
+    std::size_t n_acc = 0;
+    ASSERT_EQ(AccumulateSeenObjects(ConstGridView<int32_t>(ids.data(), W, H, kStride), points, pixel, flags,
+                                    SeenObjectRule{}, fine, GridView<uint8_t>(target.data(), fine.width, fine.height),
+                                    objects, &scratch, accepted, &n_acc),
+              KernelStatus::kOk);
+    ASSERT_EQ(std::vector<int32_t>(accepted.begin(), accepted.begin() + static_cast<std::ptrdiff_t>(n_acc)), ref.accepted)
+        << "frame " << frame;
+    for (int i = 0; i < kObjects; ++i) {
+      EXPECT_EQ(objects[i].frames_accepted, ref.objects[i].frames_accepted) << "frame " << frame << " id " << i;
+      EXPECT_EQ(objects[i].last_pixels, ref.objects[i].last_pixels) << "frame " << frame << " id " << i;
+      ASSERT_EQ(objects[i].points, ref.objects[i].points) << "frame " << frame << " id " << i;
+      // Sums are added per run and per frame, the reference per point: equal up to rounding.
+      EXPECT_NEAR(objects[i].sum_x, ref.objects[i].sum_x, 1e-9 * (1 + objects[i].points));
+      EXPECT_NEAR(objects[i].sum_y, ref.objects[i].sum_y, 1e-9 * (1 + objects[i].points));
+      EXPECT_NEAR(objects[i].sum_h, ref.objects[i].sum_h, 1e-9 * (1 + objects[i].points));
+    }
+    ASSERT_EQ(target, ref.target) << "frame " << frame;
+  }
+  int accepted_frames = 0;
+  for (const SeenObject& o : objects) accepted_frames += o.frames_accepted;
+  EXPECT_GT(accepted_frames, 40);  // the fixture exercises acceptance, not only rejection
 }
 
 }  // namespace
