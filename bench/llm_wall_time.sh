@@ -61,7 +61,7 @@ user, system = (float(x) for x in open(sys.argv[5]).read().split()[-2:])
 print(json.dumps({"policy": sys.argv[2], "round": int(sys.argv[3]), "latency_ms": float(sys.argv[4]),
                   "concurrent": sys.argv[6] == "1", "episodes": s["episodes"], "wall_s": round(s["wall_s"], 2),
                   "cpu_s": round(user + system, 2), "success_rate": s["success_rate"],
-                  "agent_steps": round(s["steps_per_s"] * s["wall_s"]), "api_calls": s["api_calls"],
+                  "agent_steps": s["agent_steps"], "api_calls": s["api_calls"],
                   "llm_wait_all_frozen_s": round(p.get("llm_wait_s", 0), 2),
                   "agent_steps_per_s": round(s["steps_per_s"], 1)}))
 EOF

@@ -37,7 +37,7 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, Span<const Point3
   };
   for (int32_t y = 0; y < ids.height; ++y) {
     const int32_t* r = ids.row(y);
-    int32_t run_id = r[0], run = 0;
+    int32_t run_id = -1, run = 0;  // -1 is never counted, so its empty run needs no special case
     for (int32_t x = 0; x < ids.width; ++x) {
       if (r[x] == run_id) {
         ++run;
@@ -47,7 +47,7 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, Span<const Point3
       run_id = r[x];
       run = 1;
     }
-    if (run > 0) flush_area(run_id, run);
+    flush_area(run_id, run);
   }
   // Only instances above the area threshold can be accepted; they are the candidates of the point pass,
   // marked by valid_points = 1 (the count is kept off by one so that 0 means "not a candidate", which is
