@@ -1,5 +1,5 @@
 // batchnav eval --config FILE [--set k=v]... [--episodes N] [--threads T] [--batch B] [--out DIR] [--resume]
-//               [--profile] [--quiet] [--save-vis N]
+//               [--profile] [--quiet] [--save-vis N] [--allow-errors]
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -11,16 +11,25 @@
 namespace bn::cli {
 namespace {
 
-int RunEval(const ConfigEvalOptions& args) {
+// Exit code of a run in which no episode produced a metric (no episode, or every one an error row).
+constexpr int kNoMetricExit = 3;
+
+int RunEval(const ConfigEvalOptions& args, bool allow_errors) {
   auto result = EvaluateConfig(args);
   if (!result.ok()) return FatalInput("eval", result.status().message());
   std::printf("\n%s", result->table.c_str());
   std::printf("results: %s\nsummary: %s\n", result->episodes_path.c_str(), result->summary_path.c_str());
+  if (!result->no_metric_reason.empty()) {
+    std::fflush(stdout);
+    std::fprintf(stderr, "batchnav eval: %s: %s\n", allow_errors ? "warning" : "error", result->no_metric_reason.c_str());
+    if (!allow_errors) return kNoMetricExit;
+  }
   return 0;
 }
 
 RunFn Setup(CLI::App& sub) {
   auto args = std::make_shared<ConfigEvalOptions>();
+  auto allow_errors = std::make_shared<bool>(false);
   args->progress = true;
   sub.add_option("--config", args->config_path, "experiment config (YAML), e.g. configs/fpe.yaml")->required();
   sub.add_option("--set", args->overrides, "override a config key: --set a.b=v (repeatable)");
@@ -34,7 +43,9 @@ RunFn Setup(CLI::App& sub) {
   sub.add_option("--save-vis", args->save_vis,
                  "top-down PNGs (map, values, trajectory) of the first N episodes in <out>/vis; 0 = off")
       ->check(CLI::NonNegativeNumber);
-  return [args] { return RunEval(*args); };
+  sub.add_flag("--allow-errors", *allow_errors,
+               "exit 0 even when no episode produced a metric (none selected, or every one an error row)");
+  return [args, allow_errors] { return RunEval(*args, *allow_errors); };
 }
 
 const bool kRegistered = RegisterCommand({"eval", "evaluate a policy on a dataset split", &Setup});

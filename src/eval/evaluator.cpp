@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -35,54 +36,48 @@ struct StageTimes {
 class Progress {
  public:
   Progress(bool enabled, double interval_s, int64_t total)
-      : enabled_(enabled), tty_(isatty(STDOUT_FILENO)), interval_s_(interval_s), total_(total) {}
+      : enabled_(enabled), tty_(isatty(STDOUT_FILENO)), interval_s_(interval_s), total_(total) {
+    state_.total = total;
+  }
 
+  // Prints when due (or at once when final); the final line is printed exactly once, so a periodic line
+  // never repeats it.
   void Update(const std::vector<EpisodeRow>& rows, int64_t agent_steps, double elapsed_s, bool final = false) {
-    if (!enabled_) return;
-    const double since = SecondsSince(last_);
-    if (!final && since < (tty_ ? 0.5 : interval_s_)) return;
+    if (!enabled_ || final_printed_) return;
+    const int64_t done = static_cast<int64_t>(rows.size());
+    if (!final && (done >= total_ || SecondsSince(last_) < (tty_ ? 0.5 : interval_s_))) return;
     last_ = Clock::now();
-    double sr = 0, spl = 0;
-    int64_t ok = 0;
     for (size_t i = counted_; i < rows.size(); ++i) {
       if (!rows[i].error) {
-        sr_sum_ += rows[i].success;
-        spl_sum_ += rows[i].spl;
-        ++ok_;
+        state_.success_sum += rows[i].success;
+        state_.spl_sum += rows[i].spl;
+        ++state_.with_metrics;
       }
     }
     counted_ = rows.size();
-    ok = ok_;
-    if (ok > 0) {
-      sr = sr_sum_ / static_cast<double>(ok);
-      spl = spl_sum_ / static_cast<double>(ok);
-    }
-    const int64_t done = static_cast<int64_t>(rows.size());
-    const double steps_per_s = elapsed_s > 0 ? static_cast<double>(agent_steps) / elapsed_s : 0;
-    const double rate = elapsed_s > 0 ? static_cast<double>(done - resumed_) / elapsed_s : 0;
-    const double eta = rate > 0 ? static_cast<double>(total_ - done) / rate : 0;
-    char line[256];
-    std::snprintf(line, sizeof(line), "episodes %lld/%lld  SR %.3f  SPL %.3f  %.0f agent-steps/s  ETA %.0f s",
-                  static_cast<long long>(done), static_cast<long long>(total_), sr, spl, steps_per_s, eta);
+    state_.done = done;
+    state_.agent_steps = agent_steps;
+    state_.elapsed_s = elapsed_s;
+    const std::string line = FormatProgressLine(state_);
     if (tty_) {
-      std::printf("\r%-90s", line);
+      std::printf("\r%-100s", line.c_str());
       if (final) std::printf("\n");
     } else {
-      std::printf("%s\n", line);
+      std::printf("%s\n", line.c_str());
     }
+    final_printed_ = final;
     std::fflush(stdout);
   }
-  void SetResumed(int64_t n) { resumed_ = n; }
+  void SetResumed(int64_t n) { state_.resumed = n; }
 
  private:
   bool enabled_, tty_;
   double interval_s_;
   int64_t total_;
-  int64_t resumed_ = 0;
+  ProgressState state_;
   Clock::time_point last_ = Clock::now() - std::chrono::hours(1);
   size_t counted_ = 0;
-  double sr_sum_ = 0, spl_sum_ = 0;
-  int64_t ok_ = 0;
+  bool final_printed_ = false;
 };
 
 }  // namespace
@@ -261,36 +256,27 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   result.table = FormatResultsTable(options.method, result.summary, result.privileged_controller);
   result.episodes_path = (std::filesystem::path(options.out_dir) / "episodes.jsonl").string();
   result.summary_path = (std::filesystem::path(options.out_dir) / "summary.json").string();
+  if (count == 0) {
+    result.no_metric_reason = dataset.episodes.empty() ? "the split file " + options.split_file + " holds no episodes"
+                                                       : "--episodes 0 selects no episode";
+  } else {
+    result.no_metric_reason = NoMetricReason(log.rows());
+    const bool scene_errors = std::any_of(log.rows().begin(), log.rows().end(), [](const EpisodeRow& r) {
+      return r.error && r.error->rfind("scene ", 0) == 0;
+    });
+    if (!result.no_metric_reason.empty() && scene_errors) {
+      result.no_metric_reason += " (scene files are looked up under dataset.scenes_dir=" + options.scenes_dir + ")";
+    }
+  }
 
-  nlohmann::ordered_json j;
-  const RunSummary& s = result.summary;
-  j["method"] = options.method;
-  j["episodes"] = s.episodes;
-  j["success_rate"] = s.success_rate;
-  j["spl"] = s.spl;
-  j["soft_spl"] = s.soft_spl;
-  j["aspl"] = s.aspl;
-  j["mean_steps"] = s.mean_steps;
-  j["api_calls"] = s.api_calls;
-  j["prompt_tokens"] = s.prompt_tokens;
-  j["completion_tokens"] = s.completion_tokens;
-  j["cost_usd"] = s.cost_usd;
-  j["wall_s"] = s.wall_s;
-  j["agent_steps"] = s.agent_steps;
-  j["steps_per_s"] = s.steps_per_s;
-  j["empty_avm_rate"] = s.empty_avm_rate;
-  j["plans"] = s.plans;
-  j["empty_avm_plans"] = s.empty_avm_plans;
-  j["llm_fallbacks"] = s.llm_fallbacks;
-  j["llm_retries"] = s.llm_retries;
-  j["llm_wait_s"] = s.llm_wait_s;
-  j["errors"] = s.errors;
-  j["privileged_controller"] = result.privileged_controller;
-  j["resumed_episodes"] = resumed;
-  j["threads"] = options.threads;
-  j["batch"] = options.batch;
-  j["git_revision"] = GitRevision();
-  j["config"] = nlohmann::ordered_json::parse(options.resolved_config_json, nullptr, false);
+  RunInfo info;
+  info.method = options.method;
+  info.privileged_controller = result.privileged_controller;
+  info.resumed_episodes = resumed;
+  info.threads = options.threads;
+  info.batch = options.batch;
+  info.git_revision = GitRevision();
+  info.config_json = options.resolved_config_json;
   if (options.profile) {
     nlohmann::ordered_json p;
     p["scene_load_s"] = pool.load_seconds();
@@ -307,7 +293,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     const std::string policy_profile = policy->ProfileJson();
     if (!policy_profile.empty()) p["policy"] = nlohmann::ordered_json::parse(policy_profile, nullptr, false);
     result.profile_json = p.dump();
-    j["profile"] = p;
+    info.profile_json = result.profile_json;
     char buf[512];
     std::snprintf(buf, sizeof(buf),
                   "profile (s): scene load %.2f | reset %.2f (incl. loads) | act %.2f | move %.2f | sense %.2f | "
@@ -317,7 +303,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     result.table += buf;
   }
   std::ofstream out(result.summary_path);
-  out << j.dump(2) << "\n";
+  out << SummaryToJson(result.summary, info);
   if (!out) return IoError("cannot write " + result.summary_path);
   return result;
 }

@@ -42,6 +42,9 @@ struct EvalResult {
   std::string summary_path, episodes_path;
   double scene_load_s = 0;      // of wall_s, time spent loading scenes and navmeshes
   std::string profile_json;     // per-stage seconds (and the policy's per-kernel times) when options.profile
+  // Why no episode produced a metric (no episode selected or finished, every one an error row), "" when some
+  // did. `batchnav eval` then exits non-zero unless --allow-errors.
+  std::string no_metric_reason;
 };
 
 // Fatal input (missing split file, unreadable output dir, bad options) is an error Status; per-episode

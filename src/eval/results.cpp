@@ -2,10 +2,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <map>
 #include <sstream>
 
 namespace bn {
@@ -88,28 +94,39 @@ Result<EpisodeRow> EpisodeRowFromJson(const std::string& line) {
   return r;
 }
 
+Result<EpisodeFile> ReadEpisodeFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return NotFound("cannot read " + path);
+  EpisodeFile file;
+  std::string line;
+  int line_number = 0;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (line.empty()) continue;
+    auto row = EpisodeRowFromJson(line);
+    if (!row.ok()) {
+      if (in.peek() == EOF) break;  // a line torn by a crash
+      return ParseError(path + ":" + std::to_string(line_number) + ": " + row.status().message());
+    }
+    file.rows.push_back(std::move(*row));
+    file.lines.push_back(line);
+  }
+  return file;
+}
+
 Result<EpisodeLog> EpisodeLog::Open(const std::string& dir, bool resume) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) return IoError("cannot create output directory " + dir + ": " + ec.message());
   EpisodeLog log;
   log.path_ = (std::filesystem::path(dir) / "episodes.jsonl").string();
-  std::string kept;  // the complete lines, rewritten so that a torn last line disappears
-  if (resume) {
-    std::ifstream in(log.path_);
-    std::string line;
-    int line_number = 0;
-    while (std::getline(in, line)) {
-      ++line_number;
-      if (line.empty()) continue;
-      auto row = EpisodeRowFromJson(line);
-      if (!row.ok()) {
-        if (in.peek() == EOF) break;  // a line torn by a crash: that episode runs again
-        return ParseError(log.path_ + ":" + std::to_string(line_number) + ": " + row.status().message());
-      }
-      if (log.done_.insert(row->Key()).second) {
-        log.rows_.push_back(*row);
-        kept += line + "\n";
+  std::string kept;  // the complete lines, rewritten so that a torn last line disappears (that episode runs again)
+  if (resume && std::filesystem::exists(log.path_, ec)) {
+    BN_ASSIGN_OR_RETURN(EpisodeFile file, ReadEpisodeFile(log.path_));
+    for (size_t i = 0; i < file.rows.size(); ++i) {
+      if (log.done_.insert(file.rows[i].Key()).second) {
+        log.rows_.push_back(std::move(file.rows[i]));
+        kept += file.lines[i] + "\n";
       }
     }
   }
@@ -152,9 +169,54 @@ Status EpisodeLog::Append(const EpisodeRow& row) {
   return Status::Ok();
 }
 
-RunSummary Summarize(const std::vector<EpisodeRow>& rows, double wall_s) {
+const std::vector<std::string>& KnownFailureCauses() {
+  static const std::vector<std::string> causes{"success", "bad_stop", "never_saw_target", "saw_target_not_reached",
+                                               "timeout", "error"};
+  return causes;
+}
+
+std::vector<EpisodeRow> CanonicalOrder(std::vector<EpisodeRow> rows) {
+  std::stable_sort(rows.begin(), rows.end(), [](const EpisodeRow& a, const EpisodeRow& b) { return a.Key() < b.Key(); });
+  return rows;
+}
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Means of the rows without error (in any order: sums); NaN when there are none.
+GroupMetrics MeansOf(const std::vector<const EpisodeRow*>& rows) {
+  GroupMetrics m;
+  for (const EpisodeRow* r : rows) {
+    if (r->error) {
+      ++m.errors;
+      continue;
+    }
+    ++m.episodes;
+    m.success_rate += r->success;
+    m.spl += r->spl;
+    m.soft_spl += r->soft_spl;
+    m.aspl += r->aspl;
+    m.mean_steps += static_cast<double>(r->steps);
+  }
+  const double n = m.episodes > 0 ? static_cast<double>(m.episodes) : kNaN;
+  m.success_rate /= n;
+  m.spl /= n;
+  m.soft_spl /= n;
+  m.aspl /= n;
+  m.mean_steps /= n;
+  return m;
+}
+
+}  // namespace
+
+RunSummary Summarize(const std::vector<EpisodeRow>& rows, double wall_s, const stats::BootstrapOptions& ci) {
   RunSummary s;
   s.wall_s = wall_s;
+  s.ci_options = ci;
+  std::vector<const EpisodeRow*> all;
+  std::map<std::string, std::vector<const EpisodeRow*>> by_category;
+  std::map<std::string, int64_t> causes;
   for (const auto& r : rows) {
     s.api_calls += r.api_calls;
     s.prompt_tokens += r.prompt_tokens;
@@ -166,62 +228,238 @@ RunSummary Summarize(const std::vector<EpisodeRow>& rows, double wall_s) {
     s.llm_fallbacks += r.llm_fallbacks;
     s.llm_retries += r.llm_retries;
     s.llm_wait_s += r.llm_wait_s;
-    if (r.error) {
-      ++s.errors;
-      continue;
-    }
-    ++s.episodes;
-    s.success_rate += r.success;
-    s.spl += r.spl;
-    s.soft_spl += r.soft_spl;
-    s.aspl += r.aspl;
-    s.mean_steps += static_cast<double>(r.steps);
+    all.push_back(&r);
+    by_category[r.object_category].push_back(&r);
+    ++causes[r.error ? std::string("error") : r.failure_cause];
   }
-  if (s.episodes > 0) {
-    const double n = static_cast<double>(s.episodes);
-    s.success_rate /= n;
-    s.spl /= n;
-    s.soft_spl /= n;
-    s.aspl /= n;
-    s.mean_steps /= n;
+  const GroupMetrics m = MeansOf(all);
+  s.episodes = m.episodes;
+  s.errors = m.errors;
+  s.success_rate = m.success_rate;
+  s.spl = m.spl;
+  s.soft_spl = m.soft_spl;
+  s.aspl = m.aspl;
+  s.mean_steps = m.mean_steps;
+  for (const auto& [category, members] : by_category) s.categories.push_back({category, MeansOf(members)});
+  for (const std::string& cause : KnownFailureCauses()) {
+    auto it = causes.find(cause);
+    s.failure_causes.emplace_back(cause, it == causes.end() ? 0 : it->second);
+    if (it != causes.end()) causes.erase(it);
   }
+  for (const auto& [cause, count] : causes) s.failure_causes.emplace_back(cause, count);
+
+  std::vector<double> success, spl, soft_spl, aspl;
+  for (const EpisodeRow& r : CanonicalOrder(rows)) {
+    if (r.error) continue;
+    success.push_back(r.success);
+    spl.push_back(r.spl);
+    soft_spl.push_back(r.soft_spl);
+    aspl.push_back(r.aspl);
+  }
+  const std::vector<stats::Interval> cis = stats::BootstrapMeanCis({success, spl, soft_spl, aspl}, ci);
+  s.success_rate_ci = cis[0];
+  s.spl_ci = cis[1];
+  s.soft_spl_ci = cis[2];
+  s.aspl_ci = cis[3];
   s.steps_per_s = wall_s > 0 ? static_cast<double>(s.agent_steps) / wall_s : 0;
   s.empty_avm_rate = s.plans > 0 ? static_cast<double>(s.empty_avm_plans) / static_cast<double>(s.plans) : 0;
   return s;
 }
 
+std::string NoMetricReason(const std::vector<EpisodeRow>& rows) {
+  if (rows.empty()) return "no episode finished";
+  std::map<std::string, int64_t> messages;
+  for (const auto& r : rows) {
+    if (!r.error) return "";
+    ++messages[*r.error];
+  }
+  std::vector<std::pair<std::string, int64_t>> ordered(messages.begin(), messages.end());
+  std::stable_sort(ordered.begin(), ordered.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  std::string out = "all " + std::to_string(rows.size()) + " episodes failed: ";
+  const size_t shown = std::min<size_t>(ordered.size(), 3);
+  for (size_t i = 0; i < shown; ++i) {
+    if (i > 0) out += "; ";
+    if (ordered.size() > 1 || ordered[i].second != static_cast<int64_t>(rows.size())) {
+      out += std::to_string(ordered[i].second) + " x ";
+    }
+    out += ordered[i].first;
+  }
+  if (ordered.size() > shown) out += "; and " + std::to_string(ordered.size() - shown) + " other errors";
+  return out;
+}
+
+namespace {
+
+ordered_json MetricsJson(const GroupMetrics& m) {
+  ordered_json j;
+  j["episodes"] = m.episodes;
+  j["errors"] = m.errors;
+  // nlohmann writes NaN (no metric) as null.
+  j["success_rate"] = m.success_rate;
+  j["spl"] = m.spl;
+  j["soft_spl"] = m.soft_spl;
+  j["aspl"] = m.aspl;
+  j["mean_steps"] = m.mean_steps;
+  return j;
+}
+
+ordered_json IntervalJson(const stats::Interval& ci) { return ordered_json::array({ci.lo, ci.hi}); }
+
+}  // namespace
+
+std::string SummaryToJson(const RunSummary& s, const RunInfo& info) {
+  ordered_json j;
+  j["method"] = info.method;
+  j["episodes"] = s.episodes;
+  j["success_rate"] = s.success_rate;
+  j["spl"] = s.spl;
+  j["soft_spl"] = s.soft_spl;
+  j["aspl"] = s.aspl;
+  j["mean_steps"] = s.mean_steps;
+  j["success_rate_ci"] = IntervalJson(s.success_rate_ci);
+  j["spl_ci"] = IntervalJson(s.spl_ci);
+  j["soft_spl_ci"] = IntervalJson(s.soft_spl_ci);
+  j["aspl_ci"] = IntervalJson(s.aspl_ci);
+  j["ci"] = {{"method", "percentile bootstrap over episodes (sorted by scene_id, episode_id)"},
+             {"confidence", s.ci_options.confidence},
+             {"resamples", s.ci_options.resamples},
+             {"seed", s.ci_options.seed}};
+  j["api_calls"] = s.api_calls;
+  j["prompt_tokens"] = s.prompt_tokens;
+  j["completion_tokens"] = s.completion_tokens;
+  j["cost_usd"] = s.cost_usd;
+  j["wall_s"] = s.wall_s;
+  j["agent_steps"] = s.agent_steps;
+  j["steps_per_s"] = s.steps_per_s;
+  j["empty_avm_rate"] = s.empty_avm_rate;
+  j["plans"] = s.plans;
+  j["empty_avm_plans"] = s.empty_avm_plans;
+  j["llm_fallbacks"] = s.llm_fallbacks;
+  j["llm_retries"] = s.llm_retries;
+  j["llm_wait_s"] = s.llm_wait_s;
+  j["errors"] = s.errors;
+  ordered_json causes = ordered_json::object();
+  for (const auto& [cause, count] : s.failure_causes) causes[cause] = count;
+  j["failure_causes"] = causes;
+  ordered_json categories = ordered_json::object();
+  for (const auto& c : s.categories) categories[c.category] = MetricsJson(c.metrics);
+  j["per_category"] = categories;
+  j["privileged_controller"] = info.privileged_controller;
+  j["resumed_episodes"] = info.resumed_episodes;
+  j["threads"] = info.threads;
+  j["batch"] = info.batch;
+  j["git_revision"] = info.git_revision;
+  j["config"] = ordered_json::parse(info.config_json, nullptr, false);
+  if (!info.profile_json.empty()) j["profile"] = ordered_json::parse(info.profile_json, nullptr, false);
+  return j.dump(2) + "\n";
+}
+
+namespace {
+
+std::string Printf(const char* format, ...) __attribute__((format(printf, 1, 2)));
+std::string Printf(const char* format, ...) {
+  char buf[512];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(buf, sizeof(buf), format, args);
+  va_end(args);
+  return buf;
+}
+
+// "45.0 [41.2, 48.9]" (percent), or just "45.0" without an interval.
+std::string PercentCell(double value, const stats::Interval* ci = nullptr) {
+  if (std::isnan(value)) return "-";
+  if (!ci || std::isnan(ci->lo)) return Printf("%.1f", 100 * value);
+  return Printf("%.1f [%.1f, %.1f]", 100 * value, 100 * ci->lo, 100 * ci->hi);
+}
+
+std::string Duration(double seconds) {
+  const long long s = static_cast<long long>(std::llround(std::max(seconds, 0.0)));
+  if (s < 60) return Printf("%llds", s);
+  if (s < 3600) return Printf("%lldm%02llds", s / 60, s % 60);
+  return Printf("%lldh%02lldm%02llds", s / 3600, s / 60 % 60, s % 60);
+}
+
+}  // namespace
+
 std::string FormatResultsTable(const std::string& method, const RunSummary& s, bool privileged_controller) {
-  char buf[1024];
   std::ostringstream out;
   const std::string name = method + (privileged_controller ? " (GT follower)" : "");
   const long long episodes = static_cast<long long>(s.episodes), errors = static_cast<long long>(s.errors);
-  out << "Success (paper Table 1)\n";
+  out << "Success (paper Table 1; 95 % bootstrap intervals over episodes)\n";
   out << "| Method | Episodes | Errors | SR (%) | SPL (%) | SoftSPL (%) | ASPL (%) |\n";
   out << "|---|---|---|---|---|---|---|\n";
-  std::snprintf(buf, sizeof(buf), "| %s | %lld | %lld | %.1f | %.1f | %.1f | %.1f |\n", name.c_str(), episodes, errors,
-                100 * s.success_rate, 100 * s.spl, 100 * s.soft_spl, 100 * s.aspl);
-  out << buf;
+  if (s.has_metrics()) {
+    out << Printf("| %s | %lld | %lld | ", name.c_str(), episodes, errors) << PercentCell(s.success_rate, &s.success_rate_ci)
+        << " | " << PercentCell(s.spl, &s.spl_ci) << " | " << PercentCell(s.soft_spl, &s.soft_spl_ci) << " | "
+        << PercentCell(s.aspl, &s.aspl_ci) << " |\n";
+  } else {
+    out << Printf("| %s | 0 | %lld | no episodes | - | - | - |\n", name.c_str(), errors);
+  }
 
   const double all = static_cast<double>(s.episodes + s.errors);
   out << "\nCost and runtime (paper Table 2)\n";
   out << "| Method | API calls | Prompt tokens | Completion tokens | Cost (USD) | USD / episode | Runtime (h) | s / episode | LLM fallbacks | LLM retries |\n";
   out << "|---|---|---|---|---|---|---|---|---|---|\n";
-  std::snprintf(buf, sizeof(buf), "| %s | %lld | %lld | %lld | %.2f | %.4f | %.3f | %.2f | %lld | %lld |\n", name.c_str(),
+  out << Printf("| %s | %lld | %lld | %lld | %.2f | %.4f | %.3f | %.2f | %lld | %lld |\n", name.c_str(),
                 static_cast<long long>(s.api_calls), static_cast<long long>(s.prompt_tokens),
                 static_cast<long long>(s.completion_tokens), s.cost_usd, all > 0 ? s.cost_usd / all : 0.0, s.wall_s / 3600.0,
                 all > 0 ? s.wall_s / all : 0.0, static_cast<long long>(s.llm_fallbacks), static_cast<long long>(s.llm_retries));
-  out << buf;
 
   out << "\nEmpty action value maps (paper Table 5)\n";
   out << "| Method | Plans | Empty AVMs | Empty AVM (%) |\n";
   out << "|---|---|---|---|\n";
-  std::snprintf(buf, sizeof(buf), "| %s | %lld | %lld | %.1f |\n", name.c_str(), static_cast<long long>(s.plans),
+  out << Printf("| %s | %lld | %lld | %.1f |\n", name.c_str(), static_cast<long long>(s.plans),
                 static_cast<long long>(s.empty_avm_plans), 100 * s.empty_avm_rate);
-  out << buf;
-  std::snprintf(buf, sizeof(buf), "\nagent steps: %lld (%.0f steps/s), mean steps per episode: %.1f, runtime %.1f min\n",
-                static_cast<long long>(s.agent_steps), s.steps_per_s, s.mean_steps, s.wall_s / 60.0);
-  out << buf;
+
+  out << "\nFailure causes (episodes)\n| Method |";
+  for (const auto& [cause, count] : s.failure_causes) out << " " << cause << " |";
+  out << "\n|---|";
+  for (size_t i = 0; i < s.failure_causes.size(); ++i) out << "---|";
+  out << "\n| " << name << " |";
+  for (const auto& [cause, count] : s.failure_causes) out << " " << count << " |";
+  out << "\n";
+
+  if (!s.categories.empty()) {
+    out << "\nPer object category\n";
+    out << "| Category | Episodes | Errors | SR (%) | SPL (%) | SoftSPL (%) | ASPL (%) | Mean steps |\n";
+    out << "|---|---|---|---|---|---|---|---|\n";
+    for (const auto& c : s.categories) {
+      const GroupMetrics& m = c.metrics;
+      out << Printf("| %s | %lld | %lld | ", c.category.empty() ? "(none)" : c.category.c_str(),
+                    static_cast<long long>(m.episodes), static_cast<long long>(m.errors));
+      if (m.has_metrics()) {
+        out << PercentCell(m.success_rate) << " | " << PercentCell(m.spl) << " | " << PercentCell(m.soft_spl) << " | "
+            << PercentCell(m.aspl) << " | " << Printf("%.1f", m.mean_steps) << " |\n";
+      } else {
+        out << "no episodes | - | - | - | - |\n";
+      }
+    }
+  }
+  out << Printf("\nagent steps: %lld (%.0f steps/s), ", static_cast<long long>(s.agent_steps), s.steps_per_s);
+  out << (s.has_metrics() ? Printf("mean steps per episode: %.1f", s.mean_steps) : std::string("no episodes"));
+  out << Printf(", runtime %.1f min\n", s.wall_s / 60.0);
   return out.str();
+}
+
+std::string FormatProgressLine(const ProgressState& p) {
+  std::string line = Printf("episodes %lld/%lld  ", static_cast<long long>(p.done), static_cast<long long>(p.total));
+  if (p.with_metrics > 0) {
+    const double n = static_cast<double>(p.with_metrics);
+    line += Printf("SR %.3f  SPL %.3f  ", p.success_sum / n, p.spl_sum / n);
+  } else {
+    line += "SR -  SPL -  ";
+  }
+  line += Printf("%.0f agent-steps/s  elapsed %s  ETA ",
+                 p.elapsed_s > 0 ? static_cast<double>(p.agent_steps) / p.elapsed_s : 0.0, Duration(p.elapsed_s).c_str());
+  // Only this invocation's finished episodes say how fast the rest will go.
+  const int64_t finished_here = p.done - p.resumed;
+  if (finished_here > 0 && p.elapsed_s > 0) {
+    line += Duration(static_cast<double>(p.total - p.done) * p.elapsed_s / static_cast<double>(finished_here));
+  } else {
+    line += "-";
+  }
+  return line;
 }
 
 }  // namespace bn

@@ -1,6 +1,6 @@
 #pragma once
 // Result files of `batchnav eval` (ARCHITECTURE §3): episodes.jsonl appended and flushed per episode,
-// summary.json at the end, and the printed table in the layout of the paper's Tables 1-2.
+// summary.json at the end, and the printed tables in the layouts of the paper's Tables 1, 2 and 5.
 #include <cstdint>
 #include <cstdio>
 #include <optional>
@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "src/core/status.h"
+#include "src/eval/stats.h"
 
 namespace bn {
 
@@ -40,6 +41,14 @@ struct EpisodeRow {
 std::string EpisodeRowToJson(const EpisodeRow& row);
 Result<EpisodeRow> EpisodeRowFromJson(const std::string& line);
 
+// An episodes.jsonl file's rows and their lines, in file order. A torn last line (a run killed while writing)
+// is dropped; any other line that is not a row is an error naming path:line.
+struct EpisodeFile {
+  std::vector<EpisodeRow> rows;
+  std::vector<std::string> lines;
+};
+Result<EpisodeFile> ReadEpisodeFile(const std::string& path);
+
 // Appends rows to <dir>/episodes.jsonl, flushing each one, so a crash or Ctrl-C loses nothing.
 class EpisodeLog {
  public:
@@ -63,9 +72,25 @@ class EpisodeLog {
   std::set<std::pair<std::string, std::string>> done_;
 };
 
+// Means over one group of episodes (a run, or one object category of it). NaN when no episode of the
+// group produced a metric (none, or every one an error row): summary.json writes null, tables "no episodes".
+struct GroupMetrics {
+  int64_t episodes = 0, errors = 0;  // episodes with metrics, error rows
+  double success_rate = 0, spl = 0, soft_spl = 0, aspl = 0, mean_steps = 0;
+  bool has_metrics() const { return episodes > 0; }
+};
+
+struct CategorySummary {
+  std::string category;
+  GroupMetrics metrics;
+};
+
 struct RunSummary {
   int64_t episodes = 0, errors = 0;
-  double success_rate = 0, spl = 0, soft_spl = 0, aspl = 0, mean_steps = 0;
+  double success_rate = 0, spl = 0, soft_spl = 0, aspl = 0, mean_steps = 0;  // NaN without metrics
+  // 95 % percentile bootstrap intervals over the episodes in canonical order (ci_options).
+  stats::Interval success_rate_ci, spl_ci, soft_spl_ci, aspl_ci;
+  stats::BootstrapOptions ci_options;
   int64_t api_calls = 0, prompt_tokens = 0, completion_tokens = 0;
   double cost_usd = 0;
   double wall_s = 0;                // wall time of the run (this invocation plus resumed parts)
@@ -75,13 +100,56 @@ struct RunSummary {
   double empty_avm_rate = 0;        // empty_avm_plans / plans over all episodes
   int64_t llm_fallbacks = 0, llm_retries = 0;
   double llm_wait_s = 0;            // summed over episodes (each episode's time frozen waiting for replies)
+  // Episodes per failure cause: the known causes (KnownFailureCauses) always, with zeros, then any other
+  // cause found in the rows, by name. Error rows count as "error".
+  std::vector<std::pair<std::string, int64_t>> failure_causes;
+  std::vector<CategorySummary> categories;  // by category name; includes categories with only error rows
+
+  bool has_metrics() const { return episodes > 0; }
 };
 
+// success, bad_stop, never_saw_target, saw_target_not_reached, timeout, error: the order of tables and plots.
+const std::vector<std::string>& KnownFailureCauses();
+
+// The rows sorted by (scene_id, episode_id): the order the bootstrap resamples in, so that intervals do not
+// depend on the order episodes finished in (threads, batch, resume).
+std::vector<EpisodeRow> CanonicalOrder(std::vector<EpisodeRow> rows);
+
 // Means over the rows without error; errors are counted. wall_s is the run's wall time.
-RunSummary Summarize(const std::vector<EpisodeRow>& rows, double wall_s);
+RunSummary Summarize(const std::vector<EpisodeRow>& rows, double wall_s, const stats::BootstrapOptions& ci = {});
+
+// Why a run has no metric, "" when it has one: "no episode finished" for no rows, else "all N episodes failed:"
+// with the distinct error messages, most frequent first (at most three, then how many more).
+std::string NoMetricReason(const std::vector<EpisodeRow>& rows);
+
+// What summary.json records besides the summary itself.
+struct RunInfo {
+  std::string method;
+  bool privileged_controller = false;
+  int64_t resumed_episodes = 0;
+  int threads = 0, batch = 0;
+  std::string git_revision;
+  std::string config_json = "{}";  // the resolved config
+  std::string profile_json;        // --profile: per-stage seconds; "" = none
+};
+
+// summary.json's text (ARCHITECTURE §3 plus the intervals, failure causes and categories).
+std::string SummaryToJson(const RunSummary& summary, const RunInfo& info);
 
 // Three tables in the paper's layouts: Table 1 (SR, SPL, ASPL; "GT follower" marks the privileged
-// controller), Table 2 (API cost, tokens and runtime) and Table 5 (the empty action-value-map rate).
+// controller), Table 2 (API cost, tokens and runtime) and Table 5 (the empty action-value-map rate), then the
+// failure causes and the per-category metrics.
 std::string FormatResultsTable(const std::string& method, const RunSummary& summary, bool privileged_controller);
+
+// The live progress line of `eval`: episodes done, running SR/SPL, throughput, elapsed time and an ETA from
+// this invocation's finished episodes (none before the first has finished).
+struct ProgressState {
+  int64_t done = 0, total = 0, resumed = 0;  // rows written (resumed ones included), selected, resumed
+  int64_t with_metrics = 0;                  // rows without error, for SR/SPL
+  double success_sum = 0, spl_sum = 0;
+  int64_t agent_steps = 0;                   // this invocation's
+  double elapsed_s = 0;                      // this invocation's
+};
+std::string FormatProgressLine(const ProgressState& state);
 
 }  // namespace bn

@@ -1,8 +1,10 @@
 #pragma once
 // A small generated dataset shared by the evaluator tests (made once per test binary).
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -35,6 +37,19 @@ inline Result<EvalResult> RunSmall(const std::string& config_file, const std::st
   overrides.insert(overrides.begin(), {"dataset.path=" + SmallDataset(), "camera.width=160", "camera.height=120"});
   return RunEvalConfig(LoadConfig(std::string(BN_SOURCE_DIR) + "/" + config_file, overrides), out_dir, threads, batch,
                        episodes, resume);
+}
+
+// Runs `batchnav ARGS` (a shell command line); returns its exit code, with stdout and stderr in *out and *err.
+inline int RunCli(const std::string& args, std::string* out, std::string* err) {
+  const std::string dir = TmpDir("cli-io");
+  const int status =
+      std::system((std::string(BN_BATCHNAV_BIN) + " " + args + " > " + dir + "/out 2> " + dir + "/err").c_str());
+  std::stringstream o, e;
+  o << std::ifstream(dir + "/out").rdbuf();
+  e << std::ifstream(dir + "/err").rdbuf();
+  *out = o.str();
+  *err = e.str();
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 }  // namespace bn::testing

@@ -1,9 +1,12 @@
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <sstream>
 
 #include "src/data/episode_io.h"
 #include "tests/eval/eval_fixture.h"
@@ -13,6 +16,7 @@ namespace {
 
 using testing::ComparableLines;
 using testing::ReadLines;
+using testing::RunCli;
 using testing::RunSmall;
 using testing::SmallDataset;
 using testing::TmpDir;
@@ -151,6 +155,78 @@ TEST(Evaluator, FatalInputIsAnError) {
   const std::string cmd = std::string(BN_BATCHNAV_BIN) + " eval --config " + BN_SOURCE_DIR +
                           "/configs/oracle.yaml --set sim.max_steps=-3 --quiet > /dev/null 2>&1";
   EXPECT_NE(std::system(cmd.c_str()), 0);
+}
+
+std::string SmallEvalArgs(const std::string& out) {
+  return "eval --config " + std::string(BN_SOURCE_DIR) + "/configs/oracle.yaml --set dataset.path=" + SmallDataset() +
+         " --set camera.width=64 --set camera.height=48 --threads 1 --out " + out;
+}
+
+TEST(Evaluator, NoEpisodeWithMetricsIsNullAndExitsNonZero) {
+  // Every scene missing: every episode an error row.
+  const std::string out = TmpDir("all-errors");
+  std::string stdout_text, stderr_text;
+  const std::string args = SmallEvalArgs(out) + " --set dataset.scenes_dir=/nonexistent/scenes --episodes 3 --quiet";
+  EXPECT_EQ(RunCli(args, &stdout_text, &stderr_text), 3);
+  EXPECT_NE(stderr_text.find("batchnav eval: error: all 3 episodes failed: "), std::string::npos) << stderr_text;
+  EXPECT_NE(stderr_text.find("(scene files are looked up under dataset.scenes_dir=/nonexistent/scenes)"),
+            std::string::npos) << stderr_text;
+  EXPECT_NE(stdout_text.find("| oracle (GT follower) | 0 | 3 | no episodes |"), std::string::npos) << stdout_text;
+  std::ifstream in(out + "/summary.json");
+  const auto summary = nlohmann::json::parse(in);
+  EXPECT_TRUE(summary["success_rate"].is_null());
+  EXPECT_TRUE(summary["spl_ci"][1].is_null());
+  EXPECT_EQ(summary["errors"], 3);
+  EXPECT_EQ(summary["failure_causes"]["error"], 3);
+  // --allow-errors keeps exit 0 and still says why.
+  EXPECT_EQ(RunCli(args + " --allow-errors", &stdout_text, &stderr_text), 0);
+  EXPECT_NE(stderr_text.find("batchnav eval: warning: all 3 episodes failed"), std::string::npos) << stderr_text;
+  // No episode at all.
+  EXPECT_EQ(RunCli(SmallEvalArgs(TmpDir("zero")) + " --episodes 0 --quiet", &stdout_text, &stderr_text), 3);
+  EXPECT_NE(stderr_text.find("--episodes 0 selects no episode"), std::string::npos) << stderr_text;
+}
+
+TEST(Evaluator, ProgressLinesShowElapsedTimeAndTheFinalLineOnce) {
+  // stdout is not a terminal here, so progress lines are whole lines; with no interval between them one is due
+  // after every step. The first (no episode finished yet) has no ETA, and the final line comes exactly once.
+  auto config = LoadConfig(std::string(BN_SOURCE_DIR) + "/configs/oracle.yaml",
+                           {"dataset.path=" + SmallDataset(), "camera.width=64", "camera.height=48"});
+  ASSERT_TRUE(config.ok());
+  auto options = EvalOptionsFromConfig(*config);
+  ASSERT_TRUE(options.ok());
+  options->out_dir = TmpDir("progress");
+  options->max_episodes = 4;
+  options->batch = 2;
+  options->progress = true;
+  options->progress_interval_s = 0;
+  ::testing::internal::CaptureStdout();
+  auto result = RunEvaluation(*options);
+  const std::string stdout_text = ::testing::internal::GetCapturedStdout();
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  std::vector<std::string> progress;
+  std::istringstream lines(stdout_text);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("episodes ", 0) == 0) progress.push_back(line);
+  }
+  ASSERT_GE(progress.size(), 3u) << stdout_text;
+  EXPECT_EQ(progress[0].rfind("episodes 0/4  SR -  SPL -  ", 0), 0u) << progress[0];
+  EXPECT_NE(progress[0].find("ETA -"), std::string::npos) << progress[0];
+  for (const std::string& line : progress) EXPECT_NE(line.find("  elapsed "), std::string::npos) << line;
+  EXPECT_EQ(progress.back().rfind("episodes 4/4  SR ", 0), 0u) << progress.back();
+  EXPECT_EQ(std::count_if(progress.begin(), progress.end(),
+                          [](const std::string& l) { return l.rfind("episodes 4/4", 0) == 0; }),
+            1)
+      << stdout_text;
+}
+
+TEST(Evaluator, SummaryIntervalsIndependentOfThreadsAndBatch) {
+  auto a = RunSmall("configs/oracle.yaml", TmpDir("ci-a"), 1, 1, {}, 12);
+  auto b = RunSmall("configs/oracle.yaml", TmpDir("ci-b"), 2, 5, {}, 12);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_LT(a->summary.spl_ci.lo, a->summary.spl_ci.hi);
+  EXPECT_EQ(a->summary.spl_ci.lo, b->summary.spl_ci.lo);
+  EXPECT_EQ(a->summary.spl_ci.hi, b->summary.spl_ci.hi);
+  EXPECT_EQ(a->summary.soft_spl_ci.lo, b->summary.soft_spl_ci.lo);
 }
 
 }  // namespace
