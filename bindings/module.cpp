@@ -12,7 +12,9 @@
 #include <vector>
 
 #include "src/eval/batch_env.h"
+#include "src/eval/compare.h"
 #include "src/eval/config.h"
+#include "src/eval/episode_vis.h"
 #include "src/eval/house_dataset.h"
 #include "src/core/repo_paths.h"
 #include "src/eval/results.h"
@@ -272,12 +274,14 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
           d["summary_path"] = result->summary_path;
           d["episodes_path"] = result->episodes_path;
           d["table"] = result->table;
+          d["no_metric_reason"] = result->no_metric_reason;
           return d;
         },
         py::arg("config"), py::arg("overrides") = std::vector<std::string>{}, py::arg("episodes") = -1,
         py::arg("threads") = -1, py::arg("batch") = -1, py::arg("out") = "", py::arg("resume") = false,
         py::arg("profile") = false, py::arg("progress") = false, py::arg("save_vis") = 0,
-        "`batchnav eval` in-process; returns summary_path, episodes_path and the results table.");
+        "`batchnav eval` in-process; returns summary_path, episodes_path, the results table and no_metric_reason "
+        "(why no episode produced a metric, \"\" when some did).");
 
   m.def("gen_houses",
         [](const std::string& out, int scenes, int episodes_per_scene, uint64_t seed, const std::string& split) {
@@ -298,6 +302,43 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
         py::arg("out"), py::arg("scenes"), py::arg("episodes_per_scene"), py::arg("seed") = 0,
         py::arg("split") = "val", "`batchnav gen-houses`: a synthetic dataset in the HM3D layout under `out`.");
 
+  m.def("compare_runs",
+        [](const std::vector<std::string>& paths, const std::string& baseline, uint64_t seed, int64_t resamples,
+           double confidence, int64_t permutations) {
+          bn::CompareOptions o;
+          o.baseline = baseline;
+          o.bootstrap.seed = seed;
+          o.bootstrap.resamples = resamples;
+          o.bootstrap.confidence = confidence;
+          o.permutation.seed = seed;
+          o.permutation.permutations = permutations;
+          if (resamples < 1 || permutations < 1 || !(confidence > 0 && confidence < 1)) {
+            throw py::value_error("compare_runs: resamples and permutations must be >= 1, confidence in (0, 1)");
+          }
+          std::string json;
+          bn::Status status;
+          {
+            py::gil_scoped_release release;
+            auto runs = bn::LoadRunFolders(paths);
+            if (!runs.ok()) {
+              status = runs.status();
+            } else {
+              auto comparison = bn::CompareRuns(*runs, o);
+              if (comparison.ok()) {
+                json = bn::ComparisonToJson(*comparison, *runs);
+              } else {
+                status = comparison.status();
+              }
+            }
+          }
+          if (!status.ok()) Throw(status);
+          return json;
+        },
+        py::arg("paths"), py::arg("baseline") = "", py::arg("seed") = 0, py::arg("resamples") = 2000,
+        py::arg("confidence") = 0.95, py::arg("permutations") = 10000,
+        "`batchnav compare --format json` of run folders (one or more): the JSON text.");
+  m.def("vis_folder_name", &bn::VisFolderName, py::arg("scene_id"), py::arg("episode_id"),
+        "The --save-vis folder name of an episode under <out>/vis.");
   m.def("parse_episode_row",
         [](const std::string& line) {
           bn::Result<bn::EpisodeRow> row = bn::EpisodeRowFromJson(line);

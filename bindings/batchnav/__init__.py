@@ -7,6 +7,7 @@
 
     summary = batchnav.evaluate("configs/oracle.yaml", episodes=100)   # `batchnav eval`, in-process
     rows = batchnav.load_results("results/oracle")                      # episodes.jsonl as dicts
+    batchnav.report(["results/fpe", "results/shf"], out="report.html")  # HTML report (batchnav.report module)
 
 The C++ core (`batchnav._batchnav`) does all the work; this package only shapes its outputs.
 """
@@ -15,10 +16,10 @@ import os
 
 import numpy as np
 
-from ._batchnav import BatchEnvCore, evaluate_config, gen_houses, parse_episode_row
+from ._batchnav import BatchEnvCore, compare_runs, evaluate_config, gen_houses, parse_episode_row
 
-__all__ = ["BatchEnv", "evaluate", "load_results", "gen_houses", "ACTIONS", "STOP", "MOVE_FORWARD", "TURN_LEFT",
-           "TURN_RIGHT"]
+__all__ = ["BatchEnv", "evaluate", "load_results", "compare", "report", "gen_houses", "ACTIONS", "STOP",
+           "MOVE_FORWARD", "TURN_LEFT", "TURN_RIGHT"]
 
 # Habitat ObjectNav v1 action ids.
 STOP, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT = 0, 1, 2, 3
@@ -150,14 +151,16 @@ class BatchEnv(BatchEnvCore):
 
 
 def evaluate(config, overrides=None, *, episodes=None, threads=None, batch=None, out=None, resume=False,
-             profile=False, progress=False, save_vis=0, **kw_overrides):
+             profile=False, progress=False, save_vis=0, allow_errors=False, **kw_overrides):
     """`batchnav eval --config CONFIG` in this process: runs the config's built-in policy in C++ and writes the
     same files as the CLI (<out>/episodes.jsonl and summary.json; out defaults to results/<config name>).
 
     overrides: {"key": value} or ["key=value"]; further keyword arguments are overrides too, with "__" for "."
     (sim__max_steps=200). episodes/threads/batch/out/resume/profile/save_vis are the CLI's flags (save_vis=N:
     the --save-vis PNGs of the first N episodes under <out>/vis); progress=True prints the live progress line. Returns the summary dict (summary.json) plus "results_dir". Config errors raise
-    ValueError with the CLI's message."""
+    ValueError with the CLI's message. When no episode produced a metric (none selected, or every one an error
+    row) the files are still written and RuntimeError names the cause, as `batchnav eval` exits non-zero;
+    allow_errors=True returns the summary instead (its metrics are None)."""
     result = evaluate_config(os.fspath(config), _override_list(overrides, kw_overrides),
                              -1 if episodes is None else int(episodes), -1 if threads is None else int(threads),
                              -1 if batch is None else int(batch), "" if out is None else os.fspath(out),
@@ -167,6 +170,8 @@ def evaluate(config, overrides=None, *, episodes=None, threads=None, batch=None,
     summary["results_dir"] = os.path.dirname(result["summary_path"])
     if progress:
         print(result["table"], end="")
+    if result["no_metric_reason"] and not allow_errors:
+        raise RuntimeError(f"{result['no_metric_reason']} (results in {summary['results_dir']})")
     return summary
 
 
@@ -198,3 +203,22 @@ def load_results(path, *, dataframe=False):
             raise ImportError("load_results(dataframe=True) needs pandas (apt install python3-pandas)") from e
         return pandas.DataFrame(rows)
     return rows
+
+
+def compare(runs, *, baseline=None, seed=0, resamples=2000, confidence=0.95, permutations=10000):
+    """`batchnav compare RUN... --format json` as a dict: the runs on the episodes they all share, paired
+    differences vs the baseline (default the first run) with 95 % paired bootstrap intervals, exact McNemar
+    (SR) and sign-flip permutation (SPL, SoftSPL, ASPL) p-values, per category, and the outcome flips. Each
+    entry of "runs" also holds "all_rows", the summary of all its episodes. A folder that is not a batchnav run
+    raises ValueError naming it."""
+    paths = [os.fspath(runs)] if isinstance(runs, (str, os.PathLike)) else [os.fspath(r) for r in runs]
+    return json.loads(compare_runs(paths, os.fspath(baseline or ""), int(seed), int(resamples), float(confidence),
+                                   int(permutations)))
+
+
+def __getattr__(name):
+    # batchnav.report (the module, callable as batchnav.report(runs, out=...)) is imported on first use.
+    if name == "report":
+        import importlib
+        return importlib.import_module(".report", __name__)
+    raise AttributeError(f"module 'batchnav' has no attribute {name!r}")
