@@ -252,16 +252,18 @@ def _fig_spl_distance(plt, runs):
     distances = distances[np.isfinite(distances) & (distances >= 0)]
     if distances.size == 0:
         return None
-    top = float(distances.max())
-    bins = min(6, max(1, int(math.ceil(top / 1.0))))
-    edges = np.linspace(0.0, top * (1 + 1e-9) if top > 0 else 1.0, bins + 1)
+    # At most 6 bins of a width in whole half metres, from the shortest distance to the longest.
+    lo, hi = math.floor(2 * distances.min()) / 2, math.ceil(2 * distances.max()) / 2
+    width = max(0.5, math.ceil((hi - lo) / 6 * 2) / 2)
+    bins = max(1, int(math.ceil((hi - lo) / width - 1e-9)))
+    edges = lo + width * np.arange(bins + 1)
     centres = (edges[:-1] + edges[1:]) / 2
     fig, ax = plt.subplots(figsize=(5.5, 3.3))
     for k, r in enumerate(runs):
         d = r.ok["geodesic_m"].to_numpy(dtype=float)
         spl = r.ok["spl"].to_numpy(dtype=float)
         keep = np.isfinite(d) & (d >= 0)
-        which = np.clip(np.digitize(d[keep], edges) - 1, 0, bins - 1)
+        which = np.clip(np.digitize(d[keep], edges) - 1, 0, bins - 1)  # the longest distance joins the last bin
         means = [100 * spl[keep][which == b].mean() if np.any(which == b) else np.nan for b in range(bins)]
         ax.plot(centres, means, label=r.name, markersize=5, linewidth=1.2, **_style(k))
     ax.set_xticks(edges)
@@ -384,8 +386,9 @@ def _fig_forest(plt, runs, comparison):
     diffs = comparison["all"]["differences"]
     if not diffs or comparison["shared_episodes"] == 0:
         return None
+    from matplotlib.transforms import blended_transform_factory as blended
     metrics = (("success_rate", "SR"), ("spl", "SPL"), ("aspl", "ASPL"))
-    fig, axes = plt.subplots(1, 3, figsize=(9, 0.45 * len(diffs) + 1.6), sharey=True)
+    fig, axes = plt.subplots(1, 3, figsize=(9.5, 0.45 * len(diffs) + 1.6), sharey=True)
     for ax, (key, label) in zip(axes, metrics):
         for i, d in enumerate(diffs):
             m = d[key]
@@ -393,8 +396,8 @@ def _fig_forest(plt, runs, comparison):
                 continue
             ax.errorbar([100 * m["diff"]], [i], xerr=[[100 * (m["diff"] - m["lo"])], [100 * (m["hi"] - m["diff"])]],
                         fmt=MARKERS[i % len(MARKERS)], color=PALETTE[(i + 1) % len(PALETTE)], capsize=3, markersize=5)
-            ax.annotate(f"p={m['p_value']:.2g}", (100 * m["hi"], i), xytext=(4, 0), textcoords="offset points",
-                        va="center", fontsize=7)
+            ax.text(1.01, i, f"p={m['p_value']:.2g}", transform=blended(ax.transAxes, ax.transData), va="center",
+                    fontsize=7)  # at the right edge, clear of the whiskers
         ax.axvline(0, color="black", linewidth=0.8, linestyle="--")
         ax.set_xlabel(f"{label}: run - {base} (percentage points)")
         ax.margins(x=0.25)
