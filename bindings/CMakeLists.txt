@@ -26,7 +26,7 @@ endif()
 set(BATCHNAV_PYTHON_DIR ${CMAKE_BINARY_DIR}/python/batchnav)
 
 pybind11_add_module(_batchnav module.cpp)
-target_link_libraries(_batchnav PRIVATE batchnav_eval)
+target_link_libraries(_batchnav PRIVATE batchnav_eval batchnav_gen)
 target_include_directories(_batchnav PRIVATE ${CMAKE_SOURCE_DIR})
 set_target_properties(_batchnav PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${BATCHNAV_PYTHON_DIR})
 

@@ -13,7 +13,7 @@
 
 #include "src/eval/batch_env.h"
 #include "src/eval/config.h"
-#include "src/eval/house_dataset.h"
+#include "src/gen/house_dataset.h"
 #include "src/core/repo_paths.h"
 #include "src/eval/results.h"
 

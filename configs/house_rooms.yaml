@@ -14,7 +14,7 @@
 #   objects     placed in this order, each:
 #     category  semantic category written to semantic.txt
 #     model     geometry (default: same as category); models and their categories are listed in
-#               src/scene/house_furniture.cpp
+#               src/gen/house_furniture.cpp
 #     prob      chance the rule fires per room (per parent instance for beside/front/around)
 #     count     [lo, hi] instances when it fires
 #     place     wall | corner | center | on | beside | front | around | hang | window | ceiling

@@ -23,8 +23,8 @@
 #include "src/core/repo_paths.h"
 #include "src/render/renderer.h"
 #include "src/render/test_scenes.h"
-#include "src/scene/house_config.h"
-#include "src/scene/house_generator.h"
+#include "src/gen/house_config.h"
+#include "src/gen/house_generator.h"
 
 namespace bn::cli {
 namespace {
@@ -60,7 +60,7 @@ struct BenchScene {
 
 // The scene the sensor benchmark renders, and views on its floor (y = 0 in both kinds).
 //   apartment: the synthetic box apartment of src/render/test_scenes.h (--subdivisions scales it);
-//   house:     procedural house --house-index of seed 1 (src/scene/house_generator.h).
+//   house:     procedural house --house-index of seed 1 (src/gen/house_generator.h).
 Result<BenchScene> MakeBenchScene(const BenchOptions& options) {
   BenchScene bench;
   std::shared_ptr<const SceneMesh> mesh;

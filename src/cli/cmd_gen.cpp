@@ -7,7 +7,7 @@
 #include <memory>
 
 #include "src/cli/command.h"
-#include "src/eval/house_dataset.h"
+#include "src/gen/house_dataset.h"
 #include "src/core/repo_paths.h"
 #include "src/nav/navmesh_settings.h"
 

@@ -1,11 +1,9 @@
 #pragma once
-// Running the evaluator from a test: a per-process scratch folder, one quiet run of a loaded config, and
-// episodes.jsonl read back as rows and their totals.
+// Running the evaluator from a test: one quiet run of a loaded config, and episodes.jsonl read back as rows and
+// their totals (the per-process scratch folders are in test_datasets.h).
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -16,15 +14,6 @@
 #include "tests/common/test_datasets.h"
 
 namespace bn::testing {
-
-// <BN_TEST_TMP>/<area>/<pid>/<name>, empty. Per process: ctest runs the tests of one binary as parallel
-// processes.
-inline std::string ScratchDir(const std::string& area, const std::string& name) {
-  const std::string dir = std::string(BN_TEST_TMP) + "/" + area + "/" + std::to_string(getpid()) + "/" + name;
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
 
 // One evaluation of `config` (or its load error) into out_dir, without the progress line.
 inline Result<EvalResult> RunEvalConfig(const Result<ConfigTree>& config, const std::string& out_dir, int threads,

@@ -1,5 +1,5 @@
 #pragma once
-// Small generated house datasets shared by the test binaries. ctest runs tests as separate processes in
+// Per-process scratch folders and small generated house datasets shared by the test binaries. ctest runs tests as separate processes in
 // parallel, so a dataset is generated into a private folder and renamed into place: whoever renames first
 // wins and everyone else uses that copy (never a half-written one).
 #include <gtest/gtest.h>
@@ -11,9 +11,18 @@
 #include <string>
 #include <vector>
 
-#include "src/eval/house_dataset.h"
+#include "src/gen/house_dataset.h"
 
 namespace bn::testing {
+
+// <BN_TEST_TMP>/<area>/<pid>/<name>, empty. Per process: ctest runs the tests of one binary as parallel
+// processes.
+inline std::string ScratchDir(const std::string& area, const std::string& name) {
+  const std::string dir = std::string(BN_TEST_TMP) + "/" + area + "/" + std::to_string(getpid()) + "/" + name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
 
 // <BN_TEST_TMP>/datasets/houses-<scenes>x<episodes>-seed<seed>, generated on first use.
 inline std::string CachedHouseDataset(int scenes, int episodes_per_scene, uint64_t seed) {

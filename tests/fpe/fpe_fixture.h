@@ -16,7 +16,7 @@
 #include "src/eval/episode_source.h"
 #include "src/eval/eval_setup.h"
 #include "src/eval/evaluator.h"
-#include "src/eval/house_dataset.h"
+#include "src/gen/house_dataset.h"
 #include "tests/common/eval_run.h"
 #include "tests/common/test_datasets.h"
 #include "src/sim/batch_simulator.h"

@@ -6,7 +6,7 @@
 #include <set>
 #include <string>
 
-#include "src/scene/house_config.h"
+#include "src/gen/house_config.h"
 
 namespace bn {
 namespace {

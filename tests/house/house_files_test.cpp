@@ -9,9 +9,9 @@
 #include <set>
 #include <sstream>
 
-#include "src/scene/house_config.h"
-#include "src/scene/house_generator.h"
-#include "src/scene/house_writer.h"
+#include "src/gen/house_config.h"
+#include "src/gen/house_generator.h"
+#include "src/gen/house_writer.h"
 #include "tests/house/glb_test_util.h"
 #ifdef BN_HAVE_SCENE_LOADER
 #include "src/scene/scene_loader.h"

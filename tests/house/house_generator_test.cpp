@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "src/scene/house_config.h"
-#include "src/scene/house_generator.h"
+#include "src/gen/house_config.h"
+#include "src/gen/house_generator.h"
 
 namespace bn {
 namespace {

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "src/scene/house_generator.h"
+#include "src/gen/house_generator.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-#include "src/scene/house_mesh_builder.h"
+#include "src/gen/house_mesh_builder.h"
 
 #include <algorithm>
 #include <cmath>

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "src/core/status.h"
-#include "src/scene/house_generator.h"
+#include "src/gen/house_generator.h"
 
 namespace bn {
 

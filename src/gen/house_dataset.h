@@ -7,7 +7,7 @@
 #include <string>
 
 #include "src/core/status.h"
-#include "src/eval/episode_generator.h"
+#include "src/gen/episode_generator.h"
 #include "src/nav/navmesh_settings.h"
 
 namespace bn {

@@ -1,4 +1,4 @@
-#include "src/scene/house_config.h"
+#include "src/gen/house_config.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -6,7 +6,7 @@
 #include <set>
 #include <sstream>
 
-#include "src/scene/house_furniture.h"
+#include "src/gen/house_furniture.h"
 
 namespace bn {
 namespace {

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "src/core/status.h"
-#include "src/scene/house_config.h"
+#include "src/gen/house_config.h"
 #include "src/scene/scene_mesh.h"
 
 namespace bn {

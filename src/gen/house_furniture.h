@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "src/core/rng.h"
-#include "src/scene/house_config.h"
-#include "src/scene/house_mesh_builder.h"
+#include "src/gen/house_config.h"
+#include "src/gen/house_mesh_builder.h"
 
 namespace bn::house {
 

@@ -8,17 +8,24 @@
 
 #include "src/core/parallel.h"
 #include "src/data/episode_io.h"
+#include "src/gen/house_dataset.h"
 #include "src/nav/navmesh.h"
 #include "src/render/renderer.h"
 #include "src/scene/scene_loader.h"
-#include "tests/eval/eval_fixture.h"
+#include "tests/common/test_datasets.h"
 
 namespace bn {
 namespace {
 
 namespace fs = std::filesystem;
-using testing::SmallDataset;
-using testing::TmpDir;
+
+std::string TmpDir(const std::string& name) { return testing::ScratchDir("gen", name); }
+
+// 2 houses x 10 episodes, seed 7 (the evaluator tests' dataset).
+const std::string& SmallDataset() {
+  static const std::string path = testing::CachedHouseDataset(2, 10, 7);
+  return path;
+}
 
 std::map<std::string, std::string> ReadTree(const std::string& root) {
   std::map<std::string, std::string> files;

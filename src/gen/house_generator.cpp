@@ -1,4 +1,4 @@
-#include "src/scene/house_generator.h"
+#include "src/gen/house_generator.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,8 +7,8 @@
 #include <set>
 
 #include "src/core/rng.h"
-#include "src/scene/house_furniture.h"
-#include "src/scene/house_mesh_builder.h"
+#include "src/gen/house_furniture.h"
+#include "src/gen/house_mesh_builder.h"
 
 namespace bn {
 

@@ -1,4 +1,4 @@
-#include "src/scene/house_furniture.h"
+#include "src/gen/house_furniture.h"
 
 #include <algorithm>
 #include <cmath>

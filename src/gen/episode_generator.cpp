@@ -1,4 +1,4 @@
-#include "src/eval/episode_generator.h"
+#include "src/gen/episode_generator.h"
 
 #include <algorithm>
 #include <cmath>

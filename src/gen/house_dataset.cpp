@@ -1,4 +1,4 @@
-#include "src/eval/house_dataset.h"
+#include "src/gen/house_dataset.h"
 
 #include <atomic>
 #include <filesystem>
@@ -9,9 +9,9 @@
 #include "src/nav/navmesh.h"
 #include "src/nav/navmesh_cache.h"
 #include "src/render/renderer.h"
-#include "src/scene/house_config.h"
-#include "src/scene/house_generator.h"
-#include "src/scene/house_writer.h"
+#include "src/gen/house_config.h"
+#include "src/gen/house_generator.h"
+#include "src/gen/house_writer.h"
 #include "src/scene/scene_loader.h"
 
 namespace bn {
