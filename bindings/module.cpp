@@ -15,7 +15,7 @@
 #include "src/eval/compare.h"
 #include "src/eval/config.h"
 #include "src/eval/episode_vis.h"
-#include "src/eval/house_dataset.h"
+#include "src/gen/house_dataset.h"
 #include "src/core/repo_paths.h"
 #include "src/eval/results.h"
 
