@@ -232,14 +232,7 @@ RunSummary Summarize(const std::vector<EpisodeRow>& rows, double wall_s, const s
     by_category[r.object_category].push_back(&r);
     ++causes[r.error ? std::string("error") : r.failure_cause];
   }
-  const GroupMetrics m = MeansOf(all);
-  s.episodes = m.episodes;
-  s.errors = m.errors;
-  s.success_rate = m.success_rate;
-  s.spl = m.spl;
-  s.soft_spl = m.soft_spl;
-  s.aspl = m.aspl;
-  s.mean_steps = m.mean_steps;
+  static_cast<GroupMetrics&>(s) = MeansOf(all);
   for (const auto& [category, members] : by_category) s.categories.push_back({category, MeansOf(members)});
   for (const std::string& cause : KnownFailureCauses()) {
     auto it = causes.find(cause);
@@ -310,12 +303,7 @@ ordered_json IntervalJson(const stats::Interval& ci) { return ordered_json::arra
 std::string SummaryToJson(const RunSummary& s, const RunInfo& info) {
   ordered_json j;
   j["method"] = info.method;
-  j["episodes"] = s.episodes;
-  j["success_rate"] = s.success_rate;
-  j["spl"] = s.spl;
-  j["soft_spl"] = s.soft_spl;
-  j["aspl"] = s.aspl;
-  j["mean_steps"] = s.mean_steps;
+  j.update(MetricsJson(s));
   j["success_rate_ci"] = IntervalJson(s.success_rate_ci);
   j["spl_ci"] = IntervalJson(s.spl_ci);
   j["soft_spl_ci"] = IntervalJson(s.soft_spl_ci);
@@ -337,7 +325,6 @@ std::string SummaryToJson(const RunSummary& s, const RunInfo& info) {
   j["llm_fallbacks"] = s.llm_fallbacks;
   j["llm_retries"] = s.llm_retries;
   j["llm_wait_s"] = s.llm_wait_s;
-  j["errors"] = s.errors;
   ordered_json causes = ordered_json::object();
   for (const auto& [cause, count] : s.failure_causes) causes[cause] = count;
   j["failure_causes"] = causes;

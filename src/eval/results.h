@@ -85,9 +85,8 @@ struct CategorySummary {
   GroupMetrics metrics;
 };
 
-struct RunSummary {
-  int64_t episodes = 0, errors = 0;
-  double success_rate = 0, spl = 0, soft_spl = 0, aspl = 0, mean_steps = 0;  // NaN without metrics
+// The run's means (over the episodes without error; NaN without metrics) are the GroupMetrics part.
+struct RunSummary : GroupMetrics {
   // 95 % percentile bootstrap intervals over the episodes in canonical order (ci_options).
   stats::Interval success_rate_ci, spl_ci, soft_spl_ci, aspl_ci;
   stats::BootstrapOptions ci_options;
@@ -104,8 +103,6 @@ struct RunSummary {
   // cause found in the rows, by name. Error rows count as "error".
   std::vector<std::pair<std::string, int64_t>> failure_causes;
   std::vector<CategorySummary> categories;  // by category name; includes categories with only error rows
-
-  bool has_metrics() const { return episodes > 0; }
 };
 
 // success, bad_stop, never_saw_target, saw_target_not_reached, timeout, error: the order of tables and plots.
