@@ -9,8 +9,7 @@ foreach(lib batchnav_eval batchnav_gen batchnav_sim batchnav_llm batchnav_data b
     target_link_libraries(batchnav PRIVATE ${lib})
   endif()
 endforeach()
-# `batchnav report` runs the Python package's report module (bindings/): the interpreter it was built for and the
-# build tree's package folder.
+# `batchnav report` runs the Python package's report module (bindings/) with the interpreter it was built for.
 if(DEFINED Python_EXECUTABLE)
   set(batchnav_report_python "${Python_EXECUTABLE}")
 elseif(EXISTS /usr/bin/python3)
@@ -18,5 +17,4 @@ elseif(EXISTS /usr/bin/python3)
 else()
   set(batchnav_report_python python3)
 endif()
-target_compile_definitions(batchnav PRIVATE BN_PYTHON_EXECUTABLE="${batchnav_report_python}"
-                                            BN_PYTHON_PACKAGE_DIR="${CMAKE_BINARY_DIR}/python")
+target_compile_definitions(batchnav PRIVATE BN_PYTHON_EXECUTABLE="${batchnav_report_python}")

@@ -1,15 +1,17 @@
 // batchnav report RUN... [--out FILE] [--baseline RUN] [--title T] [...]
 // The report is built on the Python side (matplotlib, pandas): this command runs
 // `python3 -m batchnav.report` with every argument as given, so the options live in one place
-// (bindings/batchnav/report.py; `batchnav report --help` prints them).
+// (bindings/batchnav/report.py; `batchnav report --help` prints them). The interpreter is the one the Python
+// module was built for, or $BATCHNAV_PYTHON.
 #include <CLI/CLI.hpp>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -17,9 +19,6 @@
 
 #ifndef BN_PYTHON_EXECUTABLE
 #define BN_PYTHON_EXECUTABLE "python3"
-#endif
-#ifndef BN_PYTHON_PACKAGE_DIR
-#define BN_PYTHON_PACKAGE_DIR ""
 #endif
 
 namespace bn::cli {
@@ -37,46 +36,50 @@ bool IsBuiltPackage(const fs::path& package) {
   return false;
 }
 
-// The folder holding the built package: beside this executable's bin/ (build/python), or the build tree it was
-// configured in. "" when neither has it (an installed package may still be importable).
+// The build tree's package folder beside this executable (build/bin/batchnav -> build/python), "" when there
+// is none (an installed batchnav: the package is then in the interpreter's site-packages).
 std::string PackageDir() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  std::vector<fs::path> candidates;
-  if (!ec) candidates.push_back(exe.parent_path().parent_path() / "python");
-  if (std::strlen(BN_PYTHON_PACKAGE_DIR) > 0) candidates.emplace_back(BN_PYTHON_PACKAGE_DIR);
-  for (const fs::path& dir : candidates) {
-    if (IsBuiltPackage(dir / "batchnav")) return dir.string();
-  }
-  return "";
+  if (ec) return "";
+  const fs::path dir = exe.parent_path().parent_path() / "python";
+  return IsBuiltPackage(dir / "batchnav") ? dir.string() : "";
 }
 
-// Exit status of `python -c "import batchnav.report"` (quiet).
-int ProbeImport(const char* python) {
-  const pid_t pid = fork();
-  if (pid < 0) return -1;
-  if (pid == 0) {
-    execlp(python, python, "-c", "import batchnav.report", static_cast<char*>(nullptr));
-    _exit(127);
+// "" when `python -c "import batchnav.report"` works, else the last line it printed (the missing module).
+std::string ImportProblem(const std::string& python) {
+  std::string quoted = "'";
+  for (char c : python) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  quoted += "'";
+  FILE* pipe = popen((quoted + " -c 'import batchnav.report' 2>&1").c_str(), "r");
+  if (!pipe) return std::string("cannot run ") + python;
+  std::string output, last;
+  char buf[512];
+  while (std::fgets(buf, sizeof(buf), pipe)) output += buf;
+  const int status = pclose(pipe);
+  if (status == 0) return "";
+  std::istringstream lines(output);
+  for (std::string line; std::getline(lines, line);) {
+    if (!line.empty()) last = line;
   }
-  int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return last.empty() ? python + " exited with status " + std::to_string(status) : last;
 }
 
 int Run(const std::vector<std::string>& args) {
-  const char* python = BN_PYTHON_EXECUTABLE;
+  // BATCHNAV_PYTHON: another interpreter (one with the package installed, say); default the build's.
+  const char* env_python = std::getenv("BATCHNAV_PYTHON");
+  const std::string python = env_python && *env_python ? env_python : BN_PYTHON_EXECUTABLE;
   const std::string package_dir = PackageDir();
   if (!package_dir.empty()) {
     const char* old = std::getenv("PYTHONPATH");
     const std::string path = package_dir + (old && *old ? ":" + std::string(old) : "");
     setenv("PYTHONPATH", path.c_str(), 1);
-  } else if (ProbeImport(python) != 0) {
-    return FatalInput("report", std::string("the Python module batchnav.report is not built (no build/python/batchnav/"
-                                            "report.py beside this executable, and ") +
-                                    python +
-                                    " cannot import it): build the Python package (tools/setup.sh; it needs "
-                                    "pybind11-dev and python3-dev) or install it (cmake --install build --component python)");
+  } else if (const std::string problem = ImportProblem(python); !problem.empty()) {
+    return FatalInput("report", "the Python module batchnav.report is not built or not importable (" + problem +
+                                    "): there is no build/python/batchnav beside this executable and " + python +
+                                    " cannot import it; build the Python package (tools/setup.sh; it needs "
+                                    "pybind11-dev and python3-dev) or install it (cmake --install build --component "
+                                    "python)");
   }
   std::vector<std::string> argv_storage = {python, "-m", "batchnav.report"};
   argv_storage.insert(argv_storage.end(), args.begin(), args.end());
@@ -84,8 +87,8 @@ int Run(const std::vector<std::string>& args) {
   for (std::string& a : argv_storage) argv.push_back(a.data());
   argv.push_back(nullptr);
   std::fflush(stdout);
-  execvp(python, argv.data());
-  return FatalInput("report", std::string("cannot run ") + python + ": " + std::strerror(errno));
+  execvp(python.c_str(), argv.data());
+  return FatalInput("report", "cannot run " + python + ": " + std::strerror(errno));
 }
 
 RunFn Setup(CLI::App& sub) {

@@ -251,6 +251,32 @@ def test_module_entry_point_and_help(cli):
     assert run_cli(cli, "report", "--help").stdout == help_text.stdout
 
 
+def test_missing_modules_are_named(cli, runs, tmp_path):
+    # A batchnav executable without a build tree's package beside it, and no PYTHONPATH: unless the package is
+    # installed into the interpreter, `report` names the module it cannot import.
+    (tmp_path / "bin").mkdir()
+    alone = tmp_path / "bin" / "batchnav"
+    shutil.copy(cli, alone)
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    installed = subprocess.run(["/usr/bin/python3", "-c", "import batchnav.report"], env=env, capture_output=True).returncode == 0
+    result = subprocess.run([str(alone), "report", "--help"], env=env, capture_output=True, text=True, timeout=120)
+    if installed:
+        assert result.returncode == 0 and "--baseline" in result.stdout
+    else:
+        assert result.returncode == 2
+        assert "the Python module batchnav.report is not built or not importable (ModuleNotFoundError: No module " \
+               "named 'batchnav')" in result.stderr, result.stderr
+    result = subprocess.run([str(cli), "report", "--help"], env={**os.environ, "BATCHNAV_PYTHON": "/nonexistent/py"},
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2 and "cannot run /nonexistent/py" in result.stderr
+    # The Python side names a missing plotting library.
+    code = ("import sys; sys.modules['matplotlib'] = None; from batchnav.report import main; "
+            f"sys.exit(main([{str(runs[1])!r}, '--out', {str(tmp_path / 'r.html')!r}]))")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2
+    assert "batchnav report needs matplotlib (Debian: apt install python3-matplotlib python3-pandas)" in result.stderr
+
+
 def test_colour_maps_read_in_greyscale():
     """The heat map's lightness rises monotonically; the stacked outcome colours differ in hatch when their grey
     levels are close."""
