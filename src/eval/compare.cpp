@@ -323,7 +323,10 @@ std::string ComparisonToMarkdown(const Comparison& c) {
   for (const GroupComparison& g : c.categories) {
     out << "\nCategory " << (g.category.empty() ? "(none)" : g.category) << ": " << g.episodes << " shared episodes\n";
     MetricsTable(out, c, g, /*with_counts=*/false);
-    if (c.names.size() > 1) DifferencesTable(out, c, g);
+    if (c.names.size() > 1) {
+      out << "\n";  // two tables need a blank line between them
+      DifferencesTable(out, c, g);
+    }
   }
   if (c.names.size() > 1) {
     out << "\nOutcome flips vs the baseline " << base << " (by the failing side's failure cause)\n"
