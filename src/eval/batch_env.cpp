@@ -8,6 +8,7 @@
 #include "src/eval/episode_rows.h"
 #include "src/eval/episode_source.h"
 #include "src/eval/eval_setup.h"
+#include "src/sim/step.h"
 
 namespace bn {
 
@@ -114,6 +115,7 @@ Status BatchEnv::Refill(std::vector<int> free_slots) {
     std::vector<int> reset_slots;
     std::vector<const EpisodeSpec*> specs;
     std::vector<const SceneResources*> scenes;
+    std::vector<size_t> indices;
     for (int slot : free_slots) {
       while (HasNext()) {
         // Every episode of a whole pass failed to start: cycling would spin forever.
@@ -121,7 +123,8 @@ Status BatchEnv::Refill(std::vector<int> free_slots) {
           return InvalidArgument("none of the " + std::to_string(episodes_.size()) + " episodes of " + split_file_ +
                                  " could start" + (errors_.empty() ? "" : " (first error: " + *errors_.front().error + ")"));
         }
-        RunEpisode& episode = episodes_[TakeNext()];
+        const size_t index = TakeNext();
+        RunEpisode& episode = episodes_[index];
         if (!episode.error.empty()) {
           errors_.push_back(ErrorEpisodeRow(episode.spec, episode.error));
           ++failures_in_a_row_;
@@ -137,6 +140,7 @@ Status BatchEnv::Refill(std::vector<int> free_slots) {
         reset_slots.push_back(slot);
         specs.push_back(&episode.spec);
         scenes.push_back(*scene);
+        indices.push_back(index);
         break;
       }
     }
@@ -144,6 +148,8 @@ Status BatchEnv::Refill(std::vector<int> free_slots) {
     if (reset_slots.empty()) break;
     const std::vector<Status> status = sim_->Reset(reset_slots, specs, scenes);
     const auto now = Clock::now();
+    std::vector<int> started;
+    std::vector<size_t> started_episodes;
     for (size_t i = 0; i < reset_slots.size(); ++i) {
       const int slot = reset_slots[i];
       if (!status[i].ok()) {
@@ -155,9 +161,11 @@ Status BatchEnv::Refill(std::vector<int> free_slots) {
       }
       failures_in_a_row_ = 0;
       ++started_episodes_;
-      if (expert_) expert_->Reset(slot, *sim_);
+      started.push_back(slot);
+      started_episodes.push_back(indices[i]);
       slot_start_[static_cast<size_t>(slot)] = now;
     }
+    ResetStage(*sim_, expert_.get(), started, started_episodes, nullptr, nullptr);
   }
   return Status::Ok();
 }
@@ -205,21 +213,8 @@ Status BatchEnv::StepUnchecked() {
   std::fill(reward_.begin(), reward_.end(), 0.f);
   std::fill(terminated_.begin(), terminated_.end(), 0);
   std::fill(truncated_.begin(), truncated_.end(), 0);
-  // The stages of ARCHITECTURE §1 without act (the caller acted): move, sense, map, plan, score.
-  for (int s = 0; s < num_envs(); ++s) {
-    if (sim_->Running(s) && !(expert_ && expert_->Frozen(s))) ++agent_steps_;
-  }
-  if (expert_) {
-    sim_->Move(actions_.data(), [this](int s) { return expert_->Frozen(s); });
-  } else {
-    sim_->Move(actions_.data());
-  }
-  sim_->Sense();
-  if (expert_) {
-    expert_->Map(*sim_);
-    expert_->Plan(*sim_);
-  }
-  sim_->Score();
+  // The caller acted: move, sense, (the expert's) map and plan, score.
+  agent_steps_ += StepBatch(*sim_, expert_.get(), actions_.data(), ActionSource::kCaller, nullptr);
 
   std::vector<int> free_slots;
   const auto now = Clock::now();
@@ -246,8 +241,7 @@ Status BatchEnv::ExpertAct(int32_t* actions) {
   if (!started_) return InvalidArgument("expert_actions() before reset()");
   auto limit = LimitThreads(threads_);
   std::vector<Action> out(static_cast<size_t>(num_envs()), Action::kStop);
-  expert_->Pump();
-  expert_->Act(*sim_, out.data());
+  ActStage(*sim_, *expert_, out.data(), nullptr);
   for (int s = 0; s < num_envs(); ++s) actions[s] = sim_->Running(s) ? static_cast<int32_t>(out[static_cast<size_t>(s)]) : 0;
   return Status::Ok();
 }

@@ -821,7 +821,7 @@ EvalVis::EvalVis(const std::string& out_dir, int64_t first_n, int num_slots)
   last_steps_.assign(static_cast<size_t>(num_slots), 0);
 }
 
-void EvalVis::OnReset(int slot, size_t episode_index, const BatchSimulator& sim, Policy* policy) {
+void EvalVis::OnEpisodeStart(int slot, size_t episode_index, const BatchSimulator& sim, Policy* policy) {
   if (!enabled()) return;
   if (attached_[slot]) Detach(slot, policy);
   if (static_cast<int64_t>(episode_index) >= first_n_) return;
@@ -837,7 +837,7 @@ void EvalVis::OnReset(int slot, size_t episode_index, const BatchSimulator& sim,
   recording_.push_back(slot);
 }
 
-void EvalVis::OnMove(const BatchSimulator& sim) {
+void EvalVis::OnStep(const BatchSimulator& sim) {
   const EpisodeBatch& b = sim.batch();
   for (int s : recording_) {
     if (b.steps[s] == last_steps_[s]) continue;  // frozen this step

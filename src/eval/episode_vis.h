@@ -24,6 +24,7 @@
 #include "src/core/status.h"
 #include "src/core/vec.h"
 #include "src/sim/plan_observer.h"
+#include "src/sim/step.h"
 
 namespace bn {
 
@@ -184,14 +185,15 @@ class EpisodeVisRecorder final : public PlanObserver {
 
 // The evaluator's side of --save-vis: recorders for the first `first_n` episodes (indices in file order),
 // attached to the slots that run them.
-class EvalVis {
+class EvalVis final : public EpisodeObserver {
  public:
   EvalVis(const std::string& out_dir, int64_t first_n, int num_slots);
   bool enabled() const { return first_n_ > 0; }
-  // After the simulator and the policy reset `slot` for episode `episode_index` (file order).
-  void OnReset(int slot, size_t episode_index, const BatchSimulator& sim, Policy* policy);
-  // After every Move: the recording slots append their position when it took a step.
-  void OnMove(const BatchSimulator& sim);
+  // After the simulator and the policy reset `slot` for episode `episode_index` (file order), before the
+  // episode's first frame is mapped and planned on (ResetStage).
+  void OnEpisodeStart(int slot, size_t episode_index, const BatchSimulator& sim, Policy* policy) override;
+  // After every step: the recording slots append their position when it took a step.
+  void OnStep(const BatchSimulator& sim);
   // Before the simulator releases a finished slot.
   void OnFinish(int slot, const BatchSimulator& sim, Policy* policy, const EpisodeRow& row);
   // At the end of the run (recorders of unfinished episodes write episode.png with finished = false).

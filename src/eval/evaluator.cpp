@@ -17,6 +17,7 @@
 #include "src/eval/episode_rows.h"
 #include "src/eval/episode_source.h"
 #include "src/eval/episode_vis.h"
+#include "src/sim/step.h"
 
 namespace bn {
 
@@ -25,12 +26,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 double SecondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-// Stage timers for --profile.
-struct StageTimes {
-  double reset = 0, act = 0, move = 0, sense = 0, map = 0, plan = 0, score = 0, io = 0;
-  double llm_wait = 0;  // steps in which every running slot was frozen on an LLM reply (no compute to do)
-};
 
 class Progress {
  public:
@@ -122,6 +117,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   std::vector<Clock::time_point> slot_start(static_cast<size_t>(slots));
   std::vector<Action> actions(static_cast<size_t>(slots), Action::kStop);
   StageTimes times;
+  double io_s = 0;  // appending rows
   EvalVis vis(options.out_dir, options.save_vis, slots);  // --save-vis; does nothing when off
   Progress progress(options.progress, options.progress_interval_s, static_cast<int64_t>(count));
   progress.SetResumed(resumed);
@@ -136,7 +132,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   auto append = [&](const EpisodeRow& row) -> Status {
     const auto t = Clock::now();
     Status s = log.Append(row);
-    times.io += SecondsSince(t);
+    io_s += SecondsSince(t);
     return s;
   };
 
@@ -184,6 +180,8 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     }
     if (!reset_slots.empty()) {
       const std::vector<Status> status = sim->Reset(reset_slots, reset_specs, reset_scenes);
+      std::vector<int> started_slots;
+      std::vector<size_t> started_episodes;
       for (size_t i = 0; i < reset_slots.size(); ++i) {
         const int s = reset_slots[i];
         if (!status[i].ok()) {
@@ -192,50 +190,18 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
           slot_episode[s] = -1;
           continue;
         }
-        policy->Reset(s, *sim);
-        if (vis.enabled()) vis.OnReset(s, static_cast<size_t>(slot_episode[s]), *sim, policy.get());
+        started_slots.push_back(s);
+        started_episodes.push_back(static_cast<size_t>(slot_episode[s]));
         slot_start[s] = Clock::now();
       }
+      times.reset += SecondsSince(reset_start);
+      ResetStage(*sim, policy.get(), started_slots, started_episodes, vis.enabled() ? &vis : nullptr, &times);
+    } else {
+      times.reset += SecondsSince(reset_start);
     }
-    times.reset += SecondsSince(reset_start);
 
-    // One step: act, move, sense, map, plan, score.
-    auto t = Clock::now();
-    policy->Pump();
-    bool any_running = false, any_stepping = false;
-    for (int s = 0; s < slots; ++s) {
-      if (!sim->Running(s)) continue;
-      any_running = true;
-      any_stepping = any_stepping || !policy->Frozen(s);
-    }
-    if (any_running && !any_stepping) {
-      // Nothing to compute until a reply arrives: sleep in the client instead of spinning.
-      policy->WaitForReplies(50);
-      policy->Pump();
-      times.llm_wait += SecondsSince(t);
-      t = Clock::now();
-    }
-    policy->Act(*sim, actions.data());
-    times.act += SecondsSince(t);
-    t = Clock::now();
-    for (int s = 0; s < slots; ++s) {
-      if (sim->Running(s) && !policy->Frozen(s)) ++agent_steps;
-    }
-    sim->Move(actions.data(), [&](int s) { return policy->Frozen(s); });
-    if (vis.enabled()) vis.OnMove(*sim);
-    times.move += SecondsSince(t);
-    t = Clock::now();
-    sim->Sense([&](int s) { return policy->WantsRgb(s); });
-    times.sense += SecondsSince(t);
-    t = Clock::now();
-    policy->Map(*sim);
-    times.map += SecondsSince(t);
-    t = Clock::now();
-    policy->Plan(*sim);
-    times.plan += SecondsSince(t);
-    t = Clock::now();
-    sim->Score();
-    times.score += SecondsSince(t);
+    agent_steps += StepBatch(*sim, policy.get(), actions.data(), ActionSource::kPolicy, &times);
+    if (vis.enabled()) vis.OnStep(*sim);
 
     for (int s : sim->finished()) {
       const RunEpisode& episode = episodes[static_cast<size_t>(slot_episode[s])];
@@ -301,7 +267,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     p["map_s"] = times.map;
     p["plan_s"] = times.plan;
     p["score_s"] = times.score;
-    p["io_s"] = times.io;
+    p["io_s"] = io_s;
     p["llm_wait_s"] = times.llm_wait;
     p["compute_s"] = wall_s - times.llm_wait;
     const std::string policy_profile = policy->ProfileJson();
@@ -313,7 +279,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
                   "profile (s): scene load %.2f | reset %.2f (incl. loads) | act %.2f | move %.2f | sense %.2f | "
                   "map %.2f | plan %.2f | score %.2f | io %.2f | LLM wait (all slots frozen) %.2f of %.2f wall\n",
                   pool.load_seconds(), times.reset, times.act, times.move, times.sense, times.map, times.plan,
-                  times.score, times.io, times.llm_wait, wall_s);
+                  times.score, io_s, times.llm_wait, wall_s);
     result.table += buf;
   }
   std::ofstream out(result.summary_path);

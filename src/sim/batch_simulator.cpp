@@ -74,6 +74,7 @@ Result<std::unique_ptr<BatchSimulator>> BatchSimulator::Create(const SimConfig& 
   sim->scenes_.assign(static_cast<size_t>(num_slots), nullptr);
   sim->render_mask_.assign(static_cast<size_t>(num_slots), 0);
   sim->just_finished_.assign(static_cast<size_t>(num_slots), 0);
+  sim->new_frames_.assign(static_cast<size_t>(num_slots), 0);
   return sim;
 }
 
@@ -191,6 +192,9 @@ void BatchSimulator::Move(const Action* actions, const std::function<bool(int)>&
 }
 
 void BatchSimulator::Sense(const std::function<bool(int)>& rgb_wanted) {
+  for (int s = 0; s < batch_.num_slots; ++s) {
+    new_frames_[s] = render_mask_[s] && batch_.steps[s] < config_.max_steps ? 1 : 0;
+  }
   if (!rgb_wanted || !config_.rgb) {
     RenderSlots(render_mask_);
     return;
@@ -248,12 +252,6 @@ void BatchSimulator::Score() {
   for (int s = 0; s < b.num_slots; ++s) {
     if (just_finished_[s]) finished_.push_back(s);
   }
-}
-
-void BatchSimulator::Step(const Action* actions) {
-  Move(actions);
-  Sense();
-  Score();
 }
 
 const float* BatchSimulator::depth(int slot) const { return renderer_->depth(slot); }

@@ -75,15 +75,14 @@ class BatchSimulator {
   // Frees a slot after its episode was read out.
   void Release(int slot);
 
-  // The stages of one step, in order. Each runs over every running slot (active and not done).
+  // The simulator's stages of a step (StepBatch in src/sim/step.h runs them in order with the policy's).
+  // Each runs over every running slot (active and not done).
   // actions[N]; ignored for slots not running and for slots `frozen(slot)` says wait (e.g. for an LLM).
   void Move(const Action* actions, const std::function<bool(int)>& frozen = nullptr);
   // Renders the slots that moved this step. With config.rgb, rgb_wanted(slot) == false skips the colour
   // shading of that slot's frame (its rgb() then holds an older frame); empty: every slot gets RGB.
   void Sense(const std::function<bool(int)>& rgb_wanted = {});
   void Score();                      // target visibility; metrics and done flags of finished slots
-  // Move, Sense and Score.
-  void Step(const Action* actions);
 
   const SimConfig& config() const { return config_; }
   const EpisodeBatch& batch() const { return batch_; }
@@ -91,6 +90,10 @@ class BatchSimulator {
   bool Running(int slot) const { return batch_.active[slot] && !batch_.done[slot]; }
   // Slots that finished during the last Score (their metrics are final).
   const std::vector<int>& finished() const { return finished_; }
+  // [N] 1 for the slots that got a frame in the last Sense on which their episode goes on (the action was not
+  // STOP and steps < max_steps): the frames the observe stage (map, plan) works on. The frame after an
+  // episode's last action is rendered (for the target-seen check) but not observed, as in the seed.
+  const std::vector<uint8_t>& new_frames() const { return new_frames_; }
   const BatchRenderer& renderer() const { return *renderer_; }
   const float* depth(int slot) const;       // [H][W] metres, 0 invalid
   const int32_t* semantic(int slot) const;  // [H][W] object id, -1 none
@@ -113,6 +116,7 @@ class BatchSimulator {
   std::vector<uint8_t> render_mask_;          // scratch: slots to render
   std::vector<uint8_t> rgb_mask_;             // scratch: rendered slots that also want RGB
   std::vector<uint8_t> just_finished_;        // scratch: slots the current Score finished
+  std::vector<uint8_t> new_frames_;
   std::vector<int> finished_;
 };
 

@@ -54,11 +54,6 @@ k::MapCameraPose AgentCameraPose(const FpeAgentSlot& agent, const BatchSimulator
   return k::MapPoseFromHabitat(cam.x, cam.y, cam.z, b.yaw_rad[s], m.origin_world.x, m.origin_world.y, m.origin_world.z);
 }
 
-bool SlotNeedsFrame(const BatchSimulator& sim, int s) {
-  const EpisodeBatch& b = sim.batch();
-  return sim.Running(s) && b.last_action[s] != static_cast<int32_t>(Action::kStop) && b.steps[s] < sim.config().max_steps;
-}
-
 void ResetFpeAgent(const FpeConfig& config, const BatchSimulator& sim, int slot, FpeAgentSlot* st) {
   const EpisodeBatch& b = sim.batch();
   const SceneResources& scene = *b.scene[slot];
@@ -83,7 +78,6 @@ void ResetFpeAgent(const FpeConfig& config, const BatchSimulator& sim, int slot,
   }
   ResetEpisodeMap(config.map, info, &st->map);
 
-  st->needs_initial_map = true;
   st->rotation_mode = true;
   st->rotation_count = 0;
   st->failed_mode = false;

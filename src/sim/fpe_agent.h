@@ -59,7 +59,6 @@ Status ValidateFpeConfig(const FpeConfig& config);
 // One slot's agent. Buffers survive the slot's episodes (assign keeps capacity).
 struct FpeAgentSlot {
   FpeEpisodeMap map;
-  bool needs_initial_map = false;  // the reset observation is mapped in the first Act
   // The seed's agent state (objnav_agent reset()).
   bool rotation_mode = true;
   int rotation_count = 0;
@@ -102,8 +101,6 @@ class PerThread {
 
 // The camera (RGB sensor) pose of slot s in the slot's mapper frame.
 kernels::MapCameraPose AgentCameraPose(const FpeAgentSlot& agent, const BatchSimulator& sim, int s);
-// A frame exists for this step and another action will follow it.
-bool SlotNeedsFrame(const BatchSimulator& sim, int s);
 
 // A new episode in slot s: the goal classes (the episode's category plus the scene category of every goal
 // instance, as the seed's goals set), a fresh map, the seed's reset() state, a follower for the GT controller.

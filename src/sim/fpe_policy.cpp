@@ -54,37 +54,27 @@ void FpePolicy::Act(const BatchSimulator& sim, Action* actions) {
     for (size_t i = begin; i < end; ++i) {
       const int s = static_cast<int>(i);
       if (!sim.Running(s)) continue;
-      FpeAgentScratch& ts = scratch_.Local();
-      FpeAgentSlot& st = *slots_[i];
-      if (st.needs_initial_map) {
-        // The reset observation: the seed's first act(obs) maps it before deciding.
-        st.needs_initial_map = false;
-        MapAgentFrame(config_, sim, s, &st, &ts);
-        if (st.rotation_count == config_.scan_turns) PlanOne(config_, sim, s, &st, &ts);
-      }
-      actions[i] = DecideFpeAgent(config_, sim, s, &st, &ts);
+      actions[i] = DecideFpeAgent(config_, sim, s, slots_[i].get(), &scratch_.Local());
     }
   }, 1);
 }
 
-void FpePolicy::Map(const BatchSimulator& sim) {
+void FpePolicy::Map(const BatchSimulator& sim, const std::vector<uint8_t>& frames) {
   scratch_.Ensure();
   ParallelFor(static_cast<size_t>(sim.num_slots()), [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) {
-      const int s = static_cast<int>(i);
-      if (!SlotNeedsFrame(sim, s)) continue;
-      MapAgentFrame(config_, sim, s, slots_[i].get(), &scratch_.Local());
+      if (!frames[i]) continue;
+      MapAgentFrame(config_, sim, static_cast<int>(i), slots_[i].get(), &scratch_.Local());
     }
   }, 1);
 }
 
-void FpePolicy::Plan(const BatchSimulator& sim) {
+void FpePolicy::Plan(const BatchSimulator& sim, const std::vector<uint8_t>& frames) {
   scratch_.Ensure();
   ParallelFor(static_cast<size_t>(sim.num_slots()), [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) {
-      const int s = static_cast<int>(i);
-      if (!SlotNeedsFrame(sim, s) || slots_[i]->rotation_count != config_.scan_turns) continue;
-      PlanOne(config_, sim, s, slots_[i].get(), &scratch_.Local());
+      if (!frames[i] || slots_[i]->rotation_count != config_.scan_turns) continue;
+      PlanOne(config_, sim, static_cast<int>(i), slots_[i].get(), &scratch_.Local());
     }
   }, 1);
   for (size_t i = 0; i < slots_.size(); ++i) {

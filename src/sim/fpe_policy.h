@@ -4,9 +4,9 @@
 // replan (13 turns), and a low-level controller that follows the plan's waypoints.
 //
 // Stages (the evaluator's order: act -> move -> sense -> map -> plan -> score):
-//   Reset  new episode in a slot: fresh map and state; its first observation is mapped in the next Act.
-//   Map    every running slot that received a new frame: MapFrame (trajectory, layers, seen objects).
-//   Plan   slots whose scan just completed (rotation_count == scan_turns): MakeFpePlan.
+//   Reset  new episode in a slot: fresh map and state; its first observation comes through Map and Plan.
+//   Map    every slot with a new frame: MapFrame (trajectory, layers, seen objects).
+//   Plan   those whose scan just completed (rotation_count == scan_turns): MakeFpePlan.
 //   Act    the rest of the seed's act(): TURN_RIGHT while scanning, else waypoint advance, controller call
 //          and the replan triggers.
 // So the seed's act(obs_t) = mapper.update(obs_t) + [make_plan] + decide is our Map + Plan of step t-1
@@ -32,8 +32,8 @@ class FpePolicy final : public Policy {
   bool privileged() const override { return config_.controller == FpeController::kGtFollower; }
   void Reset(int slot, const BatchSimulator& sim) override;
   void Act(const BatchSimulator& sim, Action* actions) override;
-  void Map(const BatchSimulator& sim) override;
-  void Plan(const BatchSimulator& sim) override;
+  void Map(const BatchSimulator& sim, const std::vector<uint8_t>& frames) override;
+  void Plan(const BatchSimulator& sim, const std::vector<uint8_t>& frames) override;
   PolicyEpisodeStats Stats(int slot) const override;
 
   // Per-kernel seconds and calls per stage, summed over threads: {"map": {...}, "plan": {...}, "act": {...},

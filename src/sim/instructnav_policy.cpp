@@ -506,12 +506,6 @@ void InstructNavPolicy::Act(const BatchSimulator& sim, Action* actions) {
       ThreadScratch& ts = scratch_.Local();
       Slot& st = *slots_[i];
       actions[i] = Action::kStop;  // ignored while frozen
-      if (st.agent.needs_initial_map) {
-        // The reset observation: the seed's first act(obs) maps it before deciding.
-        st.agent.needs_initial_map = false;
-        MapSlot(s, sim, ts);
-        if (st.agent.rotation_count == config_.fpe.scan_turns) StartPlan(s, sim, ts);
-      }
       if (st.phase == Phase::kReady) FinishPlan(s, ts);
       if (Frozen(s)) continue;
       actions[i] = DecideFpeAgent(config_.fpe, sim, s, &st.agent, &ts.agent);
@@ -519,26 +513,23 @@ void InstructNavPolicy::Act(const BatchSimulator& sim, Action* actions) {
   }, 1);
 }
 
-void InstructNavPolicy::Map(const BatchSimulator& sim) {
+void InstructNavPolicy::Map(const BatchSimulator& sim, const std::vector<uint8_t>& frames) {
   scratch_.Ensure();
   ParallelFor(static_cast<size_t>(sim.num_slots()), [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) {
-      const int s = static_cast<int>(i);
-      // A frozen slot did not move: its frame was mapped already.
-      if (!SlotNeedsFrame(sim, s) || slots_[i]->phase != Phase::kNone) continue;
-      MapSlot(s, sim, scratch_.Local());
+      // A frozen slot did not move: it has no new frame.
+      if (!frames[i]) continue;
+      MapSlot(static_cast<int>(i), sim, scratch_.Local());
     }
   }, 1);
 }
 
-void InstructNavPolicy::Plan(const BatchSimulator& sim) {
+void InstructNavPolicy::Plan(const BatchSimulator& sim, const std::vector<uint8_t>& frames) {
   scratch_.Ensure();
   ParallelFor(static_cast<size_t>(sim.num_slots()), [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) {
-      const int s = static_cast<int>(i);
-      Slot& st = *slots_[i];
-      if (!SlotNeedsFrame(sim, s) || st.phase != Phase::kNone || st.agent.rotation_count != config_.fpe.scan_turns) continue;
-      StartPlan(s, sim, scratch_.Local());
+      if (!frames[i] || slots_[i]->agent.rotation_count != config_.fpe.scan_turns) continue;
+      StartPlan(static_cast<int>(i), sim, scratch_.Local());
     }
   }, 1);
 }

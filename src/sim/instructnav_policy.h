@@ -84,8 +84,8 @@ class InstructNavPolicy final : public LlmClientPolicy {
   void Reset(int slot, const BatchSimulator& sim) override;
   void Pump() override;
   void Act(const BatchSimulator& sim, Action* actions) override;
-  void Map(const BatchSimulator& sim) override;
-  void Plan(const BatchSimulator& sim) override;
+  void Map(const BatchSimulator& sim, const std::vector<uint8_t>& frames) override;
+  void Plan(const BatchSimulator& sim, const std::vector<uint8_t>& frames) override;
   bool Frozen(int slot) const override;
   // Only the frames that become panorama tiles (odd scan views, intuition on) need colour.
   bool WantsRgb(int slot) const override;

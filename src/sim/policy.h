@@ -1,7 +1,8 @@
 #pragma once
 // A built-in policy drives every slot of a BatchSimulator. It keeps its own per-slot state (struct of
-// arrays) and runs in the stages of ARCHITECTURE §1: act before the simulator moves, map and plan after it
-// senses. Every stage is a parallel loop over slots inside the policy; nothing is shared between slots.
+// arrays) and runs in the stages of ARCHITECTURE §1 (the order is StepBatch's, src/sim/step.h): act before
+// the simulator moves, map and plan after it senses and on the first frame of a new episode. Every stage is a
+// parallel loop over slots inside the policy; nothing is shared between slots.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -33,7 +34,7 @@ class Policy {
   virtual std::string name() const = 0;
   // True when the policy uses ground truth beyond its observations (e.g. the navmesh follower).
   virtual bool privileged() const = 0;
-  // The simulator just reset `slot` successfully.
+  // The simulator just reset `slot` successfully. Its first frame comes next through Map and Plan.
   virtual void Reset(int slot, const BatchSimulator& sim) = 0;
   // Once per step on the calling thread, outside every parallel loop, before act: drives asynchronous work
   // such as the LLM client (submits queued prompts, collects replies, unfreezes slots).
@@ -43,9 +44,10 @@ class Policy {
   virtual void WaitForReplies(double max_ms) {}
   // act: actions[s] for every running slot s that is not frozen.
   virtual void Act(const BatchSimulator& sim, Action* actions) = 0;
-  // map and plan: after the simulator sensed; only running slots.
-  virtual void Map(const BatchSimulator& sim) {}
-  virtual void Plan(const BatchSimulator& sim) {}
+  // map and plan: the slots with frames[s] != 0 ([N]) have a new frame on which their episode goes on (after
+  // the sense stage: sim.new_frames(); at reset: the episode's first frame). Other slots are left alone.
+  virtual void Map(const BatchSimulator& sim, const std::vector<uint8_t>& frames) {}
+  virtual void Plan(const BatchSimulator& sim, const std::vector<uint8_t>& frames) {}
   // A frozen slot waits (e.g. for an LLM reply) and takes no step.
   virtual bool Frozen(int slot) const { return false; }
   // With sim.rgb on: whether slot's coming frame needs colour (asked before the sense stage); the others skip

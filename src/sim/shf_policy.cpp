@@ -362,11 +362,6 @@ void ShfPolicy::Act(const BatchSimulator& sim, Action* actions) {
       ThreadScratch& ts = scratch_.Local();
       Slot& st = *slots_[i];
       actions[i] = Action::kStop;  // ignored while frozen
-      if (st.agent.needs_initial_map) {
-        st.agent.needs_initial_map = false;
-        MapAgentFrame(config_.fpe, sim, s, &st.agent, &ts.agent);
-        if (st.agent.rotation_count == config_.fpe.scan_turns) StartPlan(s, sim, ts);
-      }
       if (st.wait == LlmWait::kReady) FinishPlan(s, ts);
       if (Frozen(s)) continue;
       actions[i] = DecideFpeAgent(config_.fpe, sim, s, &st.agent, &ts.agent);
@@ -374,26 +369,23 @@ void ShfPolicy::Act(const BatchSimulator& sim, Action* actions) {
   }, 1);
 }
 
-void ShfPolicy::Map(const BatchSimulator& sim) {
+void ShfPolicy::Map(const BatchSimulator& sim, const std::vector<uint8_t>& frames) {
   scratch_.Ensure();
   ParallelFor(static_cast<size_t>(sim.num_slots()), [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) {
-      const int s = static_cast<int>(i);
-      // A frozen slot did not move: its frame was mapped already.
-      if (!SlotNeedsFrame(sim, s) || slots_[i]->wait != LlmWait::kNone) continue;
-      MapAgentFrame(config_.fpe, sim, s, &slots_[i]->agent, &scratch_.Local().agent);
+      // A frozen slot did not move: it has no new frame.
+      if (!frames[i]) continue;
+      MapAgentFrame(config_.fpe, sim, static_cast<int>(i), &slots_[i]->agent, &scratch_.Local().agent);
     }
   }, 1);
 }
 
-void ShfPolicy::Plan(const BatchSimulator& sim) {
+void ShfPolicy::Plan(const BatchSimulator& sim, const std::vector<uint8_t>& frames) {
   scratch_.Ensure();
   ParallelFor(static_cast<size_t>(sim.num_slots()), [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) {
-      const int s = static_cast<int>(i);
-      Slot& st = *slots_[i];
-      if (!SlotNeedsFrame(sim, s) || st.wait != LlmWait::kNone || st.agent.rotation_count != config_.fpe.scan_turns) continue;
-      StartPlan(s, sim, scratch_.Local());
+      if (!frames[i] || slots_[i]->agent.rotation_count != config_.fpe.scan_turns) continue;
+      StartPlan(static_cast<int>(i), sim, scratch_.Local());
     }
   }, 1);
 }

@@ -52,8 +52,8 @@ class ShfPolicy final : public LlmClientPolicy {
   void Reset(int slot, const BatchSimulator& sim) override;
   void Pump() override;
   void Act(const BatchSimulator& sim, Action* actions) override;
-  void Map(const BatchSimulator& sim) override;
-  void Plan(const BatchSimulator& sim) override;
+  void Map(const BatchSimulator& sim, const std::vector<uint8_t>& frames) override;
+  void Plan(const BatchSimulator& sim, const std::vector<uint8_t>& frames) override;
   bool Frozen(int slot) const override;
   PolicyEpisodeStats Stats(int slot) const override;
   std::string ProfileJson() const override;

@@ -1,7 +1,8 @@
 #pragma once
 // Shared pieces of the FPE tests: a small generated house dataset (made once per test binary), config
-// loading, and a manual stepping harness that drives a BatchSimulator + FpePolicy exactly in the
-// evaluator's stage order (act, move, sense, map, plan, score) so a test can look at the policy between steps.
+// loading, and a manual stepping harness that drives a BatchSimulator + FpePolicy through the evaluator's
+// stages (ResetStage, StepBatch: act, move, sense, map, plan, score) so a test can look at the policy between
+// steps.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -21,6 +22,7 @@
 #include "tests/common/test_datasets.h"
 #include "src/sim/batch_simulator.h"
 #include "src/sim/fpe_policy.h"
+#include "src/sim/step.h"
 
 namespace bn::fpe_testing {
 
@@ -73,22 +75,19 @@ class Harness {
     BN_ASSIGN_OR_RETURN(const SceneResources* scene, pool_->Acquire(e.spec.scene_id, e.scene_path));
     const std::vector<Status> status = sim_->Reset({slot}, {&e.spec}, {scene});
     BN_RETURN_IF_ERROR(status[0]);
-    policy_->Reset(slot, *sim_);
+    ResetStage(*sim_, policy_.get(), {slot}, {index}, nullptr, nullptr);
     return Status::Ok();
   }
 
   // One lockstep step in the evaluator's order; returns the actions taken.
   const std::vector<Action>& Step() {
-    policy_->Act(*sim_, actions_.data());
+    std::vector<uint8_t> running(static_cast<size_t>(sim_->num_slots()));
+    for (int s = 0; s < sim_->num_slots(); ++s) running[static_cast<size_t>(s)] = sim_->Running(s) ? 1 : 0;
+    StepBatch(*sim_, policy_.get(), actions_.data(), ActionSource::kPolicy, nullptr);
     taken_ = actions_;
     for (int s = 0; s < sim_->num_slots(); ++s) {
-      if (!sim_->Running(s)) taken_[static_cast<size_t>(s)] = Action::kStop;
+      if (!running[static_cast<size_t>(s)]) taken_[static_cast<size_t>(s)] = Action::kStop;
     }
-    sim_->Move(actions_.data());
-    sim_->Sense();
-    policy_->Map(*sim_);
-    policy_->Plan(*sim_);
-    sim_->Score();
     return taken_;
   }
 

@@ -288,8 +288,8 @@ TEST(VisEvalPlumbing, AttachesTheFirstNRecordsStepsAndClosesUnfinishedEpisodes) 
   SpyPolicy policy(2);
   EvalVis vis(out, /*first_n=*/1, 2);
   ASSERT_TRUE(vis.enabled());
-  vis.OnReset(0, 0, **sim, &policy);
-  vis.OnReset(1, 1, **sim, &policy);
+  vis.OnEpisodeStart(0, 0, **sim, &policy);
+  vis.OnEpisodeStart(1, 1, **sim, &policy);
   ASSERT_NE(policy.observers[0], nullptr);
   EXPECT_EQ(policy.observers[1], nullptr);
   auto* recorder = dynamic_cast<EpisodeVisRecorder*>(policy.observers[0]);
@@ -300,8 +300,8 @@ TEST(VisEvalPlumbing, AttachesTheFirstNRecordsStepsAndClosesUnfinishedEpisodes) 
   for (int step = 0; step < 3; ++step) {
     policy.Act(**sim, actions.data());
     (*sim)->Move(actions.data());
-    vis.OnMove(**sim);
-    vis.OnMove(**sim);  // a second call without a step adds nothing
+    vis.OnStep(**sim);
+    vis.OnStep(**sim);  // a second call without a step adds nothing
     (*sim)->Sense();
     (*sim)->Score();
   }
