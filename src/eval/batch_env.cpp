@@ -1,6 +1,7 @@
 #include "src/eval/batch_env.h"
 
 #include <algorithm>
+#include <chrono>
 
 #include "src/core/parallel.h"
 #include "src/data/episode_io.h"
@@ -43,7 +44,6 @@ Result<std::unique_ptr<BatchEnv>> BatchEnv::Create(const BatchEnvOptions& option
   BN_ASSIGN_OR_RETURN(Dataset dataset, LoadDataset(eval.split_file));
   BN_ASSIGN_OR_RETURN(env->episodes_, BuildRunEpisodes(dataset, eval.scenes_dir, options.max_episodes));
   if (env->episodes_.empty()) return InvalidArgument(eval.split_file + ": no episodes to run");
-  env->split_file_ = eval.split_file;
 
   SimConfig sim = eval.sim;
   sim.rgb = sim.rgb || options.rgb;
@@ -52,10 +52,16 @@ Result<std::unique_ptr<BatchEnv>> BatchEnv::Create(const BatchEnvOptions& option
     BN_ASSIGN_OR_RETURN(env->expert_, MakePolicyFromConfig(config, sim, slots));
   }
   env->pool_ = std::make_unique<ScenePool>(eval.navmesh);
+  std::vector<size_t> order(env->episodes_.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  SlotSchedulerOptions schedule;
+  schedule.prefer_loaded_scenes = false;  // the documented file order
+  schedule.cycle = options.cycle;
+  schedule.list_name = eval.split_file;
+  env->scheduler_ = std::make_unique<SlotScheduler>(env->episodes_, std::move(order), env->pool_.get(), schedule, slots);
   env->config_ = std::make_unique<ConfigTree>(std::move(config));
 
   const size_t n = static_cast<size_t>(slots);
-  env->slot_start_.assign(n, Clock::now());
   env->actions_.assign(n, Action::kStop);
   env->reward_.assign(n, 0.f);
   env->terminated_.assign(n, 0);
@@ -65,18 +71,7 @@ Result<std::unique_ptr<BatchEnv>> BatchEnv::Create(const BatchEnvOptions& option
 
 const ConfigTree& BatchEnv::config() const { return *config_; }
 
-bool BatchEnv::HasNext() const { return options_.cycle || next_episode_ < episodes_.size(); }
-
-size_t BatchEnv::TakeNext() {
-  if (next_episode_ == episodes_.size()) next_episode_ = 0;  // only reached when cycling
-  return next_episode_++;
-}
-
-bool BatchEnv::exhausted() const {
-  if (!started_ || HasNext()) return false;
-  const EpisodeBatch& b = sim_->batch();
-  return std::none_of(b.active.begin(), b.active.end(), [](uint8_t a) { return a != 0; });
-}
+bool BatchEnv::exhausted() const { return started_ && !scheduler_->HasNext() && !scheduler_->AnyRunning(); }
 
 const std::string& BatchEnv::episode_id(int slot) const {
   const EpisodeSpec* e = sim_->batch().episode[slot];
@@ -93,81 +88,11 @@ const std::string& BatchEnv::object_category(int slot) const {
   return e ? e->object_category : kNone;
 }
 
-void BatchEnv::DropSceneUse(const std::string& scene_id) {
-  if (--scene_users_[scene_id] <= 0) release_candidates_.push_back(scene_id);
-}
-
-// A scene is released only after the refill, so that a slot moving on to the next episode of the same scene
-// does not unload and reload it.
-void BatchEnv::ReleaseUnusedScenes() {
-  for (const std::string& id : release_candidates_) {
-    auto it = scene_users_.find(id);
-    if (it != scene_users_.end() && it->second <= 0) {
-      scene_users_.erase(it);
-      pool_->Release(id);
-    }
-  }
-  release_candidates_.clear();
-}
-
-Status BatchEnv::Refill(std::vector<int> free_slots) {
-  while (!free_slots.empty() && HasNext()) {
-    std::vector<int> reset_slots;
-    std::vector<const EpisodeSpec*> specs;
-    std::vector<const SceneResources*> scenes;
-    std::vector<size_t> indices;
-    for (int slot : free_slots) {
-      while (HasNext()) {
-        // Every episode of a whole pass failed to start: cycling would spin forever.
-        if (failures_in_a_row_ >= episodes_.size()) {
-          return InvalidArgument("none of the " + std::to_string(episodes_.size()) + " episodes of " + split_file_ +
-                                 " could start" + (errors_.empty() ? "" : " (first error: " + *errors_.front().error + ")"));
-        }
-        const size_t index = TakeNext();
-        RunEpisode& episode = episodes_[index];
-        if (!episode.error.empty()) {
-          errors_.push_back(ErrorEpisodeRow(episode.spec, episode.error));
-          ++failures_in_a_row_;
-          continue;
-        }
-        auto scene = pool_->Acquire(episode.spec.scene_id, episode.scene_path);
-        if (!scene.ok()) {
-          errors_.push_back(ErrorEpisodeRow(episode.spec, "scene " + episode.scene_path + ": " + scene.status().message()));
-          ++failures_in_a_row_;
-          continue;
-        }
-        scene_users_[episode.spec.scene_id]++;
-        reset_slots.push_back(slot);
-        specs.push_back(&episode.spec);
-        scenes.push_back(*scene);
-        indices.push_back(index);
-        break;
-      }
-    }
-    free_slots.clear();
-    if (reset_slots.empty()) break;
-    const std::vector<Status> status = sim_->Reset(reset_slots, specs, scenes);
-    const auto now = Clock::now();
-    std::vector<int> started;
-    std::vector<size_t> started_episodes;
-    for (size_t i = 0; i < reset_slots.size(); ++i) {
-      const int slot = reset_slots[i];
-      if (!status[i].ok()) {
-        errors_.push_back(ErrorEpisodeRow(*specs[i], status[i].message()));
-        DropSceneUse(specs[i]->scene_id);
-        ++failures_in_a_row_;
-        free_slots.push_back(slot);  // try the next episode in this slot
-        continue;
-      }
-      failures_in_a_row_ = 0;
-      ++started_episodes_;
-      started.push_back(slot);
-      started_episodes.push_back(indices[i]);
-      slot_start_[static_cast<size_t>(slot)] = now;
-    }
-    ResetStage(*sim_, expert_.get(), started, started_episodes, nullptr, nullptr);
-  }
-  return Status::Ok();
+Status BatchEnv::Refill() {
+  std::vector<EpisodeStartError> errors;
+  Status status = scheduler_->Refill(*sim_, expert_.get(), nullptr, nullptr, &errors);
+  for (const EpisodeStartError& e : errors) errors_.push_back(ErrorEpisodeRow(episodes_[e.episode].spec, e.message));
+  return status;
 }
 
 Status BatchEnv::Reset() {
@@ -177,20 +102,9 @@ Status BatchEnv::Reset() {
   std::fill(reward_.begin(), reward_.end(), 0.f);
   std::fill(terminated_.begin(), terminated_.end(), 0);
   std::fill(truncated_.begin(), truncated_.end(), 0);
-  std::vector<int> all(static_cast<size_t>(num_envs()));
-  for (int s = 0; s < num_envs(); ++s) {
-    all[static_cast<size_t>(s)] = s;
-    if (sim_->batch().active[s]) {
-      DropSceneUse(sim_->batch().episode[s]->scene_id);
-      sim_->Release(s);
-    }
-  }
-  next_episode_ = 0;
-  failures_in_a_row_ = 0;
+  scheduler_->Restart(*sim_);
   started_ = true;
-  Status status = Refill(std::move(all));
-  ReleaseUnusedScenes();
-  return status;
+  return Refill();
 }
 
 Status BatchEnv::Step(const int32_t* actions) {
@@ -216,24 +130,17 @@ Status BatchEnv::StepUnchecked() {
   // The caller acted: move, sense, (the expert's) map and plan, score.
   agent_steps_ += StepBatch(*sim_, expert_.get(), actions_.data(), ActionSource::kCaller, nullptr);
 
-  std::vector<int> free_slots;
-  const auto now = Clock::now();
   for (int s : sim_->finished()) {
     const PolicyEpisodeStats stats = expert_ ? expert_->Stats(s) : PolicyEpisodeStats{};
-    const double wall_s = std::chrono::duration<double>(now - slot_start_[static_cast<size_t>(s)]).count();
-    FinishedEpisode f{s, FinishedEpisodeRow(*sim_, s, stats, wall_s)};
+    FinishedEpisode f{s, FinishedEpisodeRow(*sim_, s, stats, scheduler_->SecondsRunning(s))};
     reward_[static_cast<size_t>(s)] = static_cast<float>(f.row.success);
     const bool stopped = sim_->batch().stop_called[s] != 0;
     terminated_[static_cast<size_t>(s)] = stopped ? 1 : 0;
     truncated_[static_cast<size_t>(s)] = stopped ? 0 : 1;
-    DropSceneUse(f.row.scene_id);
     finished_.push_back(std::move(f));
-    sim_->Release(s);
-    free_slots.push_back(s);
+    scheduler_->Release(*sim_, s);
   }
-  Status status = Refill(std::move(free_slots));
-  ReleaseUnusedScenes();
-  return status;
+  return Refill();
 }
 
 Status BatchEnv::ExpertAct(int32_t* actions) {

@@ -11,9 +11,7 @@
 //
 // Every observation buffer (the simulator's depth/semantic/RGB images and episode columns) is allocated once
 // and stays at the same address for the env's lifetime; Step and Reset overwrite it in place.
-#include <chrono>
 #include <cstdint>
-#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -24,6 +22,7 @@
 #include "src/eval/results.h"
 #include "src/sim/batch_simulator.h"
 #include "src/sim/policy.h"
+#include "src/sim/slot_scheduler.h"
 
 namespace bn {
 
@@ -99,33 +98,24 @@ class BatchEnv {
   const std::string& object_category(int slot) const;
   size_t num_episodes() const { return episodes_.size(); }
   int64_t agent_steps() const { return agent_steps_; }   // since creation
-  int64_t episodes_started() const { return started_episodes_; }
+  int64_t episodes_started() const { return scheduler_->started(); }
   const ConfigTree& config() const;
 
  private:
   BatchEnv();
-  bool HasNext() const;
-  size_t TakeNext();
-  Status Refill(std::vector<int> free_slots);
-  void DropSceneUse(const std::string& scene_id);
-  void ReleaseUnusedScenes();
+  Status Refill();
   Status StepUnchecked();
 
   BatchEnvOptions options_;
   std::unique_ptr<ConfigTree> config_;
   int threads_ = 0;
-  std::string split_file_;
   std::vector<RunEpisode> episodes_;
   std::unique_ptr<ScenePool> pool_;
   std::unique_ptr<BatchSimulator> sim_;
   std::unique_ptr<Policy> expert_;
-  std::map<std::string, int> scene_users_;  // slots running an episode of each loaded scene
-  std::vector<std::string> release_candidates_;
-  size_t next_episode_ = 0;                 // index into episodes_ of the next episode to start
-  size_t failures_in_a_row_ = 0;            // episodes that could not start since the last one that did
+  std::unique_ptr<SlotScheduler> scheduler_;  // file order (no loaded-scene preference), cycling as options_.cycle
   bool started_ = false;
-  int64_t agent_steps_ = 0, started_episodes_ = 0;
-  std::vector<std::chrono::steady_clock::time_point> slot_start_;
+  int64_t agent_steps_ = 0;
   std::vector<Action> actions_;
   std::vector<float> reward_;
   std::vector<uint8_t> terminated_, truncated_;

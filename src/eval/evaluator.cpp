@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <map>
 
 #include "src/core/log.h"
 #include "src/core/parallel.h"
@@ -17,6 +16,7 @@
 #include "src/eval/episode_rows.h"
 #include "src/eval/episode_source.h"
 #include "src/eval/episode_vis.h"
+#include "src/sim/slot_scheduler.h"
 #include "src/sim/step.h"
 
 namespace bn {
@@ -109,26 +109,20 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   BN_ASSIGN_OR_RETURN(std::unique_ptr<BatchSimulator> sim, BatchSimulator::Create(options.sim, options.batch));
   BN_ASSIGN_OR_RETURN(std::unique_ptr<Policy> policy, options.make_policy(options.batch));
   ScenePool pool(options.navmesh);
-  std::map<std::string, int64_t> scene_uses;  // pending + running episodes per scene
-  for (size_t i : pending) scene_uses[episodes[i].spec.scene_id]++;
+  SlotSchedulerOptions schedule;
+  schedule.prefer_loaded_scenes = true;  // each scene loaded once, whatever the file order
+  schedule.list_name = options.split_file;
+  SlotScheduler scheduler(episodes, std::move(pending), &pool, schedule, options.batch);
 
-  const int slots = options.batch;
-  std::vector<int64_t> slot_episode(static_cast<size_t>(slots), -1);
-  std::vector<Clock::time_point> slot_start(static_cast<size_t>(slots));
-  std::vector<Action> actions(static_cast<size_t>(slots), Action::kStop);
+  std::vector<Action> actions(static_cast<size_t>(options.batch), Action::kStop);
   StageTimes times;
   double io_s = 0;  // appending rows
-  EvalVis vis(options.out_dir, options.save_vis, slots);  // --save-vis; does nothing when off
+  EvalVis vis(options.out_dir, options.save_vis, options.batch);  // --save-vis; does nothing when off
   Progress progress(options.progress, options.progress_interval_s, static_cast<int64_t>(count));
   progress.SetResumed(resumed);
   int64_t agent_steps = 0;
-  size_t next_pending = 0;  // pending[next_pending..] are not started; started ones are marked
-  std::vector<uint8_t> started(pending.size(), 0);
-  size_t remaining = pending.size();
+  std::vector<EpisodeStartError> errors;
 
-  auto finish_use = [&](const std::string& scene_id) {
-    if (--scene_uses[scene_id] == 0) pool.Release(scene_id);
-  };
   auto append = [&](const EpisodeRow& row) -> Status {
     const auto t = Clock::now();
     Status s = log.Append(row);
@@ -136,81 +130,21 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     return s;
   };
 
-  while (remaining > 0 || std::any_of(slot_episode.begin(), slot_episode.end(), [](int64_t e) { return e >= 0; })) {
+  while (scheduler.HasNext() || scheduler.AnyRunning()) {
     if (options.time_limit_s > 0 && SecondsSince(run_start) > options.time_limit_s) break;
-    // Refill free slots, preferring episodes whose scene is loaded (in file order), then the next in file order.
-    const auto reset_start = Clock::now();
-    std::vector<int> reset_slots;
-    std::vector<const EpisodeSpec*> reset_specs;
-    std::vector<const SceneResources*> reset_scenes;
-    for (int s = 0; s < slots && remaining > 0; ++s) {
-      if (slot_episode[s] >= 0) continue;
-      while (next_pending < pending.size() && started[next_pending]) ++next_pending;
-      size_t pick = pending.size();
-      for (size_t k = next_pending; k < pending.size(); ++k) {
-        if (!started[k] && pool.Loaded(episodes[pending[k]].spec.scene_id)) {
-          pick = k;
-          break;
-        }
-      }
-      if (pick == pending.size()) pick = next_pending;
-      if (pick >= pending.size()) break;
-      started[pick] = 1;
-      --remaining;
-      RunEpisode& episode = episodes[pending[pick]];
-      if (!episode.error.empty()) {
-        BN_RETURN_IF_ERROR(append(ErrorEpisodeRow(episode.spec, episode.error)));
-        finish_use(episode.spec.scene_id);
-        --s;  // the slot is still free
-        continue;
-      }
-      auto scene = pool.Acquire(episode.spec.scene_id, episode.scene_path);
-      if (!scene.ok()) {
-        episode.error = "scene " + episode.scene_path + ": " + scene.status().message();
-        LogWarning(episode.error);
-        BN_RETURN_IF_ERROR(append(ErrorEpisodeRow(episode.spec, episode.error)));
-        finish_use(episode.spec.scene_id);
-        --s;
-        continue;
-      }
-      slot_episode[s] = static_cast<int64_t>(pending[pick]);
-      reset_slots.push_back(s);
-      reset_specs.push_back(&episode.spec);
-      reset_scenes.push_back(*scene);
+    errors.clear();
+    BN_RETURN_IF_ERROR(scheduler.Refill(*sim, policy.get(), vis.enabled() ? &vis : nullptr, &times, &errors));
+    for (const EpisodeStartError& e : errors) {
+      if (e.scene_failed) LogWarning(e.message);
+      BN_RETURN_IF_ERROR(append(ErrorEpisodeRow(episodes[e.episode].spec, e.message)));
     }
-    if (!reset_slots.empty()) {
-      const std::vector<Status> status = sim->Reset(reset_slots, reset_specs, reset_scenes);
-      std::vector<int> started_slots;
-      std::vector<size_t> started_episodes;
-      for (size_t i = 0; i < reset_slots.size(); ++i) {
-        const int s = reset_slots[i];
-        if (!status[i].ok()) {
-          BN_RETURN_IF_ERROR(append(ErrorEpisodeRow(*reset_specs[i], status[i].message())));
-          finish_use(reset_specs[i]->scene_id);
-          slot_episode[s] = -1;
-          continue;
-        }
-        started_slots.push_back(s);
-        started_episodes.push_back(static_cast<size_t>(slot_episode[s]));
-        slot_start[s] = Clock::now();
-      }
-      times.reset += SecondsSince(reset_start);
-      ResetStage(*sim, policy.get(), started_slots, started_episodes, vis.enabled() ? &vis : nullptr, &times);
-    } else {
-      times.reset += SecondsSince(reset_start);
-    }
-
     agent_steps += StepBatch(*sim, policy.get(), actions.data(), ActionSource::kPolicy, &times);
     if (vis.enabled()) vis.OnStep(*sim);
-
     for (int s : sim->finished()) {
-      const RunEpisode& episode = episodes[static_cast<size_t>(slot_episode[s])];
-      const EpisodeRow row = FinishedEpisodeRow(*sim, s, policy->Stats(s), SecondsSince(slot_start[s]));
+      const EpisodeRow row = FinishedEpisodeRow(*sim, s, policy->Stats(s), scheduler.SecondsRunning(s));
       BN_RETURN_IF_ERROR(append(row));
       if (vis.enabled()) vis.OnFinish(s, *sim, policy.get(), row);
-      sim->Release(s);
-      slot_episode[s] = -1;
-      finish_use(episode.spec.scene_id);
+      scheduler.Release(*sim, s);
     }
     progress.Update(log.rows(), agent_steps, SecondsSince(run_start));
   }
