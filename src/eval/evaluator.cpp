@@ -9,7 +9,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <map>
 
 #include "src/core/log.h"
 #include "src/core/parallel.h"
@@ -18,6 +17,8 @@
 #include "src/eval/episode_rows.h"
 #include "src/eval/episode_source.h"
 #include "src/eval/episode_vis.h"
+#include "src/sim/slot_scheduler.h"
+#include "src/sim/step.h"
 
 namespace bn {
 
@@ -26,12 +27,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 double SecondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-// Stage timers for --profile.
-struct StageTimes {
-  double reset = 0, act = 0, move = 0, sense = 0, map = 0, plan = 0, score = 0, io = 0;
-  double llm_wait = 0;  // steps in which every running slot was frozen on an LLM reply (no compute to do)
-};
 
 class Progress {
  public:
@@ -109,137 +104,42 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   BN_ASSIGN_OR_RETURN(std::unique_ptr<BatchSimulator> sim, BatchSimulator::Create(options.sim, options.batch));
   BN_ASSIGN_OR_RETURN(std::unique_ptr<Policy> policy, options.make_policy(options.batch));
   ScenePool pool(options.navmesh);
-  std::map<std::string, int64_t> scene_uses;  // pending + running episodes per scene
-  for (size_t i : pending) scene_uses[episodes[i].spec.scene_id]++;
+  SlotSchedulerOptions schedule;
+  schedule.prefer_loaded_scenes = true;  // each scene loaded once, whatever the file order
+  schedule.list_name = options.split_file;
+  SlotScheduler scheduler(episodes, std::move(pending), &pool, schedule, options.batch);
 
-  const int slots = options.batch;
-  std::vector<int64_t> slot_episode(static_cast<size_t>(slots), -1);
-  std::vector<Clock::time_point> slot_start(static_cast<size_t>(slots));
-  std::vector<Action> actions(static_cast<size_t>(slots), Action::kStop);
+  std::vector<Action> actions(static_cast<size_t>(options.batch), Action::kStop);
   StageTimes times;
-  EvalVis vis(options.out_dir, options.save_vis, slots);  // --save-vis; does nothing when off
+  double io_s = 0;  // appending rows
+  EvalVis vis(options.out_dir, options.save_vis, options.batch);  // --save-vis; does nothing when off
   Progress progress(options.progress, options.progress_interval_s, static_cast<int64_t>(count));
   progress.SetResumed(resumed);
   int64_t agent_steps = 0;
-  size_t next_pending = 0;  // pending[next_pending..] are not started; started ones are marked
-  std::vector<uint8_t> started(pending.size(), 0);
-  size_t remaining = pending.size();
+  std::vector<EpisodeStartError> errors;
 
-  auto finish_use = [&](const std::string& scene_id) {
-    if (--scene_uses[scene_id] == 0) pool.Release(scene_id);
-  };
   auto append = [&](const EpisodeRow& row) -> Status {
     const auto t = Clock::now();
     Status s = log.Append(row);
-    times.io += SecondsSince(t);
+    io_s += SecondsSince(t);
     return s;
   };
 
-  while (remaining > 0 || std::any_of(slot_episode.begin(), slot_episode.end(), [](int64_t e) { return e >= 0; })) {
+  while (scheduler.HasNext() || scheduler.AnyRunning()) {
     if (options.time_limit_s > 0 && SecondsSince(run_start) > options.time_limit_s) break;
-    // Refill free slots, preferring episodes whose scene is loaded (in file order), then the next in file order.
-    const auto reset_start = Clock::now();
-    std::vector<int> reset_slots;
-    std::vector<const EpisodeSpec*> reset_specs;
-    std::vector<const SceneResources*> reset_scenes;
-    for (int s = 0; s < slots && remaining > 0; ++s) {
-      if (slot_episode[s] >= 0) continue;
-      while (next_pending < pending.size() && started[next_pending]) ++next_pending;
-      size_t pick = pending.size();
-      for (size_t k = next_pending; k < pending.size(); ++k) {
-        if (!started[k] && pool.Loaded(episodes[pending[k]].spec.scene_id)) {
-          pick = k;
-          break;
-        }
-      }
-      if (pick == pending.size()) pick = next_pending;
-      if (pick >= pending.size()) break;
-      started[pick] = 1;
-      --remaining;
-      RunEpisode& episode = episodes[pending[pick]];
-      if (!episode.error.empty()) {
-        BN_RETURN_IF_ERROR(append(ErrorEpisodeRow(episode.spec, episode.error)));
-        finish_use(episode.spec.scene_id);
-        --s;  // the slot is still free
-        continue;
-      }
-      auto scene = pool.Acquire(episode.spec.scene_id, episode.scene_path);
-      if (!scene.ok()) {
-        episode.error = "scene " + episode.scene_path + ": " + scene.status().message();
-        LogWarning(episode.error);
-        BN_RETURN_IF_ERROR(append(ErrorEpisodeRow(episode.spec, episode.error)));
-        finish_use(episode.spec.scene_id);
-        --s;
-        continue;
-      }
-      slot_episode[s] = static_cast<int64_t>(pending[pick]);
-      reset_slots.push_back(s);
-      reset_specs.push_back(&episode.spec);
-      reset_scenes.push_back(*scene);
+    errors.clear();
+    BN_RETURN_IF_ERROR(scheduler.Refill(*sim, policy.get(), vis.enabled() ? &vis : nullptr, &times, &errors));
+    for (const EpisodeStartError& e : errors) {
+      if (e.scene_failed) LogWarning(e.message);
+      BN_RETURN_IF_ERROR(append(ErrorEpisodeRow(episodes[e.episode].spec, e.message)));
     }
-    if (!reset_slots.empty()) {
-      const std::vector<Status> status = sim->Reset(reset_slots, reset_specs, reset_scenes);
-      for (size_t i = 0; i < reset_slots.size(); ++i) {
-        const int s = reset_slots[i];
-        if (!status[i].ok()) {
-          BN_RETURN_IF_ERROR(append(ErrorEpisodeRow(*reset_specs[i], status[i].message())));
-          finish_use(reset_specs[i]->scene_id);
-          slot_episode[s] = -1;
-          continue;
-        }
-        policy->Reset(s, *sim);
-        if (vis.enabled()) vis.OnReset(s, static_cast<size_t>(slot_episode[s]), *sim, policy.get());
-        slot_start[s] = Clock::now();
-      }
-    }
-    times.reset += SecondsSince(reset_start);
-
-    // One step: act, move, sense, map, plan, score.
-    auto t = Clock::now();
-    policy->Pump();
-    bool any_running = false, any_stepping = false;
-    for (int s = 0; s < slots; ++s) {
-      if (!sim->Running(s)) continue;
-      any_running = true;
-      any_stepping = any_stepping || !policy->Frozen(s);
-    }
-    if (any_running && !any_stepping) {
-      // Nothing to compute until a reply arrives: sleep in the client instead of spinning.
-      policy->WaitForReplies(50);
-      policy->Pump();
-      times.llm_wait += SecondsSince(t);
-      t = Clock::now();
-    }
-    policy->Act(*sim, actions.data());
-    times.act += SecondsSince(t);
-    t = Clock::now();
-    for (int s = 0; s < slots; ++s) {
-      if (sim->Running(s) && !policy->Frozen(s)) ++agent_steps;
-    }
-    sim->Move(actions.data(), [&](int s) { return policy->Frozen(s); });
-    if (vis.enabled()) vis.OnMove(*sim);
-    times.move += SecondsSince(t);
-    t = Clock::now();
-    sim->Sense([&](int s) { return policy->WantsRgb(s); });
-    times.sense += SecondsSince(t);
-    t = Clock::now();
-    policy->Map(*sim);
-    times.map += SecondsSince(t);
-    t = Clock::now();
-    policy->Plan(*sim);
-    times.plan += SecondsSince(t);
-    t = Clock::now();
-    sim->Score();
-    times.score += SecondsSince(t);
-
+    agent_steps += StepBatch(*sim, policy.get(), actions.data(), ActionSource::kPolicy, &times);
+    if (vis.enabled()) vis.OnStep(*sim);
     for (int s : sim->finished()) {
-      const RunEpisode& episode = episodes[static_cast<size_t>(slot_episode[s])];
-      const EpisodeRow row = FinishedEpisodeRow(*sim, s, policy->Stats(s), SecondsSince(slot_start[s]));
+      const EpisodeRow row = FinishedEpisodeRow(*sim, s, policy->Stats(s), scheduler.SecondsRunning(s));
       BN_RETURN_IF_ERROR(append(row));
       if (vis.enabled()) vis.OnFinish(s, *sim, policy.get(), row);
-      sim->Release(s);
-      slot_episode[s] = -1;
-      finish_use(episode.spec.scene_id);
+      scheduler.Release(*sim, s);
     }
     progress.Update(log.rows(), agent_steps, SecondsSince(run_start));
   }
@@ -287,7 +187,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     p["map_s"] = times.map;
     p["plan_s"] = times.plan;
     p["score_s"] = times.score;
-    p["io_s"] = times.io;
+    p["io_s"] = io_s;
     p["llm_wait_s"] = times.llm_wait;
     p["compute_s"] = wall_s - times.llm_wait;
     const std::string policy_profile = policy->ProfileJson();
@@ -299,7 +199,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
                   "profile (s): scene load %.2f | reset %.2f (incl. loads) | act %.2f | move %.2f | sense %.2f | "
                   "map %.2f | plan %.2f | score %.2f | io %.2f | LLM wait (all slots frozen) %.2f of %.2f wall\n",
                   pool.load_seconds(), times.reset, times.act, times.move, times.sense, times.map, times.plan,
-                  times.score, times.io, times.llm_wait, wall_s);
+                  times.score, io_s, times.llm_wait, wall_s);
     result.table += buf;
   }
   std::ofstream out(result.summary_path);
