@@ -48,8 +48,10 @@ if(NOT BATCHNAV_GIT_REV)
   set(BATCHNAV_GIT_REV "unknown")
 endif()
 
-# The shared test assets live beside the checkout (../shared), in CI as on a developer machine.
-get_filename_component(BATCHNAV_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
+# The shared test assets live beside the checkout (../shared), in CI as on a developer machine; a checkout
+# elsewhere (a git worktree) points at them with -DBATCHNAV_SHARED_DIR=...
+get_filename_component(batchnav_default_shared_dir ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
+set(BATCHNAV_SHARED_DIR "${batchnav_default_shared_dir}" CACHE PATH "folder holding the shared test data (data/third_party)")
 
 include(BatchnavHelpers)
 
