@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "src/core/json_depth.h"
 #include "src/data/gzip.h"
 #include "src/data/json_writer.h"
 
@@ -436,6 +437,8 @@ Status CheckLayout(const Dataset& ds) {
 
 Status ParseDatasetFile(const std::string& json_text, const std::string& path, const std::string& content_name,
                         Dataset* ds) {
+  // Unknown fields are kept by walking them recursively (ToRaw): bound the nesting before parsing.
+  BN_RETURN_IF_ERROR(CheckJsonNesting(json_text, path));
   Json root;
   try {
     root = Json::parse(json_text);

@@ -1,7 +1,10 @@
 #include "src/llm/chat.h"
 
 #include <algorithm>
+#include <cmath>
 #include <nlohmann/json.hpp>
+
+#include "src/core/json_depth.h"
 
 namespace bn::llm {
 
@@ -139,10 +142,15 @@ json MessagesJson(const std::vector<ChatMessage>& messages) {
   return out;
 }
 
+// A token count: a non-negative integer; anything else (a float, a negative or absurd value) is clamped.
 int64_t IntField(const json& j, const char* key) {
+  constexpr int64_t kMax = int64_t{1} << 53;
   auto it = j.find(key);
   if (it == j.end() || !it->is_number()) return 0;
-  return it->get<int64_t>();
+  if (it->is_number_unsigned()) return static_cast<int64_t>(std::min<uint64_t>(it->get<uint64_t>(), kMax));
+  if (it->is_number_integer()) return std::clamp<int64_t>(it->get<int64_t>(), 0, kMax);
+  const double d = it->get<double>();
+  return std::isfinite(d) && d > 0 ? static_cast<int64_t>(std::min(d, static_cast<double>(kMax))) : 0;
 }
 
 }  // namespace
@@ -161,6 +169,7 @@ std::string CanonicalMessagesJson(const std::vector<ChatMessage>& messages) {
 }
 
 Result<ParsedCompletion> ParseChatCompletionBody(std::string_view body) {
+  BN_RETURN_IF_ERROR(CheckJsonNesting(body, "response body"));
   json j = json::parse(body.begin(), body.end(), nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded()) return ParseError("response body is not JSON");
   if (!j.is_object()) return ParseError("response body is not a JSON object");
@@ -208,6 +217,7 @@ Result<ParsedCompletion> ParseChatCompletionBody(std::string_view body) {
 
 ParsedError ParseErrorBody(std::string_view body) {
   ParsedError out;
+  if (!CheckJsonNesting(body, "error body").ok()) return out;
   json j = json::parse(body.begin(), body.end(), nullptr, false);
   if (j.is_discarded() || !j.is_object()) return out;
   auto e = j.find("error");

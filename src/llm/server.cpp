@@ -14,6 +14,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "src/core/json_depth.h"
 #include "src/core/log.h"
 #include "src/core/rng.h"
 #include "src/llm/chat.h"
@@ -71,6 +72,24 @@ size_t TokenPrefixLength(std::string_view text, int64_t max_tokens) {
   return text.size();
 }
 
+// Replies may quote request text cut at a byte position (max_tokens): invalid UTF-8 is replaced, not thrown on.
+std::string Dump(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
+
+bool SameHeaderName(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i]))) return false;
+  }
+  return true;
+}
+
+// A test header's number of milliseconds, clamped to [0, max_ms]; 0 when it is not a finite number.
+double HeaderMs(const std::string& value, double max_ms) {
+  const double v = std::atof(value.c_str());
+  if (!std::isfinite(v) || v <= 0) return 0;
+  return std::min(v, max_ms);
+}
+
 json ErrorJson(const std::string& message, const std::string& type, const std::string& code) {
   json e = {{"message", message}, {"type", type}, {"param", nullptr}};
   e["code"] = code.empty() ? json(nullptr) : json(code);
@@ -126,13 +145,10 @@ Result<std::vector<ChatMessage>> ReadMessages(const json& body) {
 
 }  // namespace
 
-struct LlmServer::Impl {
+struct ChatCompletionsHandler::Impl {
   LlmServerOptions options;
   std::unique_ptr<CooccurrenceBackend> backend;
   std::string api_key;
-  httplib::Server http;
-  std::thread listener;
-  int port = 0;
 
   std::atomic<int64_t> arrivals{0};
   std::atomic<int64_t> answered{0};
@@ -140,11 +156,9 @@ struct LlmServer::Impl {
   std::atomic<int64_t> faults{0};
   std::atomic<int64_t> auth_failures{0};
 
-  std::mutex mu;
+  mutable std::mutex mu;
   std::condition_variable cv;
   bool stop_requested = false;
-  std::mutex stop_mu;  // serialises Stop(); never held by handlers
-  bool stopped = false;
   std::unordered_map<uint64_t, int> attempts;       // per (body, fault header): attempts seen
   std::unordered_set<uint64_t> seen_prefixes;       // emulated prompt cache
 
@@ -162,8 +176,8 @@ struct LlmServer::Impl {
     cv.notify_all();
   }
 
-  std::string ChooseFault(const httplib::Request& req, int64_t arrival) {
-    const std::string header = req.get_header_value("X-Batchnav-Fault");
+  std::string ChooseFault(const ChatHttpRequest& req, int64_t arrival) {
+    const std::string header = req.Header("X-Batchnav-Fault");
     if (!header.empty()) {
       std::string spec = header;
       bool repeat = false;
@@ -200,91 +214,81 @@ struct LlmServer::Impl {
     return {};
   }
 
-  void RetryHeaders(const httplib::Request& req, httplib::Response& res) {
+  void RetryHeaders(const ChatHttpRequest& req, ChatHttpResponse& res) {
     double after_s = options.retry_after_s;
     double after_ms = options.retry_after_ms;
-    if (req.has_header("X-Batchnav-Retry-After")) after_s = std::atof(req.get_header_value("X-Batchnav-Retry-After").c_str());
-    if (req.has_header("X-Batchnav-Retry-After-Ms")) after_ms = std::atof(req.get_header_value("X-Batchnav-Retry-After-Ms").c_str());
-    if (after_s > 0) res.set_header("retry-after", FormatSeconds(after_s));
-    if (after_ms >= 0) res.set_header("retry-after-ms", FormatSeconds(after_ms));
+    if (req.HasHeader("X-Batchnav-Retry-After")) after_s = std::atof(req.Header("X-Batchnav-Retry-After").c_str());
+    if (req.HasHeader("X-Batchnav-Retry-After-Ms")) after_ms = std::atof(req.Header("X-Batchnav-Retry-After-Ms").c_str());
+    if (after_s > 0) res.headers.emplace_back("retry-after", FormatSeconds(after_s));
+    if (after_ms >= 0) res.headers.emplace_back("retry-after-ms", FormatSeconds(after_ms));
   }
 
   // Writes the injected fault's response.
-  void ApplyFault(const std::string& fault, const httplib::Request& req, httplib::Response& res) {
+  void ApplyFault(const std::string& fault, const ChatHttpRequest& req, ChatHttpResponse& res) {
     ++faults;
     if (fault == "429") {
       RetryHeaders(req, res);
-      res.set_header("x-ratelimit-limit-requests", "60");
-      res.set_header("x-ratelimit-remaining-requests", "0");
-      res.set_header("x-ratelimit-reset-requests", "1s");
+      res.headers.emplace_back("x-ratelimit-limit-requests", "60");
+      res.headers.emplace_back("x-ratelimit-remaining-requests", "0");
+      res.headers.emplace_back("x-ratelimit-reset-requests", "1s");
       res.status = 429;
-      res.set_content(ErrorJson("Rate limit reached for " + options.model_name +
+      res.body = Dump(ErrorJson("Rate limit reached for " + options.model_name +
                                     " in organization org-batchnav on requests per min (RPM): Limit 60, Used 60, "
                                     "Requested 1. Please try again in 1s.",
-                                    "requests", "rate_limit_exceeded").dump(),
-                      kJsonType);
+                                    "requests", "rate_limit_exceeded"));
     } else if (fault == "quota") {
       res.status = 429;
-      res.set_content(ErrorJson("You exceeded your current quota, please check your plan and billing details.",
-                                "insufficient_quota", "insufficient_quota").dump(),
-                      kJsonType);
+      res.body = Dump(ErrorJson("You exceeded your current quota, please check your plan and billing details.",
+                                "insufficient_quota", "insufficient_quota"));
     } else if (fault == "500") {
       res.status = 500;
-      res.set_content(ErrorJson("The server had an error while processing your request. Sorry about that!",
-                                "server_error", "").dump(),
-                      kJsonType);
+      res.body = Dump(ErrorJson("The server had an error while processing your request. Sorry about that!",
+                                "server_error", ""));
     } else if (fault == "noretry") {
       res.status = 500;
-      res.set_header("x-should-retry", "false");
-      res.set_content(ErrorJson("The server had an error and asks not to be retried.", "server_error", "").dump(),
-                      kJsonType);
+      res.headers.emplace_back("x-should-retry", "false");
+      res.body = Dump(ErrorJson("The server had an error and asks not to be retried.", "server_error", ""));
     } else if (fault == "503") {
       RetryHeaders(req, res);
       res.status = 503;
-      res.set_content(ErrorJson("The engine is currently overloaded, please try again later.", "server_error", "").dump(),
-                      kJsonType);
+      res.body = Dump(ErrorJson("The engine is currently overloaded, please try again later.", "server_error", ""));
     } else if (fault == "400") {
       res.status = 400;
-      res.set_content(ErrorJson("Invalid request (injected by X-Batchnav-Fault).", "invalid_request_error", "").dump(),
-                      kJsonType);
+      res.body = Dump(ErrorJson("Invalid request (injected by X-Batchnav-Fault).", "invalid_request_error", ""));
     } else if (fault == "malformed") {
       res.status = 200;
-      res.set_content("{\"id\":\"chatcmpl-broken\",\"object\":\"chat.completion\",\"choices\":[{\"index\":0,"
-                      "\"message\":{\"role\":\"assistant\",\"content\":\"Reasoning: the answer is",
-                      kJsonType);
+      res.body = Dump("{\"id\":\"chatcmpl-broken\",\"object\":\"chat.completion\",\"choices\":[{\"index\":0,"
+                      "\"message\":{\"role\":\"assistant\",\"content\":\"Reasoning: the answer is");
     } else if (fault == "hang") {
       SleepMs(options.hang_max_ms);
       res.status = 504;
-      res.set_content(ErrorJson("Gateway timeout (injected hang).", "server_error", "").dump(), kJsonType);
+      res.body = Dump(ErrorJson("Gateway timeout (injected hang).", "server_error", ""));
     } else {
       res.status = 400;
-      res.set_content(ErrorJson("unknown X-Batchnav-Fault kind '" + fault + "'", "invalid_request_error", "").dump(),
-                      kJsonType);
+      res.body = Dump(ErrorJson("unknown X-Batchnav-Fault kind '" + fault + "'", "invalid_request_error", ""));
     }
   }
 
-  bool CheckAuth(const httplib::Request& req, httplib::Response& res) {
+  bool CheckAuth(const ChatHttpRequest& req, ChatHttpResponse& res) {
     if (api_key.empty()) return true;
     std::string given;
-    const std::string auth = req.get_header_value("Authorization");
+    const std::string auth = req.Header("Authorization");
     if (auth.rfind("Bearer ", 0) == 0) given = auth.substr(7);
-    else given = req.get_header_value("api-key");
+    else given = req.Header("api-key");
     if (given == api_key) return true;
     ++auth_failures;
     res.status = 401;
     // Like OpenAI, the message quotes the key it received: clients must keep it out of their logs.
-    res.set_content(ErrorJson("Incorrect API key provided: " + given + ". You can find your API key in your settings.",
-                              "invalid_request_error", "invalid_api_key").dump(),
-                    kJsonType);
+    res.body = Dump(ErrorJson("Incorrect API key provided: " + given + ". You can find your API key in your settings.",
+                              "invalid_request_error", "invalid_api_key"));
     return false;
   }
 
-  void HandleChat(const httplib::Request& req, httplib::Response& res) {
+  void Handle(const ChatHttpRequest& req, ChatHttpResponse& res) {
     const int64_t arrival = arrivals.fetch_add(1);
     if (options.max_requests > 0 && arrival >= options.max_requests) {
       res.status = 503;
-      res.set_content(ErrorJson("server is shutting down (--max-requests reached)", "server_error", "").dump(),
-                      kJsonType);
+      res.body = Dump(ErrorJson("server is shutting down (--max-requests reached)", "server_error", ""));
       return;
     }
     struct CountOnExit {
@@ -301,10 +305,10 @@ struct LlmServer::Impl {
       CounterRng rng(options.seed, HashString("batchnav-latency"), static_cast<uint64_t>(arrival));
       latency += rng.Uniform(0, options.latency_jitter_ms);
     }
-    if (req.has_header("X-Batchnav-Latency-Ms")) latency += std::atof(req.get_header_value("X-Batchnav-Latency-Ms").c_str());
+    if (req.HasHeader("X-Batchnav-Latency-Ms")) latency += HeaderMs(req.Header("X-Batchnav-Latency-Ms"), options.hang_max_ms);
     if (latency > 0 && !SleepMs(latency)) {
       res.status = 503;
-      res.set_content(ErrorJson("server is stopping", "server_error", "").dump(), kJsonType);
+      res.body = Dump(ErrorJson("server is stopping", "server_error", ""));
       return;
     }
     const std::string fault = ChooseFault(req, arrival);
@@ -313,11 +317,13 @@ struct LlmServer::Impl {
       return;
     }
 
-    json body = json::parse(req.body, nullptr, false);
     auto bad = [&](const std::string& message) {
       res.status = 400;
-      res.set_content(ErrorJson(message, "invalid_request_error", "").dump(), kJsonType);
+      res.body = Dump(ErrorJson(message, "invalid_request_error", ""));
     };
+    // The messages are dumped recursively below (the sample stream's key): bound their nesting first.
+    if (Status depth = CheckJsonNesting(req.body, "request body"); !depth.ok()) return bad(depth.message());
+    json body = json::parse(req.body, nullptr, false);
     if (body.is_discarded() || !body.is_object()) return bad("request body is not a JSON object");
     Result<std::vector<ChatMessage>> messages = ReadMessages(body);
     if (!messages.ok()) return bad(messages.status().message());
@@ -330,7 +336,7 @@ struct LlmServer::Impl {
     }
     if (n > 1 && options.n_mode == ServerNMode::kReject) {
       res.status = 500;
-      res.set_content(ErrorJson("Only one completion choice is allowed", "server_error", "").dump(), kJsonType);
+      res.body = Dump(ErrorJson("Only one completion choice is allowed", "server_error", ""));
       return;
     }
     if (options.n_mode == ServerNMode::kIgnore) n = 1;
@@ -353,11 +359,12 @@ struct LlmServer::Impl {
       seed = body["seed"].is_number_unsigned() ? body["seed"].get<uint64_t>()
                                                : static_cast<uint64_t>(body["seed"].get<int64_t>());
     }
+    if (body.contains("model") && !body["model"].is_string()) return bad("'model' must be a string");
     const std::string model = body.value("model", options.model_name);
 
     // The sample stream depends on the content only (not on n or the seed), so the n-th choice of
     // an n-request equals a single request sent with seed + n.
-    const std::string content_key = model + "\n" + body["messages"].dump() + "\n" + FormatSeconds(temperature) +
+    const std::string content_key = model + "\n" + Dump(body["messages"]) + "\n" + FormatSeconds(temperature) +
                                     "\n" + std::to_string(max_tokens);
     const uint64_t stream = HashString(content_key);
     json choices = json::array();
@@ -389,7 +396,7 @@ struct LlmServer::Impl {
     for (size_t m = 0; m < messages->size(); ++m) {
       const ChatMessage& msg = (*messages)[m];
       prompt_tokens += 4 + LocalTokenCount(msg.JoinedText()) + 85 * msg.ImageCount();
-      running = HashString(body["messages"][m].dump()) ^ (running * 0x100000001b3ull);
+      running = HashString(Dump(body["messages"][m])) ^ (running * 0x100000001b3ull);
       prefix_tokens.push_back(prompt_tokens);
       prefix_hashes.push_back(running);
     }
@@ -414,7 +421,7 @@ struct LlmServer::Impl {
                 {"model", model},
                 {"system_fingerprint", "batchnav-" + options.backend + "-" + std::to_string(options.seed)},
                 {"choices", std::move(choices)}};
-    const bool usage = options.report_usage && req.get_header_value("X-Batchnav-Usage") != "none";
+    const bool usage = options.report_usage && req.Header("X-Batchnav-Usage") != "none";
     if (usage) {
       out["usage"] = {{"prompt_tokens", prompt_tokens},
                       {"completion_tokens", completion_tokens},
@@ -422,23 +429,21 @@ struct LlmServer::Impl {
                       {"prompt_tokens_details", {{"cached_tokens", cached_tokens}}}};
     }
     res.status = 200;
-    res.set_content(out.dump(), kJsonType);
+    res.body = Dump(out);
   }
 };
 
-LlmServer::LlmServer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
-LlmServer::~LlmServer() { Stop(); }
+ChatCompletionsHandler::ChatCompletionsHandler(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+ChatCompletionsHandler::~ChatCompletionsHandler() { impl_->RequestStop(); }
 
-Result<std::unique_ptr<LlmServer>> LlmServer::Start(const LlmServerOptions& options) {
+Result<std::unique_ptr<ChatCompletionsHandler>> ChatCompletionsHandler::Create(const LlmServerOptions& options) {
   if (options.backend != "cooccurrence") {
     return InvalidArgument("serve-llm: unknown backend '" + options.backend + "' (available: cooccurrence)");
   }
-  if (options.port < 0 || options.port > 65535) return InvalidArgument("serve-llm: port must be in [0, 65535]");
   if (options.error_rate < 0 || options.error_rate > 1) return InvalidArgument("serve-llm: error rate must be in [0, 1]");
   if (options.markdown_rate < 0 || options.markdown_rate > 1) return InvalidArgument("serve-llm: markdown rate must be in [0, 1]");
   if (options.latency_ms < 0 || options.latency_jitter_ms < 0) return InvalidArgument("serve-llm: latencies must be >= 0");
-  if (options.threads < 1 || options.threads > 4096) return InvalidArgument("serve-llm: threads must be in [1, 4096]");
   for (const std::string& f : options.faults) {
     if (!IsKnownFault(f)) {
       return InvalidArgument("serve-llm: unknown fault '" + f + "' (429, quota, 500, 503, 400, malformed, hang, noretry)");
@@ -455,6 +460,70 @@ Result<std::unique_ptr<LlmServer>> LlmServer::Start(const LlmServerOptions& opti
   CooccurrenceBackend::Options backend_options;
   backend_options.markdown_rate = options.markdown_rate;
   impl->backend = std::make_unique<CooccurrenceBackend>(std::move(table), backend_options);
+  return std::unique_ptr<ChatCompletionsHandler>(new ChatCompletionsHandler(std::move(impl)));
+}
+
+ChatHttpResponse ChatCompletionsHandler::Handle(const ChatHttpRequest& request) {
+  ChatHttpResponse response;
+  impl_->Handle(request, response);
+  return response;
+}
+
+void ChatCompletionsHandler::RequestStop() { impl_->RequestStop(); }
+
+bool ChatCompletionsHandler::Stopping() const {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  return impl_->stop_requested;
+}
+
+void ChatCompletionsHandler::WaitForStop() {
+  std::unique_lock<std::mutex> lock(impl_->mu);
+  impl_->cv.wait(lock, [&] { return impl_->stop_requested; });
+}
+
+LlmServerStats ChatCompletionsHandler::stats() const {
+  LlmServerStats s;
+  s.chat_requests = impl_->arrivals.load();
+  s.completions = impl_->completions.load();
+  s.faults = impl_->faults.load();
+  s.auth_failures = impl_->auth_failures.load();
+  return s;
+}
+
+std::string ChatHttpRequest::Header(std::string_view name) const {
+  for (const auto& [k, v] : headers) {
+    if (SameHeaderName(k, name)) return v;
+  }
+  return "";
+}
+
+bool ChatHttpRequest::HasHeader(std::string_view name) const {
+  for (const auto& [k, v] : headers) {
+    if (SameHeaderName(k, name)) return true;
+  }
+  return false;
+}
+
+struct LlmServer::Impl {
+  std::unique_ptr<ChatCompletionsHandler> handler;
+  std::string model_name;
+  httplib::Server http;
+  std::thread listener;
+  int port = 0;
+  std::mutex stop_mu;  // serialises Stop(); never held by handlers
+  bool stopped = false;
+};
+
+LlmServer::LlmServer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+LlmServer::~LlmServer() { Stop(); }
+
+Result<std::unique_ptr<LlmServer>> LlmServer::Start(const LlmServerOptions& options) {
+  if (options.port < 0 || options.port > 65535) return InvalidArgument("serve-llm: port must be in [0, 65535]");
+  if (options.threads < 1 || options.threads > 4096) return InvalidArgument("serve-llm: threads must be in [1, 4096]");
+  auto impl = std::make_unique<Impl>();
+  BN_ASSIGN_OR_RETURN(impl->handler, ChatCompletionsHandler::Create(options));
+  impl->model_name = options.model_name;
 
   Impl* self = impl.get();
   const int threads = options.threads;
@@ -473,16 +542,24 @@ Result<std::unique_ptr<LlmServer>> LlmServer::Start(const LlmServerOptions& opti
     } catch (...) {
     }
     res.status = 500;
-    res.set_content(ErrorJson(what, "server_error", "").dump(), kJsonType);
+    res.set_content(Dump(ErrorJson(what, "server_error", "")), kJsonType);
   });
-  auto chat = [self](const httplib::Request& req, httplib::Response& res) { self->HandleChat(req, res); };
+  auto chat = [self](const httplib::Request& req, httplib::Response& res) {
+    ChatHttpRequest request;
+    request.body = req.body;
+    for (const auto& [name, value] : req.headers) request.headers.emplace_back(name, value);
+    ChatHttpResponse response = self->handler->Handle(request);
+    res.status = response.status;
+    for (const auto& [name, value] : response.headers) res.set_header(name.c_str(), value);
+    res.set_content(response.body, kJsonType);
+  };
   impl->http.Post("/v1/chat/completions", chat);
   impl->http.Post("/chat/completions", chat);
   auto models = [self](const httplib::Request&, httplib::Response& res) {
     json list = {{"object", "list"},
-                 {"data", json::array({{{"id", self->options.model_name}, {"object", "model"}, {"created", 0},
+                 {"data", json::array({{{"id", self->model_name}, {"object", "model"}, {"created", 0},
                                         {"owned_by", "batchnav"}}})}};
-    res.set_content(list.dump(), kJsonType);
+    res.set_content(Dump(list), kJsonType);
   };
   impl->http.Get("/v1/models", models);
   impl->http.Get("/models", models);
@@ -511,15 +588,13 @@ int LlmServer::port() const { return impl_->port; }
 std::string LlmServer::base_url() const { return "http://127.0.0.1:" + std::to_string(impl_->port) + "/v1"; }
 
 void LlmServer::Wait() {
-  std::unique_lock<std::mutex> lock(impl_->mu);
-  impl_->cv.wait(lock, [&] { return impl_->stop_requested; });
-  lock.unlock();
+  impl_->handler->WaitForStop();
   Stop();
 }
 
 void LlmServer::Stop() {
   if (!impl_) return;
-  impl_->RequestStop();  // wakes sleeping latency and hang handlers first
+  impl_->handler->RequestStop();  // wakes sleeping latency and hang handlers first
   std::lock_guard<std::mutex> guard(impl_->stop_mu);
   if (impl_->stopped) return;
   impl_->http.stop();
@@ -527,18 +602,8 @@ void LlmServer::Stop() {
   impl_->stopped = true;
 }
 
-bool LlmServer::Stopping() const {
-  std::lock_guard<std::mutex> lock(impl_->mu);
-  return impl_->stop_requested;
-}
+bool LlmServer::Stopping() const { return impl_->handler->Stopping(); }
 
-LlmServerStats LlmServer::stats() const {
-  LlmServerStats s;
-  s.chat_requests = impl_->arrivals.load();
-  s.completions = impl_->completions.load();
-  s.faults = impl_->faults.load();
-  s.auth_failures = impl_->auth_failures.load();
-  return s;
-}
+LlmServerStats LlmServer::stats() const { return impl_->handler->stats(); }
 
 }  // namespace bn::llm

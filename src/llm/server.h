@@ -16,6 +16,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "src/core/status.h"
@@ -63,6 +64,43 @@ bool IsKnownFault(std::string_view kind);
 // The server's own token rule: each run of letters/digits costs ceil(len/4), every other
 // non-space character 1, whitespace 0; an image part costs 85.
 int64_t LocalTokenCount(std::string_view text);
+
+// One HTTP exchange without the HTTP server: what the chat handler reads and writes.
+struct ChatHttpRequest {
+  std::string body;
+  std::vector<std::pair<std::string, std::string>> headers;  // names compared case-insensitively
+  std::string Header(std::string_view name) const;          // "" when absent
+  bool HasHeader(std::string_view name) const;
+};
+struct ChatHttpResponse {
+  int status = 200;
+  std::string body;  // JSON
+  std::vector<std::pair<std::string, std::string>> headers;
+};
+
+// The handler behind POST /v1/chat/completions (auth, latency, faults, the backend's completions), shared by
+// LlmServer and the fuzz target of the request parser. Thread-safe.
+class ChatCompletionsHandler {
+ public:
+  // Checks the options and loads the backend (no socket is opened).
+  static Result<std::unique_ptr<ChatCompletionsHandler>> Create(const LlmServerOptions& options);
+  ~ChatCompletionsHandler();
+  ChatCompletionsHandler(const ChatCompletionsHandler&) = delete;
+  ChatCompletionsHandler& operator=(const ChatCompletionsHandler&) = delete;
+
+  ChatHttpResponse Handle(const ChatHttpRequest& request);
+  // Ends sleeping handlers (latency, hang) and makes later ones answer 503.
+  void RequestStop();
+  bool Stopping() const;
+  // Blocks until RequestStop() or max_requests answered.
+  void WaitForStop();
+  LlmServerStats stats() const;
+
+ private:
+  struct Impl;
+  explicit ChatCompletionsHandler(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
 
 class LlmServer {
  public:

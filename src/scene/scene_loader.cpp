@@ -18,6 +18,7 @@
 #include <fstream>
 #include <unordered_map>
 
+#include "src/core/json_depth.h"
 #include "src/core/log.h"
 #include "src/scene/ply_reader.h"
 #include "src/scene/semantic_formats.h"
@@ -119,10 +120,12 @@ Result<Frame> ResolveFrame(const std::string& path, UpAxis up_axis) {
   const bool z_default = DefaultsToZUp(path);
   if (config.empty()) return z_default ? ZUpFrame() : Frame{};
 
+  std::ifstream in(config, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  BN_RETURN_IF_ERROR(CheckJsonNesting(text, config));
   nlohmann::json j;
   try {
-    std::ifstream in(config);
-    j = nlohmann::json::parse(in);
+    j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     return ParseError(config + ": " + e.what());
   }
@@ -221,32 +224,51 @@ struct MaterialInfo {
   int32_t texture = -1;        // index into SceneMesh::textures
 };
 
-// assimp accepts some truncated .glb files as empty scenes; the header's length field tells us directly.
-Status CheckGlbHeader(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  uint32_t header[3] = {0, 0, 0};
-  in.read(reinterpret_cast<char*>(header), sizeof(header));
-  if (in.gcount() != sizeof(header) || header[0] != 0x46546C67u) return Status::Ok();  // not binary glTF
+uint32_t ReadU32(std::string_view bytes, size_t at) {
+  uint32_t v = 0;
+  std::memcpy(&v, bytes.data() + at, sizeof(v));
+  return v;
+}
+
+constexpr uint32_t kGlbMagic = 0x46546C67u;      // "glTF"
+constexpr uint32_t kGlbJsonChunk = 0x4E4F534Au;  // "JSON"
+
+// Reads what CheckGltfBytes needs: a .gltf whole, a binary glTF's header and JSON chunk.
+Status CheckGltfFile(const std::string& path) {
+  const std::string lower = Lower(path);
+  const bool text = EndsWith(lower, ".gltf");
   std::error_code ec;
   const uintmax_t size = fs::file_size(path, ec);
-  if (header[1] != 2) {
-    return ParseError(path + ": binary glTF version " + std::to_string(header[1]) + " (only version 2 is supported)");
+  if (ec) return Status::Ok();  // assimp reports the missing or unreadable file
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes(text ? static_cast<size_t>(size) : std::min<size_t>(20, static_cast<size_t>(size)), '\0');
+  in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  bytes.resize(static_cast<size_t>(in.gcount()));
+  if (!text && bytes.size() == 20 && ReadU32(bytes, 0) == kGlbMagic && ReadU32(bytes, 16) == kGlbJsonChunk) {
+    const size_t chunk = std::min<size_t>(ReadU32(bytes, 12), static_cast<size_t>(size) - 20);
+    bytes.resize(20 + chunk);
+    in.read(bytes.data() + 20, static_cast<std::streamsize>(chunk));
+    bytes.resize(20 + static_cast<size_t>(in.gcount()));
   }
-  if (!ec && header[2] > size) {
-    return ParseError(path + ": truncated binary glTF: the header declares " + std::to_string(header[2]) +
-                      " bytes, the file has " + std::to_string(size));
+  return CheckGltfBytes(bytes, size, text, path);
+}
+
+// assimp's messages repeat the file name ('... of file "/x/y.glb".'); ours already start with it.
+std::string WithoutPath(std::string message, const std::string& path) {
+  for (const std::string& quoted : {" \"" + path + "\"", "\"" + path + "\"", " " + path, path}) {
+    for (size_t at = message.find(quoted); at != std::string::npos; at = message.find(quoted, at)) message.erase(at, quoted.size());
   }
-  return Status::Ok();
+  return message;
 }
 
 Result<RawScene> ImportWithAssimp(const std::string& path, const Frame& frame, bool load_textures, bool want_nodes) {
-  BN_RETURN_IF_ERROR(CheckGlbHeader(path));
+  BN_RETURN_IF_ERROR(CheckGltfFile(path));
   Assimp::Importer importer;
   importer.SetPropertyBool(AI_CONFIG_IMPORT_NO_SKELETON_MESHES, true);
   // Triangulate only: other post-steps (FindInstances, JoinVertices, OptimizeMeshes) would reorder or merge
   // triangles, and HM3D id transfer relies on the file's triangle order.
   const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate);
-  if (scene == nullptr) return ParseError(path + ": cannot import mesh: " + importer.GetErrorString());
+  if (scene == nullptr) return ParseError(path + ": cannot import mesh: " + WithoutPath(importer.GetErrorString(), path));
   if ((scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) || scene->mRootNode == nullptr) {
     return ParseError(path + ": mesh file is incomplete (no scene graph)");
   }
@@ -800,6 +822,29 @@ Result<SemanticSources> ResolveSemantics(const std::string& scene_path, const Sc
     if (!any) return NotFound(scene_path + ": no " + Join(n.dir, n.stem + ".semantics.yaml") + " beside the scene");
   }
   return s;
+}
+
+Status CheckGltfBytes(std::string_view bytes, uint64_t file_size, bool text_gltf, const std::string& path) {
+  if (text_gltf) return CheckJsonNesting(bytes, path);
+  // assimp accepts some truncated .glb files as empty scenes; the header's length field tells us directly.
+  if (bytes.size() < 12 || ReadU32(bytes, 0) != kGlbMagic) return Status::Ok();  // not binary glTF
+  const uint32_t version = ReadU32(bytes, 4), length = ReadU32(bytes, 8);
+  if (version != 2) {
+    return ParseError(path + ": binary glTF version " + std::to_string(version) + " (only version 2 is supported)");
+  }
+  if (length > file_size) {
+    return ParseError(path + ": truncated binary glTF: the header declares " + std::to_string(length) +
+                      " bytes, the file has " + std::to_string(file_size));
+  }
+  if (bytes.size() < 20 || ReadU32(bytes, 16) != kGlbJsonChunk) {
+    return ParseError(path + ": binary glTF does not start with a JSON chunk");
+  }
+  const uint32_t chunk = ReadU32(bytes, 12);
+  if (chunk > length - std::min<uint32_t>(length, 20) || bytes.size() < 20 + static_cast<size_t>(chunk)) {
+    return ParseError(path + ": binary glTF JSON chunk of " + std::to_string(chunk) + " bytes runs past the end of the file");
+  }
+  // assimp parses the chunk with a recursive parser: deep nesting would overflow the stack inside it.
+  return CheckJsonNesting(bytes.substr(20, chunk), path + ": glTF JSON chunk");
 }
 
 Result<SceneMesh> LoadScene(const std::string& path, const SceneLoadOptions& options) {

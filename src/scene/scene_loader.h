@@ -2,7 +2,9 @@
 // Loads any scene file assimp reads into the flat world-frame SceneMesh, with ground-truth semantics
 // (HM3D semantic.glb + semantic.txt, MP3D _semantic.ply + .house, or a YAML node-name map).
 // Runs once per scene at load time; the result is immutable and shared. Thread-safe (no shared state).
+#include <cstdint>
 #include <string>
+#include <string_view>
 
 #include "src/core/status.h"
 #include "src/scene/scene_mesh.h"
@@ -57,5 +59,11 @@ Result<SemanticSources> ResolveSemantics(const std::string& scene_path, const Sc
 Result<SceneMesh> LoadScene(const std::string& path, const SceneLoadOptions& options = {});
 
 const char* SemanticsFormatName(SemanticsFormat format);  // "auto", "none", "hm3d", "mp3d", "yaml"
+
+// What LoadScene checks before handing a glTF file to assimp: `bytes` is a .gltf's whole text (text_gltf) or
+// the start of a file of `file_size` bytes (a binary glTF's 20-byte header and its JSON chunk; other formats
+// pass). Errors name `path`: a binary glTF that is not version 2, is shorter than its header says, does not
+// start with a JSON chunk, or whose JSON nests deeper than kMaxJsonDepth (assimp's parser would overflow).
+Status CheckGltfBytes(std::string_view bytes, uint64_t file_size, bool text_gltf, const std::string& path);
 
 }  // namespace bn

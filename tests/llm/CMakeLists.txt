@@ -3,5 +3,5 @@ bn_add_test(llm_unit_tests
   LIBS batchnav_llm batchnav_core)
 # Against the real local server, started in-process on 127.0.0.1 (ephemeral port).
 bn_add_test(llm_client_tests
-  SOURCES client_server_test.cpp
+  SOURCES client_server_test.cpp hostile_input_test.cpp
   LIBS batchnav_llm batchnav_core CURL::libcurl)
