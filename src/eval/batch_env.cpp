@@ -50,7 +50,7 @@ Result<std::unique_ptr<BatchEnv>> BatchEnv::Create(const BatchEnvOptions& option
   if (options.expert) {
     BN_ASSIGN_OR_RETURN(env->expert_, MakePolicyFromConfig(config, sim, slots));
   }
-  env->pool_ = std::make_unique<ScenePool>(eval.navmesh);
+  env->pool_ = std::make_unique<ScenePool>(eval.navmesh, eval.scenes_dir);
   env->config_ = std::make_unique<ConfigTree>(std::move(config));
 
   const size_t n = static_cast<size_t>(slots);
@@ -129,7 +129,7 @@ Status BatchEnv::Refill(std::vector<int> free_slots) {
         }
         auto scene = pool_->Acquire(episode.spec.scene_id, episode.scene_path);
         if (!scene.ok()) {
-          errors_.push_back(ErrorEpisodeRow(episode.spec, "scene " + episode.scene_path + ": " + scene.status().message()));
+          errors_.push_back(ErrorEpisodeRow(episode.spec, scene.status().message()));
           ++failures_in_a_row_;
           continue;
         }

@@ -1,7 +1,9 @@
 #include "src/eval/episode_source.h"
 
 #include <chrono>
+#include <filesystem>
 
+#include "src/core/log.h"
 #include "src/core/rng.h"
 #include "src/nav/navmesh.h"
 #include "src/nav/navmesh_cache.h"
@@ -38,22 +40,50 @@ Result<std::vector<RunEpisode>> BuildRunEpisodes(const Dataset& dataset, const s
   return episodes;
 }
 
-Result<const SceneResources*> ScenePool::Acquire(const std::string& scene_id, const std::string& path) {
-  auto it = scenes_.find(scene_id);
-  if (it != scenes_.end()) return static_cast<const SceneResources*>(it->second.get());
-  const auto start = std::chrono::steady_clock::now();
+namespace {
+
+Result<std::unique_ptr<SceneResources>> LoadSceneResources(const std::string& scene_id, const std::string& path,
+                                                           const NavMeshSettings& settings) {
   BN_ASSIGN_OR_RETURN(SceneMesh mesh, LoadScene(path));
   auto resources = std::make_unique<SceneResources>();
   resources->scene_id = scene_id;
   resources->mesh = std::make_shared<const SceneMesh>(std::move(mesh));
   BN_ASSIGN_OR_RETURN(resources->render, RenderScene::Build(resources->mesh));
   NavMeshCacheInfo info;
-  BN_ASSIGN_OR_RETURN(std::shared_ptr<NavMesh> nav, LoadOrBuildNavMesh(*resources->mesh, settings_, &info));
+  BN_ASSIGN_OR_RETURN(std::shared_ptr<NavMesh> nav, LoadOrBuildNavMesh(*resources->mesh, settings, &info));
   resources->navmesh = std::move(nav);
   IndexSceneCategories(resources.get());
+  return resources;
+}
+
+}  // namespace
+
+Result<const SceneResources*> ScenePool::Acquire(const std::string& scene_id, const std::string& path) {
+  auto it = scenes_.find(scene_id);
+  if (it != scenes_.end()) return static_cast<const SceneResources*>(it->second.get());
+  if (auto failed = failed_.find(scene_id); failed != failed_.end()) return failed->second;
+  const auto start = std::chrono::steady_clock::now();
+  std::error_code ec;
+  Result<std::unique_ptr<SceneResources>> loaded =
+      std::filesystem::exists(path, ec)
+          ? LoadSceneResources(scene_id, path, settings_)
+          : Result<std::unique_ptr<SceneResources>>(NotFound(
+                "scene file " + path + " not found (scene_id '" + scene_id + "' " +
+                (scenes_dir_.empty() ? std::string("taken as is: no scenes folder is set")
+                                     : "joined onto the scenes folder " + scenes_dir_) +
+                "; set dataset.scenes_dir to the folder that holds the scenes)"));
   load_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const SceneResources* raw = resources.get();
-  scenes_[scene_id] = std::move(resources);
+  if (!loaded.ok()) {
+    const Status& why = loaded.status();
+    // LoadScene's messages start with the path already.
+    Status error(why.code(), why.code() == StatusCode::kNotFound ? why.message()
+                                                                 : "scene '" + scene_id + "' does not load: " + why.message());
+    LogWarning(error.message() + "; its episodes become error rows");
+    failed_.emplace(scene_id, error);
+    return error;
+  }
+  const SceneResources* raw = loaded->get();
+  scenes_[scene_id] = std::move(*loaded);
   return raw;
 }
 

@@ -27,9 +27,14 @@ Result<std::vector<RunEpisode>> BuildRunEpisodes(const Dataset& dataset, const s
 
 class ScenePool {
  public:
-  explicit ScenePool(const NavMeshSettings& settings) : settings_(settings) {}
+  // `scenes_dir` (what scene ids were resolved against) only names the folder in the hint for a missing scene.
+  explicit ScenePool(const NavMeshSettings& settings, std::string scenes_dir = "")
+      : settings_(settings), scenes_dir_(std::move(scenes_dir)) {}
 
-  // The scene, loading it (and building or loading its navmesh) if needed; errors name the file.
+  // The scene, loading it (and building or loading its navmesh) if needed. A scene that fails to load is
+  // reported once on stderr and remembered: every later Acquire of it returns the same error at once, so its
+  // episodes become error rows without reloading it. The message names the scene id and its path once, with a
+  // hint naming dataset.scenes_dir when the file does not exist.
   Result<const SceneResources*> Acquire(const std::string& scene_id, const std::string& path);
   bool Loaded(const std::string& scene_id) const { return scenes_.count(scene_id) > 0; }
   void Release(const std::string& scene_id) { scenes_.erase(scene_id); }
@@ -38,7 +43,9 @@ class ScenePool {
 
  private:
   NavMeshSettings settings_;
+  std::string scenes_dir_;
   std::map<std::string, std::unique_ptr<SceneResources>> scenes_;
+  std::map<std::string, Status> failed_;  // scene id -> why it did not load
   double load_seconds_ = 0;
 };
 

@@ -113,7 +113,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
 
   BN_ASSIGN_OR_RETURN(std::unique_ptr<BatchSimulator> sim, BatchSimulator::Create(options.sim, options.batch));
   BN_ASSIGN_OR_RETURN(std::unique_ptr<Policy> policy, options.make_policy(options.batch));
-  ScenePool pool(options.navmesh);
+  ScenePool pool(options.navmesh, options.scenes_dir);
   std::map<std::string, int64_t> scene_uses;  // pending + running episodes per scene
   for (size_t i : pending) scene_uses[episodes[i].spec.scene_id]++;
 
@@ -170,8 +170,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
       }
       auto scene = pool.Acquire(episode.spec.scene_id, episode.scene_path);
       if (!scene.ok()) {
-        episode.error = "scene " + episode.scene_path + ": " + scene.status().message();
-        LogWarning(episode.error);
+        episode.error = scene.status().message();  // the pool reported it once per scene
         BN_RETURN_IF_ERROR(append(ErrorEpisodeRow(episode.spec, episode.error)));
         finish_use(episode.spec.scene_id);
         --s;

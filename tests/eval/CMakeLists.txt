@@ -1,3 +1,3 @@
-bn_add_test(eval_tests SOURCES evaluator_test.cpp house_dataset_test.cpp results_test.cpp LIBS batchnav_eval)
+bn_add_test(eval_tests SOURCES evaluator_test.cpp house_dataset_test.cpp results_test.cpp hardening_test.cpp LIBS batchnav_eval)
 add_dependencies(eval_tests batchnav)
 target_compile_definitions(eval_tests PRIVATE BN_BATCHNAV_BIN="$<TARGET_FILE:batchnav>")
