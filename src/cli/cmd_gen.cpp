@@ -9,6 +9,7 @@
 #include "src/cli/command.h"
 #include "src/eval/house_dataset.h"
 #include "src/core/repo_paths.h"
+#include "src/data/episode.h"
 #include "src/nav/navmesh_settings.h"
 
 namespace bn::cli {
@@ -70,8 +71,12 @@ int RunEpisodes(EpisodesArgs& args) {
   std::string summary;
   Status status = GenerateSceneEpisodes(args.config, &summary);
   if (!status.ok()) return FatalInput("gen-episodes", status.message());
-  std::printf("%s\nevaluate with: batchnav eval --config configs/fpe.yaml --set dataset.episodes=%s/%s.json.gz\n",
-              summary.c_str(), args.config.out_dir.c_str(), args.config.split.c_str());
+  // The episodes name the scene by the path given to --scene; eval reads scene paths outside the working folder
+  // only when told to (dataset.allow_outside_paths).
+  const bool outside = !PathInside(args.config.scene_path, "");
+  std::printf("%s\nevaluate with: batchnav eval --config configs/fpe.yaml --set dataset.episodes=%s/%s.json.gz%s\n",
+              summary.c_str(), args.config.out_dir.c_str(), args.config.split.c_str(),
+              outside ? " --set dataset.allow_outside_paths=true" : "");
   return 0;
 }
 

@@ -1,6 +1,7 @@
 #include "src/data/episode.h"
 
 #include <cmath>
+#include <filesystem>
 
 namespace bn {
 
@@ -128,6 +129,26 @@ std::string ResolveScenePath(const std::string& scene_id, const std::string& sce
   std::string rel = scene_id.compare(0, kPrefix.size(), kPrefix) == 0 ? scene_id.substr(kPrefix.size()) : scene_id;
   if (scenes_dir.empty() || (!rel.empty() && rel[0] == '/')) return rel;
   return scenes_dir.back() == '/' ? scenes_dir + rel : scenes_dir + "/" + rel;
+}
+
+bool PathInside(const std::string& path, const std::string& root) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  auto resolved = [&](const std::string& p) {
+    const fs::path abs = fs::absolute(p.empty() ? fs::path(".") : fs::path(p), ec);
+    return fs::weakly_canonical(abs, ec);
+  };
+  const fs::path file = resolved(path), folder = resolved(root);
+  if (file.empty() || folder.empty()) return false;
+  const fs::path rel = file.lexically_relative(folder);
+  return !rel.empty() && *rel.begin() != "..";
+}
+
+std::string OutsidePathProblem(const std::string& what, const std::string& path, const std::string& root,
+                               bool allow_outside) {
+  if (allow_outside || PathInside(path, root)) return "";
+  return what + " resolves to " + path + ", outside " + (root.empty() ? std::string("the working folder") : root) +
+         " (set dataset.allow_outside_paths: true to read files outside the dataset's folders)";
 }
 
 DatasetPaths LayoutPaths(const std::string& root, const std::string& split) {

@@ -161,6 +161,16 @@ std::string EpisodeLabel(const Dataset& dataset, size_t episode_index);
 // joined onto scenes_dir (os.path.join: an absolute scene_id, or an empty scenes_dir, leaves it as is).
 std::string ResolveScenePath(const std::string& scene_id, const std::string& scenes_dir);
 
+// Whether `path` lies inside the folder `root` once both are made absolute and resolved (symlinks, ".", ".."),
+// as far as they exist; an empty root means the working folder. Dataset files name scenes and content files
+// by path: a path that escapes its folder (an absolute scene_id, "../", a symlink out of the folder, a
+// content_scenes_path like "/etc/{scene}") is refused unless dataset.allow_outside_paths lifts the check.
+bool PathInside(const std::string& path, const std::string& root);
+// "" when `path` is inside `root` (or `allow_outside` is set), else one line naming the path, the folder
+// (`what` says what the path is, e.g. "scene_id 'x/../../y.glb'") and the key that lifts the check.
+std::string OutsidePathProblem(const std::string& what, const std::string& path, const std::string& root,
+                               bool allow_outside);
+
 // Our own layout (ARCHITECTURE §4): a root with scenes/<id>/<id>.glb and episodes/<split>/<split>.json.gz.
 // Episodes written for it use scene_id "<id>/<id>.glb", i.e. relative to <root>/scenes.
 struct DatasetPaths {

@@ -564,6 +564,9 @@ Result<Dataset> LoadDataset(const std::string& split_file, const LoadOptions& op
   const std::string data_path = DirName(split_file);
   const std::string content_dir = FormatPattern(pattern.substr(0, brace), data_path, "");
   const std::string suffix = pattern.substr(brace + 7);
+  const std::string outside = OutsidePathProblem(split_file + ": the content folder of content_scenes_path '" + pattern + "'",
+                                                 content_dir, data_path, options.allow_outside_paths);
+  if (!outside.empty()) return InvalidArgument(outside);
   if (!fs::is_directory(content_dir, ec)) return ds;
 
   std::vector<std::string> scenes;
@@ -583,6 +586,10 @@ Result<Dataset> LoadDataset(const std::string& split_file, const LoadOptions& op
   }
   for (const auto& scene : scenes) {
     const std::string path = FormatPattern(pattern, data_path, scene);
+    const std::string outside = OutsidePathProblem(
+        split_file + ": content file of scene '" + scene + "' (content_scenes_path '" + pattern + "')", path, data_path,
+        options.allow_outside_paths);
+    if (!outside.empty()) return InvalidArgument(outside);
     BN_ASSIGN_OR_RETURN(std::string content, ReadMaybeGzipFile(path));
     BN_RETURN_IF_ERROR(ParseDatasetFile(content, path, scene, &ds));
   }

@@ -15,6 +15,8 @@ struct LoadOptions {
   // habitat's `content_scenes`: which content/<scene> files to read; "*" = every file in the folder
   // (sorted by name, as habitat-lab lists them).
   std::vector<std::string> content_scenes{"*"};
+  // Content files must lie inside the split file's folder (after resolving symlinks and ".."); true lifts it.
+  bool allow_outside_paths = false;
 };
 
 // Reads the split file, then (when the content folder exists beside it) each content file in sorted scene
@@ -23,7 +25,7 @@ struct LoadOptions {
 // Structural problems fail the load, naming the file, the episode index and the field: a missing split or
 // content file (NotFound), truncated or corrupt gzip, JSON that does not parse, a missing required field or
 // one of the wrong type (ParseError), category maps that differ between files or whose key sets differ,
-// a goals_by_category key found in two files.
+// a goals_by_category key found in two files, a content file outside the split file's folder (PathInside).
 // Required episode fields: episode_id (string), scene_id, start_position [3], start_rotation [4],
 // object_category. Every other field is optional and gets habitat's default.
 // Per-episode semantic problems (no goals for the category, bad rotation) do NOT fail the load: see

@@ -39,8 +39,11 @@ Result<std::unique_ptr<BatchEnv>> BatchEnv::Create(const BatchEnvOptions& option
   const int slots = options.num_envs > 0 ? options.num_envs : eval.batch;
   auto limit = LimitThreads(env->threads_);
 
-  BN_ASSIGN_OR_RETURN(Dataset dataset, LoadDataset(eval.split_file));
-  BN_ASSIGN_OR_RETURN(env->episodes_, BuildRunEpisodes(dataset, eval.scenes_dir, options.max_episodes));
+  LoadOptions load;
+  load.allow_outside_paths = eval.allow_outside_paths;
+  BN_ASSIGN_OR_RETURN(Dataset dataset, LoadDataset(eval.split_file, load));
+  BN_ASSIGN_OR_RETURN(env->episodes_,
+                      BuildRunEpisodes(dataset, eval.scenes_dir, options.max_episodes, eval.allow_outside_paths));
   if (env->episodes_.empty()) return InvalidArgument(eval.split_file + ": no episodes to run");
   env->split_file_ = eval.split_file;
 

@@ -286,6 +286,9 @@ void AddDatasetConfigKeys(ConfigSchema& s) {
   s.String("dataset.episodes", "",
            "split file of a habitat install, e.g. data/datasets/objectnav/hm3d/v1/{split}/{split}.json.gz; "
            "empty: use dataset.path");
+  s.Bool("dataset.allow_outside_paths", false,
+         "read scene and content files whose paths (scene_id, content_scenes_path) resolve outside the dataset's "
+         "folders; off: such an episode is an error row, such a content file a load error");
   s.Check([](const ConfigTree& c) -> std::string {
     if (c.get<std::string>("dataset.split").empty()) return "dataset.split (" + c.Origin("dataset.split") + ") must not be empty";
     if (c.get<std::string>("dataset.path").empty() && c.get<std::string>("dataset.episodes").empty()) {

@@ -13,7 +13,7 @@
 namespace bn {
 
 Result<std::vector<RunEpisode>> BuildRunEpisodes(const Dataset& dataset, const std::string& scenes_dir,
-                                                 int64_t max_episodes) {
+                                                 int64_t max_episodes, bool allow_outside_paths) {
   const std::vector<std::string> problems = ValidateEpisodes(dataset);
   const size_t count = max_episodes < 0 ? dataset.episodes.size()
                                         : std::min(dataset.episodes.size(), static_cast<size_t>(max_episodes));
@@ -28,6 +28,10 @@ Result<std::vector<RunEpisode>> BuildRunEpisodes(const Dataset& dataset, const s
     r.spec.start = AgentPose{ToVec3f(e.start_position), static_cast<float>(e.start_yaw_rad)};
     r.scene_path = ResolveScenePath(e.scene_id, scenes_dir);
     r.error = problems[i];
+    if (r.error.empty()) {
+      r.error = OutsidePathProblem(EpisodeLabel(dataset, i) + ": scene_id '" + e.scene_id + "'", r.scene_path,
+                                   scenes_dir, allow_outside_paths);
+    }
     if (!r.error.empty()) continue;
     if (const int64_t* id = dataset.category_to_task_category_id.Find(e.object_category)) {
       r.spec.object_goal = static_cast<int32_t>(*id);

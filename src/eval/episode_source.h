@@ -21,9 +21,11 @@ struct RunEpisode {
   std::string error;       // non-empty when it cannot run (then it becomes an error row)
 };
 
-// The first `max_episodes` episodes (-1 = all) in file order, each validated (ValidateEpisode).
+// The first `max_episodes` episodes (-1 = all) in file order, each validated (ValidateEpisode). A scene path
+// that escapes `scenes_dir` (the working folder when it is empty) after resolving symlinks and ".." makes that
+// episode an error row naming the path, unless `allow_outside_paths` (dataset.allow_outside_paths).
 Result<std::vector<RunEpisode>> BuildRunEpisodes(const Dataset& dataset, const std::string& scenes_dir,
-                                                 int64_t max_episodes);
+                                                 int64_t max_episodes, bool allow_outside_paths = false);
 
 class ScenePool {
  public:

@@ -95,9 +95,12 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   if (!options.make_policy) return InvalidArgument("no policy given");
   ThreadLimit thread_limit(options.threads);
 
-  BN_ASSIGN_OR_RETURN(Dataset dataset, LoadDataset(options.split_file));
+  LoadOptions load;
+  load.allow_outside_paths = options.allow_outside_paths;
+  BN_ASSIGN_OR_RETURN(Dataset dataset, LoadDataset(options.split_file, load));
 
-  BN_ASSIGN_OR_RETURN(std::vector<RunEpisode> episodes, BuildRunEpisodes(dataset, options.scenes_dir, options.max_episodes));
+  BN_ASSIGN_OR_RETURN(std::vector<RunEpisode> episodes, BuildRunEpisodes(dataset, options.scenes_dir, options.max_episodes,
+                                                                         options.allow_outside_paths));
   const size_t count = episodes.size();
 
   BN_ASSIGN_OR_RETURN(EpisodeLog log, EpisodeLog::Open(options.out_dir, options.resume));

@@ -18,6 +18,7 @@ struct EvalOptions {
   std::string method = "fpe";        // the name in the table
   std::string split_file;            // ObjectNav-v1 split file
   std::string scenes_dir;            // scene_id is resolved against it (habitat-lab's rule)
+  bool allow_outside_paths = false;  // dataset.allow_outside_paths: scene/content paths may leave their folders
   int64_t max_episodes = -1;         // the first N in file order, -1 = all
   int threads = 0;                   // 0 = all cores
   int batch = 32;                    // episode slots in flight

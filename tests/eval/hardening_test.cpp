@@ -111,6 +111,76 @@ TEST(ScenePoolErrors, AFailedSceneIsRememberedNotRetried) {
 }
 
 
+// A copy of the small dataset whose first three episodes name their scene by an absolute path, by "../" and
+// through a symlink that leaves the scenes folder; the scene file itself is a valid copy outside the dataset.
+struct OutsideDataset {
+  std::string root, outside_dir;
+};
+OutsideDataset WriteOutsideDataset(const std::string& name) {
+  OutsideDataset d;
+  d.root = CopyOfSmallDataset(name);
+  d.outside_dir = TmpDir(name + "-elsewhere");
+  auto ds = LoadDataset(d.root + "/episodes/val/val.json.gz");
+  EXPECT_TRUE(ds.ok());
+  const std::string scene_id = ds->episodes[0].scene_id;  // "<id>/<id>.glb"
+  const std::string file = fs::path(scene_id).filename().string();
+  fs::copy_file(d.root + "/scenes/" + scene_id, d.outside_dir + "/" + file);
+  fs::create_directory_symlink(d.outside_dir, d.root + "/scenes/link");
+  const std::string up = fs::relative(d.outside_dir, d.root + "/scenes").string();
+  // The goals key is basename(scene_id)_category, so the goals still match.
+  ds->episodes[0].scene_id = d.outside_dir + "/" + file;
+  ds->episodes[1].scene_id = up + "/" + file;
+  ds->episodes[2].scene_id = "link/" + file;
+  ds->files.clear();
+  fs::remove_all(d.root + "/episodes");
+  EXPECT_TRUE(SaveDataset(*ds, d.root + "/episodes/val/val.json.gz").ok());
+  return d;
+}
+
+// Regression: a scene_id that is absolute, climbs out with ../ or follows a symlink out of the scenes folder was
+// read (and a navmesh written beside it). Now each such episode is an error row naming the path.
+TEST(PathConfinement, SceneIdsOutsideTheScenesFolderAreErrorRows) {
+  const OutsideDataset d = WriteOutsideDataset("outside-scenes");
+  auto ds = LoadDataset(d.root + "/episodes/val/val.json.gz");
+  ASSERT_TRUE(ds.ok());
+  auto result = RunOracle(d.root, TmpDir("outside-scenes-out"), 3);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_EQ(result->summary.errors, 3);
+  for (const auto& line : ReadLines(result->episodes_path)) {
+    auto row = EpisodeRowFromJson(line);
+    ASSERT_TRUE(row.ok());
+    ASSERT_TRUE(row->error.has_value()) << line;
+    EXPECT_NE(row->error->find("outside " + d.root + "/scenes"), std::string::npos) << *row->error;
+    EXPECT_NE(row->error->find("dataset.allow_outside_paths"), std::string::npos) << *row->error;
+    EXPECT_NE(row->error->find(row->scene_id), std::string::npos) << *row->error;
+  }
+  // Nothing was read or written there: the folder holds only the scene copy.
+  EXPECT_EQ(std::distance(fs::directory_iterator(d.outside_dir), fs::directory_iterator{}), 1);
+}
+
+TEST(PathConfinement, AllowOutsidePathsLiftsTheCheck) {
+  const OutsideDataset d = WriteOutsideDataset("outside-allowed");
+  auto result = RunOracle(d.root, TmpDir("outside-allowed-out"), 3, {"dataset.allow_outside_paths=true"});
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_EQ(result->summary.errors, 0);
+  EXPECT_EQ(result->summary.episodes, 3);
+}
+
+TEST(PathConfinement, ContentScenesPathOutsideTheSplitFolderIsALoadError) {
+  const std::string dir = TmpDir("outside-content");
+  fs::create_directories(dir + "/val");
+  std::ofstream(dir + "/val/val.json") << R"({"episodes": [], "content_scenes_path": "/etc/{scene}"})";
+  auto ds = LoadDataset(dir + "/val/val.json");
+  ASSERT_FALSE(ds.ok());
+  EXPECT_NE(ds.status().message().find("content_scenes_path '/etc/{scene}'"), std::string::npos) << ds.status().message();
+  EXPECT_NE(ds.status().message().find("outside " + dir + "/val"), std::string::npos) << ds.status().message();
+  std::ofstream(dir + "/val/val.json") << R"({"episodes": [], "content_scenes_path": "{data_path}/../../{scene}.json"})";
+  EXPECT_FALSE(LoadDataset(dir + "/val/val.json").ok());
+  LoadOptions allow;
+  allow.allow_outside_paths = true;
+  std::ofstream(dir + "/val/val.json") << R"({"episodes": [], "content_scenes_path": "{data_path}/../elsewhere/{scene}.json"})";
+  EXPECT_TRUE(LoadDataset(dir + "/val/val.json", allow).ok());
+}
 
 }  // namespace
 }  // namespace bn
