@@ -250,8 +250,9 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
                              "The resolved config as one-line JSON.");
 
   m.def("evaluate_config",
-        [](const std::string& config, const std::vector<std::string>& overrides, int64_t episodes, int threads,
-           int batch, const std::string& out, bool resume, bool profile, bool progress, int64_t save_vis) {
+        [](const std::string& config, const std::vector<std::string>& overrides, std::optional<int64_t> episodes,
+           std::optional<int64_t> threads, std::optional<int64_t> batch, const std::string& out, bool resume,
+           bool profile, bool progress, int64_t save_vis, bool overwrite) {
           bn::ConfigEvalOptions o;
           o.config_path = config;
           o.overrides = overrides;
@@ -260,6 +261,7 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
           o.batch = batch;
           o.out_dir = out;
           o.resume = resume;
+          o.overwrite = overwrite;
           o.profile = profile;
           o.progress = progress;
           o.save_vis = save_vis;
@@ -274,9 +276,9 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
           d["table"] = result->table;
           return d;
         },
-        py::arg("config"), py::arg("overrides") = std::vector<std::string>{}, py::arg("episodes") = -1,
-        py::arg("threads") = -1, py::arg("batch") = -1, py::arg("out") = "", py::arg("resume") = false,
-        py::arg("profile") = false, py::arg("progress") = false, py::arg("save_vis") = 0,
+        py::arg("config"), py::arg("overrides") = std::vector<std::string>{}, py::arg("episodes") = py::none(),
+        py::arg("threads") = py::none(), py::arg("batch") = py::none(), py::arg("out") = "", py::arg("resume") = false,
+        py::arg("profile") = false, py::arg("progress") = false, py::arg("save_vis") = 0, py::arg("overwrite") = false,
         "`batchnav eval` in-process; returns summary_path, episodes_path and the results table.");
 
   m.def("gen_houses",

@@ -18,7 +18,7 @@ echo "== scene-info of the first house"
 
 episodes="${DEMO_EPISODES:-200}"
 echo "== FPE on the first $episodes episodes of data/proc-val"
-"$bn" eval --config configs/fpe.yaml --episodes "$episodes" --out results/demo-fpe
+"$bn" eval --config configs/fpe.yaml --episodes "$episodes" --out results/demo-fpe --overwrite
 echo
 echo "The whole split (2000 episodes):   $bn eval --config configs/fpe.yaml"
 echo "Upper / lower bounds:              $bn eval --config configs/oracle.yaml   |   configs/random.yaml"

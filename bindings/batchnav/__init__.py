@@ -150,18 +150,19 @@ class BatchEnv(BatchEnvCore):
 
 
 def evaluate(config, overrides=None, *, episodes=None, threads=None, batch=None, out=None, resume=False,
-             profile=False, progress=False, save_vis=0, **kw_overrides):
+             overwrite=False, profile=False, progress=False, save_vis=0, **kw_overrides):
     """`batchnav eval --config CONFIG` in this process: runs the config's built-in policy in C++ and writes the
     same files as the CLI (<out>/episodes.jsonl and summary.json; out defaults to results/<config name>).
 
     overrides: {"key": value} or ["key=value"]; further keyword arguments are overrides too, with "__" for "."
     (sim__max_steps=200). episodes/threads/batch/out/resume/profile/save_vis are the CLI's flags (save_vis=N:
-    the --save-vis PNGs of the first N episodes under <out>/vis); progress=True prints the live progress line. Returns the summary dict (summary.json) plus "results_dir". Config errors raise
+    the --save-vis PNGs of the first N episodes under <out>/vis); overwrite=True is --overwrite (a non-empty out is
+    refused otherwise, unless resume=True); progress=True prints the live progress line. Returns the summary dict (summary.json) plus "results_dir". Config errors raise
     ValueError with the CLI's message."""
     result = evaluate_config(os.fspath(config), _override_list(overrides, kw_overrides),
-                             -1 if episodes is None else int(episodes), -1 if threads is None else int(threads),
-                             -1 if batch is None else int(batch), "" if out is None else os.fspath(out),
-                             bool(resume), bool(profile), bool(progress), int(save_vis))
+                             None if episodes is None else int(episodes), None if threads is None else int(threads),
+                             None if batch is None else int(batch), "" if out is None else os.fspath(out),
+                             bool(resume), bool(profile), bool(progress), int(save_vis), bool(overwrite))
     with open(result["summary_path"]) as f:
         summary = json.load(f)
     summary["results_dir"] = os.path.dirname(result["summary_path"])

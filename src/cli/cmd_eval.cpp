@@ -1,5 +1,5 @@
-// batchnav eval --config FILE [--set k=v]... [--episodes N] [--threads T] [--batch B] [--out DIR] [--resume]
-//               [--profile] [--quiet] [--save-vis N]
+// batchnav eval --config FILE [--set k=v]... [--episodes N] [--threads T] [--batch B] [--out DIR]
+//               [--resume | --overwrite] [--profile] [--quiet] [--save-vis N]
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -21,20 +21,29 @@ int RunEval(const ConfigEvalOptions& args) {
 
 RunFn Setup(CLI::App& sub) {
   auto args = std::make_shared<ConfigEvalOptions>();
+  // Parsed as int64 and range-checked by EvaluateConfig, so a negative or huge value is an error, not ignored.
+  auto episodes = std::make_shared<int64_t>(0), threads = std::make_shared<int64_t>(0), batch = std::make_shared<int64_t>(0);
   args->progress = true;
   sub.add_option("--config", args->config_path, "experiment config (YAML), e.g. configs/fpe.yaml")->required();
   sub.add_option("--set", args->overrides, "override a config key: --set a.b=v (repeatable)");
-  sub.add_option("--episodes", args->episodes, "evaluate the first N episodes in file order");
-  sub.add_option("--threads", args->threads, "worker threads (0 = all cores; default eval.threads)");
-  sub.add_option("--batch", args->batch, "episodes in flight (default eval.batch)");
+  CLI::Option* episodes_opt = sub.add_option("--episodes", *episodes, "evaluate the first N episodes in file order (N >= 1)");
+  CLI::Option* threads_opt = sub.add_option("--threads", *threads, "worker threads (0 = all cores; default eval.threads)");
+  CLI::Option* batch_opt = sub.add_option("--batch", *batch, "episodes in flight, 1..65536 (default eval.batch)");
   sub.add_option("--out", args->out_dir, "results directory (default results/<config name>)");
-  sub.add_flag("--resume", args->resume, "skip episodes already in <out>/episodes.jsonl");
+  sub.add_flag("--resume", args->resume, "continue the run in --out: skip episodes already in <out>/episodes.jsonl");
+  sub.add_flag("--overwrite", args->overwrite,
+               "start afresh in a non-empty --out: its earlier results are moved into <out>/replaced-<time>/");
   sub.add_flag("--profile", args->profile, "time per stage, printed and written to summary.json");
   sub.add_flag("--quiet{false}", args->progress, "no progress line");
   sub.add_option("--save-vis", args->save_vis,
                  "top-down PNGs (map, values, trajectory) of the first N episodes in <out>/vis; 0 = off")
       ->check(CLI::NonNegativeNumber);
-  return [args] { return RunEval(*args); };
+  return [args, episodes, threads, batch, episodes_opt, threads_opt, batch_opt] {
+    if (episodes_opt->count()) args->episodes = *episodes;
+    if (threads_opt->count()) args->threads = *threads;
+    if (batch_opt->count()) args->batch = *batch;
+    return RunEval(*args);
+  };
 }
 
 const bool kRegistered = RegisterCommand({"eval", "evaluate a policy on a dataset split", &Setup});

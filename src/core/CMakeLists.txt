@@ -2,5 +2,6 @@ bn_add_library(batchnav_core
   SOURCES status.cpp rng.cpp parallel.cpp log.cpp repo_paths.cpp json_depth.cpp
   PUBLIC_LIBS Threads::Threads
   PRIVATE_LIBS TBB::tbb)
-target_compile_definitions(batchnav_core PRIVATE BATCHNAV_GIT_REV="${BATCHNAV_GIT_REV}")
+target_compile_definitions(batchnav_core PRIVATE BATCHNAV_GIT_REV="${BATCHNAV_GIT_REV}"
+                                                 BATCHNAV_VERSION="${PROJECT_VERSION}")
 target_compile_definitions(batchnav_core PRIVATE BN_REPO_DIR="${CMAKE_SOURCE_DIR}")

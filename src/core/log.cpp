@@ -21,5 +21,6 @@ void Log(LogLevel level, const std::string& message) {
 }
 
 const char* GitRevision() { return BATCHNAV_GIT_REV; }
+const char* BatchnavVersion() { return BATCHNAV_VERSION; }
 
 }  // namespace bn

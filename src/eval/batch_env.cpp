@@ -269,11 +269,20 @@ Result<BatchEnv::Timing> BatchEnv::Benchmark(const int32_t* actions, int64_t ste
 Result<EvalResult> EvaluateConfig(const ConfigEvalOptions& o) {
   BN_ASSIGN_OR_RETURN(ConfigTree config, LoadConfig(o.config_path, o.overrides));
   BN_ASSIGN_OR_RETURN(EvalOptions options, EvalOptionsFromConfig(config));
-  if (o.episodes >= 0) options.max_episodes = o.episodes;
-  if (o.threads >= 0) options.threads = o.threads;
-  if (o.batch >= 0) options.batch = o.batch;
+  // Range-checked like the config keys, before narrowing: --batch 2000000000 or --episodes 0 is an error.
+  if (o.episodes && *o.episodes < 1) return InvalidArgument("--episodes must be >= 1 (got " + std::to_string(*o.episodes) + ")");
+  if (o.threads && (*o.threads < 0 || *o.threads > kMaxEvalThreads)) {
+    return InvalidArgument("--threads must be in [0, " + std::to_string(kMaxEvalThreads) + "] (got " + std::to_string(*o.threads) + ")");
+  }
+  if (o.batch && (*o.batch < 1 || *o.batch > kMaxEvalBatch)) {
+    return InvalidArgument("--batch must be in [1, " + std::to_string(kMaxEvalBatch) + "] (got " + std::to_string(*o.batch) + ")");
+  }
+  if (o.episodes) options.max_episodes = *o.episodes;
+  if (o.threads) options.threads = static_cast<int>(*o.threads);
+  if (o.batch) options.batch = static_cast<int>(*o.batch);
   if (!o.out_dir.empty()) options.out_dir = o.out_dir;
   options.resume = o.resume;
+  options.overwrite = o.overwrite;
   options.profile = o.profile;
   options.progress = o.progress;
   options.save_vis = o.save_vis;

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -137,11 +138,12 @@ class BatchEnv {
 struct ConfigEvalOptions {
   std::string config_path;
   std::vector<std::string> overrides;
-  int64_t episodes = -1;  // --episodes; -1 = all
-  int threads = -1;       // --threads; -1 = eval.threads
-  int batch = -1;         // --batch; -1 = eval.batch
+  std::optional<int64_t> episodes;  // --episodes (>= 1); unset = all
+  std::optional<int64_t> threads;   // --threads (0 = all cores); unset = eval.threads
+  std::optional<int64_t> batch;     // --batch; unset = eval.batch
   std::string out_dir;    // --out; "" = results/<config name>
   bool resume = false;
+  bool overwrite = false;  // --overwrite: move the folder's earlier results aside
   bool profile = false;
   bool progress = false;  // the live progress line on stdout
   int64_t save_vis = 0;   // --save-vis N: PNGs of the first N episodes (EvalOptions::save_vis)

@@ -14,9 +14,13 @@
 #include "src/core/parallel.h"
 #include "src/core/rng.h"
 #include "src/data/episode_io.h"
+#include "src/data/gzip.h"
+#include "src/eval/config.h"
 #include "src/eval/episode_rows.h"
 #include "src/eval/episode_source.h"
 #include "src/eval/episode_vis.h"
+#include "src/eval/results_folder.h"
+#include "src/eval/run_manifest.h"
 
 namespace bn {
 
@@ -89,9 +93,19 @@ class Progress {
 
 Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   const auto run_start = Clock::now();
-  if (options.batch <= 0) return InvalidArgument("--batch must be positive (got " + std::to_string(options.batch) + ")");
-  if (options.threads < 0) return InvalidArgument("--threads must be >= 0 (got " + std::to_string(options.threads) + ")");
+  if (options.batch < 1 || options.batch > kMaxEvalBatch) {
+    return InvalidArgument("--batch must be in [1, " + std::to_string(kMaxEvalBatch) + "] (got " + std::to_string(options.batch) + ")");
+  }
+  if (options.threads < 0 || options.threads > kMaxEvalThreads) {
+    return InvalidArgument("--threads must be in [0, " + std::to_string(kMaxEvalThreads) + "] (got " +
+                           std::to_string(options.threads) + ")");
+  }
+  if (options.max_episodes == 0 || options.max_episodes < -1) {
+    return InvalidArgument("--episodes must be >= 1 (got " + std::to_string(options.max_episodes) + ")");
+  }
   if (options.save_vis < 0) return InvalidArgument("--save-vis must be >= 0 (got " + std::to_string(options.save_vis) + ")");
+  if (options.resume && options.overwrite) return InvalidArgument("--resume and --overwrite exclude each other");
+  if (options.out_dir.empty()) return InvalidArgument("no results folder given (--out)");
   if (!options.make_policy) return InvalidArgument("no policy given");
   ThreadLimit thread_limit(options.threads);
 
@@ -102,6 +116,31 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   BN_ASSIGN_OR_RETURN(std::vector<RunEpisode> episodes, BuildRunEpisodes(dataset, options.scenes_dir, options.max_episodes,
                                                                          options.allow_outside_paths));
   const size_t count = episodes.size();
+
+  BN_ASSIGN_OR_RETURN(std::unique_ptr<BatchSimulator> sim, BatchSimulator::Create(options.sim, options.batch));
+  BN_ASSIGN_OR_RETURN(std::unique_ptr<Policy> policy, options.make_policy(options.batch));
+
+  // Only now, with everything set up, is the results folder touched.
+  BN_ASSIGN_OR_RETURN(ResultsFolderState folder, PrepareResultsFolder(options.out_dir, options.resume, options.overwrite));
+  if (!folder.moved_to.empty()) LogInfo("eval: moved the earlier results of " + options.out_dir + " into " + folder.moved_to);
+  RunManifest manifest = MakeRunManifest(options.resolved_config_json, episodes, dataset.episodes.size(),
+                                         options.split_file, options.scenes_dir);
+  if (options.resume) {
+    BN_ASSIGN_OR_RETURN(std::optional<RunManifest> recorded, ReadRunManifest(options.out_dir));
+    if (recorded) {
+      BN_RETURN_IF_ERROR(CheckRunContinues(*recorded, options.resolved_config_json, episodes, options.out_dir,
+                                           DefaultSchema()));
+      manifest.created_utc = recorded->created_utc;
+      if (recorded->git_revision != manifest.git_revision) {
+        LogInfo("eval: resuming a run started by batchnav " + recorded->git_revision + " with " + manifest.git_revision);
+      }
+    } else if (folder.had_results) {
+      return InvalidArgument("--resume: " + options.out_dir + " holds results but no " + kRunManifestFile +
+                             " (made by an older batchnav, or not by batchnav), so nothing shows they come from this "
+                             "config and these episodes; use --overwrite to move them aside, or another --out");
+    }
+  }
+  BN_RETURN_IF_ERROR(WriteRunManifest(options.out_dir, manifest));
 
   BN_ASSIGN_OR_RETURN(EpisodeLog log, EpisodeLog::Open(options.out_dir, options.resume));
   std::vector<size_t> pending;  // indices into episodes, in file order
@@ -114,8 +153,6 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     }
   }
 
-  BN_ASSIGN_OR_RETURN(std::unique_ptr<BatchSimulator> sim, BatchSimulator::Create(options.sim, options.batch));
-  BN_ASSIGN_OR_RETURN(std::unique_ptr<Policy> policy, options.make_policy(options.batch));
   ScenePool pool(options.navmesh, options.scenes_dir);
   std::map<std::string, int64_t> scene_uses;  // pending + running episodes per scene
   for (size_t i : pending) scene_uses[episodes[i].spec.scene_id]++;
@@ -292,6 +329,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   j["threads"] = options.threads;
   j["batch"] = options.batch;
   j["git_revision"] = GitRevision();
+  j["config_hash"] = manifest.config_hash;
   j["config"] = nlohmann::ordered_json::parse(options.resolved_config_json, nullptr, false);
   if (options.profile) {
     nlohmann::ordered_json p;
@@ -318,9 +356,8 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
                   times.score, times.io, times.llm_wait, wall_s);
     result.table += buf;
   }
-  std::ofstream out(result.summary_path);
-  out << j.dump(2) << "\n";
-  if (!out) return IoError("cannot write " + result.summary_path);
+  // Replaced in one rename: a crash while writing leaves the previous summary, never half of one.
+  BN_RETURN_IF_ERROR(WriteFileBytes(result.summary_path, j.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n"));
   return result;
 }
 

@@ -23,7 +23,8 @@ struct EvalOptions {
   int threads = 0;                   // 0 = all cores
   int batch = 32;                    // episode slots in flight
   std::string out_dir;               // results directory
-  bool resume = false;
+  bool resume = false;               // continue the run in out_dir (its run.json must match this run)
+  bool overwrite = false;            // move out_dir's earlier results aside into out_dir/replaced-<time>/
   bool profile = false;              // time per stage in the summary and on stdout
   bool progress = true;              // live progress line (periodic lines when stdout is not a terminal)
   double progress_interval_s = 10;   // for non-terminal output
@@ -45,8 +46,15 @@ struct EvalResult {
   std::string profile_json;     // per-stage seconds (and the policy's per-kernel times) when options.profile
 };
 
+// Largest --batch / eval.batch and --threads / eval.threads.
+constexpr int kMaxEvalBatch = 65536;
+constexpr int kMaxEvalThreads = 4096;
+
 // Fatal input (missing split file, unreadable output dir, bad options) is an error Status; per-episode
 // problems (start off the navmesh, unreachable goal, a scene that does not load) become error rows.
+// Everything is validated and set up (dataset, simulator, policy, LLM client) before out_dir is touched: a run
+// that cannot start leaves earlier results as they were. Then out_dir is prepared (PrepareResultsFolder), its
+// run.json written or, with resume, checked (CheckRunContinues), and rows are appended.
 Result<EvalResult> RunEvaluation(const EvalOptions& options);
 
 }  // namespace bn

@@ -8,6 +8,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "src/core/json_depth.h"
+#include "src/data/gzip.h"
+
 namespace bn {
 
 using nlohmann::ordered_json;
@@ -54,6 +57,7 @@ int64_t IntOr(const ordered_json& j, const char* key, int64_t fallback) {
 }  // namespace
 
 Result<EpisodeRow> EpisodeRowFromJson(const std::string& line) {
+  BN_RETURN_IF_ERROR(CheckJsonNesting(line, "episode row"));
   ordered_json j = ordered_json::parse(line, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded() || !j.is_object()) return ParseError("not a JSON object");
   if (!j.contains("scene_id") || !j["scene_id"].is_string() || !j.contains("episode_id") ||
@@ -94,9 +98,14 @@ Result<EpisodeLog> EpisodeLog::Open(const std::string& dir, bool resume) {
   if (ec) return IoError("cannot create output directory " + dir + ": " + ec.message());
   EpisodeLog log;
   log.path_ = (std::filesystem::path(dir) / "episodes.jsonl").string();
-  std::string kept;  // the complete lines, rewritten so that a torn last line disappears
-  if (resume) {
-    std::ifstream in(log.path_);
+  const bool exists = std::filesystem::exists(log.path_, ec);
+  if (exists && !resume) {
+    return InvalidArgument(log.path_ + " already exists and is never truncated: resume it, or move it aside first");
+  }
+  if (exists) {
+    BN_ASSIGN_OR_RETURN(std::string text, ReadFileBytes(log.path_));
+    std::string kept;  // the complete, distinct lines
+    std::istringstream in(text);
     std::string line;
     int line_number = 0;
     while (std::getline(in, line)) {
@@ -112,12 +121,12 @@ Result<EpisodeLog> EpisodeLog::Open(const std::string& dir, bool resume) {
         kept += line + "\n";
       }
     }
+    // A torn last line (or a duplicate) is dropped by writing the kept lines to a new file that replaces the
+    // old one in one rename: the rows already there are never at risk.
+    if (kept != text) BN_RETURN_IF_ERROR(WriteFileBytes(log.path_, kept));
   }
-  log.file_ = std::fopen(log.path_.c_str(), "wb");
+  log.file_ = std::fopen(log.path_.c_str(), "ab");
   if (!log.file_) return IoError("cannot write " + log.path_ + ": " + std::strerror(errno));
-  if (!kept.empty() && (std::fwrite(kept.data(), 1, kept.size(), log.file_) != kept.size() || std::fflush(log.file_))) {
-    return IoError("cannot write " + log.path_);
-  }
   return log;
 }
 

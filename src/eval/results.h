@@ -43,7 +43,8 @@ Result<EpisodeRow> EpisodeRowFromJson(const std::string& line);
 // Appends rows to <dir>/episodes.jsonl, flushing each one, so a crash or Ctrl-C loses nothing.
 class EpisodeLog {
  public:
-  // resume=false truncates an existing file; resume=true reads it (a torn last line is dropped and rewritten).
+  // resume=true reads an existing file (a torn last line or a duplicate row is dropped by replacing the file
+  // atomically with its complete rows) and appends; resume=false refuses an existing file (never truncated).
   static Result<EpisodeLog> Open(const std::string& dir, bool resume);
   EpisodeLog(EpisodeLog&& other) noexcept;
   EpisodeLog& operator=(EpisodeLog&& other) noexcept;

@@ -1,12 +1,16 @@
 // The evaluator as a hostile user meets it: broken scenes, re-runs into old folders, mismatched resumes.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include "src/data/episode_io.h"
 #include "src/eval/episode_source.h"
+#include "src/eval/run_manifest.h"
 #include "tests/eval/eval_fixture.h"
 
 namespace bn {
@@ -180,6 +184,191 @@ TEST(PathConfinement, ContentScenesPathOutsideTheSplitFolderIsALoadError) {
   allow.allow_outside_paths = true;
   std::ofstream(dir + "/val/val.json") << R"({"episodes": [], "content_scenes_path": "{data_path}/../elsewhere/{scene}.json"})";
   EXPECT_TRUE(LoadDataset(dir + "/val/val.json", allow).ok());
+}
+
+std::string FileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+Result<EvalResult> RunConfig(const std::string& config_file, const std::string& out, std::vector<std::string> overrides,
+                             bool resume, bool overwrite, int64_t episodes = 5, int threads = 2, int batch = 4) {
+  overrides.insert(overrides.begin(), {"dataset.path=" + SmallDataset(), "camera.width=64", "camera.height=48"});
+  auto config = LoadConfig(std::string(BN_SOURCE_DIR) + "/" + config_file, overrides);
+  if (!config.ok()) return config.status();
+  auto options = EvalOptionsFromConfig(*config);
+  if (!options.ok()) return options.status();
+  options->out_dir = out;
+  options->threads = threads;
+  options->batch = batch;
+  options->max_episodes = episodes;
+  options->resume = resume;
+  options->overwrite = overwrite;
+  options->progress = false;
+  return RunEvaluation(*options);
+}
+
+// Regression: a re-run whose setup then failed (an unknown llm.model) had already truncated episodes.jsonl.
+TEST(ResultsSafety, ARunThatCannotStartLeavesEarlierResultsUntouched) {
+  const std::string out = TmpDir("setup-fails");
+  ASSERT_TRUE(RunConfig("configs/oracle.yaml", out, {}, false, false).ok());
+  const std::string rows = FileBytes(out + "/episodes.jsonl"), summary = FileBytes(out + "/summary.json");
+  ASSERT_EQ(ReadLines(out + "/episodes.jsonl").size(), 5u);
+  for (bool resume : {false, true}) {
+    auto failed = RunConfig("configs/shf.yaml", out, {"llm.model=no-such-model"}, resume, !resume);
+    ASSERT_FALSE(failed.ok());
+    EXPECT_NE(failed.status().message().find("no-such-model"), std::string::npos) << failed.status().message();
+    EXPECT_EQ(FileBytes(out + "/episodes.jsonl"), rows);
+    EXPECT_EQ(FileBytes(out + "/summary.json"), summary);
+  }
+  EXPECT_EQ(std::distance(fs::directory_iterator(out), fs::directory_iterator{}), 3);  // rows, summary, run.json
+}
+
+TEST(ResultsSafety, AFreshRunRefusesANonEmptyFolder) {
+  const std::string out = TmpDir("non-empty");
+  ASSERT_TRUE(RunConfig("configs/oracle.yaml", out, {}, false, false).ok());
+  const std::string rows = FileBytes(out + "/episodes.jsonl");
+  auto again = RunConfig("configs/oracle.yaml", out, {}, false, false);
+  ASSERT_FALSE(again.ok());
+  EXPECT_NE(again.status().message().find(out + " is not empty"), std::string::npos) << again.status().message();
+  EXPECT_NE(again.status().message().find("--resume"), std::string::npos);
+  EXPECT_NE(again.status().message().find("--overwrite"), std::string::npos);
+  EXPECT_EQ(FileBytes(out + "/episodes.jsonl"), rows);
+  // Anything at all in the folder counts: a typo'd --out pointing at someone's folder is refused too.
+  const std::string other = TmpDir("foreign");
+  std::ofstream(other + "/notes.txt") << "mine";
+  EXPECT_FALSE(RunConfig("configs/oracle.yaml", other, {}, false, false).ok());
+  EXPECT_FALSE(RunConfig("configs/oracle.yaml", out, {}, true, true).ok());  // --resume with --overwrite
+}
+
+TEST(ResultsSafety, OverwriteMovesEarlierResultsAsideAndLeavesOtherFiles) {
+  const std::string out = TmpDir("overwrite");
+  ASSERT_TRUE(RunConfig("configs/random.yaml", out, {}, false, false, 3).ok());
+  std::ofstream(out + "/notes.txt") << "mine";
+  const std::string rows = FileBytes(out + "/episodes.jsonl"), summary = FileBytes(out + "/summary.json");
+  const std::string manifest = FileBytes(out + "/run.json");
+  auto fresh = RunConfig("configs/oracle.yaml", out, {}, false, true, 4);
+  ASSERT_TRUE(fresh.ok()) << fresh.status().ToString();
+  EXPECT_EQ(ReadLines(out + "/episodes.jsonl").size(), 4u);
+  EXPECT_EQ(FileBytes(out + "/notes.txt"), "mine");
+  std::vector<fs::path> aside;
+  for (const auto& e : fs::directory_iterator(out)) {
+    if (e.path().filename().string().rfind("replaced-", 0) == 0) aside.push_back(e.path());
+  }
+  ASSERT_EQ(aside.size(), 1u);
+  EXPECT_EQ(FileBytes((aside[0] / "episodes.jsonl").string()), rows);
+  EXPECT_EQ(FileBytes((aside[0] / "summary.json").string()), summary);
+  EXPECT_EQ(FileBytes((aside[0] / "run.json").string()), manifest);
+  EXPECT_FALSE(fs::exists(aside[0] / "notes.txt"));
+}
+
+// Regression: --resume into a folder made by another policy or config silently mixed their rows.
+TEST(RunManifestCheck, ResumeRefusesAnotherConfigNamingTheKeys) {
+  const std::string out = TmpDir("resume-mismatch");
+  ASSERT_TRUE(RunConfig("configs/oracle.yaml", out, {}, false, false, 3).ok());
+  const std::string rows = FileBytes(out + "/episodes.jsonl");
+  auto other_policy = RunConfig("configs/random.yaml", out, {}, true, false, 5);
+  ASSERT_FALSE(other_policy.ok());
+  EXPECT_NE(other_policy.status().message().find("policy.name: \"oracle\" in the folder, \"random\" now"), std::string::npos)
+      << other_policy.status().message();
+  auto other_key = RunConfig("configs/oracle.yaml", out, {"sim.max_steps=100", "sim.seed=3"}, true, false, 5);
+  ASSERT_FALSE(other_key.ok());
+  EXPECT_NE(other_key.status().message().find("2 keys differ"), std::string::npos) << other_key.status().message();
+  EXPECT_NE(other_key.status().message().find("sim.max_steps: 500 in the folder, 100 now"), std::string::npos)
+      << other_key.status().message();
+  EXPECT_NE(other_key.status().message().find("sim.seed"), std::string::npos);
+  EXPECT_EQ(FileBytes(out + "/episodes.jsonl"), rows);
+  // Keys that cannot change a row may differ: threads, batch, where the dataset lives.
+  auto same = RunConfig("configs/oracle.yaml", out, {"eval.threads=1", "eval.batch=3"}, true, false, 5, 1, 3);
+  ASSERT_TRUE(same.ok()) << same.status().ToString();
+  EXPECT_EQ(same->summary.episodes, 5);
+}
+
+TEST(RunManifestCheck, ResumeRefusesOtherEpisodesAndAShrinkingSelection) {
+  const std::string out = TmpDir("resume-episodes");
+  ASSERT_TRUE(RunConfig("configs/oracle.yaml", out, {}, false, false, 4).ok());
+  auto fewer = RunConfig("configs/oracle.yaml", out, {}, true, false, 2);
+  ASSERT_FALSE(fewer.ok());
+  EXPECT_NE(fewer.status().message().find("over 4 episodes; this run selects 2"), std::string::npos) << fewer.status().message();
+  // Another dataset with the same scene and episode ids is told apart by the episodes' content.
+  const std::string other = testing::CachedHouseDataset(2, 10, 8);
+  auto config = LoadConfig(std::string(BN_SOURCE_DIR) + "/configs/oracle.yaml",
+                           {"dataset.path=" + other, "camera.width=64", "camera.height=48"});
+  auto moved = testing::RunEvalConfig(config, out, 2, 4, 6, /*resume=*/true);
+  ASSERT_FALSE(moved.ok());
+  EXPECT_NE(moved.status().message().find("other episodes"), std::string::npos) << moved.status().message();
+  // The same dataset at another path is the same run (paths are not part of the run's identity).
+  const std::string copy = CopyOfSmallDataset("resume-copy");
+  auto copied = testing::RunEvalConfig(LoadConfig(std::string(BN_SOURCE_DIR) + "/configs/oracle.yaml",
+                                                  {"dataset.path=" + copy, "camera.width=64", "camera.height=48"}),
+                                       out, 2, 4, 6, /*resume=*/true);
+  ASSERT_TRUE(copied.ok()) << copied.status().ToString();
+  EXPECT_EQ(copied->summary.episodes, 6);
+}
+
+TEST(RunManifestCheck, ResultsWithoutAManifestAreNotResumed) {
+  const std::string out = TmpDir("no-manifest");
+  ASSERT_TRUE(RunConfig("configs/oracle.yaml", out, {}, false, false, 2).ok());
+  fs::remove(out + "/run.json");
+  auto resumed = RunConfig("configs/oracle.yaml", out, {}, true, false, 3);
+  ASSERT_FALSE(resumed.ok());
+  EXPECT_NE(resumed.status().message().find("no run.json"), std::string::npos) << resumed.status().message();
+  // An empty or missing folder resumes as a fresh run.
+  EXPECT_TRUE(RunConfig("configs/oracle.yaml", TmpDir("resume-empty"), {}, true, false, 1).ok());
+}
+
+TEST(RunManifestCheck, ManifestRecordsHashSelectionAndRevision) {
+  const std::string out = TmpDir("manifest");
+  auto result = RunConfig("configs/oracle.yaml", out, {}, false, false, 3);
+  ASSERT_TRUE(result.ok());
+  auto manifest = ReadRunManifest(out);
+  ASSERT_TRUE(manifest.ok() && manifest->has_value()) << manifest.status().ToString();
+  const RunManifest& m = **manifest;
+  EXPECT_EQ(m.episode_count, 3);
+  EXPECT_EQ(m.episodes_in_split, 20);
+  EXPECT_EQ(m.config_hash.size(), 64u);
+  EXPECT_EQ(m.config_hash, ConfigHash(m.config_json));
+  EXPECT_FALSE(m.git_revision.empty());
+  EXPECT_FALSE(m.batchnav_version.empty());
+  EXPECT_NE(FileBytes(out + "/summary.json").find("\"config_hash\": \"" + m.config_hash + "\""), std::string::npos);
+}
+
+TEST(RunManifestUnit, HashAndDiffSkipResultNeutralKeys) {
+  const std::string a = R"({"eval": {"threads": 1, "batch": 8}, "sim": {"max_steps": 500}, "dataset": {"path": "/a"}})";
+  const std::string b = R"({"eval": {"threads": 2, "batch": 32}, "sim": {"max_steps": 500}, "dataset": {"path": "/b"}})";
+  const std::string c = R"({"eval": {"threads": 1, "batch": 8}, "sim": {"max_steps": 499}, "dataset": {"path": "/a"}})";
+  EXPECT_EQ(ConfigHash(a), ConfigHash(b));
+  EXPECT_NE(ConfigHash(a), ConfigHash(c));
+  EXPECT_TRUE(DifferingConfigKeys(a, b).empty());
+  EXPECT_EQ(DifferingConfigKeys(a, b, nullptr, /*include_neutral=*/true),
+            (std::vector<std::string>{"dataset.path", "eval.batch", "eval.threads"}));
+  EXPECT_EQ(DifferingConfigKeys(a, c), std::vector<std::string>{"sim.max_steps"});
+  // A key only one side has: different, unless it sits at the schema's default (added by a newer batchnav).
+  const ConfigSchema schema = DefaultSchema();
+  const std::string newer = R"({"sim": {"max_steps": 500, "seed": 0}})", older = R"({"sim": {"max_steps": 500}})";
+  EXPECT_EQ(DifferingConfigKeys(older, newer), std::vector<std::string>{"sim.seed"});
+  EXPECT_TRUE(DifferingConfigKeys(older, newer, &schema).empty());
+  EXPECT_EQ(DifferingConfigKeys(older, R"({"sim": {"max_steps": 500, "seed": 4}})", &schema),
+            std::vector<std::string>{"sim.seed"});
+  for (const std::string& key : ResultNeutralConfigKeys()) EXPECT_NE(schema.Find(key), nullptr) << key;
+}
+
+// Negative, zero and huge --batch/--threads/--episodes were ignored, ran nothing or aborted with bad_alloc.
+TEST(CliRanges, OutOfRangeFlagsAreErrors) {
+  const std::string out = TmpDir("cli-ranges");
+  const std::string base = std::string(BN_BATCHNAV_BIN) + " eval --config " + BN_SOURCE_DIR +
+                           "/configs/oracle.yaml --set dataset.path=" + SmallDataset() + " --quiet --out " + out + "/o ";
+  for (const std::string flags : {"--batch 2000000000", "--batch -1", "--batch 0", "--threads -2", "--threads 100000",
+                                  "--episodes 0", "--episodes -5"}) {
+    const std::string log = out + "/stderr.txt";
+    const int rc = std::system((base + flags + " > /dev/null 2> " + log).c_str());
+    EXPECT_NE(rc, 0) << flags;
+    EXPECT_EQ(WEXITSTATUS(rc), 2) << flags;  // fatal input, not an abort
+    const std::string text = FileBytes(log);
+    const std::string flag = flags.substr(0, flags.find(' '));
+    EXPECT_NE(text.find(flag + " must be"), std::string::npos) << flags << ": " << text;
+    EXPECT_FALSE(fs::exists(out + "/o")) << flags;  // nothing was written
+  }
 }
 
 }  // namespace

@@ -1,0 +1,78 @@
+#include "src/eval/results_folder.h"
+
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+
+#include "src/eval/run_manifest.h"
+
+namespace bn {
+
+namespace fs = std::filesystem;
+
+const std::vector<std::string>& ResultEntryNames() {
+  static const std::vector<std::string> kNames = {"episodes.jsonl", "summary.json", kRunManifestFile, "vis"};
+  return kNames;
+}
+
+namespace {
+
+std::string UtcStamp() {
+  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof(buf), "%Y%m%dT%H%M%SZ", &tm);
+  return buf;
+}
+
+}  // namespace
+
+Result<ResultsFolderState> PrepareResultsFolder(const std::string& dir, bool resume, bool overwrite) {
+  if (resume && overwrite) return InvalidArgument("--resume and --overwrite exclude each other");
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
+    return InvalidArgument("results folder " + dir + " exists and is not a folder");
+  }
+  fs::create_directories(dir, ec);
+  if (ec) return IoError("cannot create output directory " + dir + ": " + ec.message());
+
+  ResultsFolderState state;
+  std::vector<std::string> ours, entries;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    entries.push_back(name);
+    for (const std::string& n : ResultEntryNames()) {
+      if (name == n) ours.push_back(name);
+    }
+  }
+  if (ec) return IoError("cannot list " + dir + ": " + ec.message());
+  state.had_results = !ours.empty();
+  if (resume || entries.empty()) return state;
+  if (!overwrite) {
+    std::string list;
+    for (size_t i = 0; i < entries.size() && i < 4; ++i) list += (i ? ", " : "") + entries[i];
+    if (entries.size() > 4) list += ", ...";
+    return InvalidArgument("results folder " + dir + " is not empty (" + list + "); pass --resume to continue the " +
+                           "run it holds, --overwrite to move its results aside into " + dir +
+                           "/replaced-<time>/, or choose another --out");
+  }
+  if (ours.empty()) return state;
+  // A fresh name: two overwrites within a second get -2, -3, ...
+  const std::string stamp = "replaced-" + UtcStamp();
+  fs::path aside = fs::path(dir) / stamp;
+  for (int n = 2; fs::exists(aside, ec); ++n) aside = fs::path(dir) / (stamp + "-" + std::to_string(n));
+  fs::create_directory(aside, ec);
+  if (ec) return IoError("cannot create " + aside.string() + ": " + ec.message());
+  for (const std::string& name : ours) {
+    fs::rename(fs::path(dir) / name, aside / name, ec);
+    if (ec) {
+      return IoError("cannot move " + (fs::path(dir) / name).string() + " to " + aside.string() + ": " + ec.message() +
+                     " (entries moved so far are in " + aside.string() + ")");
+    }
+  }
+  state.moved_to = aside.string();
+  return state;
+}
+
+}  // namespace bn
