@@ -49,9 +49,9 @@ if(NOT BATCHNAV_GIT_REV)
 endif()
 
 # The shared test assets live beside the checkout (../shared), in CI as on a developer machine; a checkout
-# elsewhere (a git worktree) points at them with -DBATCHNAV_SHARED_DIR=...
-get_filename_component(batchnav_default_shared_dir ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
-set(BATCHNAV_SHARED_DIR "${batchnav_default_shared_dir}" CACHE PATH "folder holding the shared test data (data/third_party)")
+# elsewhere (a git worktree) points at them with -DBATCHNAV_SHARED_DIR=/path/to/shared.
+set(BATCHNAV_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared CACHE PATH "the shared test assets (data/third_party, ...)")
+get_filename_component(BATCHNAV_SHARED_DIR ${BATCHNAV_SHARED_DIR} ABSOLUTE)
 
 include(BatchnavHelpers)
 
