@@ -1,10 +1,13 @@
 #include "src/scene/ply_reader.h"
 
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iterator>
 #include <sstream>
+
+#include "src/scene/scene_mesh.h"
 
 namespace bn {
 
@@ -100,6 +103,9 @@ int FindProperty(const Element& e, std::initializer_list<const char*> names) {
   return -1;
 }
 
+// A colour channel as stored (0..255 for uchar; other types are clamped, NaN is 0).
+uint8_t ColorByte(double v) { return static_cast<uint8_t>(v >= 0 ? (v <= 255 ? v : 255) : 0); }
+
 }  // namespace
 
 Result<PlyMesh> ReadPly(const std::string& path) {
@@ -107,6 +113,10 @@ Result<PlyMesh> ReadPly(const std::string& path) {
   if (!in.is_open()) return NotFound(path + ": file not found");
   std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) return IoError(path + ": read failed");
+  return ParsePly(data, path);
+}
+
+Result<PlyMesh> ParsePly(const std::string& data, const std::string& path) {
 
   // Header: "ply", "format ...", "element ...", "property ...", "comment ...", "end_header".
   size_t pos = 0;
@@ -167,6 +177,14 @@ Result<PlyMesh> ReadPly(const std::string& path) {
   }
   if (!have_format) return ParseError(path + ": PLY header has no format line");
 
+  // Every element takes at least a byte (a digit and a separator in ascii): a count beyond the data is a lie
+  // that must not size an allocation or a loop.
+  for (const Element& e : elements) {
+    if (e.count > data.size() - pos) {
+      return ParseError(path + ": element " + e.name + " declares " + std::to_string(e.count) + " entries, more than the " +
+                        std::to_string(data.size() - pos) + " bytes of data");
+    }
+  }
   PlyMesh mesh;
   const char* body = data.c_str() + pos;  // c_str() is NUL-terminated for the ascii strtod
   Cursor cur(body, data.c_str() + data.size(), ascii);
@@ -211,6 +229,10 @@ Result<PlyMesh> ReadPly(const std::string& path) {
             return ParseError(path + ": data ends inside element " + e.name + " " + std::to_string(r) + " of " +
                               std::to_string(e.count));
           }
+          if (!(v >= 0 && v <= static_cast<double>(data.size()))) {
+            return ParseError(path + ": element " + e.name + " " + std::to_string(r) + ": list length " +
+                              std::to_string(v) + " is not a count that fits the file");
+          }
           const long long n = static_cast<long long>(v);
           for (long long j = 0; j < n; ++j) {
             if (!cur.Next(p.type, &v)) {
@@ -236,10 +258,14 @@ Result<PlyMesh> ReadPly(const std::string& path) {
           if (ki == ix) xyz[0] = static_cast<float>(v);
           else if (ki == iy) xyz[1] = static_cast<float>(v);
           else if (ki == iz) xyz[2] = static_cast<float>(v);
-          else if (ki == ir) rgb[0] = static_cast<uint8_t>(v);
-          else if (ki == ig) rgb[1] = static_cast<uint8_t>(v);
-          else if (ki == ib) rgb[2] = static_cast<uint8_t>(v);
+          else if (ki == ir) rgb[0] = ColorByte(v);
+          else if (ki == ig) rgb[1] = ColorByte(v);
+          else if (ki == ib) rgb[2] = ColorByte(v);
         } else if (is_face && ki == iobj) {
+          if (!(v >= -1 && v <= kMaxObjectId) || v != std::floor(v)) {
+            return ParseError(path + ": face " + std::to_string(r) + ": object_id " + std::to_string(v) +
+                              " is not an instance id in [-1, " + std::to_string(kMaxObjectId) + "]");
+          }
           object_id = static_cast<int32_t>(v);
         }
       }

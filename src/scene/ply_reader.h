@@ -22,6 +22,9 @@ struct PlyMesh {
 
 // Formats: binary_little_endian 1.0 and ascii 1.0, any scalar property types, any other elements (skipped).
 // Errors name the file and the header line, element or face at fault (truncated data, index out of range).
+// Face object ids must lie in [-1, kMaxObjectId].
 Result<PlyMesh> ReadPly(const std::string& path);
+// The same from the file's bytes; `path` names it in messages.
+Result<PlyMesh> ParsePly(const std::string& data, const std::string& path);
 
 }  // namespace bn

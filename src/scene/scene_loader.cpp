@@ -639,6 +639,12 @@ Status AttachYaml(SceneMesh* mesh, const RawScene& raw, const std::string& map_p
 Status FinalizeObjects(SceneMesh* mesh) {
   auto& objects = mesh->objects;
   std::sort(objects.begin(), objects.end(), [](const SceneObject& a, const SceneObject& b) { return a.id < b.id; });
+  // Tables downstream are indexed by id; each format's parser checks the range where it reads an id.
+  if (!objects.empty() && (objects.front().id < 0 || objects.back().id > kMaxObjectId)) {
+    const int32_t bad = objects.front().id < 0 ? objects.front().id : objects.back().id;
+    return ParseError(mesh->source_path + ": object id " + std::to_string(bad) + " is outside [0, " +
+                      std::to_string(kMaxObjectId) + "]");
+  }
   for (size_t i = 1; i < objects.size(); ++i) {
     if (objects[i].id == objects[i - 1].id) {
       return Internal(mesh->source_path + ": duplicate object id " + std::to_string(objects[i].id));

@@ -10,6 +10,10 @@
 
 namespace bn {
 
+// The largest instance id a scene may use. Per-episode tables are indexed by id (dense), so an id is a memory
+// cost: HM3D and MP3D scenes use a few thousand at most; a file claiming 2147483647 is refused at load.
+constexpr int32_t kMaxObjectId = 65535;
+
 // One object instance with ground-truth semantics.
 struct SceneObject {
   int32_t id = -1;          // instance id: HM3D semantic.txt id, MP3D .house object index, or generated

@@ -4,9 +4,13 @@
 
 #include <cerrno>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <unordered_map>
+
+#include "src/scene/scene_mesh.h"
 
 namespace bn {
 
@@ -47,20 +51,26 @@ bool ParseHexColor(const std::string& text, uint32_t* out) {
   return true;
 }
 
-Status OpenText(const std::string& path, std::ifstream* in) {
-  in->open(path);
-  if (!in->is_open()) {
-    std::ifstream probe(path, std::ios::binary);
-    return probe.good() ? IoError(path + ": cannot read file") : NotFound(path + ": file not found");
+Result<std::string> ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in.is_open()) {
+    std::error_code ec;
+    return std::filesystem::exists(path, ec) ? IoError(path + ": cannot read file") : NotFound(path + ": file not found");
   }
-  return Status::Ok();
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) return IoError(path + ": read failed");
+  return text;
 }
 
 }  // namespace
 
 Result<std::vector<Hm3dSemanticEntry>> ParseHm3dSemanticTxt(const std::string& path) {
-  std::ifstream in;
-  BN_RETURN_IF_ERROR(OpenText(path, &in));
+  BN_ASSIGN_OR_RETURN(std::string text, ReadText(path));
+  return ParseHm3dSemanticText(text, path);
+}
+
+Result<std::vector<Hm3dSemanticEntry>> ParseHm3dSemanticText(const std::string& text, const std::string& path) {
+  std::istringstream in(text);
   std::string line;
   if (!std::getline(in, line) || line.find("HM3D Semantic Annotations") == std::string::npos) {
     return ParseError(path + ":1: first line must contain \"HM3D Semantic Annotations\"");
@@ -87,8 +97,9 @@ Result<std::vector<Hm3dSemanticEntry>> ParseHm3dSemanticTxt(const std::string& p
     if (c1 == std::string::npos || !Trim(head.substr(c1 + 1)).empty()) {
       return ParseError(where + "expected '<id>,<RRGGBB>,' before the category" + expected);
     }
-    if (!ParseInt32(head.substr(0, c0), &e.id) || e.id < 1) {
-      return ParseError(where + "instance id '" + Trim(head.substr(0, c0)) + "' is not an integer >= 1");
+    if (!ParseInt32(head.substr(0, c0), &e.id) || e.id < 1 || e.id > kMaxObjectId) {
+      return ParseError(where + "instance id '" + Trim(head.substr(0, c0)) + "' is not an integer in [1, " +
+                        std::to_string(kMaxObjectId) + "]");
     }
     if (!ParseHexColor(head.substr(c0 + 1, c1 - c0 - 1), &e.color)) {
       return ParseError(where + "colour '" + Trim(head.substr(c0 + 1, c1 - c0 - 1)) + "' is not 6 hex digits");
@@ -111,7 +122,6 @@ Result<std::vector<Hm3dSemanticEntry>> ParseHm3dSemanticTxt(const std::string& p
     }
     entries.push_back(std::move(e));
   }
-  if (in.bad()) return IoError(path + ": read failed");
   return entries;
 }
 
@@ -123,8 +133,12 @@ std::string Mp3dHouse::CategoryOf(const Object& object) const {
 }
 
 Result<Mp3dHouse> ParseHouseFile(const std::string& path) {
-  std::ifstream in;
-  BN_RETURN_IF_ERROR(OpenText(path, &in));
+  BN_ASSIGN_OR_RETURN(std::string text, ReadText(path));
+  return ParseHouseText(text, path);
+}
+
+Result<Mp3dHouse> ParseHouseText(const std::string& text, const std::string& path) {
+  std::istringstream in(text);
   std::string line;
   if (!std::getline(in, line) || Trim(line).rfind("ASCII", 0) != 0) {
     return ParseError(path + ":1: first line must be 'ASCII 1.1' (an MP3D .house file)");
@@ -157,8 +171,9 @@ Result<Mp3dHouse> ParseHouseFile(const std::string& path) {
       // O object_index region_index category_index px py pz ...
       Mp3dHouse::Object o;
       if (tok.size() < 4 || !ParseInt32(tok[1], &o.index) || !ParseInt32(tok[2], &o.region_id) ||
-          !ParseInt32(tok[3], &o.category_index) || o.index < 0) {
-        return ParseError(where + "O record must be 'O <index >= 0> <region index> <category index> ...'");
+          !ParseInt32(tok[3], &o.category_index) || o.index < 0 || o.index > kMaxObjectId) {
+        return ParseError(where + "O record must be 'O <index in [0, " + std::to_string(kMaxObjectId) +
+                          "]> <region index> <category index> ...'");
       }
       auto [it, fresh] = object_line.emplace(o.index, line_no);
       if (!fresh) {
@@ -169,7 +184,6 @@ Result<Mp3dHouse> ParseHouseFile(const std::string& path) {
       house.objects.push_back(o);
     }
   }
-  if (in.bad()) return IoError(path + ": read failed");
   std::unordered_map<int32_t, int> known;
   for (const auto& c : house.categories) known.emplace(c.index, 0);
   for (auto [line_no, cat] : category_refs) {
@@ -182,13 +196,14 @@ Result<Mp3dHouse> ParseHouseFile(const std::string& path) {
 }
 
 Result<std::vector<SemanticMapRule>> ParseSemanticMapYaml(const std::string& path) {
-  {
-    std::ifstream probe(path);
-    if (!probe.is_open()) return NotFound(path + ": file not found");
-  }
+  BN_ASSIGN_OR_RETURN(std::string text, ReadText(path));
+  return ParseSemanticMapYamlText(text, path);
+}
+
+Result<std::vector<SemanticMapRule>> ParseSemanticMapYamlText(const std::string& text, const std::string& path) {
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     return ParseError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
@@ -224,6 +239,10 @@ Result<std::vector<SemanticMapRule>> ParseSemanticMapYaml(const std::string& pat
       return ParseError(where + "bad value: " + e.msg);
     }
     if (!has_pattern) return ParseError(where + "missing 'pattern'");
+    // std::regex compiles and matches recursively: a bounded pattern keeps both off the end of the stack.
+    if (rule.pattern.size() > kMaxPatternLength) {
+      return ParseError(where + "pattern is longer than " + std::to_string(kMaxPatternLength) + " characters");
+    }
     if (!has_category || rule.category.empty()) return ParseError(where + "missing 'category'");
     try {
       auto flags = std::regex::ECMAScript | std::regex::optimize;
@@ -238,8 +257,10 @@ Result<std::vector<SemanticMapRule>> ParseSemanticMapYaml(const std::string& pat
 }
 
 int FirstMatchingRule(const std::vector<SemanticMapRule>& rules, const std::string& node_name) {
+  // A node name comes from the scene file: only its first kMaxMatchedNameLength characters are matched.
+  const std::string name = node_name.size() > kMaxMatchedNameLength ? node_name.substr(0, kMaxMatchedNameLength) : node_name;
   for (size_t i = 0; i < rules.size(); ++i) {
-    if (std::regex_search(node_name, rules[i].regex)) return static_cast<int>(i);
+    if (std::regex_search(name, rules[i].regex)) return static_cast<int>(i);
   }
   return -1;
 }

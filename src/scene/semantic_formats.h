@@ -18,8 +18,11 @@ struct Hm3dSemanticEntry {
   int32_t region_id = -1;
 };
 
-// Ids and colours are unique. The first line must contain "HM3D Semantic Annotations"; blank lines are skipped.
+// Ids (in [1, kMaxObjectId]) and colours are unique. The first line must contain "HM3D Semantic Annotations";
+// blank lines are skipped.
 Result<std::vector<Hm3dSemanticEntry>> ParseHm3dSemanticTxt(const std::string& path);
+// The same from the file's text; `path` names it in messages (as for each *Text parser below).
+Result<std::vector<Hm3dSemanticEntry>> ParseHm3dSemanticText(const std::string& text, const std::string& path);
 
 // The parts of an MP3D `.house` file (ASCII 1.1) that semantics need.
 struct Mp3dHouse {
@@ -40,9 +43,10 @@ struct Mp3dHouse {
   std::string CategoryOf(const Object& object) const;
 };
 
-// Reads C and O records (others are skipped). Object indices are unique and every category index refers
-// to a C record.
+// Reads C and O records (others are skipped). Object indices (in [0, kMaxObjectId]) are unique and every
+// category index refers to a C record.
 Result<Mp3dHouse> ParseHouseFile(const std::string& path);
+Result<Mp3dHouse> ParseHouseText(const std::string& text, const std::string& path);
 
 // One entry of a YAML semantic map. The file is a list of maps:
 //   - pattern: "^Chair"     # ECMAScript regex, searched in the node name (anchor with ^...$)
@@ -56,10 +60,14 @@ struct SemanticMapRule {
   std::regex regex;
 };
 
-// Unknown keys, missing pattern/category and invalid regexes are errors naming the entry (1-based) and line.
+// Unknown keys, missing pattern/category, invalid regexes and patterns longer than kMaxPatternLength are errors
+// naming the entry (1-based) and line.
+constexpr size_t kMaxPatternLength = 512;
+constexpr size_t kMaxMatchedNameLength = 1024;
 Result<std::vector<SemanticMapRule>> ParseSemanticMapYaml(const std::string& path);
+Result<std::vector<SemanticMapRule>> ParseSemanticMapYamlText(const std::string& text, const std::string& path);
 
-// Index of the first rule whose pattern occurs in `node_name`, or -1.
+// Index of the first rule whose pattern occurs in `node_name` (its first kMaxMatchedNameLength characters), or -1.
 int FirstMatchingRule(const std::vector<SemanticMapRule>& rules, const std::string& node_name);
 
 }  // namespace bn

@@ -115,6 +115,31 @@ TEST(ScenePoolErrors, AFailedSceneIsRememberedNotRetried) {
 }
 
 
+// Regression: a semantic .txt with instance id 2147483647 aborted the whole eval; now that scene's episodes are
+// error rows naming the file and line, and the other scene's episodes run.
+TEST(ScenePoolErrors, HugeSemanticIdFailsOnlyItsScene) {
+  const std::string root = CopyOfSmallDataset("huge-id");
+  const std::string scene = SceneIds(root).at(0);
+  const std::string txt = root + "/scenes/" + scene.substr(0, scene.size() - 4) + ".semantic.txt";
+  std::vector<std::string> lines = ReadLines(txt);
+  ASSERT_GT(lines.size(), 2u);
+  lines[1] = "2147483647" + lines[1].substr(lines[1].find(','));
+  std::ofstream out(txt, std::ios::trunc);
+  for (const auto& l : lines) out << l << "\n";
+  out.close();
+  auto result = RunOracle(root, TmpDir("huge-id-out"));
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_EQ(result->summary.errors, 10);
+  EXPECT_EQ(result->summary.episodes, 10);
+  for (const auto& line : ReadLines(result->episodes_path)) {
+    auto row = EpisodeRowFromJson(line);
+    ASSERT_TRUE(row.ok());
+    if (row->scene_id != scene) continue;
+    ASSERT_TRUE(row->error.has_value());
+    EXPECT_NE(row->error->find(txt + ":2: instance id '2147483647'"), std::string::npos) << *row->error;
+  }
+}
+
 // A copy of the small dataset whose first three episodes name their scene by an absolute path, by "../" and
 // through a symlink that leaves the scenes folder; the scene file itself is a valid copy outside the dataset.
 struct OutsideDataset {

@@ -6,7 +6,9 @@
 #include <fstream>
 #include <string>
 
+#include "src/scene/ply_reader.h"
 #include "src/scene/scene_loader.h"
+#include "src/scene/semantic_formats.h"
 #include "tests/scene/test_util.h"
 
 namespace bn {
@@ -66,6 +68,51 @@ TEST(HostileScene, DeeplyNestedStageConfigIsAParseError) {
   EXPECT_NE(scene.status().message().find("room.stage_config.json: JSON nested deeper than"), std::string::npos)
       << scene.status().message();
 }
+
+// Regression: a semantic .txt with instance id 2147483647 (or 1000000000) loaded, and the eval then aborted when
+// a table was sized by the largest id (max_id + 1 overflowed). Ids above kMaxObjectId are a load error naming
+// the line.
+TEST(HostileScene, HugeSemanticIdsAreALoadErrorNamingTheLine) {
+  for (const std::string id : {"2147483647", "1000000000", "65536"}) {
+    const std::string text = "HM3D Semantic Annotations\n1,FF0000,\"chair\",0\n" + id + ",00FF00,\"bed\",1\n";
+    auto parsed = ParseHm3dSemanticText(text, "room.semantic.txt");
+    ASSERT_FALSE(parsed.ok()) << id;
+    EXPECT_NE(parsed.status().message().find("room.semantic.txt:3: instance id '" + id + "'"), std::string::npos)
+        << parsed.status().message();
+  }
+  EXPECT_TRUE(ParseHm3dSemanticText("HM3D Semantic Annotations\n65535,FF0000,\"chair\",0\n", "x").ok());
+  auto house = ParseHouseText("ASCII 1.1\nC 0 1 chair 3 chair\nO 2147483647 0 0 0 0 0\n", "x.house");
+  ASSERT_FALSE(house.ok());
+  EXPECT_NE(house.status().message().find("x.house:3:"), std::string::npos) << house.status().message();
+}
+
+// A PLY header may claim any count and a face any object_id or colour; none may size an allocation, wrap or
+// hit undefined float-to-int conversions.
+TEST(HostileScene, PlyCountsAndIdsAreCheckedBeforeUse) {
+  const std::string header = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                             "property float z\nproperty float red\nproperty float green\nproperty float blue\n";
+  const std::string verts = "0 0 0 300 -5 nan\n1 0 0 1 2 3\n0 1 0 4 5 6\n";
+  auto huge = ParsePly("ply\nformat ascii 1.0\nelement vertex 999999999999\nproperty float x\nproperty float y\n"
+                       "property float z\nend_header\n0 0 0\n", "big.ply");
+  ASSERT_FALSE(huge.ok());
+  EXPECT_NE(huge.status().message().find("declares 999999999999 entries"), std::string::npos) << huge.status().message();
+  auto id = ParsePly(header + "element face 1\nproperty list uchar int vertex_indices\nproperty int object_id\nend_header\n" +
+                         verts + "3 0 1 2 2147483647\n",
+                     "id.ply");
+  ASSERT_FALSE(id.ok());
+  EXPECT_NE(id.status().message().find("object_id"), std::string::npos) << id.status().message();
+  auto ok = ParsePly(header + "element face 1\nproperty list uchar int vertex_indices\nproperty int object_id\nend_header\n" +
+                         verts + "3 0 1 2 7\n",
+                     "ok.ply");
+  ASSERT_TRUE(ok.ok()) << ok.status().ToString();
+  EXPECT_EQ(ok->vertex_colors[0], (std::array<uint8_t, 3>{255, 0, 0}));  // 300 -> 255, -5 -> 0, nan -> 0
+  EXPECT_EQ(ok->triangle_object, std::vector<int32_t>{7});
+  auto list = ParsePly(header + "element face 1\nproperty list float int vertex_indices\nend_header\n" + verts +
+                           "1e300 0 1 2\n",
+                       "list.ply");
+  EXPECT_FALSE(list.ok());
+}
+
 
 }  // namespace
 }  // namespace bn
