@@ -6,8 +6,6 @@
 #include <assimp/scene.h>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <array>
@@ -22,6 +20,7 @@
 #include "src/core/log.h"
 #include "src/scene/ply_reader.h"
 #include "src/scene/semantic_formats.h"
+#include "src/scene/texture_decode.h"
 
 namespace bn {
 
@@ -180,43 +179,29 @@ uint8_t LinearToSrgbByte(float c) {
   return kTable[static_cast<int>(std::clamp(c, 0.f, 1.f) * 4096.f + 0.5f)];
 }
 
-bool TextureFromMat(const cv::Mat& bgr, Texture* out) {
-  if (bgr.empty() || bgr.type() != CV_8UC3) return false;
-  cv::Mat rgb;
-  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-  out->width = rgb.cols;
-  out->height = rgb.rows;
-  out->rgb.resize(static_cast<size_t>(rgb.cols) * rgb.rows * 3);
-  for (int y = 0; y < rgb.rows; ++y) {
-    std::memcpy(out->rgb.data() + static_cast<size_t>(y) * rgb.cols * 3, rgb.ptr(y), rgb.cols * 3);
-  }
-  return true;
-}
-
 // Decodes an embedded (compressed PNG/JPEG, or raw texel) or external texture. Failure is not fatal:
 // e.g. HM3D's Basis-compressed textures cannot be decoded here and fall back to the material colour.
 bool DecodeTexture(const aiScene* scene, const std::string& scene_path, const std::string& ref, Texture* out) {
-  try {
-    if (const aiTexture* t = scene->GetEmbeddedTexture(ref.c_str())) {
-      if (t->mHeight == 0) {
-        cv::Mat buf(1, static_cast<int>(t->mWidth), CV_8UC1, reinterpret_cast<void*>(t->pcData));
-        return TextureFromMat(cv::imdecode(buf, cv::IMREAD_COLOR), out);
-      }
-      out->width = static_cast<int>(t->mWidth);
-      out->height = static_cast<int>(t->mHeight);
-      out->rgb.resize(static_cast<size_t>(t->mWidth) * t->mHeight * 3);
-      for (size_t i = 0; i < static_cast<size_t>(t->mWidth) * t->mHeight; ++i) {
-        out->rgb[3 * i + 0] = t->pcData[i].r;
-        out->rgb[3 * i + 1] = t->pcData[i].g;
-        out->rgb[3 * i + 2] = t->pcData[i].b;
-      }
-      return true;
+  if (const aiTexture* t = scene->GetEmbeddedTexture(ref.c_str())) {
+    if (t->mHeight == 0) {
+      return DecodeTextureBytes(std::string_view(reinterpret_cast<const char*>(t->pcData), t->mWidth), out);
     }
-    const std::string file = Join(fs::path(scene_path).parent_path().string(), ref);
-    return IsFile(file) && TextureFromMat(cv::imread(file, cv::IMREAD_COLOR), out);
-  } catch (const cv::Exception&) {
-    return false;
+    if (int64_t{t->mWidth} * t->mHeight > kMaxTexturePixels) return false;
+    out->width = static_cast<int>(t->mWidth);
+    out->height = static_cast<int>(t->mHeight);
+    out->rgb.resize(static_cast<size_t>(t->mWidth) * t->mHeight * 3);
+    for (size_t i = 0; i < static_cast<size_t>(t->mWidth) * t->mHeight; ++i) {
+      out->rgb[3 * i + 0] = t->pcData[i].r;
+      out->rgb[3 * i + 1] = t->pcData[i].g;
+      out->rgb[3 * i + 2] = t->pcData[i].b;
+    }
+    return true;
   }
+  const std::string file = Join(fs::path(scene_path).parent_path().string(), ref);
+  if (!IsFile(file)) return false;
+  std::ifstream in(file, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return DecodeTextureBytes(bytes, out);
 }
 
 struct MaterialInfo {

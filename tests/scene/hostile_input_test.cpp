@@ -4,11 +4,13 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include "src/scene/ply_reader.h"
 #include "src/scene/scene_loader.h"
 #include "src/scene/semantic_formats.h"
+#include "src/scene/texture_decode.h"
 #include "tests/scene/test_util.h"
 
 namespace bn {
@@ -113,6 +115,34 @@ TEST(HostileScene, PlyCountsAndIdsAreCheckedBeforeUse) {
   EXPECT_FALSE(list.ok());
 }
 
+std::string FileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// A texture whose header claims 30000 x 30000 pixels (2.7 GB of RGB) is refused before the decoder allocates.
+TEST(HostileScene, TextureSizeIsReadFromTheHeaderBeforeDecoding) {
+  const std::string corpus = std::string(BN_SOURCE_DIR) + "/tests/fuzz/corpus/texture_jpeg/";
+  const std::string png = FileBytes(corpus + "gradient_8x6.png"), jpeg = FileBytes(corpus + "pattern_12x8.jpg");
+  auto png_size = SniffImageSize(png), jpeg_size = SniffImageSize(jpeg);
+  ASSERT_TRUE(png_size && jpeg_size);
+  EXPECT_EQ(png_size->width * 100 + png_size->height, 806);
+  EXPECT_EQ(jpeg_size->width * 100 + jpeg_size->height, 1208);
+  Texture t;
+  ASSERT_TRUE(DecodeTextureBytes(png, &t));
+  EXPECT_EQ(t.width, 8);
+  EXPECT_EQ(t.rgb.size(), 8u * 6 * 3);
+  ASSERT_TRUE(DecodeTextureBytes(jpeg, &t));
+  EXPECT_EQ(t.height, 8);
+  std::string huge = png;  // IHDR width and height at bytes 16..23, big endian
+  const unsigned char side[4] = {0x00, 0x00, 0x75, 0x30};  // 30000
+  std::memcpy(huge.data() + 16, side, 4);
+  std::memcpy(huge.data() + 20, side, 4);
+  EXPECT_FALSE(DecodeTextureBytes(huge, &t));
+  EXPECT_FALSE(DecodeTextureBytes(png, &t, /*max_pixels=*/47));
+  EXPECT_FALSE(SniffImageSize(jpeg.substr(0, 10)).has_value());
+  EXPECT_FALSE(DecodeTextureBytes("not an image", &t));
+}
 
 }  // namespace
 }  // namespace bn
