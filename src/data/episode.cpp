@@ -1,6 +1,7 @@
 #include "src/data/episode.h"
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 
 namespace bn {
@@ -85,12 +86,25 @@ std::string EpisodeLabel(const Dataset& dataset, size_t episode_index) {
 std::string ValidateEpisode(const Dataset& dataset, size_t episode_index) {
   const Episode& ep = dataset.episodes[episode_index];
   auto fail = [&](const std::string& why) { return EpisodeLabel(dataset, episode_index) + ": " + why; };
-  if (!dataset.category_to_task_category_id.Find(ep.object_category)) {
+  const int64_t* category_id = dataset.category_to_task_category_id.Find(ep.object_category);
+  if (!category_id) {
     return fail("object_category '" + ep.object_category + "' is not in category_to_task_category_id");
+  }
+  // The simulator keeps ids as int32: a larger one would wrap silently.
+  if (*category_id < 0 || *category_id > INT32_MAX) {
+    return fail("category_to_task_category_id['" + ep.object_category + "'] = " + std::to_string(*category_id) +
+                " is outside [0, 2147483647]");
   }
   const auto* goals = EpisodeGoals(dataset, ep);
   if (!goals) return fail("no goals for key '" + GoalsKey(ep) + "' in goals_by_category");
   if (goals->empty()) return fail("goals_by_category['" + GoalsKey(ep) + "'] is empty");
+  for (size_t g = 0; g < goals->size(); ++g) {
+    const int64_t id = (*goals)[g].object_id;
+    if (id < 0 || id > INT32_MAX) {
+      return fail("goals_by_category['" + GoalsKey(ep) + "'][" + std::to_string(g) + "].object_id = " +
+                  std::to_string(id) + " is outside [0, 2147483647]");
+    }
+  }
   size_t view_points = 0;
   for (const auto& g : *goals) view_points += g.view_points.size();
   if (view_points == 0) return fail("the goals of '" + GoalsKey(ep) + "' have no view points");

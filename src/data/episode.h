@@ -144,9 +144,10 @@ double YawFromQuaternion(const Quatd& q);
 Quatd QuaternionFromYaw(double yaw_rad);
 
 // "" when the episode can be evaluated, else one line saying why not that names the episode (file, index,
-// episode_id). Checks: the category is in category_to_task_category_id; the goals key exists and has at
-// least one goal with a view point; the start position is finite; the start rotation is a unit
-// quaternion (|q| within 1e-3 of 1) and a pure yaw (rotated up axis within 1e-3 of +y).
+// episode_id). Checks: the category is in category_to_task_category_id with an id in [0, 2^31); the goals key
+// exists, its goals' object ids are in [0, 2^31) and at least one goal has a view point; the start position is
+// finite; the start rotation is a unit quaternion (|q| within 1e-3 of 1) and a pure yaw (rotated up axis within
+// 1e-3 of +y).
 // Per-episode problems are data, not a load failure: the evaluator writes an error row and goes on.
 std::string ValidateEpisode(const Dataset& dataset, size_t episode_index);
 // One entry per episode (empty string = fine).

@@ -115,10 +115,16 @@ Status GetOptionalDouble(const Json& obj, const char* key, const Ctx& c, std::op
   return Status::Ok();
 }
 
+// A JSON integer that fits int64 (the parser keeps 2^63..2^64-1 as unsigned, which get<int64_t> would wrap).
+bool FitsInt64(const Json& v) {
+  return v.is_number_integer() && !(v.is_number_unsigned() && v.get<uint64_t>() > uint64_t(INT64_MAX));
+}
+
 Status GetOptionalInt(const Json& obj, const char* key, const Ctx& c, std::optional<int64_t>* out) {
   const Json* v = Member(obj, key);
   if (!v || v->is_null()) return Status::Ok();
   if (!v->is_number_integer()) return c.Error(key, "must be an integer or null");
+  if (!FitsInt64(*v)) return c.Error(key, "= " + v->dump() + " does not fit a 64-bit integer");
   *out = v->get<int64_t>();
   return Status::Ok();
 }
@@ -149,6 +155,7 @@ Status ParseGoal(const Json& j, const Ctx& c, ObjectGoal* g) {
   const Json* id = Member(j, "object_id");
   if (!id) return c.Error("object_id", "is missing (required)");
   if (!id->is_number_integer()) return c.Error("object_id", "must be an integer");
+  if (!FitsInt64(*id)) return c.Error("object_id", "= " + id->dump() + " does not fit a 64-bit integer");
   g->object_id = id->get<int64_t>();
   if (const Json* name = Member(j, "object_name"); name && !name->is_null()) {
     if (!name->is_string()) return c.Error("object_name", "must be a string or null");
@@ -226,6 +233,7 @@ Status ParseCategoryMap(const Json& j, const std::string& key, const Ctx& c, Cat
   if (!j.is_object()) return c.Error(key, "must be an object of name -> integer id");
   for (const auto& [name, id] : j.items()) {
     if (!id.is_number_integer()) return c.Error(key, "entry '" + name + "' must be an integer id");
+    if (!FitsInt64(id)) return c.Error(key, "entry '" + name + "' = " + id.dump() + " does not fit a 64-bit integer");
     out->entries.emplace_back(name, id.get<int64_t>());
   }
   return Status::Ok();

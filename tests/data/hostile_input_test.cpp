@@ -46,5 +46,39 @@ TEST(HostileEpisodeFile, ModeratelyNestedUnknownKeysStillRoundTrip) {
   EXPECT_EQ(JsonNestingDepth(ds.episodes[0].extra[0].second.text), 50);
 }
 
+std::string WithGoalId(const std::string& id, const std::string& category_id = "0") {
+  return R"({"category_to_task_category_id": {"bed": )" + category_id +
+         R"(}, "category_to_scene_annotation_category_id": {"bed": 1}, "goals_by_category": {"s.glb_bed": [{"position": [1, 0, 0], "object_id": )" +
+         id + R"(, "object_category": "bed", "view_points": [{"agent_state": {"position": [1, 0, 1], "rotation": [0, 0, 0, 1]}}]}]}, "episodes": [)" +
+         kEpisodeHead + "}]}";
+}
+
+// Regression: a goal object_id of 2^63 + 5 wrapped to a negative id silently.
+TEST(HostileEpisodeFile, ObjectIdBeyondInt64IsAParseError) {
+  Dataset ds;
+  const Status s = ParseDatasetFile(WithGoalId("9223372036854775813"), "s.json", "s", &ds);
+  EXPECT_EQ(s.code(), StatusCode::kParseError);
+  EXPECT_NE(s.message().find("'object_id' = 9223372036854775813 does not fit a 64-bit integer"), std::string::npos)
+      << s.message();
+  Dataset closest;
+  const std::string info = std::string(R"({"episodes": [)") + kEpisodeHead +
+                           R"(, "info": {"closest_goal_object_id": 18446744073709551615}}]})";
+  EXPECT_EQ(ParseDatasetFile(info, "s.json", "s", &closest).code(), StatusCode::kParseError);
+}
+
+// Ids the simulator narrows to int32 are checked per episode (an error row), not wrapped.
+TEST(HostileEpisodeFile, IdsBeyondInt32AreEpisodeErrors) {
+  Dataset ds;
+  ASSERT_TRUE(ParseDatasetFile(WithGoalId("1099511627776"), "s.json", "s", &ds).ok());
+  EXPECT_NE(ValidateEpisode(ds, 0).find("object_id = 1099511627776 is outside [0, 2147483647]"), std::string::npos)
+      << ValidateEpisode(ds, 0);
+  Dataset category;
+  ASSERT_TRUE(ParseDatasetFile(WithGoalId("3", "4294967296"), "s.json", "s", &category).ok());
+  EXPECT_NE(ValidateEpisode(category, 0).find("= 4294967296 is outside"), std::string::npos) << ValidateEpisode(category, 0);
+  Dataset fine;
+  ASSERT_TRUE(ParseDatasetFile(WithGoalId("3"), "s.json", "s", &fine).ok());
+  EXPECT_EQ(ValidateEpisode(fine, 0), "");
+}
+
 }  // namespace
 }  // namespace bn
