@@ -463,6 +463,33 @@ namespace {
 
 constexpr int kMaxIncludeDepth = 16;
 
+// Why `path` cannot be read as a config file, or "" when it is a regular file.
+std::string NotARegularFile(const std::string& path) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  switch (st.type()) {
+    case fs::file_type::regular: return "";
+    case fs::file_type::not_found: return "config file " + path + " not found";
+    case fs::file_type::directory: return "config file " + path + " is a folder, not a file";
+    case fs::file_type::character: return "config file " + path + " is a character device (such as /dev/null), not a file";
+    case fs::file_type::block: return "config file " + path + " is a block device, not a file";
+    case fs::file_type::fifo:
+      return "config file " + path + " is a pipe (such as <(...)), not a file: write the config to a file (its " +
+             "includes are found relative to it)";
+    case fs::file_type::socket: return "config file " + path + " is a socket, not a file";
+    default: return "config file " + path + " cannot be read" + (ec ? ": " + ec.message() : std::string());
+  }
+}
+
+// Ok for a regular file; else NotFound (missing) or InvalidArgument (something else) saying what it is.
+Status CheckConfigFile(const std::string& path, const std::string& from) {
+  const std::string why = NotARegularFile(path);
+  if (why.empty()) return Status::Ok();
+  std::error_code ec;
+  const std::string message = (from.empty() ? "" : from + ": ") + why;
+  return fs::exists(path, ec) ? InvalidArgument(message) : NotFound(message);
+}
+
 std::string Trim(const std::string& s) {
   const size_t a = s.find_first_not_of(" \t");
   if (a == std::string::npos) return "";
@@ -633,10 +660,7 @@ struct Loader {
 
   // `name` is the path as shown in messages; `from` is "<file>:<line>" of the base: line that included it.
   Status ApplyFile(const std::string& name, const std::string& from) {
-    std::error_code ec;
-    if (!fs::is_regular_file(name, ec)) {
-      return NotFound((from.empty() ? "" : from + ": ") + "config file " + name + " not found");
-    }
+    BN_RETURN_IF_ERROR(CheckConfigFile(name, from));
     BN_ASSIGN_OR_RETURN(std::string text, ReadFileBytes(name));
     return ApplyText(text, name);
   }
@@ -758,8 +782,7 @@ Result<ConfigTree> LoadConfigFromString(const std::string& yaml_text, const std:
 Result<ConfigTree> LoadConfig(const std::string& path, const std::vector<std::string>& overrides,
                               const ConfigSchema& schema) {
   if (path.empty()) return LoadConfigFromString("", "", overrides, schema);
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) return NotFound("config file " + path + " not found");
+  BN_RETURN_IF_ERROR(CheckConfigFile(path, ""));
   BN_ASSIGN_OR_RETURN(std::string text, ReadFileBytes(path));
   return LoadConfigFromString(text, path, overrides, schema);
 }
