@@ -68,6 +68,19 @@ py::array View(const py::handle owner, const py::dtype& dtype, std::vector<py::s
   return a;
 }
 
+// Values outside the actions are an error before any narrowing to int32 (int64 2**32 + 1 would become 1).
+void CheckActionValues(const py::array& a) {
+  if (a.dtype().kind() == 'i' && a.dtype().itemsize() == 4) return;  // int32: BatchEnv::Step checks the values
+  const py::module_ np = py::module_::import("numpy");
+  const py::array bad = np.attr("flatnonzero")(
+      np.attr("logical_or")(np.attr("less")(a, 0), np.attr("greater_equal")(a, static_cast<int>(bn::kNumActions))));
+  if (bad.size() == 0) return;
+  const py::object index = bad.attr("item")(0);
+  const std::string value = py::str(a.attr("flat")[index]);
+  throw py::value_error("actions[" + std::string(py::str(index)) + "] = " + value +
+                        " is not an action (0 STOP, 1 MOVE_FORWARD, 2 TURN_LEFT, 3 TURN_RIGHT)");
+}
+
 // Actions from any integer array-like, as int32 [num_envs] (no copy for a contiguous int32 array).
 py::array_t<int32_t, py::array::c_style> ActionArray(const py::handle obj, int num_envs) {
   py::array a = py::array::ensure(obj);
@@ -81,6 +94,7 @@ py::array_t<int32_t, py::array::c_style> ActionArray(const py::handle obj, int n
     for (py::ssize_t d = 0; d < a.ndim(); ++d) shape += (d ? ", " : "") + std::to_string(a.shape(d));
     throw py::value_error("actions must have shape (" + std::to_string(num_envs) + ",), got (" + shape + ")");
   }
+  CheckActionValues(a);
   return py::array_t<int32_t, py::array::c_style | py::array::forcecast>::ensure(a);
 }
 
@@ -168,6 +182,7 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
              if (!a || a.ndim() != 2 || a.shape(1) != n || (a.dtype().kind() != 'i' && a.dtype().kind() != 'u')) {
                throw py::value_error("actions must be an integer array of shape (steps, " + std::to_string(n) + ")");
              }
+             CheckActionValues(a);
              const auto c = py::array_t<int32_t, py::array::c_style | py::array::forcecast>::ensure(a);
              const int64_t steps = static_cast<int64_t>(c.shape(0));
              bn::Result<bn::BatchEnv::Timing> timing = [&] {

@@ -32,7 +32,10 @@ BatchEnv::~BatchEnv() = default;
 Result<std::unique_ptr<BatchEnv>> BatchEnv::Create(const BatchEnvOptions& options) {
   BN_ASSIGN_OR_RETURN(ConfigTree config, LoadConfig(options.config_path, options.overrides));
   BN_ASSIGN_OR_RETURN(EvalOptions eval, EvalOptionsFromConfig(config));
-  if (options.num_envs < 0) return InvalidArgument("num_envs must be positive (got " + std::to_string(options.num_envs) + ")");
+  if (options.num_envs < 0 || options.num_envs > kMaxEvalBatch) {
+    return InvalidArgument("num_envs must be in [0, " + std::to_string(kMaxEvalBatch) + "] (0 = eval.batch; got " +
+                           std::to_string(options.num_envs) + ")");
+  }
   if (options.threads < -1) return InvalidArgument("threads must be >= 0 (got " + std::to_string(options.threads) + ")");
   std::unique_ptr<BatchEnv> env(new BatchEnv());
   env->options_ = options;
