@@ -30,6 +30,8 @@ void AddShfConfigKeys(ConfigSchema& s) {
   s.Int("llm.max_in_flight", 64, ConfigRange::Closed(1, 4096), "concurrent HTTP requests");
   s.Int("llm.timeout_ms", 60000, ConfigRange::Closed(1, 3600000), "per attempt");
   s.Int("llm.max_retries", 5, ConfigRange::Closed(0, 100), "retries after the first attempt (the code: @retry(tries=5))");
+  s.Int("llm.max_response_bytes", int64_t{8} << 20, ConfigRange::Closed(1024, 1099511627776.0),
+        "a reply body longer than this is a failure (response_too_large, not retried), not an ever-growing buffer");
   s.Enum("llm.cache_mode", "off", {"off", "read-write", "replay-only"}, "SQLite reply cache");
   s.String("llm.cache_path", "", "cache file (required unless llm.cache_mode is off)");
   s.String("llm.prices_path", "configs/prices.yaml", "price table for cost_usd");
@@ -55,11 +57,11 @@ Result<ShfConfig> ShfConfigFromConfig(const ConfigTree& c, const FpeConfig& fpe)
 Result<llm::LlmClientConfig> LlmClientConfigFromConfig(const ConfigTree& c) {
   llm::LlmClientConfig llm;
   const std::string file = ConfigFileName(c);
-  for (const char* key : {"base_url", "model", "api_key_env", "max_in_flight", "timeout_ms", "max_retries", "cache_mode",
-                          "cache_path", "prices_path"}) {
+  for (const char* key : {"base_url", "model", "api_key_env", "max_in_flight", "timeout_ms", "max_retries",
+                          "max_response_bytes", "cache_mode", "cache_path", "prices_path"}) {
     const std::string path = std::string("llm.") + key;
     const std::string k = key;
-    const bool is_int = k == "max_in_flight" || k == "timeout_ms" || k == "max_retries";
+    const bool is_int = k == "max_in_flight" || k == "timeout_ms" || k == "max_retries" || k == "max_response_bytes";
     std::string value = is_int ? std::to_string(c.get<int64_t>(path)) : c.get<std::string>(path);
     if (path == "llm.prices_path") value = FindRepoFile(value);
     Status status = llm::SetLlmClientOption(&llm, key, value);

@@ -68,6 +68,7 @@ const char* ChatStatusName(ChatStatus status) {
     case ChatStatus::kHttpError: return "http_error";
     case ChatStatus::kReplayMiss: return "replay_miss";
     case ChatStatus::kCacheError: return "cache_error";
+    case ChatStatus::kResponseTooLarge: return "response_too_large";
   }
   return "unknown";
 }

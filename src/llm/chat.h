@@ -75,6 +75,7 @@ enum class ChatStatus {
   kHttpError,          // another 4xx (bad request, auth, not found): never retried
   kReplayMiss,         // cache mode replay-only and the request is not in the cache
   kCacheError,         // the SQLite cache could not be read or written
+  kResponseTooLarge,   // the body exceeded max_response_bytes: never retried
 };
 const char* ChatStatusName(ChatStatus status);
 

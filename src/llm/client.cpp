@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -155,6 +156,13 @@ Status SetLlmClientOption(LlmClientConfig* c, std::string_view key_view, std::st
   else if (key == "timeout_ms") return as_int(&c->timeout_ms);
   else if (key == "connect_timeout_ms") return as_int(&c->connect_timeout_ms);
   else if (key == "max_retries") return as_int(&c->max_retries);
+  else if (key == "max_response_bytes") {
+    char* end = nullptr;
+    errno = 0;
+    const long long v = std::strtoll(value.c_str(), &end, 10);
+    if (value.empty() || !end || *end || errno == ERANGE) return bad("is not an integer");
+    c->max_response_bytes = v;
+  }
   else if (key == "backoff_base_ms") return as_double(&c->backoff_base_ms);
   else if (key == "backoff_max_ms") return as_double(&c->backoff_max_ms);
   else if (key == "max_retry_after_ms") return as_double(&c->max_retry_after_ms);
@@ -195,6 +203,9 @@ Status ValidateLlmClientConfig(const LlmClientConfig& c) {
   if (c.timeout_ms < 1) return InvalidArgument("llm.timeout_ms: must be >= 1");
   if (c.connect_timeout_ms < 1) return InvalidArgument("llm.connect_timeout_ms: must be >= 1");
   if (c.max_retries < 0 || c.max_retries > 100) return InvalidArgument("llm.max_retries: must be in [0, 100]");
+  if (c.max_response_bytes < 1024 || c.max_response_bytes > (int64_t{1} << 40)) {
+    return InvalidArgument("llm.max_response_bytes: must be in [1024, 2^40]");
+  }
   if (!(c.backoff_base_ms >= 0)) return InvalidArgument("llm.backoff_base_ms: must be >= 0");
   if (!(c.backoff_max_ms >= c.backoff_base_ms)) return InvalidArgument("llm.backoff_max_ms: must be >= backoff_base_ms");
   if (!(c.max_retry_after_ms >= 0)) return InvalidArgument("llm.max_retry_after_ms: must be >= 0");
@@ -225,6 +236,8 @@ struct LlmClient::Impl {
     CURL* easy = nullptr;
     curl_slist* headers = nullptr;
     std::string response;
+    int64_t max_response_bytes = 0;
+    bool too_large = false;    // the body passed max_response_bytes: the write callback ended the transfer
     std::string retry_after, retry_after_ms, should_retry;
     char errbuf[CURL_ERROR_SIZE] = {0};
   };
@@ -252,6 +265,9 @@ struct LlmClient::Impl {
   ServerKind kind = ServerKind::kGeneric;
   std::atomic<bool> supports_n{true};  // read by any thread, flipped by the pump
   std::string api_key;  // never logged
+  // Every credential this client has sent: the key and the values of Authorization / api-key headers given
+  // with requests. No string leaves the client (errors, logs, replies, cache rows) with one of them in it.
+  std::vector<std::string> secrets;
   std::string url;
   std::string endpoint_key;
   std::unique_ptr<ResponseCache> cache;
@@ -290,11 +306,33 @@ struct LlmClient::Impl {
   }
 
   std::string Scrub(std::string text) const {
-    if (api_key.size() >= 4) {
+    for (const std::string& secret : secrets) {
       size_t pos = 0;
-      while ((pos = text.find(api_key, pos)) != std::string::npos) text.replace(pos, api_key.size(), "[redacted]");
+      while ((pos = text.find(secret, pos)) != std::string::npos) {
+        text.replace(pos, secret.size(), "[redacted]");
+        pos += 10;
+      }
     }
     return text;
+  }
+
+  void AddSecret(std::string_view value) {
+    const std::string v = TrimCopy(value);
+    if (v.size() < 4 || std::find(secrets.begin(), secrets.end(), v) != secrets.end()) return;
+    secrets.push_back(v);
+    // Longest first, so a key that contains another secret is replaced whole.
+    std::stable_sort(secrets.begin(), secrets.end(), [](const std::string& a, const std::string& b) { return a.size() > b.size(); });
+  }
+
+  // The credentials among a request's extra headers.
+  void AddHeaderSecrets(const ChatRequest& r) {
+    for (const auto& [name, value] : r.headers) {
+      const std::string lower = Lower(name);
+      if (lower != "authorization" && lower != "api-key" && lower != "x-api-key" && lower != "proxy-authorization") continue;
+      AddSecret(value);
+      const size_t space = value.find(' ');  // "Bearer <token>": the token alone too
+      if (space != std::string::npos) AddSecret(std::string_view(value).substr(space + 1));
+    }
   }
 
   std::string CacheParams(const Logical& l) const {
@@ -343,6 +381,7 @@ struct LlmClient::Impl {
 
   void StartLogical(Logical* l) {
     const ChatRequest& r = l->request;
+    AddHeaderSecrets(r);
     const int n = std::max(1, r.n);
     l->samples.assign(static_cast<size_t>(n), std::nullopt);
     l->sample_usage.assign(static_cast<size_t>(n), Usage());
@@ -363,9 +402,10 @@ struct LlmClient::Impl {
         }
         if (hit->has_value()) {
           const CachedSample& s = **hit;
-          l->samples[static_cast<size_t>(i)] = ChatChoice{s.content, s.finish_reason, true};
+          // A cache written before scrubbing covered replies may still hold a key.
+          l->samples[static_cast<size_t>(i)] = ChatChoice{Scrub(s.content), Scrub(s.finish_reason), true};
           l->sample_usage[static_cast<size_t>(i)] = s.usage;
-          if (l->model_seen.empty()) l->model_seen = s.model;
+          if (l->model_seen.empty()) l->model_seen = Scrub(s.model);
         } else {
           missing.push_back(i);
         }
@@ -398,8 +438,14 @@ struct LlmClient::Impl {
   }
 
   static size_t WriteCb(char* data, size_t size, size_t count, void* user) {
-    static_cast<Transfer*>(user)->response.append(data, size * count);
-    return size * count;
+    auto* t = static_cast<Transfer*>(user);
+    const size_t n = size * count;
+    if (static_cast<int64_t>(t->response.size() + n) > t->max_response_bytes) {
+      t->too_large = true;
+      return 0;  // curl ends the transfer with CURLE_WRITE_ERROR
+    }
+    t->response.append(data, n);
+    return n;
   }
 
   static size_t HeaderCb(char* data, size_t size, size_t count, void* user) {
@@ -428,6 +474,8 @@ struct LlmClient::Impl {
       t->waiting_retry = false;
     }
     t->response.clear();
+    t->too_large = false;
+    t->max_response_bytes = config.max_response_bytes;
     t->retry_after.clear();
     t->retry_after_ms.clear();
     t->should_retry.clear();
@@ -516,7 +564,11 @@ struct LlmClient::Impl {
     std::string message;
     bool retryable = false;
 
-    if (code != CURLE_OK) {
+    if (t->too_large) {
+      status = ChatStatus::kResponseTooLarge;
+      message = where + ": the response body exceeds llm.max_response_bytes = " +
+                std::to_string(config.max_response_bytes) + " bytes (HTTP " + std::to_string(http) + ")";
+    } else if (code != CURLE_OK) {
       const std::string detail = t->errbuf[0] ? std::string(t->errbuf) : std::string(curl_easy_strerror(code));
       if (code == CURLE_OPERATION_TIMEDOUT) {
         status = ChatStatus::kTimeout;
@@ -540,10 +592,12 @@ struct LlmClient::Impl {
       retryable = true;
     } else {
       const ParsedError err = ParseErrorBody(t->response);
-      std::string text = err.message.empty() ? t->response.substr(0, 200) : err.message;
+      // Scrubbed before it is cut: a key straddling the cut would leave its prefix behind.
+      std::string text = Scrub(err.message.empty() ? t->response : err.message);
+      if (err.message.empty() && text.size() > 200) text = text.substr(0, 200);
       if (text.size() > 300) text = text.substr(0, 300) + "...";
-      message = where + ": HTTP " + std::to_string(http) +
-                (err.code.empty() ? (err.type.empty() ? "" : " " + err.type) : " " + err.code) + ": " + text;
+      const std::string code = Scrub(err.code.empty() ? err.type : err.code);
+      message = where + ": HTTP " + std::to_string(http) + (code.empty() ? "" : " " + code) + ": " + text;
       const bool quota = http == 429 && (err.code == "insufficient_quota" || err.type == "insufficient_quota");
       // Servers without `n` (llama.cpp) reject it with an error; switch to fan-out for good.
       const std::string lower = Lower(text);
@@ -590,7 +644,7 @@ struct LlmClient::Impl {
     Logical* l = t->owner;
     const size_t k = t->samples.size();
     const size_t got = std::min(parsed.choices.size(), k);
-    if (l->model_seen.empty()) l->model_seen = parsed.model;
+    if (l->model_seen.empty()) l->model_seen = Scrub(parsed.model);
     // This request's usage, split over its samples: the prompt once (on the first sample), the
     // completion tokens in proportion to the text lengths.
     Usage total;
@@ -607,6 +661,8 @@ struct LlmClient::Impl {
     for (size_t j = 0; j < got; ++j) {
       const int s = t->samples[j];
       ChatChoice c = parsed.choices[j];
+      c.content = Scrub(std::move(c.content));
+      c.finish_reason = Scrub(std::move(c.finish_reason));
       c.from_cache = false;
       l->samples[static_cast<size_t>(s)] = std::move(c);
       l->fetched[static_cast<size_t>(s)] = true;
@@ -623,8 +679,8 @@ struct LlmClient::Impl {
       given += share.completion_tokens;
       l->sample_usage[static_cast<size_t>(s)] = share;
       if (cache && config.cache_mode == CacheMode::kReadWrite) {
-        cache_rows.emplace_back(CacheKey(l->digest, s),
-                                CachedSample{parsed.model, parsed.choices[j].content, parsed.choices[j].finish_reason, share});
+        const ChatChoice& stored = *l->samples[static_cast<size_t>(s)];
+        cache_rows.emplace_back(CacheKey(l->digest, s), CachedSample{Scrub(parsed.model), stored.content, stored.finish_reason, share});
       }
     }
     if (got < k) {
@@ -766,6 +822,7 @@ Result<std::unique_ptr<LlmClient>> LlmClient::Create(const LlmClientConfig& conf
     const char* key = std::getenv(config.api_key_env.c_str());
     if (key && *key) {
       impl->api_key = key;
+      impl->AddSecret(impl->api_key);
     } else if (impl->kind == ServerKind::kOpenAi || impl->kind == ServerKind::kAzure) {
       return InvalidArgument("llm.api_key_env: environment variable " + config.api_key_env +
                              " is not set (needed for " + ServerKindName(impl->kind) + ")");

@@ -44,6 +44,9 @@ struct LlmClientConfig {
   int timeout_ms = 60000;         // per attempt
   int connect_timeout_ms = 5000;
   int max_retries = 5;            // retries after the first attempt
+  // A response body (or error body) longer than this ends the transfer as a kResponseTooLarge failure, not
+  // retried: an endless or absurd body must not grow the client without bound.
+  int64_t max_response_bytes = int64_t{8} << 20;
   double backoff_base_ms = 500;   // delay before retry k: min(base * 2^k, max) * (1 - 0.25 u)
   double backoff_max_ms = 8000;
   double max_retry_after_ms = 60000;  // a longer server-requested delay falls back to the backoff
