@@ -813,6 +813,14 @@ void EpisodeVisRecorder::Finish(const VisOutcome& outcome, const FpeEpisodeMap* 
 
 // ---- Evaluator side ----
 
+namespace {
+// The slot's episode map of a map-based policy, nullptr for the others.
+const FpeEpisodeMap* EpisodeMapOf(Policy* policy, int slot) {
+  const auto* observable = dynamic_cast<const PlanObservable*>(policy);
+  return observable ? observable->EpisodeMapOf(slot) : nullptr;
+}
+}  // namespace
+
 EvalVis::EvalVis(const std::string& out_dir, int64_t first_n, int num_slots)
     : root_((fs::path(out_dir) / "vis").string()), first_n_(first_n) {
   if (!enabled()) return;
@@ -829,9 +837,10 @@ void EvalVis::OnEpisodeStart(int slot, size_t episode_index, const BatchSimulato
   if (!rec) rec = std::make_unique<EpisodeVisRecorder>(&sink_);
   const EpisodeBatch& b = sim.batch();
   const EpisodeSpec& spec = *b.episode[slot];
+  PlanObservable* observable = dynamic_cast<PlanObservable*>(policy);
   rec->Begin((fs::path(root_) / VisFolderName(spec.scene_id, spec.episode_id)).string(), spec, *b.scene[slot],
-             b.Pose(slot), policy->EpisodeMapOf(slot));
-  policy->SetPlanObserver(slot, rec.get());
+             b.Pose(slot), observable ? observable->EpisodeMapOf(slot) : nullptr);
+  if (observable) observable->SetPlanObserver(slot, rec.get());
   attached_[slot] = 1;
   last_steps_[slot] = b.steps[slot];
   recording_.push_back(slot);
@@ -859,7 +868,7 @@ void EvalVis::OnFinish(int slot, const BatchSimulator& sim, Policy* policy, cons
   o.plans = row.plans;
   o.stop_called = sim.batch().stop_called[slot] != 0;
   o.failure_cause = row.failure_cause;
-  recorders_[slot]->Finish(o, policy->EpisodeMapOf(slot));
+  recorders_[slot]->Finish(o, EpisodeMapOf(policy, slot));
   Detach(slot, policy);
 }
 
@@ -876,7 +885,7 @@ void EvalVis::Close(const BatchSimulator& sim, Policy* policy) {
     o.finished = false;
     o.steps = b.steps[s];
     o.plans = recorders_[s]->plans();
-    recorders_[s]->Finish(o, policy->EpisodeMapOf(s));
+    recorders_[s]->Finish(o, EpisodeMapOf(policy, s));
     Detach(s, policy);
   }
   if (sink_.failures() > 0) {
@@ -886,7 +895,7 @@ void EvalVis::Close(const BatchSimulator& sim, Policy* policy) {
 }
 
 void EvalVis::Detach(int slot, Policy* policy) {
-  policy->SetPlanObserver(slot, nullptr);
+  if (auto* observable = dynamic_cast<PlanObservable*>(policy)) observable->SetPlanObserver(slot, nullptr);
   attached_[slot] = 0;
   recording_.erase(std::remove(recording_.begin(), recording_.end(), slot), recording_.end());
 }

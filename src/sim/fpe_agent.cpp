@@ -110,13 +110,24 @@ void MapAgentFrame(const FpeConfig& config, const BatchSimulator& sim, int s, Fp
   MapFrame(config.map, frame, &st->map, &ts->map, &ts->profile);
 }
 
-void BeginFpePlan(FpeAgentSlot* st) {
+void BeginFpePlan(const BatchSimulator& sim, int s, FpeAgentSlot* st) {
   st->rotation_mode = false;
   st->rotation_count = 0;
+  st->plan_camera = AgentCameraPose(*st, sim, s);
+  st->plan_step = sim.batch().steps[s];
 }
 
-void ApplyFpePlan(const FpeConfig& config, const k::MapCameraPose& cam, int64_t step, const PlanValuesView& maps,
-                  FpeAgentSlot* st, FpeAgentScratch* ts) {
+PlanValuesView MadePlanValues(const FpePlanScratch& ps, const FpePlanResult& plan) {
+  PlanValuesView maps;
+  maps.nav_cells = k::Span<const int32_t>(ps.nav_cells.data(), plan.navigable_cells);
+  if (plan.has_target) maps.values = ps.values;
+  if (plan.has_target && plan.kind != FpePlanKind::kApproach) maps.action = ps.action;
+  maps.frontier_points = k::Span<const k::Point2d>(ps.frontier_points.data(), plan.frontier_points);
+  return maps;
+}
+
+void ApplyFpePlan(const FpeConfig& config, const PlanValuesView& maps, FpeAgentSlot* st, FpeAgentScratch* ts) {
+  const k::MapCameraPose& cam = st->plan_camera;
   st->found_goal = st->plan.found_goal;
   st->stats.plans += 1;
   if (!st->plan.non_empty_action_map) st->stats.empty_avm_plans += 1;
@@ -130,7 +141,7 @@ void ApplyFpePlan(const FpeConfig& config, const k::MapCameraPose& cam, int64_t 
   }
   if (st->observer) {
     PlanSnapshotView v;
-    v.step = step;
+    v.step = st->plan_step;
     v.map = &st->map;
     v.nav_cells = maps.nav_cells;
     v.values = maps.values;

@@ -5,10 +5,11 @@
 //
 //   reset:  fresh map, rotation_mode, no plan, a follower on the scene's navmesh (GT controller)
 //   map:    MapFrame on every new frame (trajectory, layers, seen objects)
-//   plan:   when rotation_count reaches scan_turns (the policy's own plan, then ApplyFpePlan)
+//   plan:   when rotation_count reaches scan_turns: BeginFpePlan, the policy's own plan, then ApplyFpePlan
 //   decide: TURN_RIGHT while scanning; else waypoint advance, controller call, replan triggers
 //
-// Free functions over one slot's state; the policies own the slots and run them in their parallel stages.
+// Free functions over one slot's state; MapPolicy (src/sim/map_policy.h) owns the slots and runs them in its
+// parallel stages.
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -65,6 +66,9 @@ struct FpeAgentSlot {
   bool failed_mode = false;
   bool found_goal = false;
   kernels::Point3f plan_position;  // camera, mapper frame, at the last plan
+  // The plan in progress (kept while the slot waits for an LLM; the pose does not change meanwhile).
+  kernels::MapCameraPose plan_camera;  // mapper frame, when the plan started
+  int64_t plan_step = 0;               // the episode's step count then
   FpePlanResult plan;
   size_t path_begin = 0;
   kernels::Point2d waypoint;
@@ -107,8 +111,9 @@ kernels::MapCameraPose AgentCameraPose(const FpeAgentSlot& agent, const BatchSim
 void ResetFpeAgent(const FpeConfig& config, const BatchSimulator& sim, int s, FpeAgentSlot* agent);
 // mapper.update for slot s's current frame.
 void MapAgentFrame(const FpeConfig& config, const BatchSimulator& sim, int s, FpeAgentSlot* agent, FpeAgentScratch* scratch);
-// The scan ended: rotation_mode off, counter reset (the start of make_plan).
-void BeginFpePlan(FpeAgentSlot* agent);
+// The scan of slot s ended: rotation_mode off, counter reset (the start of make_plan); the plan's camera pose
+// and step.
+void BeginFpePlan(const BatchSimulator& sim, int s, FpeAgentSlot* agent);
 
 // What the plan's value maps were, for the observer (spans valid during the call).
 struct PlanValuesView {
@@ -116,10 +121,11 @@ struct PlanValuesView {
   kernels::Span<const float> values, action;
   kernels::Span<const kernels::Point2d> frontier_points;
 };
-// After agent->plan was made at camera pose `cam`: found_goal, plan/empty-AVM/detection counters, the plan
+// The maps MakeFpePlan left in `scratch` for `plan` (no values without a target, no A for an approach).
+PlanValuesView MadePlanValues(const FpePlanScratch& scratch, const FpePlanResult& plan);
+// After agent->plan was made (at agent->plan_camera): found_goal, plan/empty-AVM/detection counters, the plan
 // pose, the first waypoint, the map controller's grid, and the observer.
-void ApplyFpePlan(const FpeConfig& config, const kernels::MapCameraPose& cam, int64_t step, const PlanValuesView& maps,
-                  FpeAgentSlot* agent, FpeAgentScratch* scratch);
+void ApplyFpePlan(const FpeConfig& config, const PlanValuesView& maps, FpeAgentSlot* agent, FpeAgentScratch* scratch);
 // The rest of the seed's act(): TURN_RIGHT while scanning (counting the turn), else advance the waypoint, ask
 // the controller, and start a scan on a controller error (failure mode), on STOP or after moving
 // replan_distance_m unless approaching the goal. STOP returned here ends the episode.

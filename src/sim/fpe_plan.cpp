@@ -197,6 +197,14 @@ bool FpeValues(const FpePlanParams& p, FpePlanKind kind, bool landmark, size_t n
 
 }  // namespace
 
+k::Span<const int32_t> CollectNavigable(const FpeEpisodeMap& map, FpePlanScratch* s, FpeProfile* profile) {
+  FpeTimer t(profile, FpeKernel::kCollectNavigable);
+  size_t n = 0;
+  s->nav_cells.resize(map.fine.cell_count());
+  k::CollectNavigableCells(map.NavView(), s->nav_cells, &n);
+  return k::Span<const int32_t>(s->nav_cells.data(), n);
+}
+
 void MakeFpePlan(const FpePlanParams& p, const FpeEpisodeMap& map, const FpePlanRequest& req, FpePlanScratch* s,
                  FpeProfile* profile, FpePlanResult* r) {
   r->fell_back = false;
@@ -207,14 +215,9 @@ void MakeFpePlan(const FpePlanParams& p, const FpeEpisodeMap& map, const FpePlan
   r->frontier_points = 0;
   r->astar_expansions = 0;
   r->waypoint = {req.camera_x_m, req.camera_y_m};
-  const k::GridGeometry& fine = map.fine;
 
-  size_t n = 0;
-  {
-    FpeTimer t(profile, FpeKernel::kCollectNavigable);
-    s->nav_cells.resize(fine.cell_count());
-    k::CollectNavigableCells(map.NavView(), s->nav_cells, &n);
-  }
+  const k::Span<const int32_t> nav = CollectNavigable(map, s, profile);
+  const size_t n = nav.size();
   r->navigable_cells = n;
   if (n == 0) {
     // Nothing navigable is known yet (the seed would fail on an empty argmax): no target, an empty action map.
@@ -223,7 +226,6 @@ void MakeFpePlan(const FpePlanParams& p, const FpeEpisodeMap& map, const FpePlan
     r->non_empty_action_map = false;
     return;
   }
-  const k::Span<const int32_t> nav(s->nav_cells.data(), n);
   FpePlanMaps maps(p, map, nav, s, profile);
 
   r->kind = req.failed_mode ? FpePlanKind::kFailure : (req.found_goal ? FpePlanKind::kApproach : FpePlanKind::kNormal);

@@ -128,6 +128,9 @@ void FinishFpePlanPath(const FpePlanParams& params, const FpeEpisodeMap& map, ke
                        kernels::Span<const float> values, const kernels::ValueArgmax& best, double camera_x_m,
                        double camera_y_m, FpePlanScratch* scratch, FpeProfile* profile, FpePlanResult* result);
 
+// The navigable fine cells of the map (indices iy * width + ix), in scratch->nav_cells.
+kernels::Span<const int32_t> CollectNavigable(const FpeEpisodeMap& map, FpePlanScratch* scratch, FpeProfile* profile);
+
 // One plan. Deterministic: the result depends on the map and the request only.
 void MakeFpePlan(const FpePlanParams& params, const FpeEpisodeMap& map, const FpePlanRequest& request,
                  FpePlanScratch* scratch, FpeProfile* profile, FpePlanResult* result);

@@ -3,15 +3,10 @@
 // --agent frontier --gt_semantics): per-episode map every step, a plan after a 12-turn scan and at every
 // replan (13 turns), and a low-level controller that follows the plan's waypoints.
 //
-// Stages (the evaluator's order: act -> move -> sense -> map -> plan -> score):
-//   Reset  new episode in a slot: fresh map and state; its first observation comes through Map and Plan.
-//   Map    every slot with a new frame: MapFrame (trajectory, layers, seen objects).
-//   Plan   those whose scan just completed (rotation_count == scan_turns): MakeFpePlan.
-//   Act    the rest of the seed's act(): TURN_RIGHT while scanning, else waypoint advance, controller call
-//          and the replan triggers.
-// So the seed's act(obs_t) = mapper.update(obs_t) + [make_plan] + decide is our Map + Plan of step t-1
-// followed by the Act of step t, with obs_t identical (the pose does not change in between).
-// Each stage is a ParallelFor over slots (grain 1); scratch is per thread, state per slot; nothing is shared.
+// FPE is MapPolicy (src/sim/map_policy.h: the shared agent's reset, map and decide stages) with one hook:
+// StartPlan = MakeFpePlan, the 'Explore' plan, then ApplyFpePlan. It asks no LLM, so no slot ever waits.
+// The seed's act(obs_t) = mapper.update(obs_t) + [make_plan] + decide is our Map + Plan of step t-1 followed
+// by the Act of step t, with obs_t identical (the pose does not change in between).
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -19,29 +14,23 @@
 #include <vector>
 
 #include "src/sim/fpe_agent.h"
+#include "src/sim/map_policy.h"
 #include "src/sim/policy.h"
 
 namespace bn {
 
-class FpePolicy final : public Policy {
+struct FpeSlot {
+  FpeAgentSlot agent;
+};
+struct FpeScratch {
+  FpeAgentScratch agent;
+};
+
+class FpePolicy final : public MapPolicy<FpeSlot, FpeScratch> {
  public:
   FpePolicy(int num_slots, const FpeConfig& config);
-  ~FpePolicy() override;
 
   std::string name() const override { return "fpe"; }
-  bool privileged() const override { return config_.controller == FpeController::kGtFollower; }
-  void Reset(int slot, const BatchSimulator& sim) override;
-  void Act(const BatchSimulator& sim, Action* actions) override;
-  void Map(const BatchSimulator& sim, const std::vector<uint8_t>& frames) override;
-  void Plan(const BatchSimulator& sim, const std::vector<uint8_t>& frames) override;
-  PolicyEpisodeStats Stats(int slot) const override;
-
-  // Per-kernel seconds and calls per stage, summed over threads: {"map": {...}, "plan": {...}, "act": {...},
-  // "episode_bytes_max": N}.
-  std::string ProfileJson() const override;
-  // Bytes of the slot's per-episode state (map layers, object memory, path, controller grid).
-  size_t EpisodeBytes(int slot) const;
-  size_t MaxEpisodeBytes() const { return max_episode_bytes_; }
 
   // Introspection for tests and tools.
   struct SlotView {
@@ -53,18 +42,12 @@ class FpePolicy final : public Policy {
     FpePlanKind last_plan_kind = FpePlanKind::kNormal;
     kernels::Point2d waypoint;
   };
-  SlotView View(int slot) const;
-  const FpeEpisodeMap& EpisodeMap(int slot) const;
-  const FpePlanResult& LastPlan(int slot) const;
-
-  void SetPlanObserver(int slot, PlanObserver* observer) override;
-  const FpeEpisodeMap* EpisodeMapOf(int slot) const override { return &EpisodeMap(slot); }
+  SlotView View(int s) const;
+  const FpeEpisodeMap& EpisodeMap(int s) const { return slot(s).agent.map; }
+  const FpePlanResult& LastPlan(int s) const { return slot(s).agent.plan; }
 
  private:
-  FpeConfig config_;
-  std::vector<std::unique_ptr<FpeAgentSlot>> slots_;
-  PerThread<FpeAgentScratch> scratch_;
-  size_t max_episode_bytes_ = 0;
+  void StartPlan(int s, const BatchSimulator& sim, FpeSlot& slot, FpeScratch& scratch) override;
 };
 
 std::unique_ptr<Policy> MakeFpePolicy(int num_slots, const FpeConfig& config);

@@ -41,8 +41,8 @@ Status ValidateInstructNavConfig(const InstructNavConfig& c) {
 
 namespace {
 
-enum class Phase { kNone, kDcon, kIntuition, kReady };
-enum class Wait { kNone, kQueued, kSent };
+// The question a waiting plan asks.
+enum class Question { kDcon, kIntuition };
 
 // The action strings get_action_affordance knows (exact equality, after the parser's space handling).
 enum class ActionMap { kNone, kExplore, kForward, kLeft, kRight, kAround, kDoor };
@@ -97,7 +97,7 @@ class InavTimer {
 
 }  // namespace
 
-struct InstructNavPolicy::Slot {
+struct InstructNavSlot {
   FpeAgentSlot agent;  // map, state machine, controller, last plan, counters
   InstructNavMemory memory;
   const SceneResources* scene = nullptr;
@@ -107,20 +107,15 @@ struct InstructNavPolicy::Slot {
   uint64_t plans_started = 0;      // keys the intuition fallback's draw
 
   // The plan in progress (the map does not change while the slot waits).
-  Phase phase = Phase::kNone;
-  Wait wait = Wait::kNone;
-  llm::RequestId request = 0;
-  Clock::time_point wait_start;
-  k::MapCameraPose plan_camera;
+  Question question = Question::kDcon;
   k::PinholeIntrinsics intrinsics;    // the camera the Move/Turn maps project into
-  int64_t plan_step = 0;
   std::vector<std::string> observed;  // the prompt's 'observed object' list
   std::string panorama_url;           // "" without the intuition call
   llm::DconAnswer answer;
   InstructNavPlanInfo info;           // the plan in progress, then the last finished one
 };
 
-struct InstructNavPolicy::ThreadScratch {
+struct InstructNavScratch {
   FpeAgentScratch agent;
   InstructNavMemoryScratch memory;
   k::ViewMapScratch view;
@@ -131,56 +126,31 @@ struct InstructNavPolicy::ThreadScratch {
   InavProfile profile;
 };
 
-Result<std::unique_ptr<InstructNavPolicy>> InstructNavPolicy::Create(int num_slots, const InstructNavConfig& config) {
-  BN_RETURN_IF_ERROR(ValidateInstructNavConfig(config));
-  BN_ASSIGN_OR_RETURN(std::unique_ptr<llm::LlmClient> client, llm::LlmClient::Create(config.llm));
-  return std::unique_ptr<InstructNavPolicy>(new InstructNavPolicy(num_slots, config, std::move(client)));
-}
-
 InstructNavPolicy::InstructNavPolicy(int num_slots, const InstructNavConfig& config, std::unique_ptr<llm::LlmClient> client)
-    : LlmClientPolicy(std::move(client)), config_(config) {
-  for (int i = 0; i < num_slots; ++i) slots_.push_back(std::make_unique<Slot>());
-}
+    : MapPolicy(num_slots, config.fpe, std::move(client)), config_(config) {}
 
 InstructNavPolicy::~InstructNavPolicy() = default;
 
-void InstructNavPolicy::Reset(int slot, const BatchSimulator& sim) {
-  Slot& st = *slots_[static_cast<size_t>(slot)];
-  ResetFpeAgent(config_.fpe, sim, slot, &st.agent);
+void InstructNavPolicy::ResetSlot(int s, const BatchSimulator& sim, InstructNavSlot& st) {
   ResetInstructNavMemory(st.agent.map, &st.memory);
-  const EpisodeSpec& episode = *sim.batch().episode[slot];
-  st.scene = sim.batch().scene[slot];
+  const EpisodeSpec& episode = *sim.batch().episode[s];
+  st.scene = sim.batch().scene[s];
   st.instruct_goal = llm::InstructNavGoal(episode.object_category);
   st.trajectory_summary.clear();
   st.seeds.Reset(episode);
   st.plans_started = 0;
-  st.phase = Phase::kNone;
-  st.wait = Wait::kNone;
   st.info = InstructNavPlanInfo{};
 }
 
-void InstructNavPolicy::SetPlanObserver(int slot, PlanObserver* observer) {
-  slots_[static_cast<size_t>(slot)]->agent.observer = observer;
-}
+const InstructNavPlanInfo& InstructNavPolicy::LastPlanInfo(int s) const { return slot(s).info; }
 
-const FpeEpisodeMap* InstructNavPolicy::EpisodeMapOf(int slot) const { return &slots_[static_cast<size_t>(slot)]->agent.map; }
-
-const InstructNavPlanInfo& InstructNavPolicy::LastPlanInfo(int slot) const { return slots_[static_cast<size_t>(slot)]->info; }
-
-const FpePlanResult& InstructNavPolicy::LastPlan(int slot) const { return slots_[static_cast<size_t>(slot)]->agent.plan; }
-
-bool InstructNavPolicy::Frozen(int slot) const {
-  const Phase p = slots_[static_cast<size_t>(slot)]->phase;
-  return p == Phase::kDcon || p == Phase::kIntuition;
-}
-
-PolicyEpisodeStats InstructNavPolicy::Stats(int slot) const { return slots_[static_cast<size_t>(slot)]->agent.stats; }
+const FpePlanResult& InstructNavPolicy::LastPlan(int s) const { return slot(s).agent.plan; }
 
 // ------------------------------------------------------------------------------------------- LLM exchange
 
-void InstructNavPolicy::Submit(Slot& st) {
+std::vector<llm::ChatRequest> InstructNavPolicy::Requests(int, InstructNavSlot& st) {
   llm::ChatRequest r;
-  if (st.phase == Phase::kDcon) {
+  if (st.question == Question::kDcon) {
     r.messages = llm::DconMessages(st.instruct_goal, st.trajectory_summary, st.observed);
     r.tag = "dcon";
   } else {
@@ -197,31 +167,30 @@ void InstructNavPolicy::Submit(Slot& st) {
   r.max_tokens = config_.max_tokens;
   // Every attempt is a new paid call with its own seed: a seeded server then answers a re-ask afresh.
   r.seed = st.seeds.Next(config_.sample_seed);
-  st.request = client_->Submit(std::move(r));
-  st.wait = Wait::kSent;
+  std::vector<llm::ChatRequest> requests;
+  requests.push_back(std::move(r));
+  return requests;
 }
 
-void InstructNavPolicy::OnReply(Slot& st, const llm::ChatResponse& reply) {
+LlmWait InstructNavPolicy::OnReplies(int, InstructNavSlot& st,
+                                     const std::vector<std::optional<llm::ChatResponse>>& replies) {
+  const std::optional<llm::ChatResponse>& reply = replies.front();
   PolicyEpisodeStats& stats = st.agent.stats;
-  CountLlmReply(reply, &stats);
-  const bool have_text = reply.ok() && !reply.choices.empty();
+  if (reply) CountLlmReply(*reply, &stats);
   // A failed request counts as a failed attempt, as the code's bare except around gpt_response does.
-  auto finish_waiting = [&] { AddLlmWait(st.wait_start, &stats); };
+  const bool have_text = reply && reply->ok() && !reply->choices.empty();
 
-  if (st.phase == Phase::kDcon) {
+  if (st.question == Question::kDcon) {
     st.info.dcon_requests += 1;
     std::optional<llm::DconAnswer> answer;
     if (have_text) {
       llm::DconParseOptions o;
       o.strip_spaces = config_.strip_spaces;
       o.tolerant = config_.tolerant_parse;
-      Result<llm::DconAnswer> a = llm::ParseDconAnswer(reply.choices.front().content, o);
+      Result<llm::DconAnswer> a = llm::ParseDconAnswer(reply->choices.front().content, o);
       if (a.ok()) answer = *a;
     }
-    if (!answer && st.info.dcon_requests < config_.max_parse_attempts) {
-      st.wait = Wait::kQueued;
-      return;
-    }
+    if (!answer && st.info.dcon_requests < config_.max_parse_attempts) return LlmWait::kQueued;
     if (!answer) {
       // SCR objnav_agent :239-240: {'Action': None, 'Landmark': None, 'Flag': False}.
       answer = llm::DconAnswer{"", "None", "None", false};
@@ -236,14 +205,10 @@ void InstructNavPolicy::OnReply(Slot& st, const llm::ChatResponse& reply) {
     st.info.trajectory_summary = st.trajectory_summary;
     if (config_.intuition && !st.panorama_url.empty()) {
       // query_gpt4v comes after query_chainon: its sub-instruction is the Action-Landmark just appended.
-      st.phase = Phase::kIntuition;
-      st.wait = Wait::kQueued;
-      return;
+      st.question = Question::kIntuition;
+      return LlmWait::kQueued;
     }
-    finish_waiting();
-    st.phase = Phase::kReady;
-    st.wait = Wait::kNone;
-    return;
+    return LlmWait::kReady;
   }
 
   st.info.intuition_requests += 1;
@@ -251,15 +216,12 @@ void InstructNavPolicy::OnReply(Slot& st, const llm::ChatResponse& reply) {
   if (have_text) {
     llm::IntuitionParseOptions o;
     o.tolerant = config_.tolerant_parse;
-    Result<int> d = llm::ParseIntuitionAnswer(reply.choices.front().content, o);
+    Result<int> d = llm::ParseIntuitionAnswer(reply->choices.front().content, o);
     // temporary_pcd[d]: Python indexing, so -12..-1 count from the end. Any other number would raise
     // IndexError in the code (a crash); here it is an answer that did not parse.
     if (d.ok() && *d >= -kPanoramaViews && *d < kPanoramaViews) view = *d < 0 ? *d + kPanoramaViews : *d;
   }
-  if (view < 0 && st.info.intuition_requests < config_.max_parse_attempts) {
-    st.wait = Wait::kQueued;
-    return;
-  }
+  if (view < 0 && st.info.intuition_requests < config_.max_parse_attempts) return LlmWait::kQueued;
   if (view < 0) {
     // np.random.randint(0, 12), here from a stream keyed by the run, the episode and the plan.
     CounterRng rng(config_.sample_seed ^ HashString("instructnav/intuition-fallback"), st.seeds.episode_key,
@@ -269,39 +231,19 @@ void InstructNavPolicy::OnReply(Slot& st, const llm::ChatResponse& reply) {
     stats.llm_fallbacks += 1;
   }
   st.info.view = view;
-  finish_waiting();
-  st.phase = Phase::kReady;
-  st.wait = Wait::kNone;
-}
-
-void InstructNavPolicy::Pump() {
-  // Submission in slot order keeps the request order reproducible for a given set of waiting slots.
-  for (auto& sp : slots_) {
-    if (sp->wait == Wait::kQueued) Submit(*sp);
-  }
-  client_->Pump();
-  for (auto& sp : slots_) {
-    Slot& st = *sp;
-    if (st.wait != Wait::kSent || !client_->IsDone(st.request)) continue;
-    std::optional<llm::ChatResponse> reply = client_->TakeResult(st.request);
-    if (!reply) continue;
-    OnReply(st, *reply);
-    // A re-ask goes out in this same Pump, so a parse failure costs no extra step of waiting.
-    if (st.wait == Wait::kQueued) Submit(st);
-  }
+  return LlmWait::kReady;
 }
 
 // ------------------------------------------------------------------------------------------------- stages
 
-bool InstructNavPolicy::WantsRgb(int slot) const {
+bool InstructNavPolicy::WantsRgb(int s) const {
   // MapSlot stores the coming frame as scan view rotation_count (the same test as there).
-  const FpeAgentSlot& agent = slots_[static_cast<size_t>(slot)]->agent;
+  const FpeAgentSlot& agent = slot(s).agent;
   return config_.intuition && agent.rotation_mode && agent.rotation_count < config_.fpe.scan_turns &&
          PanoramaLayout::Tiled(agent.rotation_count);
 }
 
-void InstructNavPolicy::MapSlot(int s, const BatchSimulator& sim, ThreadScratch& ts) {
-  Slot& st = *slots_[static_cast<size_t>(s)];
+void InstructNavPolicy::MapSlot(int s, const BatchSimulator& sim, InstructNavSlot& st, InstructNavScratch& ts) {
   MapAgentFrame(config_.fpe, sim, s, &st.agent, &ts.agent);
   // The frame MapAgentFrame just mapped (the same fields it builds).
   const CameraIntrinsics ki = sim.intrinsics();
@@ -321,31 +263,21 @@ void InstructNavPolicy::MapSlot(int s, const BatchSimulator& sim, ThreadScratch&
   ObserveFrame(config_.fpe.map, frame, st.agent.map, rgb, view, &ts.memory, &st.memory, &ts.agent.map);
 }
 
-void InstructNavPolicy::StartPlan(int s, const BatchSimulator& sim, ThreadScratch& ts) {
-  Slot& st = *slots_[static_cast<size_t>(s)];
+void InstructNavPolicy::StartPlan(int s, const BatchSimulator& sim, InstructNavSlot& st, InstructNavScratch& ts) {
   FpeAgentSlot& agent = st.agent;
-  BeginFpePlan(&agent);
-  st.plan_camera = AgentCameraPose(agent, sim, s);
-  st.plan_step = sim.batch().steps[s];
   const CameraIntrinsics ki = sim.intrinsics();
   st.intrinsics = {sim.config().camera.width, sim.config().camera.height, ki.f_px, ki.cx, ki.cy};
   st.plans_started += 1;
   st.info = InstructNavPlanInfo{};
-  size_t n = 0;
-  {
-    FpeTimer t(&ts.agent.profile, FpeKernel::kCollectNavigable);
-    ts.agent.plan.nav_cells.resize(agent.map.fine.cell_count());
-    k::CollectNavigableCells(agent.map.NavView(), ts.agent.plan.nav_cells, &n);
-  }
-  if (n == 0) {
+  if (CollectNavigable(agent.map, &ts.agent.plan, &ts.agent.profile).size() == 0) {
     // Nothing navigable yet: the code would fail on an empty argmax before using any answer; FPE's
     // no-navigable plan (no target, no LLM call).
     FpePlanRequest req;
     req.failed_mode = agent.failed_mode;
-    req.camera_x_m = st.plan_camera.x_m;
-    req.camera_y_m = st.plan_camera.y_m;
+    req.camera_x_m = agent.plan_camera.x_m;
+    req.camera_y_m = agent.plan_camera.y_m;
     MakeFpePlan(config_.fpe.plan, agent.map, req, &ts.agent.plan, &ts.agent.profile, &agent.plan);
-    ApplyFpePlan(config_.fpe, st.plan_camera, st.plan_step, {}, &agent, &ts.agent);
+    ApplyFpePlan(config_.fpe, MadePlanValues(ts.agent.plan, agent.plan), &agent, &ts.agent);
     return;
   }
   st.observed = ObservedObjectNames(st.memory, st.scene->object_category, st.scene->category_names);
@@ -362,24 +294,19 @@ void InstructNavPolicy::StartPlan(int s, const BatchSimulator& sim, ThreadScratc
         PanoramaDataUrl(PanoramaLayout{sim.config().camera.width, sim.config().camera.height}, views, config_.jpeg_quality);
     if (url.ok()) st.panorama_url = std::move(*url);
   }
-  st.phase = Phase::kDcon;
-  st.wait = Wait::kQueued;
-  st.wait_start = Clock::now();
+  st.question = Question::kDcon;
+  AwaitReplies(s);
 }
 
-void InstructNavPolicy::FinishPlan(int s, ThreadScratch& ts) {
-  Slot& st = *slots_[static_cast<size_t>(s)];
+void InstructNavPolicy::FinishPlan(int, InstructNavSlot& st, InstructNavScratch& ts) {
   FpeAgentSlot& agent = st.agent;
-  st.phase = Phase::kNone;
   const FpePlanParams& p = config_.fpe.plan;
   const FpeEpisodeMap& map = agent.map;
   FpePlanScratch* ps = &ts.agent.plan;
   FpeProfile* profile = &ts.agent.profile;
   FpePlanResult* r = &agent.plan;
-  size_t n = 0;
-  ps->nav_cells.resize(map.fine.cell_count());
-  k::CollectNavigableCells(map.NavView(), ps->nav_cells, &n);
-  const k::Span<const int32_t> nav(ps->nav_cells.data(), n);
+  const k::Span<const int32_t> nav = CollectNavigable(map, ps, profile);
+  const size_t n = nav.size();
   FpePlanMaps maps(p, map, nav, ps, profile);
 
   bool have_points = false;
@@ -435,7 +362,7 @@ void InstructNavPolicy::FinishPlan(int s, ThreadScratch& ts) {
         vf.min_depth_m = config_.view_min_depth_m;
         vf.max_depth_m = config_.view_max_depth_m;
         ps->action.resize(n);
-        k::ViewActionValueMap(nav_points(), st.intrinsics, st.plan_camera, turn, vf, config_.view_action_radius_m,
+        k::ViewActionValueMap(nav_points(), st.intrinsics, agent.plan_camera, turn, vf, config_.view_action_radius_m,
                               p.normalization, &ts.view, ps->action);
         break;
       }
@@ -486,73 +413,30 @@ void InstructNavPolicy::FinishPlan(int s, ThreadScratch& ts) {
   r->kind = kind;
   r->navigable_cells = n;
   r->frontier_points = maps.frontiers_computed() ? ps->frontier_points.size() : 0;
-  FinishFpePlanPath(p, map, nav, ps->values, best, st.plan_camera.x_m, st.plan_camera.y_m, ps, profile, r);
+  FinishFpePlanPath(p, map, nav, ps->values, best, agent.plan_camera.x_m, agent.plan_camera.y_m, ps, profile, r);
   PlanValuesView views;
-  if (agent.observer) {
-    views.nav_cells = nav;
-    views.values = ps->values;
-    if (kind != FpePlanKind::kApproach) views.action = ps->action;
-    views.frontier_points = k::Span<const k::Point2d>(ps->frontier_points.data(), r->frontier_points);
-  }
-  ApplyFpePlan(config_.fpe, st.plan_camera, st.plan_step, views, &agent, &ts.agent);
+  views.nav_cells = nav;
+  views.values = ps->values;
+  if (kind != FpePlanKind::kApproach) views.action = ps->action;
+  views.frontier_points = k::Span<const k::Point2d>(ps->frontier_points.data(), r->frontier_points);
+  ApplyFpePlan(config_.fpe, views, &agent, &ts.agent);
 }
 
-void InstructNavPolicy::Act(const BatchSimulator& sim, Action* actions) {
-  scratch_.Ensure();
-  ParallelFor(static_cast<size_t>(sim.num_slots()), [&](size_t begin, size_t end) {
-    for (size_t i = begin; i < end; ++i) {
-      const int s = static_cast<int>(i);
-      if (!sim.Running(s)) continue;
-      ThreadScratch& ts = scratch_.Local();
-      Slot& st = *slots_[i];
-      actions[i] = Action::kStop;  // ignored while frozen
-      if (st.phase == Phase::kReady) FinishPlan(s, ts);
-      if (Frozen(s)) continue;
-      actions[i] = DecideFpeAgent(config_.fpe, sim, s, &st.agent, &ts.agent);
-    }
-  }, 1);
-}
-
-void InstructNavPolicy::Map(const BatchSimulator& sim, const std::vector<uint8_t>& frames) {
-  scratch_.Ensure();
-  ParallelFor(static_cast<size_t>(sim.num_slots()), [&](size_t begin, size_t end) {
-    for (size_t i = begin; i < end; ++i) {
-      // A frozen slot did not move: it has no new frame.
-      if (!frames[i]) continue;
-      MapSlot(static_cast<int>(i), sim, scratch_.Local());
-    }
-  }, 1);
-}
-
-void InstructNavPolicy::Plan(const BatchSimulator& sim, const std::vector<uint8_t>& frames) {
-  scratch_.Ensure();
-  ParallelFor(static_cast<size_t>(sim.num_slots()), [&](size_t begin, size_t end) {
-    for (size_t i = begin; i < end; ++i) {
-      if (!frames[i] || slots_[i]->agent.rotation_count != config_.fpe.scan_turns) continue;
-      StartPlan(static_cast<int>(i), sim, scratch_.Local());
-    }
-  }, 1);
-}
-
-std::string InstructNavPolicy::ProfileJson() const {
-  FpeProfile total;
+std::string InstructNavPolicy::ExtraProfileJson() const {
   InavProfile inav;
   for (const auto& s : scratch_.all()) {
-    total.Merge(s->agent.profile);
     for (size_t k = 0; k < inav.seconds.size(); ++k) {
       inav.seconds[k] += s->profile.seconds[k];
       inav.calls[k] += s->profile.calls[k];
     }
   }
-  std::string j = FpeProfileJson(total);
-  j.pop_back();
-  j += ", \"instructnav\": {";
+  std::string j = "\"instructnav\": {";
   for (size_t k = 0; k < inav.seconds.size(); ++k) {
     if (k) j += ", ";
     j += "\"" + std::string(InavKernelName(static_cast<InavKernel>(k))) + "\": {\"s\": " + std::to_string(inav.seconds[k]) +
          ", \"calls\": " + std::to_string(inav.calls[k]) + "}";
   }
-  return WithLlmProfile(j + "}}");
+  return j + "}";
 }
 
 }  // namespace bn

@@ -36,6 +36,7 @@
 #include "src/llm/client.h"
 #include "src/sim/fpe_agent.h"
 #include "src/sim/llm_policy_support.h"
+#include "src/sim/map_policy.h"
 #include "src/sim/policy.h"
 
 namespace bn {
@@ -73,44 +74,39 @@ struct InstructNavPlanInfo {
   std::string trajectory_summary; // after this plan
 };
 
-class InstructNavPolicy final : public LlmClientPolicy {
- public:
-  // Creates the LLM client (loads the price table); errors name the llm.* key or file.
-  static Result<std::unique_ptr<InstructNavPolicy>> Create(int num_slots, const InstructNavConfig& config);
-  ~InstructNavPolicy() override;
+struct InstructNavSlot;
+struct InstructNavScratch;
 
+class InstructNavPolicy final : public MapPolicy<InstructNavSlot, InstructNavScratch> {
+ public:
   std::string name() const override { return "instructnav_gt"; }
-  bool privileged() const override { return config_.fpe.controller == FpeController::kGtFollower; }
-  void Reset(int slot, const BatchSimulator& sim) override;
-  void Pump() override;
-  void Act(const BatchSimulator& sim, Action* actions) override;
-  void Map(const BatchSimulator& sim, const std::vector<uint8_t>& frames) override;
-  void Plan(const BatchSimulator& sim, const std::vector<uint8_t>& frames) override;
-  bool Frozen(int slot) const override;
   // Only the frames that become panorama tiles (odd scan views, intuition on) need colour.
   bool WantsRgb(int slot) const override;
-  PolicyEpisodeStats Stats(int slot) const override;
-  std::string ProfileJson() const override;
-  void SetPlanObserver(int slot, PlanObserver* observer) override;
-  const FpeEpisodeMap* EpisodeMapOf(int slot) const override;
-
   const InstructNavPlanInfo& LastPlanInfo(int slot) const;
   const FpePlanResult& LastPlan(int slot) const;
 
-  struct Slot;
-  struct ThreadScratch;
+  // Checks the config and creates the LLM client (loads the price table); errors name the key or file.
+  static Result<std::unique_ptr<InstructNavPolicy>> Create(int num_slots, const InstructNavConfig& config) {
+    return MakeLlmMapPolicy<InstructNavPolicy>(num_slots, config, ValidateInstructNavConfig(config));
+  }
+  InstructNavPolicy(int num_slots, const InstructNavConfig& config, std::unique_ptr<llm::LlmClient> client);  // (use Create)
+  ~InstructNavPolicy() override;
 
  private:
-  InstructNavPolicy(int num_slots, const InstructNavConfig& config, std::unique_ptr<llm::LlmClient> client);
-  void MapSlot(int slot, const BatchSimulator& sim, ThreadScratch& scratch);
-  void StartPlan(int slot, const BatchSimulator& sim, ThreadScratch& scratch);
-  void FinishPlan(int slot, ThreadScratch& scratch);
-  void Submit(Slot& st);
-  void OnReply(Slot& st, const llm::ChatResponse& reply);
+  void ResetSlot(int s, const BatchSimulator& sim, InstructNavSlot& slot) override;
+  // The shared map, then the frame's entities, and the scan view it is (RGB tile and point cloud).
+  void MapSlot(int s, const BatchSimulator& sim, InstructNavSlot& slot, InstructNavScratch& scratch) override;
+  // Every plan asks the DCoN first (and then the intuition); only a map without navigable cells plans at once.
+  void StartPlan(int s, const BatchSimulator& sim, InstructNavSlot& slot, InstructNavScratch& scratch) override;
+  // The DCoN or the intuition request of the plan's current phase.
+  std::vector<llm::ChatRequest> Requests(int s, InstructNavSlot& slot) override;
+  // Parses the reply: ask again, move on to the intuition, or ready.
+  LlmWait OnReplies(int s, InstructNavSlot& slot, const std::vector<std::optional<llm::ChatResponse>>& replies) override;
+  // get_objnav_affordance_map from the answers, p*, A*.
+  void FinishPlan(int s, InstructNavSlot& slot, InstructNavScratch& scratch) override;
+  std::string ExtraProfileJson() const override;
 
   InstructNavConfig config_;
-  std::vector<std::unique_ptr<Slot>> slots_;
-  PerThread<ThreadScratch> scratch_;
 };
 
 }  // namespace bn

@@ -7,18 +7,11 @@
 
 namespace bn {
 
-LlmClientPolicy::LlmClientPolicy(std::unique_ptr<llm::LlmClient> client) : client_(std::move(client)) {}
-
-LlmClientPolicy::~LlmClientPolicy() {
-  if (client_) client_->WaitAll(1000);
-}
-
-std::string LlmClientPolicy::WithLlmProfile(std::string profile_json) const {
-  const llm::LlmClientStats c = client_->Stats();
-  profile_json.pop_back();  // the object's closing brace
-  return profile_json + ", \"llm\": {\"submitted\": " + std::to_string(c.submitted) + ", \"http_requests\": " +
+std::string LlmClientProfileJson(const llm::LlmClient& client) {
+  const llm::LlmClientStats c = client.Stats();
+  return "\"llm\": {\"submitted\": " + std::to_string(c.submitted) + ", \"http_requests\": " +
          std::to_string(c.http_requests) + ", \"retries\": " + std::to_string(c.retries) + ", \"failed\": " +
-         std::to_string(c.failed) + "}}";
+         std::to_string(c.failed) + "}";
 }
 
 void LlmSeedStream::Reset(const EpisodeSpec& episode) {

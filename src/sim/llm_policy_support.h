@@ -1,7 +1,7 @@
 #pragma once
 // What the LLM policies (SHF / LFG in shf_policy.h, InstructNav-GT in instructnav_policy.h) share around
-// their FPE agents: the client they own, the per-episode request seeds, the per-reply accounting and the
-// profile's "llm" object.
+// their FPE agents besides MapPolicy (which owns the client and the waiting): the per-episode request seeds,
+// the per-reply accounting and the profile's "llm" object.
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -14,20 +14,8 @@ namespace bn {
 
 struct EpisodeSpec;
 
-// A policy that sends its prompts through one LlmClient it owns.
-class LlmClientPolicy : public Policy {
- public:
-  // Replies still in flight belong to nobody; waits a moment for them so the client shuts down cleanly.
-  ~LlmClientPolicy() override;
-  void WaitForReplies(double max_ms) override { client_->WaitAny(max_ms); }
-
- protected:
-  explicit LlmClientPolicy(std::unique_ptr<llm::LlmClient> client);
-  // `profile_json` (a JSON object, e.g. FpeProfileJson's) with the client's counters added as "llm".
-  std::string WithLlmProfile(std::string profile_json) const;
-
-  std::unique_ptr<llm::LlmClient> client_;
-};
+// The client's counters as the profile's member `"llm": {...}`.
+std::string LlmClientProfileJson(const llm::LlmClient& client);
 
 // The seeds of one episode's requests: the n-th submission of the episode gets
 // CounterRng(sample_seed, HashString(scene_id/episode_id), n). A temperature-1 API samples afresh at every

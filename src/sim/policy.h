@@ -14,8 +14,6 @@
 namespace bn {
 
 class BatchSimulator;
-struct FpeEpisodeMap;
-class PlanObserver;
 
 // Per-episode counters that end up in the episode's result row.
 struct PolicyEpisodeStats {
@@ -56,10 +54,6 @@ class Policy {
   virtual PolicyEpisodeStats Stats(int slot) const = 0;
   // Per-kernel / per-stage seconds accumulated so far as a JSON object, or "" (for --profile).
   virtual std::string ProfileJson() const { return ""; }
-  // --save-vis: the map-based policies call `observer` after every plan of `slot` (nullptr = off; the
-  // observer outlives the slot's episode) and expose the slot's episode map; the others ignore both.
-  virtual void SetPlanObserver(int slot, PlanObserver* observer) {}
-  virtual const FpeEpisodeMap* EpisodeMapOf(int slot) const { return nullptr; }
 };
 
 // The ground-truth upper bound: habitat's greedy geodesic follower to the nearest goal view point, STOP

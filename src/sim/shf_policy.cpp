@@ -1,25 +1,17 @@
 #include "src/sim/shf_policy.h"
 
 #include <algorithm>
-#include <chrono>
-#include <cmath>
 #include <map>
 #include <optional>
-#include <thread>
 
 #include "kernels/dbscan.h"
 #include "kernels/map_layers.h"
-#include "kernels/waypoint.h"
-#include "src/core/parallel.h"
-#include "src/scene/scene_mesh.h"
 #include "src/llm/prompts.h"
 #include "src/sim/batch_simulator.h"
-#include "src/sim/fpe_controller.h"
 
 namespace bn {
 
 namespace k = bn::kernels;
-using Clock = std::chrono::steady_clock;
 
 Status ValidateShfConfig(const ShfConfig& c) {
   BN_RETURN_IF_ERROR(ValidateFpeConfig(c.fpe));
@@ -30,17 +22,13 @@ Status ValidateShfConfig(const ShfConfig& c) {
   return llm::ValidateLlmClientConfig(c.llm);
 }
 
-enum class LlmWait { kNone, kQueued, kSent, kReady };
-
-struct ShfPolicy::Slot {
+struct ShfSlot {
   FpeAgentSlot agent;  // map, state machine, controller, last plan, counters
   const SceneResources* scene = nullptr;
   std::string goal;  // the raw episode category, as the code puts it into the prompt
   LlmSeedStream seeds;  // one seed per request pair (both polarities share it)
 
   // The normal plan in progress (kept while the slot waits; the map does not change meanwhile).
-  k::MapCameraPose plan_camera;
-  int64_t plan_step = 0;
   std::vector<k::Point2d> frontier_points;
   std::vector<int32_t> labels;                       // DBSCAN cluster per frontier point
   int32_t clusters = 0;
@@ -52,146 +40,95 @@ struct ShfPolicy::Slot {
   bool full_fusion = false;                          // LFG's fallback: the full (S + A + H) / 3 stack
   bool landmark = false;                             // after an empty approach map: S (1.5 m) joins the fusion
   std::vector<float> cluster_scores;
-  LlmWait wait = LlmWait::kNone;
-  llm::RequestId pos_id = 0, neg_id = 0;
-  Clock::time_point wait_start;
 };
 
-struct ShfPolicy::ThreadScratch {
+struct ShfScratch {
   FpeAgentScratch agent;
   k::DbscanScratch dbscan;
   std::vector<int32_t> cluster_cells;
 };
 
-Result<std::unique_ptr<ShfPolicy>> ShfPolicy::Create(int num_slots, const ShfConfig& config) {
-  BN_RETURN_IF_ERROR(ValidateShfConfig(config));
-  BN_ASSIGN_OR_RETURN(std::unique_ptr<llm::LlmClient> client, llm::LlmClient::Create(config.llm));
-  return std::unique_ptr<ShfPolicy>(new ShfPolicy(num_slots, config, std::move(client)));
-}
-
 ShfPolicy::ShfPolicy(int num_slots, const ShfConfig& config, std::unique_ptr<llm::LlmClient> client)
-    : LlmClientPolicy(std::move(client)), config_(config) {
-  for (int i = 0; i < num_slots; ++i) slots_.push_back(std::make_unique<Slot>());
-}
+    : MapPolicy(num_slots, config.fpe, std::move(client)), config_(config) {}
 
 ShfPolicy::~ShfPolicy() = default;
 
-void ShfPolicy::Reset(int slot, const BatchSimulator& sim) {
-  Slot& st = *slots_[static_cast<size_t>(slot)];
-  ResetFpeAgent(config_.fpe, sim, slot, &st.agent);
-  const EpisodeSpec& episode = *sim.batch().episode[slot];
-  st.scene = sim.batch().scene[slot];
+void ShfPolicy::ResetSlot(int s, const BatchSimulator& sim, ShfSlot& st) {
+  const EpisodeSpec& episode = *sim.batch().episode[s];
+  st.scene = sim.batch().scene[s];
   st.goal = episode.object_category;
   st.seeds.Reset(episode);
-  st.wait = LlmWait::kNone;
 }
 
-void ShfPolicy::SetPlanObserver(int slot, PlanObserver* observer) {
-  slots_[static_cast<size_t>(slot)]->agent.observer = observer;
-}
-
-const FpeEpisodeMap* ShfPolicy::EpisodeMapOf(int slot) const { return &slots_[static_cast<size_t>(slot)]->agent.map; }
-
-bool ShfPolicy::Frozen(int slot) const {
-  const LlmWait w = slots_[static_cast<size_t>(slot)]->wait;
-  return w == LlmWait::kQueued || w == LlmWait::kSent;
-}
-
-void ShfPolicy::SubmitPrompts(Slot& st) {
+std::vector<llm::ChatRequest> ShfPolicy::Requests(int, ShfSlot& st) {
   const uint64_t seed = st.seeds.Next(config_.sample_seed);
-  auto request = [&](llm::VotePolarity polarity) {
+  std::vector<llm::ChatRequest> requests;
+  for (const llm::VotePolarity polarity : {llm::VotePolarity::kPositive, llm::VotePolarity::kNegative}) {
     llm::ChatRequest r;
     r.messages = llm::ShfMessages(st.options, st.goal, polarity);
     r.n = config_.k;
     r.temperature = config_.temperature;
     r.tag = polarity == llm::VotePolarity::kPositive ? "shf_pos" : "shf_neg";
     r.seed = seed;
-    return client_->Submit(std::move(r));
-  };
-  st.pos_id = request(llm::VotePolarity::kPositive);
-  st.neg_id = request(llm::VotePolarity::kNegative);
-  st.wait = LlmWait::kSent;
+    requests.push_back(std::move(r));
+  }
+  return requests;
 }
 
-void ShfPolicy::Pump() {
-  // Submission in slot order keeps the request ids (and so the backoff jitter streams) reproducible.
-  for (auto& sp : slots_) {
-    if (sp->wait == LlmWait::kQueued) SubmitPrompts(*sp);
+LlmWait ShfPolicy::OnReplies(int, ShfSlot& st, const std::vector<std::optional<llm::ChatResponse>>& replies) {
+  const std::optional<llm::ChatResponse>& pos = replies[0];
+  const std::optional<llm::ChatResponse>& neg = replies[1];
+  for (const auto* r : {&pos, &neg}) {
+    if (r->has_value()) CountLlmReply(**r, &st.agent.stats);
   }
-  client_->Pump();
+  st.llm_ok = pos.has_value() && neg.has_value() && pos->ok() && neg->ok();
+  if (!st.llm_ok) {
+    // The code would retry choose_clusters and then crash; we plan with the FPE map and count it.
+    st.agent.stats.llm_fallbacks += 1;
+    return LlmWait::kReady;
+  }
   const llm::ShfParseOptions parse{config_.tolerant_parse};
-  for (auto& sp : slots_) {
-    Slot& st = *sp;
-    if (st.wait != LlmWait::kSent || !client_->IsDone(st.pos_id) || !client_->IsDone(st.neg_id)) continue;
-    const std::optional<llm::ChatResponse> pos = client_->TakeResult(st.pos_id), neg = client_->TakeResult(st.neg_id);
-    st.wait = LlmWait::kReady;
-    AddLlmWait(st.wait_start, &st.agent.stats);
-    for (const auto* r : {&pos, &neg}) {
-      if (r->has_value()) CountLlmReply(**r, &st.agent.stats);
-    }
-    st.llm_ok = pos.has_value() && neg.has_value() && pos->ok() && neg->ok();
-    if (!st.llm_ok) {
-      // The code would retry choose_clusters and then crash; we plan with the FPE map and count it.
-      st.agent.stats.llm_fallbacks += 1;
-      continue;
-    }
-    const int m = static_cast<int>(st.options.size());
-    auto votes = [&](const llm::ChatResponse& r) {
-      std::vector<std::string> texts;
-      for (const auto& c : r.choices) texts.push_back(c.content);
-      return llm::CountShfVotes(texts, m, parse);
-    };
-    const std::vector<int> vp = votes(*pos), vn = votes(*neg);
-    const double kk = config_.k;
-    st.cluster_scores.assign(static_cast<size_t>(st.clusters), 0.f);
-    for (int32_t c = 0; c < st.clusters; ++c) {
-      const int32_t o = st.cluster_option[static_cast<size_t>(c)];
-      const int h = o < 0 ? 0 : vp[static_cast<size_t>(o)] - vn[static_cast<size_t>(o)];
-      // code: p = count / k (the denominator is the completions asked for); paper: alpha = (H + k) / 2k.
-      st.cluster_scores[static_cast<size_t>(c)] =
-          config_.rescale == ShfRescale::kPaperAlpha ? static_cast<float>((h + kk) / (2 * kk)) : static_cast<float>(h / kk);
-    }
-    if (config_.rescale == ShfRescale::kCodeMinMax) {
-      const auto [lo, hi] = std::minmax_element(st.cluster_scores.begin(), st.cluster_scores.end());
-      const float mn = *lo, range = *hi - *lo;
-      for (float& s : st.cluster_scores) s = (s - mn) / (range + 1e-6f);
-    }
+  const int m = static_cast<int>(st.options.size());
+  auto votes = [&](const llm::ChatResponse& r) {
+    std::vector<std::string> texts;
+    for (const auto& c : r.choices) texts.push_back(c.content);
+    return llm::CountShfVotes(texts, m, parse);
+  };
+  const std::vector<int> vp = votes(*pos), vn = votes(*neg);
+  const double kk = config_.k;
+  st.cluster_scores.assign(static_cast<size_t>(st.clusters), 0.f);
+  for (int32_t c = 0; c < st.clusters; ++c) {
+    const int32_t o = st.cluster_option[static_cast<size_t>(c)];
+    const int h = o < 0 ? 0 : vp[static_cast<size_t>(o)] - vn[static_cast<size_t>(o)];
+    // code: p = count / k (the denominator is the completions asked for); paper: alpha = (H + k) / 2k.
+    st.cluster_scores[static_cast<size_t>(c)] =
+        config_.rescale == ShfRescale::kPaperAlpha ? static_cast<float>((h + kk) / (2 * kk)) : static_cast<float>(h / kk);
   }
+  if (config_.rescale == ShfRescale::kCodeMinMax) {
+    const auto [lo, hi] = std::minmax_element(st.cluster_scores.begin(), st.cluster_scores.end());
+    const float mn = *lo, range = *hi - *lo;
+    for (float& v : st.cluster_scores) v = (v - mn) / (range + 1e-6f);
+  }
+  return LlmWait::kReady;
 }
 
-void ShfPolicy::StartPlan(int s, const BatchSimulator& sim, ThreadScratch& ts) {
-  Slot& st = *slots_[static_cast<size_t>(s)];
+void ShfPolicy::StartPlan(int s, const BatchSimulator&, ShfSlot& st, ShfScratch& ts) {
   FpeAgentSlot& agent = st.agent;
   FpeAgentScratch& as = ts.agent;
-  BeginFpePlan(&agent);
-  st.plan_camera = AgentCameraPose(agent, sim, s);
-  st.plan_step = sim.batch().steps[s];
   const FpePlanParams& p = config_.fpe.plan;
   const FpeEpisodeMap& map = agent.map;
   const bool found = map.GoalSeen();
-  size_t n = 0;
-  {
-    FpeTimer t(&as.profile, FpeKernel::kCollectNavigable);
-    as.plan.nav_cells.resize(map.fine.cell_count());
-    k::CollectNavigableCells(map.NavView(), as.plan.nav_cells, &n);
-  }
+  const size_t n = CollectNavigable(map, &as.plan, &as.profile).size();
   if (found || agent.failed_mode || n == 0) {
     // Approach, failure and no-navigable plans use no LLM: they are FPE's.
     FpePlanRequest req;
     req.found_goal = found;
     req.failed_mode = agent.failed_mode;
-    req.camera_x_m = st.plan_camera.x_m;
-    req.camera_y_m = st.plan_camera.y_m;
+    req.camera_x_m = agent.plan_camera.x_m;
+    req.camera_y_m = agent.plan_camera.y_m;
     MakeFpePlan(p, map, req, &as.plan, &as.profile, &agent.plan);
     if (!(found && !agent.failed_mode && agent.plan.fell_back && n > 0)) {
-      PlanValuesView maps;
-      if (agent.observer) {
-        maps.nav_cells = k::Span<const int32_t>(as.plan.nav_cells.data(), agent.plan.navigable_cells);
-        if (agent.plan.has_target) maps.values = as.plan.values;
-        if (agent.plan.has_target && agent.plan.kind != FpePlanKind::kApproach) maps.action = as.plan.action;
-        maps.frontier_points = k::Span<const k::Point2d>(as.plan.frontier_points.data(), agent.plan.frontier_points);
-      }
-      ApplyFpePlan(config_.fpe, st.plan_camera, st.plan_step, maps, &agent, &as);
+      ApplyFpePlan(config_.fpe, MadePlanValues(as.plan, agent.plan), &agent, &as);
       return;
     }
     // An empty approach map: the code recomputes a normal plan, i.e. an 'LLM' plan (without action_only)
@@ -246,7 +183,7 @@ void ShfPolicy::StartPlan(int s, const BatchSimulator& sim, ThreadScratch& ts) {
   st.landmark = approach_fallback;
   st.llm_ok = false;
   if (!st.llm_plan) {
-    FinishPlan(s, ts);
+    FinishPlan(s, st, ts);
     return;
   }
   // Unique non-empty sets, each sorted, numbered in sorted order (the code's order is Python hash order).
@@ -263,24 +200,19 @@ void ShfPolicy::StartPlan(int s, const BatchSimulator& sim, ThreadScratch& ts) {
   }
   st.cluster_option.resize(sets.size());
   for (size_t c = 0; c < sets.size(); ++c) st.cluster_option[c] = sets[c].empty() ? -1 : index[sets[c]];
-  st.wait = LlmWait::kQueued;
-  st.wait_start = Clock::now();
+  AwaitReplies(s);
 }
 
-void ShfPolicy::FinishPlan(int s, ThreadScratch& ts) {
-  Slot& st = *slots_[static_cast<size_t>(s)];
+void ShfPolicy::FinishPlan(int s, ShfSlot& st, ShfScratch& ts) {
   FpeAgentSlot& agent = st.agent;
-  st.wait = LlmWait::kNone;
   const FpePlanParams& p = config_.fpe.plan;
   const FpeEpisodeMap& map = agent.map;
   const k::GridGeometry& fine = map.fine;
   FpePlanScratch* ps = &ts.agent.plan;
   FpeProfile* profile = &ts.agent.profile;
   FpePlanResult* r = &agent.plan;
-  size_t n = 0;
-  ps->nav_cells.resize(fine.cell_count());
-  k::CollectNavigableCells(map.NavView(), ps->nav_cells, &n);
-  const k::Span<const int32_t> nav(ps->nav_cells.data(), n);
+  const k::Span<const int32_t> nav = CollectNavigable(map, ps, profile);
+  const size_t n = nav.size();
 
   k::ValueArgmax best;
   for (;;) {
@@ -327,8 +259,7 @@ void ShfPolicy::FinishPlan(int s, ThreadScratch& ts) {
       st.retry_used = true;
       st.full_fusion = true;
       if (st.llm_plan) {
-        st.wait = LlmWait::kQueued;
-        st.wait_start = Clock::now();
+        AwaitReplies(s);
         return;
       }
       continue;
@@ -342,60 +273,13 @@ void ShfPolicy::FinishPlan(int s, ThreadScratch& ts) {
   r->non_empty_action_map = k::AnyNonZero(ps->action);
   r->frontier_points = st.frontier_points.size();
   r->navigable_cells = n;
-  FinishFpePlanPath(p, map, nav, ps->values, best, st.plan_camera.x_m, st.plan_camera.y_m, ps, profile, r);
+  FinishFpePlanPath(p, map, nav, ps->values, best, agent.plan_camera.x_m, agent.plan_camera.y_m, ps, profile, r);
   PlanValuesView views;
-  if (agent.observer) {
-    views.nav_cells = nav;
-    views.values = ps->values;
-    views.action = ps->action;
-    views.frontier_points = st.frontier_points;
-  }
-  ApplyFpePlan(config_.fpe, st.plan_camera, st.plan_step, views, &agent, &ts.agent);
-}
-
-void ShfPolicy::Act(const BatchSimulator& sim, Action* actions) {
-  scratch_.Ensure();
-  ParallelFor(static_cast<size_t>(sim.num_slots()), [&](size_t begin, size_t end) {
-    for (size_t i = begin; i < end; ++i) {
-      const int s = static_cast<int>(i);
-      if (!sim.Running(s)) continue;
-      ThreadScratch& ts = scratch_.Local();
-      Slot& st = *slots_[i];
-      actions[i] = Action::kStop;  // ignored while frozen
-      if (st.wait == LlmWait::kReady) FinishPlan(s, ts);
-      if (Frozen(s)) continue;
-      actions[i] = DecideFpeAgent(config_.fpe, sim, s, &st.agent, &ts.agent);
-    }
-  }, 1);
-}
-
-void ShfPolicy::Map(const BatchSimulator& sim, const std::vector<uint8_t>& frames) {
-  scratch_.Ensure();
-  ParallelFor(static_cast<size_t>(sim.num_slots()), [&](size_t begin, size_t end) {
-    for (size_t i = begin; i < end; ++i) {
-      // A frozen slot did not move: it has no new frame.
-      if (!frames[i]) continue;
-      MapAgentFrame(config_.fpe, sim, static_cast<int>(i), &slots_[i]->agent, &scratch_.Local().agent);
-    }
-  }, 1);
-}
-
-void ShfPolicy::Plan(const BatchSimulator& sim, const std::vector<uint8_t>& frames) {
-  scratch_.Ensure();
-  ParallelFor(static_cast<size_t>(sim.num_slots()), [&](size_t begin, size_t end) {
-    for (size_t i = begin; i < end; ++i) {
-      if (!frames[i] || slots_[i]->agent.rotation_count != config_.fpe.scan_turns) continue;
-      StartPlan(static_cast<int>(i), sim, scratch_.Local());
-    }
-  }, 1);
-}
-
-PolicyEpisodeStats ShfPolicy::Stats(int slot) const { return slots_[static_cast<size_t>(slot)]->agent.stats; }
-
-std::string ShfPolicy::ProfileJson() const {
-  FpeProfile total;
-  for (const auto& s : scratch_.all()) total.Merge(s->agent.profile);
-  return WithLlmProfile(FpeProfileJson(total));
+  views.nav_cells = nav;
+  views.values = ps->values;
+  views.action = ps->action;
+  views.frontier_points = st.frontier_points;
+  ApplyFpePlan(config_.fpe, views, &agent, &ts.agent);
 }
 
 }  // namespace bn

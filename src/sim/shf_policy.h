@@ -18,6 +18,7 @@
 #include "src/llm/client.h"
 #include "src/sim/fpe_policy.h"
 #include "src/sim/llm_policy_support.h"
+#include "src/sim/map_policy.h"
 
 namespace bn {
 
@@ -41,38 +42,33 @@ struct ShfConfig {
 
 Status ValidateShfConfig(const ShfConfig& config);
 
-class ShfPolicy final : public LlmClientPolicy {
+struct ShfSlot;
+struct ShfScratch;
+
+class ShfPolicy final : public MapPolicy<ShfSlot, ShfScratch> {
  public:
-  // Creates the LLM client (loads the price table); errors name the llm.* key or file.
-  static Result<std::unique_ptr<ShfPolicy>> Create(int num_slots, const ShfConfig& config);
+  // Checks the config and creates the LLM client (loads the price table); errors name the key or file.
+  static Result<std::unique_ptr<ShfPolicy>> Create(int num_slots, const ShfConfig& config) {
+    return MakeLlmMapPolicy<ShfPolicy>(num_slots, config, ValidateShfConfig(config));
+  }
+  ShfPolicy(int num_slots, const ShfConfig& config, std::unique_ptr<llm::LlmClient> client);  // (use Create)
   ~ShfPolicy() override;
 
   std::string name() const override { return config_.action_only ? "lfg" : "shf"; }
-  bool privileged() const override { return config_.fpe.controller == FpeController::kGtFollower; }
-  void Reset(int slot, const BatchSimulator& sim) override;
-  void Pump() override;
-  void Act(const BatchSimulator& sim, Action* actions) override;
-  void Map(const BatchSimulator& sim, const std::vector<uint8_t>& frames) override;
-  void Plan(const BatchSimulator& sim, const std::vector<uint8_t>& frames) override;
-  bool Frozen(int slot) const override;
-  PolicyEpisodeStats Stats(int slot) const override;
-  std::string ProfileJson() const override;
-
-  void SetPlanObserver(int slot, PlanObserver* observer) override;
-  const FpeEpisodeMap* EpisodeMapOf(int slot) const override;
-
-  struct Slot;
-  struct ThreadScratch;
 
  private:
-  ShfPolicy(int num_slots, const ShfConfig& config, std::unique_ptr<llm::LlmClient> client);
-  void StartPlan(int slot, const BatchSimulator& sim, ThreadScratch& scratch);
-  void FinishPlan(int slot, ThreadScratch& scratch);
-  void SubmitPrompts(Slot& st);
+  void ResetSlot(int s, const BatchSimulator& sim, ShfSlot& slot) override;
+  // Approach, failure and no-navigable plans are FPE's; a normal plan clusters the frontiers, sorts the
+  // entities into object sets and asks the LLM (or, without entities or clusters, finishes with 'Explore').
+  void StartPlan(int s, const BatchSimulator& sim, ShfSlot& slot, ShfScratch& scratch) override;
+  // The positive and the negative prompt, k samples each, one seed for both.
+  std::vector<llm::ChatRequest> Requests(int s, ShfSlot& slot) override;
+  // Votes -> cluster scores (or the FPE map when a request failed).
+  LlmWait OnReplies(int s, ShfSlot& slot, const std::vector<std::optional<llm::ChatResponse>>& replies) override;
+  // The 'LLM' (or 'Explore') action map, the fusion, p*, A* (a max V == 0 plan asks once more).
+  void FinishPlan(int s, ShfSlot& slot, ShfScratch& scratch) override;
 
   ShfConfig config_;
-  std::vector<std::unique_ptr<Slot>> slots_;
-  PerThread<ThreadScratch> scratch_;
 };
 
 }  // namespace bn

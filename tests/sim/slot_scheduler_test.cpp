@@ -8,12 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "src/data/episode_io.h"
-#include "src/eval/episode_source.h"
 #include "src/sim/batch_simulator.h"
 #include "src/sim/slot_scheduler.h"
 #include "src/sim/step.h"
-#include "tests/common/test_datasets.h"
+#include "tests/sim/sim_fixture.h"
 
 namespace bn {
 namespace {
@@ -42,12 +40,7 @@ class CountingScenes final : public SceneSource {
 class SlotSchedulerTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const std::string root = bn::testing::CachedHouseDataset(2, 4, 1);
-    auto dataset = LoadDataset(root + "/episodes/val/val.json.gz");
-    ASSERT_TRUE(dataset.ok()) << dataset.status().ToString();
-    auto episodes = BuildRunEpisodes(*dataset, root + "/scenes", -1);
-    ASSERT_TRUE(episodes.ok());
-    episodes_ = std::move(*episodes);
+    episodes_ = bn::testing::TwoHouseEpisodes();
     ASSERT_EQ(episodes_.size(), 8u);
     a_ = episodes_[0].spec.scene_id;
     b_ = episodes_[4].spec.scene_id;
@@ -55,14 +48,7 @@ class SlotSchedulerTest : public ::testing::Test {
     ASSERT_EQ(episodes_[3].spec.scene_id, a_);
   }
 
-  std::unique_ptr<BatchSimulator> Sim(int slots) {
-    SimConfig config;
-    config.camera.width = 32;
-    config.camera.height = 24;
-    auto sim = BatchSimulator::Create(config, slots);
-    EXPECT_TRUE(sim.ok());
-    return std::move(*sim);
-  }
+  std::unique_ptr<BatchSimulator> Sim(int slots) { return bn::testing::SmallSimulator(slots); }
 
   // Runs the scheduler to the end, every episode calling STOP at once; returns the episodes in start order.
   // Stops after max_starts starts (for cycling).

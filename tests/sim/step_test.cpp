@@ -8,12 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "src/data/episode_io.h"
-#include "src/eval/episode_source.h"
 #include "src/sim/batch_simulator.h"
 #include "src/sim/policy.h"
 #include "src/sim/step.h"
-#include "tests/common/test_datasets.h"
+#include "tests/sim/sim_fixture.h"
 
 namespace bn {
 namespace {
@@ -69,19 +67,10 @@ class LogObserver final : public EpisodeObserver {
 class StepTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const std::string root = bn::testing::CachedHouseDataset(2, 4, 1);
-    auto dataset = LoadDataset(root + "/episodes/val/val.json.gz");
-    ASSERT_TRUE(dataset.ok()) << dataset.status().ToString();
-    auto episodes = BuildRunEpisodes(*dataset, root + "/scenes", 2);
-    ASSERT_TRUE(episodes.ok());
-    episodes_ = std::move(*episodes);
-    SimConfig config;
-    config.camera.width = 64;
-    config.camera.height = 48;
-    config.max_steps = 3;
-    auto sim = BatchSimulator::Create(config, 3);
-    ASSERT_TRUE(sim.ok());
-    sim_ = std::move(*sim);
+    episodes_ = bn::testing::TwoHouseEpisodes(2);
+    ASSERT_EQ(episodes_.size(), 2u);
+    sim_ = bn::testing::SmallSimulator(3, /*max_steps=*/3);
+    ASSERT_NE(sim_, nullptr);
     std::vector<const EpisodeSpec*> specs;
     std::vector<const SceneResources*> scenes;
     for (const RunEpisode& e : episodes_) {

@@ -247,7 +247,7 @@ TEST(VisEval, TheCliFlagWritesTheFolder) {
 }
 
 // Moves forward and records which observer each slot was given.
-class SpyPolicy final : public Policy {
+class SpyPolicy final : public Policy, public PlanObservable {
  public:
   explicit SpyPolicy(int slots) : observers(static_cast<size_t>(slots), nullptr) {}
   std::string name() const override { return "spy"; }
@@ -258,6 +258,7 @@ class SpyPolicy final : public Policy {
   }
   PolicyEpisodeStats Stats(int) const override { return {}; }
   void SetPlanObserver(int slot, PlanObserver* observer) override { observers[static_cast<size_t>(slot)] = observer; }
+  const FpeEpisodeMap* EpisodeMapOf(int) const override { return nullptr; }
   std::vector<PlanObserver*> observers;
 };
 
