@@ -1,6 +1,8 @@
 #include "src/data/episode.h"
 
 #include <cmath>
+#include <cstdint>
+#include <filesystem>
 
 namespace bn {
 
@@ -84,12 +86,25 @@ std::string EpisodeLabel(const Dataset& dataset, size_t episode_index) {
 std::string ValidateEpisode(const Dataset& dataset, size_t episode_index) {
   const Episode& ep = dataset.episodes[episode_index];
   auto fail = [&](const std::string& why) { return EpisodeLabel(dataset, episode_index) + ": " + why; };
-  if (!dataset.category_to_task_category_id.Find(ep.object_category)) {
+  const int64_t* category_id = dataset.category_to_task_category_id.Find(ep.object_category);
+  if (!category_id) {
     return fail("object_category '" + ep.object_category + "' is not in category_to_task_category_id");
+  }
+  // The simulator keeps ids as int32: a larger one would wrap silently.
+  if (*category_id < 0 || *category_id > INT32_MAX) {
+    return fail("category_to_task_category_id['" + ep.object_category + "'] = " + std::to_string(*category_id) +
+                " is outside [0, 2147483647]");
   }
   const auto* goals = EpisodeGoals(dataset, ep);
   if (!goals) return fail("no goals for key '" + GoalsKey(ep) + "' in goals_by_category");
   if (goals->empty()) return fail("goals_by_category['" + GoalsKey(ep) + "'] is empty");
+  for (size_t g = 0; g < goals->size(); ++g) {
+    const int64_t id = (*goals)[g].object_id;
+    if (id < 0 || id > INT32_MAX) {
+      return fail("goals_by_category['" + GoalsKey(ep) + "'][" + std::to_string(g) + "].object_id = " +
+                  std::to_string(id) + " is outside [0, 2147483647]");
+    }
+  }
   size_t view_points = 0;
   for (const auto& g : *goals) view_points += g.view_points.size();
   if (view_points == 0) return fail("the goals of '" + GoalsKey(ep) + "' have no view points");
@@ -128,6 +143,26 @@ std::string ResolveScenePath(const std::string& scene_id, const std::string& sce
   std::string rel = scene_id.compare(0, kPrefix.size(), kPrefix) == 0 ? scene_id.substr(kPrefix.size()) : scene_id;
   if (scenes_dir.empty() || (!rel.empty() && rel[0] == '/')) return rel;
   return scenes_dir.back() == '/' ? scenes_dir + rel : scenes_dir + "/" + rel;
+}
+
+bool PathInside(const std::string& path, const std::string& root) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  auto resolved = [&](const std::string& p) {
+    const fs::path abs = fs::absolute(p.empty() ? fs::path(".") : fs::path(p), ec);
+    return fs::weakly_canonical(abs, ec);
+  };
+  const fs::path file = resolved(path), folder = resolved(root);
+  if (file.empty() || folder.empty()) return false;
+  const fs::path rel = file.lexically_relative(folder);
+  return !rel.empty() && *rel.begin() != "..";
+}
+
+std::string OutsidePathProblem(const std::string& what, const std::string& path, const std::string& root,
+                               bool allow_outside) {
+  if (allow_outside || PathInside(path, root)) return "";
+  return what + " resolves to " + path + ", outside " + (root.empty() ? std::string("the working folder") : root) +
+         " (set dataset.allow_outside_paths: true to read files outside the dataset's folders)";
 }
 
 DatasetPaths LayoutPaths(const std::string& root, const std::string& split) {

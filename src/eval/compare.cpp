@@ -9,6 +9,8 @@
 #include <map>
 #include <sstream>
 
+#include "src/core/json_depth.h"
+
 namespace bn {
 
 namespace fs = std::filesystem;
@@ -61,6 +63,7 @@ Result<RunFolder> LoadRunFolder(const std::string& path) {
     text << in.rdbuf();
     run.summary_json = text.str();
   }
+  BN_RETURN_IF_ERROR(CheckJsonNesting(run.summary_json, summary_path));
   const ordered_json summary = ordered_json::parse(run.summary_json, nullptr, /*allow_exceptions=*/false);
   if (summary.is_discarded() || !summary.is_object()) {
     return ParseError(NotARun(path, summary_path + " is not a JSON object"));
@@ -457,6 +460,7 @@ std::string ComparisonToJson(const Comparison& c, const std::vector<RunFolder>& 
       ordered_json all = ordered_json::parse(SummaryToJson(Summarize(runs[r].rows, runs[r].wall_s, c.options.bootstrap), info));
       all.erase("config");
       all.erase("git_revision");
+      all.erase("config_hash");
       all.erase("threads");
       all.erase("batch");
       all.erase("resumed_episodes");
@@ -487,7 +491,7 @@ std::string ComparisonToJson(const Comparison& c, const std::vector<RunFolder>& 
                           {"lost", FlipsJson(c.lost[r])},
                           {"gained", FlipsJson(c.gained[r])}});
   }
-  return j.dump(2) + "\n";
+  return j.dump(2, ' ', false, ordered_json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace bn

@@ -14,6 +14,9 @@
 #include <map>
 #include <sstream>
 
+#include "src/core/json_depth.h"
+#include "src/data/gzip.h"
+
 namespace bn {
 
 using nlohmann::ordered_json;
@@ -60,6 +63,7 @@ int64_t IntOr(const ordered_json& j, const char* key, int64_t fallback) {
 }  // namespace
 
 Result<EpisodeRow> EpisodeRowFromJson(const std::string& line) {
+  BN_RETURN_IF_ERROR(CheckJsonNesting(line, "episode row"));
   ordered_json j = ordered_json::parse(line, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded() || !j.is_object()) return ParseError("not a JSON object");
   if (!j.contains("scene_id") || !j["scene_id"].is_string() || !j.contains("episode_id") ||
@@ -94,10 +98,9 @@ Result<EpisodeRow> EpisodeRowFromJson(const std::string& line) {
   return r;
 }
 
-Result<EpisodeFile> ReadEpisodeFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return NotFound("cannot read " + path);
+Result<EpisodeFile> ParseEpisodeFile(const std::string& path, const std::string& text) {
   EpisodeFile file;
+  std::istringstream in(text);
   std::string line;
   int line_number = 0;
   while (std::getline(in, line)) {
@@ -114,27 +117,37 @@ Result<EpisodeFile> ReadEpisodeFile(const std::string& path) {
   return file;
 }
 
+Result<EpisodeFile> ReadEpisodeFile(const std::string& path) {
+  BN_ASSIGN_OR_RETURN(std::string text, ReadFileBytes(path));
+  return ParseEpisodeFile(path, text);
+}
+
 Result<EpisodeLog> EpisodeLog::Open(const std::string& dir, bool resume) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) return IoError("cannot create output directory " + dir + ": " + ec.message());
   EpisodeLog log;
   log.path_ = (std::filesystem::path(dir) / "episodes.jsonl").string();
-  std::string kept;  // the complete lines, rewritten so that a torn last line disappears (that episode runs again)
-  if (resume && std::filesystem::exists(log.path_, ec)) {
-    BN_ASSIGN_OR_RETURN(EpisodeFile file, ReadEpisodeFile(log.path_));
+  const bool exists = std::filesystem::exists(log.path_, ec);
+  if (exists && !resume) {
+    return InvalidArgument(log.path_ + " already exists and is never truncated: resume it, or move it aside first");
+  }
+  if (exists) {
+    BN_ASSIGN_OR_RETURN(std::string text, ReadFileBytes(log.path_));
+    BN_ASSIGN_OR_RETURN(EpisodeFile file, ParseEpisodeFile(log.path_, text));  // a torn last line: that episode runs again
+    std::string kept;  // the complete, distinct lines
     for (size_t i = 0; i < file.rows.size(); ++i) {
       if (log.done_.insert(file.rows[i].Key()).second) {
         log.rows_.push_back(std::move(file.rows[i]));
         kept += file.lines[i] + "\n";
       }
     }
+    // A torn last line (or a duplicate) is dropped by writing the kept lines to a new file that replaces the
+    // old one in one rename: the rows already there are never at risk.
+    if (kept != text) BN_RETURN_IF_ERROR(WriteFileBytes(log.path_, kept));
   }
-  log.file_ = std::fopen(log.path_.c_str(), "wb");
+  log.file_ = std::fopen(log.path_.c_str(), "ab");
   if (!log.file_) return IoError("cannot write " + log.path_ + ": " + std::strerror(errno));
-  if (!kept.empty() && (std::fwrite(kept.data(), 1, kept.size(), log.file_) != kept.size() || std::fflush(log.file_))) {
-    return IoError("cannot write " + log.path_);
-  }
   return log;
 }
 
@@ -336,9 +349,11 @@ std::string SummaryToJson(const RunSummary& s, const RunInfo& info) {
   j["threads"] = info.threads;
   j["batch"] = info.batch;
   j["git_revision"] = info.git_revision;
+  if (!info.config_hash.empty()) j["config_hash"] = info.config_hash;
   j["config"] = ordered_json::parse(info.config_json, nullptr, false);
   if (!info.profile_json.empty()) j["profile"] = ordered_json::parse(info.profile_json, nullptr, false);
-  return j.dump(2) + "\n";
+  // Invalid UTF-8 (in a config string, say) is replaced rather than thrown on.
+  return j.dump(2, ' ', false, ordered_json::error_handler_t::replace) + "\n";
 }
 
 namespace {

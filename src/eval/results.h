@@ -48,11 +48,14 @@ struct EpisodeFile {
   std::vector<std::string> lines;
 };
 Result<EpisodeFile> ReadEpisodeFile(const std::string& path);
+// The same for the file's text (`path` only names it in errors).
+Result<EpisodeFile> ParseEpisodeFile(const std::string& path, const std::string& text);
 
 // Appends rows to <dir>/episodes.jsonl, flushing each one, so a crash or Ctrl-C loses nothing.
 class EpisodeLog {
  public:
-  // resume=false truncates an existing file; resume=true reads it (a torn last line is dropped and rewritten).
+  // resume=true reads an existing file (a torn last line or a duplicate row is dropped by replacing the file
+  // atomically with its complete rows) and appends; resume=false refuses an existing file (never truncated).
   static Result<EpisodeLog> Open(const std::string& dir, bool resume);
   EpisodeLog(EpisodeLog&& other) noexcept;
   EpisodeLog& operator=(EpisodeLog&& other) noexcept;
@@ -126,6 +129,7 @@ struct RunInfo {
   int64_t resumed_episodes = 0;
   int threads = 0, batch = 0;
   std::string git_revision;
+  std::string config_hash;         // run_manifest.h ConfigHash; "" = not recorded
   std::string config_json = "{}";  // the resolved config
   std::string profile_json;        // --profile: per-stage seconds; "" = none
 };
