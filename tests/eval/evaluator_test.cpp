@@ -169,8 +169,9 @@ TEST(Evaluator, NoEpisodeWithMetricsIsNullAndExitsNonZero) {
   const std::string args = SmallEvalArgs(out) + " --set dataset.scenes_dir=/nonexistent/scenes --episodes 3 --quiet";
   EXPECT_EQ(RunCli(args, &stdout_text, &stderr_text), 3);
   EXPECT_NE(stderr_text.find("batchnav eval: error: all 3 episodes failed: "), std::string::npos) << stderr_text;
-  EXPECT_NE(stderr_text.find("(scene files are looked up under dataset.scenes_dir=/nonexistent/scenes)"),
-            std::string::npos) << stderr_text;
+  // The rows' error names what to fix.
+  EXPECT_NE(stderr_text.find("set dataset.scenes_dir to the folder that holds the scenes"), std::string::npos)
+      << stderr_text;
   EXPECT_NE(stdout_text.find("| oracle (GT follower) | 0 | 3 | no episodes |"), std::string::npos) << stdout_text;
   std::ifstream in(out + "/summary.json");
   const auto summary = nlohmann::json::parse(in);
@@ -179,11 +180,15 @@ TEST(Evaluator, NoEpisodeWithMetricsIsNullAndExitsNonZero) {
   EXPECT_EQ(summary["errors"], 3);
   EXPECT_EQ(summary["failure_causes"]["error"], 3);
   // --allow-errors keeps exit 0 and still says why.
-  EXPECT_EQ(RunCli(args + " --allow-errors", &stdout_text, &stderr_text), 0);
+  EXPECT_EQ(RunCli(args + " --overwrite --allow-errors", &stdout_text, &stderr_text), 0);
   EXPECT_NE(stderr_text.find("batchnav eval: warning: all 3 episodes failed"), std::string::npos) << stderr_text;
-  // No episode at all.
-  EXPECT_EQ(RunCli(SmallEvalArgs(TmpDir("zero")) + " --episodes 0 --quiet", &stdout_text, &stderr_text), 3);
-  EXPECT_NE(stderr_text.find("--episodes 0 selects no episode"), std::string::npos) << stderr_text;
+  // No episode at all: a split file that holds none.
+  const std::string empty_split = TmpDir("empty-split") + "/val.json";
+  std::ofstream(empty_split) << "{\"episodes\": []}\n";
+  EXPECT_EQ(RunCli(SmallEvalArgs(TmpDir("zero")) + " --set dataset.episodes=" + empty_split + " --quiet", &stdout_text,
+                   &stderr_text), 3);
+  EXPECT_NE(stderr_text.find("the split file " + empty_split + " holds no episodes"), std::string::npos) << stderr_text;
+  EXPECT_NE(stdout_text.find("| oracle (GT follower) | 0 | 0 | no episodes |"), std::string::npos) << stdout_text;
 }
 
 TEST(Evaluator, ProgressLinesShowElapsedTimeAndTheFinalLineOnce) {

@@ -86,6 +86,16 @@ def test_evaluate_save_vis_draws_the_first_episodes_only(small, tmp_path):
     assert not (tmp_path / "off" / "vis").exists()
 
 
+def test_evaluate_without_metrics_raises_unless_errors_are_allowed(small, tmp_path):
+    missing = {**small, "dataset.scenes_dir": str(tmp_path / "no-scenes")}
+    with pytest.raises(RuntimeError, match=r"all 2 episodes failed: scene file .*no-scenes.* not found"):
+        batchnav.evaluate(config("oracle"), missing, episodes=2, out=tmp_path / "raise")
+    assert (tmp_path / "raise" / "summary.json").is_file()  # the files are written all the same
+    summary = batchnav.evaluate(config("oracle"), missing, episodes=2, out=tmp_path / "allowed", allow_errors=True)
+    assert summary["success_rate"] is None and summary["spl_ci"] == [None, None]
+    assert summary["errors"] == 2 and summary["failure_causes"]["error"] == 2
+
+
 def test_load_results_rows(small, tmp_path):
     batchnav.evaluate(config("random"), small, episodes=4, out=tmp_path)
     rows = batchnav.load_results(tmp_path)

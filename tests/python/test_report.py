@@ -155,10 +155,12 @@ def test_three_run_report_in_chromium(cli, runs, browser, tmp_path):
 @pytest.fixture(scope="module")
 def broken_runs(cli, small, tmp_path_factory):
     root = tmp_path_factory.mktemp("broken")
-    # --episodes 0: no episode at all; a scenes folder that does not exist: every episode an error row.
-    empty = run_cli(cli, "eval", "--config", config("oracle"), *set_args(small), "--out", root / "empty",
-                    "--episodes", 0, "--quiet")
-    assert empty.returncode == 3 and "no episode" in empty.stderr
+    # A split file that holds no episode; a scenes folder that does not exist: every episode an error row.
+    split = root / "empty_split.json"
+    split.write_text('{"episodes": []}')
+    empty = run_cli(cli, "eval", "--config", config("oracle"), *set_args({**small, "dataset.episodes": split}),
+                    "--out", root / "empty", "--quiet")
+    assert empty.returncode == 3 and f"the split file {split} holds no episodes" in empty.stderr
     errors = run_cli(cli, "eval", "--config", config("oracle"),
                      *set_args({**small, "dataset.scenes_dir": root / "missing"}), "--out", root / "errors",
                      "--episodes", 4, "--quiet", "--allow-errors")
