@@ -215,11 +215,19 @@ TEST(VisEval, ANegativeCountIsAnError) {
 }
 
 TEST(VisEval, AnUnwritableVisFolderWarnsAndTheRunCompletes) {
+  // A run that crashed before its first episode finished, then something put a file where vis/ goes; the
+  // resumed run (a fresh one would refuse the non-empty folder) keeps going without pictures.
   const std::string out = TmpDir("oracle-vis-blocked");
+  auto first = Options("oracle", out, 1, 2, 2, 0);
+  ASSERT_TRUE(first.ok());
+  first->out_dir = out;
+  ASSERT_TRUE(RunEvaluation(*first).ok());
+  std::ofstream(out + "/episodes.jsonl", std::ios::trunc).flush();
   std::ofstream(out + "/vis") << "a file where the vis folder would go";
   auto options = Options("oracle", out, 1, 2, 2, 2);
   ASSERT_TRUE(options.ok());
   options->out_dir = out;
+  options->resume = true;
   ::testing::internal::CaptureStderr();
   auto r = RunEvaluation(*options);
   const std::string err = ::testing::internal::GetCapturedStderr();
@@ -237,8 +245,8 @@ TEST(VisEval, TheCliFlagWritesTheFolder) {
   const std::string cmd = std::string(BN_BATCHNAV_BIN) + " eval --config " + BN_SOURCE_DIR +
                           "/configs/oracle.yaml --set dataset.path=" + Dataset() +
                           " --set camera.width=160 --set camera.height=120 --episodes 2 --threads 1 --batch 1 --quiet"
-                          " --save-vis 1 --out " + out + " > " + out + "/stdout.txt 2>&1";
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << bn::testing::ReadLines(out + "/stdout.txt").size();
+                          " --save-vis 1 --out " + out + " > " + out + ".stdout.txt 2>&1";  // beside: --out must start empty
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << bn::testing::FileText(out + ".stdout.txt");
   const std::vector<std::string> first = FirstFolders(1);
   EXPECT_EQ(Subfolders(out + "/vis"), std::set<std::string>(first.begin(), first.end()));
   const std::string bad = std::string(BN_BATCHNAV_BIN) + " eval --config " + BN_SOURCE_DIR +
