@@ -39,6 +39,7 @@ const char* FpeKernelStage(FpeKernel kernel) {
 void FpeProfile::Merge(const FpeProfile& o) {
   for (size_t i = 0; i < seconds.size(); ++i) {
     seconds[i] += o.seconds[i];
+    cpu_seconds[i] += o.cpu_seconds[i];
     calls[i] += o.calls[i];
   }
 }
@@ -52,9 +53,10 @@ std::string FpeProfileJson(const FpeProfile& profile) {
     for (int k = 0; k < static_cast<int>(FpeKernel::kCount); ++k) {
       const FpeKernel kernel = static_cast<FpeKernel>(k);
       if (std::string(FpeKernelStage(kernel)) != stages[st]) continue;
-      char buf[160];
-      std::snprintf(buf, sizeof(buf), "%s\"%s\": {\"s\": %.6f, \"calls\": %lld}", first ? "" : ", ", FpeKernelName(kernel),
-                    profile.seconds[static_cast<size_t>(k)], static_cast<long long>(profile.calls[static_cast<size_t>(k)]));
+      char buf[200];
+      const size_t i = static_cast<size_t>(k);
+      std::snprintf(buf, sizeof(buf), "%s\"%s\": {\"s\": %.6f, \"cpu_s\": %.6f, \"calls\": %lld}", first ? "" : ", ",
+                    FpeKernelName(kernel), profile.seconds[i], profile.cpu_seconds[i], static_cast<long long>(profile.calls[i]));
       out += buf;
       first = false;
     }

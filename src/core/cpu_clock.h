@@ -1,0 +1,10 @@
+#pragma once
+// CPU-time clocks for profiles and benchmarks: on a shared machine a thread's CPU seconds do not grow while
+// other processes hold the cores, so they compare across runs where wall seconds do not.
+
+namespace bn {
+
+// CPU seconds the calling thread has run (CLOCK_THREAD_CPUTIME_ID).
+double ThreadCpuSeconds();
+
+}  // namespace bn
