@@ -8,3 +8,6 @@ function(bn_add_bench name)
 endfunction()
 
 bn_add_bench(render_bench SOURCES render_bench.cpp LIBS batchnav_render)
+if(TARGET batchnav_sim)
+  bn_add_bench(map_bench SOURCES map_bench.cpp LIBS batchnav_sim batchnav_render batchnav_scene)
+endif()

@@ -1,0 +1,39 @@
+#pragma once
+// The voxel hash every per-frame voxel mean in the map stage uses (0.05 m frame voxels, 0.2 m navigable
+// voxels): integer voxel coordinates packed into one key, and an open-addressing index from keys to dense
+// ordinals 0, 1, 2, ... in first-insertion order. Callers keep their per-voxel sums in arrays indexed by the
+// ordinal, so the order of the means (the order of each voxel's first point) comes for free and growing the
+// table never moves the sums. Pure, thread-compatible (one index per thread).
+#include <cstdint>
+#include <vector>
+
+namespace bn::kernels {
+
+// Each coordinate is taken modulo 2^21 (exact for |k| < 2^20, i.e. +-52 km at 0.05 m); never negative.
+inline int64_t PackVoxelKey(int64_t ix, int64_t iy, int64_t ih) {
+  constexpr int64_t kBias = int64_t{1} << 20;
+  constexpr int64_t kMask = (int64_t{1} << 21) - 1;
+  return ((ix + kBias) & kMask) | (((iy + kBias) & kMask) << 21) | (((ih + kBias) & kMask) << 42);
+}
+
+// No voxel: PackVoxelKey never returns it.
+constexpr int64_t kNoVoxelKey = -1;
+
+struct VoxelIndex {
+  struct Slot {
+    int64_t key;      // kNoVoxelKey = empty
+    int32_t ordinal;  // of the key, when used
+  };
+  std::vector<Slot> table;    // size a power of two (one cache line access per probe)
+  std::vector<int64_t> keys;  // by ordinal: the voxel keys in first-insertion order
+  std::vector<int32_t> slots; // by ordinal: the table slot holding it (for clearing)
+};
+
+// Forgets every voxel (O(voxels held)); the table keeps its capacity.
+void ClearVoxelIndex(VoxelIndex* index);
+
+// The ordinal of `key` (not kNoVoxelKey), inserting it as index->keys.size() when new. Grows the table while
+// it is more than half full.
+int32_t FindOrAddVoxel(VoxelIndex* index, int64_t key);
+
+}  // namespace bn::kernels
