@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+
+#include "kernels/voxel_downsample.h"
 
 namespace bn::kernels {
 
@@ -36,35 +39,39 @@ ExactRange ExactRangeOf(float voxel_m) {
   return r;
 }
 
-// floor(p / v) as VoxelDownsample computes it (float division), clamped so that an absurd coordinate cannot
-// overflow the conversion to int32.
-inline float VoxelFloor(float p, float voxel_m) {
-  float q = std::floor(p / voxel_m);
-  q = q < -2147483648.0f ? -2147483648.0f : q;
-  q = q > 2147483520.0f ? 2147483520.0f : q;
-  return q;
-}
+// A frame's voxel keys as 31-bit integers: per axis the voxel index minus the camera's, biased to be
+// non-negative, in as many bits as the view's reach on that axis needs.
+struct CompactKeys {
+  float origin[3];  // camera voxel index - bias, per axis (x, y, h)
+  int32_t shift_x = 0, shift_y = 0;
+  bool fits = false;
+};
 
-// The row scans work on chunks of 16 columns (whole AVX-512 registers of int64 or two of them). Their loops
-// are kept rolled so that GCC vectorises them instead of unrolling them into scalar code first.
-constexpr int32_t kChunk = 16;
-// Pads each row's keys: equal to no key and to kNoVoxelKey, so every run ends at the row end.
-constexpr int64_t kRowEnd = kNoVoxelKey - 1;
-
-// Length of the run of `key` at the start of keys[0, 16): the first position holding another key, or 16.
-inline int32_t RunLength(const int64_t* keys, int64_t key) {
-  int64_t len = kChunk;
-#pragma GCC unroll 1
-  for (int64_t i = 0; i < kChunk; ++i) {
-    const int64_t at = keys[i] != key ? i : kChunk;
-    len = at < len ? at : len;
+// bias: offsets from the camera voxel lie in [-bias, bias] on each axis.
+CompactKeys CompactKeysOf(const float camera_index[3], const int64_t bias[3]) {
+  CompactKeys c;
+  int32_t bits[3];
+  for (int a = 0; a < 3; ++a) {
+    bits[a] = 1;
+    while ((int64_t{1} << bits[a]) < 2 * bias[a] + 1) ++bits[a];
+    c.origin[a] = camera_index[a] - static_cast<float>(bias[a]);
   }
-  return static_cast<int32_t>(len);
+  c.shift_y = bits[2];
+  c.shift_x = bits[1] + bits[2];
+  c.fits = bits[0] + bits[1] + bits[2] <= 31;
+  return c;
 }
 
-// Sum of the first n (<= 16) of v[0, 16).
-inline int64_t ChunkSum(const int64_t* v, int32_t n) {
-  int64_t sum = 0;
+// floor(p / v) as VoxelDownsample computes it (float division).
+inline float VoxelFloor(float p, float voxel_m) { return std::floor(p / voxel_m); }
+
+// The row scans work on chunks of 16 columns (one AVX-512 register). Their loops are kept rolled
+// so that GCC vectorises them instead of unrolling them into scalar code first.
+constexpr int32_t kChunk = 16;
+
+// Sum of the first n (<= 16) of v[0, 16) (residuals below 2^24: no overflow).
+inline int32_t ChunkSum(const int32_t* v, int32_t n) {
+  int32_t sum = 0;
 #pragma GCC unroll 1
   for (int32_t i = 0; i < kChunk; ++i) sum += i < n ? v[i] : 0;
   return sum;
@@ -75,25 +82,65 @@ inline void FillChunk(int32_t* out, int32_t value) {
   for (int32_t i = 0; i < kChunk; ++i) out[i] = value;
 }
 
-// Voxel keys (kNoVoxelKey for invalid depth) and fixed-point coordinates (coordinate * fixed_scale for exact
-// voxels, else 0; scaling by 2^28 is exact in float) of one back-projected row, in one vectorised loop.
+// Compact voxel keys (-1 for invalid depth) and fixed-point residuals of one back-projected row, in one
+// vectorised loop: for exact voxels (p - k v) * 2^28, else 0. fma(-k, v, p) is exact (the residual is a
+// multiple of 2^-28 below 2^-4, so 24 bits hold it) and so is the scaling by a power of two.
+// The restrict-qualified pointers spare GCC runtime aliasing checks it would give up on.
 void VoxelKeys(const float* __restrict xs, const float* __restrict ys, const float* __restrict hs,
                const uint8_t* __restrict valid, int32_t cols, float voxel_m, const ExactRange& exact_range,
-               float fixed_scale, int64_t* __restrict keys, int64_t* __restrict fx, int64_t* __restrict fy,
-               int64_t* __restrict fh) {
+               const CompactKeys& compact, int32_t* __restrict keys, int32_t* __restrict rx, int32_t* __restrict ry,
+               int32_t* __restrict rh) {
   const ExactRange er = exact_range;
+  const float ox = compact.origin[0], oy = compact.origin[1], oh = compact.origin[2];
+  const int32_t sx = compact.shift_x, sy = compact.shift_y;
   for (int32_t j = 0; j < cols; ++j) {
     const float px = xs[j], py = ys[j], ph = hs[j];
     const float kx = VoxelFloor(px, voxel_m), ky = VoxelFloor(py, voxel_m), kh = VoxelFloor(ph, voxel_m);
     // Invalid pixels sit at 0, never an exact voxel index.
-    const float scale = er.Exact(kx) & er.Exact(ky) & er.Exact(kh) ? fixed_scale : 0.0f;
-    // -1 (= kNoVoxelKey) or 0, or-ed into the key: integer arithmetic GCC vectorises where a select would not.
-    keys[j] = PackVoxelKey(static_cast<int32_t>(kx), static_cast<int32_t>(ky), static_cast<int32_t>(kh)) |
-              -static_cast<int64_t>(1 - valid[j]);
-    fx[j] = static_cast<int64_t>(px * scale);
-    fy[j] = static_cast<int64_t>(py * scale);
-    fh[j] = static_cast<int64_t>(ph * scale);
+    const float scale = er.Exact(kx) & er.Exact(ky) & er.Exact(kh) ? kFixedScale : 0.0f;
+    const uint32_t key = (static_cast<uint32_t>(static_cast<int32_t>(kx - ox)) << sx) |
+                         (static_cast<uint32_t>(static_cast<int32_t>(ky - oy)) << sy) |
+                         static_cast<uint32_t>(static_cast<int32_t>(kh - oh));
+    // Or-ing -1 into invalid pixels' keys: integer arithmetic GCC vectorises where a select would not.
+    keys[j] = static_cast<int32_t>(key | (0u - static_cast<uint32_t>(1 - valid[j])));
+    rx[j] = static_cast<int32_t>(std::fma(-kx, voxel_m, px) * scale);
+    ry[j] = static_cast<int32_t>(std::fma(-ky, voxel_m, py) * scale);
+    rh[j] = static_cast<int32_t>(std::fma(-kh, voxel_m, ph) * scale);
   }
+}
+
+// Set-bit positions of every byte value, for compacting 8 run-start flags at a time.
+struct StartPositions {
+  uint8_t at[256][8];
+  constexpr StartPositions() : at() {
+    for (int m = 0; m < 256; ++m) {
+      int n = 0;
+      for (int b = 0; b < 8; ++b) {
+        if (m & (1 << b)) at[m][n++] = static_cast<uint8_t>(b);
+      }
+    }
+  }
+};
+constexpr StartPositions kStartPositions;
+
+// starts[0, n) = the columns where a run of equal keys begins, starts[n] = cols; returns n. keys[-1] and
+// keys[cols] must hold a value no key equals; is_start has room for cols rounded up to 8, starts for that + 9.
+// Branch-free: the flags of 8 columns become one byte (a multiply gathers the flag bytes' low bits) whose
+// set-bit positions come from a table.
+int32_t RunStarts(const int32_t* __restrict keys, int32_t cols, uint8_t* __restrict is_start, int32_t* __restrict starts) {
+  const int32_t padded = (cols + 7) & ~7;
+  for (int32_t j = 0; j < padded; ++j) is_start[j] = j < cols && keys[j] != keys[j - 1];
+  int32_t n = 0;
+  for (int32_t j = 0; j < padded; j += 8) {
+    uint64_t flags;
+    std::memcpy(&flags, is_start + j, sizeof(flags));
+    const uint32_t bits = static_cast<uint32_t>((flags * 0x0102040810204080ULL) >> 56);
+    const uint8_t* at = kStartPositions.at[bits];
+    for (int32_t t = 0; t < 8; ++t) starts[n + t] = j + at[t];
+    n += __builtin_popcount(bits);
+  }
+  starts[n] = cols;
+  return n;
 }
 
 }  // namespace
@@ -109,105 +156,134 @@ KernelStatus DepthVoxelMeans(const DepthFrame& frame, float voxel_m, DepthVoxelS
   const int64_t sampled = static_cast<int64_t>(cols) * frame.SampledRows();
   const PixelBackprojector b = MakePixelBackprojector(k, pose, frame.params.valid);
 
-  // Fixed-point sums need every coordinate the view can produce within a range where (a) the int64 sums of
-  // all sampled points cannot overflow and (b) voxel keys are unique (|index| < 2^19, far inside the
-  // pack's 2^20). A bound on |coordinate|: the camera position plus the longest ray to the depth limit.
-  const double reach = std::max(std::fabs(static_cast<double>(b.hi)), std::fabs(static_cast<double>(b.lo))) *
-                       (1.0 + (std::max(k.width_px, k.height_px) + 1.0) / k.focal_px);
-  const double extent = std::max({std::fabs(pose.x_m), std::fabs(pose.y_m), std::fabs(pose.h_m)}) + reach + 1.0;
-  const bool fixed_frame = sampled <= (int64_t{1} << 26) && extent / voxel_m < static_cast<double>(1 << 19) &&
-                           static_cast<double>(sampled) * extent * kFixedScale < std::ldexp(1.0, 62);
-  const float fixed_scale = fixed_frame ? kFixedScale : 0.0f;
+  // How far a valid point can lie from the camera on each axis: |dx|, |dy| <= |x_cam| + d and
+  // |dh| = |y_cam| (camera frame), for d up to the depth limit.
+  const double d_max = std::max(std::fabs(static_cast<double>(b.hi)), std::fabs(static_cast<double>(b.lo)));
+  const double lateral = (std::max(std::fabs(b.cx), std::fabs(k.width_px - 1 - b.cx)) + 1.0) / k.focal_px;
+  const double vertical = (std::max(std::fabs(b.cy), std::fabs(k.height_px - 1 - b.cy)) + 1.0) / k.focal_px;
+  const double reach[3] = {d_max * (1 + lateral), d_max * (1 + lateral), d_max * vertical};
+  const double camera[3] = {b.tx, b.ty, b.th};
+  float camera_index[3];
+  int64_t bias[3];
+  double extent = 0;
+  for (int a = 0; a < 3; ++a) {
+    camera_index[a] = VoxelFloor(static_cast<float>(camera[a]), voxel_m);
+    bias[a] = static_cast<int64_t>(std::ceil(reach[a] / voxel_m)) + 3;  // + the rounding of p / v and the floors
+    extent = std::max(extent, std::fabs(camera[a]) + reach[a] + voxel_m);
+  }
+  const CompactKeys compact = CompactKeysOf(camera_index, bias);
+  // The fast path needs (a) the int64 fixed-point sums of all sampled points not to overflow, (b) voxel
+  // indices far inside the reference's 21-bit key fields (|index| < 2^19: its keys never wrap, so both
+  // partition the points alike), (c) the compact keys to fit, (d) a voxel in [2^-5, 2^-4) m (0.05 m: the
+  // seed's), a multiple of 2^-28 whose residuals fit a float. Otherwise: the reference itself.
+  const bool fast = sampled <= (int64_t{1} << 26) && extent / voxel_m < static_cast<double>(1 << 19) &&
+                    static_cast<double>(sampled) * extent * kFixedScale < std::ldexp(1.0, 62) && compact.fits &&
+                    voxel_m >= 0.03125f && voxel_m < 0.0625f;
+  if (!fast) {
+    s->cloud.resize(static_cast<std::size_t>(sampled));
+    std::size_t n = 0;
+    BackprojectDepth(frame.depth_m, k, pose, frame.params, s->cloud, {}, &n);
+    if (num_points) *num_points = n;
+    return VoxelDownsample(Span<const Point3f>(s->cloud.data(), n), voxel_m, &s->reference, out, num_voxels);
+  }
   const ExactRange exact_range = ExactRangeOf(voxel_m);
 
-  // Row buffers, padded by one 16-column chunk: the run scans and sums below read and write whole chunks.
+  // Row buffers. keys has one guard before and one after the row; the int64 rows and the ordinals are
+  // padded by one 16-column chunk, since the sums and fills below work on whole chunks.
   ResizeBackprojectedRow(frame, &s->row);
   const std::size_t padded = static_cast<std::size_t>(cols) + kChunk;
-  for (auto* v : {&s->key, &s->fixed_x, &s->fixed_y, &s->fixed_h}) v->resize(padded);
-  std::fill(s->key.begin() + cols, s->key.end(), kRowEnd);
-  for (auto* v : {&s->fixed_x, &s->fixed_y, &s->fixed_h}) std::fill(v->begin() + cols, v->end(), 0);
-  s->ordinal_of_column.resize(padded);
+  s->key.assign(static_cast<std::size_t>(cols) + 2, -2);  // -2: no key (>= 0) nor invalid depth (-1)
+  s->prev_key.assign(static_cast<std::size_t>(cols) + 2, -2);
+  for (auto* v : {&s->residual_x, &s->residual_y, &s->residual_h}) v->assign(padded, 0);
+  s->is_start.resize(static_cast<std::size_t>(cols) + 8);
+  s->run_start.resize(static_cast<std::size_t>(cols) + 17);
+  s->ordinal_of_column.assign(padded, -1);
   s->prev_ordinal_of_column.assign(padded, -1);  // no previous row: every hint misses
   ClearVoxelIndex(&s->index);
 
   const float* xs = s->row.x.data();
   const float* ys = s->row.y.data();
   const float* hs = s->row.h.data();
-  int64_t* keys = s->key.data();
-  int64_t* fx = s->fixed_x.data();
-  int64_t* fy = s->fixed_y.data();
-  int64_t* fh = s->fixed_h.data();
+  int32_t* keys = s->key.data() + 1;
+  int32_t* rx = s->residual_x.data();
+  int32_t* ry = s->residual_y.data();
+  int32_t* rh = s->residual_h.data();
+  const int64_t fixed_voxel = static_cast<int64_t>(static_cast<double>(voxel_m) * kFixedScale);  // exact
+  const int32_t* starts = s->run_start.data();
+  const std::vector<int32_t>& known_keys = s->index.keys;
   std::size_t valid_points = 0;
   for (int32_t r = 0; r < k.height_px; r += frame.params.pixel_stride) {
     BackprojectRow(frame, b, r, &s->row);
-    VoxelKeys(xs, ys, hs, s->row.valid.data(), cols, voxel_m, exact_range, fixed_scale, keys, fx, fy, fh);
-    // One table update per run of equal keys. The voxel of the same column in the previous row is tried
-    // before the hash: vertical neighbours mostly share a voxel.
-    const int32_t* prev_ordinal = s->prev_ordinal_of_column.data();
+    VoxelKeys(xs, ys, hs, s->row.valid.data(), cols, voxel_m, exact_range, compact, keys, rx, ry, rh);
+    const int32_t runs = RunStarts(keys, cols, s->is_start.data(), s->run_start.data());
+    // One table update per run of equal keys. The voxels of the previous row above the run (its first,
+    // last and middle column) are tried before the hash: vertical neighbours mostly share a voxel.
+    const int32_t* prev_key = s->prev_key.data() + 1;
+    const int32_t* prev = s->prev_ordinal_of_column.data();
     int32_t* ordinal_of = s->ordinal_of_column.data();
-    for (int32_t j0 = 0; j0 < cols;) {
-      const int64_t key = keys[j0];
-      int32_t j1 = j0;
-      for (;;) {
-        const int32_t len = RunLength(keys + j1, key);
-        j1 += len;
-        if (len < kChunk) break;
-      }
-      int32_t o = -1;
-      if (key != kNoVoxelKey) {
-        valid_points += static_cast<std::size_t>(j1 - j0);
-        o = prev_ordinal[j0];
-        if (o < 0 || s->index.keys[static_cast<std::size_t>(o)] != key) {
-          const std::size_t known = s->index.keys.size();
-          o = FindOrAddVoxel(&s->index, key);
-          if (s->index.keys.size() != known) {
-            const std::size_t oi = static_cast<std::size_t>(o);
-            if (oi >= s->sums.size()) {
-              s->sums.resize(oi + 1);
-              s->double_sums.resize(oi + 1);
-            }
-            // Exact voxels have non-zero fixed-point coordinates (|p| >= 2^-5); the others carry zeros.
-            const int32_t exact = fx[j0] != 0 ? 1 : 0;
-            s->sums[oi] = DepthVoxelScratch::Sums{0, 0, 0, 0, exact};
-            if (!exact) s->double_sums[oi] = {0.0, 0.0, 0.0};
+    for (int32_t ri = 0; ri < runs; ++ri) {
+      const int32_t j0 = starts[ri], j1 = starts[ri + 1];
+      const int32_t key = keys[j0];
+      if (key < 0) continue;  // invalid depth; the stale ordinals above it are only hints
+      valid_points += static_cast<std::size_t>(j1 - j0);
+      const int32_t last = j1 - 1, mid = (j0 + j1) >> 1;
+      int32_t o = prev_key[mid] == key ? prev[mid] : -1;
+      o = prev_key[last] == key ? prev[last] : o;
+      o = prev_key[j0] == key ? prev[j0] : o;
+      if (o < 0) {
+        const std::size_t before = known_keys.size();
+        o = FindOrAddVoxel(&s->index, key);
+        if (known_keys.size() != before) {
+          const std::size_t oi = static_cast<std::size_t>(o);
+          if (oi >= s->sums.size()) {
+            s->sums.resize(oi + 1);
+            s->voxels.resize(oi + 1);
           }
+          const float kx = VoxelFloor(xs[j0], voxel_m), ky = VoxelFloor(ys[j0], voxel_m), kh = VoxelFloor(hs[j0], voxel_m);
+          const bool exact = exact_range.Exact(kx) && exact_range.Exact(ky) && exact_range.Exact(kh);
+          s->sums[oi] = DepthVoxelScratch::Sums{0, 0, 0, 0, exact ? 1 : 0};
+          s->voxels[oi] = DepthVoxelScratch::Voxel{static_cast<int32_t>(kx), static_cast<int32_t>(ky),
+                                                   static_cast<int32_t>(kh), {0.0, 0.0, 0.0}};
         }
-        DepthVoxelScratch::Sums& sum = s->sums[static_cast<std::size_t>(o)];
-        sum.count += j1 - j0;
-        if (sum.exact) {
-          for (int32_t c = j0; c < j1; c += kChunk) {
-            const int32_t n = std::min(kChunk, j1 - c);
-            sum.x += ChunkSum(fx + c, n);
-            sum.y += ChunkSum(fy + c, n);
-            sum.h += ChunkSum(fh + c, n);
-          }
-        } else {
-          // In point order, as the reference adds them.
-          std::array<double, 3>& d = s->double_sums[static_cast<std::size_t>(o)];
-          for (int32_t j = j0; j < j1; ++j) {
-            d[0] += xs[j];
-            d[1] += ys[j];
-            d[2] += hs[j];
-          }
+      }
+      DepthVoxelScratch::Sums& sum = s->sums[static_cast<std::size_t>(o)];
+      sum.count += j1 - j0;
+      // Non-exact voxels have zero residuals and add their coordinates in point order, as the reference does.
+      for (int32_t c = j0; c < j1; c += kChunk) {
+        const int32_t n = std::min(kChunk, j1 - c);
+        sum.x += ChunkSum(rx + c, n);
+        sum.y += ChunkSum(ry + c, n);
+        sum.h += ChunkSum(rh + c, n);
+      }
+      if (!sum.exact) {
+        std::array<double, 3>& d = s->voxels[static_cast<std::size_t>(o)].double_sum;
+        for (int32_t j = j0; j < j1; ++j) {
+          d[0] += xs[j];
+          d[1] += ys[j];
+          d[2] += hs[j];
         }
       }
       for (int32_t c = j0; c < j1; c += kChunk) FillChunk(ordinal_of + c, o);
-      j0 = j1;
     }
+    std::swap(s->key, s->prev_key);
+    keys = s->key.data() + 1;
     std::swap(s->ordinal_of_column, s->prev_ordinal_of_column);
   }
 
-  const std::size_t nv = s->index.keys.size();
+  const std::size_t nv = known_keys.size();
   if (out.size() < nv) return KernelStatus::kBufferTooSmall;
   for (std::size_t o = 0; o < nv; ++o) {
     const DepthVoxelScratch::Sums& sum = s->sums[o];
+    const DepthVoxelScratch::Voxel& voxel = s->voxels[o];
     const double c = sum.count;
     if (sum.exact) {
-      out[o] = Point3f{static_cast<float>(static_cast<double>(sum.x) * kFixedUnit / c),
-                       static_cast<float>(static_cast<double>(sum.y) * kFixedUnit / c),
-                       static_cast<float>(static_cast<double>(sum.h) * kFixedUnit / c)};
+      // The exact coordinate sums in units of 2^-28: residuals + count * k * v.
+      auto mean = [&](int64_t residuals, int32_t k) {
+        return static_cast<float>(static_cast<double>(residuals + sum.count * (k * fixed_voxel)) * kFixedUnit / c);
+      };
+      out[o] = Point3f{mean(sum.x, voxel.kx), mean(sum.y, voxel.ky), mean(sum.h, voxel.kh)};
     } else {
-      const std::array<double, 3>& d = s->double_sums[o];
+      const std::array<double, 3>& d = voxel.double_sum;
       out[o] = Point3f{static_cast<float>(d[0] / c), static_cast<float>(d[1] / c), static_cast<float>(d[2] / c)};
     }
   }

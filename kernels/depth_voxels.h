@@ -6,11 +6,16 @@
 // Why the bits agree although the sums are formed differently: VoxelDownsample adds each voxel's float
 // coordinates into a double in point order. Where a voxel's coordinates on an axis are all at least 2^-5 m
 // from zero (voxel index not 0 or -1 at 0.05 m) and within a few kilometres, every one is a multiple of 2^-28
-// and those double partial sums are exact, so the sum is the exact sum in any order; this kernel forms it as
-// an int64 sum of coordinate * 2^28 per run of equal keys along a row (prefix-sum differences, no per-point
-// dependency chain). Voxels touching the zero planes of the mapper frame (the slab at the initial camera
-// height, and the two vertical planes through the initial position), and every voxel of a frame whose view
-// reaches beyond the exact range, are summed in double in point order as before.
+// and every double partial sum is exact, so the sum is the exact sum, in any order. This kernel forms it in
+// integers: per pixel the residual (p - k v) * 2^28 (exact in float for v in [2^-5, 2^-4)), summed per run of
+// equal keys along a row, plus count * k * v * 2^28 at the end. Voxels touching the zero planes of the mapper
+// frame (the slab at the initial camera height, the two vertical planes through the initial position) add
+// their coordinates in double in point order, as the reference does. Frames the fast path does not cover
+// (kilometres from the origin, other voxel sizes) run the reference itself.
+//
+// Per row: back-projection (BackprojectRow), compact 31-bit voxel keys relative to the camera's voxel and the
+// residuals (one vectorised loop), the runs of equal keys (branch-free), then one voxel update per run, with
+// the voxel above the run (previous row) tried before the hash.
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -19,24 +24,34 @@
 #include "kernels/grid.h"
 #include "kernels/kernel_status.h"
 #include "kernels/span.h"
+#include "kernels/voxel_downsample.h"
 #include "kernels/voxel_index.h"
 
 namespace bn::kernels {
 
 struct DepthVoxelScratch {
   struct Sums {
-    int64_t x, y, h;  // fixed point (2^-28 m); unused when !exact (double_sums holds the sums)
+    int64_t x, y, h;  // sums of the fixed-point residuals (2^-28 m); 0 for non-exact voxels
     int32_t count;
-    int32_t exact;    // 1: fixed-point sums
+    int32_t exact;    // 1: fixed-point sums; 0: Voxel::double_sum, in point order
   };
-  VoxelIndex index;
-  std::vector<Sums> sums;                          // by voxel ordinal
-  std::vector<std::array<double, 3>> double_sums;  // by voxel ordinal, for the voxels without fixed point
-  // One image row (sampled columns), reused row after row; the int64 rows and the ordinals are padded by 16.
+  struct Voxel {
+    int32_t kx, ky, kh;  // voxel index
+    std::array<double, 3> double_sum;
+  };
+  VoxelIndexOf<int32_t> index;  // the frame's compact voxel keys
+  std::vector<Sums> sums;       // by voxel ordinal (touched by every run)
+  std::vector<Voxel> voxels;    // by voxel ordinal
+  // One image row (sampled columns), reused row after row.
   BackprojectedRow row;
-  std::vector<int64_t> key;                        // kNoVoxelKey for invalid depth
-  std::vector<int64_t> fixed_x, fixed_y, fixed_h;  // coordinate * 2^28 for exact voxels, else 0
+  std::vector<int32_t> key, prev_key;              // compact keys, -1 for invalid depth, one guard each side
+  std::vector<int32_t> residual_x, residual_y, residual_h;  // (p - k v) * 2^28 for exact voxels, else 0
+  std::vector<uint8_t> is_start;                   // a run of equal keys starts at the column
+  std::vector<int32_t> run_start;                  // the columns where runs start, + the row end
   std::vector<int32_t> ordinal_of_column, prev_ordinal_of_column;  // voxel of each column (-1: none)
+  // Frames outside the fast path's range (kilometres from the origin, huge images): the reference kernels.
+  std::vector<Point3f> cloud;
+  VoxelScratch reference;
 };
 
 // voxels_out receives one mean per occupied voxel of the frame's valid pixels in order of each voxel's first

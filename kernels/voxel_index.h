@@ -16,24 +16,34 @@ inline int64_t PackVoxelKey(int64_t ix, int64_t iy, int64_t ih) {
   return ((ix + kBias) & kMask) | (((iy + kBias) & kMask) << 21) | (((ih + kBias) & kMask) << 42);
 }
 
-// No voxel: PackVoxelKey never returns it.
+// No voxel: keys are never negative.
 constexpr int64_t kNoVoxelKey = -1;
 
-struct VoxelIndex {
+// Key: int64_t (PackVoxelKey) or int32_t (a caller's compact key for a bounded region).
+template <class Key>
+struct VoxelIndexOf {
   struct Slot {
-    int64_t key;      // kNoVoxelKey = empty
+    Key key;          // kNoVoxelKey = empty
     int32_t ordinal;  // of the key, when used
   };
   std::vector<Slot> table;    // size a power of two (one cache line access per probe)
-  std::vector<int64_t> keys;  // by ordinal: the voxel keys in first-insertion order
+  std::vector<Key> keys;      // by ordinal: the voxel keys in first-insertion order
   std::vector<int32_t> slots; // by ordinal: the table slot holding it (for clearing)
 };
+using VoxelIndex = VoxelIndexOf<int64_t>;
 
 // Forgets every voxel (O(voxels held)); the table keeps its capacity.
-void ClearVoxelIndex(VoxelIndex* index);
+template <class Key>
+void ClearVoxelIndex(VoxelIndexOf<Key>* index);
 
-// The ordinal of `key` (not kNoVoxelKey), inserting it as index->keys.size() when new. Grows the table while
-// it is more than half full.
-int32_t FindOrAddVoxel(VoxelIndex* index, int64_t key);
+// The ordinal of `key` (>= 0), inserting it as index->keys.size() when new. Grows the table while it is more
+// than half full.
+template <class Key>
+int32_t FindOrAddVoxel(VoxelIndexOf<Key>* index, Key key);
+
+extern template void ClearVoxelIndex(VoxelIndexOf<int64_t>*);
+extern template void ClearVoxelIndex(VoxelIndexOf<int32_t>*);
+extern template int32_t FindOrAddVoxel(VoxelIndexOf<int64_t>*, int64_t);
+extern template int32_t FindOrAddVoxel(VoxelIndexOf<int32_t>*, int32_t);
 
 }  // namespace bn::kernels
