@@ -47,65 +47,27 @@ void AccumulateScenePoints(Span<const Point3f> points, const HeightBands& b, con
 
 namespace {
 
-constexpr int64_t kKeyBias = int64_t{1} << 20;
-constexpr int64_t kKeyMask = (int64_t{1} << 21) - 1;
-constexpr int64_t kEmptyKey = -1;
+// Nav voxel indices whose coordinates take order-free sums on an axis: at least 2^-5 from zero and at most
+// twice the smallest (kernels/depth_voxels.h has the argument): there every double partial sum of up to 2^28
+// float coordinates is exact, so the seed's per-run grouping does not change the sum.
+struct NavExactRange {
+  float pos_min = 1, neg_max = -2;
+  bool Exact(float k) const { return k >= pos_min || k <= neg_max; }
+};
 
-int64_t PackKey(int64_t ix, int64_t iy, int64_t ih) {
-  return ((ix + kKeyBias) & kKeyMask) | (((iy + kKeyBias) & kKeyMask) << 21) | (((ih + kKeyBias) & kKeyMask) << 42);
-}
-
-uint64_t HashKey(int64_t k) {
-  uint64_t x = static_cast<uint64_t>(k);
-  x ^= x >> 33;
-  x *= 0xff51afd7ed558ccdULL;
-  x ^= x >> 33;
-  return x;
-}
-
-void ClearTable(NavRayScratch* s) {
-  for (int32_t slot : s->used) s->keys[slot] = kEmptyKey;
-  s->used.clear();
-}
-
-void InitTable(NavRayScratch* s, std::size_t capacity) {
-  s->keys.assign(capacity, kEmptyKey);
-  s->sum_x.assign(capacity, 0);
-  s->sum_y.assign(capacity, 0);
-  s->sum_h.assign(capacity, 0);
-  s->count.assign(capacity, 0);
-  s->used.clear();
-  s->used.reserve(capacity / 2);
-}
-
-int32_t FindOrInsert(NavRayScratch* s, int64_t key) {
-  const std::size_t mask = s->keys.size() - 1;
-  std::size_t i = HashKey(key) & mask;
-  while (true) {
-    if (s->keys[i] == key) return static_cast<int32_t>(i);
-    if (s->keys[i] == kEmptyKey) {
-      s->keys[i] = key;
-      s->sum_x[i] = s->sum_y[i] = s->sum_h[i] = 0;
-      s->count[i] = 0;
-      s->used.push_back(static_cast<int32_t>(i));
-      return static_cast<int32_t>(i);
-    }
-    i = (i + 1) & mask;
-  }
-}
-
-// Doubles the table, keeping the insertion order of the used slots.
-void Grow(NavRayScratch* s) {
-  NavRayScratch old;
-  std::swap(old, *s);
-  InitTable(s, old.keys.size() * 2);
-  for (int32_t slot : old.used) {
-    const int32_t j = FindOrInsert(s, old.keys[slot]);
-    s->sum_x[j] = old.sum_x[slot];
-    s->sum_y[j] = old.sum_y[slot];
-    s->sum_h[j] = old.sum_h[slot];
-    s->count[j] = old.count[slot];
-  }
+NavExactRange NavExactRangeOf(float voxel_m) {
+  const double v = voxel_m, lo = std::ldexp(1.0, -5), slack = 1e-6;
+  auto ok = [&](double min, double max) { return min >= lo && max < std::ldexp(1.0, std::ilogb(min) + 2); };
+  auto ok_pos = [&](int64_t k) { return ok(k * v * (1 - slack), (k + 1) * v * (1 + slack)); };
+  auto ok_neg = [&](int64_t k) { return ok((-k - 1) * v * (1 - slack), -k * v * (1 + slack)); };
+  NavExactRange r;
+  int64_t k = 1;
+  while (!ok_pos(k) || !ok_pos(k + 1)) ++k;
+  r.pos_min = static_cast<float>(k);
+  k = -2;
+  while (!ok_neg(k) || !ok_neg(k - 1)) --k;
+  r.neg_max = static_cast<float>(k);
+  return r;
 }
 
 }  // namespace
@@ -113,9 +75,6 @@ void Grow(NavRayScratch* s) {
 void AccumulateNavigableRays(Span<const Point3f> frame_points, double agent_x_m, double agent_y_m, const HeightBands& b,
                              const NavRayParams& params, NavRayScratch* s, const FineLayers& l, NavRayStats* stats) {
   NavRayStats st;
-  if (s->keys.empty() || (s->keys.size() & (s->keys.size() - 1)) != 0) InitTable(s, 4096);
-  ClearTable(s);
-
   // Standing height: mean of the seed heights (numpy mean over float32 -> accumulate in double).
   double sum_h = 0;
   float min_x = static_cast<float>(agent_x_m), max_x = min_x, min_y = static_cast<float>(agent_y_m), max_y = min_y;
@@ -134,33 +93,35 @@ void AccumulateNavigableRays(Span<const Point3f> frame_points, double agent_x_m,
   const int32_t n = std::max<int32_t>(params.samples_per_ray, 1);
   const float v = params.frame_voxel_m;
 
-  // Every sample lies in the convex hull of the agent and the seeds, so the voxel keys lie in a box known
-  // in advance (one voxel of margin for float rounding): accumulate densely there when it is small
-  // enough, else fall back to the hash table.
+  // Every sample lies in the convex hull of the agent and the seeds, so the voxel indices lie in a box known
+  // in advance (one voxel of margin for float rounding): a dense box of ordinals when it is small enough,
+  // else the hash (VoxelIndex). Voxel sums are kept by ordinal, i.e. in first-touch order.
   const int64_t bx0 = static_cast<int64_t>(std::floor(min_x / v)) - 1, bx1 = static_cast<int64_t>(std::floor(max_x / v)) + 1;
   const int64_t by0 = static_cast<int64_t>(std::floor(min_y / v)) - 1, by1 = static_cast<int64_t>(std::floor(max_y / v)) + 1;
   const int64_t bh0 = static_cast<int64_t>(std::floor(static_cast<float>(b.nav_band_min_h) / v)) - 1;
   const int64_t bh1 = static_cast<int64_t>(std::floor(static_cast<float>(b.nav_band_max_h) / v)) + 1;
   const int64_t bw = bx1 - bx0 + 1, bhgt = by1 - by0 + 1, bl = bh1 - bh0 + 1;
   const bool dense = st.seeds > 0 && bw > 0 && bhgt > 0 && bl > 0 && bw * bhgt * bl <= (int64_t{1} << 22);
-  if (dense) {
-    const std::size_t slots = static_cast<std::size_t>(bw * bhgt * bl);
-    if (s->dense_count.size() < slots) {
-      s->dense_count.assign(slots, 0);
-      s->dense_x.assign(slots, 0);
-      s->dense_y.assign(slots, 0);
-      s->dense_h.assign(slots, 0);
-    }
-    s->dense_used.clear();
+  if (dense && s->dense_ordinal.size() < static_cast<std::size_t>(bw * bhgt * bl)) {
+    s->dense_ordinal.assign(static_cast<std::size_t>(bw * bhgt * bl), -1);
   }
+  s->dense_cells.clear();
+  ClearVoxelIndex(&s->index);
+  std::vector<NavRayScratch::Sum>& sums = s->sums;
+  int32_t voxels = 0;
+  // Order-free sums need exact partial sums (fewer than 2^28 samples per voxel).
+  const NavExactRange exact_range = NavExactRangeOf(v);
+  const bool exact_allowed = static_cast<double>(st.seeds) * n < std::ldexp(1.0, 27);
 
-  // Per seed: the samples are computed in small arrays the compiler can vectorise, then consecutive samples
-  // in the same voxel are summed locally and flushed to the table once per run.
+  // Per seed: the samples are computed in small arrays the compiler can vectorise. Voxels away from the
+  // mapper frame's zero planes add each sample as it comes; the others sum consecutive samples in the same
+  // voxel first and add the run, exactly as the seed's grouping does (a run never spans two batches).
   constexpr int32_t kMaxBatch = 64;
   double px[kMaxBatch], py[kMaxBatch], ph[kMaxBatch];
   int64_t kx[kMaxBatch], ky[kMaxBatch], kh[kMaxBatch];
   float fx[kMaxBatch], fy[kMaxBatch], fh[kMaxBatch];
   const double div = n > 1 ? static_cast<double>(n - 1) : 1.0;
+  const double band_min = b.nav_band_min_h, band_max = b.nav_band_max_h;
   for (const Point3f& seed : frame_points) {
     if (!(seed.h < b.nav_seed_max_h)) continue;
     // np.linspace(a, b, n): k * ((b - a) / (n - 1)) + a, the last sample exactly b.
@@ -189,60 +150,90 @@ void AccumulateNavigableRays(Span<const Point3f> frame_points, double agent_x_m,
         ky[j] = static_cast<int64_t>(std::floor(fy[j] / v));
         kh[j] = static_cast<int64_t>(std::floor(fh[j] / v));
       }
-      int64_t run_key = kEmptyKey;
+      int32_t run = -1;  // ordinal of the pending run of a grouped voxel
       double rx = 0, ry = 0, rh = 0;
-      int32_t rc = 0;
-      int64_t run_slot = -1;
-      auto flush = [&]() {
-        if (rc == 0) return;
-        if (dense) {
-          if (s->dense_count[run_slot] == 0) s->dense_used.push_back(static_cast<int32_t>(run_slot));
-          s->dense_x[run_slot] += rx;
-          s->dense_y[run_slot] += ry;
-          s->dense_h[run_slot] += rh;
-          s->dense_count[run_slot] += rc;
-          rx = ry = rh = 0;
-          rc = 0;
-          return;
-        }
-        if (s->used.size() * 2 >= s->keys.size()) Grow(s);
-        const int32_t slot = FindOrInsert(s, run_key);
-        s->sum_x[slot] += rx;
-        s->sum_y[slot] += ry;
-        s->sum_h[slot] += rh;
-        s->count[slot] += rc;
+      auto flush = [&] {
+        if (run < 0) return;
+        NavRayScratch::Sum& a = sums[static_cast<std::size_t>(run)];
+        a.x += rx;
+        a.y += ry;
+        a.h += rh;
         rx = ry = rh = 0;
-        rc = 0;
+        run = -1;
       };
       for (int32_t j = 0; j < m; ++j) {
-        if (!(ph[j] > b.nav_band_min_h && ph[j] < b.nav_band_max_h)) continue;
+        if (!(ph[j] > band_min && ph[j] < band_max)) continue;
         ++st.samples_kept;
-        const int64_t key = PackKey(kx[j], ky[j], kh[j]);
-        if (key != run_key) {
-          flush();
-          run_key = key;
-          if (dense) run_slot = ((kx[j] - bx0) * bhgt + (ky[j] - by0)) * bl + (kh[j] - bh0);
+        int32_t o;
+        if (dense) {
+          const int64_t cell = ((kx[j] - bx0) * bhgt + (ky[j] - by0)) * bl + (kh[j] - bh0);
+          int32_t& slot = s->dense_ordinal[static_cast<std::size_t>(cell)];
+          if (slot < 0) {
+            slot = voxels;
+            s->dense_cells.push_back(static_cast<int32_t>(cell));
+          }
+          o = slot;
+        } else {
+          o = FindOrAddVoxel(&s->index, PackVoxelKey(kx[j], ky[j], kh[j]));
         }
-        rx += fx[j];
-        ry += fy[j];
-        rh += fh[j];
-        ++rc;
+        if (o == voxels) {
+          ++voxels;
+          if (sums.size() < static_cast<std::size_t>(voxels)) {
+            sums.resize(static_cast<std::size_t>(voxels));
+            s->partials.resize(4 * static_cast<std::size_t>(voxels));
+          }
+          for (int q = 0; q < 4; ++q) s->partials[static_cast<std::size_t>(4 * o + q)] = NavRayScratch::Partial{0, 0, 0, 0};
+          const bool exact = exact_allowed && exact_range.Exact(static_cast<float>(kx[j])) &&
+                             exact_range.Exact(static_cast<float>(ky[j])) && exact_range.Exact(static_cast<float>(kh[j]));
+          sums[static_cast<std::size_t>(o)] = NavRayScratch::Sum{0, 0, 0, 0, exact ? 1 : 0};
+        }
+        NavRayScratch::Sum& a = sums[static_cast<std::size_t>(o)];
+        if (a.exact) {
+          flush();
+          // Consecutive samples mostly share a voxel: spreading them over four partial sums (merged at
+          // the end; exact sums in any order) keeps the additions from waiting on each other's stores.
+          NavRayScratch::Partial& q = s->partials[static_cast<std::size_t>(4 * o + (j & 3))];
+          q.x += fx[j];
+          q.y += fy[j];
+          q.h += fh[j];
+          q.count += 1;
+        } else {
+          a.count += 1;
+          if (o != run) {
+            flush();
+            run = o;
+          }
+          rx += fx[j];
+          ry += fy[j];
+          rh += fh[j];
+        }
       }
       flush();
     }
   }
 
   const GridGeometry& g = l.geometry;
-  auto emit = [&](double sx_sum, double sy_sum, double sh_sum, double c) {
-    const float mx = static_cast<float>(sx_sum / c);
-    const float my = static_cast<float>(sy_sum / c);
-    const float mh = static_cast<float>(sh_sum / c);
+  for (int32_t o = 0; o < voxels; ++o) {
+    NavRayScratch::Sum& a = sums[static_cast<std::size_t>(o)];
+    if (a.exact) {
+      for (int q = 0; q < 4; ++q) {
+        const NavRayScratch::Partial& p = s->partials[static_cast<std::size_t>(4 * o + q)];
+        a.x += p.x;
+        a.y += p.y;
+        a.h += p.h;
+        a.count += p.count;
+      }
+    }
+    const double c = a.count;
+    const float mx = static_cast<float>(a.x / c);
+    const float my = static_cast<float>(a.y / c);
+    const float mh = static_cast<float>(a.h / c);
     ++st.voxels;
     const double cfx = std::floor((mx - g.origin_x_m) / g.resolution_m);
     const double cfy = std::floor((my - g.origin_y_m) / g.resolution_m);
     if (cfx < 0 || cfy < 0 || cfx >= g.width || cfy >= g.height) {
       ++st.outside_grid;
-      return;
+      continue;
     }
     const int32_t ix = static_cast<int32_t>(cfx), iy = static_cast<int32_t>(cfy);
     uint16_t& cnt = l.nav_count(ix, iy);
@@ -254,17 +245,8 @@ void AccumulateNavigableRays(Span<const Point3f> frame_points, double agent_x_m,
       ++cnt;
       h += (mh - h) / static_cast<float>(cnt);
     }
-  };
-  if (dense) {
-    for (int32_t slot : s->dense_used) {
-      emit(s->dense_x[slot], s->dense_y[slot], s->dense_h[slot], s->dense_count[slot]);
-      s->dense_x[slot] = s->dense_y[slot] = s->dense_h[slot] = 0;
-      s->dense_count[slot] = 0;
-    }
-    s->dense_used.clear();
-  } else {
-    for (int32_t slot : s->used) emit(s->sum_x[slot], s->sum_y[slot], s->sum_h[slot], s->count[slot]);
   }
+  for (int32_t cell : s->dense_cells) s->dense_ordinal[static_cast<std::size_t>(cell)] = -1;
   if (stats) *stats = st;
 }
 

@@ -26,6 +26,7 @@
 #include "kernels/grid.h"
 #include "kernels/kernel_status.h"
 #include "kernels/span.h"
+#include "kernels/voxel_index.h"
 
 namespace bn::kernels {
 
@@ -82,17 +83,24 @@ struct NavRayParams {
   float frame_voxel_m = 0.2f;    // per-frame voxel_down_sample(grid_resolution)          (mapper :116)
 };
 
-// Scratch for AccumulateNavigableRays: dense voxel sums over the frame's voxel box, or an open-addressing
-// table when the box is huge. Grows on first use, then is reused without allocation.
+// Scratch for AccumulateNavigableRays: a dense box of voxel ordinals over the frame's sample box, or the
+// shared voxel hash when the box is huge; per-voxel sums by ordinal. Grows on first use, then is reused
+// without allocation.
 struct NavRayScratch {
-  std::vector<int64_t> keys;
-  std::vector<double> sum_x, sum_y, sum_h;
-  std::vector<int32_t> count;
-  std::vector<int32_t> used;  // slots in first-insertion order
-  // Dense accumulation over the frame's voxel box (the common case); all zero between calls.
-  std::vector<double> dense_x, dense_y, dense_h;
-  std::vector<int32_t> dense_count;
-  std::vector<int32_t> dense_used;  // slots in first-touch order
+  struct Sum {
+    double x, y, h;
+    int32_t count;
+    int32_t exact;  // 1: samples add one by one (order-free); 0: per run of consecutive samples, as the seed
+  };
+  std::vector<int32_t> dense_ordinal;  // box cell -> voxel ordinal, -1 (all -1 between calls)
+  std::vector<int32_t> dense_cells;    // the cells set this call
+  VoxelIndex index;
+  std::vector<Sum> sums;               // by voxel ordinal (first-touch order)
+  struct Partial {
+    double x, y, h;
+    int64_t count;
+  };
+  std::vector<Partial> partials;       // [4 * ordinal + lane]: exact voxels' sums, four lanes
 };
 
 struct NavRayStats {

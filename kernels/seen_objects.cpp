@@ -13,14 +13,23 @@ inline int32_t IdAt(const ConstGridView<int32_t>& ids, int32_t p) {
   return ids.stride == ids.width ? ids.data[p] : ids(p % ids.width, p / ids.width);
 }
 
-}  // namespace
+// Pixels of one row compared a chunk at a time: a chunk wholly inside the current run costs one branch.
+constexpr int32_t kChunk = 16;
 
-KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, Span<const Point3f> points, Span<const int32_t> pixel_index,
-                                   Span<const uint8_t> flags, const SeenObjectRule& rule, const GridGeometry& fine,
-                                   GridView<uint8_t> target_cells, Span<SeenObject> objects, SeenObjectScratch* s,
-                                   Span<int32_t> accepted_out, std::size_t* num_accepted) {
-  if (num_accepted) *num_accepted = 0;
-  if (points.size() != pixel_index.size() || flags.size() != objects.size()) return KernelStatus::kInvalidArgument;
+inline bool ChunkIsAll(const int32_t* ids, int32_t id) {
+  int32_t diff = 0;
+#pragma GCC unroll 1
+  for (int32_t i = 0; i < kChunk; ++i) diff |= ids[i] ^ id;
+  return diff == 0;
+}
+
+// The kernel over any source of the frame's valid points: for_each_point(fn) calls fn(pixel_index, x, y, h)
+// for every valid-depth pixel in pixel order, returning false to stop (then it returns false too).
+template <class ForEachPoint>
+KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_point, Span<const uint8_t> flags,
+                        const SeenObjectRule& rule, const GridGeometry& fine, GridView<uint8_t> target_cells,
+                        Span<SeenObject> objects, SeenObjectScratch* s, Span<int32_t> accepted_out,
+                        std::size_t* num_accepted) {
   const uint32_t n_obj = static_cast<uint32_t>(objects.size());
   const int64_t n_pix = static_cast<int64_t>(ids.width) * ids.height;
   s->pixels.resize(objects.size(), 0);
@@ -38,7 +47,23 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, Span<const Point3
   for (int32_t y = 0; y < ids.height; ++y) {
     const int32_t* r = ids.row(y);
     int32_t run_id = -1, run = 0;  // -1 is never counted, so its empty run needs no special case
-    for (int32_t x = 0; x < ids.width; ++x) {
+    int32_t x = 0;
+    for (; x + kChunk <= ids.width; x += kChunk) {
+      if (ChunkIsAll(r + x, run_id)) {
+        run += kChunk;
+        continue;
+      }
+      for (int32_t i = x; i < x + kChunk; ++i) {
+        if (r[i] == run_id) {
+          ++run;
+          continue;
+        }
+        flush_area(run_id, run);
+        run_id = r[i];
+        run = 1;
+      }
+    }
+    for (; x < ids.width; ++x) {
       if (r[x] == run_id) {
         ++run;
         continue;
@@ -83,12 +108,8 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, Span<const Point3
     sum.y += ry;
     sum.h += rh;
   };
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const int32_t p = pixel_index[i];
-    if (p < 0 || p >= n_pix) {
-      clear();
-      return KernelStatus::kInvalidArgument;
-    }
+  const bool in_image = for_each_point([&](int32_t p, float x, float y, float h) {
+    if (p < 0 || p >= n_pix) return false;
     const int32_t id = IdAt(ids, p);
     if (id != run_id) {
       flush_points();
@@ -97,12 +118,17 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, Span<const Point3
       rx = ry = rh = 0;
       run_candidate = static_cast<uint32_t>(id) < n_obj && s->valid_points[id] != 0;
     }
-    if (!run_candidate) continue;
-    ++run;
-    const Point3f& q = points[i];
-    rx += q.x;
-    ry += q.y;
-    rh += q.h;
+    if (run_candidate) {
+      ++run;
+      rx += x;
+      ry += y;
+      rh += h;
+    }
+    return true;
+  });
+  if (!in_image) {
+    clear();
+    return KernelStatus::kInvalidArgument;
   }
   flush_points();
   std::sort(s->touched.begin(), s->touched.end());
@@ -135,17 +161,51 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, Span<const Point3
   }
   // Pass 3 (only when an accepted instance paints, i.e. a goal is in view): its points' fine cells.
   if (any_paint) {
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      const int32_t id = IdAt(ids, pixel_index[i]);
-      if (static_cast<uint32_t>(id) >= n_obj || s->valid_points[id] != -1) continue;
-      const Point3f& q = points[i];
+    for_each_point([&](int32_t p, float x, float y, float) {
+      const int32_t id = IdAt(ids, p);
+      if (static_cast<uint32_t>(id) >= n_obj || s->valid_points[id] != -1) return true;
       Cell c;
-      if (PointToCell(fine, q.x, q.y, 0.0, &c) && target_cells.contains(c.x, c.y)) target_cells(c.x, c.y) = 1;
-    }
+      if (PointToCell(fine, x, y, 0.0, &c) && target_cells.contains(c.x, c.y)) target_cells(c.x, c.y) = 1;
+      return true;
+    });
   }
   clear();
   if (num_accepted) *num_accepted = accepted_out.empty() ? n_acc : std::min(n_acc, accepted_out.size());
   return too_small ? KernelStatus::kBufferTooSmall : KernelStatus::kOk;
+}
+
+}  // namespace
+
+KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, Span<const Point3f> points, Span<const int32_t> pixel_index,
+                                   Span<const uint8_t> flags, const SeenObjectRule& rule, const GridGeometry& fine,
+                                   GridView<uint8_t> target_cells, Span<SeenObject> objects, SeenObjectScratch* s,
+                                   Span<int32_t> accepted_out, std::size_t* num_accepted) {
+  if (num_accepted) *num_accepted = 0;
+  if (points.size() != pixel_index.size() || flags.size() != objects.size()) return KernelStatus::kInvalidArgument;
+  auto for_each_point = [&](auto&& fn) {
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (!fn(pixel_index[i], points[i].x, points[i].y, points[i].h)) return false;
+    }
+    return true;
+  };
+  return Accumulate(ids, for_each_point, flags, rule, fine, target_cells, objects, s, accepted_out, num_accepted);
+}
+
+KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, const DepthFrame& frame, Span<const uint8_t> flags,
+                                   const SeenObjectRule& rule, const GridGeometry& fine, GridView<uint8_t> target_cells,
+                                   Span<SeenObject> objects, SeenObjectScratch* s, Span<int32_t> accepted_out,
+                                   std::size_t* num_accepted) {
+  if (num_accepted) *num_accepted = 0;
+  if (flags.size() != objects.size() || CheckDepthFrame(frame) != KernelStatus::kOk ||
+      ids.width != frame.intrinsics.width_px || ids.height != frame.intrinsics.height_px) {
+    return KernelStatus::kInvalidArgument;
+  }
+  // Every pixel index of the frame is inside the image.
+  auto for_each_point = [&](auto&& fn) {
+    ForEachBackprojectedPoint(frame, &s->row, [&](int32_t p, float x, float y, float h) { fn(p, x, y, h); });
+    return true;
+  };
+  return Accumulate(ids, for_each_point, flags, rule, fine, target_cells, objects, s, accepted_out, num_accepted);
 }
 
 }  // namespace bn::kernels

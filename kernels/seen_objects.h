@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "kernels/depth_projection.h"
 #include "kernels/grid.h"
 #include "kernels/kernel_status.h"
 #include "kernels/span.h"
@@ -47,6 +48,7 @@ struct SeenObjectScratch {
   std::vector<int32_t> valid_points;  // per instance, this frame (0 = not a candidate, else 1 + count)
   std::vector<Sum> sums;              // per candidate instance, this frame: valid points' coordinate sums
   std::vector<int32_t> touched;       // instances with a non-zero pixel count this frame
+  BackprojectedRow row;               // the depth-frame overload's back-projected rows
 };
 
 // instance_ids: H x W semantic image (GT instance id per pixel; ids outside [0, objects.size()) are
@@ -62,5 +64,14 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> instance_ids, Span<con
                                    const SeenObjectRule& rule, const GridGeometry& fine, GridView<uint8_t> target_cells,
                                    Span<SeenObject> objects, SeenObjectScratch* scratch, Span<int32_t> accepted_out,
                                    std::size_t* num_accepted);
+
+// The same on the depth frame itself: its valid pixels back-projected row by row (the map stage, which never
+// materialises the cloud). The points, their order and so the results are those of the overload above fed
+// with BackprojectDepth's output. Errors: kInvalidArgument when the frame fails CheckDepthFrame, the id
+// image's shape differs from the frame's or flags and objects disagree in length; kBufferTooSmall as above.
+KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> instance_ids, const DepthFrame& frame,
+                                   Span<const uint8_t> instance_flags, const SeenObjectRule& rule, const GridGeometry& fine,
+                                   GridView<uint8_t> target_cells, Span<SeenObject> objects, SeenObjectScratch* scratch,
+                                   Span<int32_t> accepted_out, std::size_t* num_accepted);
 
 }  // namespace bn::kernels

@@ -90,6 +90,14 @@ void ResetEpisodeMap(const FpeMapParams& p, const FpeMapEpisodeInfo& info, FpeEp
   m->points_outside_grid = 0;
 }
 
+k::DepthFrame DepthFrameOf(const FpeMapParams& p, const FpeFrame& f) {
+  k::BackprojectParams bp;
+  bp.valid = p.depth_valid;
+  bp.pixel_stride = p.pixel_stride;
+  return k::DepthFrame{k::ConstGridView<float>(f.depth_m, f.intrinsics.width_px, f.intrinsics.height_px), f.intrinsics,
+                       f.camera, bp};
+}
+
 void MapFrame(const FpeMapParams& p, const FpeFrame& f, FpeEpisodeMap* m, FpeMapScratch* s, FpeProfile* profile) {
   const int32_t w = f.intrinsics.width_px, h = f.intrinsics.height_px;
   k::FineLayers layers = m->Layers();
@@ -100,35 +108,21 @@ void MapFrame(const FpeMapParams& p, const FpeFrame& f, FpeEpisodeMap* m, FpeMap
   }
   ++m->frames;
 
-  const size_t sampled = static_cast<size_t>((h + p.pixel_stride - 1) / p.pixel_stride) *
-                         static_cast<size_t>((w + p.pixel_stride - 1) / p.pixel_stride);
-  if (s->points.size() < sampled) {
-    s->points.resize(sampled);
-    s->pixel_index.resize(sampled);
-    s->voxels.resize(sampled);
-  }
-  size_t n = 0;
-  s->frame_points = s->frame_voxels = 0;
+  const k::DepthFrame depth = DepthFrameOf(p, f);
+  const size_t sampled = static_cast<size_t>(depth.SampledColumns()) * static_cast<size_t>(depth.SampledRows());
+  if (s->voxels.size() < sampled) s->voxels.resize(sampled);
+  size_t n = 0, nv = 0;
+  s->frame_voxels = 0;
   {
-    FpeTimer t(profile, FpeKernel::kBackproject);
-    k::BackprojectParams bp;
-    bp.valid = p.depth_valid;
-    bp.pixel_stride = p.pixel_stride;
-    // Shapes were validated when the policy was built; the call cannot fail.
-    k::BackprojectDepth(k::ConstGridView<float>(f.depth_m, w, h), f.intrinsics, f.camera, bp, s->points, s->pixel_index, &n);
+    FpeTimer t(profile, FpeKernel::kVoxelMeans);
+    // Shapes were validated when the policy was built, the pose is the simulator's: the call cannot fail.
+    k::DepthVoxelMeans(depth, static_cast<float>(p.resolution_m), &s->depth_voxels, s->voxels, &nv, &n);
   }
   if (n == 0) {
     ++m->frames_without_depth;
     return;
   }
-  const k::Span<const k::Point3f> raw(s->points.data(), n);
-  size_t nv = 0;
-  {
-    FpeTimer t(profile, FpeKernel::kVoxelDownsample);
-    k::VoxelDownsample(raw, static_cast<float>(p.resolution_m), &s->voxel, s->voxels, &nv);
-  }
   const k::Span<const k::Point3f> voxels(s->voxels.data(), nv);
-  s->frame_points = n;
   s->frame_voxels = nv;
   {
     FpeTimer t(profile, FpeKernel::kSceneLayers);
@@ -147,8 +141,7 @@ void MapFrame(const FpeMapParams& p, const FpeFrame& f, FpeEpisodeMap* m, FpeMap
     FpeTimer t(profile, FpeKernel::kSeenObjects);
     if (s->accepted.size() < m->objects.size()) s->accepted.resize(m->objects.size());
     size_t accepted = 0;
-    k::AccumulateSeenObjects(k::ConstGridView<int32_t>(f.instance_ids, w, h), raw,
-                             k::Span<const int32_t>(s->pixel_index.data(), n), m->object_flags, p.object_rule, m->fine,
+    k::AccumulateSeenObjects(k::ConstGridView<int32_t>(f.instance_ids, w, h), depth, m->object_flags, p.object_rule, m->fine,
                              k::GridView<uint8_t>(m->target.data(), m->fine.width, m->fine.height), m->objects, &s->seen,
                              s->accepted, &accepted);
   }

@@ -14,10 +14,10 @@
 #include <vector>
 
 #include "kernels/depth_projection.h"
+#include "kernels/depth_voxels.h"
 #include "kernels/grid.h"
 #include "kernels/map_layers.h"
 #include "kernels/seen_objects.h"
-#include "kernels/voxel_downsample.h"
 #include "src/core/vec.h"
 #include "src/sim/fpe_profile.h"
 
@@ -89,16 +89,14 @@ void ResetEpisodeMap(const FpeMapParams& params, const FpeMapEpisodeInfo& info, 
 
 // Per-thread scratch of the map stage (grows on first use).
 struct FpeMapScratch {
-  std::vector<kernels::Point3f> points;
-  std::vector<int32_t> pixel_index;
+  kernels::DepthVoxelScratch depth_voxels;
   std::vector<kernels::Point3f> voxels;
-  kernels::VoxelScratch voxel;
   kernels::NavRayScratch nav;
   kernels::SeenObjectScratch seen;
   std::vector<int32_t> accepted;
-  // What the last MapFrame call left in points / pixel_index (the frame's back-projected points) and voxels
-  // (their 0.05 m means), for a policy that reads the same frame again; 0 when it had no valid depth.
-  size_t frame_points = 0, frame_voxels = 0;
+  // What the last MapFrame call left in voxels (the frame's 0.05 m voxel means), for a policy that reads the
+  // same frame again; 0 when it had no valid depth.
+  size_t frame_voxels = 0;
 };
 
 struct FpeFrame {
@@ -108,8 +106,12 @@ struct FpeFrame {
   kernels::MapCameraPose camera;      // mapper frame
 };
 
+// The frame as the kernels back-project it (params' depth range and pixel stride).
+kernels::DepthFrame DepthFrameOf(const FpeMapParams& params, const FpeFrame& frame);
+
 // The seed's mapper.update for one frame: trajectory first (every step), then - when the frame has valid
-// depth - back-projection, 0.05 m voxel means, obstacle/explored layers, navigable rays and seen objects.
+// depth - the 0.05 m voxel means (one pass over the depth image, no point cloud), obstacle/explored layers,
+// navigable rays and seen objects.
 void MapFrame(const FpeMapParams& params, const FpeFrame& frame, FpeEpisodeMap* map, FpeMapScratch* scratch,
               FpeProfile* profile);
 

@@ -6,8 +6,7 @@ namespace bn {
 
 const char* FpeKernelName(FpeKernel kernel) {
   switch (kernel) {
-    case FpeKernel::kBackproject: return "backproject";
-    case FpeKernel::kVoxelDownsample: return "voxel_downsample";
+    case FpeKernel::kVoxelMeans: return "voxel_means";
     case FpeKernel::kSceneLayers: return "scene_layers";
     case FpeKernel::kNavigableRays: return "navigable_rays";
     case FpeKernel::kTrajectory: return "trajectory";

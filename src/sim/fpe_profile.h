@@ -13,8 +13,7 @@ namespace bn {
 
 enum class FpeKernel : int {
   // map stage
-  kBackproject = 0,
-  kVoxelDownsample,
+  kVoxelMeans = 0,  // the frame's 0.05 m voxel means, straight from the depth image
   kSceneLayers,
   kNavigableRays,
   kTrajectory,

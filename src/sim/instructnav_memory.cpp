@@ -47,43 +47,23 @@ void ObserveFrame(const FpeMapParams& p, const FpeFrame& f, const FpeEpisodeMap&
   if (!any_accepted && !capture) return;
 
   const int32_t w = f.intrinsics.width_px, h = f.intrinsics.height_px;
-  size_t n = 0;
-  const k::Point3f* points = nullptr;
-  const int32_t* pixel_index = nullptr;
-  if (mapped) {
-    n = mapped->frame_points;
-    points = mapped->points.data();
-    pixel_index = mapped->pixel_index.data();
-  } else {
-    const size_t sampled = static_cast<size_t>((h + p.pixel_stride - 1) / p.pixel_stride) *
-                           static_cast<size_t>((w + p.pixel_stride - 1) / p.pixel_stride);
-    s->points.resize(sampled);
-    s->pixel_index.resize(sampled);
-    k::BackprojectParams bp;
-    bp.valid = p.depth_valid;
-    bp.pixel_stride = p.pixel_stride;
-    // MapFrame ran on the same frame with the same arguments, so this cannot fail.
-    k::BackprojectDepth(k::ConstGridView<float>(f.depth_m, w, h), f.intrinsics, f.camera, bp, s->points, s->pixel_index, &n);
-    points = s->points.data();
-    pixel_index = s->pixel_index.data();
-  }
-
+  const k::DepthFrame depth = DepthFrameOf(p, f);
   if (any_accepted && f.instance_ids) {
-    // The same cell rule as AccumulateSeenObjects' target painting.
+    // The same cell rule as AccumulateSeenObjects' target painting, on the same points.
     s->keys.clear();
     if (s->cell_stamp.size() < map.fine.cell_count()) s->cell_stamp.assign(map.fine.cell_count(), 0);
     const uint64_t call = ++s->calls << 32;
-    for (size_t i = 0; i < n; ++i) {
-      const int32_t id = f.instance_ids[pixel_index[i]];
-      if (id < 0 || static_cast<size_t>(id) >= n_obj || !s->accepted_now[static_cast<size_t>(id)]) continue;
+    k::ForEachBackprojectedPoint(depth, &s->row, [&](int32_t pixel, float x, float y, float) {
+      const int32_t id = f.instance_ids[pixel];
+      if (id < 0 || static_cast<size_t>(id) >= n_obj || !s->accepted_now[static_cast<size_t>(id)]) return;
       k::Cell c;
-      if (!k::PointToCell(map.fine, points[i].x, points[i].y, 0.0, &c)) continue;
+      if (!k::PointToCell(map.fine, x, y, 0.0, &c)) return;
       const size_t cell = static_cast<size_t>(c.y) * static_cast<size_t>(map.fine.width) + static_cast<size_t>(c.x);
       const uint64_t stamp = call | static_cast<uint64_t>(id + 1);
-      if (s->cell_stamp[cell] == stamp) continue;  // another point of this instance in this cell, this frame
+      if (s->cell_stamp[cell] == stamp) return;  // another point of this instance in this cell, this frame
       s->cell_stamp[cell] = stamp;
       s->keys.push_back(static_cast<uint64_t>(id) << 32 | cell);
-    }
+    });
     std::sort(s->keys.begin(), s->keys.end());
     s->keys.erase(std::unique(s->keys.begin(), s->keys.end()), s->keys.end());
     s->merged.clear();
@@ -95,14 +75,13 @@ void ObserveFrame(const FpeMapParams& p, const FpeFrame& f, const FpeEpisodeMap&
   if (capture) {
     const size_t v = static_cast<size_t>(view);
     if (mapped) {
-      // MapFrame's voxel means of this frame: the same 0.05 m voxels of the same points.
+      // MapFrame's voxel means of this very frame.
       m->view_clouds[v].assign(mapped->voxels.begin(), mapped->voxels.begin() + static_cast<std::ptrdiff_t>(mapped->frame_voxels));
     } else {
-      s->voxels.resize(std::max<size_t>(n, 1));
-      size_t nv = 0;
-      if (n > 0) {
-        k::VoxelDownsample(k::Span<const k::Point3f>(points, n), static_cast<float>(p.resolution_m), &s->voxel, s->voxels, &nv);
-      }
+      s->voxels.resize(static_cast<size_t>(depth.SampledColumns()) * static_cast<size_t>(depth.SampledRows()));
+      size_t nv = 0, n = 0;
+      // MapFrame ran on the same frame with the same arguments, so this cannot fail.
+      k::DepthVoxelMeans(depth, static_cast<float>(p.resolution_m), &s->depth_voxels, s->voxels, &nv, &n);
       m->view_clouds[v].assign(s->voxels.begin(), s->voxels.begin() + static_cast<std::ptrdiff_t>(nv));
     }
     if (rgb) {

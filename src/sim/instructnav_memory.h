@@ -17,7 +17,8 @@
 #include <vector>
 
 #include "kernels/grid.h"
-#include "kernels/voxel_downsample.h"
+#include "kernels/depth_projection.h"
+#include "kernels/depth_voxels.h"
 #include "src/sim/fpe_map.h"
 #include "src/sim/instructnav_panorama.h"
 
@@ -35,10 +36,9 @@ struct InstructNavMemory {
 };
 
 struct InstructNavMemoryScratch {
-  std::vector<kernels::Point3f> points;
-  std::vector<int32_t> pixel_index;
+  kernels::BackprojectedRow row;
   std::vector<kernels::Point3f> voxels;
-  kernels::VoxelScratch voxel;
+  kernels::DepthVoxelScratch depth_voxels;
   std::vector<uint8_t> accepted_now;  // per instance id
   std::vector<uint64_t> keys, merged;
   // Per fine cell: (call << 32 | instance id + 1) of the last key written, so a frame's many points in one
@@ -57,8 +57,8 @@ void ClearScanViews(InstructNavMemory* memory);
 // ones accepted for the first time join `entities` and the fine cells of all their points (valid depth,
 // params' stride and depth range, BackprojectDepth's rule) join `cells`. When view >= 0 the frame is also
 // stored as scan view `view` (its 0.05 m voxel means; with rgb != nullptr, its RGB [H][W][3] too).
-// `mapped`: the scratch of the MapFrame call on this very frame; its points and voxel means are reused
-// instead of back-projecting again (nullptr: recompute; the results are the same).
+// `mapped`: the scratch of the MapFrame call on this very frame; its voxel means are reused instead of
+// computing them again (nullptr: recompute; the results are the same).
 void ObserveFrame(const FpeMapParams& params, const FpeFrame& frame, const FpeEpisodeMap& map, const uint8_t* rgb,
                   int view, InstructNavMemoryScratch* scratch, InstructNavMemory* memory,
                   const FpeMapScratch* mapped = nullptr);

@@ -174,7 +174,7 @@ TEST(FpeMap, FrameBuildsFloorWallTrajectoryAndTheGoalObject) {
     }
   }
   EXPECT_GT(painted, 0u);
-  EXPECT_EQ(profile.calls[static_cast<size_t>(FpeKernel::kVoxelDownsample)], 1);
+  EXPECT_EQ(profile.calls[static_cast<size_t>(FpeKernel::kVoxelMeans)], 1);
 
   // A frame without valid depth only extends the trajectory.
   const std::vector<float> none(depth.size(), 0.f);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <random>
 #include <tuple>
@@ -59,9 +60,12 @@ TEST(AccumulateScenePoints, AppliesTheSeedHeightBands) {
   EXPECT_EQ(L.expl[5], 0);
 }
 
-// The seed's navigable rule written out directly with a std::map of 0.2 m voxels.
+// The seed's navigable rule written out directly with a std::map of 0.2 m voxels. group_runs: sum
+// consecutive kept samples of one ray in the same voxel first and add the run (the kernel's grouping before
+// its order-free sums, whose bits it must keep); else add sample by sample.
 void ReferenceNavRays(const std::vector<Point3f>& pts, double ax, double ay, const HeightBands& b, int n_samples,
-                      float voxel, std::vector<float>* nav, std::vector<uint16_t>* count, const GridGeometry& g) {
+                      float voxel, std::vector<float>* nav, std::vector<uint16_t>* count, const GridGeometry& g,
+                      bool group_runs = false) {
   std::vector<Point3f> seeds;
   double sum = 0;
   for (const Point3f& p : pts) {
@@ -73,8 +77,22 @@ void ReferenceNavRays(const std::vector<Point3f>& pts, double ax, double ay, con
   const double standing = seeds.empty() ? b.default_standing_h : static_cast<float>(sum / seeds.size());
   std::map<std::tuple<long, long, long>, std::tuple<double, double, double, int>> vox;
   std::vector<std::tuple<long, long, long>> order;
+  using Key = std::tuple<long, long, long>;
   for (const Point3f& s : seeds) {
+    Key run_key{};
+    bool in_run = false;
+    double rx = 0, ry = 0, rh = 0;
+    auto flush = [&] {
+      if (!in_run) return;
+      auto& v = vox[run_key];
+      std::get<0>(v) += rx;
+      std::get<1>(v) += ry;
+      std::get<2>(v) += rh;
+      rx = ry = rh = 0;
+      in_run = false;
+    };
     for (int k = 0; k < n_samples; ++k) {
+      if (k % 64 == 0) flush();  // the kernel computes samples in batches of 64; runs end with a batch
       // numpy.linspace: start + k * ((stop - start) / (num - 1)), the last sample set to stop.
       const double div = n_samples - 1;
       double px = k * ((s.x - ax) / div) + ax, py = k * ((s.y - ay) / div) + ay,
@@ -93,11 +111,23 @@ void ReferenceNavRays(const std::vector<Point3f>& pts, double ax, double ay, con
         order.push_back(key);
         it = vox.emplace(key, std::make_tuple(0.0, 0.0, 0.0, 0)).first;
       }
-      std::get<0>(it->second) += fx;
-      std::get<1>(it->second) += fy;
-      std::get<2>(it->second) += fh;
       std::get<3>(it->second) += 1;
+      if (!group_runs) {
+        std::get<0>(it->second) += fx;
+        std::get<1>(it->second) += fy;
+        std::get<2>(it->second) += fh;
+        continue;
+      }
+      if (!in_run || key != run_key) {
+        flush();
+        run_key = key;
+        in_run = true;
+      }
+      rx += fx;
+      ry += fy;
+      rh += fh;
     }
+    flush();
   }
   for (const auto& key : order) {
     const auto& v = vox[key];
@@ -144,6 +174,36 @@ TEST(AccumulateNavigableRays, MatchesTheSeedRuleOnRandomFrames) {
     } else {
       EXPECT_TRUE(std::isnan(L.nav[i]));
     }
+  }
+}
+
+// Bit for bit the seed's grouped sums, with the agent on the mapper frame's zero planes (where the kernel
+// keeps the grouping) and away from them, for 25 samples and for more than one batch of 64.
+TEST(AccumulateNavigableRays, EqualsTheRunGroupedRuleBitForBit) {
+  const GridGeometry g{-6.0, -6.0, 0.05, 240, 240};
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<float> xy(-5.0f, 5.0f), floor_h(-0.95f, -0.82f), low(-0.6f, -0.41f);
+  for (int n_samples : {25, 150}) {
+    OwnedLayers L(g);
+    std::vector<float> ref_nav(g.cell_count(), NAN);
+    std::vector<uint16_t> ref_count(g.cell_count(), 0);
+    NavRayScratch scratch;
+    NavRayParams params;
+    params.samples_per_ray = n_samples;
+    for (int frame = 0; frame < 8; ++frame) {
+      std::vector<Point3f> pts;
+      for (int i = 0; i < 1500; ++i) pts.push_back({xy(rng), xy(rng), floor_h(rng)});
+      for (int i = 0; i < 300; ++i) pts.push_back({xy(rng), xy(rng), low(rng)});
+      // Seeds a hair off the plane x = 0 with the agent on it: samples of ~1e-13 m share voxels with samples
+      // of ~0.1 m, where the double sums round (the float means rarely show it) and the kernel groups runs.
+      for (int i = 0; i < 300; ++i) pts.push_back({1e-12f * xy(rng), xy(rng), floor_h(rng)});
+      for (int i = 0; i < 300; ++i) pts.push_back({0.04f * xy(rng), xy(rng), floor_h(rng)});
+      const double ax = frame < 4 ? 0.0 : 1.3 * frame - 6.0, ay = frame < 4 ? -0.3 * frame : 2.1 - 0.4 * frame;
+      AccumulateNavigableRays(pts, ax, ay, HeightBands{}, params, &scratch, L.layers, nullptr);
+      ReferenceNavRays(pts, ax, ay, HeightBands{}, n_samples, 0.2f, &ref_nav, &ref_count, g, true);
+    }
+    ASSERT_EQ(L.count, ref_count);
+    ASSERT_EQ(0, std::memcmp(L.nav.data(), ref_nav.data(), ref_nav.size() * sizeof(float)));
   }
 }
 

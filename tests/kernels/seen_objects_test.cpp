@@ -261,3 +261,85 @@ TEST(AccumulateSeenObjects, MatchesThePerPixelRuleOnRandomBlockyFrames) {
 
 }  // namespace
 }  // namespace bn::kernels
+
+namespace bn::kernels {
+namespace {
+
+// The depth-frame overload (what the map stage runs) against the cloud overload fed with BackprojectDepth's
+// points: the same acceptances, targets and bit-identical sums, for pixel strides 1 and 2.
+TEST(AccumulateSeenObjects, OnTheDepthFrameEqualsTheCloudOverload) {
+  constexpr int W = 100, H = 60, kObjects = 7;
+  const PinholeIntrinsics k = HabitatPinhole(W, H, 79.0);
+  const GridGeometry fine{-6.0, -6.0, 0.05, 240, 240};
+  std::mt19937 rng(5);
+  std::vector<uint8_t> flags(kObjects, kObjectEligible);
+  flags[0] = 0;
+  flags[2] |= kObjectPaintTarget;
+  for (int stride : {1, 2}) {
+    std::vector<SeenObject> by_depth(kObjects), by_cloud(kObjects);
+    std::vector<uint8_t> target_depth(fine.cell_count(), 0), target_cloud(fine.cell_count(), 0);
+    SeenObjectScratch s1, s2;
+    for (int frame = 0; frame < 12; ++frame) {
+      std::vector<int32_t> ids(W * H);
+      std::vector<float> depth(W * H);
+      int id = 0, left = 0;
+      for (int p = 0; p < W * H; ++p) {
+        if (left-- <= 0) {
+          id = static_cast<int>(rng() % (kObjects + 1)) - 1;
+          left = static_cast<int>(rng() % 400);
+        }
+        ids[p] = id;
+        depth[p] = rng() % 7 == 0 ? 0.0f : 0.3f + static_cast<float>(rng() % 4500) / 1000.0f;
+      }
+      const MapCameraPose pose{0.3 * frame, -0.2 * frame, 0.0, 0.5 * frame};
+      BackprojectParams bp;
+      bp.pixel_stride = stride;
+      std::vector<Point3f> points(W * H);
+      std::vector<int32_t> pixel(W * H);
+      std::size_t n = 0;
+      ASSERT_EQ(BackprojectDepth(ConstGridView<float>(depth.data(), W, H), k, pose, bp, points, pixel, &n), KernelStatus::kOk);
+      points.resize(n);
+      pixel.resize(n);
+      std::vector<int32_t> acc1(kObjects), acc2(kObjects);
+      std::size_t n1 = 0, n2 = 0;
+      const ConstGridView<int32_t> view(ids.data(), W, H);
+      ASSERT_EQ(AccumulateSeenObjects(view, DepthFrame{ConstGridView<float>(depth.data(), W, H), k, pose, bp}, flags,
+                                      SeenObjectRule{}, fine, GridView<uint8_t>(target_depth.data(), fine.width, fine.height),
+                                      by_depth, &s1, acc1, &n1),
+                KernelStatus::kOk);
+      ASSERT_EQ(AccumulateSeenObjects(view, points, pixel, flags, SeenObjectRule{}, fine,
+                                      GridView<uint8_t>(target_cloud.data(), fine.width, fine.height), by_cloud, &s2, acc2, &n2),
+                KernelStatus::kOk);
+      ASSERT_EQ(n1, n2);
+      ASSERT_EQ(acc1, acc2);
+      for (int i = 0; i < kObjects; ++i) {
+        ASSERT_EQ(by_depth[i].frames_accepted, by_cloud[i].frames_accepted);
+        ASSERT_EQ(by_depth[i].points, by_cloud[i].points);
+        ASSERT_EQ(by_depth[i].sum_x, by_cloud[i].sum_x);
+        ASSERT_EQ(by_depth[i].sum_y, by_cloud[i].sum_y);
+        ASSERT_EQ(by_depth[i].sum_h, by_cloud[i].sum_h);
+      }
+      ASSERT_EQ(target_depth, target_cloud);
+    }
+    int accepted = 0;
+    for (const SeenObject& o : by_depth) accepted += o.frames_accepted;
+    EXPECT_GT(accepted, 12);
+    EXPECT_GT(std::count(target_depth.begin(), target_depth.end(), 1), 0);
+  }
+}
+
+TEST(AccumulateSeenObjects, OnTheDepthFrameRejectsAMismatchedIdImage) {
+  const PinholeIntrinsics k = HabitatPinhole(8, 6, 79.0);
+  std::vector<float> depth(48, 1.0f);
+  std::vector<int32_t> ids(48, 1);
+  std::vector<uint8_t> flags(2, kObjectEligible);
+  std::vector<SeenObject> objects(2);
+  SeenObjectScratch s;
+  const DepthFrame frame{ConstGridView<float>(depth.data(), 8, 6), k, MapCameraPose{}, {}};
+  EXPECT_EQ(AccumulateSeenObjects(ConstGridView<int32_t>(ids.data(), 6, 8), frame, flags, SeenObjectRule{},
+                                  GridGeometry{0, 0, 0.05, 4, 4}, {}, objects, &s, {}, nullptr),
+            KernelStatus::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace bn::kernels
