@@ -54,11 +54,6 @@ k::MapCameraPose AgentCameraPose(const FpeAgentSlot& agent, const BatchSimulator
   return k::MapPoseFromHabitat(cam.x, cam.y, cam.z, b.yaw_rad[s], m.origin_world.x, m.origin_world.y, m.origin_world.z);
 }
 
-bool SlotNeedsFrame(const BatchSimulator& sim, int s) {
-  const EpisodeBatch& b = sim.batch();
-  return sim.Running(s) && b.last_action[s] != static_cast<int32_t>(Action::kStop) && b.steps[s] < sim.config().max_steps;
-}
-
 void ResetFpeAgent(const FpeConfig& config, const BatchSimulator& sim, int slot, FpeAgentSlot* st) {
   const EpisodeBatch& b = sim.batch();
   const SceneResources& scene = *b.scene[slot];
@@ -83,7 +78,6 @@ void ResetFpeAgent(const FpeConfig& config, const BatchSimulator& sim, int slot,
   }
   ResetEpisodeMap(config.map, info, &st->map);
 
-  st->needs_initial_map = true;
   st->rotation_mode = true;
   st->rotation_count = 0;
   st->failed_mode = false;
@@ -116,13 +110,24 @@ void MapAgentFrame(const FpeConfig& config, const BatchSimulator& sim, int s, Fp
   MapFrame(config.map, frame, &st->map, &ts->map, &ts->profile);
 }
 
-void BeginFpePlan(FpeAgentSlot* st) {
+void BeginFpePlan(const BatchSimulator& sim, int s, FpeAgentSlot* st) {
   st->rotation_mode = false;
   st->rotation_count = 0;
+  st->plan_camera = AgentCameraPose(*st, sim, s);
+  st->plan_step = sim.batch().steps[s];
 }
 
-void ApplyFpePlan(const FpeConfig& config, const k::MapCameraPose& cam, int64_t step, const PlanValuesView& maps,
-                  FpeAgentSlot* st, FpeAgentScratch* ts) {
+PlanValuesView MadePlanValues(const FpePlanScratch& ps, const FpePlanResult& plan) {
+  PlanValuesView maps;
+  maps.nav_cells = k::Span<const int32_t>(ps.nav_cells.data(), plan.navigable_cells);
+  if (plan.has_target) maps.values = ps.values;
+  if (plan.has_target && plan.kind != FpePlanKind::kApproach) maps.action = ps.action;
+  maps.frontier_points = k::Span<const k::Point2d>(ps.frontier_points.data(), plan.frontier_points);
+  return maps;
+}
+
+void ApplyFpePlan(const FpeConfig& config, const PlanValuesView& maps, FpeAgentSlot* st, FpeAgentScratch* ts) {
+  const k::MapCameraPose& cam = st->plan_camera;
   st->found_goal = st->plan.found_goal;
   st->stats.plans += 1;
   if (!st->plan.non_empty_action_map) st->stats.empty_avm_plans += 1;
@@ -136,7 +141,7 @@ void ApplyFpePlan(const FpeConfig& config, const k::MapCameraPose& cam, int64_t 
   }
   if (st->observer) {
     PlanSnapshotView v;
-    v.step = step;
+    v.step = st->plan_step;
     v.map = &st->map;
     v.nav_cells = maps.nav_cells;
     v.values = maps.values;

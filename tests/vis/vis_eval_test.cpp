@@ -247,7 +247,7 @@ TEST(VisEval, TheCliFlagWritesTheFolder) {
 }
 
 // Moves forward and records which observer each slot was given.
-class SpyPolicy final : public Policy {
+class SpyPolicy final : public Policy, public PlanObservable {
  public:
   explicit SpyPolicy(int slots) : observers(static_cast<size_t>(slots), nullptr) {}
   std::string name() const override { return "spy"; }
@@ -258,6 +258,7 @@ class SpyPolicy final : public Policy {
   }
   PolicyEpisodeStats Stats(int) const override { return {}; }
   void SetPlanObserver(int slot, PlanObserver* observer) override { observers[static_cast<size_t>(slot)] = observer; }
+  const FpeEpisodeMap* EpisodeMapOf(int) const override { return nullptr; }
   std::vector<PlanObserver*> observers;
 };
 
@@ -288,8 +289,8 @@ TEST(VisEvalPlumbing, AttachesTheFirstNRecordsStepsAndClosesUnfinishedEpisodes) 
   SpyPolicy policy(2);
   EvalVis vis(out, /*first_n=*/1, 2);
   ASSERT_TRUE(vis.enabled());
-  vis.OnReset(0, 0, **sim, &policy);
-  vis.OnReset(1, 1, **sim, &policy);
+  vis.OnEpisodeStart(0, 0, **sim, &policy);
+  vis.OnEpisodeStart(1, 1, **sim, &policy);
   ASSERT_NE(policy.observers[0], nullptr);
   EXPECT_EQ(policy.observers[1], nullptr);
   auto* recorder = dynamic_cast<EpisodeVisRecorder*>(policy.observers[0]);
@@ -300,8 +301,8 @@ TEST(VisEvalPlumbing, AttachesTheFirstNRecordsStepsAndClosesUnfinishedEpisodes) 
   for (int step = 0; step < 3; ++step) {
     policy.Act(**sim, actions.data());
     (*sim)->Move(actions.data());
-    vis.OnMove(**sim);
-    vis.OnMove(**sim);  // a second call without a step adds nothing
+    vis.OnStep(**sim);
+    vis.OnStep(**sim);  // a second call without a step adds nothing
     (*sim)->Sense();
     (*sim)->Score();
   }
