@@ -21,8 +21,8 @@
 #include "src/core/repo_paths.h"
 #include "src/render/renderer.h"
 #include "src/render/test_scenes.h"
-#include "src/scene/house_config.h"
-#include "src/scene/house_generator.h"
+#include "src/gen/house_config.h"
+#include "src/gen/house_generator.h"
 #include "src/sim/fpe_map.h"
 
 namespace bn {
