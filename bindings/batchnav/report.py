@@ -170,8 +170,8 @@ def _fig_success(plt, runs):
         ax.bar(x, values, width, yerr=[lo, hi], capsize=3, label=label, color=PALETTE[k], hatch=HATCHES[k * 2],
                edgecolor="black", linewidth=0.5, error_kw={"elinewidth": 0.8})
         for xi, v in zip(x, values):  # the value, so that a bar of 0 is visible too
-            ax.text(xi, 1.5, f"{v:.1f}", ha="center", va="bottom", fontsize=7, rotation=90,
-                    color="white" if v > 12 else "black")
+            ax.text(xi, 1.5, f"{v:.1f}", ha="center", va="bottom", fontsize=7, rotation=90, color="black",
+                    bbox={"facecolor": "white", "edgecolor": "none", "pad": 1, "alpha": 0.85})  # legible on hatches
     _bar_labels(ax, runs)
     ax.set_ylim(0, 105)
     ax.set_ylabel("SR and SPL over episodes (%)")
@@ -414,7 +414,7 @@ def _fig_forest(plt, runs, comparison):
 _CSS = """
 body{font-family:"DejaVu Sans",Helvetica,Arial,sans-serif;margin:1.5em auto;max-width:1100px;color:#111;padding:0 1em}
 h1{font-size:1.5em} h2{font-size:1.2em;margin-top:1.6em;border-bottom:1px solid #ccc}
-table{border-collapse:collapse;margin:.6em 0;font-size:.88em} th,td{border:1px solid #bbb;padding:.25em .55em}
+div.table{overflow-x:auto;max-width:100%} table{border-collapse:collapse;margin:.6em 0;font-size:.88em} th,td{border:1px solid #bbb;padding:.25em .55em}
 th{background:#f0f0f0;text-align:left} td.num{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}
 figure{margin:1em 0;padding:.5em;border:1px solid #ddd} figure svg{max-width:100%;height:auto}
 figcaption{font-size:.85em;color:#333;margin-top:.3em} .note{background:#fff4d6;border:1px solid #e0c060;padding:.5em .8em}
@@ -430,7 +430,9 @@ def _cell(run, key, text, value):
 
 def _table(headers, rows, table_id):
     head = "".join(f"<th>{_esc(h)}</th>" for h in headers)
-    return f'<table id="{table_id}"><thead><tr>{head}</tr></thead><tbody>' + "".join(rows) + "</tbody></table>"
+    # In a box of its own that scrolls sideways: a wide table (the paired differences) stays inside the page.
+    return (f'<div class="table"><table id="{table_id}"><thead><tr>{head}</tr></thead><tbody>' + "".join(rows) +
+            "</tbody></table></div>")
 
 
 def _run_tables(runs):

@@ -131,6 +131,8 @@ def test_three_run_report_in_chromium(cli, runs, browser, tmp_path):
     page = check_page(browser, out)
     check_figures_render(page, names)
     check_tables_hold_summary(page, runs)
+    # Nothing sticks out of the 1200 px window (a wide table scrolls in its own box).
+    assert page.evaluate("document.documentElement.scrollWidth") <= page.evaluate("window.innerWidth")
     # The paired comparison holds the C++ numbers (batchnav compare --format json).
     compare = batchnav.compare(runs, baseline=runs[2])
     diffs = {d["run"]: d for d in compare["all"]["differences"]}
