@@ -419,7 +419,7 @@ th{background:#f0f0f0;text-align:left} td.num{text-align:right;font-variant-nume
 figure{margin:1em 0;padding:.5em;border:1px solid #ddd} figure svg{max-width:100%;height:auto}
 figcaption{font-size:.85em;color:#333;margin-top:.3em} .note{background:#fff4d6;border:1px solid #e0c060;padding:.5em .8em}
 .thumbs{display:flex;flex-wrap:wrap;gap:.6em} .thumb{width:190px;font-size:.75em} .thumb img{width:190px;border:1px solid #aaa}
-.success{color:#006d4f} .failure{color:#a33a00} code{font-size:.9em}
+.p{color:#444;font-size:.9em} .success{color:#006d4f} .failure{color:#a33a00} code{font-size:.9em}
 """
 
 
@@ -529,11 +529,12 @@ def _comparison_tables(comparison):
             cells = [f"<td>{_esc(label)}</td><td class=\"num\">{group['episodes']}</td><td>{_esc(d['run'])}</td>"]
             for key in ("success_rate", "spl", "soft_spl", "aspl"):
                 m = d[key]
-                cells.append(f'<td class="num" data-key="d_{key}" data-value="{m["diff"]}">{interval(m, "diff")}</td>'
-                             f'<td class="num">{"-" if m["p_value"] is None else format(m["p_value"], ".3g")}</td>')
+                p = "-" if m["p_value"] is None else format(m["p_value"], ".3g")
+                cells.append(f'<td class="num" data-key="d_{key}" data-value="{m["diff"]}">{interval(m, "diff")}'
+                             f'<br><span class="p" data-key="p_{key}">p = {p}</span></td>')
             rows.append("<tr>" + "".join(cells) + "</tr>")
-    out.append(_table(["Episodes", "Shared", "Run", "dSR (pp)", "p", "dSPL (pp)", "p", "dSoftSPL (pp)", "p",
-                       "dASPL (pp)", "p"], rows, "differences"))
+    out.append(_table(["Category", "Shared episodes", "Run", "dSR (pp), McNemar p", "dSPL (pp), p", "dSoftSPL (pp), p",
+                       "dASPL (pp), p"], rows, "differences"))
     rows = []
     for f in comparison["flips"]:
         def causes(side):

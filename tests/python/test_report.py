@@ -139,6 +139,8 @@ def test_three_run_report_in_chromium(cli, runs, browser, tmp_path):
     shown = page.evaluate("Array.from(document.querySelectorAll('#differences td[data-key=d_success_rate]'))"
                           ".map(td => td.dataset.value)")
     assert float(shown[0]) == diffs["oracle"]["success_rate"]["diff"]
+    p_spl = page.evaluate("document.querySelector('#differences [data-key=p_spl]').textContent")
+    assert p_spl == f"p = {diffs['oracle']['spl']['p_value']:.3g}"
     # --save-vis thumbnails of the oracle run, inline, linking to the pictures.
     thumbs = page.evaluate("Array.from(document.querySelectorAll('.thumb img')).map(i => [i.src.slice(0, 22), "
                            "i.naturalWidth, i.parentElement.getAttribute('href')])")
