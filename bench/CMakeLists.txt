@@ -8,3 +8,4 @@ function(bn_add_bench name)
 endfunction()
 
 bn_add_bench(render_bench SOURCES render_bench.cpp LIBS batchnav_render)
+bn_add_bench(perception_bench SOURCES perception_bench.cpp LIBS batchnav_render batchnav_perception)

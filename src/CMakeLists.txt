@@ -1,5 +1,5 @@
 # Modules in dependency order; each folder owns one library target (batchnav_<folder>).
-foreach(module core scene render nav data llm sim eval cli)
+foreach(module core perception scene render nav data llm sim eval cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -2,7 +2,7 @@
 # It sits above every other module, so it links each one that exists (they are added before it).
 file(GLOB eval_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 set(eval_deps batchnav_core batchnav_data)
-foreach(module kernels scene render nav llm sim)
+foreach(module kernels perception scene render nav llm sim)
   if(TARGET batchnav_${module})
     list(APPEND eval_deps batchnav_${module})
   endif()

@@ -40,7 +40,8 @@ Result<std::unique_ptr<BatchEnv>> BatchEnv::Create(const BatchEnvOptions& option
   auto limit = LimitThreads(env->threads_);
 
   BN_ASSIGN_OR_RETURN(Dataset dataset, LoadDataset(eval.split_file));
-  BN_ASSIGN_OR_RETURN(env->episodes_, BuildRunEpisodes(dataset, eval.scenes_dir, options.max_episodes));
+  BN_ASSIGN_OR_RETURN(env->episodes_,
+                      BuildRunEpisodes(dataset, eval.scenes_dir, options.max_episodes, eval.episodes_per_scene));
   if (env->episodes_.empty()) return InvalidArgument(eval.split_file + ": no episodes to run");
   env->split_file_ = eval.split_file;
 

@@ -13,6 +13,7 @@
 #include "src/data/gzip.h"
 #include "src/data/json_writer.h"
 #include "src/eval/instructnav_setup.h"
+#include "src/eval/perception_setup.h"
 #include "src/eval/shf_setup.h"
 
 namespace bn {
@@ -286,6 +287,9 @@ void AddDatasetConfigKeys(ConfigSchema& s) {
   s.String("dataset.episodes", "",
            "split file of a habitat install, e.g. data/datasets/objectnav/hm3d/v1/{split}/{split}.json.gz; "
            "empty: use dataset.path");
+  s.Int("dataset.episodes_per_scene", 0, ConfigRange::Closed(0, 1000000000),
+        "only the first N episodes of each scene, in file order (the paper's reduced splits: 10 per HM3D scene); "
+        "--episodes then takes the first of those; 0 = all");
   s.Check([](const ConfigTree& c) -> std::string {
     if (c.get<std::string>("dataset.split").empty()) return "dataset.split (" + c.Origin("dataset.split") + ") must not be empty";
     if (c.get<std::string>("dataset.path").empty() && c.get<std::string>("dataset.episodes").empty()) {
@@ -396,6 +400,7 @@ ConfigSchema DefaultSchema() {
   AddFpeConfigKeys(s);
   AddShfConfigKeys(s);
   AddInstructNavConfigKeys(s);
+  AddPerceptionConfigKeys(s);
   // Other modules: add one line per module here, e.g. AddLlmConfigKeys(s);
   return s;
 }

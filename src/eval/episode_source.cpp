@@ -1,6 +1,7 @@
 #include "src/eval/episode_source.h"
 
 #include <chrono>
+#include <map>
 
 #include "src/core/rng.h"
 #include "src/nav/navmesh.h"
@@ -11,14 +12,20 @@
 namespace bn {
 
 Result<std::vector<RunEpisode>> BuildRunEpisodes(const Dataset& dataset, const std::string& scenes_dir,
-                                                 int64_t max_episodes) {
+                                                 int64_t max_episodes, int64_t episodes_per_scene) {
   const std::vector<std::string> problems = ValidateEpisodes(dataset);
-  const size_t count = max_episodes < 0 ? dataset.episodes.size()
-                                        : std::min(dataset.episodes.size(), static_cast<size_t>(max_episodes));
-  std::vector<RunEpisode> episodes(count);
-  for (size_t i = 0; i < count; ++i) {
+  std::vector<size_t> selected;  // dataset indices, file order
+  std::map<std::string, int64_t> per_scene;
+  for (size_t i = 0; i < dataset.episodes.size(); ++i) {
+    if (max_episodes >= 0 && static_cast<int64_t>(selected.size()) >= max_episodes) break;
+    if (episodes_per_scene > 0 && per_scene[dataset.episodes[i].scene_id]++ >= episodes_per_scene) continue;
+    selected.push_back(i);
+  }
+  std::vector<RunEpisode> episodes(selected.size());
+  for (size_t k = 0; k < selected.size(); ++k) {
+    const size_t i = selected[k];
     const Episode& e = dataset.episodes[i];
-    RunEpisode& r = episodes[i];
+    RunEpisode& r = episodes[k];
     r.spec.scene_id = e.scene_id;
     r.spec.episode_id = e.HabitatEpisodeId();
     r.spec.object_category = e.object_category;

@@ -21,9 +21,11 @@ struct RunEpisode {
   std::string error;       // non-empty when it cannot run (then it becomes an error row)
 };
 
-// The first `max_episodes` episodes (-1 = all) in file order, each validated (ValidateEpisode).
+// The episodes of a run in file order, each validated (ValidateEpisode): with episodes_per_scene > 0 only
+// the first that many of each scene (the paper's reduced splits), then the first `max_episodes` of those
+// (-1 = all).
 Result<std::vector<RunEpisode>> BuildRunEpisodes(const Dataset& dataset, const std::string& scenes_dir,
-                                                 int64_t max_episodes);
+                                                 int64_t max_episodes, int64_t episodes_per_scene = 0);
 
 class ScenePool {
  public:

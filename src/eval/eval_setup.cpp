@@ -103,6 +103,7 @@ Result<EvalOptions> EvalOptionsFromConfig(const ConfigTree& c) {
   const DatasetPaths paths = ResolveDatasetPaths(c);
   o.split_file = paths.split_file;
   o.scenes_dir = paths.scenes_dir;
+  o.episodes_per_scene = c.get<int64_t>("dataset.episodes_per_scene");
   o.batch = c.get<int>("eval.batch");
   o.threads = c.get<int>("eval.threads");
   o.out_dir = "results/" + c.name();

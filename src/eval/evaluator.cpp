@@ -97,7 +97,8 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
 
   BN_ASSIGN_OR_RETURN(Dataset dataset, LoadDataset(options.split_file));
 
-  BN_ASSIGN_OR_RETURN(std::vector<RunEpisode> episodes, BuildRunEpisodes(dataset, options.scenes_dir, options.max_episodes));
+  BN_ASSIGN_OR_RETURN(std::vector<RunEpisode> episodes,
+                      BuildRunEpisodes(dataset, options.scenes_dir, options.max_episodes, options.episodes_per_scene));
   const size_t count = episodes.size();
 
   BN_ASSIGN_OR_RETURN(EpisodeLog log, EpisodeLog::Open(options.out_dir, options.resume));

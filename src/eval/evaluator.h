@@ -18,7 +18,8 @@ struct EvalOptions {
   std::string method = "fpe";        // the name in the table
   std::string split_file;            // ObjectNav-v1 split file
   std::string scenes_dir;            // scene_id is resolved against it (habitat-lab's rule)
-  int64_t max_episodes = -1;         // the first N in file order, -1 = all
+  int64_t max_episodes = -1;         // the first N in file order (of the per-scene selection), -1 = all
+  int64_t episodes_per_scene = 0;    // > 0: only the first N episodes of each scene (dataset.episodes_per_scene)
   int threads = 0;                   // 0 = all cores
   int batch = 32;                    // episode slots in flight
   std::string out_dir;               // results directory

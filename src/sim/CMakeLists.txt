@@ -1,6 +1,6 @@
 file(GLOB sim_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 set(sim_libs batchnav_core batchnav_kernels)
-foreach(lib batchnav_scene batchnav_render batchnav_nav batchnav_data batchnav_llm)
+foreach(lib batchnav_perception batchnav_scene batchnav_render batchnav_nav batchnav_data batchnav_llm)
   if(TARGET ${lib})
     list(APPEND sim_libs ${lib})
   endif()

@@ -3,9 +3,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include "src/data/episode_io.h"
+#include "src/eval/episode_source.h"
 #include "tests/eval/eval_fixture.h"
 
 namespace bn {
@@ -101,6 +103,45 @@ TEST(Evaluator, KilledCliRunResumes) {
   }
   EXPECT_EQ(lines.size(), 20u);
   EXPECT_EQ(keys.size(), 20u);
+}
+
+// dataset.episodes_per_scene: the first N of each scene in file order, then --episodes of those.
+TEST(Evaluator, EpisodesPerSceneSelectsTheFirstOfEachScene) {
+  auto dataset = LoadDataset(SmallDataset() + "/episodes/val/val.json.gz");
+  ASSERT_TRUE(dataset.ok());
+  std::vector<std::string> expected;  // scene/episode ids of the first 3 per scene, file order
+  std::map<std::string, int> seen;
+  for (const Episode& e : dataset->episodes) {
+    if (seen[e.scene_id]++ < 3) expected.push_back(e.scene_id + "/" + e.HabitatEpisodeId());
+  }
+  ASSERT_EQ(expected.size(), 6u);
+  auto ids = [](const std::vector<RunEpisode>& episodes) {
+    std::vector<std::string> out;
+    for (const RunEpisode& r : episodes) out.push_back(r.spec.scene_id + "/" + r.spec.episode_id);
+    return out;
+  };
+  auto per_scene = BuildRunEpisodes(*dataset, SmallDataset() + "/scenes", -1, 3);
+  ASSERT_TRUE(per_scene.ok());
+  EXPECT_EQ(ids(*per_scene), expected);
+  auto capped = BuildRunEpisodes(*dataset, SmallDataset() + "/scenes", 4, 3);
+  ASSERT_TRUE(capped.ok());
+  EXPECT_EQ(ids(*capped), std::vector<std::string>(expected.begin(), expected.begin() + 4));
+  auto all = BuildRunEpisodes(*dataset, SmallDataset() + "/scenes", -1, 0);
+  ASSERT_TRUE(all.ok());
+  EXPECT_EQ(all->size(), dataset->episodes.size());
+
+  auto result = RunSmall("configs/oracle.yaml", TmpDir("per-scene"), 2, 4, {"dataset.episodes_per_scene=2"});
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  std::vector<std::string> rows;
+  for (const EpisodeRow& r : testing::EpisodeRows(result->episodes_path)) rows.push_back(r.scene_id + "/" + r.episode_id);
+  std::vector<std::string> want;
+  seen.clear();
+  for (const Episode& e : dataset->episodes) {
+    if (seen[e.scene_id]++ < 2) want.push_back(e.scene_id + "/" + e.HabitatEpisodeId());
+  }
+  std::sort(want.begin(), want.end());
+  std::sort(rows.begin(), rows.end());
+  EXPECT_EQ(rows, want);
 }
 
 TEST(Evaluator, PerEpisodeProblemsBecomeErrorRows) {

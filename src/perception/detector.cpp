@@ -1,0 +1,475 @@
+#include "src/perception/detector.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+
+#include "src/core/rng.h"
+
+namespace bn::perception {
+
+namespace {
+
+// Philox key tags: the detector's draws are independent of every other stream keyed by the same
+// (seed, episode, step), e.g. the random policy's.
+constexpr uint32_t kKeyTag0 = 0x64657465u, kKeyTag1 = 0x63746f72u;  // "detector"
+constexpr uint32_t kFrameCounter = 0xFFFFFFFFu;   // instance slot of the per-frame (dropout) draw
+constexpr uint32_t kEpisodeCounter = 0xFFFFFFFFu; // step slot of the per-episode (confusion) draws
+
+std::array<uint32_t, 4> Draw(uint64_t seed, uint64_t episode_key, uint32_t step, uint32_t instance) {
+  return Philox4x32({instance, step, static_cast<uint32_t>(episode_key), static_cast<uint32_t>(episode_key >> 32)},
+                    {static_cast<uint32_t>(seed) ^ kKeyTag0, static_cast<uint32_t>(seed >> 32) ^ kKeyTag1});
+}
+
+// Uniform in (0, 1) from one word.
+double Unit(uint32_t w) { return (static_cast<double>(w) + 0.5) * (1.0 / 4294967296.0); }
+
+// One step of a two-state chain for state X with stationary probability pi and lag-1 autocorrelation rho
+// in [0, 1): enter X with pi * (1 - rho), stay in it with pi + rho * (1 - pi). pi stays stationary for any
+// rho, rho = 0 is an independent draw per frame, and a run of X lasts 1 / ((1 - pi) (1 - rho)) frames on
+// average. `fresh` (not visible in the previous frame): draw from pi.
+bool ChainStep(bool fresh, bool in_x, double pi, double rho, double u) {
+  if (pi <= 0) return false;
+  if (pi >= 1) return true;
+  if (fresh) return u < pi;
+  return in_x ? u < pi + rho * (1.0 - pi) : u < pi * (1.0 - rho);
+}
+
+bool Contains(const std::vector<std::string>& list, const std::string& s) {
+  return std::find(list.begin(), list.end(), s) != list.end();
+}
+
+std::string Trim(const std::string& s) {
+  const size_t a = s.find_first_not_of(" \t");
+  if (a == std::string::npos) return "";
+  const size_t b = s.find_last_not_of(" \t");
+  return s.substr(a, b - a + 1);
+}
+
+// "name: k=v, k=v" -> name and the pairs; false when malformed.
+bool SplitRow(const std::string& row, std::string* name, std::vector<std::pair<std::string, std::string>>* pairs,
+              std::string* why) {
+  const size_t colon = row.find(':');
+  if (colon == std::string::npos) {
+    *why = "expected 'name: key=value, ...'";
+    return false;
+  }
+  *name = Trim(row.substr(0, colon));
+  if (name->empty()) {
+    *why = "the name before ':' is empty";
+    return false;
+  }
+  pairs->clear();
+  std::string rest = row.substr(colon + 1);
+  size_t start = 0;
+  while (start <= rest.size()) {
+    const size_t comma = rest.find(',', start);
+    const std::string item = Trim(rest.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    if (!item.empty()) {
+      const size_t eq = item.find('=');
+      if (eq == std::string::npos || Trim(item.substr(0, eq)).empty() || Trim(item.substr(eq + 1)).empty()) {
+        *why = "'" + item + "' is not key=value";
+        return false;
+      }
+      pairs->push_back({Trim(item.substr(0, eq)), Trim(item.substr(eq + 1))});
+    }
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  if (pairs->empty()) {
+    *why = "no key=value after ':'";
+    return false;
+  }
+  return true;
+}
+
+bool ParseNumber(const std::string& text, double* out) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (end == text.c_str() || *end != '\0' || !std::isfinite(v)) return false;
+  *out = v;
+  return true;
+}
+
+std::string CheckCurve(const RecallCurve& c) {
+  if (!(c.max_recall >= 0 && c.max_recall <= 1)) return "max_recall must be in [0, 1]";
+  if (!(c.area50_px >= 0)) return "area50_px must be >= 0";
+  if (!(c.area_slope > 0)) return "area_slope must be > 0";
+  if (!(c.distance_slope_per_m >= 0)) return "distance_slope_per_m must be >= 0";
+  if (!(c.distance_ref_m >= 0)) return "distance_ref_m must be >= 0";
+  return "";
+}
+
+}  // namespace
+
+double Recall(const RecallCurve& c, double area_px, double mean_depth_m) {
+  const bool area_term = c.area50_px > 0, distance_term = c.distance_slope_per_m > 0;
+  if (!area_term && !distance_term) return c.max_recall;
+  double logit = 0;
+  if (area_term) {
+    if (area_px <= 0) return 0;
+    logit += c.area_slope * std::log(area_px / c.area50_px);
+  }
+  if (distance_term) logit -= c.distance_slope_per_m * (mean_depth_m - c.distance_ref_m);
+  return c.max_recall / (1.0 + std::exp(-logit));
+}
+
+bool DetectorModel::Identity() const {
+  for (const RecallCurve& c : curves) {
+    if (c.max_recall < 1 || c.area50_px > 0 || c.distance_slope_per_m > 0) return false;
+  }
+  const bool fp = !confusion.empty() && (fp_object_rate > 0 || fp_surface_rate > 0);
+  return !fp && frame_dropout <= 0 && mask_radius_px == 0;
+}
+
+Status ValidateDetectorModel(DetectorModel* m) {
+  if (m->curves.empty()) return InvalidArgument("detector model: no default recall curve");
+  if (m->curve_categories.size() + 1 != m->curves.size()) {
+    return InvalidArgument("detector model: curves and curve categories disagree in length");
+  }
+  if (m->curves.size() > std::numeric_limits<uint16_t>::max()) return InvalidArgument("detector model: too many curves");
+  m->need_depth = false;
+  for (size_t i = 0; i < m->curves.size(); ++i) {
+    const std::string why = CheckCurve(m->curves[i]);
+    const std::string which = i == 0 ? std::string("default recall") : "recall of '" + m->curve_categories[i - 1] + "'";
+    if (!why.empty()) return InvalidArgument("detector model: " + which + ": " + why);
+    m->need_depth = m->need_depth || m->curves[i].distance_slope_per_m > 0;
+  }
+  auto prob = [](double p) { return p >= 0 && p <= 1; };
+  if (!(m->miss_persistence >= 0 && m->miss_persistence < 1)) return InvalidArgument("detector model: miss_persistence must be in [0, 1)");
+  if (!(m->fp_persistence >= 0 && m->fp_persistence < 1)) return InvalidArgument("detector model: fp_persistence must be in [0, 1)");
+  if (!prob(m->frame_dropout)) return InvalidArgument("detector model: frame_dropout must be in [0, 1]");
+  if (!prob(m->fp_object_rate)) return InvalidArgument("detector model: fp_object_rate must be in [0, 1]");
+  if (!prob(m->fp_surface_rate)) return InvalidArgument("detector model: fp_surface_rate must be in [0, 1]");
+  if (m->fp_min_area_px < 0) return InvalidArgument("detector model: fp_min_area_px must be >= 0");
+  for (const ConfusionRow& r : m->confusion) {
+    if (r.targets.empty() || r.targets.size() != r.weights.size()) {
+      return InvalidArgument("detector model: confusion row '" + r.source + "' has no targets or mismatched weights");
+    }
+    double total = 0;
+    for (double w : r.weights) {
+      if (!(w >= 0) || !std::isfinite(w)) return InvalidArgument("detector model: confusion row '" + r.source + "': weights must be >= 0");
+      total += w;
+    }
+    if (!(total > 0)) return InvalidArgument("detector model: confusion row '" + r.source + "': weights sum to 0");
+  }
+  return Status::Ok();
+}
+
+Status ParseCategoryRecall(const std::vector<std::string>& rows, DetectorModel* m) {
+  m->curves.resize(1);
+  m->curve_categories.clear();
+  for (size_t i = 0; i < rows.size(); ++i) {
+    std::string name, why;
+    std::vector<std::pair<std::string, std::string>> pairs;
+    const std::string where = "entry " + std::to_string(i + 1) + " '" + rows[i] + "': ";
+    if (!SplitRow(rows[i], &name, &pairs, &why)) return InvalidArgument(where + why);
+    if (Contains(m->curve_categories, name)) return InvalidArgument(where + "category '" + name + "' has two rows");
+    RecallCurve c = m->curves[0];
+    for (const auto& [key, text] : pairs) {
+      double v = 0;
+      if (!ParseNumber(text, &v)) return InvalidArgument(where + "'" + text + "' is not a number");
+      if (key == "max_recall") c.max_recall = v;
+      else if (key == "area50_px") c.area50_px = v;
+      else if (key == "area_slope") c.area_slope = v;
+      else if (key == "distance_slope_per_m") c.distance_slope_per_m = v;
+      else if (key == "distance_ref_m") c.distance_ref_m = v;
+      else return InvalidArgument(where + "unknown key '" + key + "' (max_recall, area50_px, area_slope, distance_slope_per_m, distance_ref_m)");
+    }
+    if (std::string bad = CheckCurve(c); !bad.empty()) return InvalidArgument(where + bad);
+    m->curve_categories.push_back(name);
+    m->curves.push_back(c);
+  }
+  return Status::Ok();
+}
+
+Result<std::vector<ConfusionRow>> ParseConfusionRows(const std::vector<std::string>& rows) {
+  std::vector<ConfusionRow> out;
+  for (size_t i = 0; i < rows.size(); ++i) {
+    std::string name, why;
+    std::vector<std::pair<std::string, std::string>> pairs;
+    const std::string where = "entry " + std::to_string(i + 1) + " '" + rows[i] + "': ";
+    if (!SplitRow(rows[i], &name, &pairs, &why)) return InvalidArgument(where + why);
+    for (const ConfusionRow& r : out) {
+      if (r.source == name) return InvalidArgument(where + "source '" + name + "' has two rows");
+    }
+    ConfusionRow row;
+    row.source = name;
+    double total = 0;
+    for (const auto& [target, text] : pairs) {
+      double w = 0;
+      if (!ParseNumber(text, &w) || w < 0) return InvalidArgument(where + "weight '" + text + "' is not a number >= 0");
+      if (Contains(row.targets, target)) return InvalidArgument(where + "target '" + target + "' appears twice");
+      row.targets.push_back(target);
+      row.weights.push_back(w);
+      total += w;
+    }
+    if (!(total > 0)) return InvalidArgument(where + "the weights sum to 0");
+    out.push_back(std::move(row));
+  }
+  return out;
+}
+
+void BeginDetectorEpisode(const DetectorModel& m, uint64_t seed, uint64_t episode_key,
+                          const std::vector<int32_t>& object_category, const std::vector<std::string>& names,
+                          DetectorEpisode* e) {
+  const int32_t n = static_cast<int32_t>(object_category.size());
+  e->seed = seed;
+  e->episode_key = episode_key;
+  e->num_instances = n;
+  e->category_names = names;
+  e->false_positive_frames = e->dropout_frames = e->missed_instance_frames = 0;
+  auto name_index = [&](const std::string& name) {
+    auto it = std::find(e->category_names.begin(), e->category_names.end(), name);
+    if (it != e->category_names.end()) return static_cast<int32_t>(it - e->category_names.begin());
+    e->category_names.push_back(name);
+    return static_cast<int32_t>(e->category_names.size() - 1);
+  };
+  // Confusion targets the scene lacks get names after the scene's, in table order (not in draw order).
+  for (const ConfusionRow& r : m.confusion) {
+    for (const std::string& t : r.targets) name_index(t);
+  }
+  // Per scene category: its curve, surface class and confusion row (resolved once, not per instance).
+  const ConfusionRow* default_row = nullptr;
+  for (const ConfusionRow& r : m.confusion) {
+    if (r.source == "*") default_row = &r;
+  }
+  std::vector<uint16_t> category_curve(names.size(), 0);
+  std::vector<uint8_t> category_surface(names.size(), 0);
+  std::vector<const ConfusionRow*> category_row(names.size(), default_row);
+  for (size_t c = 0; c < names.size(); ++c) {
+    for (size_t k = 0; k < m.curve_categories.size(); ++k) {
+      if (m.curve_categories[k] == names[c]) category_curve[c] = static_cast<uint16_t>(k + 1);
+    }
+    category_surface[c] = Contains(m.surface_categories, names[c]) ? 1 : 0;
+    for (const ConfusionRow& r : m.confusion) {
+      if (r.source == names[c]) category_row[c] = &r;
+    }
+  }
+  e->curve.assign(static_cast<size_t>(n), 0);
+  e->fp_class.assign(static_cast<size_t>(n), 0);
+  e->label_category.assign(static_cast<size_t>(2 * n), -1);
+  e->track.assign(static_cast<size_t>(n), DetectorTrack{});
+  const bool fp_possible = m.fp_object_rate > 0 || m.fp_surface_rate > 0;
+  for (int32_t id = 0; id < n; ++id) {
+    const int32_t c = object_category[static_cast<size_t>(id)];
+    const bool known = c >= 0 && static_cast<size_t>(c) < names.size();
+    e->label_category[static_cast<size_t>(id)] = known ? c : -1;
+    if (known) e->curve[static_cast<size_t>(id)] = category_curve[static_cast<size_t>(c)];
+    const ConfusionRow* row = known ? category_row[static_cast<size_t>(c)] : default_row;
+    if (!fp_possible || !row) continue;
+    // The instance's false-positive category: a weighted draw over the row's targets except its own.
+    double total = 0;
+    for (size_t t = 0; t < row->targets.size(); ++t) {
+      if (!(known && row->targets[t] == names[static_cast<size_t>(c)])) total += row->weights[t];
+    }
+    if (!(total > 0)) continue;
+    const double u = Unit(Draw(seed, episode_key, kEpisodeCounter, static_cast<uint32_t>(id))[0]) * total;
+    double acc = 0;
+    size_t pick = row->targets.size();
+    for (size_t t = 0; t < row->targets.size(); ++t) {
+      if (known && row->targets[t] == names[static_cast<size_t>(c)]) continue;
+      acc += row->weights[t];
+      pick = t;
+      if (u < acc) break;
+    }
+    e->label_category[static_cast<size_t>(n + id)] = name_index(row->targets[pick]);  // already present
+    const bool surface = known && category_surface[static_cast<size_t>(c)];
+    e->fp_class[static_cast<size_t>(id)] = surface ? 2 : 1;
+  }
+}
+
+void DetectFrame(const DetectorModel& m, const DetectorFrame& f, int32_t step, DetectorEpisode* e, DetectorScratch* s,
+                 int32_t* out, DetectFrameStats* stats) {
+  const uint32_t n = static_cast<uint32_t>(e->num_instances);
+  const size_t pixels = static_cast<size_t>(f.width) * static_cast<size_t>(f.height);
+  if (s->area_px.size() < n) {
+    s->area_px.resize(n, 0);
+    s->lut.resize(n, -1);
+  }
+  const bool depth = m.need_depth && f.depth_m;
+  if (depth && s->depth_sum.size() < n) {
+    s->depth_sum.resize(n, 0);
+    s->depth_px.resize(n, 0);
+  }
+  // Pass 1: each instance's area (and valid-depth sum). Neighbouring pixels mostly share an id, so runs are
+  // counted in a register and flushed when the id changes.
+  s->visible.clear();
+  {
+    uint32_t run_id = UINT32_MAX;
+    int32_t run = 0;
+    auto flush = [&] {
+      if (run_id >= n) return;
+      if (s->area_px[run_id] == 0) s->visible.push_back(static_cast<int32_t>(run_id));
+      s->area_px[run_id] += run;
+    };
+    for (size_t p = 0; p < pixels; ++p) {
+      const uint32_t id = static_cast<uint32_t>(f.gt_ids[p]);
+      if (id == run_id) {
+        ++run;
+        continue;
+      }
+      flush();
+      run_id = id;
+      run = 1;
+    }
+    flush();
+    if (depth) {
+      for (size_t p = 0; p < pixels; ++p) {
+        const uint32_t id = static_cast<uint32_t>(f.gt_ids[p]);
+        const float d = f.depth_m[p];
+        if (id < n && d > 0) {
+          s->depth_sum[id] += d;
+          s->depth_px[id] += 1;
+        }
+      }
+    }
+  }
+
+  // Per visible instance: advance its chains with this frame's draws and pick its label.
+  DetectFrameStats st;
+  const bool dropout =
+      m.frame_dropout > 0 && Unit(Draw(e->seed, e->episode_key, static_cast<uint32_t>(step), kFrameCounter)[0]) < m.frame_dropout;
+  bool any_fp = false, any_change = false;
+  for (int32_t id : s->visible) {
+    const size_t i = static_cast<size_t>(id);
+    const int32_t area = s->area_px[i];
+    const double mean_depth = depth && s->depth_px[i] > 0 ? s->depth_sum[i] / s->depth_px[i] : 0.0;
+    const auto words = Draw(e->seed, e->episode_key, static_cast<uint32_t>(step), static_cast<uint32_t>(id));
+    DetectorTrack& t = e->track[i];
+    const bool fresh = t.last_step < 0 || t.last_step != step - 1;
+    const double recall = Recall(m.curves[e->curve[i]], area, mean_depth);
+    const bool missed = ChainStep(fresh, t.missed, 1.0 - recall, m.miss_persistence, Unit(words[0]));
+    double fp_rate = 0;
+    if (e->fp_class[i] != 0 && area >= m.fp_min_area_px) fp_rate = e->fp_class[i] == 2 ? m.fp_surface_rate : m.fp_object_rate;
+    const bool fp = ChainStep(fresh, t.false_positive, fp_rate, m.fp_persistence, Unit(words[1]));
+    t.last_step = step;
+    t.missed = missed ? 1 : 0;
+    t.false_positive = fp ? 1 : 0;
+    int32_t label = id;
+    if (fp) {
+      label = static_cast<int32_t>(n) + id;
+    } else if (missed) {
+      label = -1;
+    }
+    if (dropout) label = -1;
+    s->lut[i] = label;
+    any_change = any_change || label != id;
+    ++st.visible;
+    if (missed) ++st.missed;
+    if (!dropout) {
+      if (fp) {
+        ++st.false_positives;
+        any_fp = true;
+      } else if (!missed) {
+        ++st.detected;
+      }
+    }
+  }
+  st.dropout = dropout;
+  e->missed_instance_frames += st.missed;
+  if (dropout) ++e->dropout_frames;
+  if (any_fp && !dropout) ++e->false_positive_frames;
+
+  // Pass 2: labels through the table (ids outside the object table become -1).
+  if (dropout) {
+    std::fill(out, out + pixels, -1);
+  } else if (!any_change) {
+    for (size_t p = 0; p < pixels; ++p) {
+      const int32_t id = f.gt_ids[p];
+      out[p] = static_cast<uint32_t>(id) < n ? id : -1;
+    }
+  } else {
+    const int32_t* lut = s->lut.data();
+    for (size_t p = 0; p < pixels; ++p) {
+      const uint32_t id = static_cast<uint32_t>(f.gt_ids[p]);
+      out[p] = id < n ? lut[id] : -1;
+    }
+  }
+  for (int32_t id : s->visible) {
+    s->area_px[static_cast<size_t>(id)] = 0;
+    if (depth) {
+      s->depth_sum[static_cast<size_t>(id)] = 0;
+      s->depth_px[static_cast<size_t>(id)] = 0;
+    }
+  }
+  if (!dropout && m.mask_radius_px != 0) MorphLabels(m.mask_radius_px, f.width, f.height, out, &s->morph);
+  if (stats) *stats = st;
+}
+
+void MorphLabels(int32_t radius, int32_t w, int32_t h, int32_t* L, std::vector<int32_t>* scratch) {
+  if (radius == 0 || w <= 0 || h <= 0) return;
+  const size_t pixels = static_cast<size_t>(w) * static_cast<size_t>(h);
+  const int32_t r = std::abs(radius);
+  if (radius > 0) {
+    // Dilation: a background pixel takes the label of a labelled pixel in its (2r+1)^2 square, the nearest
+    // row first (up before down), within a row the nearest column (left before right).
+    scratch->resize(pixels);
+    int32_t* hz = scratch->data();
+    for (int32_t y = 0; y < h; ++y) {
+      const int32_t* row = L + static_cast<size_t>(y) * w;
+      int32_t* out = hz + static_cast<size_t>(y) * w;
+      for (int32_t x = 0; x < w; ++x) {
+        int32_t v = row[x];
+        for (int32_t d = 1; v < 0 && d <= r; ++d) {
+          if (x - d >= 0 && row[x - d] >= 0) v = row[x - d];
+          else if (x + d < w && row[x + d] >= 0) v = row[x + d];
+        }
+        out[x] = v;
+      }
+    }
+    for (int32_t y = 0; y < h; ++y) {
+      int32_t* row = L + static_cast<size_t>(y) * w;
+      for (int32_t x = 0; x < w; ++x) {
+        if (row[x] >= 0) continue;
+        int32_t v = hz[static_cast<size_t>(y) * w + x];
+        for (int32_t d = 1; v < 0 && d <= r; ++d) {
+          if (y - d >= 0 && hz[static_cast<size_t>(y - d) * w + x] >= 0) v = hz[static_cast<size_t>(y - d) * w + x];
+          else if (y + d < h && hz[static_cast<size_t>(y + d) * w + x] >= 0) v = hz[static_cast<size_t>(y + d) * w + x];
+        }
+        row[x] = v;
+      }
+    }
+    return;
+  }
+  // Erosion: a labelled pixel keeps its label only when every pixel of its (2r+1)^2 square inside the image
+  // has the same label (the image border does not erode). g = the label where the horizontal window is
+  // uniform, else -2; then the vertical window of g must be uniform too. up[] counts equal g rows above.
+  scratch->resize(2 * pixels);
+  int32_t* g = scratch->data();
+  int32_t* up = g + pixels;
+  for (int32_t y = 0; y < h; ++y) {
+    const int32_t* row = L + static_cast<size_t>(y) * w;
+    int32_t* gr = g + static_cast<size_t>(y) * w;
+    int32_t a = 0;
+    while (a < w) {
+      int32_t b = a + 1;
+      while (b < w && row[b] == row[a]) ++b;
+      for (int32_t x = a; x < b; ++x) {
+        const bool ok = row[a] >= 0 && (a == 0 || x - r >= a) && (b == w || x + r < b);
+        gr[x] = ok ? row[a] : -2;
+      }
+      a = b;
+    }
+    int32_t* ur = up + static_cast<size_t>(y) * w;
+    for (int32_t x = 0; x < w; ++x) {
+      ur[x] = (y > 0 && gr[x] == (gr - w)[x]) ? (ur - w)[x] + 1 : 0;
+    }
+  }
+  std::vector<int32_t> down(static_cast<size_t>(w), 0);
+  for (int32_t y = h - 1; y >= 0; --y) {
+    const int32_t* gr = g + static_cast<size_t>(y) * w;
+    const int32_t* ur = up + static_cast<size_t>(y) * w;
+    int32_t* row = L + static_cast<size_t>(y) * w;
+    for (int32_t x = 0; x < w; ++x) {
+      down[x] = (y < h - 1 && gr[x] == (gr + w)[x]) ? down[x] + 1 : 0;
+      if (row[x] < 0) continue;
+      const bool top_ok = ur[x] >= r || ur[x] == y;          // the run reaches r rows up, or the top edge
+      const bool bottom_ok = down[x] >= r || down[x] == h - 1 - y;
+      if (gr[x] < 0 || !top_ok || !bottom_ok) row[x] = -1;
+    }
+  }
+}
+
+}  // namespace bn::perception

@@ -1,0 +1,3 @@
+# The detector model: identity, measured recall vs the configured curve, false-positive / dropout rates,
+# Markov persistence, order independence, mask morphology vs brute force, config-row parsers.
+bn_add_test(perception_tests SOURCES detector_test.cpp LIBS batchnav_perception)
