@@ -16,6 +16,7 @@ namespace {
 constexpr uint32_t kKeyTag0 = 0x64657465u, kKeyTag1 = 0x63746f72u;  // "detector"
 constexpr uint32_t kFrameCounter = 0xFFFFFFFFu;   // instance slot of the per-frame (dropout) draw
 constexpr uint32_t kEpisodeCounter = 0xFFFFFFFFu; // step slot of the per-episode (confusion) draws
+constexpr int32_t kDepthRowStride = 4;             // rows sampled for an instance's mean depth
 
 std::array<uint32_t, 4> Draw(uint64_t seed, uint64_t episode_key, uint32_t step, uint32_t instance) {
   return Philox4x32({instance, step, static_cast<uint32_t>(episode_key), static_cast<uint32_t>(episode_key >> 32)},
@@ -99,6 +100,72 @@ std::string CheckCurve(const RecallCurve& c) {
   if (!(c.distance_slope_per_m >= 0)) return "distance_slope_per_m must be >= 0";
   if (!(c.distance_ref_m >= 0)) return "distance_ref_m must be >= 0";
   return "";
+}
+
+// MorphLabels on a precomputed foreground image F (the label where it is foreground, else -1; overwritten)
+// with scratch T of the same size.
+void MorphForeground(int32_t radius, int32_t w, int32_t h, int32_t* F, int32_t* T, int32_t* L) {
+  const int32_t r = std::abs(radius);
+  if (radius > 0) {
+    // Dilation: a background pixel takes the foreground label of the nearest row of its (2r+1)^2 square
+    // that has one (up before down), within that row the nearest column (left before right). Every pass is
+    // a plain loop over a row (shifted reads), so it vectorises.
+    for (int32_t y = 0; y < h; ++y) {
+      const int32_t* f = F + static_cast<size_t>(y) * w;
+      int32_t* t = T + static_cast<size_t>(y) * w;
+      std::copy(f, f + w, t);
+      for (int32_t d = 1; d <= r; ++d) {
+        for (int32_t x = 0; x < w; ++x) {
+          const int32_t left = x - d >= 0 ? f[x - d] : -1;
+          const int32_t right = x + d < w ? f[x + d] : -1;
+          if (t[x] < 0) t[x] = left >= 0 ? left : right;
+        }
+      }
+    }
+    for (int32_t y = 0; y < h; ++y) {
+      int32_t* row = L + static_cast<size_t>(y) * w;
+      int32_t* f = F + static_cast<size_t>(y) * w;  // a taken pixel becomes >= 0 here, so farther rows skip it
+      for (int32_t d = 0; d <= r; ++d) {
+        for (int32_t sign : {-1, 1}) {
+          if (d == 0 && sign == 1) continue;
+          const int32_t yy = y + sign * d;
+          if (yy < 0 || yy >= h) continue;
+          const int32_t* t = T + static_cast<size_t>(yy) * w;
+          for (int32_t x = 0; x < w; ++x) {
+            if (f[x] < 0 && t[x] >= 0) {
+              row[x] = t[x];
+              f[x] = t[x];
+            }
+          }
+        }
+      }
+    }
+    return;
+  }
+  // Erosion: a foreground pixel keeps its label only when every pixel of its (2r+1)^2 square inside the
+  // image has the same label (the image border does not erode); background pixels are left alone. T = the
+  // label where the row window is uniform (else -1); then the column window of T must be uniform too.
+  for (int32_t y = 0; y < h; ++y) {
+    const int32_t* row = L + static_cast<size_t>(y) * w;
+    int32_t* t = T + static_cast<size_t>(y) * w;
+    int32_t a = 0;
+    while (a < w) {
+      int32_t b = a + 1;
+      while (b < w && row[b] == row[a]) ++b;
+      for (int32_t x = a; x < b; ++x) t[x] = ((a == 0 || x - r >= a) && (b == w || x + r < b)) ? row[a] : -1;
+      a = b;
+    }
+  }
+  for (int32_t y = 0; y < h; ++y) {
+    int32_t* row = L + static_cast<size_t>(y) * w;
+    const int32_t* f = F + static_cast<size_t>(y) * w;
+    for (int32_t yy = std::max(0, y - r); yy <= std::min(h - 1, y + r); ++yy) {
+      const int32_t* t = T + static_cast<size_t>(yy) * w;
+      for (int32_t x = 0; x < w; ++x) {
+        if (f[x] >= 0 && t[x] != f[x]) row[x] = -1;
+      }
+    }
+  }
 }
 
 }  // namespace
@@ -250,6 +317,7 @@ void BeginDetectorEpisode(const DetectorModel& m, uint64_t seed, uint64_t episod
   e->curve.assign(static_cast<size_t>(n), 0);
   e->fp_class.assign(static_cast<size_t>(n), 0);
   e->label_category.assign(static_cast<size_t>(2 * n), -1);
+  e->foreground.assign(static_cast<size_t>(2 * n), 1);
   e->track.assign(static_cast<size_t>(n), DetectorTrack{});
   const bool fp_possible = m.fp_object_rate > 0 || m.fp_surface_rate > 0;
   for (int32_t id = 0; id < n; ++id) {
@@ -257,6 +325,7 @@ void BeginDetectorEpisode(const DetectorModel& m, uint64_t seed, uint64_t episod
     const bool known = c >= 0 && static_cast<size_t>(c) < names.size();
     e->label_category[static_cast<size_t>(id)] = known ? c : -1;
     if (known) e->curve[static_cast<size_t>(id)] = category_curve[static_cast<size_t>(c)];
+    if (known && category_surface[static_cast<size_t>(c)]) e->foreground[static_cast<size_t>(id)] = 0;
     const ConfusionRow* row = known ? category_row[static_cast<size_t>(c)] : default_row;
     if (!fp_possible || !row) continue;
     // The instance's false-positive category: a weighted draw over the row's targets except its own.
@@ -284,47 +353,52 @@ void DetectFrame(const DetectorModel& m, const DetectorFrame& f, int32_t step, D
                  int32_t* out, DetectFrameStats* stats) {
   const uint32_t n = static_cast<uint32_t>(e->num_instances);
   const size_t pixels = static_cast<size_t>(f.width) * static_cast<size_t>(f.height);
-  if (s->area_px.size() < n) {
-    s->area_px.resize(n, 0);
-    s->lut.resize(n, -1);
-  }
+  if (s->area_px.size() < n) s->area_px.resize(n, 0);
+  // The tables have a sentinel entry n (-1) for every id outside the object table, so pass 2 is a plain
+  // gather that vectorises.
+  s->lut.resize(n + 1);
+  s->lut[n] = -1;
   const bool depth = m.need_depth && f.depth_m;
   if (depth && s->depth_sum.size() < n) {
     s->depth_sum.resize(n, 0);
     s->depth_px.resize(n, 0);
   }
-  // Pass 1: each instance's area (and valid-depth sum). Neighbouring pixels mostly share an id, so runs are
-  // counted in a register and flushed when the id changes.
+  // Pass 1: each instance's area, and its depth on every kDepthRowStride-th row (a mean depth needs no
+  // more; summing every pixel would cost more than the rest of the frame). Neighbouring pixels mostly share
+  // an id, so runs are counted in registers and flushed when the id changes.
   s->visible.clear();
-  {
+  for (int32_t y = 0; y < f.height; ++y) {
+    const int32_t* ids = f.gt_ids + static_cast<size_t>(y) * f.width;
+    const float* d = depth && y % kDepthRowStride == 0 ? f.depth_m + static_cast<size_t>(y) * f.width : nullptr;
     uint32_t run_id = UINT32_MAX;
-    int32_t run = 0;
+    int32_t run = 0, run_valid = 0;
+    float run_depth = 0;
     auto flush = [&] {
       if (run_id >= n) return;
       if (s->area_px[run_id] == 0) s->visible.push_back(static_cast<int32_t>(run_id));
       s->area_px[run_id] += run;
-    };
-    for (size_t p = 0; p < pixels; ++p) {
-      const uint32_t id = static_cast<uint32_t>(f.gt_ids[p]);
-      if (id == run_id) {
-        ++run;
-        continue;
+      if (d) {
+        s->depth_sum[run_id] += run_depth;
+        s->depth_px[run_id] += run_valid;
       }
-      flush();
-      run_id = id;
-      run = 1;
+    };
+    for (int32_t x = 0; x < f.width; ++x) {
+      const uint32_t id = static_cast<uint32_t>(ids[x]);
+      if (id != run_id) {
+        flush();
+        run_id = id;
+        run = 0;
+        run_valid = 0;
+        run_depth = 0;
+      }
+      ++run;
+      if (d) {
+        const bool valid = d[x] > 0;
+        run_valid += valid;
+        run_depth += valid ? d[x] : 0.0f;
+      }
     }
     flush();
-    if (depth) {
-      for (size_t p = 0; p < pixels; ++p) {
-        const uint32_t id = static_cast<uint32_t>(f.gt_ids[p]);
-        const float d = f.depth_m[p];
-        if (id < n && d > 0) {
-          s->depth_sum[id] += d;
-          s->depth_px[id] += 1;
-        }
-      }
-    }
   }
 
   // Per visible instance: advance its chains with this frame's draws and pick its label.
@@ -335,11 +409,13 @@ void DetectFrame(const DetectorModel& m, const DetectorFrame& f, int32_t step, D
   for (int32_t id : s->visible) {
     const size_t i = static_cast<size_t>(id);
     const int32_t area = s->area_px[i];
-    const double mean_depth = depth && s->depth_px[i] > 0 ? s->depth_sum[i] / s->depth_px[i] : 0.0;
+    // No depth sample (an instance under 4 rows tall, or all invalid): the curve's reference depth (neutral).
+    const RecallCurve& curve = m.curves[e->curve[i]];
+    const double mean_depth = depth && s->depth_px[i] > 0 ? s->depth_sum[i] / s->depth_px[i] : curve.distance_ref_m;
     const auto words = Draw(e->seed, e->episode_key, static_cast<uint32_t>(step), static_cast<uint32_t>(id));
     DetectorTrack& t = e->track[i];
     const bool fresh = t.last_step < 0 || t.last_step != step - 1;
-    const double recall = Recall(m.curves[e->curve[i]], area, mean_depth);
+    const double recall = Recall(curve, area, mean_depth);
     const bool missed = ChainStep(fresh, t.missed, 1.0 - recall, m.miss_persistence, Unit(words[0]));
     double fp_rate = 0;
     if (e->fp_class[i] != 0 && area >= m.fp_min_area_px) fp_rate = e->fp_class[i] == 2 ? m.fp_surface_rate : m.fp_object_rate;
@@ -372,20 +448,30 @@ void DetectFrame(const DetectorModel& m, const DetectorFrame& f, int32_t step, D
   if (dropout) ++e->dropout_frames;
   if (any_fp && !dropout) ++e->false_positive_frames;
 
-  // Pass 2: labels through the table (ids outside the object table become -1).
+  // Pass 2: labels through the table (ids outside the object table become -1); with mask morphology also
+  // its foreground image (the label where it is a foreground label, else -1) from a second table.
+  const bool morph = !dropout && m.mask_radius_px != 0;
+  int32_t* lut = s->lut.data();
+  if (!any_change) {
+    for (int32_t id : s->visible) lut[id] = id;
+  }
   if (dropout) {
     std::fill(out, out + pixels, -1);
-  } else if (!any_change) {
-    for (size_t p = 0; p < pixels; ++p) {
-      const int32_t id = f.gt_ids[p];
-      out[p] = static_cast<uint32_t>(id) < n ? id : -1;
-    }
+  } else if (!morph) {
+    for (size_t p = 0; p < pixels; ++p) out[p] = lut[std::min(static_cast<uint32_t>(f.gt_ids[p]), n)];
   } else {
-    const int32_t* lut = s->lut.data();
+    s->fg_lut.resize(n + 1);
+    int32_t* fg_lut = s->fg_lut.data();
+    fg_lut[n] = -1;
+    for (int32_t id : s->visible) fg_lut[id] = lut[id] >= 0 && e->foreground[static_cast<size_t>(lut[id])] ? lut[id] : -1;
+    s->morph.resize(2 * pixels);
+    int32_t* F = s->morph.data();
     for (size_t p = 0; p < pixels; ++p) {
-      const uint32_t id = static_cast<uint32_t>(f.gt_ids[p]);
-      out[p] = id < n ? lut[id] : -1;
+      const uint32_t id = std::min(static_cast<uint32_t>(f.gt_ids[p]), n);
+      out[p] = lut[id];
+      F[p] = fg_lut[id];
     }
+    MorphForeground(m.mask_radius_px, f.width, f.height, F, F + pixels, out);
   }
   for (int32_t id : s->visible) {
     s->area_px[static_cast<size_t>(id)] = 0;
@@ -394,82 +480,17 @@ void DetectFrame(const DetectorModel& m, const DetectorFrame& f, int32_t step, D
       s->depth_px[static_cast<size_t>(id)] = 0;
     }
   }
-  if (!dropout && m.mask_radius_px != 0) MorphLabels(m.mask_radius_px, f.width, f.height, out, &s->morph);
   if (stats) *stats = st;
 }
 
-void MorphLabels(int32_t radius, int32_t w, int32_t h, int32_t* L, std::vector<int32_t>* scratch) {
+void MorphLabels(int32_t radius, int32_t w, int32_t h, const uint8_t* foreground, int32_t num_labels, int32_t* L,
+                 std::vector<int32_t>* scratch) {
   if (radius == 0 || w <= 0 || h <= 0) return;
   const size_t pixels = static_cast<size_t>(w) * static_cast<size_t>(h);
-  const int32_t r = std::abs(radius);
-  if (radius > 0) {
-    // Dilation: a background pixel takes the label of a labelled pixel in its (2r+1)^2 square, the nearest
-    // row first (up before down), within a row the nearest column (left before right).
-    scratch->resize(pixels);
-    int32_t* hz = scratch->data();
-    for (int32_t y = 0; y < h; ++y) {
-      const int32_t* row = L + static_cast<size_t>(y) * w;
-      int32_t* out = hz + static_cast<size_t>(y) * w;
-      for (int32_t x = 0; x < w; ++x) {
-        int32_t v = row[x];
-        for (int32_t d = 1; v < 0 && d <= r; ++d) {
-          if (x - d >= 0 && row[x - d] >= 0) v = row[x - d];
-          else if (x + d < w && row[x + d] >= 0) v = row[x + d];
-        }
-        out[x] = v;
-      }
-    }
-    for (int32_t y = 0; y < h; ++y) {
-      int32_t* row = L + static_cast<size_t>(y) * w;
-      for (int32_t x = 0; x < w; ++x) {
-        if (row[x] >= 0) continue;
-        int32_t v = hz[static_cast<size_t>(y) * w + x];
-        for (int32_t d = 1; v < 0 && d <= r; ++d) {
-          if (y - d >= 0 && hz[static_cast<size_t>(y - d) * w + x] >= 0) v = hz[static_cast<size_t>(y - d) * w + x];
-          else if (y + d < h && hz[static_cast<size_t>(y + d) * w + x] >= 0) v = hz[static_cast<size_t>(y + d) * w + x];
-        }
-        row[x] = v;
-      }
-    }
-    return;
-  }
-  // Erosion: a labelled pixel keeps its label only when every pixel of its (2r+1)^2 square inside the image
-  // has the same label (the image border does not erode). g = the label where the horizontal window is
-  // uniform, else -2; then the vertical window of g must be uniform too. up[] counts equal g rows above.
   scratch->resize(2 * pixels);
-  int32_t* g = scratch->data();
-  int32_t* up = g + pixels;
-  for (int32_t y = 0; y < h; ++y) {
-    const int32_t* row = L + static_cast<size_t>(y) * w;
-    int32_t* gr = g + static_cast<size_t>(y) * w;
-    int32_t a = 0;
-    while (a < w) {
-      int32_t b = a + 1;
-      while (b < w && row[b] == row[a]) ++b;
-      for (int32_t x = a; x < b; ++x) {
-        const bool ok = row[a] >= 0 && (a == 0 || x - r >= a) && (b == w || x + r < b);
-        gr[x] = ok ? row[a] : -2;
-      }
-      a = b;
-    }
-    int32_t* ur = up + static_cast<size_t>(y) * w;
-    for (int32_t x = 0; x < w; ++x) {
-      ur[x] = (y > 0 && gr[x] == (gr - w)[x]) ? (ur - w)[x] + 1 : 0;
-    }
-  }
-  std::vector<int32_t> down(static_cast<size_t>(w), 0);
-  for (int32_t y = h - 1; y >= 0; --y) {
-    const int32_t* gr = g + static_cast<size_t>(y) * w;
-    const int32_t* ur = up + static_cast<size_t>(y) * w;
-    int32_t* row = L + static_cast<size_t>(y) * w;
-    for (int32_t x = 0; x < w; ++x) {
-      down[x] = (y < h - 1 && gr[x] == (gr + w)[x]) ? down[x] + 1 : 0;
-      if (row[x] < 0) continue;
-      const bool top_ok = ur[x] >= r || ur[x] == y;          // the run reaches r rows up, or the top edge
-      const bool bottom_ok = down[x] >= r || down[x] == h - 1 - y;
-      if (gr[x] < 0 || !top_ok || !bottom_ok) row[x] = -1;
-    }
-  }
+  int32_t* F = scratch->data();
+  for (size_t p = 0; p < pixels; ++p) F[p] = L[p] >= 0 && L[p] < num_labels && foreground[L[p]] ? L[p] : -1;
+  MorphForeground(radius, w, h, F, F + pixels, L);
 }
 
 }  // namespace bn::perception

@@ -97,6 +97,8 @@ struct DetectorEpisode {
   std::vector<uint16_t> curve;             // [n] index into DetectorModel::curves
   std::vector<uint8_t> fp_class;           // [n] 0 never a false positive, 1 object rate, 2 surface rate
   std::vector<int32_t> label_category;     // [2n] label -> index into category_names, -1 none
+  std::vector<uint8_t> foreground;         // [2n] 1 for labels the mask morphology grows or shrinks (every
+                                           // false positive, every true label except surface categories)
   std::vector<std::string> category_names; // the scene's names, then confusion targets the scene lacks
   std::vector<DetectorTrack> track;        // [n]
   int64_t false_positive_frames = 0;       // frames with at least one false-positive label
@@ -115,7 +117,8 @@ void BeginDetectorEpisode(const DetectorModel& model, uint64_t seed, uint64_t ep
 
 struct DetectorFrame {
   const int32_t* gt_ids = nullptr;  // [H][W] GT instance id, -1 none
-  const float* depth_m = nullptr;   // [H][W] metres, 0 invalid; read only when the model's need_depth
+  const float* depth_m = nullptr;   // [H][W] metres, 0 invalid; read only when the model's need_depth (every
+                                    // 4th row: an instance's mean depth is that of its valid pixels there)
   int32_t width = 0, height = 0;
 };
 
@@ -127,11 +130,12 @@ struct DetectFrameStats {
 // Per-thread scratch (grows on first use).
 struct DetectorScratch {
   std::vector<int32_t> area_px;    // [n] this frame's GT pixels per instance
-  std::vector<double> depth_sum;   // [n] valid depth sum per instance (need_depth only)
-  std::vector<int32_t> depth_px;   // [n] valid depth pixels per instance
-  std::vector<int32_t> lut;        // [n] GT id -> detected label
+  std::vector<double> depth_sum;   // [n] valid depth sum per instance on the sampled rows (need_depth only)
+  std::vector<int32_t> depth_px;   // [n] valid depth pixels per instance on the sampled rows
+  std::vector<int32_t> lut;        // [n + 1] GT id -> detected label ([n] = -1 for ids outside the table)
+  std::vector<int32_t> fg_lut;     // [n + 1] GT id -> detected label where it is foreground, else -1
   std::vector<int32_t> visible;    // ids with area > 0
-  std::vector<int32_t> morph;      // [H][W] and per-column counters of the mask morphology
+  std::vector<int32_t> morph;      // [2][H][W] foreground and row-pass images of the mask morphology
 };
 
 // One frame at `step` (the episode's step count when the frame was rendered; 0 after reset): writes the
@@ -139,7 +143,12 @@ struct DetectorScratch {
 void DetectFrame(const DetectorModel& model, const DetectorFrame& frame, int32_t step, DetectorEpisode* episode,
                  DetectorScratch* scratch, int32_t* out_labels, DetectFrameStats* stats = nullptr);
 
-// The dilation / erosion step alone (exposed for tests): labels [H][W] in place, -1 = background.
-void MorphLabels(int32_t radius_px, int32_t width, int32_t height, int32_t* labels, std::vector<int32_t>* scratch);
+// The dilation / erosion step alone (exposed for tests): labels [H][W] in place. Foreground labels are those
+// with foreground[label] != 0 (label in [0, num_labels)); everything else (-1, true detections of surfaces)
+// is background. Dilation (radius > 0) gives a background pixel the foreground label of the nearest row of
+// its (2r+1)^2 square that has one (up before down), in that row the nearest column (left before right);
+// erosion (radius < 0) clears (-1) a foreground pixel unless its whole square inside the image has its label.
+void MorphLabels(int32_t radius_px, int32_t width, int32_t height, const uint8_t* foreground, int32_t num_labels,
+                 int32_t* labels, std::vector<int32_t>* scratch);
 
 }  // namespace bn::perception

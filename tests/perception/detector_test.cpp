@@ -315,32 +315,40 @@ TEST(Detector, ResultsDoNotDependOnProcessingOrder) {
   EXPECT_NE(a, c);
 }
 
-// Brute force: the label a pixel gets from its (2r+1)^2 square (dilation: nearest row first, up before
-// down, then nearest column, left before right; erosion: kept only when the whole clipped square agrees).
-std::vector<int32_t> ReferenceMorph(const std::vector<int32_t>& in, int32_t w, int32_t h, int32_t radius) {
+// Brute force over the (2r+1)^2 square. Dilation: a background pixel takes the foreground label of the
+// nearest row that has one (up before down), in that row the nearest column (left before right). Erosion:
+// a foreground pixel is kept only when the whole clipped square has its label.
+std::vector<int32_t> ReferenceMorph(const std::vector<int32_t>& in, int32_t w, int32_t h, int32_t radius,
+                                    const std::vector<uint8_t>& foreground) {
   std::vector<int32_t> out = in;
   const int32_t r = std::abs(radius);
   auto at = [&](int32_t x, int32_t y) { return in[static_cast<size_t>(y * w + x)]; };
+  auto fg = [&](int32_t v) { return v >= 0 && v < static_cast<int32_t>(foreground.size()) && foreground[v] != 0; };
   for (int32_t y = 0; y < h; ++y) {
     for (int32_t x = 0; x < w; ++x) {
       int32_t& o = out[static_cast<size_t>(y * w + x)];
       if (radius > 0) {
-        if (o >= 0) continue;
+        if (fg(o)) continue;
         auto row_pick = [&](int32_t yy) {
-          if (at(x, yy) >= 0) return at(x, yy);
+          if (fg(at(x, yy))) return at(x, yy);
           for (int32_t d = 1; d <= r; ++d) {
-            if (x - d >= 0 && at(x - d, yy) >= 0) return at(x - d, yy);
-            if (x + d < w && at(x + d, yy) >= 0) return at(x + d, yy);
+            if (x - d >= 0 && fg(at(x - d, yy))) return at(x - d, yy);
+            if (x + d < w && fg(at(x + d, yy))) return at(x + d, yy);
           }
           return -1;
         };
-        o = row_pick(y);
-        for (int32_t d = 1; o < 0 && d <= r; ++d) {
-          if (y - d >= 0 && row_pick(y - d) >= 0) o = row_pick(y - d);
-          else if (y + d < h && row_pick(y + d) >= 0) o = row_pick(y + d);
+        for (int32_t d = 0; d <= r; ++d) {
+          if (y - d >= 0 && row_pick(y - d) >= 0) {
+            o = row_pick(y - d);
+            break;
+          }
+          if (y + d < h && row_pick(y + d) >= 0) {
+            o = row_pick(y + d);
+            break;
+          }
         }
       } else {
-        if (o < 0) continue;
+        if (!fg(o)) continue;
         for (int32_t yy = std::max(0, y - r); yy <= std::min(h - 1, y + r); ++yy) {
           for (int32_t xx = std::max(0, x - r); xx <= std::min(w - 1, x + r); ++xx) {
             if (at(xx, yy) != at(x, y)) o = -1;
@@ -354,13 +362,14 @@ std::vector<int32_t> ReferenceMorph(const std::vector<int32_t>& in, int32_t w, i
 
 TEST(MorphLabels, MatchesBruteForce) {
   std::vector<int32_t> scratch;
+  const std::vector<uint8_t> foreground = {0, 1, 1, 1, 1};  // label 0 is a surface: background
   for (int32_t radius : {1, 2, 3, -1, -2, -3}) {
     for (uint32_t seed = 0; seed < 4; ++seed) {
       const int32_t w = 31 + static_cast<int32_t>(seed), h = 17 + 2 * static_cast<int32_t>(seed);
-      std::vector<int32_t> labels = BlockyLabels(w, h, 4, seed * 7 + 1);
-      for (int32_t& v : labels) v = v > 3 ? -1 : v;  // background and a few labels
-      const std::vector<int32_t> expected = ReferenceMorph(labels, w, h, radius);
-      MorphLabels(radius, w, h, labels.data(), &scratch);
+      std::vector<int32_t> labels = BlockyLabels(w, h, 5, seed * 7 + 1);
+      for (int32_t& v : labels) v = v > 4 ? -1 : v;
+      const std::vector<int32_t> expected = ReferenceMorph(labels, w, h, radius, foreground);
+      MorphLabels(radius, w, h, foreground.data(), 5, labels.data(), &scratch);
       EXPECT_EQ(labels, expected) << "radius " << radius << " seed " << seed;
     }
   }
@@ -368,17 +377,20 @@ TEST(MorphLabels, MatchesBruteForce) {
 
 TEST(MorphLabels, DilationGrowsAndErosionShrinksASquare) {
   const int32_t w = 20, h = 20;
-  std::vector<int32_t> labels(w * h, -1), scratch;
+  std::vector<int32_t> labels(w * h, 0), scratch;  // a wall (label 0, background) behind label 3
   for (int32_t y = 5; y < 15; ++y) {
     for (int32_t x = 5; x < 15; ++x) labels[static_cast<size_t>(y * w + x)] = 3;
   }
-  auto count = [&] { return std::count(labels.begin(), labels.end(), 3); };
-  std::vector<int32_t> copy = labels;
-  MorphLabels(2, w, h, labels.data(), &scratch);
-  EXPECT_EQ(count(), 14 * 14);
+  const std::vector<uint8_t> foreground = {0, 1, 1, 1};
+  auto count = [&](int32_t v) { return std::count(labels.begin(), labels.end(), v); };
+  const std::vector<int32_t> copy = labels;
+  MorphLabels(2, w, h, foreground.data(), 4, labels.data(), &scratch);
+  EXPECT_EQ(count(3), 14 * 14);
+  EXPECT_EQ(count(0), w * h - 14 * 14);
   labels = copy;
-  MorphLabels(-2, w, h, labels.data(), &scratch);
-  EXPECT_EQ(count(), 6 * 6);
+  MorphLabels(-2, w, h, foreground.data(), 4, labels.data(), &scratch);
+  EXPECT_EQ(count(3), 6 * 6);
+  EXPECT_EQ(count(-1), 10 * 10 - 6 * 6);  // the eroded rim, not the wall
 }
 
 TEST(DetectorConfig, ParsersNameTheBadEntry) {
