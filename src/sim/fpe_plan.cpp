@@ -123,9 +123,23 @@ void FinishFpePlanPath(const FpePlanParams& p, const FpeEpisodeMap& map, k::Span
     FpeTimer t(profile, FpeKernel::kCostmap);
     s->cost.resize(pgrid.cell_count());
     const k::GridView<float> cost(s->cost.data(), pgrid.width, pgrid.height);
-    k::BuildCostmap(fine, nav, values, pgrid, cost);
+    // The paper's fusion sums maps in [0, 1] without the code's clip, so V reaches 2 or more; the code's
+    // weight int(100 (1 - V)) would then be <= 0 (unwalkable) on every cell with V > 0.99, p* included, and
+    // A* would route around the best region or find nothing. Under policy.fusion = paper the cost is
+    // 1 - V / max V (same p*) and every cell keeps a weight of at least 1.
+    const bool paper = p.fusion == FpeFusion::kPaperSum;
+    k::Span<const float> cost_values = values;
+    if (paper && best.value > 0) {
+      s->cost_values.resize(values.size());
+      for (size_t i = 0; i < values.size(); ++i) s->cost_values[i] = values[i] / best.value;
+      cost_values = s->cost_values;
+    }
+    k::BuildCostmap(fine, nav, cost_values, pgrid, cost);
     s->weights.resize(pgrid.cell_count());
     k::CostmapToPathfindingWeights(cost, true, k::GridView<int32_t>(s->weights.data(), pgrid.height, pgrid.width));
+    if (paper) {
+      for (int32_t& w : s->weights) w = std::max(w, 1);
+    }
   }
   const k::ConstGridView<int32_t> weights(s->weights.data(), pgrid.height, pgrid.width);
   const k::Cell start = k::SeedLayoutNode(pgrid.ClampedCellX(camera_x_m), pgrid.ClampedCellY(camera_y_m));

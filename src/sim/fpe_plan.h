@@ -19,7 +19,7 @@ namespace bn {
 
 enum class FpeFusion {
   kCodeMean3,  // (S + A + H) / 3, clip [0.1, 1], obstacles masked (the seed, default)
-  kPaperSum,   // A + H (+ S), no clip, obstacles masked (paper §4.1)
+  kPaperSum,   // A + H (+ S), no clip, obstacles masked (paper §4.1); A* cost 1 - V / max V, every weight >= 1
 };
 
 struct FpePlanParams {
@@ -77,6 +77,7 @@ struct FpePlanScratch {
   std::vector<uint8_t> blocked;
   kernels::ObstacleMaskScratch obstacle;
   std::vector<float> cost;
+  std::vector<float> cost_values;  // policy.fusion = paper: V / max V for the costmap
   std::vector<int32_t> weights;  // seed layout (transposed)
   kernels::AStarScratch astar;
   std::vector<kernels::Cell> path_nodes;

@@ -194,6 +194,30 @@ TEST(FpePlan, PaperSwitchesStillTargetTheDoorway) {
   EXPECT_GT(r.target_value, 2.0f / 3.0f);
 }
 
+// policy.fusion = paper sums maps without a clip, so values near the doorway frontier exceed 1. With the
+// code's int(100 (1 - V)) weights those cells (p* among them) would be unwalkable and A* would return no
+// path; the paper's cost is 1 - V / max V with every weight >= 1, so the path runs from the agent to p*.
+TEST(FpePlan, PaperFusionKeepsHighValueCellsWalkable) {
+  const FpeEpisodeMap m = Room({});
+  FpePlanParams p;
+  p.fusion = FpeFusion::kPaperSum;
+  FpePlanScratch s;
+  FpePlanResult r;
+  MakeFpePlan(p, m, At(0, -1.5), &s, nullptr, &r);
+  ASSERT_TRUE(r.has_target);
+  EXPECT_GT(r.target_value, 1.0f);
+  ASSERT_GE(r.path.size(), 5u);
+  EXPECT_LT(std::hypot(r.path.front().x - 0.0, r.path.front().y + 1.5), 0.3);
+  EXPECT_LT(std::hypot(r.path.back().x - r.target.x, r.path.back().y - r.target.y), 0.3);
+  EXPECT_EQ(r.waypoint.x, r.path[4].x);
+  for (int32_t w : r.plan_weights) EXPECT_GE(w, 1);
+  // The code's fusion keeps its quirks: V <= 1, so the same plan still finds its path there.
+  FpePlanResult code;
+  MakeFpePlan({}, m, At(0, -1.5), &s, nullptr, &code);
+  EXPECT_FALSE(code.path.empty());
+  EXPECT_LT(std::hypot(code.target.x - r.target.x, code.target.y - r.target.y), 0.3);
+}
+
 TEST(FpePlan, ScratchReuseDoesNotChangeResults) {
   // One scratch across differently sized maps and branches gives the same plans as fresh scratch.
   FpePlanScratch shared;
