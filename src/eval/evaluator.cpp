@@ -114,7 +114,9 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
 
   BN_ASSIGN_OR_RETURN(std::unique_ptr<BatchSimulator> sim, BatchSimulator::Create(options.sim, options.batch));
   BN_ASSIGN_OR_RETURN(std::unique_ptr<Policy> policy, options.make_policy(options.batch));
-  ScenePool pool(options.navmesh);
+  ScenePool own_pool(options.navmesh);
+  ScenePool& pool = options.scene_pool ? *options.scene_pool : own_pool;
+  const double load_s_before = pool.load_seconds();
   std::map<std::string, int64_t> scene_uses;  // pending + running episodes per scene
   for (size_t i : pending) scene_uses[episodes[i].spec.scene_id]++;
 
@@ -132,7 +134,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   size_t remaining = pending.size();
 
   auto finish_use = [&](const std::string& scene_id) {
-    if (--scene_uses[scene_id] == 0) pool.Release(scene_id);
+    if (--scene_uses[scene_id] == 0 && !options.scene_pool) pool.Release(scene_id);
   };
   auto append = [&](const EpisodeRow& row) -> Status {
     const auto t = Clock::now();
@@ -258,7 +260,8 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   result.summary.agent_steps = agent_steps;  // this invocation's steps over this invocation's time
   result.summary.steps_per_s = wall_s > 0 ? static_cast<double>(agent_steps) / wall_s : 0;
   result.privileged_controller = policy->privileged();
-  result.scene_load_s = pool.load_seconds();
+  const double scene_load_s = pool.load_seconds() - load_s_before;
+  result.scene_load_s = scene_load_s;
   result.table = FormatResultsTable(options.method, result.summary, result.privileged_controller);
   result.episodes_path = (std::filesystem::path(options.out_dir) / "episodes.jsonl").string();
   result.summary_path = (std::filesystem::path(options.out_dir) / "summary.json").string();
@@ -294,7 +297,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   j["config"] = nlohmann::ordered_json::parse(options.resolved_config_json, nullptr, false);
   if (options.profile) {
     nlohmann::ordered_json p;
-    p["scene_load_s"] = pool.load_seconds();
+    p["scene_load_s"] = scene_load_s;
     p["reset_s"] = times.reset;
     p["act_s"] = times.act;
     p["move_s"] = times.move;
@@ -313,7 +316,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     std::snprintf(buf, sizeof(buf),
                   "profile (s): scene load %.2f | reset %.2f (incl. loads) | act %.2f | move %.2f | sense %.2f | "
                   "map %.2f | plan %.2f | score %.2f | io %.2f | LLM wait (all slots frozen) %.2f of %.2f wall\n",
-                  pool.load_seconds(), times.reset, times.act, times.move, times.sense, times.map, times.plan,
+                  scene_load_s, times.reset, times.act, times.move, times.sense, times.map, times.plan,
                   times.score, times.io, times.llm_wait, wall_s);
     result.table += buf;
   }

@@ -14,6 +14,8 @@
 
 namespace bn {
 
+class ScenePool;
+
 struct EvalOptions {
   std::string method = "fpe";        // the name in the table
   std::string split_file;            // ObjectNav-v1 split file
@@ -32,6 +34,10 @@ struct EvalOptions {
   SimConfig sim;
   NavMeshSettings navmesh;
   std::string resolved_config_json = "{}";  // recorded in summary.json
+  // Loaded scenes shared with other runs in this process (a study's cells); nullptr = the run's own pool,
+  // which releases each scene after its last episode. A shared pool keeps them (its navmesh settings must
+  // equal `navmesh`).
+  ScenePool* scene_pool = nullptr;
   // Builds the policy for `num_slots` slots.
   std::function<Result<std::unique_ptr<Policy>>(int num_slots)> make_policy;
 };
