@@ -29,6 +29,7 @@ std::string EpisodeRowToJson(const EpisodeRow& r) {
   j["failure_cause"] = r.failure_cause;
   j["plans"] = r.plans;
   j["empty_avm_plans"] = r.empty_avm_plans;
+  if (r.false_goal_registrations) j["false_goal_registrations"] = *r.false_goal_registrations;
   j["api_calls"] = r.api_calls;
   j["prompt_tokens"] = r.prompt_tokens;
   j["completion_tokens"] = r.completion_tokens;
@@ -76,6 +77,9 @@ Result<EpisodeRow> EpisodeRowFromJson(const std::string& line) {
   if (j.contains("failure_cause") && j["failure_cause"].is_string()) r.failure_cause = j["failure_cause"];
   r.plans = IntOr(j, "plans", 0);
   r.empty_avm_plans = IntOr(j, "empty_avm_plans", 0);
+  if (j.contains("false_goal_registrations") && j["false_goal_registrations"].is_number()) {
+    r.false_goal_registrations = j["false_goal_registrations"].get<int64_t>();
+  }
   r.api_calls = IntOr(j, "api_calls", 0);
   r.prompt_tokens = IntOr(j, "prompt_tokens", 0);
   r.completion_tokens = IntOr(j, "completion_tokens", 0);

@@ -24,8 +24,12 @@ struct EpisodeRow {
   double geodesic_m = 0;           // d0 recomputed at reset
   int64_t optimal_actions = -1;    // greedy-follower actions incl. STOP, -1 unknown
   double distance_to_goal_m = 0;   // at the end of the episode
-  std::string failure_cause;       // success | timeout | bad_stop | never_saw_target | saw_target_not_reached | error
+  std::string failure_cause;       // success | timeout | bad_stop | false_detection_stop | never_saw_target |
+                                   // saw_target_not_reached | error
   int64_t plans = 0, empty_avm_plans = 0;
+  // Goals the policy registered from a false detection; only in rows of a run with a detector model
+  // (perception.detector: noisy), so GT rows stay as they were.
+  std::optional<int64_t> false_goal_registrations;
   int64_t api_calls = 0, prompt_tokens = 0, completion_tokens = 0;
   double cost_usd = 0;
   int64_t llm_fallbacks = 0, llm_retries = 0;
