@@ -140,7 +140,9 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, Span<const Point3
       if (static_cast<uint32_t>(id) >= n_obj || s->valid_points[id] != -1) continue;
       const Point3f& q = points[i];
       Cell c;
-      if (PointToCell(fine, q.x, q.y, 0.0, &c) && target_cells.contains(c.x, c.y)) target_cells(c.x, c.y) = 1;
+      if (PointToCell(fine, q.x, q.y, 0.0, &c) && target_cells.contains(c.x, c.y)) {
+        target_cells(c.x, c.y) |= (flags[id] & kObjectFalseDetection) ? 2 : 1;
+      }
     }
   }
   clear();

@@ -27,7 +27,9 @@ struct SeenObjectRule {
 enum SeenObjectFlags : uint8_t {
   kObjectEligible = 1,     // not an ignored class (unknown, wall, ceiling, floor, stairs, beam, book) and,
                            // with --track_target_only, a goal class
-  kObjectPaintTarget = 2,  // its points' fine cells are written into target_cells (e.g. goal-class objects)
+  kObjectPaintTarget = 2,  // its points' fine cells are marked in target_cells (e.g. goal-class objects)
+  kObjectFalseDetection = 4,  // a detector's false positive: it marks its target cells with bit 2, true
+                              // instances with bit 1, so a plan can tell what its goal came from
 };
 
 // The accumulated memory of one instance. Centroid = sum / points (mapper frame).
@@ -52,7 +54,8 @@ struct SeenObjectScratch {
 // instance_ids: H x W semantic image (GT instance id per pixel; ids outside [0, objects.size()) are
 // ignored). points / pixel_index: BackprojectDepth's output for the same frame (pixel_stride 1 for the
 // seed's counts). instance_flags: one entry per instance id. target_cells [opt, may be empty]: fine layer
-// receiving 1 under each point of a kObjectPaintTarget instance accepted this frame. objects: the memory,
+// where each point of a kObjectPaintTarget instance accepted this frame sets bit 1 (bit 2 for a
+// kObjectFalseDetection instance). objects: the memory,
 // updated in place. accepted_out [opt]: instance ids accepted this frame, ascending.
 // Errors: kInvalidArgument when spans disagree in length (points vs pixel_index, flags vs objects) or a
 // pixel index is outside the image (checked only when some instance passes the area test: a frame where none

@@ -11,7 +11,8 @@ double Finite(double v) { return std::isfinite(v) ? v : -1.0; }
 
 const char* FailureCause(const EpisodeBatch& b, int slot, const PolicyEpisodeStats& stats) {
   if (b.metrics[slot].success > 0) return "success";
-  if (b.stop_called[slot]) return "bad_stop";
+  // A bad stop at the end of an approach to a goal that was only a detector's false positive.
+  if (b.stop_called[slot]) return stats.last_goal_false ? "false_detection_stop" : "bad_stop";
   if (!b.target_seen[slot]) return "never_saw_target";
   // Out of steps: having registered the goal, it was on its way (timeout); otherwise it saw the goal
   // without ever going for it.
@@ -37,6 +38,7 @@ EpisodeRow FinishedEpisodeRow(const BatchSimulator& sim, int slot, const PolicyE
   row.failure_cause = FailureCause(b, slot, stats);
   row.plans = stats.plans;
   row.empty_avm_plans = stats.empty_avm_plans;
+  if (sim.detector_enabled()) row.false_goal_registrations = stats.false_goal_registrations;
   row.api_calls = stats.api_calls;
   row.prompt_tokens = stats.prompt_tokens;
   row.completion_tokens = stats.completion_tokens;

@@ -9,7 +9,8 @@
 
 namespace bn {
 
-// Why a finished episode ended: success | bad_stop | never_saw_target | timeout | saw_target_not_reached.
+// Why a finished episode ended: success | bad_stop | false_detection_stop (a bad stop at a goal registered from a
+// detector's false positive) | never_saw_target | timeout | saw_target_not_reached.
 const char* FailureCause(const EpisodeBatch& batch, int slot, const PolicyEpisodeStats& stats);
 
 // The row of the episode that just finished in `slot` (its metrics are final: sim.finished() listed it).

@@ -2,6 +2,7 @@
 
 #include "src/eval/config.h"
 #include "src/eval/instructnav_setup.h"
+#include "src/eval/perception_setup.h"
 #include "src/eval/shf_setup.h"
 #include "src/sim/fpe_policy.h"
 
@@ -21,6 +22,12 @@ Result<SimConfig> SimConfigFromConfig(const ConfigTree& c) {
   sim.success_distance_m = c.get<float>("sim.success_distance_m");
   const std::string policy = c.get<std::string>("policy.name");
   sim.rgb = policy == "instructnav_gt";
+  sim.seed = static_cast<uint64_t>(c.get<int64_t>("sim.seed"));
+  // Oracle and random read no semantics: they run without a detector whatever perception.* says.
+  if (DetectorEnabled(c) && policy != "oracle" && policy != "random") {
+    BN_ASSIGN_OR_RETURN(perception::DetectorModel model, DetectorModelFromConfig(c));
+    sim.detector = std::move(model);
+  }
   Status status = ValidateSimConfig(sim);
   if (!status.ok()) return status.With(c.source_file().empty() ? "config" : c.source_file());
   return sim;

@@ -268,6 +268,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     p["act_s"] = times.act;
     p["move_s"] = times.move;
     p["sense_s"] = times.sense;
+    p["detect_s"] = times.detect;
     p["map_s"] = times.map;
     p["plan_s"] = times.plan;
     p["score_s"] = times.score;
@@ -281,8 +282,9 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     char buf[512];
     std::snprintf(buf, sizeof(buf),
                   "profile (s): scene load %.2f | reset %.2f (incl. loads) | act %.2f | move %.2f | sense %.2f | "
-                  "map %.2f | plan %.2f | score %.2f | io %.2f | LLM wait (all slots frozen) %.2f of %.2f wall\n",
-                  scene_load_s, times.reset, times.act, times.move, times.sense, times.map, times.plan,
+                  "detect %.2f | map %.2f | plan %.2f | score %.2f | io %.2f | LLM wait (all slots frozen) %.2f of "
+                  "%.2f wall\n",
+                  scene_load_s, times.reset, times.act, times.move, times.sense, times.detect, times.map, times.plan,
                   times.score, io_s, times.llm_wait, wall_s);
     result.table += buf;
   }

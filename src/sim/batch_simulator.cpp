@@ -66,6 +66,7 @@ Result<std::unique_ptr<BatchSimulator>> BatchSimulator::Create(const SimConfig& 
   if (num_slots <= 0) return InvalidArgument("batch size must be positive (got " + std::to_string(num_slots) + ")");
   std::unique_ptr<BatchSimulator> sim(new BatchSimulator());
   sim->config_ = config;
+  if (sim->config_.detector) BN_RETURN_IF_ERROR(perception::ValidateDetectorModel(&*sim->config_.detector));
   sim->follower_config_.goal_radius_m = config.success_distance_m;
   sim->follower_config_.dynamics = config.dynamics;
   sim->batch_.Resize(num_slots);
@@ -75,6 +76,10 @@ Result<std::unique_ptr<BatchSimulator>> BatchSimulator::Create(const SimConfig& 
   sim->render_mask_.assign(static_cast<size_t>(num_slots), 0);
   sim->just_finished_.assign(static_cast<size_t>(num_slots), 0);
   sim->new_frames_.assign(static_cast<size_t>(num_slots), 0);
+  if (config.detector) {
+    sim->detector_episode_.resize(static_cast<size_t>(num_slots));
+    sim->detected_.assign(static_cast<size_t>(num_slots) * config.camera.width * config.camera.height, -1);
+  }
   return sim;
 }
 
@@ -118,6 +123,10 @@ Status BatchSimulator::ResetOne(int slot, const EpisodeSpec& episode, const Scen
   b.closest_view_point[slot] = closest;
   b.distance_to_goal_m[slot] = d0;
   b.object_goal[slot] = episode.object_goal;
+  if (config_.detector) {
+    perception::BeginDetectorEpisode(*config_.detector, config_.seed, episode.key, scene.object_category,
+                                     scene.category_names, &detector_episode_[static_cast<size_t>(slot)]);
+  }
   // Goal pixels: the episode's goal instances, or every instance of the goal category when none are named.
   auto& mask = b.goal_object_mask[slot];
   mask.assign(scene.object_category.size(), 0);
@@ -230,6 +239,36 @@ void BatchSimulator::CheckTargetSeen(int slot) {
     count += (id < mask_size) ? mask[id] : 0;
   }
   if (count >= threshold) b.target_seen[slot] = 1;
+}
+
+void BatchSimulator::Detect(const std::vector<uint8_t>& frames) {
+  if (!config_.detector) return;
+  const size_t bound = static_cast<size_t>(ThreadIndexBound());
+  while (detector_scratch_.size() < bound) detector_scratch_.push_back(std::make_unique<perception::DetectorScratch>());
+  const int32_t w = config_.camera.width, h = config_.camera.height;
+  ParallelFor(static_cast<size_t>(batch_.num_slots), [&](size_t begin, size_t end) {
+    perception::DetectorScratch& scratch = *detector_scratch_[static_cast<size_t>(ThreadIndex()) % detector_scratch_.size()];
+    for (size_t s = begin; s < end; ++s) {
+      if (!frames[s]) continue;
+      const int slot = static_cast<int>(s);
+      perception::DetectFrame(*config_.detector, {semantic(slot), depth(slot), w, h}, batch_.steps[s],
+                              &detector_episode_[s], &scratch, detected_.data() + s * static_cast<size_t>(w * h));
+    }
+  });
+}
+
+const int32_t* BatchSimulator::perceived_ids(int slot) const {
+  if (!config_.detector) return semantic(slot);
+  return detected_.data() + static_cast<size_t>(slot) * static_cast<size_t>(config_.camera.width * config_.camera.height);
+}
+
+PerceivedObjects BatchSimulator::perceived_objects(int slot) const {
+  if (config_.detector) {
+    const perception::DetectorEpisode& e = detector_episode_[static_cast<size_t>(slot)];
+    return {&e.label_category, &e.category_names, e.num_instances};
+  }
+  const SceneResources& scene = *batch_.scene[slot];
+  return {&scene.object_category, &scene.category_names, static_cast<int32_t>(scene.object_category.size())};
 }
 
 void BatchSimulator::Score() {

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,7 @@
 #include "src/nav/agent_dynamics.h"
 #include "src/nav/greedy_follower.h"
 #include "src/nav/navmesh.h"
+#include "src/perception/detector.h"
 #include "src/render/camera.h"
 #include "src/sim/episode_spec.h"
 #include "src/sim/metrics.h"
@@ -30,6 +32,18 @@ struct SimConfig {
   bool rgb = false;                   // render RGB as well (InstructNav's panorama)
   bool optimal_actions = true;        // run the greedy follower at reset for ASPL's a*
   float target_seen_fraction = 0.001f;  // a goal instance counts as seen at >= 0.1 % of the image
+  // What the policies see (src/perception): none = the GT semantic frame; a validated model = its detected
+  // frame (perception.detector: noisy). Metrics and target_seen always use the ground truth.
+  std::optional<perception::DetectorModel> detector;
+  uint64_t seed = 0;                  // sim.seed: keys the detector's draws (with episode, step, instance)
+};
+
+// What the policies know of a slot's objects: label -> category index into `names` (the scene's GT table,
+// or the detector's [2n] table whose labels >= true_labels are false detections).
+struct PerceivedObjects {
+  const std::vector<int32_t>* category = nullptr;
+  const std::vector<std::string>* names = nullptr;
+  int32_t true_labels = 0;
 };
 
 Status ValidateSimConfig(const SimConfig& config);
@@ -82,6 +96,9 @@ class BatchSimulator {
   // Renders the slots that moved this step. With config.rgb, rgb_wanted(slot) == false skips the colour
   // shading of that slot's frame (its rgb() then holds an older frame); empty: every slot gets RGB.
   void Sense(const std::function<bool(int)>& rgb_wanted = {});
+  // The detect stage (after sense, before the policies map): the detector model's frame for the slots with
+  // frames[s] != 0. Nothing to do under the GT detector.
+  void Detect(const std::vector<uint8_t>& frames);
   void Score();                      // target visibility; metrics and done flags of finished slots
 
   const SimConfig& config() const { return config_; }
@@ -96,7 +113,11 @@ class BatchSimulator {
   const std::vector<uint8_t>& new_frames() const { return new_frames_; }
   const BatchRenderer& renderer() const { return *renderer_; }
   const float* depth(int slot) const;       // [H][W] metres, 0 invalid
-  const int32_t* semantic(int slot) const;  // [H][W] object id, -1 none
+  const int32_t* semantic(int slot) const;  // [H][W] object id, -1 none (ground truth)
+  // What the policies see: the detected labels of the last Detect (see PerceivedObjects), or the GT ids.
+  bool detector_enabled() const { return config_.detector.has_value(); }
+  const int32_t* perceived_ids(int slot) const;
+  PerceivedObjects perceived_objects(int slot) const;
   const uint8_t* rgb(int slot) const;       // [H][W][3] or nullptr
   CameraIntrinsics intrinsics() const;
   EpisodeOutcome Outcome(int slot) const;
@@ -118,6 +139,11 @@ class BatchSimulator {
   std::vector<uint8_t> just_finished_;        // scratch: slots the current Score finished
   std::vector<uint8_t> new_frames_;
   std::vector<int> finished_;
+  // The detector (config_.detector): per slot its episode state and the detected frame [N][H][W]; scratch per
+  // worker thread.
+  std::vector<perception::DetectorEpisode> detector_episode_;
+  std::vector<int32_t> detected_;
+  std::vector<std::unique_ptr<perception::DetectorScratch>> detector_scratch_;
 };
 
 }  // namespace bn

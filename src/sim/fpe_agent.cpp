@@ -62,8 +62,11 @@ void ResetFpeAgent(const FpeConfig& config, const BatchSimulator& sim, int slot,
   FpeMapEpisodeInfo info;
   if (scene.mesh) info.scene_bounds = scene.mesh->bounds;
   info.initial_camera_world = b.position[slot] + Vec3f{0.f, sim.config().camera.height_m, 0.f};
-  info.object_category = &scene.object_category;
-  info.category_names = &scene.category_names;
+  // Objects as the policy perceives them (the detector's labels, false positives included, or the GT ids).
+  const PerceivedObjects perceived = sim.perceived_objects(slot);
+  info.object_category = perceived.category;
+  info.category_names = perceived.names;
+  if (sim.detector_enabled()) info.true_instances = perceived.true_labels;
   // The goal classes: the episode's category, plus the scene category of every goal instance (the seed's
   // goals set from episode.goals; for HM3D it takes object_name.split('_')[0]).
   info.goal_categories.push_back(episode.object_category);
@@ -104,7 +107,7 @@ void MapAgentFrame(const FpeConfig& config, const BatchSimulator& sim, int s, Fp
   const CameraIntrinsics ki = sim.intrinsics();
   FpeFrame frame;
   frame.depth_m = sim.depth(s);
-  frame.instance_ids = sim.semantic(s);
+  frame.instance_ids = sim.perceived_ids(s);
   frame.intrinsics = {sim.config().camera.width, sim.config().camera.height, ki.f_px, ki.cx, ki.cy};
   frame.camera = AgentCameraPose(*st, sim, s);
   MapFrame(config.map, frame, &st->map, &ts->map, &ts->profile);
@@ -121,6 +124,11 @@ void ApplyFpePlan(const FpeConfig& config, const k::MapCameraPose& cam, int64_t 
   st->stats.plans += 1;
   if (!st->plan.non_empty_action_map) st->stats.empty_avm_plans += 1;
   if (st->found_goal) st->stats.target_detected = true;
+  if (st->found_goal && st->plan.kind == FpePlanKind::kApproach) {
+    // A goal registration: the approach this plan starts heads for a false detection or a true one.
+    st->stats.last_goal_false = st->plan.false_goal;
+    if (st->plan.false_goal) st->stats.false_goal_registrations += 1;
+  }
   st->plan_position = {static_cast<float>(cam.x_m), static_cast<float>(cam.y_m), static_cast<float>(cam.h_m)};
   st->path_begin = 0;
   st->waypoint = st->plan.waypoint;

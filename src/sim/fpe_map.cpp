@@ -82,7 +82,11 @@ void ResetEpisodeMap(const FpeMapParams& p, const FpeMapEpisodeInfo& info, FpeEp
     const bool ignored =
         std::find(p.ignored_categories.begin(), p.ignored_categories.end(), name) != p.ignored_categories.end();
     const bool goal = std::find(info.goal_categories.begin(), info.goal_categories.end(), name) != info.goal_categories.end();
-    if (!ignored && (goal || !p.track_target_only)) m->object_flags[id] = k::kObjectEligible | (goal ? k::kObjectPaintTarget : 0);
+    const bool false_detection = info.true_instances >= 0 && id >= static_cast<size_t>(info.true_instances);
+    if (!ignored && (goal || !p.track_target_only)) {
+      m->object_flags[id] = k::kObjectEligible | (goal ? k::kObjectPaintTarget : 0) |
+                            (false_detection ? k::kObjectFalseDetection : 0);
+    }
     m->goal_object[id] = goal ? 1 : 0;
   }
   m->frames = 0;

@@ -46,7 +46,8 @@ struct FpeEpisodeMap {
   std::vector<float> obstacle_min_h, nav_h, traj_h;
   std::vector<uint16_t> nav_count;
   std::vector<uint8_t> explored;
-  std::vector<uint8_t> target;                // 1 under points of accepted goal-class instances
+  std::vector<uint8_t> target;                // under points of accepted goal-class instances: bit 1 true
+                                              // instances, bit 2 a detector's false positives
   std::vector<kernels::SeenObject> objects;   // by instance id
   std::vector<uint8_t> object_flags;          // kernels::SeenObjectFlags by instance id
   std::vector<uint8_t> goal_object;           // 1 for instances of a goal class (by id)
@@ -78,6 +79,7 @@ struct FpeMapEpisodeInfo {
   const std::vector<int32_t>* object_category = nullptr;     // instance id -> category index, -1 none
   const std::vector<std::string>* category_names = nullptr;  // category index -> name
   std::vector<std::string> goal_categories;         // names that count as the goal
+  int32_t true_instances = -1;                      // ids >= this are a detector's false positives (-1: none)
 };
 
 // The fine grid of an episode: the scene's xz bounds in the mapper frame grown by margin_m, origin snapped
@@ -103,7 +105,7 @@ struct FpeMapScratch {
 
 struct FpeFrame {
   const float* depth_m = nullptr;     // [H][W]
-  const int32_t* instance_ids = nullptr;  // [H][W]
+  const int32_t* instance_ids = nullptr;  // [H][W] what the policy sees (BatchSimulator::perceived_ids)
   kernels::PinholeIntrinsics intrinsics;
   kernels::MapCameraPose camera;      // mapper frame
 };

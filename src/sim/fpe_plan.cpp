@@ -211,10 +211,27 @@ bool FpeValues(const FpePlanParams& p, FpePlanKind kind, bool landmark, size_t n
 
 }  // namespace
 
+bool GoalIsFalseDetection(const k::GridGeometry& fine, k::Span<const uint8_t> goal_cells, const k::Point2d& target,
+                          float radius_m) {
+  const int32_t cx = fine.CellX(target.x), cy = fine.CellY(target.y);
+  const int32_t reach = static_cast<int32_t>(std::ceil(radius_m / fine.resolution_m)) + 1;
+  bool any_false = false;
+  for (int32_t y = std::max(0, cy - reach); y <= std::min(fine.height - 1, cy + reach); ++y) {
+    for (int32_t x = std::max(0, cx - reach); x <= std::min(fine.width - 1, cx + reach); ++x) {
+      const uint8_t v = goal_cells[static_cast<size_t>(y) * fine.width + x];
+      if (v == 0 || std::hypot(fine.CenterX(x) - target.x, fine.CenterY(y) - target.y) > radius_m + 1e-6) continue;
+      if (v & 1) return false;
+      any_false = true;
+    }
+  }
+  return any_false;
+}
+
 void MakeFpePlan(const FpePlanParams& p, const FpeEpisodeMap& map, const FpePlanRequest& req, FpePlanScratch* s,
                  FpeProfile* profile, FpePlanResult* r) {
   r->fell_back = false;
   r->has_target = false;
+  r->false_goal = false;
   r->path.clear();
   r->plan_weights.clear();
   r->plan_grid = {};
@@ -255,6 +272,9 @@ void MakeFpePlan(const FpePlanParams& p, const FpeEpisodeMap& map, const FpePlan
   }
   r->frontier_points = maps.frontiers_computed() ? s->frontier_points.size() : 0;
   FinishFpePlanPath(p, map, nav, s->values, best, req.camera_x_m, req.camera_y_m, s, profile, r);
+  if (r->kind == FpePlanKind::kApproach && r->found_goal) {
+    r->false_goal = GoalIsFalseDetection(map.fine, map.target, r->target, p.approach_radius_m);
+  }
 }
 
 }  // namespace bn

@@ -49,6 +49,7 @@ struct FpePlanResult {
   bool found_goal = false;         // after the fallback (the seed resets it when it falls back)
   bool non_empty_action_map = false;  // what the seed appends to its action-affordance trajectory (§8)
   bool has_target = false;         // false only without navigable cells
+  bool false_goal = false;         // an approach whose goal cells near p* are all a detector's false positives
   kernels::Point2d target;         // p*: centre of the best navigable fine cell (mapper frame)
   float target_value = 0;
   std::vector<kernels::Point2d> path;  // A* path points (cell corners, the seed's), start first
@@ -128,6 +129,11 @@ class FpePlanMaps {
 void FinishFpePlanPath(const FpePlanParams& params, const FpeEpisodeMap& map, kernels::Span<const int32_t> nav,
                        kernels::Span<const float> values, const kernels::ValueArgmax& best, double camera_x_m,
                        double camera_y_m, FpePlanScratch* scratch, FpeProfile* profile, FpePlanResult* result);
+
+// Whether the goal an approach plan heads for is a false detection: within radius_m of p* (cell centres) the
+// goal cells (target-style layer: bit 1 true instances, bit 2 false positives) are only false ones.
+bool GoalIsFalseDetection(const kernels::GridGeometry& fine, kernels::Span<const uint8_t> goal_cells,
+                          const kernels::Point2d& target, float radius_m);
 
 // One plan. Deterministic: the result depends on the map and the request only.
 void MakeFpePlan(const FpePlanParams& params, const FpeEpisodeMap& map, const FpePlanRequest& request,

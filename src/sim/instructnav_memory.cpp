@@ -127,7 +127,7 @@ std::vector<std::string> ObservedObjectNames(const InstructNavMemory& m, const s
 
 size_t EntityClassSeeds(const InstructNavMemory& m, const FpeEpisodeMap& map, const std::vector<int32_t>& object_category,
                         const std::vector<std::string>& category_names, const std::vector<std::string>& classes,
-                        std::vector<uint8_t>* seeds) {
+                        std::vector<uint8_t>* seeds, int32_t true_instances) {
   seeds->assign(map.fine.cell_count(), 0);
   if (classes.empty() || m.cells.empty()) return 0;
   // Which instances match, decided once per instance id.
@@ -148,7 +148,7 @@ size_t EntityClassSeeds(const InstructNavMemory& m, const FpeEpisodeMap& map, co
     if (id >= match.size() || !match[id]) continue;
     uint8_t& cell = (*seeds)[static_cast<size_t>(key & 0xffffffffu)];
     set += cell == 0;
-    cell = 1;
+    cell |= (true_instances >= 0 && id >= static_cast<size_t>(true_instances)) ? 2 : 1;
   }
   return set;
 }

@@ -100,7 +100,7 @@ class InavTimer {
 struct InstructNavPolicy::Slot {
   FpeAgentSlot agent;  // map, state machine, controller, last plan, counters
   InstructNavMemory memory;
-  const SceneResources* scene = nullptr;
+  PerceivedObjects objects;  // the slot's objects as perceived (detector labels or GT ids)
   std::string instruct_goal;       // "Find the <X>." (translate_objnav)
   std::string trajectory_summary;  // "A1-L1-A2-L2..."
   LlmSeedStream seeds;             // one seed per request (each attempt gets its own)
@@ -149,7 +149,7 @@ void InstructNavPolicy::Reset(int slot, const BatchSimulator& sim) {
   ResetFpeAgent(config_.fpe, sim, slot, &st.agent);
   ResetInstructNavMemory(st.agent.map, &st.memory);
   const EpisodeSpec& episode = *sim.batch().episode[slot];
-  st.scene = sim.batch().scene[slot];
+  st.objects = sim.perceived_objects(slot);
   st.instruct_goal = llm::InstructNavGoal(episode.object_category);
   st.trajectory_summary.clear();
   st.seeds.Reset(episode);
@@ -307,7 +307,7 @@ void InstructNavPolicy::MapSlot(int s, const BatchSimulator& sim, ThreadScratch&
   const CameraIntrinsics ki = sim.intrinsics();
   FpeFrame frame;
   frame.depth_m = sim.depth(s);
-  frame.instance_ids = sim.semantic(s);
+  frame.instance_ids = sim.perceived_ids(s);
   frame.intrinsics = {sim.config().camera.width, sim.config().camera.height, ki.f_px, ki.cx, ki.cy};
   frame.camera = AgentCameraPose(st.agent, sim, s);
   // The next Act turns right at scan step rotation_count, storing this frame as that view first.
@@ -348,7 +348,7 @@ void InstructNavPolicy::StartPlan(int s, const BatchSimulator& sim, ThreadScratc
     ApplyFpePlan(config_.fpe, st.plan_camera, st.plan_step, {}, &agent, &ts.agent);
     return;
   }
-  st.observed = ObservedObjectNames(st.memory, st.scene->object_category, st.scene->category_names);
+  st.observed = ObservedObjectNames(st.memory, *st.objects.category, *st.objects.names);
   st.panorama_url.clear();
   if (config_.intuition) {
     InavTimer t(&ts.profile, InavKernel::kPanorama);
@@ -393,7 +393,7 @@ void InstructNavPolicy::FinishPlan(int s, ThreadScratch& ts) {
   };
   auto class_seeds = [&](const std::vector<std::string>& classes) {
     InavTimer t(&ts.profile, InavKernel::kLandmarkSeeds);
-    EntityClassSeeds(st.memory, map, st.scene->object_category, st.scene->category_names, classes, &ts.seeds);
+    EntityClassSeeds(st.memory, map, *st.objects.category, *st.objects.names, classes, &ts.seeds, st.objects.true_labels);
   };
   const std::vector<std::string> landmark = {st.answer.landmark};
 
@@ -487,6 +487,9 @@ void InstructNavPolicy::FinishPlan(int s, ThreadScratch& ts) {
   r->navigable_cells = n;
   r->frontier_points = maps.frontiers_computed() ? ps->frontier_points.size() : 0;
   FinishFpePlanPath(p, map, nav, ps->values, best, st.plan_camera.x_m, st.plan_camera.y_m, ps, profile, r);
+  // The approach's seeds are the landmark entities' cells (class_seeds(landmark) was the last call).
+  r->false_goal = kind == FpePlanKind::kApproach && r->found_goal &&
+                  GoalIsFalseDetection(map.fine, ts.seeds, r->target, p.approach_radius_m);
   PlanValuesView views;
   if (agent.observer) {
     views.nav_cells = nav;

@@ -34,7 +34,7 @@ enum class LlmWait { kNone, kQueued, kSent, kReady };
 
 struct ShfPolicy::Slot {
   FpeAgentSlot agent;  // map, state machine, controller, last plan, counters
-  const SceneResources* scene = nullptr;
+  PerceivedObjects objects;  // the slot's objects as perceived (detector labels or GT ids)
   std::string goal;  // the raw episode category, as the code puts it into the prompt
   LlmSeedStream seeds;  // one seed per request pair (both polarities share it)
 
@@ -80,7 +80,7 @@ void ShfPolicy::Reset(int slot, const BatchSimulator& sim) {
   Slot& st = *slots_[static_cast<size_t>(slot)];
   ResetFpeAgent(config_.fpe, sim, slot, &st.agent);
   const EpisodeSpec& episode = *sim.batch().episode[slot];
-  st.scene = sim.batch().scene[slot];
+  st.objects = sim.perceived_objects(slot);
   st.goal = episode.object_category;
   st.seeds.Reset(episode);
   st.wait = LlmWait::kNone;
@@ -227,7 +227,8 @@ void ShfPolicy::StartPlan(int s, const BatchSimulator& sim, ThreadScratch& ts) {
     for (size_t id = 0; id < map.objects.size(); ++id) {
       const k::SeenObject& o = map.objects[id];
       if (!o.seen() || o.points <= 0 || !(map.object_flags[id] & k::kObjectEligible)) continue;
-      if (id >= st.scene->object_category.size() || st.scene->object_category[id] < 0) continue;
+      const std::vector<int32_t>& category = *st.objects.category;
+      if (id >= category.size() || category[id] < 0) continue;
       const double ox = o.sum_x / o.points, oy = o.sum_y / o.points, oh = o.sum_h / o.points;
       size_t best = 0;
       double best_d = 1e300;
@@ -236,7 +237,7 @@ void ShfPolicy::StartPlan(int s, const BatchSimulator& sim, ThreadScratch& ts) {
         const double d = dx * dx + dy * dy + dh * dh;
         if (d < best_d) best_d = d, best = c;
       }
-      sets[best].push_back(st.scene->category_names[static_cast<size_t>(st.scene->object_category[id])]);
+      sets[best].push_back((*st.objects.names)[static_cast<size_t>(category[id])]);
       any_entity = true;
     }
   }
@@ -339,6 +340,7 @@ void ShfPolicy::FinishPlan(int s, ThreadScratch& ts) {
   r->kind = FpePlanKind::kNormal;
   r->fell_back = st.retry_used;
   r->found_goal = false;
+  r->false_goal = false;
   r->non_empty_action_map = k::AnyNonZero(ps->action);
   r->frontier_points = st.frontier_points.size();
   r->navigable_cells = n;

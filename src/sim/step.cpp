@@ -53,17 +53,18 @@ void ActStage(const BatchSimulator& sim, Policy& policy, Action* actions, StageT
   clock.Lap(&StageTimes::act);
 }
 
-void ObserveStage(const BatchSimulator& sim, Policy* policy, const std::vector<uint8_t>& frames, StageTimes* times) {
+void ObserveStage(BatchSimulator& sim, Policy* policy, const std::vector<uint8_t>& frames, StageTimes* times) {
   if (!policy) return;
   StageClock clock(times);
-  // detect (src/perception, when it exists) goes here: between the sensors and the policy's map.
+  sim.Detect(frames);
+  clock.Lap(&StageTimes::detect);
   policy->Map(sim, frames);
   clock.Lap(&StageTimes::map);
   policy->Plan(sim, frames);
   clock.Lap(&StageTimes::plan);
 }
 
-void ResetStage(const BatchSimulator& sim, Policy* policy, const std::vector<int>& slots,
+void ResetStage(BatchSimulator& sim, Policy* policy, const std::vector<int>& slots,
                 const std::vector<size_t>& episodes, EpisodeObserver* observer, StageTimes* times) {
   if (slots.empty()) return;
   StageClock clock(times);

@@ -6,7 +6,7 @@
 //
 //   reset  (ResetStage, for slots that start an episode)  policy Reset -> observer -> observe the first frame
 //   step   (StepBatch)   act (LLM pump, wait, Act) -> move -> sense -> observe -> score
-//   observe (ObserveStage, after sense and at reset)   [detect] -> map -> plan
+//   observe (ObserveStage, after sense and at reset)   detect -> map -> plan
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -21,7 +21,7 @@ class Policy;
 // Seconds per stage, summed over a run (--profile).
 struct StageTimes {
   double reset = 0;     // starting episodes: picking them, scene loads, the simulator's and the policy's Reset
-  double act = 0, move = 0, sense = 0, map = 0, plan = 0, score = 0;
+  double act = 0, move = 0, sense = 0, detect = 0, map = 0, plan = 0, score = 0;
   double llm_wait = 0;  // steps in which every running slot was frozen on an LLM reply (nothing to compute)
 };
 
@@ -46,15 +46,16 @@ enum class ActionSource {
 // as llm_wait); then the policy's actions for the running slots that are not frozen. actions[N].
 void ActStage(const BatchSimulator& sim, Policy& policy, Action* actions, StageTimes* times);
 
-// The observe stages on the slots with frames[s] != 0 (new frames on which their episodes go on): map, then plan.
-// `policy` may be nullptr (no policy: nothing to observe).
-void ObserveStage(const BatchSimulator& sim, Policy* policy, const std::vector<uint8_t>& frames, StageTimes* times);
+// The observe stages on the slots with frames[s] != 0 (new frames on which their episodes go on): detect (the
+// detector model's frame, src/perception; nothing under the GT detector), then map, then plan. `policy` may be
+// nullptr (no policy: nothing to observe, nothing detected).
+void ObserveStage(BatchSimulator& sim, Policy* policy, const std::vector<uint8_t>& frames, StageTimes* times);
 
 // The reset stage, for slots the simulator has just reset (BatchSimulator::Reset succeeded): the policy's Reset,
 // `observer` (may be nullptr; episodes[i] is the index of the episode slots[i] starts), then ObserveStage on
 // their first frames — the seed's first act(obs) maps the reset observation (and plans when no scan is
 // configured) before deciding. `policy` may be nullptr.
-void ResetStage(const BatchSimulator& sim, Policy* policy, const std::vector<int>& slots,
+void ResetStage(BatchSimulator& sim, Policy* policy, const std::vector<int>& slots,
                 const std::vector<size_t>& episodes, EpisodeObserver* observer, StageTimes* times);
 
 // One lockstep step of every running slot: act (with ActionSource::kPolicy), move, sense, observe, score. A

@@ -99,6 +99,31 @@ TEST(AccumulateSeenObjects, PaintsTargetCellsAndAccumulatesOverFrames) {
   EXPECT_EQ(painted, 1);
 }
 
+// A detector's false positive marks its cells with bit 2, a true instance with bit 1; a cell under both
+// holds 3.
+TEST(AccumulateSeenObjects, FalseDetectionsPaintTheirOwnBit) {
+  Scene s;
+  s.Paint(1, 0, 20, 20, 0.12f, 0.07f);    // true: fine cell (2, 1)
+  s.Paint(2, 100, 20, 20, 0.32f, 0.07f);  // false: fine cell (6, 1)
+  s.Paint(3, 200, 20, 20, 0.12f, 0.07f);  // false, on the true instance's cell
+  std::vector<uint8_t> flags = {0, kObjectEligible | kObjectPaintTarget,
+                                kObjectEligible | kObjectPaintTarget | kObjectFalseDetection,
+                                kObjectEligible | kObjectPaintTarget | kObjectFalseDetection};
+  std::vector<SeenObject> objects(4);
+  std::vector<uint8_t> target(100, 0);
+  SeenObjectScratch scratch;
+  std::size_t n = 0;
+  const GridGeometry fine{0, 0, 0.05, 10, 10};
+  ASSERT_EQ(AccumulateSeenObjects(s.view(), s.points, s.pixel, flags, SeenObjectRule{}, fine,
+                                  GridView<uint8_t>(target.data(), 10, 10), objects, &scratch, {}, &n),
+            KernelStatus::kOk);
+  EXPECT_EQ(target[1 * 10 + 2], 3);
+  EXPECT_EQ(target[1 * 10 + 6], 2);
+  int painted = 0;
+  for (uint8_t t : target) painted += t != 0;
+  EXPECT_EQ(painted, 2);
+}
+
 TEST(AccumulateSeenObjects, IgnoresIdsOutsideTheObjectTable) {
   Scene s;
   s.Paint(7, 0, 50, 50, 0.0f, 0.0f);

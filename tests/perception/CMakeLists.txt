@@ -3,3 +3,5 @@
 # perception.* config keys and presets.
 bn_add_test(perception_tests SOURCES detector_test.cpp LIBS batchnav_perception)
 bn_add_test(perception_config_tests SOURCES perception_config_test.cpp LIBS batchnav_eval)
+# The detect stage end to end on the LLM tests' houses (in-process cooccurrence server).
+bn_add_test(detect_eval_tests SOURCES detect_eval_test.cpp LIBS batchnav_eval batchnav_gen batchnav_llm)
