@@ -34,9 +34,9 @@ struct EvalOptions {
   SimConfig sim;
   NavMeshSettings navmesh;
   std::string resolved_config_json = "{}";  // recorded in summary.json
-  // Loaded scenes shared with other runs in this process (a study's cells); nullptr = the run's own pool,
-  // which releases each scene after its last episode. A shared pool keeps them (its navmesh settings must
-  // equal `navmesh`).
+  // Loaded scenes shared with other runs in this process (a study's cells: a pool that keeps its scenes,
+  // ScenePool::set_keep_loaded); nullptr = the run's own pool, which releases each scene after its last
+  // episode. Its navmesh settings must equal `navmesh`.
   ScenePool* scene_pool = nullptr;
   // Builds the policy for `num_slots` slots.
   std::function<Result<std::unique_ptr<Policy>>(int num_slots)> make_policy;

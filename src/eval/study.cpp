@@ -444,7 +444,10 @@ Result<StudyResult> RunStudy(const StudyOptions& options) {
     eval.progress = options.progress;
     // Scenes are keyed by scene_id within a pool, so cells share one only with the same scenes folder too.
     std::unique_ptr<ScenePool>& pool = pools[NavmeshKey(eval.navmesh) + "|" + eval.scenes_dir];
-    if (!pool) pool = std::make_unique<ScenePool>(eval.navmesh);
+    if (!pool) {
+      pool = std::make_unique<ScenePool>(eval.navmesh);
+      pool->set_keep_loaded(true);
+    }
     eval.scene_pool = pool.get();
     if (options.progress) {
       std::printf("study %s: cell %zu/%zu %s%s\n", spec.name.c_str(), i + 1, cells.size(), cell.name.c_str(),
