@@ -34,8 +34,8 @@ std::vector<std::string> WithoutDetectorField(const std::string& path) {
   return out;
 }
 
-Result<EvalResult> Run(const std::string& config, const std::string& out, int threads, int batch,
-                       std::vector<std::string> overrides = {}) {
+Result<EvalResult> RunPolicy(const std::string& config, const std::string& out, int threads, int batch,
+                             std::vector<std::string> overrides = {}) {
   return RunLlmConfig(config, out, threads, batch, SharedCooccurrenceServer().base_url(), std::move(overrides));
 }
 
@@ -43,9 +43,9 @@ const std::vector<std::string> kPolicies = {"fpe", "shf", "lfg", "instructnav_gt
 
 TEST(DetectStage, AllZeroNoiseGivesTheGtRows) {
   for (const std::string& policy : kPolicies) {
-    auto gt = Run(policy, Tmp(policy + "-gt"), 2, 4);
+    auto gt = RunPolicy(policy, Tmp(policy + "-gt"), 2, 4);
     ASSERT_TRUE(gt.ok()) << policy << ": " << gt.status().ToString();
-    auto noisy = Run(policy, Tmp(policy + "-zero"), 2, 4, {"perception.detector=noisy"});
+    auto noisy = RunPolicy(policy, Tmp(policy + "-zero"), 2, 4, {"perception.detector=noisy"});
     ASSERT_TRUE(noisy.ok()) << policy << ": " << noisy.status().ToString();
     EXPECT_EQ(WithoutDetectorField(noisy->episodes_path), ComparableRows(gt->episodes_path)) << policy;
     for (const EpisodeRow& r : EpisodeRows(noisy->episodes_path)) {
@@ -58,10 +58,9 @@ TEST(DetectStage, AllZeroNoiseGivesTheGtRows) {
 }
 
 TEST(DetectStage, OracleAndRandomIgnoreTheDetector) {
-  const std::string glee = "perception/glee_like";
   for (const std::string& policy : {std::string("oracle"), std::string("random")}) {
-    auto gt = Run(policy, Tmp(policy + "-gt"), 2, 4);
-    auto noisy = Run(policy, Tmp(policy + "-glee"), 2, 4,
+    auto gt = RunPolicy(policy, Tmp(policy + "-gt"), 2, 4);
+    auto noisy = RunPolicy(policy, Tmp(policy + "-glee"), 2, 4,
                      {"perception.detector=noisy", "perception.max_recall=0.2", "perception.frame_dropout=0.5"});
     ASSERT_TRUE(gt.ok() && noisy.ok()) << policy;
     EXPECT_EQ(ComparableRows(noisy->episodes_path), ComparableRows(gt->episodes_path)) << policy;
@@ -92,13 +91,13 @@ TEST(DetectStage, NoisyPresetIsDeterministicAcrossThreadsAndBatch) {
   const std::vector<std::string> glee = GleeLike();
   ASSERT_FALSE(glee.empty());
   for (const std::string& policy : {std::string("fpe"), std::string("shf")}) {
-    auto a = Run(policy, Tmp(policy + "-glee-a"), 1, 1, glee);
+    auto a = RunPolicy(policy, Tmp(policy + "-glee-a"), 1, 1, glee);
     ASSERT_TRUE(a.ok()) << policy << ": " << a.status().ToString();
-    auto b = Run(policy, Tmp(policy + "-glee-b"), 2, 16, glee);
+    auto b = RunPolicy(policy, Tmp(policy + "-glee-b"), 2, 16, glee);
     ASSERT_TRUE(b.ok()) << policy << ": " << b.status().ToString();
     EXPECT_EQ(ComparableRows(a->episodes_path), ComparableRows(b->episodes_path)) << policy;
     // And it is not the GT run: the policies saw other frames.
-    auto gt = Run(policy, Tmp(policy + "-glee-gt"), 2, 4);
+    auto gt = RunPolicy(policy, Tmp(policy + "-glee-gt"), 2, 4);
     ASSERT_TRUE(gt.ok());
     EXPECT_NE(WithoutDetectorField(a->episodes_path), ComparableRows(gt->episodes_path)) << policy;
   }
@@ -106,7 +105,7 @@ TEST(DetectStage, NoisyPresetIsDeterministicAcrossThreadsAndBatch) {
 
 // Walls and floors labelled as the goal category in most frames: FPE registers false goals, and stops at them.
 TEST(DetectStage, FalsePositivesOnTheGoalAreCounted) {
-  auto noisy = Run("fpe", Tmp("fpe-fp"), 2, 4,
+  auto noisy = RunPolicy("fpe", Tmp("fpe-fp"), 2, 4,
                    {"perception.detector=noisy", "perception.fp_surface_rate=0.6", "perception.fp_persistence=0.5",
                     "perception.fp_min_area_px=200",
                     "perception.confusion=[\"*: bed=1, chair=1, plant=1, sofa=1, toilet=1, tv_monitor=1\"]"});
@@ -119,7 +118,9 @@ TEST(DetectStage, FalsePositivesOnTheGoalAreCounted) {
     registrations += *r.false_goal_registrations;
     false_stops += r.failure_cause == "false_detection_stop";
     // A false-detection stop needs a false registration first.
-    if (r.failure_cause == "false_detection_stop") EXPECT_GT(*r.false_goal_registrations, 0) << r.episode_id;
+    if (r.failure_cause == "false_detection_stop") {
+      EXPECT_GT(*r.false_goal_registrations, 0) << r.episode_id;
+    }
   }
   EXPECT_GT(episodes, 0);
   EXPECT_GT(registrations, 0);
