@@ -16,6 +16,7 @@
 #include "src/gen/house_dataset.h"
 #include "src/core/repo_paths.h"
 #include "src/eval/results.h"
+#include "src/eval/study.h"
 
 namespace py = pybind11;
 
@@ -278,6 +279,32 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
         py::arg("threads") = -1, py::arg("batch") = -1, py::arg("out") = "", py::arg("resume") = false,
         py::arg("profile") = false, py::arg("progress") = false, py::arg("save_vis") = 0,
         "`batchnav eval` in-process; returns summary_path, episodes_path and the results table.");
+
+  m.def("run_study",
+        [](const std::string& spec, const std::string& out, bool resume, int threads, int batch, bool progress) {
+          bn::StudyOptions o;
+          o.spec_path = spec;
+          o.out_dir = out;
+          o.resume = resume;
+          o.threads = threads;
+          o.batch = batch;
+          o.progress = progress;
+          bn::Result<bn::StudyResult> result = [&] {
+            py::gil_scoped_release release;
+            return bn::RunStudy(o);
+          }();
+          if (!result.ok()) Throw(result.status());
+          py::dict d;
+          d["out_dir"] = result->out_dir;
+          d["json_path"] = result->json_path;
+          d["csv_path"] = result->csv_path;
+          d["markdown_path"] = result->markdown_path;
+          d["table"] = result->table;
+          return d;
+        },
+        py::arg("spec"), py::arg("out") = "", py::arg("resume") = false, py::arg("threads") = -1, py::arg("batch") = -1,
+        py::arg("progress") = false,
+        "`batchnav study --spec SPEC` in-process; returns out_dir, json_path, csv_path, markdown_path and the table.");
 
   m.def("gen_houses",
         [](const std::string& out, int scenes, int episodes_per_scene, uint64_t seed, const std::string& split) {

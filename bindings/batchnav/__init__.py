@@ -15,9 +15,9 @@ import os
 
 import numpy as np
 
-from ._batchnav import BatchEnvCore, evaluate_config, gen_houses, parse_episode_row
+from ._batchnav import BatchEnvCore, evaluate_config, gen_houses, parse_episode_row, run_study
 
-__all__ = ["BatchEnv", "evaluate", "load_results", "gen_houses", "ACTIONS", "STOP", "MOVE_FORWARD", "TURN_LEFT",
+__all__ = ["BatchEnv", "evaluate", "study", "Study", "load_results", "gen_houses", "ACTIONS", "STOP", "MOVE_FORWARD", "TURN_LEFT",
            "TURN_RIGHT"]
 
 # Habitat ObjectNav v1 action ids.
@@ -198,3 +198,67 @@ def load_results(path, *, dataframe=False):
             raise ImportError("load_results(dataframe=True) needs pandas (apt install python3-pandas)") from e
         return pandas.DataFrame(rows)
     return rows
+
+
+def _study_records(data):
+    """study.json's cells as flat records: cell, arm, one column per factor, then each metric and its interval
+    (success_rate, success_rate_lo, success_rate_hi, ...), the counters, the failure causes (cause_<name>) and
+    the paired difference to the baseline cell (diff_<metric>, diff_<metric>_lo/_hi, p_<metric>)."""
+    metrics = ["success_rate", "spl", "soft_spl", "aspl"]
+    records = []
+    for cell in data["cells"]:
+        r = {"cell": cell["cell"], "arm": cell["arm"]}
+        r.update(cell["levels"])
+        r["episodes"] = cell["episodes"]
+        r["errors"] = cell["errors"]
+        for m in metrics:
+            r[m], r[m + "_lo"], r[m + "_hi"] = cell[m]["estimate"], cell[m]["lo"], cell[m]["hi"]
+        for key in ("mean_steps", "api_calls", "prompt_tokens", "completion_tokens", "cost_usd", "wall_s",
+                    "agent_steps", "plans", "empty_avm_plans", "empty_avm_rate", "false_goal_registrations"):
+            r[key] = cell[key]
+        for cause, n in cell["failure_causes"].items():
+            r["cause_" + cause] = n
+        paired = cell["vs_baseline"]
+        r["baseline"] = paired["baseline"] if paired else None
+        for m in metrics:
+            t = paired[m] if paired else None
+            r["diff_" + m] = t["estimate"] if t else None
+            r["diff_" + m + "_lo"] = t["lo"] if t else None
+            r["diff_" + m + "_hi"] = t["hi"] if t else None
+            r["p_" + m] = t["p_value"] if t else None
+        records.append(r)
+    return records
+
+
+class Study:
+    """The result of study(): `records` (one flat dict per cell, see _study_records), `effects` (the factorial
+    main effects and interactions, as in study.json), `data` (the whole study.json), `table` (study.md),
+    `out_dir`, and `dataframe` (the records as a pandas DataFrame, or None without pandas)."""
+
+    def __init__(self, result):
+        with open(result["json_path"]) as f:
+            self.data = json.load(f)
+        self.out_dir = result["out_dir"]
+        self.table = result["table"]
+        self.records = _study_records(self.data)
+        self.effects = self.data["effects"]
+        try:
+            import pandas
+        except ImportError:
+            self.dataframe = None
+        else:
+            self.dataframe = pandas.DataFrame(self.records)
+
+    def __repr__(self):
+        return f"Study({self.data['study']!r}, cells={len(self.records)}, out_dir={self.out_dir!r})"
+
+
+def study(spec, *, out=None, resume=False, threads=None, batch=None, progress=False):
+    """`batchnav study --spec SPEC` in this process: runs every cell of the study that is not complete (cells
+    share loaded scenes) and writes <out>/study.md, study.csv and study.json (out defaults to
+    results/studies/<name>). resume=True continues a study in `out`; a cell whose config changed is refused.
+    Returns a Study (records, effects, dataframe when pandas is installed). Spec errors raise ValueError naming
+    the file, line and key."""
+    result = run_study(os.fspath(spec), "" if out is None else os.fspath(out), bool(resume),
+                       -1 if threads is None else int(threads), -1 if batch is None else int(batch), bool(progress))
+    return Study(result)
