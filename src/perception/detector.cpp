@@ -103,14 +103,15 @@ std::string CheckCurve(const RecallCurve& c) {
 }
 
 // MorphLabels on a precomputed foreground image F (the label where it is foreground, else -1; overwritten)
-// with scratch T of the same size.
-void MorphForeground(int32_t radius, int32_t w, int32_t h, int32_t* F, int32_t* T, int32_t* L) {
+// with scratch T of the same size. row_fg[y] != 0 where row y of F holds some foreground pixel.
+void MorphForeground(int32_t radius, int32_t w, int32_t h, const uint8_t* row_fg, int32_t* F, int32_t* T, int32_t* L) {
   const int32_t r = std::abs(radius);
   if (radius > 0) {
     // Dilation: a background pixel takes the foreground label of the nearest row of its (2r+1)^2 square
     // that has one (up before down), within that row the nearest column (left before right). Every pass is
-    // a plain loop over a row (shifted reads), so it vectorises.
+    // a plain loop over a row (shifted reads), so it vectorises; rows without foreground in reach are skipped.
     for (int32_t y = 0; y < h; ++y) {
+      if (!row_fg[y]) continue;
       const int32_t* f = F + static_cast<size_t>(y) * w;
       int32_t* t = T + static_cast<size_t>(y) * w;
       std::copy(f, f + w, t);
@@ -129,7 +130,7 @@ void MorphForeground(int32_t radius, int32_t w, int32_t h, int32_t* F, int32_t* 
         for (int32_t sign : {-1, 1}) {
           if (d == 0 && sign == 1) continue;
           const int32_t yy = y + sign * d;
-          if (yy < 0 || yy >= h) continue;
+          if (yy < 0 || yy >= h || !row_fg[yy]) continue;  // T of a row without foreground is all -1
           const int32_t* t = T + static_cast<size_t>(yy) * w;
           for (int32_t x = 0; x < w; ++x) {
             if (f[x] < 0 && t[x] >= 0) {
@@ -363,42 +364,42 @@ void DetectFrame(const DetectorModel& m, const DetectorFrame& f, int32_t step, D
     s->depth_sum.resize(n, 0);
     s->depth_px.resize(n, 0);
   }
-  // Pass 1: each instance's area, and its depth on every kDepthRowStride-th row (a mean depth needs no
-  // more; summing every pixel would cost more than the rest of the frame). Neighbouring pixels mostly share
-  // an id, so runs are counted in registers and flushed when the id changes.
+  // Pass 1: the frame's runs of equal ids (row by row; pass 2 fills them), each instance's area, and its
+  // depth on every kDepthRowStride-th row (a mean depth needs no more; summing every pixel would cost more
+  // than the rest of the frame).
   s->visible.clear();
+  s->runs.clear();
   for (int32_t y = 0; y < f.height; ++y) {
     const int32_t* ids = f.gt_ids + static_cast<size_t>(y) * f.width;
-    const float* d = depth && y % kDepthRowStride == 0 ? f.depth_m + static_cast<size_t>(y) * f.width : nullptr;
-    uint32_t run_id = UINT32_MAX;
-    int32_t run = 0, run_valid = 0;
-    float run_depth = 0;
-    auto flush = [&] {
-      if (run_id >= n) return;
-      if (s->area_px[run_id] == 0) s->visible.push_back(static_cast<int32_t>(run_id));
-      s->area_px[run_id] += run;
-      if (d) {
-        s->depth_sum[run_id] += run_depth;
-        s->depth_px[run_id] += run_valid;
-      }
-    };
-    for (int32_t x = 0; x < f.width; ++x) {
-      const uint32_t id = static_cast<uint32_t>(ids[x]);
-      if (id != run_id) {
-        flush();
-        run_id = id;
-        run = 0;
-        run_valid = 0;
-        run_depth = 0;
-      }
-      ++run;
-      if (d) {
-        const bool valid = d[x] > 0;
-        run_valid += valid;
-        run_depth += valid ? d[x] : 0.0f;
+    const size_t row_begin = s->runs.size();
+    int32_t x = 0;
+    while (x < f.width) {
+      const int32_t id = ids[x];
+      const int32_t start = x;
+      while (x < f.width && ids[x] == id) ++x;
+      s->runs.push_back({id, x - start});
+      if (static_cast<uint32_t>(id) < n) {
+        if (s->area_px[static_cast<size_t>(id)] == 0) s->visible.push_back(id);
+        s->area_px[static_cast<size_t>(id)] += x - start;
       }
     }
-    flush();
+    if (!depth || y % kDepthRowStride != 0) continue;
+    const float* d = f.depth_m + static_cast<size_t>(y) * f.width;
+    int32_t pos = 0;
+    for (size_t r = row_begin; r < s->runs.size(); ++r) {
+      const DetectorScratch::Run run = s->runs[r];
+      if (static_cast<uint32_t>(run.id) < n) {
+        float sum = 0;
+        int32_t valid = 0;
+        for (int32_t k = pos; k < pos + run.length; ++k) {
+          valid += d[k] > 0;
+          sum += d[k] > 0 ? d[k] : 0.0f;
+        }
+        s->depth_sum[static_cast<size_t>(run.id)] += sum;
+        s->depth_px[static_cast<size_t>(run.id)] += valid;
+      }
+      pos += run.length;
+    }
   }
 
   // Per visible instance: advance its chains with this frame's draws and pick its label.
@@ -448,8 +449,8 @@ void DetectFrame(const DetectorModel& m, const DetectorFrame& f, int32_t step, D
   if (dropout) ++e->dropout_frames;
   if (any_fp && !dropout) ++e->false_positive_frames;
 
-  // Pass 2: labels through the table (ids outside the object table become -1); with mask morphology also
-  // its foreground image (the label where it is a foreground label, else -1) from a second table.
+  // Pass 2: each run filled with its label (ids outside the object table become -1); with mask morphology
+  // also the foreground image (the label where it is a foreground label, else -1).
   const bool morph = !dropout && m.mask_radius_px != 0;
   int32_t* lut = s->lut.data();
   if (!any_change) {
@@ -457,21 +458,29 @@ void DetectFrame(const DetectorModel& m, const DetectorFrame& f, int32_t step, D
   }
   if (dropout) {
     std::fill(out, out + pixels, -1);
-  } else if (!morph) {
-    for (size_t p = 0; p < pixels; ++p) out[p] = lut[std::min(static_cast<uint32_t>(f.gt_ids[p]), n)];
   } else {
-    s->fg_lut.resize(n + 1);
-    int32_t* fg_lut = s->fg_lut.data();
-    fg_lut[n] = -1;
-    for (int32_t id : s->visible) fg_lut[id] = lut[id] >= 0 && e->foreground[static_cast<size_t>(lut[id])] ? lut[id] : -1;
-    s->morph.resize(2 * pixels);
-    int32_t* F = s->morph.data();
-    for (size_t p = 0; p < pixels; ++p) {
-      const uint32_t id = std::min(static_cast<uint32_t>(f.gt_ids[p]), n);
-      out[p] = lut[id];
-      F[p] = fg_lut[id];
+    int32_t* F = nullptr;
+    int32_t* fg_lut = nullptr;
+    if (morph) {
+      s->morph.resize(2 * pixels);
+      F = s->morph.data();
+      s->fg_lut.resize(n + 1);
+      fg_lut = s->fg_lut.data();
+      fg_lut[n] = -1;
+      for (int32_t id : s->visible) fg_lut[id] = lut[id] >= 0 && e->foreground[static_cast<size_t>(lut[id])] ? lut[id] : -1;
     }
-    MorphForeground(m.mask_radius_px, f.width, f.height, F, F + pixels, out);
+    if (morph) s->row_fg.assign(static_cast<size_t>(f.height), 0);
+    size_t pos = 0;
+    for (const DetectorScratch::Run& run : s->runs) {
+      const uint32_t id = std::min(static_cast<uint32_t>(run.id), n);
+      std::fill_n(out + pos, run.length, lut[id]);
+      if (morph) {
+        std::fill_n(F + pos, run.length, fg_lut[id]);
+        if (fg_lut[id] >= 0) s->row_fg[pos / static_cast<size_t>(f.width)] = 1;
+      }
+      pos += static_cast<size_t>(run.length);
+    }
+    if (morph) MorphForeground(m.mask_radius_px, f.width, f.height, s->row_fg.data(), F, F + pixels, out);
   }
   for (int32_t id : s->visible) {
     s->area_px[static_cast<size_t>(id)] = 0;
@@ -489,8 +498,12 @@ void MorphLabels(int32_t radius, int32_t w, int32_t h, const uint8_t* foreground
   const size_t pixels = static_cast<size_t>(w) * static_cast<size_t>(h);
   scratch->resize(2 * pixels);
   int32_t* F = scratch->data();
-  for (size_t p = 0; p < pixels; ++p) F[p] = L[p] >= 0 && L[p] < num_labels && foreground[L[p]] ? L[p] : -1;
-  MorphForeground(radius, w, h, F, F + pixels, L);
+  std::vector<uint8_t> row_fg(static_cast<size_t>(h), 0);
+  for (size_t p = 0; p < pixels; ++p) {
+    F[p] = L[p] >= 0 && L[p] < num_labels && foreground[L[p]] ? L[p] : -1;
+    if (F[p] >= 0) row_fg[p / static_cast<size_t>(w)] = 1;
+  }
+  MorphForeground(radius, w, h, row_fg.data(), F, F + pixels, L);
 }
 
 }  // namespace bn::perception

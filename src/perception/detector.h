@@ -135,7 +135,12 @@ struct DetectorScratch {
   std::vector<int32_t> lut;        // [n + 1] GT id -> detected label ([n] = -1 for ids outside the table)
   std::vector<int32_t> fg_lut;     // [n + 1] GT id -> detected label where it is foreground, else -1
   std::vector<int32_t> visible;    // ids with area > 0
+  struct Run {
+    int32_t id, length;            // a row's run of equal GT ids, in image order
+  };
+  std::vector<Run> runs;
   std::vector<int32_t> morph;      // [2][H][W] foreground and row-pass images of the mask morphology
+  std::vector<uint8_t> row_fg;     // [H] rows with a foreground pixel
 };
 
 // One frame at `step` (the episode's step count when the frame was rendered; 0 after reset): writes the
