@@ -367,6 +367,15 @@ void AddFpeConfigKeys(ConfigSchema& s) {
   s.Enum("policy.normalization", "code", {"code", "paper"}, "distance normalisation: (d-min)/(max-min+1e-6) (code) or d/max (paper)");
   s.Enum("policy.fusion", "code", {"code", "paper"},
          "value fusion: (S+A+H)/3 clipped to [0.1, 1] and masked (code) or the sum A+H, masked (paper)");
+  s.Bool("policy.value_maps.semantic", true, "normal plans fuse the semantic map S (off: S contributes nothing)");
+  s.Bool("policy.value_maps.action", true, "normal plans fuse the action map A (off: no action preference, an empty AVM)");
+  s.Bool("policy.value_maps.trajectory", true,
+         "normal plans fuse the trajectory map H (off with policy.name: shf = LFG as the paper describes it)");
+  s.Bool("policy.value_maps.intuition", true, "InstructNav-GT's normal plans fuse the intuition map I");
+  s.Bool("policy.value_maps.obstacle_mask", true, "normal plans zero V where the obstacle mask is set");
+  s.Bool("policy.value_maps.clip", true, "normal plans clip V to [0.1, 1] (policy.fusion: code)");
+  s.Enum("policy.value_maps.divisor", "code", {"code", "active"},
+         "V = sum / 3 (4 with the intuition map), as the code, or / the number of maps switched on");
   s.Double("policy.r_fpe_m", 0.2, ConfigRange::OpenClosed(0, 100), "FPE action map radius r_FPE");
   s.Double("policy.semantic_radius_m", 1.5, ConfigRange::OpenClosed(0, 100), "semantic map radius of a normal plan");
   s.Double("policy.approach_radius_m", 0.1, ConfigRange::OpenClosed(0, 100), "semantic map radius of the approach plan");

@@ -55,6 +55,13 @@ Result<FpeConfig> FpeConfigFromConfig(const ConfigTree& c) {
   f.plan.normalization = c.get<std::string>("policy.normalization") == "paper" ? kernels::Normalization::kPaperMax
                                                                                : kernels::Normalization::kCodeMinMax;
   f.plan.fusion = c.get<std::string>("policy.fusion") == "paper" ? FpeFusion::kPaperSum : FpeFusion::kCodeMean3;
+  f.plan.maps.semantic = c.get<bool>("policy.value_maps.semantic");
+  f.plan.maps.action = c.get<bool>("policy.value_maps.action");
+  f.plan.maps.trajectory = c.get<bool>("policy.value_maps.trajectory");
+  f.plan.maps.intuition = c.get<bool>("policy.value_maps.intuition");
+  f.plan.maps.obstacle_mask = c.get<bool>("policy.value_maps.obstacle_mask");
+  f.plan.maps.clip = c.get<bool>("policy.value_maps.clip");
+  f.plan.maps.active_divisor = c.get<std::string>("policy.value_maps.divisor") == "active";
   f.plan.r_fpe_m = c.get<float>("policy.r_fpe_m");
   f.plan.semantic_radius_m = c.get<float>("policy.semantic_radius_m");
   f.plan.approach_radius_m = c.get<float>("policy.approach_radius_m");

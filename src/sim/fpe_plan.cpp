@@ -169,11 +169,26 @@ void FinishFpePlanPath(const FpePlanParams& p, const FpeEpisodeMap& map, k::Span
   }
 }
 
-namespace {
-
-k::FusionParams NormalFusion(FpeFusion fusion) {
-  return fusion == FpeFusion::kPaperSum ? k::FusionParams::PaperSum() : k::FusionParams::CodeMean3();
+bool FuseNormalPlan(const FpePlanParams& p, k::Span<const float> semantic, k::Span<const float> action,
+                    k::Span<const float> trajectory, k::Span<const float> intuition, k::Span<const uint8_t> blocked,
+                    bool with_intuition, k::Span<float> values) {
+  const ValueMapSwitches& m = p.maps;
+  k::FusionParams f = p.fusion == FpeFusion::kPaperSum ? k::FusionParams::PaperSum()
+                      : with_intuition                 ? k::FusionParams::CodeMean4()
+                                                       : k::FusionParams::CodeMean3();
+  if (p.fusion != FpeFusion::kPaperSum && m.active_divisor) {
+    const int active = m.semantic + m.action + m.trajectory + (with_intuition && m.intuition);
+    f.divisor = static_cast<float>(std::max(active, 1));
+  }
+  f.clip = f.clip && m.clip;
+  f.apply_obstacle_mask = m.obstacle_mask;
+  k::FuseValueMaps(m.semantic ? semantic : k::Span<const float>(), m.action ? action : k::Span<const float>(),
+                   m.trajectory ? trajectory : k::Span<const float>(), m.intuition ? intuition : k::Span<const float>(),
+                   m.obstacle_mask ? blocked : k::Span<const uint8_t>(), f, values);
+  return m.action && k::AnyNonZero(action);
 }
+
+namespace {
 
 // V for one branch of get_objnav_affordance_map into s->values; returns what the plan records (§8).
 bool FpeValues(const FpePlanParams& p, FpePlanKind kind, bool landmark, size_t n, FpePlanMaps* maps, FpePlanScratch* s,
@@ -196,14 +211,14 @@ bool FpeValues(const FpePlanParams& p, FpePlanKind kind, bool landmark, size_t n
     case FpePlanKind::kNormal:
     case FpePlanKind::kNoNavigable: {
       maps->ExploreAction();
-      maps->Trajectory();
-      maps->Blocked();
+      if (p.maps.trajectory) maps->Trajectory();
+      if (p.maps.obstacle_mask) maps->Blocked();
       // FPE's Landmark is None until a goal is seen, so S is zero except in the fallback after an approach.
-      if (landmark) maps->Semantic(p.semantic_radius_m);
+      const bool with_s = landmark && p.maps.semantic;
+      if (with_s) maps->Semantic(p.semantic_radius_m);
       FpeTimer t(profile, FpeKernel::kFusion);
-      k::FuseValueMaps(landmark ? k::Span<const float>(s->semantic) : k::Span<const float>(), s->action, s->trajectory, {},
-                       s->blocked, NormalFusion(p.fusion), s->values);
-      return k::PlanRecordsNonEmptyActionMap(false, s->action);
+      return FuseNormalPlan(p, with_s ? k::Span<const float>(s->semantic) : k::Span<const float>(), s->action,
+                            s->trajectory, {}, s->blocked, false, s->values);
     }
   }
   return false;

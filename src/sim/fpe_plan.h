@@ -22,6 +22,16 @@ enum class FpeFusion {
   kPaperSum,   // A + H (+ S), no clip, obstacles masked (paper §4.1); A* cost 1 - V / max V, every weight >= 1
 };
 
+// policy.value_maps.*: which maps a normal plan fuses (the code: all of them, clipped to [0.1, 1], obstacles
+// masked). A map switched off contributes nothing (and is not computed); the code's divisor (3, or 4 with the
+// intuition map) stays unless active_divisor, which divides by the number of maps left. Normal plans only
+// (and their fallback): approach, failure and LFG's action-only plans are what they are.
+struct ValueMapSwitches {
+  bool semantic = true, action = true, trajectory = true, intuition = true;
+  bool obstacle_mask = true, clip = true;
+  bool active_divisor = false;
+};
+
 struct FpePlanParams {
   double grid_resolution_m = 0.2;        // frontier and planning grids
   kernels::FrontierRule frontier = kernels::FrontierRule::kCodeOuterContour;
@@ -32,6 +42,7 @@ struct FpePlanParams {
   float approach_radius_m = 0.1f;        // S of the approach (complete_flag) plan
   kernels::ObstacleMaskParams obstacle;  // clearance 0.25 m, 3-D
   kernels::AStarParams astar;
+  ValueMapSwitches maps;
 };
 
 // Which branch of get_objnav_affordance_map a plan took.
@@ -129,6 +140,14 @@ class FpePlanMaps {
 void FinishFpePlanPath(const FpePlanParams& params, const FpeEpisodeMap& map, kernels::Span<const int32_t> nav,
                        kernels::Span<const float> values, const kernels::ValueArgmax& best, double camera_x_m,
                        double camera_y_m, FpePlanScratch* scratch, FpeProfile* profile, FpePlanResult* result);
+
+// A normal plan's V = (S + A + H [+ I]) / divisor (policy.fusion: code, clipped; paper: the sum) with the
+// obstacle mask, under params.maps, into values. Empty spans are maps the plan does not have (S without a
+// landmark; I outside InstructNav, which passes with_intuition for the code's /4). Returns what the plan
+// records for the empty-AVM rate: whether A is switched on and has a non-zero value.
+bool FuseNormalPlan(const FpePlanParams& params, kernels::Span<const float> semantic, kernels::Span<const float> action,
+                    kernels::Span<const float> trajectory, kernels::Span<const float> intuition,
+                    kernels::Span<const uint8_t> blocked, bool with_intuition, kernels::Span<float> values);
 
 // Whether the goal an approach plan heads for is a false detection: within radius_m of p* (cell centres) the
 // goal cells (target-style layer: bit 1 true instances, bit 2 false positives) are only false ones.

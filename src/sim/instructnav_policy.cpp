@@ -460,13 +460,10 @@ void InstructNavPolicy::FinishPlan(int s, ThreadScratch& ts) {
       k::CloudProximityValueMap(nav_points(), ts.cloud, config_.intuition_radius_m, p.normalization, &ts.d_cloud,
                                 ts.intuition);
     }
-    maps.Trajectory();
-    maps.Blocked();
+    if (p.maps.trajectory) maps.Trajectory();
+    if (p.maps.obstacle_mask) maps.Blocked();
     FpeTimer t(profile, FpeKernel::kFusion);
-    k::FuseValueMaps(ps->semantic, ps->action, ps->trajectory, ts.intuition, ps->blocked,
-                     p.fusion == FpeFusion::kPaperSum ? k::FusionParams::PaperSum() : k::FusionParams::CodeMean4(),
-                     ps->values);
-    return k::AnyNonZero(ps->action);
+    return FuseNormalPlan(p, ps->semantic, ps->action, ps->trajectory, ts.intuition, ps->blocked, true, ps->values);
   };
 
   FpePlanKind kind = FpePlanKind::kNormal;

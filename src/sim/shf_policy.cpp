@@ -313,14 +313,13 @@ void ShfPolicy::FinishPlan(int s, ThreadScratch& ts) {
     if (action_only) {
       k::FuseValueMaps({}, ps->action, {}, {}, {}, k::FusionParams::ActionOnly(), ps->values);
     } else {
-      maps.Trajectory();
-      maps.Blocked();
-      if (st.landmark) maps.Semantic(p.semantic_radius_m);
+      if (p.maps.trajectory) maps.Trajectory();
+      if (p.maps.obstacle_mask) maps.Blocked();
+      const bool with_s = st.landmark && p.maps.semantic;
+      if (with_s) maps.Semantic(p.semantic_radius_m);
       FpeTimer t(profile, FpeKernel::kFusion);
-      k::FuseValueMaps(st.landmark ? k::Span<const float>(ps->semantic) : k::Span<const float>(), ps->action,
-                       ps->trajectory, {}, ps->blocked,
-                       p.fusion == FpeFusion::kPaperSum ? k::FusionParams::PaperSum() : k::FusionParams::CodeMean3(),
-                       ps->values);
+      FuseNormalPlan(p, with_s ? k::Span<const float>(ps->semantic) : k::Span<const float>(), ps->action, ps->trajectory,
+                     {}, ps->blocked, false, ps->values);
     }
     best = k::ArgmaxFirst(ps->values);
     if (best.value == 0 && !st.retry_used) {
@@ -341,7 +340,9 @@ void ShfPolicy::FinishPlan(int s, ThreadScratch& ts) {
   r->fell_back = st.retry_used;
   r->found_goal = false;
   r->false_goal = false;
-  r->non_empty_action_map = k::AnyNonZero(ps->action);
+  // An action map switched off (policy.value_maps.action) gives the plan no preference: empty. LFG's
+  // action-only plan has nothing but A.
+  r->non_empty_action_map = (p.maps.action || (config_.action_only && !st.full_fusion)) && k::AnyNonZero(ps->action);
   r->frontier_points = st.frontier_points.size();
   r->navigable_cells = n;
   FinishFpePlanPath(p, map, nav, ps->values, best, st.plan_camera.x_m, st.plan_camera.y_m, ps, profile, r);

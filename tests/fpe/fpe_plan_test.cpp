@@ -236,3 +236,81 @@ TEST(FpePlan, ScratchReuseDoesNotChangeResults) {
 
 }  // namespace
 }  // namespace bn
+
+namespace bn {
+namespace {
+
+// policy.value_maps.*: FuseNormalPlan against the fusion written out by hand, map by map.
+TEST(FpeValueMapSwitches, EachSwitchDropsItsPart) {
+  const std::vector<float> S = {0.9f, 0.0f, 0.3f, 0.0f}, A = {0.6f, 0.0f, 0.9f, 0.2f}, H = {0.3f, 0.1f, 0.6f, 0.9f},
+                           I = {0.0f, 0.6f, 0.3f, 0.0f};
+  const std::vector<uint8_t> blocked = {0, 0, 0, 1};
+  auto fuse = [&](const FpePlanParams& p, bool with_i, bool* non_empty) {
+    std::vector<float> v(4);
+    *non_empty = FuseNormalPlan(p, S, A, H, with_i ? k::Span<const float>(I) : k::Span<const float>(), blocked, with_i, v);
+    return v;
+  };
+  auto clip = [](float x) { return std::min(std::max(x, 0.1f), 1.0f); };
+  bool ne = false;
+  FpePlanParams p;
+  std::vector<float> v = fuse(p, false, &ne);
+  EXPECT_TRUE(ne);
+  for (int i = 0; i < 3; ++i) EXPECT_FLOAT_EQ(v[i], clip((S[i] + A[i] + H[i]) / 3)) << i;
+  EXPECT_EQ(v[3], 0.0f);  // masked
+  v = fuse(p, true, &ne);
+  for (int i = 0; i < 3; ++i) EXPECT_FLOAT_EQ(v[i], clip((S[i] + A[i] + I[i] + H[i]) / 4)) << i;
+
+  p.maps.trajectory = false;  // the paper's LFG: (S + A) / 3
+  v = fuse(p, false, &ne);
+  for (int i = 0; i < 3; ++i) EXPECT_FLOAT_EQ(v[i], clip((S[i] + A[i]) / 3)) << i;
+  p.maps.active_divisor = true;  // (S + A) / 2
+  v = fuse(p, false, &ne);
+  for (int i = 0; i < 3; ++i) EXPECT_FLOAT_EQ(v[i], clip((S[i] + A[i]) / 2)) << i;
+
+  p = FpePlanParams{};
+  p.maps.semantic = false;
+  p.maps.intuition = false;
+  v = fuse(p, true, &ne);
+  for (int i = 0; i < 3; ++i) EXPECT_FLOAT_EQ(v[i], clip((A[i] + H[i]) / 4)) << i;
+
+  p = FpePlanParams{};
+  p.maps.action = false;  // no action preference: recorded as an empty AVM
+  v = fuse(p, false, &ne);
+  EXPECT_FALSE(ne);
+  for (int i = 0; i < 3; ++i) EXPECT_FLOAT_EQ(v[i], clip((S[i] + H[i]) / 3)) << i;
+
+  p = FpePlanParams{};
+  p.maps.clip = false;
+  p.maps.obstacle_mask = false;
+  v = fuse(p, false, &ne);
+  for (int i = 0; i < 4; ++i) EXPECT_FLOAT_EQ(v[i], (S[i] + A[i] + H[i]) / 3) << i;  // unclipped, unmasked
+
+  p = FpePlanParams{};
+  p.fusion = FpeFusion::kPaperSum;
+  p.maps.active_divisor = true;  // the paper's sum has no divisor to change
+  v = fuse(p, false, &ne);
+  for (int i = 0; i < 3; ++i) EXPECT_FLOAT_EQ(v[i], S[i] + A[i] + H[i]) << i;
+}
+
+// FPE without its trajectory map targets the frontier by proximity alone, and without the action map it has
+// no frontier preference (the plan records an empty AVM and heads away from the trajectory).
+TEST(FpeValueMapSwitches, FpePlanWithoutTrajectoryOrAction) {
+  const FpeEpisodeMap m = Room({});
+  FpePlanScratch s;
+  FpePlanResult full, no_h, no_a;
+  MakeFpePlan({}, m, At(0, -1.5), &s, nullptr, &full);
+  FpePlanParams p;
+  p.maps.trajectory = false;
+  MakeFpePlan(p, m, At(0, -1.5), &s, nullptr, &no_h);
+  EXPECT_TRUE(no_h.non_empty_action_map);
+  EXPECT_GT(no_h.target.y, 1.6);  // still the doorway frontier
+  EXPECT_FLOAT_EQ(no_h.target_value, 1.0f / 3.0f);  // max A = 1 at a frontier point, / 3
+  p = FpePlanParams{};
+  p.maps.action = false;
+  MakeFpePlan(p, m, At(0, -1.5), &s, nullptr, &no_a);
+  EXPECT_FALSE(no_a.non_empty_action_map);
+  EXPECT_GT(full.target_value, no_h.target_value);
+}
+
+}  // namespace
+}  // namespace bn

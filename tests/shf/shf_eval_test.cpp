@@ -93,6 +93,18 @@ TEST(ShfEval, PaperRescaleLeavesFewerEmptyActionMaps) {
   EXPECT_NE(ComparableRows(code->episodes_path), ComparableRows(paper->episodes_path));
 }
 
+// configs/lfg_paper.yaml (SHF without the trajectory map, the paper's LFG) plans differently from SHF on the
+// same episodes and LLM; switching the trajectory map back on gives SHF's rows again.
+TEST(ShfEval, PaperLfgDropsTheTrajectoryMap) {
+  auto shf = RunLlmConfig("shf", TmpDir("shf-ref"), 2, 4, SharedCooccurrenceServer().base_url());
+  auto lfg = RunLlmConfig("lfg_paper", TmpDir("lfg-paper"), 2, 4, SharedCooccurrenceServer().base_url());
+  auto back = RunLlmConfig("lfg_paper", TmpDir("lfg-paper-h"), 2, 4, SharedCooccurrenceServer().base_url(),
+                           {"policy.value_maps.trajectory=true"});
+  ASSERT_TRUE(shf.ok() && lfg.ok() && back.ok());
+  EXPECT_NE(ComparableRows(lfg->episodes_path), ComparableRows(shf->episodes_path));
+  EXPECT_EQ(ComparableRows(back->episodes_path), ComparableRows(shf->episodes_path));
+}
+
 TEST(ShfEval, ReplayFromTheCacheGivesTheSameEpisodesForFree) {
   const std::string cache = TmpDir("cache") + "/llm.sqlite";
   auto first = RunLlmConfig("shf", TmpDir("shf-record"), 2, 4, SharedCooccurrenceServer().base_url(),
