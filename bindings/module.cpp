@@ -69,6 +69,19 @@ py::array View(const py::handle owner, const py::dtype& dtype, std::vector<py::s
   return a;
 }
 
+// Values outside the actions are an error before any narrowing to int32 (int64 2**32 + 1 would become 1).
+void CheckActionValues(const py::array& a) {
+  if (a.dtype().kind() == 'i' && a.dtype().itemsize() == 4) return;  // int32: BatchEnv::Step checks the values
+  const py::module_ np = py::module_::import("numpy");
+  const py::array bad = np.attr("flatnonzero")(
+      np.attr("logical_or")(np.attr("less")(a, 0), np.attr("greater_equal")(a, static_cast<int>(bn::kNumActions))));
+  if (bad.size() == 0) return;
+  const py::object index = bad.attr("item")(0);
+  const std::string value = py::str(a.attr("flat")[index]);
+  throw py::value_error("actions[" + std::string(py::str(index)) + "] = " + value +
+                        " is not an action (0 STOP, 1 MOVE_FORWARD, 2 TURN_LEFT, 3 TURN_RIGHT)");
+}
+
 // Actions from any integer array-like, as int32 [num_envs] (no copy for a contiguous int32 array).
 py::array_t<int32_t, py::array::c_style> ActionArray(const py::handle obj, int num_envs) {
   py::array a = py::array::ensure(obj);
@@ -82,6 +95,7 @@ py::array_t<int32_t, py::array::c_style> ActionArray(const py::handle obj, int n
     for (py::ssize_t d = 0; d < a.ndim(); ++d) shape += (d ? ", " : "") + std::to_string(a.shape(d));
     throw py::value_error("actions must have shape (" + std::to_string(num_envs) + ",), got (" + shape + ")");
   }
+  CheckActionValues(a);
   return py::array_t<int32_t, py::array::c_style | py::array::forcecast>::ensure(a);
 }
 
@@ -169,6 +183,7 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
              if (!a || a.ndim() != 2 || a.shape(1) != n || (a.dtype().kind() != 'i' && a.dtype().kind() != 'u')) {
                throw py::value_error("actions must be an integer array of shape (steps, " + std::to_string(n) + ")");
              }
+             CheckActionValues(a);
              const auto c = py::array_t<int32_t, py::array::c_style | py::array::forcecast>::ensure(a);
              const int64_t steps = static_cast<int64_t>(c.shape(0));
              bn::Result<bn::BatchEnv::Timing> timing = [&] {
@@ -251,8 +266,9 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
                              "The resolved config as one-line JSON.");
 
   m.def("evaluate_config",
-        [](const std::string& config, const std::vector<std::string>& overrides, int64_t episodes, int threads,
-           int batch, const std::string& out, bool resume, bool profile, bool progress, int64_t save_vis) {
+        [](const std::string& config, const std::vector<std::string>& overrides, std::optional<int64_t> episodes,
+           std::optional<int64_t> threads, std::optional<int64_t> batch, const std::string& out, bool resume,
+           bool profile, bool progress, int64_t save_vis, bool overwrite) {
           bn::ConfigEvalOptions o;
           o.config_path = config;
           o.overrides = overrides;
@@ -261,6 +277,7 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
           o.batch = batch;
           o.out_dir = out;
           o.resume = resume;
+          o.overwrite = overwrite;
           o.profile = profile;
           o.progress = progress;
           o.save_vis = save_vis;
@@ -275,9 +292,9 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
           d["table"] = result->table;
           return d;
         },
-        py::arg("config"), py::arg("overrides") = std::vector<std::string>{}, py::arg("episodes") = -1,
-        py::arg("threads") = -1, py::arg("batch") = -1, py::arg("out") = "", py::arg("resume") = false,
-        py::arg("profile") = false, py::arg("progress") = false, py::arg("save_vis") = 0,
+        py::arg("config"), py::arg("overrides") = std::vector<std::string>{}, py::arg("episodes") = py::none(),
+        py::arg("threads") = py::none(), py::arg("batch") = py::none(), py::arg("out") = "", py::arg("resume") = false,
+        py::arg("profile") = false, py::arg("progress") = false, py::arg("save_vis") = 0, py::arg("overwrite") = false,
         "`batchnav eval` in-process; returns summary_path, episodes_path and the results table.");
 
   m.def("run_study",

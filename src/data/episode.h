@@ -144,9 +144,10 @@ double YawFromQuaternion(const Quatd& q);
 Quatd QuaternionFromYaw(double yaw_rad);
 
 // "" when the episode can be evaluated, else one line saying why not that names the episode (file, index,
-// episode_id). Checks: the category is in category_to_task_category_id; the goals key exists and has at
-// least one goal with a view point; the start position is finite; the start rotation is a unit
-// quaternion (|q| within 1e-3 of 1) and a pure yaw (rotated up axis within 1e-3 of +y).
+// episode_id). Checks: the category is in category_to_task_category_id with an id in [0, 2^31); the goals key
+// exists, its goals' object ids are in [0, 2^31) and at least one goal has a view point; the start position is
+// finite; the start rotation is a unit quaternion (|q| within 1e-3 of 1) and a pure yaw (rotated up axis within
+// 1e-3 of +y).
 // Per-episode problems are data, not a load failure: the evaluator writes an error row and goes on.
 std::string ValidateEpisode(const Dataset& dataset, size_t episode_index);
 // One entry per episode (empty string = fine).
@@ -160,6 +161,16 @@ std::string EpisodeLabel(const Dataset& dataset, size_t episode_index);
 // habitat-lab's rule: a scene_id starting with "data/scene_datasets/" loses that prefix, then the result is
 // joined onto scenes_dir (os.path.join: an absolute scene_id, or an empty scenes_dir, leaves it as is).
 std::string ResolveScenePath(const std::string& scene_id, const std::string& scenes_dir);
+
+// Whether `path` lies inside the folder `root` once both are made absolute and resolved (symlinks, ".", ".."),
+// as far as they exist; an empty root means the working folder. Dataset files name scenes and content files
+// by path: a path that escapes its folder (an absolute scene_id, "../", a symlink out of the folder, a
+// content_scenes_path like "/etc/{scene}") is refused unless dataset.allow_outside_paths lifts the check.
+bool PathInside(const std::string& path, const std::string& root);
+// "" when `path` is inside `root` (or `allow_outside` is set), else one line naming the path, the folder
+// (`what` says what the path is, e.g. "scene_id 'x/../../y.glb'") and the key that lifts the check.
+std::string OutsidePathProblem(const std::string& what, const std::string& path, const std::string& root,
+                               bool allow_outside);
 
 // Our own layout (ARCHITECTURE §4): a root with scenes/<id>/<id>.glb and episodes/<split>/<split>.json.gz.
 // Episodes written for it use scene_id "<id>/<id>.glb", i.e. relative to <root>/scenes.

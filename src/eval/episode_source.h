@@ -18,16 +18,24 @@ namespace bn {
 
 // The episodes of a run in file order, each validated (ValidateEpisode): with episodes_per_scene > 0 only
 // the first that many of each scene (the paper's reduced splits), then the first `max_episodes` of those
-// (-1 = all).
+// (-1 = all). A scene path that escapes `scenes_dir` (the working folder when it is empty) after resolving
+// symlinks and ".." makes that episode an error row naming the path, unless `allow_outside_paths`
+// (dataset.allow_outside_paths).
 Result<std::vector<RunEpisode>> BuildRunEpisodes(const Dataset& dataset, const std::string& scenes_dir,
-                                                 int64_t max_episodes, int64_t episodes_per_scene = 0);
+                                                 int64_t max_episodes, bool allow_outside_paths = false,
+                                                 int64_t episodes_per_scene = 0);
 
 // The scenes of a run for the SlotScheduler.
 class ScenePool final : public SceneSource {
  public:
-  explicit ScenePool(const NavMeshSettings& settings) : settings_(settings) {}
+  // `scenes_dir` (what scene ids were resolved against) only names the folder in the hint for a missing scene.
+  explicit ScenePool(const NavMeshSettings& settings, std::string scenes_dir = "")
+      : settings_(settings), scenes_dir_(std::move(scenes_dir)) {}
 
-  // The scene, loading it (and building or loading its navmesh) if needed; errors name the file.
+  // The scene, loading it (and building or loading its navmesh) if needed. A scene that fails to load is
+  // reported once on stderr and remembered: every later Acquire of it returns the same error at once, so its
+  // episodes become error rows without reloading it. The message names the scene id and its path once, with a
+  // hint naming dataset.scenes_dir when the file does not exist.
   Result<const SceneResources*> Acquire(const std::string& scene_id, const std::string& path) override;
   bool Loaded(const std::string& scene_id) const override { return scenes_.count(scene_id) > 0; }
   void Release(const std::string& scene_id) override {
@@ -41,7 +49,9 @@ class ScenePool final : public SceneSource {
 
  private:
   NavMeshSettings settings_;
+  std::string scenes_dir_;
   std::map<std::string, std::unique_ptr<SceneResources>> scenes_;
+  std::map<std::string, Status> failed_;  // scene id -> why it did not load
   double load_seconds_ = 0;
   bool keep_loaded_ = false;
 };

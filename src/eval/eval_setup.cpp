@@ -118,6 +118,7 @@ Result<EvalOptions> EvalOptionsFromConfig(const ConfigTree& c) {
   o.split_file = paths.split_file;
   o.scenes_dir = paths.scenes_dir;
   o.episodes_per_scene = c.get<int64_t>("dataset.episodes_per_scene");
+  o.allow_outside_paths = c.get<bool>("dataset.allow_outside_paths");
   o.batch = c.get<int>("eval.batch");
   o.threads = c.get<int>("eval.threads");
   o.out_dir = "results/" + c.name();

@@ -154,6 +154,9 @@ bool FuseNormalPlan(const FpePlanParams& params, kernels::Span<const float> sema
 bool GoalIsFalseDetection(const kernels::GridGeometry& fine, kernels::Span<const uint8_t> goal_cells,
                           const kernels::Point2d& target, float radius_m);
 
+// The navigable fine cells of the map (indices iy * width + ix), in scratch->nav_cells.
+kernels::Span<const int32_t> CollectNavigable(const FpeEpisodeMap& map, FpePlanScratch* scratch, FpeProfile* profile);
+
 // One plan. Deterministic: the result depends on the map and the request only.
 void MakeFpePlan(const FpePlanParams& params, const FpeEpisodeMap& map, const FpePlanRequest& request,
                  FpePlanScratch* scratch, FpeProfile* profile, FpePlanResult* result);
