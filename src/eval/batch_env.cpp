@@ -47,8 +47,8 @@ Result<std::unique_ptr<BatchEnv>> BatchEnv::Create(const BatchEnvOptions& option
   LoadOptions load;
   load.allow_outside_paths = eval.allow_outside_paths;
   BN_ASSIGN_OR_RETURN(Dataset dataset, LoadDataset(eval.split_file, load));
-  BN_ASSIGN_OR_RETURN(env->episodes_,
-                      BuildRunEpisodes(dataset, eval.scenes_dir, options.max_episodes, eval.allow_outside_paths));
+  BN_ASSIGN_OR_RETURN(env->episodes_, BuildRunEpisodes(dataset, eval.scenes_dir, options.max_episodes,
+                                                       eval.allow_outside_paths, eval.episodes_per_scene));
   if (env->episodes_.empty()) return InvalidArgument(eval.split_file + ": no episodes to run");
 
   SimConfig sim = eval.sim;

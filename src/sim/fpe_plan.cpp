@@ -123,9 +123,23 @@ void FinishFpePlanPath(const FpePlanParams& p, const FpeEpisodeMap& map, k::Span
     FpeTimer t(profile, FpeKernel::kCostmap);
     s->cost.resize(pgrid.cell_count());
     const k::GridView<float> cost(s->cost.data(), pgrid.width, pgrid.height);
-    k::BuildCostmap(fine, nav, values, pgrid, cost);
+    // The paper's fusion sums maps in [0, 1] without the code's clip, so V reaches 2 or more; the code's
+    // weight int(100 (1 - V)) would then be <= 0 (unwalkable) on every cell with V > 0.99, p* included, and
+    // A* would route around the best region or find nothing. Under policy.fusion = paper the cost is
+    // 1 - V / max V (same p*) and every cell keeps a weight of at least 1.
+    const bool paper = p.fusion == FpeFusion::kPaperSum;
+    k::Span<const float> cost_values = values;
+    if (paper && best.value > 0) {
+      s->cost_values.resize(values.size());
+      for (size_t i = 0; i < values.size(); ++i) s->cost_values[i] = values[i] / best.value;
+      cost_values = s->cost_values;
+    }
+    k::BuildCostmap(fine, nav, cost_values, pgrid, cost);
     s->weights.resize(pgrid.cell_count());
     k::CostmapToPathfindingWeights(cost, true, k::GridView<int32_t>(s->weights.data(), pgrid.height, pgrid.width));
+    if (paper) {
+      for (int32_t& w : s->weights) w = std::max(w, 1);
+    }
   }
   const k::ConstGridView<int32_t> weights(s->weights.data(), pgrid.height, pgrid.width);
   const k::Cell start = k::SeedLayoutNode(pgrid.ClampedCellX(camera_x_m), pgrid.ClampedCellY(camera_y_m));
@@ -155,11 +169,26 @@ void FinishFpePlanPath(const FpePlanParams& p, const FpeEpisodeMap& map, k::Span
   }
 }
 
-namespace {
-
-k::FusionParams NormalFusion(FpeFusion fusion) {
-  return fusion == FpeFusion::kPaperSum ? k::FusionParams::PaperSum() : k::FusionParams::CodeMean3();
+bool FuseNormalPlan(const FpePlanParams& p, k::Span<const float> semantic, k::Span<const float> action,
+                    k::Span<const float> trajectory, k::Span<const float> intuition, k::Span<const uint8_t> blocked,
+                    bool with_intuition, k::Span<float> values) {
+  const ValueMapSwitches& m = p.maps;
+  k::FusionParams f = p.fusion == FpeFusion::kPaperSum ? k::FusionParams::PaperSum()
+                      : with_intuition                 ? k::FusionParams::CodeMean4()
+                                                       : k::FusionParams::CodeMean3();
+  if (p.fusion != FpeFusion::kPaperSum && m.active_divisor) {
+    const int active = m.semantic + m.action + m.trajectory + (with_intuition && m.intuition);
+    f.divisor = static_cast<float>(std::max(active, 1));
+  }
+  f.clip = f.clip && m.clip;
+  f.apply_obstacle_mask = m.obstacle_mask;
+  k::FuseValueMaps(m.semantic ? semantic : k::Span<const float>(), m.action ? action : k::Span<const float>(),
+                   m.trajectory ? trajectory : k::Span<const float>(), m.intuition ? intuition : k::Span<const float>(),
+                   m.obstacle_mask ? blocked : k::Span<const uint8_t>(), f, values);
+  return m.action && k::AnyNonZero(action);
 }
+
+namespace {
 
 // V for one branch of get_objnav_affordance_map into s->values; returns what the plan records (§8).
 bool FpeValues(const FpePlanParams& p, FpePlanKind kind, bool landmark, size_t n, FpePlanMaps* maps, FpePlanScratch* s,
@@ -182,20 +211,36 @@ bool FpeValues(const FpePlanParams& p, FpePlanKind kind, bool landmark, size_t n
     case FpePlanKind::kNormal:
     case FpePlanKind::kNoNavigable: {
       maps->ExploreAction();
-      maps->Trajectory();
-      maps->Blocked();
+      if (p.maps.trajectory) maps->Trajectory();
+      if (p.maps.obstacle_mask) maps->Blocked();
       // FPE's Landmark is None until a goal is seen, so S is zero except in the fallback after an approach.
-      if (landmark) maps->Semantic(p.semantic_radius_m);
+      const bool with_s = landmark && p.maps.semantic;
+      if (with_s) maps->Semantic(p.semantic_radius_m);
       FpeTimer t(profile, FpeKernel::kFusion);
-      k::FuseValueMaps(landmark ? k::Span<const float>(s->semantic) : k::Span<const float>(), s->action, s->trajectory, {},
-                       s->blocked, NormalFusion(p.fusion), s->values);
-      return k::PlanRecordsNonEmptyActionMap(false, s->action);
+      return FuseNormalPlan(p, with_s ? k::Span<const float>(s->semantic) : k::Span<const float>(), s->action,
+                            s->trajectory, {}, s->blocked, false, s->values);
     }
   }
   return false;
 }
 
 }  // namespace
+
+bool GoalIsFalseDetection(const k::GridGeometry& fine, k::Span<const uint8_t> goal_cells, const k::Point2d& target,
+                          float radius_m) {
+  const int32_t cx = fine.CellX(target.x), cy = fine.CellY(target.y);
+  const int32_t reach = static_cast<int32_t>(std::ceil(radius_m / fine.resolution_m)) + 1;
+  bool any_false = false;
+  for (int32_t y = std::max(0, cy - reach); y <= std::min(fine.height - 1, cy + reach); ++y) {
+    for (int32_t x = std::max(0, cx - reach); x <= std::min(fine.width - 1, cx + reach); ++x) {
+      const uint8_t v = goal_cells[static_cast<size_t>(y) * fine.width + x];
+      if (v == 0 || std::hypot(fine.CenterX(x) - target.x, fine.CenterY(y) - target.y) > radius_m + 1e-6) continue;
+      if (v & 1) return false;
+      any_false = true;
+    }
+  }
+  return any_false;
+}
 
 k::Span<const int32_t> CollectNavigable(const FpeEpisodeMap& map, FpePlanScratch* s, FpeProfile* profile) {
   FpeTimer t(profile, FpeKernel::kCollectNavigable);
@@ -209,6 +254,7 @@ void MakeFpePlan(const FpePlanParams& p, const FpeEpisodeMap& map, const FpePlan
                  FpeProfile* profile, FpePlanResult* r) {
   r->fell_back = false;
   r->has_target = false;
+  r->false_goal = false;
   r->path.clear();
   r->plan_weights.clear();
   r->plan_grid = {};
@@ -243,6 +289,9 @@ void MakeFpePlan(const FpePlanParams& p, const FpeEpisodeMap& map, const FpePlan
   }
   r->frontier_points = maps.frontiers_computed() ? s->frontier_points.size() : 0;
   FinishFpePlanPath(p, map, nav, s->values, best, req.camera_x_m, req.camera_y_m, s, profile, r);
+  if (r->kind == FpePlanKind::kApproach && r->found_goal) {
+    r->false_goal = GoalIsFalseDetection(map.fine, map.target, r->target, p.approach_radius_m);
+  }
 }
 
 }  // namespace bn

@@ -24,7 +24,7 @@ Status ValidateShfConfig(const ShfConfig& c) {
 
 struct ShfSlot {
   FpeAgentSlot agent;  // map, state machine, controller, last plan, counters
-  const SceneResources* scene = nullptr;
+  PerceivedObjects objects;  // the slot's objects as perceived (detector labels or GT ids)
   std::string goal;  // the raw episode category, as the code puts it into the prompt
   LlmSeedStream seeds;  // one seed per request pair (both polarities share it)
 
@@ -55,7 +55,7 @@ ShfPolicy::~ShfPolicy() = default;
 
 void ShfPolicy::ResetSlot(int s, const BatchSimulator& sim, ShfSlot& st) {
   const EpisodeSpec& episode = *sim.batch().episode[s];
-  st.scene = sim.batch().scene[s];
+  st.objects = sim.perceived_objects(s);
   st.goal = episode.object_category;
   st.seeds.Reset(episode);
 }
@@ -164,7 +164,8 @@ void ShfPolicy::StartPlan(int s, const BatchSimulator&, ShfSlot& st, ShfScratch&
     for (size_t id = 0; id < map.objects.size(); ++id) {
       const k::SeenObject& o = map.objects[id];
       if (!o.seen() || o.points <= 0 || !(map.object_flags[id] & k::kObjectEligible)) continue;
-      if (id >= st.scene->object_category.size() || st.scene->object_category[id] < 0) continue;
+      const std::vector<int32_t>& category = *st.objects.category;
+      if (id >= category.size() || category[id] < 0) continue;
       const double ox = o.sum_x / o.points, oy = o.sum_y / o.points, oh = o.sum_h / o.points;
       size_t best = 0;
       double best_d = 1e300;
@@ -173,7 +174,7 @@ void ShfPolicy::StartPlan(int s, const BatchSimulator&, ShfSlot& st, ShfScratch&
         const double d = dx * dx + dy * dy + dh * dh;
         if (d < best_d) best_d = d, best = c;
       }
-      sets[best].push_back(st.scene->category_names[static_cast<size_t>(st.scene->object_category[id])]);
+      sets[best].push_back((*st.objects.names)[static_cast<size_t>(category[id])]);
       any_entity = true;
     }
   }
@@ -244,14 +245,13 @@ void ShfPolicy::FinishPlan(int s, ShfSlot& st, ShfScratch& ts) {
     if (action_only) {
       k::FuseValueMaps({}, ps->action, {}, {}, {}, k::FusionParams::ActionOnly(), ps->values);
     } else {
-      maps.Trajectory();
-      maps.Blocked();
-      if (st.landmark) maps.Semantic(p.semantic_radius_m);
+      if (p.maps.trajectory) maps.Trajectory();
+      if (p.maps.obstacle_mask) maps.Blocked();
+      const bool with_s = st.landmark && p.maps.semantic;
+      if (with_s) maps.Semantic(p.semantic_radius_m);
       FpeTimer t(profile, FpeKernel::kFusion);
-      k::FuseValueMaps(st.landmark ? k::Span<const float>(ps->semantic) : k::Span<const float>(), ps->action,
-                       ps->trajectory, {}, ps->blocked,
-                       p.fusion == FpeFusion::kPaperSum ? k::FusionParams::PaperSum() : k::FusionParams::CodeMean3(),
-                       ps->values);
+      FuseNormalPlan(p, with_s ? k::Span<const float>(ps->semantic) : k::Span<const float>(), ps->action, ps->trajectory,
+                     {}, ps->blocked, false, ps->values);
     }
     best = k::ArgmaxFirst(ps->values);
     if (best.value == 0 && !st.retry_used) {
@@ -270,7 +270,10 @@ void ShfPolicy::FinishPlan(int s, ShfSlot& st, ShfScratch& ts) {
   r->kind = FpePlanKind::kNormal;
   r->fell_back = st.retry_used;
   r->found_goal = false;
-  r->non_empty_action_map = k::AnyNonZero(ps->action);
+  r->false_goal = false;
+  // An action map switched off (policy.value_maps.action) gives the plan no preference: empty. LFG's
+  // action-only plan has nothing but A.
+  r->non_empty_action_map = (p.maps.action || (config_.action_only && !st.full_fusion)) && k::AnyNonZero(ps->action);
   r->frontier_points = st.frontier_points.size();
   r->navigable_cells = n;
   FinishFpePlanPath(p, map, nav, ps->values, best, agent.plan_camera.x_m, agent.plan_camera.y_m, ps, profile, r);
