@@ -120,13 +120,13 @@ TEST(Evaluator, EpisodesPerSceneSelectsTheFirstOfEachScene) {
     for (const RunEpisode& r : episodes) out.push_back(r.spec.scene_id + "/" + r.spec.episode_id);
     return out;
   };
-  auto per_scene = BuildRunEpisodes(*dataset, SmallDataset() + "/scenes", -1, 3);
+  auto per_scene = BuildRunEpisodes(*dataset, SmallDataset() + "/scenes", -1, /*allow_outside_paths=*/false, 3);
   ASSERT_TRUE(per_scene.ok());
   EXPECT_EQ(ids(*per_scene), expected);
-  auto capped = BuildRunEpisodes(*dataset, SmallDataset() + "/scenes", 4, 3);
+  auto capped = BuildRunEpisodes(*dataset, SmallDataset() + "/scenes", 4, /*allow_outside_paths=*/false, 3);
   ASSERT_TRUE(capped.ok());
   EXPECT_EQ(ids(*capped), std::vector<std::string>(expected.begin(), expected.begin() + 4));
-  auto all = BuildRunEpisodes(*dataset, SmallDataset() + "/scenes", -1, 0);
+  auto all = BuildRunEpisodes(*dataset, SmallDataset() + "/scenes", -1, /*allow_outside_paths=*/false, 0);
   ASSERT_TRUE(all.ok());
   EXPECT_EQ(all->size(), dataset->episodes.size());
 
