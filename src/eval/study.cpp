@@ -438,7 +438,9 @@ Result<StudyResult> RunStudy(const StudyOptions& options) {
     eval.method = cell.name;
     eval.out_dir = run.dir;
     eval.max_episodes = spec.episodes;
-    eval.resume = fs::exists(fs::path(run.dir) / "episodes.jsonl", ec);
+    // Always a resume: the folder holds cell.json (checked against the spec above), and a fresh eval refuses a
+    // non-empty folder; rows of a stopped earlier run continue (run.json checks their config once more).
+    eval.resume = true;
     if (options.threads >= 0) eval.threads = options.threads;
     if (options.batch > 0) eval.batch = options.batch;
     eval.progress = options.progress;
@@ -451,7 +453,7 @@ Result<StudyResult> RunStudy(const StudyOptions& options) {
     eval.scene_pool = pool.get();
     if (options.progress) {
       std::printf("study %s: cell %zu/%zu %s%s\n", spec.name.c_str(), i + 1, cells.size(), cell.name.c_str(),
-                  eval.resume ? " (resuming)" : "");
+                  fs::exists(fs::path(run.dir) / "episodes.jsonl", ec) ? " (resuming)" : "");
       std::fflush(stdout);
     }
     const auto cell_start = Clock::now();
