@@ -165,7 +165,9 @@ KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_poin
       const int32_t id = IdAt(ids, p);
       if (static_cast<uint32_t>(id) >= n_obj || s->valid_points[id] != -1) return true;
       Cell c;
-      if (PointToCell(fine, x, y, 0.0, &c) && target_cells.contains(c.x, c.y)) target_cells(c.x, c.y) = 1;
+      if (PointToCell(fine, x, y, 0.0, &c) && target_cells.contains(c.x, c.y)) {
+        target_cells(c.x, c.y) |= (flags[id] & kObjectFalseDetection) ? 2 : 1;
+      }
       return true;
     });
   }

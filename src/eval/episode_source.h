@@ -16,11 +16,14 @@
 
 namespace bn {
 
-// The first `max_episodes` episodes (-1 = all) in file order, each validated (ValidateEpisode). A scene path
-// that escapes `scenes_dir` (the working folder when it is empty) after resolving symlinks and ".." makes that
-// episode an error row naming the path, unless `allow_outside_paths` (dataset.allow_outside_paths).
+// The episodes of a run in file order, each validated (ValidateEpisode): with episodes_per_scene > 0 only
+// the first that many of each scene (the paper's reduced splits), then the first `max_episodes` of those
+// (-1 = all). A scene path that escapes `scenes_dir` (the working folder when it is empty) after resolving
+// symlinks and ".." makes that episode an error row naming the path, unless `allow_outside_paths`
+// (dataset.allow_outside_paths).
 Result<std::vector<RunEpisode>> BuildRunEpisodes(const Dataset& dataset, const std::string& scenes_dir,
-                                                 int64_t max_episodes, bool allow_outside_paths = false);
+                                                 int64_t max_episodes, bool allow_outside_paths = false,
+                                                 int64_t episodes_per_scene = 0);
 
 // The scenes of a run for the SlotScheduler.
 class ScenePool final : public SceneSource {
@@ -35,7 +38,12 @@ class ScenePool final : public SceneSource {
   // hint naming dataset.scenes_dir when the file does not exist.
   Result<const SceneResources*> Acquire(const std::string& scene_id, const std::string& path) override;
   bool Loaded(const std::string& scene_id) const override { return scenes_.count(scene_id) > 0; }
-  void Release(const std::string& scene_id) override { scenes_.erase(scene_id); }
+  void Release(const std::string& scene_id) override {
+    if (!keep_loaded_) scenes_.erase(scene_id);
+  }
+  // Keep every scene once loaded (Release does nothing): a pool shared by several runs in one process (a
+  // study's cells) loads each scene once.
+  void set_keep_loaded(bool keep) { keep_loaded_ = keep; }
   size_t size() const { return scenes_.size(); }
   double load_seconds() const { return load_seconds_; }
 
@@ -45,6 +53,7 @@ class ScenePool final : public SceneSource {
   std::map<std::string, std::unique_ptr<SceneResources>> scenes_;
   std::map<std::string, Status> failed_;  // scene id -> why it did not load
   double load_seconds_ = 0;
+  bool keep_loaded_ = false;
 };
 
 }  // namespace bn

@@ -100,7 +100,7 @@ class InavTimer {
 struct InstructNavSlot {
   FpeAgentSlot agent;  // map, state machine, controller, last plan, counters
   InstructNavMemory memory;
-  const SceneResources* scene = nullptr;
+  PerceivedObjects objects;  // the slot's objects as perceived (detector labels or GT ids)
   std::string instruct_goal;       // "Find the <X>." (translate_objnav)
   std::string trajectory_summary;  // "A1-L1-A2-L2..."
   LlmSeedStream seeds;             // one seed per request (each attempt gets its own)
@@ -134,7 +134,7 @@ InstructNavPolicy::~InstructNavPolicy() = default;
 void InstructNavPolicy::ResetSlot(int s, const BatchSimulator& sim, InstructNavSlot& st) {
   ResetInstructNavMemory(st.agent.map, &st.memory);
   const EpisodeSpec& episode = *sim.batch().episode[s];
-  st.scene = sim.batch().scene[s];
+  st.objects = sim.perceived_objects(s);
   st.instruct_goal = llm::InstructNavGoal(episode.object_category);
   st.trajectory_summary.clear();
   st.seeds.Reset(episode);
@@ -249,7 +249,7 @@ void InstructNavPolicy::MapSlot(int s, const BatchSimulator& sim, InstructNavSlo
   const CameraIntrinsics ki = sim.intrinsics();
   FpeFrame frame;
   frame.depth_m = sim.depth(s);
-  frame.instance_ids = sim.semantic(s);
+  frame.instance_ids = sim.perceived_ids(s);
   frame.intrinsics = {sim.config().camera.width, sim.config().camera.height, ki.f_px, ki.cx, ki.cy};
   frame.camera = AgentCameraPose(st.agent, sim, s);
   // The next Act turns right at scan step rotation_count, storing this frame as that view first.
@@ -280,7 +280,7 @@ void InstructNavPolicy::StartPlan(int s, const BatchSimulator& sim, InstructNavS
     ApplyFpePlan(config_.fpe, MadePlanValues(ts.agent.plan, agent.plan), &agent, &ts.agent);
     return;
   }
-  st.observed = ObservedObjectNames(st.memory, st.scene->object_category, st.scene->category_names);
+  st.observed = ObservedObjectNames(st.memory, *st.objects.category, *st.objects.names);
   st.panorama_url.clear();
   if (config_.intuition) {
     InavTimer t(&ts.profile, InavKernel::kPanorama);
@@ -320,7 +320,7 @@ void InstructNavPolicy::FinishPlan(int, InstructNavSlot& st, InstructNavScratch&
   };
   auto class_seeds = [&](const std::vector<std::string>& classes) {
     InavTimer t(&ts.profile, InavKernel::kLandmarkSeeds);
-    EntityClassSeeds(st.memory, map, st.scene->object_category, st.scene->category_names, classes, &ts.seeds);
+    EntityClassSeeds(st.memory, map, *st.objects.category, *st.objects.names, classes, &ts.seeds, st.objects.true_labels);
   };
   const std::vector<std::string> landmark = {st.answer.landmark};
 
@@ -387,13 +387,10 @@ void InstructNavPolicy::FinishPlan(int, InstructNavSlot& st, InstructNavScratch&
       k::CloudProximityValueMap(nav_points(), ts.cloud, config_.intuition_radius_m, p.normalization, &ts.d_cloud,
                                 ts.intuition);
     }
-    maps.Trajectory();
-    maps.Blocked();
+    if (p.maps.trajectory) maps.Trajectory();
+    if (p.maps.obstacle_mask) maps.Blocked();
     FpeTimer t(profile, FpeKernel::kFusion);
-    k::FuseValueMaps(ps->semantic, ps->action, ps->trajectory, ts.intuition, ps->blocked,
-                     p.fusion == FpeFusion::kPaperSum ? k::FusionParams::PaperSum() : k::FusionParams::CodeMean4(),
-                     ps->values);
-    return k::AnyNonZero(ps->action);
+    return FuseNormalPlan(p, ps->semantic, ps->action, ps->trajectory, ts.intuition, ps->blocked, true, ps->values);
   };
 
   FpePlanKind kind = FpePlanKind::kNormal;
@@ -414,6 +411,9 @@ void InstructNavPolicy::FinishPlan(int, InstructNavSlot& st, InstructNavScratch&
   r->navigable_cells = n;
   r->frontier_points = maps.frontiers_computed() ? ps->frontier_points.size() : 0;
   FinishFpePlanPath(p, map, nav, ps->values, best, agent.plan_camera.x_m, agent.plan_camera.y_m, ps, profile, r);
+  // The approach's seeds are the landmark entities' cells (class_seeds(landmark) was the last call).
+  r->false_goal = kind == FpePlanKind::kApproach && r->found_goal &&
+                  GoalIsFalseDetection(map.fine, ts.seeds, r->target, p.approach_radius_m);
   PlanValuesView views;
   views.nav_cells = nav;
   views.values = ps->values;
