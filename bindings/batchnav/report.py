@@ -32,8 +32,9 @@ PALETTE = ["#0072B2", "#E69F00", "#009E73", "#CC79A7", "#56B4E9", "#D55E00", "#F
 HATCHES = ["", "//", "..", "xx", "\\\\", "oo", "--", "++"]
 MARKERS = ["o", "s", "^", "D", "v", "P", "X", "*"]
 LINESTYLES = ["-", "--", "-.", ":"]
-CAUSE_COLOURS = {"success": "#009E73", "bad_stop": "#D55E00", "never_saw_target": "#0072B2",
-                 "saw_target_not_reached": "#E69F00", "timeout": "#CC79A7", "error": "#000000"}
+CAUSE_COLOURS = {"success": "#009E73", "bad_stop": "#D55E00", "false_detection_stop": "#56B4E9",
+                 "never_saw_target": "#0072B2", "saw_target_not_reached": "#E69F00", "timeout": "#CC79A7",
+                 "error": "#000000"}  # in the order of the stacked bars (a run with a detector model may stop on a false one)
 HEATMAP = "cividis"  # lightness rises monotonically: readable in greyscale and with colour-vision deficiencies
 
 STAGES = ("reset_s", "act_s", "move_s", "sense_s", "map_s", "plan_s", "score_s", "io_s")
@@ -181,7 +182,8 @@ def _fig_success(plt, runs):
 
 
 def _cause_order(runs):
-    order = ["success", "bad_stop", "never_saw_target", "saw_target_not_reached", "timeout", "error"]
+    order = [c for c in CAUSE_COLOURS if c != "false_detection_stop" or
+             any(c in r.summary.get("failure_causes", {}) for r in runs)]
     for r in runs:
         for cause in r.summary.get("failure_causes", {}):
             if cause not in order:

@@ -198,14 +198,21 @@ def test_llm_costs_and_a_run_without_episodes(runs, broken_runs, browser, tmp_pa
     for i, r in enumerate(rows):
         r.update(api_calls=3 + i, prompt_tokens=1000 * (3 + i), completion_tokens=50 * (3 + i), cost_usd=0.0025 * (3 + i))
     (llm / "episodes.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    # A run with a detector model may stop on a false detection: that cause gets its own colour and column.
+    assert rows[0]["failure_cause"] == "bad_stop"
+    rows[0]["failure_cause"] = "false_detection_stop"
+    (llm / "episodes.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
     summary = summary_of(llm)
     for key in ("api_calls", "prompt_tokens", "completion_tokens", "cost_usd"):
         summary[key] = sum(r[key] for r in rows)
+    summary["failure_causes"]["bad_stop"] -= 1
+    summary["failure_causes"]["false_detection_stop"] = 1
     (llm / "summary.json").write_text(json.dumps(summary))
     out = batchnav.report([llm, broken_runs[1]], out=tmp_path / "cost.html")
     names = figure_names(out)
     assert names == ["success_spl", "failure_causes", "category_sr", "spl_vs_distance", "steps_wall_time", "llm_cost"]
     text = Path(out).read_text()
+    assert "<th>bad_stop</th><th>false_detection_stop</th><th>never_saw_target</th>" in text
     assert "<b>errors</b>: no episodes: all 4 episodes failed" in text
     assert "The runs share no episode without an error row" in text
     page = check_page(browser, out)
