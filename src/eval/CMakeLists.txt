@@ -11,5 +11,5 @@ bn_add_library(batchnav_eval
   SOURCES ${eval_sources}
   PUBLIC_LIBS ${eval_deps}
   PRIVATE_LIBS yaml-cpp nlohmann_json::nlohmann_json ${OpenCV_LIBS})
-# episode_vis.cpp draws the --save-vis PNGs with OpenCV (imgproc + imgcodecs).
+# episode_vis_draw.cpp draws the --save-vis PNGs with OpenCV (imgproc + imgcodecs).
 target_include_directories(batchnav_eval PRIVATE ${OpenCV_INCLUDE_DIRS})
