@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "src/core/cpu_time.h"
 #include "src/core/log.h"
 #include "src/core/parallel.h"
 #include "src/core/rng.h"
@@ -84,6 +85,7 @@ class Progress {
 
 Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   const auto run_start = Clock::now();
+  const double cpu_start = ProcessCpuSeconds();
   if (options.batch <= 0) return InvalidArgument("--batch must be positive (got " + std::to_string(options.batch) + ")");
   if (options.threads < 0) return InvalidArgument("--threads must be >= 0 (got " + std::to_string(options.threads) + ")");
   if (options.save_vis < 0) return InvalidArgument("--save-vis must be >= 0 (got " + std::to_string(options.save_vis) + ")");
@@ -150,6 +152,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   }
   vis.Close(*sim, policy.get());  // episodes a time limit cut short
   const double wall_s = SecondsSince(run_start);
+  const double cpu_s = ProcessCpuSeconds() - cpu_start;
   progress.Update(log.rows(), agent_steps, wall_s, /*final=*/true);
 
   EvalResult result;
@@ -158,6 +161,8 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   result.summary.steps_per_s = wall_s > 0 ? static_cast<double>(agent_steps) / wall_s : 0;
   result.privileged_controller = policy->privileged();
   result.scene_load_s = pool.load_seconds();
+  result.cpu_s = cpu_s;
+  result.scene_load_cpu_s = scheduler.scene_load_cpu_s();
   result.table = FormatResultsTable(options.method, result.summary, result.privileged_controller);
   result.episodes_path = (std::filesystem::path(options.out_dir) / "episodes.jsonl").string();
   result.summary_path = (std::filesystem::path(options.out_dir) / "summary.json").string();
@@ -204,16 +209,28 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     p["io_s"] = io_s;
     p["llm_wait_s"] = times.llm_wait;
     p["compute_s"] = wall_s - times.llm_wait;
+    // Rates without scene loading, over wall time and over the process's CPU time (every thread): the CPU rate
+    // stays comparable when other jobs share the cores.
+    const double step_wall_s = wall_s - result.scene_load_s, step_cpu_s = cpu_s - result.scene_load_cpu_s;
+    const double per_wall_s = step_wall_s > 0 ? static_cast<double>(agent_steps) / step_wall_s : 0;
+    const double per_cpu_s = step_cpu_s > 0 ? static_cast<double>(agent_steps) / step_cpu_s : 0;
+    p["cpu_s"] = cpu_s;
+    p["scene_load_cpu_s"] = result.scene_load_cpu_s;
+    p["agent_steps_per_s"] = per_wall_s;
+    p["agent_steps_per_cpu_s"] = per_cpu_s;
     const std::string policy_profile = policy->ProfileJson();
     if (!policy_profile.empty()) p["policy"] = nlohmann::ordered_json::parse(policy_profile, nullptr, false);
     result.profile_json = p.dump();
     j["profile"] = p;
-    char buf[512];
+    char buf[768];
     std::snprintf(buf, sizeof(buf),
                   "profile (s): scene load %.2f | reset %.2f (incl. loads) | act %.2f | move %.2f | sense %.2f | "
-                  "map %.2f | plan %.2f | score %.2f | io %.2f | LLM wait (all slots frozen) %.2f of %.2f wall\n",
+                  "map %.2f | plan %.2f | score %.2f | io %.2f | LLM wait (all slots frozen) %.2f of %.2f wall\n"
+                  "profile: %.1f agent-steps/s wall, %.1f agent-steps per CPU-second (process CPU %.2f s = %.2f cores; "
+                  "scene loading left out of both)\n",
                   pool.load_seconds(), times.reset, times.act, times.move, times.sense, times.map, times.plan,
-                  times.score, io_s, times.llm_wait, wall_s);
+                  times.score, io_s, times.llm_wait, wall_s, per_wall_s, per_cpu_s, cpu_s,
+                  wall_s > 0 ? cpu_s / wall_s : 0);
     result.table += buf;
   }
   std::ofstream out(result.summary_path);

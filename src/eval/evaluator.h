@@ -41,6 +41,8 @@ struct EvalResult {
   std::string table;   // the printed results table
   std::string summary_path, episodes_path;
   double scene_load_s = 0;      // of wall_s, time spent loading scenes and navmeshes
+  double cpu_s = 0;             // process CPU seconds of the run (every thread)
+  double scene_load_cpu_s = 0;  // of cpu_s, spent loading scenes and navmeshes
   std::string profile_json;     // per-stage seconds (and the policy's per-kernel times) when options.profile
 };
 

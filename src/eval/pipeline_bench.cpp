@@ -19,6 +19,8 @@ std::string PipelineBenchLine::ToJson() const {
   j["seconds"] = seconds;
   j["agent_steps"] = agent_steps;
   j["agent_steps_per_s"] = agent_steps_per_s;
+  j["cpu_seconds"] = cpu_seconds;
+  j["agent_steps_per_cpu_s"] = agent_steps_per_cpu_s;
   if (!profile_json.empty()) j["profile"] = nlohmann::ordered_json::parse(profile_json, nullptr, false);
   return j.dump();
 }
@@ -55,6 +57,8 @@ Result<std::vector<PipelineBenchLine>> RunPipelineBench(EvalOptions options, dou
     line.seconds = result->summary.wall_s - result->scene_load_s;
     line.agent_steps = result->summary.agent_steps;
     line.agent_steps_per_s = line.seconds > 0 ? static_cast<double>(line.agent_steps) / line.seconds : 0;
+    line.cpu_seconds = result->cpu_s - result->scene_load_cpu_s;
+    line.agent_steps_per_cpu_s = line.cpu_seconds > 0 ? static_cast<double>(line.agent_steps) / line.cpu_seconds : 0;
     line.profile_json = result->profile_json;
     lines.push_back(line);
   }

@@ -1,7 +1,8 @@
 #pragma once
 // `batchnav bench pipeline`: agent-steps/s of the full policy and of the simulator alone (sensor_only: random
 // non-STOP actions, no mapping or planning), both measured in the same process on the same episodes, so the
-// ratio holds on a noisy shared machine.
+// ratio holds on a noisy shared machine; each also per process CPU-second, which other jobs on the cores
+// hardly move.
 #include <string>
 #include <vector>
 
@@ -17,6 +18,8 @@ struct PipelineBenchLine {
   double seconds = 0;      // stepping time (scene loading excluded)
   long long agent_steps = 0;
   double agent_steps_per_s = 0;
+  double cpu_seconds = 0;  // process CPU seconds of the same (every thread; scene loading excluded)
+  double agent_steps_per_cpu_s = 0;
   std::string profile_json;  // per-stage seconds when options.profile
   std::string ToJson() const;
 };

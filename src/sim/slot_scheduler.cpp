@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "src/core/cpu_time.h"
 #include "src/sim/batch_simulator.h"
 #include "src/sim/step.h"
 
@@ -102,7 +103,10 @@ Status SlotScheduler::Refill(BatchSimulator& sim, Policy* policy, EpisodeObserve
           fail(index, episode.error, false);
           continue;
         }
+        const bool load = !scenes_->Loaded(episode.spec.scene_id);
+        const double cpu = load ? ProcessCpuSeconds() : 0;
         auto scene = scenes_->Acquire(episode.spec.scene_id, episode.scene_path);
+        if (load) scene_load_cpu_s_ += ProcessCpuSeconds() - cpu;
         if (!scene.ok()) {
           fail(index, "scene " + episode.scene_path + ": " + scene.status().message(), true);
           continue;

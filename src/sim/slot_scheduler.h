@@ -89,6 +89,8 @@ class SlotScheduler {
   // Wall seconds since the slot's episode started (the row's wall_s).
   double SecondsRunning(int slot) const;
   int64_t started() const { return started_; }  // episodes started since construction
+  // Process CPU seconds spent in SceneSource::Acquire calls that loaded a scene (to leave out of per-CPU rates).
+  double scene_load_cpu_s() const { return scene_load_cpu_s_; }
 
  private:
   // The next episode to start (index into order_); needs HasNext().
@@ -111,6 +113,7 @@ class SlotScheduler {
   size_t failures_in_a_row_ = 0;       // episodes that could not start since the last one that did
   std::string first_error_;
   int64_t started_ = 0;
+  double scene_load_cpu_s_ = 0;
 };
 
 }  // namespace bn

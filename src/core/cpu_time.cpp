@@ -1,0 +1,13 @@
+#include "src/core/cpu_time.h"
+
+#include <ctime>
+
+namespace bn {
+
+double ProcessCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+}  // namespace bn
