@@ -198,17 +198,12 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   j["config"] = nlohmann::ordered_json::parse(options.resolved_config_json, nullptr, false);
   if (options.profile) {
     nlohmann::ordered_json p;
-    p["scene_load_s"] = pool.load_seconds();
-    p["reset_s"] = times.reset;
-    p["act_s"] = times.act;
-    p["move_s"] = times.move;
-    p["sense_s"] = times.sense;
-    p["map_s"] = times.map;
-    p["plan_s"] = times.plan;
-    p["score_s"] = times.score;
-    p["io_s"] = io_s;
-    p["llm_wait_s"] = times.llm_wait;
-    p["compute_s"] = wall_s - times.llm_wait;
+    const std::pair<const char*, double> seconds[] = {
+        {"scene_load_s", pool.load_seconds()}, {"reset_s", times.reset}, {"act_s", times.act},
+        {"move_s", times.move}, {"sense_s", times.sense}, {"map_s", times.map}, {"plan_s", times.plan},
+        {"score_s", times.score}, {"io_s", io_s}, {"llm_wait_s", times.llm_wait},
+        {"compute_s", wall_s - times.llm_wait}};
+    for (const auto& [key, value] : seconds) p[key] = value;
     // Rates without scene loading, over wall time and over the process's CPU time (every thread): the CPU rate
     // stays comparable when other jobs share the cores.
     const double step_wall_s = wall_s - result.scene_load_s, step_cpu_s = cpu_s - result.scene_load_cpu_s;

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,12 @@ inline std::string CachedHouseDataset(int scenes, int episodes_per_scene, uint64
   fs::rename(staging, dir, ec);  // fails when another process got there first: use theirs
   fs::remove_all(staging, ec);
   return dir.string();
+}
+
+// The whole file, byte for byte ("" when it cannot be read).
+inline std::string FileText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 inline std::vector<std::string> ReadLines(const std::string& path) {

@@ -76,13 +76,6 @@ std::string Platform() {
   return s;
 }
 
-std::string ReadText(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 void WriteText(const fs::path& path, const std::string& text) {
   fs::create_directories(path.parent_path());
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
@@ -233,13 +226,13 @@ void ExpectGoldenRows(const std::string& policy) {
     return;
   }
   ASSERT_TRUE(fs::exists(golden)) << golden << " missing: regenerate (see the top of this file)";
-  const std::string recorded = ReadText(platform);
+  const std::string recorded = bn::testing::FileText(platform.string());
   if (recorded != Platform() + "\n") {
     GTEST_SKIP() << "golden rows were recorded on [" << recorded << "], this build is [" << Platform()
                  << "]: floating-point results differ between platforms, so the golden comparison is skipped. "
                     "Regenerate on this platform from a known-good commit with BN_REGENERATE_GOLDEN=1.";
   }
-  EXPECT_EQ(rows, ReadText(golden)) << policy << ": rows differ from " << golden.string();
+  EXPECT_EQ(rows, bn::testing::FileText(golden.string())) << policy << ": rows differ from " << golden.string();
 }
 
 TEST(GoldenRows, Fpe) { ExpectGoldenRows("fpe"); }

@@ -94,12 +94,6 @@ std::set<std::string> Files(const std::string& dir) {
   return out;
 }
 
-std::string Bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // Rows by folder name.
 std::map<std::string, EpisodeRow> RowsByFolder(const std::string& episodes_path) {
@@ -186,7 +180,8 @@ TEST(VisEval, ThePicturesDoNotDependOnThreadsOrBatch) {
   for (const std::string& name : Subfolders(a)) {
     ASSERT_EQ(Files(a + "/" + name), Files(b + "/" + name)) << name;
     for (const std::string& file : Files(a + "/" + name)) {
-      EXPECT_TRUE(Bytes(a + "/" + name + "/" + file) == Bytes(b + "/" + name + "/" + file)) << name << "/" << file;
+      const std::string in_a = a + "/" + name + "/" + file, in_b = b + "/" + name + "/" + file;
+      EXPECT_TRUE(bn::testing::FileText(in_a) == bn::testing::FileText(in_b)) << name << "/" << file;
     }
   }
 }
