@@ -7,8 +7,8 @@
 #include "src/data/episode_io.h"
 #include "src/eval/config.h"
 #include "src/eval/episode_rows.h"
-#include "src/eval/episode_source.h"
 #include "src/eval/eval_setup.h"
+#include "src/sim/episode_source.h"
 #include "src/sim/step.h"
 
 namespace bn {

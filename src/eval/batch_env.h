@@ -18,10 +18,10 @@
 #include <vector>
 
 #include "src/core/status.h"
-#include "src/eval/episode_source.h"
 #include "src/eval/evaluator.h"
 #include "src/eval/results.h"
 #include "src/sim/batch_simulator.h"
+#include "src/sim/episode_source.h"
 #include "src/sim/policy.h"
 #include "src/sim/slot_scheduler.h"
 

@@ -17,10 +17,10 @@
 #include "src/data/gzip.h"
 #include "src/eval/config.h"
 #include "src/eval/episode_rows.h"
-#include "src/eval/episode_source.h"
 #include "src/eval/episode_vis.h"
 #include "src/eval/results_folder.h"
 #include "src/eval/run_manifest.h"
+#include "src/sim/episode_source.h"
 #include "src/sim/slot_scheduler.h"
 #include "src/sim/step.h"
 

@@ -34,7 +34,7 @@ struct RunEpisode {
   std::string error;       // non-empty when it cannot run (then it becomes an error row)
 };
 
-// Where scenes come from (src/eval/episode_source.h: ScenePool loads the mesh, BVH and navmesh).
+// Where scenes come from (src/sim/episode_source.h: ScenePool loads the mesh, BVH and navmesh).
 class SceneSource {
  public:
   virtual ~SceneSource() = default;

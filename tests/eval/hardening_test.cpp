@@ -9,8 +9,8 @@
 #include <string>
 
 #include "src/data/episode_io.h"
-#include "src/eval/episode_source.h"
 #include "src/eval/run_manifest.h"
+#include "src/sim/episode_source.h"
 #include "tests/eval/eval_fixture.h"
 
 namespace bn {

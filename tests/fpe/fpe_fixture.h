@@ -14,15 +14,15 @@
 
 #include "src/data/episode_io.h"
 #include "src/eval/config.h"
-#include "src/eval/episode_source.h"
 #include "src/eval/eval_setup.h"
 #include "src/eval/evaluator.h"
 #include "src/gen/house_dataset.h"
-#include "tests/common/eval_run.h"
-#include "tests/common/test_datasets.h"
 #include "src/sim/batch_simulator.h"
+#include "src/sim/episode_source.h"
 #include "src/sim/fpe_policy.h"
 #include "src/sim/step.h"
+#include "tests/common/eval_run.h"
+#include "tests/common/test_datasets.h"
 
 namespace bn::fpe_testing {
 

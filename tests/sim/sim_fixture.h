@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "src/data/episode_io.h"
-#include "src/eval/episode_source.h"
+#include "src/sim/episode_source.h"
 #include "tests/common/test_datasets.h"
 
 namespace bn::testing {

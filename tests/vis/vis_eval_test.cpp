@@ -19,12 +19,12 @@
 
 #include "src/data/episode_io.h"
 #include "src/eval/config.h"
-#include "src/eval/episode_source.h"
 #include "src/eval/episode_vis.h"
 #include "src/eval/eval_setup.h"
 #include "src/eval/evaluator.h"
 #include "src/eval/results.h"
 #include "src/sim/batch_simulator.h"
+#include "src/sim/episode_source.h"
 #include "src/sim/policy.h"
 #include "tests/common/test_datasets.h"
 

@@ -1,4 +1,4 @@
-#include "src/eval/episode_source.h"
+#include "src/sim/episode_source.h"
 
 #include <chrono>
 #include <filesystem>
