@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "src/cli/command.h"
-#include "src/core/cpu_time.h"
+#include "src/core/cpu_clock.h"
 #include "src/core/parallel.h"
 #include "src/eval/config.h"
 #include "src/eval/eval_setup.h"

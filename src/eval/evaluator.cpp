@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "src/core/cpu_time.h"
+#include "src/core/cpu_clock.h"
 #include "src/core/log.h"
 #include "src/core/parallel.h"
 #include "src/core/rng.h"
@@ -110,8 +110,9 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   load.allow_outside_paths = options.allow_outside_paths;
   BN_ASSIGN_OR_RETURN(Dataset dataset, LoadDataset(options.split_file, load));
 
-  BN_ASSIGN_OR_RETURN(std::vector<RunEpisode> episodes, BuildRunEpisodes(dataset, options.scenes_dir, options.max_episodes,
-                                                                         options.allow_outside_paths));
+  BN_ASSIGN_OR_RETURN(std::vector<RunEpisode> episodes,
+                      BuildRunEpisodes(dataset, options.scenes_dir, options.max_episodes, options.allow_outside_paths,
+                                       options.episodes_per_scene));
   const size_t count = episodes.size();
 
   BN_ASSIGN_OR_RETURN(std::unique_ptr<BatchSimulator> sim, BatchSimulator::Create(options.sim, options.batch));
@@ -150,7 +151,9 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     }
   }
 
-  ScenePool pool(options.navmesh, options.scenes_dir);
+  ScenePool own_pool(options.navmesh, options.scenes_dir);
+  ScenePool& pool = options.scene_pool ? *options.scene_pool : own_pool;
+  const double load_s_before = pool.load_seconds();
   SlotSchedulerOptions schedule;
   schedule.prefer_loaded_scenes = true;  // each scene loaded once, whatever the file order
   schedule.list_name = options.split_file;
@@ -199,7 +202,8 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   result.summary.agent_steps = agent_steps;  // this invocation's steps over this invocation's time
   result.summary.steps_per_s = wall_s > 0 ? static_cast<double>(agent_steps) / wall_s : 0;
   result.privileged_controller = policy->privileged();
-  result.scene_load_s = pool.load_seconds();
+  const double scene_load_s = pool.load_seconds() - load_s_before;  // this run's loads (the pool may be shared)
+  result.scene_load_s = scene_load_s;
   result.cpu_s = cpu_s;
   result.scene_load_cpu_s = scheduler.scene_load_cpu_s();
   result.table = FormatResultsTable(options.method, result.summary, result.privileged_controller);
@@ -239,8 +243,8 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   if (options.profile) {
     nlohmann::ordered_json p;
     const std::pair<const char*, double> seconds[] = {
-        {"scene_load_s", pool.load_seconds()}, {"reset_s", times.reset}, {"act_s", times.act},
-        {"move_s", times.move}, {"sense_s", times.sense}, {"map_s", times.map}, {"plan_s", times.plan},
+        {"scene_load_s", scene_load_s}, {"reset_s", times.reset}, {"act_s", times.act}, {"move_s", times.move},
+        {"sense_s", times.sense}, {"detect_s", times.detect}, {"map_s", times.map}, {"plan_s", times.plan},
         {"score_s", times.score}, {"io_s", io_s}, {"llm_wait_s", times.llm_wait},
         {"compute_s", wall_s - times.llm_wait}};
     for (const auto& [key, value] : seconds) p[key] = value;
@@ -260,10 +264,11 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     char buf[768];
     std::snprintf(buf, sizeof(buf),
                   "profile (s): scene load %.2f | reset %.2f (incl. loads) | act %.2f | move %.2f | sense %.2f | "
-                  "map %.2f | plan %.2f | score %.2f | io %.2f | LLM wait (all slots frozen) %.2f of %.2f wall\n"
+                  "detect %.2f | map %.2f | plan %.2f | score %.2f | io %.2f | LLM wait (all slots frozen) %.2f of "
+                  "%.2f wall\n"
                   "profile: %.1f agent-steps/s wall, %.1f agent-steps per CPU-second (process CPU %.2f s = %.2f cores; "
                   "scene loading left out of both)\n",
-                  pool.load_seconds(), times.reset, times.act, times.move, times.sense, times.map, times.plan,
+                  scene_load_s, times.reset, times.act, times.move, times.sense, times.detect, times.map, times.plan,
                   times.score, io_s, times.llm_wait, wall_s, per_wall_s, per_cpu_s, cpu_s,
                   wall_s > 0 ? cpu_s / wall_s : 0);
     result.table += buf;

@@ -14,12 +14,15 @@
 
 namespace bn {
 
+class ScenePool;
+
 struct EvalOptions {
   std::string method = "fpe";        // the name in the table
   std::string split_file;            // ObjectNav-v1 split file
   std::string scenes_dir;            // scene_id is resolved against it (habitat-lab's rule)
   bool allow_outside_paths = false;  // dataset.allow_outside_paths: scene/content paths may leave their folders
-  int64_t max_episodes = -1;         // the first N in file order, -1 = all
+  int64_t max_episodes = -1;         // the first N in file order (of the per-scene selection), -1 = all
+  int64_t episodes_per_scene = 0;    // > 0: only the first N episodes of each scene (dataset.episodes_per_scene)
   int threads = 0;                   // 0 = all cores
   int batch = 32;                    // episode slots in flight
   std::string out_dir;               // results directory
@@ -33,6 +36,10 @@ struct EvalOptions {
   SimConfig sim;
   NavMeshSettings navmesh;
   std::string resolved_config_json = "{}";  // recorded in summary.json
+  // Loaded scenes shared with other runs in this process (a study's cells: a pool that keeps its scenes,
+  // ScenePool::set_keep_loaded); nullptr = the run's own pool, which releases each scene after its last
+  // episode. Its navmesh settings must equal `navmesh`.
+  ScenePool* scene_pool = nullptr;
   // Builds the policy for `num_slots` slots.
   std::function<Result<std::unique_ptr<Policy>>(int num_slots)> make_policy;
 };

@@ -14,10 +14,10 @@
 #include <vector>
 
 #include "kernels/depth_projection.h"
+#include "kernels/depth_voxels.h"
 #include "kernels/grid.h"
 #include "kernels/map_layers.h"
 #include "kernels/seen_objects.h"
-#include "kernels/voxel_downsample.h"
 #include "src/core/vec.h"
 #include "src/sim/fpe_profile.h"
 
@@ -46,7 +46,8 @@ struct FpeEpisodeMap {
   std::vector<float> obstacle_min_h, nav_h, traj_h;
   std::vector<uint16_t> nav_count;
   std::vector<uint8_t> explored;
-  std::vector<uint8_t> target;                // 1 under points of accepted goal-class instances
+  std::vector<uint8_t> target;                // under points of accepted goal-class instances: bit 1 true
+                                              // instances, bit 2 a detector's false positives
   std::vector<kernels::SeenObject> objects;   // by instance id
   std::vector<uint8_t> object_flags;          // kernels::SeenObjectFlags by instance id
   std::vector<uint8_t> goal_object;           // 1 for instances of a goal class (by id)
@@ -78,6 +79,7 @@ struct FpeMapEpisodeInfo {
   const std::vector<int32_t>* object_category = nullptr;     // instance id -> category index, -1 none
   const std::vector<std::string>* category_names = nullptr;  // category index -> name
   std::vector<std::string> goal_categories;         // names that count as the goal
+  int32_t true_instances = -1;                      // ids >= this are a detector's false positives (-1: none)
 };
 
 // The fine grid of an episode: the scene's xz bounds in the mapper frame grown by margin_m, origin snapped
@@ -89,27 +91,29 @@ void ResetEpisodeMap(const FpeMapParams& params, const FpeMapEpisodeInfo& info, 
 
 // Per-thread scratch of the map stage (grows on first use).
 struct FpeMapScratch {
-  std::vector<kernels::Point3f> points;
-  std::vector<int32_t> pixel_index;
+  kernels::DepthVoxelScratch depth_voxels;
   std::vector<kernels::Point3f> voxels;
-  kernels::VoxelScratch voxel;
   kernels::NavRayScratch nav;
   kernels::SeenObjectScratch seen;
   std::vector<int32_t> accepted;
-  // What the last MapFrame call left in points / pixel_index (the frame's back-projected points) and voxels
-  // (their 0.05 m means), for a policy that reads the same frame again; 0 when it had no valid depth.
-  size_t frame_points = 0, frame_voxels = 0;
+  // What the last MapFrame call left in voxels (the frame's 0.05 m voxel means), for a policy that reads the
+  // same frame again; 0 when it had no valid depth.
+  size_t frame_voxels = 0;
 };
 
 struct FpeFrame {
   const float* depth_m = nullptr;     // [H][W]
-  const int32_t* instance_ids = nullptr;  // [H][W]
+  const int32_t* instance_ids = nullptr;  // [H][W] what the policy sees (BatchSimulator::perceived_ids)
   kernels::PinholeIntrinsics intrinsics;
   kernels::MapCameraPose camera;      // mapper frame
 };
 
+// The frame as the kernels back-project it (params' depth range and pixel stride).
+kernels::DepthFrame DepthFrameOf(const FpeMapParams& params, const FpeFrame& frame);
+
 // The seed's mapper.update for one frame: trajectory first (every step), then - when the frame has valid
-// depth - back-projection, 0.05 m voxel means, obstacle/explored layers, navigable rays and seen objects.
+// depth - the 0.05 m voxel means (one pass over the depth image, no point cloud), obstacle/explored layers,
+// navigable rays and seen objects.
 void MapFrame(const FpeMapParams& params, const FpeFrame& frame, FpeEpisodeMap* map, FpeMapScratch* scratch,
               FpeProfile* profile);
 

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "src/core/cpu_time.h"
+#include "src/core/cpu_clock.h"
 #include "src/sim/batch_simulator.h"
 #include "src/sim/step.h"
 
