@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "src/core/cpu_clock.h"
 #include "src/core/log.h"
 #include "src/core/parallel.h"
 #include "src/core/rng.h"
@@ -16,10 +17,10 @@
 #include "src/data/gzip.h"
 #include "src/eval/config.h"
 #include "src/eval/episode_rows.h"
-#include "src/eval/episode_source.h"
 #include "src/eval/episode_vis.h"
 #include "src/eval/results_folder.h"
 #include "src/eval/run_manifest.h"
+#include "src/sim/episode_source.h"
 #include "src/sim/slot_scheduler.h"
 #include "src/sim/step.h"
 
@@ -88,6 +89,7 @@ class Progress {
 
 Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   const auto run_start = Clock::now();
+  const double cpu_start = ProcessCpuSeconds();
   if (options.batch < 1 || options.batch > kMaxEvalBatch) {
     return InvalidArgument("--batch must be in [1, " + std::to_string(kMaxEvalBatch) + "] (got " + std::to_string(options.batch) + ")");
   }
@@ -192,6 +194,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   }
   vis.Close(*sim, policy.get());  // episodes a time limit cut short
   const double wall_s = SecondsSince(run_start);
+  const double cpu_s = ProcessCpuSeconds() - cpu_start;
   progress.Update(log.rows(), agent_steps, wall_s, /*final=*/true);
 
   EvalResult result;
@@ -199,8 +202,10 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   result.summary.agent_steps = agent_steps;  // this invocation's steps over this invocation's time
   result.summary.steps_per_s = wall_s > 0 ? static_cast<double>(agent_steps) / wall_s : 0;
   result.privileged_controller = policy->privileged();
-  const double scene_load_s = pool.load_seconds() - load_s_before;
+  const double scene_load_s = pool.load_seconds() - load_s_before;  // this run's loads (the pool may be shared)
   result.scene_load_s = scene_load_s;
+  result.cpu_s = cpu_s;
+  result.scene_load_cpu_s = scheduler.scene_load_cpu_s();
   result.table = FormatResultsTable(options.method, result.summary, result.privileged_controller);
   result.episodes_path = (std::filesystem::path(options.out_dir) / "episodes.jsonl").string();
   result.summary_path = (std::filesystem::path(options.out_dir) / "summary.json").string();
@@ -237,29 +242,35 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   j["config"] = nlohmann::ordered_json::parse(options.resolved_config_json, nullptr, false);
   if (options.profile) {
     nlohmann::ordered_json p;
-    p["scene_load_s"] = scene_load_s;
-    p["reset_s"] = times.reset;
-    p["act_s"] = times.act;
-    p["move_s"] = times.move;
-    p["sense_s"] = times.sense;
-    p["detect_s"] = times.detect;
-    p["map_s"] = times.map;
-    p["plan_s"] = times.plan;
-    p["score_s"] = times.score;
-    p["io_s"] = io_s;
-    p["llm_wait_s"] = times.llm_wait;
-    p["compute_s"] = wall_s - times.llm_wait;
+    const std::pair<const char*, double> seconds[] = {
+        {"scene_load_s", scene_load_s}, {"reset_s", times.reset}, {"act_s", times.act}, {"move_s", times.move},
+        {"sense_s", times.sense}, {"detect_s", times.detect}, {"map_s", times.map}, {"plan_s", times.plan},
+        {"score_s", times.score}, {"io_s", io_s}, {"llm_wait_s", times.llm_wait},
+        {"compute_s", wall_s - times.llm_wait}};
+    for (const auto& [key, value] : seconds) p[key] = value;
+    // Rates without scene loading, over wall time and over the process's CPU time (every thread): the CPU rate
+    // stays comparable when other jobs share the cores.
+    const double step_wall_s = wall_s - result.scene_load_s, step_cpu_s = cpu_s - result.scene_load_cpu_s;
+    const double per_wall_s = step_wall_s > 0 ? static_cast<double>(agent_steps) / step_wall_s : 0;
+    const double per_cpu_s = step_cpu_s > 0 ? static_cast<double>(agent_steps) / step_cpu_s : 0;
+    p["cpu_s"] = cpu_s;
+    p["scene_load_cpu_s"] = result.scene_load_cpu_s;
+    p["agent_steps_per_s"] = per_wall_s;
+    p["agent_steps_per_cpu_s"] = per_cpu_s;
     const std::string policy_profile = policy->ProfileJson();
     if (!policy_profile.empty()) p["policy"] = nlohmann::ordered_json::parse(policy_profile, nullptr, false);
     result.profile_json = p.dump();
     j["profile"] = p;
-    char buf[512];
+    char buf[768];
     std::snprintf(buf, sizeof(buf),
                   "profile (s): scene load %.2f | reset %.2f (incl. loads) | act %.2f | move %.2f | sense %.2f | "
                   "detect %.2f | map %.2f | plan %.2f | score %.2f | io %.2f | LLM wait (all slots frozen) %.2f of "
-                  "%.2f wall\n",
+                  "%.2f wall\n"
+                  "profile: %.1f agent-steps/s wall, %.1f agent-steps per CPU-second (process CPU %.2f s = %.2f cores; "
+                  "scene loading left out of both)\n",
                   scene_load_s, times.reset, times.act, times.move, times.sense, times.detect, times.map, times.plan,
-                  times.score, io_s, times.llm_wait, wall_s);
+                  times.score, io_s, times.llm_wait, wall_s, per_wall_s, per_cpu_s, cpu_s,
+                  wall_s > 0 ? cpu_s / wall_s : 0);
     result.table += buf;
   }
   // Replaced in one rename: a crash while writing leaves the previous summary, never half of one.

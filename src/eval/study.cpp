@@ -13,10 +13,10 @@
 
 #include "src/core/repo_paths.h"
 #include "src/data/gzip.h"
-#include "src/eval/episode_source.h"
 #include "src/eval/eval_setup.h"
 #include "src/eval/evaluator.h"
 #include "src/eval/study_report.h"
+#include "src/sim/episode_source.h"
 
 namespace bn {
 
