@@ -298,9 +298,11 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
         "`batchnav eval` in-process; returns summary_path, episodes_path and the results table.");
 
   m.def("run_study",
-        [](const std::string& spec, const std::string& out, bool resume, int threads, int batch, bool progress) {
+        [](const std::string& spec, const std::vector<std::string>& overrides, const std::string& out, bool resume,
+           int threads, int batch, bool progress) {
           bn::StudyOptions o;
           o.spec_path = spec;
+          o.set = overrides;
           o.out_dir = out;
           o.resume = resume;
           o.threads = threads;
@@ -319,7 +321,8 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
           d["table"] = result->table;
           return d;
         },
-        py::arg("spec"), py::arg("out") = "", py::arg("resume") = false, py::arg("threads") = -1, py::arg("batch") = -1,
+        py::arg("spec"), py::arg("overrides") = std::vector<std::string>{}, py::arg("out") = "", py::arg("resume") = false,
+        py::arg("threads") = -1, py::arg("batch") = -1,
         py::arg("progress") = false,
         "`batchnav study --spec SPEC` in-process; returns out_dir, json_path, csv_path, markdown_path and the table.");
 

@@ -254,12 +254,14 @@ class Study:
         return f"Study({self.data['study']!r}, cells={len(self.records)}, out_dir={self.out_dir!r})"
 
 
-def study(spec, *, out=None, resume=False, threads=None, batch=None, progress=False):
+def study(spec, overrides=None, *, out=None, resume=False, threads=None, batch=None, progress=False, **kw_overrides):
     """`batchnav study --spec SPEC` in this process: runs every cell of the study that is not complete (cells
     share loaded scenes) and writes <out>/study.md, study.csv and study.json (out defaults to
-    results/studies/<name>). resume=True continues a study in `out`; a cell whose config changed is refused.
+    results/studies/<name>). overrides (as in evaluate(), keyword arguments with "__" for "." too) are the
+    CLI's --set: applied to every cell after the spec's own, e.g. dataset__episodes_per_scene=2.
+    resume=True continues a study in `out`; a cell whose config changed is refused.
     Returns a Study (records, effects, dataframe when pandas is installed). Spec errors raise ValueError naming
     the file, line and key."""
-    result = run_study(os.fspath(spec), "" if out is None else os.fspath(out), bool(resume),
+    result = run_study(os.fspath(spec), _override_list(overrides, kw_overrides), "" if out is None else os.fspath(out), bool(resume),
                        -1 if threads is None else int(threads), -1 if batch is None else int(batch), bool(progress))
     return Study(result)

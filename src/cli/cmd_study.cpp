@@ -1,4 +1,4 @@
-// batchnav study --spec FILE [--out DIR] [--resume] [--threads T] [--batch B] [--quiet] [--analyze-only]
+// batchnav study --spec FILE [--set k=v]... [--out DIR] [--resume] [--threads T] [--batch B] [--quiet] [--analyze-only]
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -22,6 +22,7 @@ int RunStudyCommand(const StudyOptions& options) {
 RunFn Setup(CLI::App& sub) {
   auto options = std::make_shared<StudyOptions>();
   sub.add_option("--spec", options->spec_path, "study spec (YAML), e.g. configs/studies/paper_table3.yaml")->required();
+  sub.add_option("--set", options->set, "k=v override for every cell, after the spec's (e.g. dataset.episodes_per_scene=2)");
   sub.add_option("--out", options->out_dir, "study folder (default results/studies/<name>); cells in <out>/cells/<cell>");
   sub.add_flag("--resume", options->resume, "continue the study in --out: finished cells are kept, unfinished ones resumed");
   sub.add_option("--threads", options->threads, "worker threads of every cell (0 = all cores; default each cell's eval.threads)");

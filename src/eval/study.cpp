@@ -16,6 +16,7 @@
 #include "src/eval/episode_source.h"
 #include "src/eval/eval_setup.h"
 #include "src/eval/evaluator.h"
+#include "src/eval/run_manifest.h"
 #include "src/eval/study_report.h"
 
 namespace bn {
@@ -269,7 +270,7 @@ size_t StudyCellIndex(const StudySpec& spec, size_t arm, const std::vector<size_
   return index;
 }
 
-Result<std::vector<StudyCell>> BuildStudyCells(const StudySpec& spec) {
+Result<std::vector<StudyCell>> BuildStudyCells(const StudySpec& spec, const std::vector<std::string>& extra_set) {
   std::vector<StudyCell> cells;
   const fs::path dir = fs::absolute(spec.path).parent_path();
   size_t combinations = 1;
@@ -296,6 +297,7 @@ Result<std::vector<StudyCell>> BuildStudyCells(const StudySpec& spec) {
         overrides.insert(overrides.end(), level.set.begin(), level.set.end());
       }
       if (spec.episodes_per_scene > 0) overrides.push_back("dataset.episodes_per_scene=" + std::to_string(spec.episodes_per_scene));
+      overrides.insert(overrides.end(), extra_set.begin(), extra_set.end());
       auto config = LoadConfigFromString("base: [" + bases + "]\n", (dir / (cell.name + ".yaml")).string(), overrides);
       if (!config.ok()) return config.status().With(spec.path + ": cell '" + cell.name + "' (" + what + ")");
       cell.config = std::move(*config);
@@ -321,30 +323,34 @@ ordered_json CellManifest(const StudySpec& spec, const StudyCell& cell) {
   return j;
 }
 
-// Leaf paths of a JSON object ("sim.max_steps") with their values as text.
-void Flatten(const ordered_json& j, const std::string& prefix, std::map<std::string, std::string>* out) {
-  if (j.is_object()) {
-    for (auto it = j.begin(); it != j.end(); ++it) Flatten(it.value(), prefix.empty() ? it.key() : prefix + "." + it.key(), out);
-    return;
-  }
-  (*out)[prefix] = j.dump();
-}
-
-// "policy.k: 5 -> 3, dataset.episodes_per_scene: 10 -> 20" for the keys whose values differ.
-std::string DifferingKeys(const ordered_json& before, const ordered_json& now) {
-  std::map<std::string, std::string> a, b;
-  Flatten(before, "", &a);
-  Flatten(now, "", &b);
-  std::set<std::string> keys;
-  for (const auto& [k, v] : a) keys.insert(k);
-  for (const auto& [k, v] : b) keys.insert(k);
+// "policy.k: 5 -> 3, max_episodes: 50 -> 200" for what differs between a cell folder's manifest and the
+// spec's cell now: the result-affecting config keys (run_manifest.h's compare) and the episode cap.
+std::string CellDifferences(const ordered_json& before, const ordered_json& now, const ConfigSchema& schema) {
+  const std::string a = before.contains("config") ? before["config"].dump() : "{}";
+  const std::string b = now["config"].dump();
   std::string out;
-  for (const std::string& k : keys) {
-    const auto ia = a.find(k), ib = b.find(k);
-    const std::string va = ia == a.end() ? "(absent)" : ia->second, vb = ib == b.end() ? "(absent)" : ib->second;
-    // Config keys under their own names ("policy.k", not "config.policy.k").
-    const std::string name = k.rfind("config.", 0) == 0 ? k.substr(7) : k;
-    if (va != vb) out += (out.empty() ? "" : ", ") + name + ": " + va + " -> " + vb;
+  auto add = [&](const std::string& key, const std::string& was, const std::string& is) {
+    out += (out.empty() ? "" : ", ") + key + ": " + was + " -> " + is;
+  };
+  const ordered_json ja = before.contains("config") ? before["config"] : ordered_json::object();
+  for (const std::string& key : DifferingConfigKeys(a, b, &schema)) {
+    auto value = [&](const ordered_json& j) {
+      const ordered_json* node = &j;
+      size_t start = 0;
+      for (size_t dot = key.find('.');; dot = key.find('.', start)) {
+        const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+        if (!node->is_object() || !node->contains(part)) return std::string("(absent)");
+        node = &(*node)[part];
+        if (dot == std::string::npos) break;
+        start = dot + 1;
+      }
+      return node->dump();
+    };
+    add(key, value(ja), value(now["config"]));
+  }
+  if (before.value("max_episodes", int64_t{-1}) != now["max_episodes"].get<int64_t>()) {
+    add("dataset.episodes (the study's cap)", std::to_string(before.value("max_episodes", int64_t{-1})),
+        std::to_string(now["max_episodes"].get<int64_t>()));
   }
   return out;
 }
@@ -374,7 +380,7 @@ std::string NavmeshKey(const NavMeshSettings& s) {
 Result<StudyResult> RunStudy(const StudyOptions& options) {
   const auto start = Clock::now();
   BN_ASSIGN_OR_RETURN(StudySpec spec, LoadStudySpec(options.spec_path));
-  BN_ASSIGN_OR_RETURN(std::vector<StudyCell> cells, BuildStudyCells(spec));
+  BN_ASSIGN_OR_RETURN(std::vector<StudyCell> cells, BuildStudyCells(spec, options.set));
   StudyResult result;
   result.out_dir = options.out_dir.empty() ? "results/studies/" + spec.name : options.out_dir;
   const fs::path out(result.out_dir);
@@ -393,6 +399,7 @@ Result<StudyResult> RunStudy(const StudyOptions& options) {
   // Every cell folder must have been made with the config the spec now gives (checked before anything runs).
   std::vector<ordered_json> manifests;
   std::string refused;
+  const ConfigSchema schema = DefaultSchema();
   for (const StudyCell& cell : cells) {
     manifests.push_back(CellManifest(spec, cell));
     const fs::path dir = out / "cells" / cell.name;
@@ -408,7 +415,7 @@ Result<StudyResult> RunStudy(const StudyOptions& options) {
       refused += "\n  cell '" + cell.name + "': " + manifest.string() + " does not parse";
       continue;
     }
-    const std::string diff = DifferingKeys(before, manifests.back());
+    const std::string diff = CellDifferences(before, manifests.back(), schema);
     if (!diff.empty()) refused += "\n  cell '" + cell.name + "' ran with another config: " + diff;
   }
   if (!refused.empty()) {
@@ -438,20 +445,23 @@ Result<StudyResult> RunStudy(const StudyOptions& options) {
     eval.method = cell.name;
     eval.out_dir = run.dir;
     eval.max_episodes = spec.episodes;
-    eval.resume = fs::exists(fs::path(run.dir) / "episodes.jsonl", ec);
+    // Always a resume: the folder already holds cell.json, and a half-done cell continues its episodes.jsonl
+    // (the eval's own run.json check applies as well).
+    const bool continuing = fs::exists(fs::path(run.dir) / "episodes.jsonl", ec);
+    eval.resume = true;
     if (options.threads >= 0) eval.threads = options.threads;
     if (options.batch > 0) eval.batch = options.batch;
     eval.progress = options.progress;
     // Scenes are keyed by scene_id within a pool, so cells share one only with the same scenes folder too.
     std::unique_ptr<ScenePool>& pool = pools[NavmeshKey(eval.navmesh) + "|" + eval.scenes_dir];
     if (!pool) {
-      pool = std::make_unique<ScenePool>(eval.navmesh);
+      pool = std::make_unique<ScenePool>(eval.navmesh, eval.scenes_dir);
       pool->set_keep_loaded(true);
     }
     eval.scene_pool = pool.get();
     if (options.progress) {
       std::printf("study %s: cell %zu/%zu %s%s\n", spec.name.c_str(), i + 1, cells.size(), cell.name.c_str(),
-                  eval.resume ? " (resuming)" : "");
+                  continuing ? " (resuming)" : "");
       std::fflush(stdout);
     }
     const auto cell_start = Clock::now();

@@ -77,8 +77,9 @@ struct StudyCell {
 };
 
 // The cells in grid order (arms outer, factors in spec order, the last fastest), each config loaded and
-// checked. Errors name the cell and what its config said.
-Result<std::vector<StudyCell>> BuildStudyCells(const StudySpec& spec);
+// checked. Errors name the cell and what its config said. `extra_set` ("a.b=v", the command line's --set)
+// applies to every cell after everything the spec says, e.g. a smaller dataset.episodes_per_scene.
+Result<std::vector<StudyCell>> BuildStudyCells(const StudySpec& spec, const std::vector<std::string>& extra_set = {});
 
 // Index of the cell with the given arm and factor levels.
 size_t StudyCellIndex(const StudySpec& spec, size_t arm, const std::vector<size_t>& levels);
@@ -90,6 +91,7 @@ struct StudyOptions {
   int threads = -1;               // -1: each cell's eval.threads
   int batch = -1;                 // -1: each cell's eval.batch
   bool progress = true;
+  std::vector<std::string> set;   // --set a.b=v for every cell, after the spec's own (recorded in cell.json)
   // Runs only the analysis of cells that are already complete (no evaluation); for a report of a study
   // that ran elsewhere.
   bool analyze_only = false;

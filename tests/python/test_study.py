@@ -55,12 +55,15 @@ def test_study_records_effects_and_dataframe(tmp_path, dataset):
 
 
 def test_study_matches_the_cli(tmp_path, dataset, cli):
+    # Overrides apply to every cell after the spec's own: 1 episode per scene instead of the spec's 2.
     spec = write_spec(tmp_path, dataset, "c")
-    py = batchnav.study(spec, out=tmp_path / "py", threads=2)
-    done = run_cli(cli, "study", "--spec", spec, "--out", tmp_path / "cli", "--threads", "1", "--quiet")
+    py = batchnav.study(spec, out=tmp_path / "py", threads=2, dataset__episodes_per_scene=1)
+    done = run_cli(cli, "study", "--spec", spec, "--set", "dataset.episodes_per_scene=1", "--out", tmp_path / "cli",
+                   "--threads", "1", "--quiet")
     assert done.returncode == 0, done.stderr
     with open(tmp_path / "cli" / "study.json") as f:
         data = json.load(f)
+    assert [c["episodes"] for c in data["cells"]] == [2, 2, 2, 2]
     for a, b in zip(py.data["cells"], data["cells"]):
         for key in ("success_rate", "spl", "aspl", "vs_baseline"):
             assert a[key] == b[key], key

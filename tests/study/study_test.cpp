@@ -134,6 +134,16 @@ TEST(StudySpec, CellsAreTheGridWithLayeredConfigs) {
   EXPECT_EQ(c[1].config.get<int>("sim.max_steps"), 300);
   EXPECT_EQ(c[5].config.get<int>("sim.max_steps"), 200);
   EXPECT_EQ(c[5].config.get<int>("eval.batch"), 8);
+  // The command line's --set comes after everything the spec says, in every cell.
+  auto overridden = BuildStudyCells(*spec, {"sim.max_steps=77", "dataset.episodes_per_scene=2"});
+  ASSERT_TRUE(overridden.ok()) << overridden.status().ToString();
+  for (const StudyCell& cell : *overridden) {
+    EXPECT_EQ(cell.config.get<int>("sim.max_steps"), 77) << cell.name;
+    EXPECT_EQ(cell.config.get<int64_t>("dataset.episodes_per_scene"), 2) << cell.name;
+  }
+  auto bad = BuildStudyCells(*spec, {"sim.max_stepz=1"});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_TRUE(Has(bad.status().message(), "max_stepz")) << bad.status().message();
 }
 
 // The cells' rows by episode key, for checking the report's contrasts by hand.
@@ -241,10 +251,18 @@ TEST(Study, TwoByTwoEndToEnd) {
   EXPECT_TRUE(Has(m, "cell 'oracle__short' ran with another config: sim.max_steps: 40 -> 41")) << m;
   EXPECT_TRUE(Has(m, "cell 'random__short' ran with another config")) << m;
   EXPECT_FALSE(Has(m, "oracle__long")) << m;
+  // So is a --set that changes the cells (the original spec again, with an override on the command line).
+  options.spec_path = Write(dir, "two_by_two.yaml", TwoByTwo());
+  options.set = {"dataset.episodes_per_scene=2"};
+  auto refused_set = RunStudy(options);
+  ASSERT_FALSE(refused_set.ok());
+  EXPECT_TRUE(Has(refused_set.status().message(), "cell 'oracle__long' ran with another config: dataset.episodes_per_scene: 3 -> 2"))
+      << refused_set.status().message();
 }
 
 // Kills `batchnav study` with SIGKILL while a later cell is half done, then resumes: every cell ends complete
-// with each episode once, the finished cell's file is untouched and the half-done cell keeps its rows.
+// with each episode once, the finished cell's file is untouched and the half-done cell keeps its rows. The
+// wait is by the clock, not by polls (a loaded CI machine can take minutes for the first cell).
 TEST(Study, KilledStudyResumesWithoutRunningAnythingTwice) {
   const std::string dir = Tmp("kill");
   const std::string spec = Write(dir, "kill.yaml",
@@ -260,8 +278,8 @@ TEST(Study, KilledStudyResumesWithoutRunningAnythingTwice) {
   const std::string bin = BN_BATCHNAV_BIN;
   const std::string run = bin + " study --spec " + spec + " --out " + out + " --threads 1 --batch 1 --quiet";
   const std::string victim = out + "/cells/fpe/episodes.jsonl";
-  const std::string killer = "( " + run + " > /dev/null 2>&1 & pid=$!; for i in $(seq 1200); do "
-                             "n=$(cat " + victim + " 2>/dev/null | wc -l); [ \"$n\" -ge 2 ] && break; sleep 0.05; done; "
+  const std::string killer = "( " + run + " > /dev/null 2>&1 & pid=$!; while [ $SECONDS -lt 500 ]; do "
+                             "n=$(cat " + victim + " 2>/dev/null | wc -l); [ \"$n\" -ge 2 ] && break; kill -0 $pid || break; sleep 0.05; done; "
                              "kill -9 $pid; wait $pid 2>/dev/null ) ";
   ASSERT_GE(std::system(("bash -c '" + killer + "'").c_str()), 0);
   const auto oracle_before = testing::ReadLines(out + "/cells/oracle/episodes.jsonl");
