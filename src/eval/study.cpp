@@ -270,7 +270,7 @@ size_t StudyCellIndex(const StudySpec& spec, size_t arm, const std::vector<size_
   return index;
 }
 
-Result<std::vector<StudyCell>> BuildStudyCells(const StudySpec& spec, const std::vector<std::string>& extra_set) {
+Result<std::vector<StudyCell>> BuildStudyCells(const StudySpec& spec) {
   std::vector<StudyCell> cells;
   const fs::path dir = fs::absolute(spec.path).parent_path();
   size_t combinations = 1;
@@ -297,7 +297,7 @@ Result<std::vector<StudyCell>> BuildStudyCells(const StudySpec& spec, const std:
         overrides.insert(overrides.end(), level.set.begin(), level.set.end());
       }
       if (spec.episodes_per_scene > 0) overrides.push_back("dataset.episodes_per_scene=" + std::to_string(spec.episodes_per_scene));
-      overrides.insert(overrides.end(), extra_set.begin(), extra_set.end());
+      overrides.insert(overrides.end(), spec.command_line_set.begin(), spec.command_line_set.end());
       auto config = LoadConfigFromString("base: [" + bases + "]\n", (dir / (cell.name + ".yaml")).string(), overrides);
       if (!config.ok()) return config.status().With(spec.path + ": cell '" + cell.name + "' (" + what + ")");
       cell.config = std::move(*config);
@@ -380,7 +380,8 @@ std::string NavmeshKey(const NavMeshSettings& s) {
 Result<StudyResult> RunStudy(const StudyOptions& options) {
   const auto start = Clock::now();
   BN_ASSIGN_OR_RETURN(StudySpec spec, LoadStudySpec(options.spec_path));
-  BN_ASSIGN_OR_RETURN(std::vector<StudyCell> cells, BuildStudyCells(spec, options.set));
+  spec.command_line_set = options.set;
+  BN_ASSIGN_OR_RETURN(std::vector<StudyCell> cells, BuildStudyCells(spec));
   StudyResult result;
   result.out_dir = options.out_dir.empty() ? "results/studies/" + spec.name : options.out_dir;
   const fs::path out(result.out_dir);

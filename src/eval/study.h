@@ -58,6 +58,9 @@ struct StudySpec {
   int64_t episodes = -1;          // cap on the selection, -1 = all
   int64_t episodes_per_scene = 0; // 0 = all
   std::vector<std::string> set;
+  // The command line's --set ("a.b=v"): applied to every cell after everything the file says (RunStudy
+  // copies StudyOptions::set here), e.g. a smaller dataset.episodes_per_scene.
+  std::vector<std::string> command_line_set;
   std::vector<StudyArm> arms;
   std::vector<StudyFactor> factors;
   size_t baseline = 0;            // index into arms
@@ -77,9 +80,8 @@ struct StudyCell {
 };
 
 // The cells in grid order (arms outer, factors in spec order, the last fastest), each config loaded and
-// checked. Errors name the cell and what its config said. `extra_set` ("a.b=v", the command line's --set)
-// applies to every cell after everything the spec says, e.g. a smaller dataset.episodes_per_scene.
-Result<std::vector<StudyCell>> BuildStudyCells(const StudySpec& spec, const std::vector<std::string>& extra_set = {});
+// checked. Errors name the cell and what its config said.
+Result<std::vector<StudyCell>> BuildStudyCells(const StudySpec& spec);
 
 // Index of the cell with the given arm and factor levels.
 size_t StudyCellIndex(const StudySpec& spec, size_t arm, const std::vector<size_t>& levels);

@@ -350,7 +350,13 @@ Result<StudyAnalysis> AnalyzeStudy(const StudySpec& spec, const std::vector<Stud
   a.name = spec.name;
   a.description = spec.description;
   a.spec_path = spec.path;
-  a.episodes_per_scene = spec.episodes_per_scene;
+  // As the cells ran (a --set or an arm's override may change the spec's value).
+  for (size_t i = 0; i < cells.size(); ++i) {
+    const int64_t n = cells[i].config.get<int64_t>("dataset.episodes_per_scene");
+    a.episodes_per_scene = i == 0 || n == a.episodes_per_scene ? n : -1;
+    if (a.episodes_per_scene < 0) break;
+  }
+  a.command_line_set = spec.command_line_set;
   a.max_episodes = spec.episodes;
   a.baseline = spec.arms[spec.baseline].name;
   a.bootstrap = spec.bootstrap;
@@ -392,8 +398,13 @@ std::string StudyToMarkdown(const StudyAnalysis& a) {
   if (!a.description.empty()) out << a.description << "\n\n";
   out << "Spec: `" << a.spec_path << "`. Episodes: ";
   if (a.episodes_per_scene > 0) out << "the first " << a.episodes_per_scene << " of each scene";
+  else if (a.episodes_per_scene < 0) out << "per cell (see each cell.json)";
   else out << "every episode";
   if (a.max_episodes >= 0) out << ", at most " << a.max_episodes;
+  if (!a.command_line_set.empty()) {
+    out << ". Command line:";
+    for (const std::string& s : a.command_line_set) out << " `--set " << s << "`";
+  }
   std::snprintf(buf, sizeof(buf),
                 ". Intervals: %.0f %% percentile bootstrap over episodes (%lld resamples, seed %llu). Paired tests "
                 "against the baseline arm `%s` at the same factor levels, on the episodes both ran without an "
@@ -570,6 +581,7 @@ std::string StudyToJson(const StudyAnalysis& a) {
   j["spec"] = a.spec_path;
   j["episodes_per_scene"] = a.episodes_per_scene;
   j["max_episodes"] = a.max_episodes;
+  j["command_line_set"] = a.command_line_set;
   j["baseline"] = a.baseline;
   j["statistics"] = {{"confidence", a.bootstrap.confidence},
                      {"resamples", a.bootstrap.resamples},

@@ -62,7 +62,8 @@ struct StudyEffect {
 
 struct StudyAnalysis {
   std::string name, description, spec_path;
-  int64_t episodes_per_scene = 0, max_episodes = -1;
+  int64_t episodes_per_scene = 0, max_episodes = -1;  // episodes_per_scene as the cells ran it; -1: differs by cell
+  std::vector<std::string> command_line_set;          // the --set the cells ran with
   std::vector<std::string> factor_names;              // "arm" first when the study is factorial
   std::vector<std::vector<std::string>> factor_levels;
   std::string baseline;

@@ -64,6 +64,9 @@ def test_study_matches_the_cli(tmp_path, dataset, cli):
     with open(tmp_path / "cli" / "study.json") as f:
         data = json.load(f)
     assert [c["episodes"] for c in data["cells"]] == [2, 2, 2, 2]
+    # The report says what the cells ran: 1 per scene, and the override that made it so.
+    assert data["episodes_per_scene"] == 1 and data["command_line_set"] == ["dataset.episodes_per_scene=1"]
+    assert "the first 1 of each scene. Command line: `--set dataset.episodes_per_scene=1`" in py.table
     for a, b in zip(py.data["cells"], data["cells"]):
         for key in ("success_rate", "spl", "aspl", "vs_baseline"):
             assert a[key] == b[key], key

@@ -135,13 +135,16 @@ TEST(StudySpec, CellsAreTheGridWithLayeredConfigs) {
   EXPECT_EQ(c[5].config.get<int>("sim.max_steps"), 200);
   EXPECT_EQ(c[5].config.get<int>("eval.batch"), 8);
   // The command line's --set comes after everything the spec says, in every cell.
-  auto overridden = BuildStudyCells(*spec, {"sim.max_steps=77", "dataset.episodes_per_scene=2"});
+  StudySpec with_set = *spec;
+  with_set.command_line_set = {"sim.max_steps=77", "dataset.episodes_per_scene=2"};
+  auto overridden = BuildStudyCells(with_set);
   ASSERT_TRUE(overridden.ok()) << overridden.status().ToString();
   for (const StudyCell& cell : *overridden) {
     EXPECT_EQ(cell.config.get<int>("sim.max_steps"), 77) << cell.name;
     EXPECT_EQ(cell.config.get<int64_t>("dataset.episodes_per_scene"), 2) << cell.name;
   }
-  auto bad = BuildStudyCells(*spec, {"sim.max_stepz=1"});
+  with_set.command_line_set = {"sim.max_stepz=1"};
+  auto bad = BuildStudyCells(with_set);
   ASSERT_FALSE(bad.ok());
   EXPECT_TRUE(Has(bad.status().message(), "max_stepz")) << bad.status().message();
 }
