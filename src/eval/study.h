@@ -58,6 +58,9 @@ struct StudySpec {
   int64_t episodes = -1;          // cap on the selection, -1 = all
   int64_t episodes_per_scene = 0; // 0 = all
   std::vector<std::string> set;
+  // The command line's --set ("a.b=v"): applied to every cell after everything the file says (RunStudy
+  // copies StudyOptions::set here), e.g. a smaller dataset.episodes_per_scene.
+  std::vector<std::string> command_line_set;
   std::vector<StudyArm> arms;
   std::vector<StudyFactor> factors;
   size_t baseline = 0;            // index into arms
@@ -90,6 +93,7 @@ struct StudyOptions {
   int threads = -1;               // -1: each cell's eval.threads
   int batch = -1;                 // -1: each cell's eval.batch
   bool progress = true;
+  std::vector<std::string> set;   // --set a.b=v for every cell, after the spec's own (recorded in cell.json)
   // Runs only the analysis of cells that are already complete (no evaluation); for a report of a study
   // that ran elsewhere.
   bool analyze_only = false;
