@@ -1,5 +1,5 @@
 // batchnav eval --config FILE [--set k=v]... [--episodes N] [--threads T] [--batch B] [--out DIR] [--resume]
-//               [--profile] [--quiet] [--save-vis N]
+//               [--shard I/N] [--profile] [--quiet] [--save-vis N]
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -7,13 +7,22 @@
 
 #include "src/cli/command.h"
 #include "src/eval/batch_env.h"
+#include "src/eval/shard.h"
 
 namespace bn::cli {
 namespace {
 
-int RunEval(const ConfigEvalOptions& args) {
+int RunEval(ConfigEvalOptions args, const std::string& shard) {
+  if (!shard.empty()) {
+    auto spec = ParseShardSpec(shard);
+    if (!spec.ok()) return FatalInput("eval", spec.status().message());
+    args.shard = *spec;
+  }
   auto result = EvaluateConfig(args);
   if (!result.ok()) return FatalInput("eval", result.status().message());
+  if (result->already_complete) {
+    std::printf("every episode is already in %s: nothing to run (its summary is kept)\n", result->episodes_path.c_str());
+  }
   std::printf("\n%s", result->table.c_str());
   std::printf("results: %s\nsummary: %s\n", result->episodes_path.c_str(), result->summary_path.c_str());
   return 0;
@@ -21,6 +30,7 @@ int RunEval(const ConfigEvalOptions& args) {
 
 RunFn Setup(CLI::App& sub) {
   auto args = std::make_shared<ConfigEvalOptions>();
+  auto shard = std::make_shared<std::string>();
   args->progress = true;
   sub.add_option("--config", args->config_path, "experiment config (YAML), e.g. configs/fpe.yaml")->required();
   sub.add_option("--set", args->overrides, "override a config key: --set a.b=v (repeatable)");
@@ -29,12 +39,15 @@ RunFn Setup(CLI::App& sub) {
   sub.add_option("--batch", args->batch, "episodes in flight (default eval.batch)");
   sub.add_option("--out", args->out_dir, "results directory (default results/<config name>)");
   sub.add_flag("--resume", args->resume, "skip episodes already in <out>/episodes.jsonl");
+  sub.add_option("--shard", *shard,
+                 "I/N: evaluate only shard I (0-based) of N disjoint parts of the selected episodes, in "
+                 "<out>/shards/I-of-N/ (merge the N with `batchnav merge <out>`)");
   sub.add_flag("--profile", args->profile, "time per stage, printed and written to summary.json");
   sub.add_flag("--quiet{false}", args->progress, "no progress line");
   sub.add_option("--save-vis", args->save_vis,
                  "top-down PNGs (map, values, trajectory) of the first N episodes in <out>/vis; 0 = off")
       ->check(CLI::NonNegativeNumber);
-  return [args] { return RunEval(*args); };
+  return [args, shard] { return RunEval(*args, *shard); };
 }
 
 const bool kRegistered = RegisterCommand({"eval", "evaluate a policy on a dataset split", &Setup});

@@ -274,6 +274,7 @@ Result<EvalResult> EvaluateConfig(const ConfigEvalOptions& o) {
   options.profile = o.profile;
   options.progress = o.progress;
   options.save_vis = o.save_vis;
+  options.shard = o.shard;
   return RunEvaluation(options);
 }
 

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -145,6 +146,7 @@ struct ConfigEvalOptions {
   bool profile = false;
   bool progress = false;  // the live progress line on stdout
   int64_t save_vis = 0;   // --save-vis N: PNGs of the first N episodes (EvalOptions::save_vis)
+  std::optional<ShardSpec> shard;  // --shard I/N: shard I of the selection, in <out>/shards/I-of-N/
 };
 Result<EvalResult> EvaluateConfig(const ConfigEvalOptions& options);
 

@@ -2,6 +2,7 @@
 
 #include "src/eval/config.h"
 #include "src/eval/instructnav_setup.h"
+#include "src/eval/shard.h"
 #include "src/eval/shf_setup.h"
 #include "src/sim/fpe_policy.h"
 
@@ -114,6 +115,7 @@ Result<EvalOptions> EvalOptionsFromConfig(const ConfigTree& c) {
   o.navmesh.agent_max_climb_m = c.get<float>("navmesh.agent_max_climb_m");
   o.navmesh.agent_max_slope_deg = c.get<float>("navmesh.agent_max_slope_deg");
   o.resolved_config_json = c.ToJson(-1);
+  o.config_hash = RunConfigHash(c);
   // The policy is built inside the run, for the batch size the run settles on.
   const ConfigTree config = c;
   const SimConfig sim = o.sim;

@@ -85,6 +85,28 @@ class Progress {
   int64_t ok_ = 0;
 };
 
+// On --resume with nothing left to run: the run as its summary.json recorded it, when that summary is of this
+// config and covers every episode (else the run goes on and writes a new one).
+std::optional<EvalResult> CompletedRun(const EvalOptions& options, const std::vector<EpisodeRow>& rows, size_t count,
+                                       const std::string& summary_path) {
+  std::ifstream in(summary_path);
+  if (!in) return std::nullopt;
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object()) return std::nullopt;
+  auto number = [&](const char* key) { return j.contains(key) && j[key].is_number() ? j[key].get<double>() : -1.0; };
+  if (!j.contains("config_hash") || j["config_hash"] != options.config_hash) return std::nullopt;
+  if (number("episodes") + number("errors") != static_cast<double>(count) || rows.size() != count) return std::nullopt;
+  EvalResult result;
+  result.already_complete = true;
+  result.summary = Summarize(rows, number("wall_s"));
+  result.summary.agent_steps = static_cast<int64_t>(number("agent_steps"));
+  result.summary.steps_per_s = number("steps_per_s");
+  result.privileged_controller = j.value("privileged_controller", false);
+  result.table = FormatResultsTable(options.method, result.summary, result.privileged_controller);
+  result.summary_path = summary_path;
+  return result;
+}
+
 }  // namespace
 
 Result<EvalResult> RunEvaluation(const EvalOptions& options) {
@@ -98,9 +120,22 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   BN_ASSIGN_OR_RETURN(Dataset dataset, LoadDataset(options.split_file));
 
   BN_ASSIGN_OR_RETURN(std::vector<RunEpisode> episodes, BuildRunEpisodes(dataset, options.scenes_dir, options.max_episodes));
+  // --shard I/N: only this shard's episodes, in its own folder, with a manifest for `batchnav merge`.
+  std::string out_dir = options.out_dir;
+  std::optional<ShardManifest> manifest;
+  if (options.shard) {
+    out_dir = (std::filesystem::path(options.out_dir) / "shards" / options.shard->Name()).string();
+    manifest = SelectShard(*options.shard, &episodes);
+    manifest->method = options.method;
+    manifest->git_revision = GitRevision();
+    manifest->config_hash = options.config_hash;
+    manifest->config_json = options.resolved_config_json;
+  }
   const size_t count = episodes.size();
 
-  BN_ASSIGN_OR_RETURN(EpisodeLog log, EpisodeLog::Open(options.out_dir, options.resume));
+  BN_ASSIGN_OR_RETURN(OutputLock lock, OutputLock::Acquire(out_dir));
+  if (manifest && options.resume) BN_RETURN_IF_ERROR(CheckShardManifestMatches(out_dir, *manifest));
+  BN_ASSIGN_OR_RETURN(EpisodeLog log, EpisodeLog::Open(out_dir, options.resume));
   std::vector<size_t> pending;  // indices into episodes, in file order
   int64_t resumed = 0;
   for (size_t i = 0; i < count; ++i) {
@@ -111,8 +146,22 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     }
   }
 
+  const std::string summary_path = (std::filesystem::path(out_dir) / "summary.json").string();
+  if (options.resume && pending.empty()) {
+    // A complete run (e.g. a finished shard of a resubmitted SLURM array) keeps its summary and timings.
+    if (auto done = CompletedRun(options, log.rows(), count, summary_path)) {
+      done->episodes_path = (std::filesystem::path(out_dir) / "episodes.jsonl").string();
+      return *done;
+    }
+  }
+
   BN_ASSIGN_OR_RETURN(std::unique_ptr<BatchSimulator> sim, BatchSimulator::Create(options.sim, options.batch));
   BN_ASSIGN_OR_RETURN(std::unique_ptr<Policy> policy, options.make_policy(options.batch));
+  if (manifest) {
+    manifest->privileged_controller = policy->privileged();
+    BN_RETURN_IF_ERROR(WriteFileAtomic((std::filesystem::path(out_dir) / kShardManifestFile).string(),
+                                       ShardManifestJson(*manifest)));
+  }
   ScenePool pool(options.navmesh);
   std::map<std::string, int64_t> scene_uses;  // pending + running episodes per scene
   for (size_t i : pending) scene_uses[episodes[i].spec.scene_id]++;
@@ -259,38 +308,19 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   result.privileged_controller = policy->privileged();
   result.scene_load_s = pool.load_seconds();
   result.table = FormatResultsTable(options.method, result.summary, result.privileged_controller);
-  result.episodes_path = (std::filesystem::path(options.out_dir) / "episodes.jsonl").string();
-  result.summary_path = (std::filesystem::path(options.out_dir) / "summary.json").string();
+  result.episodes_path = (std::filesystem::path(out_dir) / "episodes.jsonl").string();
+  result.summary_path = summary_path;
 
-  nlohmann::ordered_json j;
-  const RunSummary& s = result.summary;
-  j["method"] = options.method;
-  j["episodes"] = s.episodes;
-  j["success_rate"] = s.success_rate;
-  j["spl"] = s.spl;
-  j["soft_spl"] = s.soft_spl;
-  j["aspl"] = s.aspl;
-  j["mean_steps"] = s.mean_steps;
-  j["api_calls"] = s.api_calls;
-  j["prompt_tokens"] = s.prompt_tokens;
-  j["completion_tokens"] = s.completion_tokens;
-  j["cost_usd"] = s.cost_usd;
-  j["wall_s"] = s.wall_s;
-  j["agent_steps"] = s.agent_steps;
-  j["steps_per_s"] = s.steps_per_s;
-  j["empty_avm_rate"] = s.empty_avm_rate;
-  j["plans"] = s.plans;
-  j["empty_avm_plans"] = s.empty_avm_plans;
-  j["llm_fallbacks"] = s.llm_fallbacks;
-  j["llm_retries"] = s.llm_retries;
-  j["llm_wait_s"] = s.llm_wait_s;
-  j["errors"] = s.errors;
-  j["privileged_controller"] = result.privileged_controller;
-  j["resumed_episodes"] = resumed;
-  j["threads"] = options.threads;
-  j["batch"] = options.batch;
-  j["git_revision"] = GitRevision();
-  j["config"] = nlohmann::ordered_json::parse(options.resolved_config_json, nullptr, false);
+  RunRecord record;
+  record.method = options.method;
+  record.privileged_controller = result.privileged_controller;
+  record.resumed_episodes = resumed;
+  record.threads = options.threads;
+  record.batch = options.batch;
+  record.git_revision = GitRevision();
+  record.config_hash = options.config_hash;
+  record.config_json = options.resolved_config_json;
+  if (manifest) record.shard_json = ShardSummaryJson(*manifest);
   if (options.profile) {
     nlohmann::ordered_json p;
     p["scene_load_s"] = pool.load_seconds();
@@ -307,7 +337,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     const std::string policy_profile = policy->ProfileJson();
     if (!policy_profile.empty()) p["policy"] = nlohmann::ordered_json::parse(policy_profile, nullptr, false);
     result.profile_json = p.dump();
-    j["profile"] = p;
+    record.profile_json = result.profile_json;
     char buf[512];
     std::snprintf(buf, sizeof(buf),
                   "profile (s): scene load %.2f | reset %.2f (incl. loads) | act %.2f | move %.2f | sense %.2f | "
@@ -316,9 +346,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
                   times.score, times.io, times.llm_wait, wall_s);
     result.table += buf;
   }
-  std::ofstream out(result.summary_path);
-  out << j.dump(2) << "\n";
-  if (!out) return IoError("cannot write " + result.summary_path);
+  BN_RETURN_IF_ERROR(WriteFileAtomic(result.summary_path, SummaryJson(result.summary, record)));
   return result;
 }
 

@@ -4,10 +4,12 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "src/core/status.h"
 #include "src/eval/results.h"
+#include "src/eval/shard.h"
 #include "src/nav/navmesh_settings.h"
 #include "src/sim/batch_simulator.h"
 #include "src/sim/policy.h"
@@ -28,9 +30,12 @@ struct EvalOptions {
   double progress_interval_s = 10;   // for non-terminal output
   double time_limit_s = 0;           // > 0: stop stepping after this long (benchmarks); unfinished episodes are dropped
   int64_t save_vis = 0;              // --save-vis N: PNGs of the first N episodes in file order under <out>/vis (episode_vis.h)
+  // --shard I/N: run only shard I of the selection (shard.h), in <out_dir>/shards/I-of-N/.
+  std::optional<ShardSpec> shard;
   SimConfig sim;
   NavMeshSettings navmesh;
   std::string resolved_config_json = "{}";  // recorded in summary.json
+  std::string config_hash;                  // RunConfigHash of the resolved config, recorded in summary.json
   // Builds the policy for `num_slots` slots.
   std::function<Result<std::unique_ptr<Policy>>(int num_slots)> make_policy;
 };
@@ -39,7 +44,8 @@ struct EvalResult {
   RunSummary summary;
   bool privileged_controller = false;
   std::string table;   // the printed results table
-  std::string summary_path, episodes_path;
+  std::string summary_path, episodes_path;  // in the shard's folder for a sharded run
+  bool already_complete = false;  // --resume found every episode done and its summary.json in place: nothing ran
   double scene_load_s = 0;      // of wall_s, time spent loading scenes and navmeshes
   std::string profile_json;     // per-stage seconds (and the policy's per-kernel times) when options.profile
 };

@@ -1,7 +1,11 @@
 #include "src/eval/results.h"
 
+#include <fcntl.h>
 #include <nlohmann/json.hpp>
+#include <sys/file.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -152,10 +156,58 @@ Status EpisodeLog::Append(const EpisodeRow& row) {
   return Status::Ok();
 }
 
+Status WriteFileAtomic(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp" + std::to_string(getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      return IoError("cannot write " + tmp);
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    return IoError("cannot replace " + path + ": " + ec.message());
+  }
+  return Status::Ok();
+}
+
+Result<OutputLock> OutputLock::Acquire(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return IoError("cannot create output directory " + dir + ": " + ec.message());
+  const std::string path = (std::filesystem::path(dir) / "eval.lock").string();
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) return IoError("cannot open " + path + ": " + std::strerror(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    ::close(fd);
+    if (err == EWOULDBLOCK) {
+      return InvalidArgument("another batchnav eval is writing into " + dir + " (" + path +
+                             " is locked); wait for it to end or stop it first");
+    }
+    return IoError("cannot lock " + path + ": " + std::strerror(err));
+  }
+  return OutputLock(fd);
+}
+
+OutputLock::~OutputLock() {
+  if (fd_ >= 0) ::close(fd_);  // closing releases the lock
+}
+
 RunSummary Summarize(const std::vector<EpisodeRow>& rows, double wall_s) {
+  std::vector<const EpisodeRow*> sorted(rows.size());
+  for (size_t i = 0; i < rows.size(); ++i) sorted[i] = &rows[i];
+  std::stable_sort(sorted.begin(), sorted.end(), [](const EpisodeRow* a, const EpisodeRow* b) { return a->Key() < b->Key(); });
   RunSummary s;
   s.wall_s = wall_s;
-  for (const auto& r : rows) {
+  for (const EpisodeRow* row : sorted) {
+    const EpisodeRow& r = *row;
     s.api_calls += r.api_calls;
     s.prompt_tokens += r.prompt_tokens;
     s.completion_tokens += r.completion_tokens;
@@ -188,6 +240,41 @@ RunSummary Summarize(const std::vector<EpisodeRow>& rows, double wall_s) {
   s.steps_per_s = wall_s > 0 ? static_cast<double>(s.agent_steps) / wall_s : 0;
   s.empty_avm_rate = s.plans > 0 ? static_cast<double>(s.empty_avm_plans) / static_cast<double>(s.plans) : 0;
   return s;
+}
+
+std::string SummaryJson(const RunSummary& s, const RunRecord& record) {
+  ordered_json j;
+  j["method"] = record.method;
+  j["episodes"] = s.episodes;
+  j["success_rate"] = s.success_rate;
+  j["spl"] = s.spl;
+  j["soft_spl"] = s.soft_spl;
+  j["aspl"] = s.aspl;
+  j["mean_steps"] = s.mean_steps;
+  j["api_calls"] = s.api_calls;
+  j["prompt_tokens"] = s.prompt_tokens;
+  j["completion_tokens"] = s.completion_tokens;
+  j["cost_usd"] = s.cost_usd;
+  j["wall_s"] = s.wall_s;
+  j["agent_steps"] = s.agent_steps;
+  j["steps_per_s"] = s.steps_per_s;
+  j["empty_avm_rate"] = s.empty_avm_rate;
+  j["plans"] = s.plans;
+  j["empty_avm_plans"] = s.empty_avm_plans;
+  j["llm_fallbacks"] = s.llm_fallbacks;
+  j["llm_retries"] = s.llm_retries;
+  j["llm_wait_s"] = s.llm_wait_s;
+  j["errors"] = s.errors;
+  j["privileged_controller"] = record.privileged_controller;
+  j["resumed_episodes"] = record.resumed_episodes;
+  j["threads"] = record.threads ? ordered_json(*record.threads) : ordered_json(nullptr);
+  j["batch"] = record.batch ? ordered_json(*record.batch) : ordered_json(nullptr);
+  j["git_revision"] = record.git_revision;
+  j["config_hash"] = record.config_hash;
+  if (!record.shard_json.empty()) j["shard"] = ordered_json::parse(record.shard_json, nullptr, false);
+  j["config"] = ordered_json::parse(record.config_json, nullptr, false);
+  if (!record.profile_json.empty()) j["profile"] = ordered_json::parse(record.profile_json, nullptr, false);
+  return j.dump(2) + "\n";
 }
 
 std::string FormatResultsTable(const std::string& method, const RunSummary& s, bool privileged_controller) {

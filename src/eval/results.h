@@ -63,6 +63,24 @@ class EpisodeLog {
   std::set<std::pair<std::string, std::string>> done_;
 };
 
+// Writes `text` to `path` through a temporary file in the same folder and a rename, so a reader (a merge while
+// shards run, or a crash) sees the old file or the new one, never half of one.
+Status WriteFileAtomic(const std::string& path, const std::string& text);
+
+// An exclusive lock on a results folder (<dir>/eval.lock, flock) held while a run writes there, so two runs
+// (e.g. a resubmitted SLURM task and one still running) never append to the same episodes.jsonl.
+class OutputLock {
+ public:
+  static Result<OutputLock> Acquire(const std::string& dir);
+  OutputLock(OutputLock&& other) noexcept : fd_(other.fd_) { other.fd_ = -1; }
+  OutputLock& operator=(OutputLock&&) = delete;
+  ~OutputLock();
+
+ private:
+  explicit OutputLock(int fd) : fd_(fd) {}
+  int fd_ = -1;
+};
+
 struct RunSummary {
   int64_t episodes = 0, errors = 0;
   double success_rate = 0, spl = 0, soft_spl = 0, aspl = 0, mean_steps = 0;
@@ -77,8 +95,26 @@ struct RunSummary {
   double llm_wait_s = 0;            // summed over episodes (each episode's time frozen waiting for replies)
 };
 
-// Means over the rows without error; errors are counted. wall_s is the run's wall time.
+// Means over the rows without error; errors are counted. wall_s is the run's wall time. The sums run over the
+// rows sorted by (scene_id, episode_id), whatever order they come in, so a merge of shards gives the same numbers,
+// to the last bit, as one unsharded run (whose rows are in finishing order).
 RunSummary Summarize(const std::vector<EpisodeRow>& rows, double wall_s);
+
+// What summary.json records besides the metrics of RunSummary.
+struct RunRecord {
+  std::string method;
+  bool privileged_controller = false;
+  int64_t resumed_episodes = 0;
+  std::optional<int> threads, batch;  // null in a merge of shards that used different values
+  std::string git_revision;
+  std::string config_hash;            // RunConfigHash of the resolved config
+  std::string config_json = "{}";     // the resolved config
+  std::string profile_json;           // per-stage seconds (--profile); "" = none
+  std::string shard_json;             // the shard of a sharded run ({"index", "count", ...}); "" = none
+};
+
+// The text of summary.json (ARCHITECTURE §3): every run, sharded or merged, writes it with this function.
+std::string SummaryJson(const RunSummary& summary, const RunRecord& record);
 
 // Three tables in the paper's layouts: Table 1 (SR, SPL, ASPL; "GT follower" marks the privileged
 // controller), Table 2 (API cost, tokens and runtime) and Table 5 (the empty action-value-map rate).
