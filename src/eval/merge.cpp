@@ -85,8 +85,8 @@ Status LoadShardFolder(ShardFolder* f) {
   const std::string manifest_path = (dir / kShardManifestFile).string();
   if (fs::exists(manifest_path)) {
     BN_ASSIGN_OR_RETURN(ShardManifest m, ReadShardManifest(manifest_path));
-    const bool named = ParseShardName(dir.filename().string()).ok();
-    if (named && (m.shard.index != f->spec.index || m.shard.count != f->spec.count)) {
+    const auto named = ParseShardName(dir.filename().string());
+    if (named.ok() && (m.shard.index != named->index || m.shard.count != named->count)) {
       return InvalidArgument(manifest_path + " describes shard " + m.shard.Name() + ", but its folder is named " +
                              dir.filename().string());
     }
