@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <map>
 #include <optional>
 #include <set>
@@ -115,31 +114,6 @@ Status LoadShardFolder(ShardFolder* f) {
     if (j.is_object()) f->summary = std::move(j);
   }
   return Status::Ok();
-}
-
-// The dotted keys whose values differ between two resolved configs (summary.json's "config").
-std::vector<std::string> DifferingConfigKeys(const std::string& a_json, const std::string& b_json) {
-  std::map<std::string, std::string> a, b;
-  std::function<void(const ordered_json&, const std::string&, std::map<std::string, std::string>&)> flatten =
-      [&](const ordered_json& j, const std::string& prefix, std::map<std::string, std::string>& out) {
-        if (j.is_object()) {
-          for (const auto& [k, v] : j.items()) flatten(v, prefix.empty() ? k : prefix + "." + k, out);
-        } else {
-          out[prefix] = j.dump();
-        }
-      };
-  flatten(ordered_json::parse(a_json, nullptr, false), "", a);
-  flatten(ordered_json::parse(b_json, nullptr, false), "", b);
-  std::vector<std::string> keys;
-  for (const auto& [k, v] : a) {
-    auto it = b.find(k);
-    keys.push_back(k + " (" + v + " vs " + (it == b.end() ? "absent" : it->second) + ")");
-    if (it != b.end() && it->second == v) keys.pop_back();
-  }
-  for (const auto& [k, v] : b) {
-    if (!a.count(k)) keys.push_back(k + " (absent vs " + v + ")");
-  }
-  return keys;
 }
 
 // Every manifest must describe a shard of the same run: same count, config, revision and selection.
@@ -253,10 +227,14 @@ Result<Inspection> Inspect(const std::vector<std::string>& inputs) {
     auto it = by_index.find(index);
     const ShardSpec spec{index, r.shard_count};
     if (it == by_index.end() || !in.folders[it->second].manifest) {
-      status.dir = it == by_index.end() ? "" : in.folders[it->second].dir;
+      // Its folder: the one found, or where `eval --shard` would make it when a single run folder was given.
+      const bool one_run = inputs.size() == 1 && !fs::exists(fs::path(inputs[0]) / kShardManifestFile);
+      status.dir = it != by_index.end() ? in.folders[it->second].dir
+                   : one_run            ? (fs::path(inputs[0]) / "shards" / spec.Name()).string()
+                                        : "";
       r.problems.push_back("shard " + spec.Name() + ": not started (" +
-                           (it == by_index.end() ? std::string("no folder for it among the inputs")
-                                                 : "no " + (fs::path(status.dir) / kShardManifestFile).string()) + ")");
+                           (status.dir.empty() ? std::string("no folder for it among the inputs")
+                                               : "no " + (fs::path(status.dir) / kShardManifestFile).string()) + ")");
       r.shards.push_back(status);
       continue;
     }

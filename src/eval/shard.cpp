@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 
@@ -239,6 +240,29 @@ std::string ShardSummaryJson(const ShardManifest& m) {
   j["episodes"] = m.episodes.size();
   j["selected_episodes"] = m.selected_episodes;
   return j.dump();
+}
+
+std::vector<std::string> DifferingConfigKeys(const std::string& a_json, const std::string& b_json) {
+  std::map<std::string, std::string> a, b;
+  std::function<void(const nlohmann::ordered_json&, const std::string&, std::map<std::string, std::string>&)> flatten =
+      [&](const nlohmann::ordered_json& j, const std::string& prefix, std::map<std::string, std::string>& out) {
+        if (j.is_object()) {
+          for (const auto& [k, v] : j.items()) flatten(v, prefix.empty() ? k : prefix + "." + k, out);
+        } else {
+          out[prefix] = j.dump();
+        }
+      };
+  flatten(nlohmann::ordered_json::parse(a_json, nullptr, false), "", a);
+  flatten(nlohmann::ordered_json::parse(b_json, nullptr, false), "", b);
+  std::vector<std::string> keys;
+  for (const auto& [k, v] : a) {
+    auto it = b.find(k);
+    if (it == b.end() || it->second != v) keys.push_back(k + " (" + v + " vs " + (it == b.end() ? "absent" : it->second) + ")");
+  }
+  for (const auto& [k, v] : b) {
+    if (!a.count(k)) keys.push_back(k + " (absent vs " + v + ")");
+  }
+  return keys;
 }
 
 }  // namespace bn

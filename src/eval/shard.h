@@ -49,6 +49,10 @@ std::vector<size_t> ShardEpisodePositions(const std::vector<std::string>& scene_
 // results (eval.threads and eval.batch cannot). Shards that differ in it are never merged.
 std::string RunConfigHash(const ConfigTree& config);
 
+// The keys whose values differ between two resolved configs (ConfigTree::ToJson text), each as
+// "key (value in a vs value in b)", for messages that say why two runs cannot be mixed.
+std::vector<std::string> DifferingConfigKeys(const std::string& a_json, const std::string& b_json);
+
 // SHA-256 over the whole selection's (scene_id, episode_id) list, in selection order.
 std::string SelectionHash(const std::vector<std::pair<std::string, std::string>>& selection);
 

@@ -1,0 +1,130 @@
+// batchnav slurm eval --config FILE [--set k=v]... --shards N --out DIR [--partition P] [--time HH:MM:SS]
+//                     [--cpus-per-task C] [--mem M] [--account A] [--sbatch-arg ARG]... [--episodes N] [--batch B]
+//                     [--dry-run] [--wait]
+// Exit status: 0 submitted (with --wait: merged), 1 with --wait: shards incomplete after the jobs ended,
+// 2 bad input or a failed sbatch/squeue.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "src/cli/command.h"
+#include "src/eval/merge.h"
+#include "src/eval/slurm_submit.h"
+
+namespace bn::cli {
+namespace {
+
+struct SlurmEvalArgs {
+  SlurmEvalOptions options;
+  bool dry_run = false, wait = false;
+  double poll_s = 5;
+};
+
+void PrintPlan(const SlurmEvalPlan& plan) {
+  std::printf("# %s\n%s\n# %s\n%s\n# %s\n%s\n", plan.config_path.c_str(), plan.config_text.c_str(),
+              plan.eval_script_path.c_str(), plan.eval_script.c_str(), plan.merge_script_path.c_str(),
+              plan.merge_script.c_str());
+}
+
+int RunSlurmEval(const SlurmEvalArgs& args) {
+  auto plan = PlanSlurmEval(args.options);
+  if (!plan.ok()) return FatalInput("slurm eval", plan.status().message());
+  std::string todo;
+  for (int s : plan->shards_to_run) todo += (todo.empty() ? "" : ",") + std::to_string(s);
+  if (args.dry_run) {
+    PrintPlan(*plan);
+    std::printf("# would run (nothing is written or submitted with --dry-run):\n");
+    if (!plan->shards_to_run.empty()) std::printf("%s\n", ShellJoin(plan->eval_submit).c_str());
+    std::vector<std::string> merge = plan->merge_submit;
+    if (!plan->shards_to_run.empty()) merge.insert(merge.begin() + 2, "--dependency=afterok:<array job id>");
+    std::printf("%s\n", ShellJoin(merge).c_str());
+    return 0;
+  }
+  auto submission = SubmitSlurmEval(*plan);
+  if (!submission.ok()) return FatalInput("slurm eval", submission.status().message());
+  const std::string logs = plan->out_dir + "/slurm/logs";
+  if (submission->array_job_id.empty()) {
+    std::printf("every shard of %s is complete; submitted only the merge: job %s\n", plan->out_dir.c_str(),
+                submission->merge_job_id.c_str());
+  } else {
+    std::printf("submitted array job %s (shards %s of %d) and merge job %s (runs when every task succeeded)\n",
+                submission->array_job_id.c_str(), todo.c_str(), plan->shards, submission->merge_job_id.c_str());
+  }
+  std::printf("watch:   squeue --jobs=%s%s\nlogs:    %s/eval-%s_<task>.out, %s/merge-%s.out\n",
+              submission->array_job_id.empty() ? "" : (submission->array_job_id + ",").c_str(),
+              submission->merge_job_id.c_str(), logs.c_str(),
+              submission->array_job_id.empty() ? "<id>" : submission->array_job_id.c_str(), logs.c_str(),
+              submission->merge_job_id.c_str());
+  std::printf("results: %s (merged), %s/shards/I-of-%d (per shard)\n", plan->out_dir.c_str(), plan->out_dir.c_str(),
+              plan->shards);
+  std::fflush(stdout);
+  if (!args.wait) return 0;
+
+  Status waited = WaitForSlurmJobs(*submission, args.poll_s);
+  if (!waited.ok()) return FatalInput("slurm eval", waited.message());
+  auto state = InspectShards({plan->out_dir});
+  if (!state.ok()) return FatalInput("slurm eval", state.status().message());
+  if (!state->complete) {
+    for (const std::string& problem : state->problems) std::fprintf(stderr, "batchnav slurm eval: %s\n", problem.c_str());
+    std::fprintf(stderr,
+                 "batchnav slurm eval: the jobs ended with %lld of %lld episodes done; see the logs in %s and "
+                 "resubmit with the same command (complete shards are skipped)\n",
+                 static_cast<long long>(state->merged_episodes), static_cast<long long>(state->selected_episodes),
+                 logs.c_str());
+    return 1;
+  }
+  const std::string merge_log = logs + "/merge-" + submission->merge_job_id + ".out";
+  std::ifstream log(merge_log);
+  std::stringstream text;
+  text << log.rdbuf();
+  if (text.str().find("merged ") == std::string::npos) {
+    std::fprintf(stderr, "batchnav slurm eval: every shard is complete but the merge job did not merge (%s):\n%s",
+                 merge_log.c_str(), text.str().c_str());
+    return 1;
+  }
+  std::printf("%s", text.str().c_str());
+  return 0;
+}
+
+void AddEval(CLI::App& slurm, const std::shared_ptr<SlurmEvalArgs>& args) {
+  CLI::App* eval = slurm.add_subcommand("eval", "an evaluation as a SLURM job array of shards plus a merge job");
+  SlurmEvalOptions& o = args->options;
+  eval->add_option("--config", o.config_path, "experiment config (YAML), as for `batchnav eval`")->required();
+  eval->add_option("--set", o.overrides, "override a config key: --set a.b=v (repeatable)");
+  eval->add_option("--shards", o.shards, "number of shards = array tasks")->required();
+  eval->add_option("--out", o.out_dir, "run folder on the filesystem the nodes share")->required();
+  eval->add_option("--episodes", o.episodes, "evaluate the first N episodes in file order");
+  eval->add_option("--batch", o.batch, "episodes in flight per task (default eval.batch)");
+  eval->add_option("--partition", o.resources.partition, "sbatch --partition (default: the site's)");
+  eval->add_option("--account", o.resources.account, "sbatch --account (default: the site's)");
+  eval->add_option("--time", o.resources.time, "sbatch --time per task, e.g. 02:00:00");
+  eval->add_option("--cpus-per-task", o.resources.cpus_per_task, "CPUs per task; each task runs --threads that many")
+      ->check(CLI::PositiveNumber);
+  eval->add_option("--mem", o.resources.mem, "sbatch --mem per task, e.g. 4G");
+  eval->add_option("--sbatch-arg", o.resources.sbatch_args, "another sbatch option for both jobs, e.g. --qos=short (repeatable)")
+      ->allow_extra_args(false);
+  eval->add_option("--batchnav", o.batchnav_path, "the batchnav executable the jobs run (default: this one)");
+  eval->add_flag("--dry-run", args->dry_run, "print config.yaml, the scripts and the sbatch commands; submit nothing");
+  eval->add_flag("--wait", args->wait, "wait for the jobs to end, then report the merged result (exit 1 if incomplete)");
+  eval->add_option("--poll-seconds", args->poll_s, "with --wait: seconds between squeue polls")->check(CLI::PositiveNumber);
+}
+
+RunFn Setup(CLI::App& sub) {
+  sub.require_subcommand(1);
+  auto eval_args = std::make_shared<SlurmEvalArgs>();
+  AddEval(sub, eval_args);
+  CLI::App* slurm = &sub;
+  return [slurm, eval_args] {
+    if (slurm->got_subcommand("eval")) return RunSlurmEval(*eval_args);
+    return 2;
+  };
+}
+
+const bool kRegistered = RegisterCommand({"slurm", "run an evaluation on a SLURM cluster: shards as a job array, then a merge", &Setup});
+
+}  // namespace
+}  // namespace bn::cli
