@@ -14,6 +14,8 @@
 #include "src/eval/batch_env.h"
 #include "src/eval/config.h"
 #include "src/eval/house_dataset.h"
+#include "src/eval/merge.h"
+#include "src/eval/shard.h"
 #include "src/core/repo_paths.h"
 #include "src/eval/results.h"
 
@@ -251,7 +253,8 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
 
   m.def("evaluate_config",
         [](const std::string& config, const std::vector<std::string>& overrides, int64_t episodes, int threads,
-           int batch, const std::string& out, bool resume, bool profile, bool progress, int64_t save_vis) {
+           int batch, const std::string& out, bool resume, bool profile, bool progress, int64_t save_vis,
+           const std::string& shard) {
           bn::ConfigEvalOptions o;
           o.config_path = config;
           o.overrides = overrides;
@@ -263,6 +266,11 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
           o.profile = profile;
           o.progress = progress;
           o.save_vis = save_vis;
+          if (!shard.empty()) {
+            auto spec = bn::ParseShardSpec(shard);
+            if (!spec.ok()) Throw(spec.status());
+            o.shard = *spec;
+          }
           bn::Result<bn::EvalResult> result = [&] {
             py::gil_scoped_release release;
             return bn::EvaluateConfig(o);
@@ -276,8 +284,35 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
         },
         py::arg("config"), py::arg("overrides") = std::vector<std::string>{}, py::arg("episodes") = -1,
         py::arg("threads") = -1, py::arg("batch") = -1, py::arg("out") = "", py::arg("resume") = false,
-        py::arg("profile") = false, py::arg("progress") = false, py::arg("save_vis") = 0,
+        py::arg("profile") = false, py::arg("progress") = false, py::arg("save_vis") = 0, py::arg("shard") = "",
         "`batchnav eval` in-process; returns summary_path, episodes_path and the results table.");
+
+  m.def("merge_shards",
+        [](const std::vector<std::string>& inputs, const std::string& out, bool allow_partial) {
+          bn::MergeOptions o;
+          o.inputs = inputs;
+          o.out_dir = out;
+          o.allow_partial = allow_partial;
+          bn::Result<bn::MergeResult> result = [&] {
+            py::gil_scoped_release release;
+            return bn::MergeShards(o);
+          }();
+          if (!result.ok()) Throw(result.status());
+          py::dict d;
+          d["complete"] = result->complete;
+          d["written"] = result->written;
+          d["problems"] = result->problems;
+          d["shards"] = result->shard_count;
+          d["selected_episodes"] = result->selected_episodes;
+          d["merged_episodes"] = result->merged_episodes;
+          d["missing_episodes"] = result->missing_episodes;
+          d["summary_path"] = result->summary_path;
+          d["episodes_path"] = result->episodes_path;
+          d["table"] = result->table;
+          return d;
+        },
+        py::arg("inputs"), py::arg("out") = "", py::arg("allow_partial") = false,
+        "`batchnav merge` in-process: the shards of a run into its episodes.jsonl and summary.json.");
 
   m.def("gen_houses",
         [](const std::string& out, int scenes, int episodes_per_scene, uint64_t seed, const std::string& split) {

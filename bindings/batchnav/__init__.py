@@ -7,6 +7,8 @@
 
     summary = batchnav.evaluate("configs/oracle.yaml", episodes=100)   # `batchnav eval`, in-process
     rows = batchnav.load_results("results/oracle")                      # episodes.jsonl as dicts
+    batchnav.evaluate("configs/fpe.yaml", out="results/fpe", shard=(0, 4))   # one of 4 shards ...
+    summary = batchnav.merge("results/fpe")                             # ... and, once all 4 ran, `batchnav merge`
 
 The C++ core (`batchnav._batchnav`) does all the work; this package only shapes its outputs.
 """
@@ -15,9 +17,9 @@ import os
 
 import numpy as np
 
-from ._batchnav import BatchEnvCore, evaluate_config, gen_houses, parse_episode_row
+from ._batchnav import BatchEnvCore, evaluate_config, gen_houses, merge_shards, parse_episode_row
 
-__all__ = ["BatchEnv", "evaluate", "load_results", "gen_houses", "ACTIONS", "STOP", "MOVE_FORWARD", "TURN_LEFT",
+__all__ = ["BatchEnv", "evaluate", "merge", "load_results", "gen_houses", "ACTIONS", "STOP", "MOVE_FORWARD", "TURN_LEFT",
            "TURN_RIGHT"]
 
 # Habitat ObjectNav v1 action ids.
@@ -149,24 +151,59 @@ class BatchEnv(BatchEnvCore):
                 f"rgb={self.rgb_enabled}, expert={self.has_expert})")
 
 
+def _shard_text(shard):
+    """shard=(i, n) or "i/n" as the text of --shard."""
+    if shard is None:
+        return ""
+    if isinstance(shard, str):
+        return shard
+    try:
+        index, count = shard
+    except (TypeError, ValueError):
+        raise ValueError(f"shard={shard!r}: expected (i, n), e.g. (0, 4) for the first of 4 shards") from None
+    return f"{int(index)}/{int(count)}"
+
+
 def evaluate(config, overrides=None, *, episodes=None, threads=None, batch=None, out=None, resume=False,
-             profile=False, progress=False, save_vis=0, **kw_overrides):
+             profile=False, progress=False, save_vis=0, shard=None, **kw_overrides):
     """`batchnav eval --config CONFIG` in this process: runs the config's built-in policy in C++ and writes the
     same files as the CLI (<out>/episodes.jsonl and summary.json; out defaults to results/<config name>).
 
     overrides: {"key": value} or ["key=value"]; further keyword arguments are overrides too, with "__" for "."
     (sim__max_steps=200). episodes/threads/batch/out/resume/profile/save_vis are the CLI's flags (save_vis=N:
-    the --save-vis PNGs of the first N episodes under <out>/vis); progress=True prints the live progress line. Returns the summary dict (summary.json) plus "results_dir". Config errors raise
-    ValueError with the CLI's message."""
+    the --save-vis PNGs of the first N episodes under <out>/vis); progress=True prints the live progress line.
+    shard=(i, n) runs only shard i (0-based) of n disjoint parts of the selected episodes, in <out>/shards/i-of-n/
+    (`--shard i/n`; merge the n shards with merge(out)). Returns the summary dict (summary.json) plus "results_dir".
+    Config errors raise ValueError with the CLI's message."""
     result = evaluate_config(os.fspath(config), _override_list(overrides, kw_overrides),
                              -1 if episodes is None else int(episodes), -1 if threads is None else int(threads),
                              -1 if batch is None else int(batch), "" if out is None else os.fspath(out),
-                             bool(resume), bool(profile), bool(progress), int(save_vis))
+                             bool(resume), bool(profile), bool(progress), int(save_vis), _shard_text(shard))
     with open(result["summary_path"]) as f:
         summary = json.load(f)
     summary["results_dir"] = os.path.dirname(result["summary_path"])
     if progress:
         print(result["table"], end="")
+    return summary
+
+
+def merge(run_dir, *shard_dirs, out=None, allow_partial=False):
+    """`batchnav merge`: the shards of a run (evaluate(..., shard=(i, n)) or `eval --shard i/n`) into the
+    episodes.jsonl and summary.json one unsharded run writes. merge(run_dir) merges run_dir/shards/*-of-n into
+    run_dir; merge(shard_dir, shard_dir, ..., out=DIR) merges shard folders given one by one into DIR.
+
+    Returns the merged summary dict (summary.json, with "merged" holding each shard's timings) plus "results_dir".
+    When shards or episodes are missing or duplicated, raises ValueError naming each problem and writes nothing,
+    unless allow_partial=True (then summary["merged"]["complete"] is False). Shards of different runs (config,
+    build, episode selection or shard count) raise ValueError."""
+    inputs = [os.fspath(run_dir)] + [os.fspath(d) for d in shard_dirs]
+    result = merge_shards(inputs, "" if out is None else os.fspath(out), bool(allow_partial))
+    if not result["written"]:
+        raise ValueError(f"{result['merged_episodes']} of {result['selected_episodes']} selected episodes are done in "
+                         f"{result['shards']} shards; nothing merged:\n  " + "\n  ".join(result["problems"]))
+    with open(result["summary_path"]) as f:
+        summary = json.load(f)
+    summary["results_dir"] = os.path.dirname(result["summary_path"])
     return summary
 
 
