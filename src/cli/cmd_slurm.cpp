@@ -33,6 +33,7 @@ void PrintPlan(const SlurmEvalPlan& plan) {
 int RunSlurmEval(const SlurmEvalArgs& args) {
   auto plan = PlanSlurmEval(args.options);
   if (!plan.ok()) return FatalInput("slurm eval", plan.status().message());
+  for (const std::string& warning : plan->warnings) std::fprintf(stderr, "batchnav slurm eval: warning: %s\n", warning.c_str());
   std::string todo;
   for (int s : plan->shards_to_run) todo += (todo.empty() ? "" : ",") + std::to_string(s);
   if (args.dry_run) {

@@ -219,6 +219,13 @@ Result<SlurmEvalPlan> PlanSlurmEval(const SlurmEvalOptions& o) {
 
   SlurmEvalPlan plan;
   plan.shards = o.shards;
+  const std::string policy = config.get<std::string>("policy.name");
+  const bool uses_llm = policy == "shf" || policy == "lfg" || policy == "instructnav_gt";
+  if (uses_llm && config.get<std::string>("llm.cache_mode") != "off") {
+    plan.warnings.push_back("llm.cache_path " + config.get<std::string>("llm.cache_path") +
+                            " is one SQLite file in WAL mode, which SQLite does not support across machines on a "
+                            "network filesystem: tasks on different nodes must not share it (see README, Scaling out)");
+  }
   plan.out_dir = fs::absolute(o.out_dir).lexically_normal().string();
   while (plan.out_dir.size() > 1 && plan.out_dir.back() == '/') plan.out_dir.pop_back();
   const fs::path out(plan.out_dir), slurm = out / "slurm";

@@ -48,6 +48,7 @@ struct SlurmEvalPlan {
   std::vector<std::string> previous_job_ids; // of the last submission into <out>, if any
   // The sbatch command lines; the merge's dependency is added when the array job's id is known.
   std::vector<std::string> eval_submit, merge_submit;
+  std::vector<std::string> warnings;         // things that work on one machine and may not across nodes
 };
 
 // Loads and checks the config (the same errors as `eval`), resolves the paths and reads what <out> already
