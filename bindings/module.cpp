@@ -13,9 +13,9 @@
 
 #include "src/eval/batch_env.h"
 #include "src/eval/config.h"
-#include "src/eval/house_dataset.h"
 #include "src/eval/merge.h"
 #include "src/eval/shard.h"
+#include "src/gen/house_dataset.h"
 #include "src/core/repo_paths.h"
 #include "src/eval/results.h"
 
