@@ -36,13 +36,6 @@ std::string EpisodeName(const Key& key) { return "episode " + key.second + " of 
 
 std::string Label(const ShardFolder& f) { return "shard " + f.spec.Name() + " (" + f.dir + ")"; }
 
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 // The folders named by the inputs: shard folders themselves, or every shards/I-of-N of a run folder.
 Result<std::vector<ShardFolder>> FindShardFolders(const std::vector<std::string>& inputs) {
   if (inputs.empty()) return InvalidArgument("no folder given: merge <run folder> or merge <shard folder>... --out DIR");
@@ -93,7 +86,7 @@ Status LoadShardFolder(ShardFolder* f) {
     f->manifest = std::move(m);
   }
   const std::string episodes_path = (dir / "episodes.jsonl").string();
-  const std::string text = ReadText(episodes_path);
+  const std::string text = ReadFileText(episodes_path);
   size_t begin = 0;
   int line_number = 0;
   while (begin < text.size()) {
@@ -110,7 +103,7 @@ Status LoadShardFolder(ShardFolder* f) {
   }
   const std::string summary_path = (dir / "summary.json").string();
   if (fs::exists(summary_path)) {
-    ordered_json j = ordered_json::parse(ReadText(summary_path), nullptr, /*allow_exceptions=*/false);
+    ordered_json j = ordered_json::parse(ReadFileText(summary_path), nullptr, /*allow_exceptions=*/false);
     if (j.is_object()) f->summary = std::move(j);
   }
   return Status::Ok();

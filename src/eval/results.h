@@ -66,6 +66,8 @@ class EpisodeLog {
 // Writes `text` to `path` through a temporary file in the same folder and a rename, so a reader (a merge while
 // shards run, or a crash) sees the old file or the new one, never half of one.
 Status WriteFileAtomic(const std::string& path, const std::string& text);
+// The whole file as bytes; "" when it does not exist or cannot be read.
+std::string ReadFileText(const std::string& path);
 
 // An exclusive lock on a results folder (<dir>/eval.lock, flock) held while a run writes there, so two runs
 // (e.g. a resubmitted SLURM task and one still running) never append to the same episodes.jsonl.

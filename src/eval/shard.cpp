@@ -5,12 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <map>
-#include <sstream>
 
 #include "src/eval/config.h"
+#include "src/eval/results.h"
 #include "src/llm/sha256.h"
 
 namespace bn {
@@ -155,11 +154,8 @@ std::string ShardManifestJson(const ShardManifest& m) {
 }
 
 Result<ShardManifest> ReadShardManifest(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return NotFound(path + ": no such file");
-  std::stringstream text;
-  text << in.rdbuf();
-  const nlohmann::json j = nlohmann::json::parse(text.str(), nullptr, /*allow_exceptions=*/false);
+  if (!std::filesystem::exists(path)) return NotFound(path + ": no such file");
+  const nlohmann::json j = nlohmann::json::parse(ReadFileText(path), nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded() || !j.is_object()) return ParseError(path + ": not a JSON object");
   auto bad = [&](const std::string& field) { return ParseError(path + ": field '" + field + "' is missing or malformed"); };
   ShardManifest m;

@@ -158,13 +158,6 @@ std::string ArrayRanges(const std::vector<int>& indices) {
   return text;
 }
 
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 // The #SBATCH lines both jobs share.
 std::string ResourceLines(const SlurmResources& r, bool with_cpus) {
   std::string lines;
@@ -238,7 +231,7 @@ Result<SlurmEvalPlan> PlanSlurmEval(const SlurmEvalOptions& o) {
 
   // What <out> already holds: the same config, and how far its shards got.
   if (fs::exists(plan.config_path)) {
-    const std::string old_text = ReadText(plan.config_path);
+    const std::string old_text = ReadFileText(plan.config_path);
     if (old_text.rfind(kConfigHeader, 0) != 0) {
       return InvalidArgument(plan.config_path + " was not written by `batchnav slurm eval`: not replacing it (use another --out)");
     }
@@ -263,7 +256,7 @@ Result<SlurmEvalPlan> PlanSlurmEval(const SlurmEvalOptions& o) {
     }
   }
   if (fs::exists(plan.jobs_path)) {
-    std::istringstream lines(ReadText(plan.jobs_path));
+    std::istringstream lines(ReadFileText(plan.jobs_path));
     std::string line, last;
     while (std::getline(lines, line)) {
       if (!line.empty()) last = line;

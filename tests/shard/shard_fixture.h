@@ -8,7 +8,6 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -17,6 +16,7 @@
 #include "src/eval/eval_setup.h"
 #include "src/eval/evaluator.h"
 #include "src/eval/merge.h"
+#include "src/eval/results.h"
 #include "tests/common/eval_run.h"
 #include "tests/common/test_datasets.h"
 
@@ -24,12 +24,7 @@ namespace bn::testing {
 
 inline std::string ShardTmp(const std::string& name) { return ScratchDir("shard", name); }
 
-inline std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+inline std::string ReadFile(const std::string& path) { return ReadFileText(path); }
 
 inline void WriteFile(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
@@ -39,20 +34,11 @@ inline void WriteFile(const std::string& path, const std::string& text) {
 inline nlohmann::json ReadJson(const std::string& path) { return nlohmann::json::parse(ReadFile(path)); }
 
 // One quiet run of `config` (relative to the repo) with overrides, optionally one shard of it.
-inline Result<EvalResult> RunShard(const std::string& config, std::vector<std::string> overrides,
+inline Result<EvalResult> RunShard(const std::string& config, const std::vector<std::string>& overrides,
                                    const std::string& out_dir, std::optional<ShardSpec> shard, int threads = 2,
                                    int batch = 4, bool resume = false) {
-  auto tree = LoadConfig(std::string(BN_SOURCE_DIR) + "/" + config, overrides);
-  if (!tree.ok()) return tree.status();
-  auto options = EvalOptionsFromConfig(*tree);
-  if (!options.ok()) return options.status();
-  options->out_dir = out_dir;
-  options->threads = threads;
-  options->batch = batch;
-  options->resume = resume;
-  options->progress = false;
-  options->shard = shard;
-  return RunEvaluation(*options);
+  return RunEvalConfig(LoadConfig(std::string(BN_SOURCE_DIR) + "/" + config, overrides), out_dir, threads, batch, -1,
+                       resume, shard);
 }
 
 // summary.json without the fields that may differ between an unsharded run and a merge of shards: the timings
