@@ -33,7 +33,10 @@ BatchEnv::~BatchEnv() = default;
 Result<std::unique_ptr<BatchEnv>> BatchEnv::Create(const BatchEnvOptions& options) {
   BN_ASSIGN_OR_RETURN(ConfigTree config, LoadConfig(options.config_path, options.overrides));
   BN_ASSIGN_OR_RETURN(EvalOptions eval, EvalOptionsFromConfig(config));
-  if (options.num_envs < 0) return InvalidArgument("num_envs must be positive (got " + std::to_string(options.num_envs) + ")");
+  if (options.num_envs < 0 || options.num_envs > kMaxEvalBatch) {
+    return InvalidArgument("num_envs must be in [0, " + std::to_string(kMaxEvalBatch) + "] (0 = eval.batch; got " +
+                           std::to_string(options.num_envs) + ")");
+  }
   if (options.threads < -1) return InvalidArgument("threads must be >= 0 (got " + std::to_string(options.threads) + ")");
   std::unique_ptr<BatchEnv> env(new BatchEnv());
   env->options_ = options;
@@ -41,8 +44,11 @@ Result<std::unique_ptr<BatchEnv>> BatchEnv::Create(const BatchEnvOptions& option
   const int slots = options.num_envs > 0 ? options.num_envs : eval.batch;
   auto limit = LimitThreads(env->threads_);
 
-  BN_ASSIGN_OR_RETURN(Dataset dataset, LoadDataset(eval.split_file));
-  BN_ASSIGN_OR_RETURN(env->episodes_, BuildRunEpisodes(dataset, eval.scenes_dir, options.max_episodes));
+  LoadOptions load;
+  load.allow_outside_paths = eval.allow_outside_paths;
+  BN_ASSIGN_OR_RETURN(Dataset dataset, LoadDataset(eval.split_file, load));
+  BN_ASSIGN_OR_RETURN(env->episodes_,
+                      BuildRunEpisodes(dataset, eval.scenes_dir, options.max_episodes, eval.allow_outside_paths));
   if (env->episodes_.empty()) return InvalidArgument(eval.split_file + ": no episodes to run");
 
   SimConfig sim = eval.sim;
@@ -51,7 +57,7 @@ Result<std::unique_ptr<BatchEnv>> BatchEnv::Create(const BatchEnvOptions& option
   if (options.expert) {
     BN_ASSIGN_OR_RETURN(env->expert_, MakePolicyFromConfig(config, sim, slots));
   }
-  env->pool_ = std::make_unique<ScenePool>(eval.navmesh);
+  env->pool_ = std::make_unique<ScenePool>(eval.navmesh, eval.scenes_dir);
   std::vector<size_t> order(env->episodes_.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   SlotSchedulerOptions schedule;
@@ -167,11 +173,20 @@ Result<BatchEnv::Timing> BatchEnv::Benchmark(const int32_t* actions, int64_t ste
 Result<EvalResult> EvaluateConfig(const ConfigEvalOptions& o) {
   BN_ASSIGN_OR_RETURN(ConfigTree config, LoadConfig(o.config_path, o.overrides));
   BN_ASSIGN_OR_RETURN(EvalOptions options, EvalOptionsFromConfig(config));
-  if (o.episodes >= 0) options.max_episodes = o.episodes;
-  if (o.threads >= 0) options.threads = o.threads;
-  if (o.batch >= 0) options.batch = o.batch;
+  // Range-checked like the config keys, before narrowing: --batch 2000000000 or --episodes 0 is an error.
+  if (o.episodes && *o.episodes < 1) return InvalidArgument("--episodes must be >= 1 (got " + std::to_string(*o.episodes) + ")");
+  if (o.threads && (*o.threads < 0 || *o.threads > kMaxEvalThreads)) {
+    return InvalidArgument("--threads must be in [0, " + std::to_string(kMaxEvalThreads) + "] (got " + std::to_string(*o.threads) + ")");
+  }
+  if (o.batch && (*o.batch < 1 || *o.batch > kMaxEvalBatch)) {
+    return InvalidArgument("--batch must be in [1, " + std::to_string(kMaxEvalBatch) + "] (got " + std::to_string(*o.batch) + ")");
+  }
+  if (o.episodes) options.max_episodes = *o.episodes;
+  if (o.threads) options.threads = static_cast<int>(*o.threads);
+  if (o.batch) options.batch = static_cast<int>(*o.batch);
   if (!o.out_dir.empty()) options.out_dir = o.out_dir;
   options.resume = o.resume;
+  options.overwrite = o.overwrite;
   options.profile = o.profile;
   options.progress = o.progress;
   options.save_vis = o.save_vis;

@@ -13,9 +13,13 @@
 #include "src/core/parallel.h"
 #include "src/core/rng.h"
 #include "src/data/episode_io.h"
+#include "src/data/gzip.h"
+#include "src/eval/config.h"
 #include "src/eval/episode_rows.h"
 #include "src/eval/episode_source.h"
 #include "src/eval/episode_vis.h"
+#include "src/eval/results_folder.h"
+#include "src/eval/run_manifest.h"
 #include "src/sim/slot_scheduler.h"
 #include "src/sim/step.h"
 
@@ -82,14 +86,14 @@ class Progress {
 
 // On --resume with nothing left to run: the run as its summary.json recorded it, when that summary is of this
 // config and covers every episode (else the run goes on and writes a new one).
-std::optional<EvalResult> CompletedRun(const EvalOptions& options, const std::vector<EpisodeRow>& rows, size_t count,
-                                       const std::string& summary_path) {
+std::optional<EvalResult> CompletedRun(const EvalOptions& options, const std::string& config_hash,
+                                       const std::vector<EpisodeRow>& rows, size_t count, const std::string& summary_path) {
   std::ifstream in(summary_path);
   if (!in) return std::nullopt;
   const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded() || !j.is_object()) return std::nullopt;
   auto number = [&](const char* key) { return j.contains(key) && j[key].is_number() ? j[key].get<double>() : -1.0; };
-  if (!j.contains("config_hash") || j["config_hash"] != options.config_hash) return std::nullopt;
+  if (!j.contains("config_hash") || j["config_hash"] != config_hash) return std::nullopt;
   if (number("episodes") + number("errors") != static_cast<double>(count) || rows.size() != count) return std::nullopt;
   EvalResult result;
   result.already_complete = true;
@@ -106,30 +110,74 @@ std::optional<EvalResult> CompletedRun(const EvalOptions& options, const std::ve
 
 Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   const auto run_start = Clock::now();
-  if (options.batch <= 0) return InvalidArgument("--batch must be positive (got " + std::to_string(options.batch) + ")");
-  if (options.threads < 0) return InvalidArgument("--threads must be >= 0 (got " + std::to_string(options.threads) + ")");
+  if (options.batch < 1 || options.batch > kMaxEvalBatch) {
+    return InvalidArgument("--batch must be in [1, " + std::to_string(kMaxEvalBatch) + "] (got " + std::to_string(options.batch) + ")");
+  }
+  if (options.threads < 0 || options.threads > kMaxEvalThreads) {
+    return InvalidArgument("--threads must be in [0, " + std::to_string(kMaxEvalThreads) + "] (got " +
+                           std::to_string(options.threads) + ")");
+  }
+  if (options.max_episodes == 0 || options.max_episodes < -1) {
+    return InvalidArgument("--episodes must be >= 1 (got " + std::to_string(options.max_episodes) + ")");
+  }
   if (options.save_vis < 0) return InvalidArgument("--save-vis must be >= 0 (got " + std::to_string(options.save_vis) + ")");
+  if (options.resume && options.overwrite) return InvalidArgument("--resume and --overwrite exclude each other");
+  if (options.out_dir.empty()) return InvalidArgument("no results folder given (--out)");
   if (!options.make_policy) return InvalidArgument("no policy given");
   ThreadLimit thread_limit(options.threads);
 
-  BN_ASSIGN_OR_RETURN(Dataset dataset, LoadDataset(options.split_file));
+  LoadOptions load;
+  load.allow_outside_paths = options.allow_outside_paths;
+  BN_ASSIGN_OR_RETURN(Dataset dataset, LoadDataset(options.split_file, load));
 
-  BN_ASSIGN_OR_RETURN(std::vector<RunEpisode> episodes, BuildRunEpisodes(dataset, options.scenes_dir, options.max_episodes));
+  BN_ASSIGN_OR_RETURN(std::vector<RunEpisode> episodes, BuildRunEpisodes(dataset, options.scenes_dir, options.max_episodes,
+                                                                         options.allow_outside_paths));
   // --shard I/N: only this shard's episodes, in its own folder, with a manifest for `batchnav merge`.
   std::string out_dir = options.out_dir;
-  std::optional<ShardManifest> manifest;
+  std::optional<ShardManifest> shard_manifest;
   if (options.shard) {
     out_dir = (std::filesystem::path(options.out_dir) / "shards" / options.shard->Name()).string();
-    manifest = SelectShard(*options.shard, &episodes);
-    manifest->method = options.method;
-    manifest->git_revision = GitRevision();
-    manifest->config_hash = options.config_hash;
-    manifest->config_json = options.resolved_config_json;
+    shard_manifest = SelectShard(*options.shard, &episodes);
+    shard_manifest->method = options.method;
+    shard_manifest->git_revision = GitRevision();
+    shard_manifest->config_hash = ConfigHash(options.resolved_config_json);
+    shard_manifest->config_json = options.resolved_config_json;
   }
   const size_t count = episodes.size();
 
+  BN_ASSIGN_OR_RETURN(std::unique_ptr<BatchSimulator> sim, BatchSimulator::Create(options.sim, options.batch));
+  BN_ASSIGN_OR_RETURN(std::unique_ptr<Policy> policy, options.make_policy(options.batch));
+
+  // Only now, with everything set up, is the results folder touched: locked first, so that two runs never
+  // prepare or write it at once.
   BN_ASSIGN_OR_RETURN(OutputLock lock, OutputLock::Acquire(out_dir));
-  if (manifest && options.resume) BN_RETURN_IF_ERROR(CheckShardManifestMatches(out_dir, *manifest));
+  BN_ASSIGN_OR_RETURN(ResultsFolderState folder, PrepareResultsFolder(out_dir, options.resume, options.overwrite));
+  if (!folder.moved_to.empty()) LogInfo("eval: moved the earlier results of " + out_dir + " into " + folder.moved_to);
+  if (shard_manifest && options.resume) BN_RETURN_IF_ERROR(CheckShardManifestMatches(out_dir, *shard_manifest));
+  RunManifest manifest = MakeRunManifest(options.resolved_config_json, episodes, dataset.episodes.size(),
+                                         options.split_file, options.scenes_dir);
+  if (options.resume) {
+    BN_ASSIGN_OR_RETURN(std::optional<RunManifest> recorded, ReadRunManifest(out_dir));
+    if (recorded) {
+      BN_RETURN_IF_ERROR(CheckRunContinues(*recorded, options.resolved_config_json, episodes, out_dir,
+                                           DefaultSchema()));
+      manifest.created_utc = recorded->created_utc;
+      if (recorded->git_revision != manifest.git_revision) {
+        LogInfo("eval: resuming a run started by batchnav " + recorded->git_revision + " with " + manifest.git_revision);
+      }
+    } else if (folder.had_results) {
+      return InvalidArgument("--resume: " + out_dir + " holds results but no " + kRunManifestFile +
+                             " (made by an older batchnav, or not by batchnav), so nothing shows they come from this "
+                             "config and these episodes; use --overwrite to move them aside, or another --out");
+    }
+  }
+  BN_RETURN_IF_ERROR(WriteRunManifest(out_dir, manifest));
+  if (shard_manifest) {
+    shard_manifest->privileged_controller = policy->privileged();
+    BN_RETURN_IF_ERROR(WriteFileBytes((std::filesystem::path(out_dir) / kShardManifestFile).string(),
+                                      ShardManifestJson(*shard_manifest)));
+  }
+
   BN_ASSIGN_OR_RETURN(EpisodeLog log, EpisodeLog::Open(out_dir, options.resume));
   std::vector<size_t> pending;  // indices into episodes, in file order
   int64_t resumed = 0;
@@ -144,20 +192,13 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   const std::string summary_path = (std::filesystem::path(out_dir) / "summary.json").string();
   if (options.resume && pending.empty()) {
     // A complete run (e.g. a finished shard of a resubmitted SLURM array) keeps its summary and timings.
-    if (auto done = CompletedRun(options, log.rows(), count, summary_path)) {
+    if (auto done = CompletedRun(options, manifest.config_hash, log.rows(), count, summary_path)) {
       done->episodes_path = (std::filesystem::path(out_dir) / "episodes.jsonl").string();
       return *done;
     }
   }
 
-  BN_ASSIGN_OR_RETURN(std::unique_ptr<BatchSimulator> sim, BatchSimulator::Create(options.sim, options.batch));
-  BN_ASSIGN_OR_RETURN(std::unique_ptr<Policy> policy, options.make_policy(options.batch));
-  if (manifest) {
-    manifest->privileged_controller = policy->privileged();
-    BN_RETURN_IF_ERROR(WriteFileAtomic((std::filesystem::path(out_dir) / kShardManifestFile).string(),
-                                       ShardManifestJson(*manifest)));
-  }
-  ScenePool pool(options.navmesh);
+  ScenePool pool(options.navmesh, options.scenes_dir);
   SlotSchedulerOptions schedule;
   schedule.prefer_loaded_scenes = true;  // each scene loaded once, whatever the file order
   schedule.list_name = options.split_file;
@@ -184,7 +225,6 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     errors.clear();
     BN_RETURN_IF_ERROR(scheduler.Refill(*sim, policy.get(), vis.enabled() ? &vis : nullptr, &times, &errors));
     for (const EpisodeStartError& e : errors) {
-      if (e.scene_failed) LogWarning(e.message);
       BN_RETURN_IF_ERROR(append(ErrorEpisodeRow(episodes[e.episode].spec, e.message)));
     }
     agent_steps += StepBatch(*sim, policy.get(), actions.data(), ActionSource::kPolicy, &times);
@@ -218,9 +258,9 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   record.threads = options.threads;
   record.batch = options.batch;
   record.git_revision = GitRevision();
-  record.config_hash = options.config_hash;
+  record.config_hash = manifest.config_hash;
   record.config_json = options.resolved_config_json;
-  if (manifest) record.shard_json = ShardSummaryJson(*manifest);
+  if (shard_manifest) record.shard_json = ShardSummaryJson(*shard_manifest);
   if (options.profile) {
     nlohmann::ordered_json p;
     p["scene_load_s"] = pool.load_seconds();
@@ -246,7 +286,8 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
                   times.score, io_s, times.llm_wait, wall_s);
     result.table += buf;
   }
-  BN_RETURN_IF_ERROR(WriteFileAtomic(result.summary_path, SummaryJson(result.summary, record)));
+  // Replaced in one rename: a crash while writing leaves the previous summary, never half of one.
+  BN_RETURN_IF_ERROR(WriteFileBytes(result.summary_path, SummaryJson(result.summary, record)));
   return result;
 }
 

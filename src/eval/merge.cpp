@@ -10,6 +10,8 @@
 #include <set>
 #include <sstream>
 
+#include "src/data/gzip.h"
+#include "src/eval/run_manifest.h"
 #include "src/eval/shard.h"
 
 namespace bn {
@@ -86,7 +88,10 @@ Status LoadShardFolder(ShardFolder* f) {
     f->manifest = std::move(m);
   }
   const std::string episodes_path = (dir / "episodes.jsonl").string();
-  const std::string text = ReadFileText(episodes_path);
+  std::string text;  // no episodes.jsonl yet: nothing done
+  if (fs::exists(episodes_path)) {
+    BN_ASSIGN_OR_RETURN(text, ReadFileBytes(episodes_path));
+  }
   size_t begin = 0;
   int line_number = 0;
   while (begin < text.size()) {
@@ -103,7 +108,8 @@ Status LoadShardFolder(ShardFolder* f) {
   }
   const std::string summary_path = (dir / "summary.json").string();
   if (fs::exists(summary_path)) {
-    ordered_json j = ordered_json::parse(ReadFileText(summary_path), nullptr, /*allow_exceptions=*/false);
+    BN_ASSIGN_OR_RETURN(std::string summary, ReadFileBytes(summary_path));
+    ordered_json j = ordered_json::parse(summary, nullptr, /*allow_exceptions=*/false);
     if (j.is_object()) f->summary = std::move(j);
   }
   return Status::Ok();
@@ -137,8 +143,7 @@ Status CheckSameRun(const std::vector<ShardFolder>& folders) {
     const ShardManifest& b = *f.manifest;
     const std::string pair = Label(*reference) + " and " + Label(f);
     if (a.config_hash != b.config_hash) {
-      std::string keys;
-      for (const std::string& k : DifferingConfigKeys(a.config_json, b.config_json)) keys += (keys.empty() ? "" : ", ") + k;
+      const std::string keys = DescribeConfigDifferences(a.config_json, b.config_json);
       return InvalidArgument(pair + " were run with different configs (config hash " + a.config_hash.substr(0, 12) +
                              " vs " + b.config_hash.substr(0, 12) + (keys.empty() ? "" : "; differing keys: " + keys) + ")");
     }
@@ -210,7 +215,10 @@ Result<Inspection> Inspect(const std::vector<std::string>& inputs) {
     by_index[in.folders[i].spec.index] = i;
     if (in.folders[i].manifest && in.reference < 0) in.reference = static_cast<int>(i);
   }
-  if (in.manifest()) r.selected_episodes = in.manifest()->selected_episodes;
+  if (in.manifest()) {
+    r.selected_episodes = in.manifest()->selected_episodes;
+    r.selection_hash = in.manifest()->selection_hash;
+  }
 
   std::map<Key, const ShardFolder*> owner;  // the first shard holding each episode's row
   std::vector<std::string> duplicates;
@@ -393,6 +401,16 @@ Result<MergeResult> MergeShards(const MergeOptions& options) {
                              " has no \"merged\" field): not replacing it; merge into another --out");
     }
   }
+  // <out>/run.json as one unsharded run over the whole selection writes it (so `eval --resume` and the
+  // results-folder checks treat the merge as that run): a shard's manifest with the selection's episodes.
+  BN_RETURN_IF_ERROR(ReadRunManifest(out_dir).status());  // an existing run.json that is not a manifest stays
+  const std::string reference_dir = in.folders[static_cast<size_t>(in.reference)].dir;
+  BN_ASSIGN_OR_RETURN(std::optional<RunManifest> run, ReadRunManifest(reference_dir));
+  if (run) {
+    run->episode_count = in.manifest()->selected_episodes;
+    run->episode_hash = in.manifest()->selection_hash;
+    run->episodes_in_split = std::max(run->episodes_in_split, run->episode_count);
+  }
 
   std::vector<EpisodeRow> rows;
   std::string episodes_text;
@@ -403,8 +421,9 @@ Result<MergeResult> MergeShards(const MergeOptions& options) {
   }
   const std::string summary_text = MergedSummaryJson(in, rows, out, &r.summary);
   // The summary first: an interrupted merge leaves a merged summary.json, so the next merge may replace both.
-  BN_RETURN_IF_ERROR(WriteFileAtomic(r.summary_path, summary_text));
-  BN_RETURN_IF_ERROR(WriteFileAtomic(r.episodes_path, episodes_text));
+  BN_RETURN_IF_ERROR(WriteFileBytes(r.summary_path, summary_text));
+  BN_RETURN_IF_ERROR(WriteFileBytes(r.episodes_path, episodes_text));
+  if (run) BN_RETURN_IF_ERROR(WriteRunManifest(out_dir, *run));
   r.written = true;
   r.method = in.manifest()->method;
   r.privileged_controller = in.manifest()->privileged_controller;

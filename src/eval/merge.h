@@ -38,6 +38,7 @@ struct MergeResult {
   int shard_count = 0;
   std::vector<ShardStatus> shards;    // by index, every one of the N (also those not started)
   int64_t selected_episodes = 0, merged_episodes = 0, missing_episodes = 0, duplicate_rows = 0;
+  std::string selection_hash;         // of the selection the shards split ("" when none has started)
   // What was written (only when complete or allow_partial).
   bool written = false;
   RunSummary summary;

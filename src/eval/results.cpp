@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <nlohmann/json.hpp>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -11,6 +12,9 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include "src/core/json_depth.h"
+#include "src/data/gzip.h"
 
 namespace bn {
 
@@ -58,6 +62,7 @@ int64_t IntOr(const ordered_json& j, const char* key, int64_t fallback) {
 }  // namespace
 
 Result<EpisodeRow> EpisodeRowFromJson(const std::string& line) {
+  BN_RETURN_IF_ERROR(CheckJsonNesting(line, "episode row"));
   ordered_json j = ordered_json::parse(line, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded() || !j.is_object()) return ParseError("not a JSON object");
   if (!j.contains("scene_id") || !j["scene_id"].is_string() || !j.contains("episode_id") ||
@@ -98,9 +103,14 @@ Result<EpisodeLog> EpisodeLog::Open(const std::string& dir, bool resume) {
   if (ec) return IoError("cannot create output directory " + dir + ": " + ec.message());
   EpisodeLog log;
   log.path_ = (std::filesystem::path(dir) / "episodes.jsonl").string();
-  std::string kept;  // the complete lines, rewritten so that a torn last line disappears
-  if (resume) {
-    std::ifstream in(log.path_);
+  const bool exists = std::filesystem::exists(log.path_, ec);
+  if (exists && !resume) {
+    return InvalidArgument(log.path_ + " already exists and is never truncated: resume it, or move it aside first");
+  }
+  if (exists) {
+    BN_ASSIGN_OR_RETURN(std::string text, ReadFileBytes(log.path_));
+    std::string kept;  // the complete, distinct lines
+    std::istringstream in(text);
     std::string line;
     int line_number = 0;
     while (std::getline(in, line)) {
@@ -116,12 +126,12 @@ Result<EpisodeLog> EpisodeLog::Open(const std::string& dir, bool resume) {
         kept += line + "\n";
       }
     }
+    // A torn last line (or a duplicate) is dropped by writing the kept lines to a new file that replaces the
+    // old one in one rename: the rows already there are never at risk.
+    if (kept != text) BN_RETURN_IF_ERROR(WriteFileBytes(log.path_, kept));
   }
-  log.file_ = std::fopen(log.path_.c_str(), "wb");
+  log.file_ = std::fopen(log.path_.c_str(), "ab");
   if (!log.file_) return IoError("cannot write " + log.path_ + ": " + std::strerror(errno));
-  if (!kept.empty() && (std::fwrite(kept.data(), 1, kept.size(), log.file_) != kept.size() || std::fflush(log.file_))) {
-    return IoError("cannot write " + log.path_);
-  }
   return log;
 }
 
@@ -156,55 +166,39 @@ Status EpisodeLog::Append(const EpisodeRow& row) {
   return Status::Ok();
 }
 
-Status WriteFileAtomic(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp" + std::to_string(getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      return IoError("cannot write " + tmp);
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    return IoError("cannot replace " + path + ": " + ec.message());
-  }
-  return Status::Ok();
-}
-
-std::string ReadFileText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 Result<OutputLock> OutputLock::Acquire(const std::string& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) return IoError("cannot create output directory " + dir + ": " + ec.message());
-  const std::string path = (std::filesystem::path(dir) / "eval.lock").string();
-  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0) return IoError("cannot open " + path + ": " + std::strerror(errno));
-  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
-    const int err = errno;
-    ::close(fd);
-    if (err == EWOULDBLOCK) {
-      return InvalidArgument("another batchnav eval is writing into " + dir + " (" + path +
-                             " is locked); wait for it to end or stop it first");
+  const std::string path = (std::filesystem::path(dir) / kOutputLockFile).string();
+  // The holder removes the file before it lets go, so a lock taken on a file that is no longer at `path` was
+  // taken too late: open the new one.
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) return IoError("cannot open " + path + ": " + std::strerror(errno));
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      const int err = errno;
+      ::close(fd);
+      if (err == EWOULDBLOCK) {
+        return InvalidArgument("another batchnav eval is writing into " + dir + " (" + path +
+                               " is locked); wait for it to end or stop it first");
+      }
+      return IoError("cannot lock " + path + ": " + std::strerror(err));
     }
-    return IoError("cannot lock " + path + ": " + std::strerror(err));
+    struct stat held {}, named {};
+    if (::fstat(fd, &held) == 0 && ::stat(path.c_str(), &named) == 0 && held.st_ino == named.st_ino &&
+        held.st_dev == named.st_dev) {
+      return OutputLock(fd, path);
+    }
+    ::close(fd);
   }
-  return OutputLock(fd);
+  return IoError("cannot lock " + path + ": it keeps being replaced");
 }
 
 OutputLock::~OutputLock() {
-  if (fd_ >= 0) ::close(fd_);  // closing releases the lock
+  if (fd_ < 0) return;
+  ::unlink(path_.c_str());  // while still holding the lock: a results folder keeps only results
+  ::close(fd_);             // closing releases the lock
 }
 
 RunSummary Summarize(const std::vector<EpisodeRow>& rows, double wall_s) {

@@ -43,7 +43,8 @@ Result<EpisodeRow> EpisodeRowFromJson(const std::string& line);
 // Appends rows to <dir>/episodes.jsonl, flushing each one, so a crash or Ctrl-C loses nothing.
 class EpisodeLog {
  public:
-  // resume=false truncates an existing file; resume=true reads it (a torn last line is dropped and rewritten).
+  // resume=true reads an existing file (a torn last line or a duplicate row is dropped by replacing the file
+  // atomically with its complete rows) and appends; resume=false refuses an existing file (never truncated).
   static Result<EpisodeLog> Open(const std::string& dir, bool resume);
   EpisodeLog(EpisodeLog&& other) noexcept;
   EpisodeLog& operator=(EpisodeLog&& other) noexcept;
@@ -63,24 +64,21 @@ class EpisodeLog {
   std::set<std::pair<std::string, std::string>> done_;
 };
 
-// Writes `text` to `path` through a temporary file in the same folder and a rename, so a reader (a merge while
-// shards run, or a crash) sees the old file or the new one, never half of one.
-Status WriteFileAtomic(const std::string& path, const std::string& text);
-// The whole file as bytes; "" when it does not exist or cannot be read.
-std::string ReadFileText(const std::string& path);
-
-// An exclusive lock on a results folder (<dir>/eval.lock, flock) held while a run writes there, so two runs
-// (e.g. a resubmitted SLURM task and one still running) never append to the same episodes.jsonl.
+// An exclusive lock on a results folder (<dir>/eval.lock, flock; the file exists only while held) held while a
+// run writes there, so two runs (e.g. a resubmitted SLURM task and one still running) never append to the same
+// episodes.jsonl.
+inline constexpr const char* kOutputLockFile = "eval.lock";
 class OutputLock {
  public:
   static Result<OutputLock> Acquire(const std::string& dir);
-  OutputLock(OutputLock&& other) noexcept : fd_(other.fd_) { other.fd_ = -1; }
+  OutputLock(OutputLock&& other) noexcept : fd_(other.fd_), path_(std::move(other.path_)) { other.fd_ = -1; }
   OutputLock& operator=(OutputLock&&) = delete;
-  ~OutputLock();
+  ~OutputLock();  // removes <dir>/eval.lock, then releases it
 
  private:
-  explicit OutputLock(int fd) : fd_(fd) {}
+  OutputLock(int fd, std::string path) : fd_(fd), path_(std::move(path)) {}
   int fd_ = -1;
+  std::string path_;
 };
 
 struct RunSummary {
@@ -109,7 +107,7 @@ struct RunRecord {
   int64_t resumed_episodes = 0;
   std::optional<int> threads, batch;  // null in a merge of shards that used different values
   std::string git_revision;
-  std::string config_hash;            // RunConfigHash of the resolved config
+  std::string config_hash;            // ConfigHash of the resolved config (run_manifest.h)
   std::string config_json = "{}";     // the resolved config
   std::string profile_json;           // per-stage seconds (--profile); "" = none
   std::string shard_json;             // the shard of a sharded run ({"index", "count", ...}); "" = none

@@ -5,12 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <functional>
 #include <map>
 
-#include "src/eval/config.h"
-#include "src/eval/results.h"
-#include "src/llm/sha256.h"
+#include "src/data/gzip.h"
+#include "src/eval/run_manifest.h"
 
 namespace bn {
 
@@ -102,34 +100,6 @@ std::vector<size_t> ShardEpisodePositions(const std::vector<std::string>& scene_
   return positions;
 }
 
-std::string RunConfigHash(const ConfigTree& config) {
-  // One line per key in schema order, so the hash changes with any value and with nothing else.
-  nlohmann::ordered_json all = nlohmann::ordered_json::parse(config.ToJson(-1));
-  if (all.contains("eval")) {
-    all["eval"].erase("threads");
-    all["eval"].erase("batch");
-  }
-  return llm::Sha256Hex(all.dump());
-}
-
-std::string SelectionHash(const std::vector<std::pair<std::string, std::string>>& selection) {
-  llm::Sha256 sha;
-  for (const auto& [scene_id, episode_id] : selection) {
-    sha.Update(scene_id);
-    sha.Update(std::string_view("\0", 1));
-    sha.Update(episode_id);
-    sha.Update(std::string_view("\n", 1));
-  }
-  const auto digest = sha.Finish();
-  static const char* kHex = "0123456789abcdef";
-  std::string hex;
-  for (uint8_t b : digest) {
-    hex += kHex[b >> 4];
-    hex += kHex[b & 15];
-  }
-  return hex;
-}
-
 std::string ShardManifestJson(const ShardManifest& m) {
   nlohmann::ordered_json j;
   j["shard"] = {{"index", m.shard.index}, {"count", m.shard.count}};
@@ -154,8 +124,8 @@ std::string ShardManifestJson(const ShardManifest& m) {
 }
 
 Result<ShardManifest> ReadShardManifest(const std::string& path) {
-  if (!std::filesystem::exists(path)) return NotFound(path + ": no such file");
-  const nlohmann::json j = nlohmann::json::parse(ReadFileText(path), nullptr, /*allow_exceptions=*/false);
+  BN_ASSIGN_OR_RETURN(std::string text, ReadFileBytes(path));
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded() || !j.is_object()) return ParseError(path + ": not a JSON object");
   auto bad = [&](const std::string& field) { return ParseError(path + ": field '" + field + "' is missing or malformed"); };
   ShardManifest m;
@@ -193,17 +163,14 @@ ShardManifest SelectShard(const ShardSpec& shard, std::vector<RunEpisode>* episo
   ShardManifest m;
   m.shard = shard;
   std::vector<std::string> scene_ids;
-  std::vector<std::pair<std::string, std::string>> selection;
-  for (const RunEpisode& e : *episodes) {
-    scene_ids.push_back(e.spec.scene_id);
-    selection.emplace_back(e.spec.scene_id, e.spec.episode_id);
-  }
+  for (const RunEpisode& e : *episodes) scene_ids.push_back(e.spec.scene_id);
   m.selected_episodes = static_cast<int64_t>(episodes->size());
-  m.selection_hash = SelectionHash(selection);
+  m.selection_hash = EpisodeListHash(*episodes, episodes->size());
   std::vector<RunEpisode> mine;
   for (size_t position : ShardEpisodePositions(scene_ids, shard)) {
-    m.episodes.push_back({static_cast<int64_t>(position), selection[position].first, selection[position].second});
-    mine.push_back(std::move((*episodes)[position]));
+    RunEpisode& e = (*episodes)[position];
+    m.episodes.push_back({static_cast<int64_t>(position), e.spec.scene_id, e.spec.episode_id});
+    mine.push_back(std::move(e));
   }
   *episodes = std::move(mine);
   return m;
@@ -218,8 +185,9 @@ Status CheckShardManifestMatches(const std::string& dir, const ShardManifest& ex
     return InvalidArgument(prefix + "it is shard " + found.shard.Text() + ", not " + expected.shard.Text());
   }
   if (found.config_hash != expected.config_hash) {
-    return InvalidArgument(prefix + "its config hash is " + found.config_hash + ", this run's is " +
-                           expected.config_hash + " (use another --out, or the same config)");
+    return InvalidArgument(prefix + "it was run with another config (" +
+                           DescribeConfigDifferences(found.config_json, expected.config_json) +
+                           "); use the same config, or another --out");
   }
   if (found.selection_hash != expected.selection_hash) {
     return InvalidArgument(prefix + "it shards a different episode selection (" +
@@ -238,27 +206,19 @@ std::string ShardSummaryJson(const ShardManifest& m) {
   return j.dump();
 }
 
-std::vector<std::string> DifferingConfigKeys(const std::string& a_json, const std::string& b_json) {
-  std::map<std::string, std::string> a, b;
-  std::function<void(const nlohmann::ordered_json&, const std::string&, std::map<std::string, std::string>&)> flatten =
-      [&](const nlohmann::ordered_json& j, const std::string& prefix, std::map<std::string, std::string>& out) {
-        if (j.is_object()) {
-          for (const auto& [k, v] : j.items()) flatten(v, prefix.empty() ? k : prefix + "." + k, out);
-        } else {
-          out[prefix] = j.dump();
-        }
-      };
-  flatten(nlohmann::ordered_json::parse(a_json, nullptr, false), "", a);
-  flatten(nlohmann::ordered_json::parse(b_json, nullptr, false), "", b);
-  std::vector<std::string> keys;
-  for (const auto& [k, v] : a) {
-    auto it = b.find(k);
-    if (it == b.end() || it->second != v) keys.push_back(k + " (" + v + " vs " + (it == b.end() ? "absent" : it->second) + ")");
+std::string DescribeConfigDifferences(const std::string& a_json, const std::string& b_json) {
+  const nlohmann::json a = nlohmann::json::parse(a_json, nullptr, false), b = nlohmann::json::parse(b_json, nullptr, false);
+  auto value = [](const nlohmann::json& j, const std::string& key) -> std::string {
+    std::string pointer = "/" + key;
+    std::replace(pointer.begin(), pointer.end(), '.', '/');
+    const nlohmann::json::json_pointer at(pointer);
+    return j.is_object() && j.contains(at) ? j.at(at).dump() : "absent";
+  };
+  std::string text;
+  for (const std::string& key : DifferingConfigKeys(a_json, b_json)) {
+    text += (text.empty() ? "" : ", ") + key + " (" + value(a, key) + " vs " + value(b, key) + ")";
   }
-  for (const auto& [k, v] : b) {
-    if (!a.count(k)) keys.push_back(k + " (absent vs " + v + ")");
-  }
-  return keys;
+  return text;
 }
 
 }  // namespace bn

@@ -10,15 +10,12 @@
 // shards. At most N-1 scenes are split, and each shard is within 2 * kShardBoundarySlack of the mean share.
 #include <cstdint>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "src/core/status.h"
 #include "src/eval/episode_source.h"
 
 namespace bn {
-
-class ConfigTree;
 
 // A cut may move this fraction of one shard's share (total / N episodes) to land on a scene boundary.
 inline constexpr double kShardBoundarySlack = 0.05;
@@ -45,16 +42,9 @@ std::vector<int> PartitionEpisodesByScene(const std::vector<std::string>& scene_
 // The positions (into the selection, ascending) of the episodes in `shard`.
 std::vector<size_t> ShardEpisodePositions(const std::vector<std::string>& scene_ids, const ShardSpec& shard);
 
-// The hash that identifies an experiment across shards: SHA-256 over every resolved config key that can change
-// results (eval.threads and eval.batch cannot). Shards that differ in it are never merged.
-std::string RunConfigHash(const ConfigTree& config);
-
-// The keys whose values differ between two resolved configs (ConfigTree::ToJson text), each as
-// "key (value in a vs value in b)", for messages that say why two runs cannot be mixed.
-std::vector<std::string> DifferingConfigKeys(const std::string& a_json, const std::string& b_json);
-
-// SHA-256 over the whole selection's (scene_id, episode_id) list, in selection order.
-std::string SelectionHash(const std::vector<std::pair<std::string, std::string>>& selection);
+// "key (value in a vs value in b)" for each result-affecting key that differs between two resolved configs
+// (ConfigTree::ToJson text; the keys of run_manifest.h's DifferingConfigKeys), joined by ", ".
+std::string DescribeConfigDifferences(const std::string& a_json, const std::string& b_json);
 
 // <shard folder>/shard.json, written when a sharded run starts (before its first episode), so that `merge`
 // can check shards against each other and name missing episodes while shards still run.
@@ -62,10 +52,11 @@ struct ShardManifest {
   ShardSpec shard;
   std::string method;
   bool privileged_controller = false;
-  std::string git_revision, config_hash;
+  std::string git_revision;
+  std::string config_hash;         // ConfigHash (run_manifest.h) of the resolved config
   std::string config_json = "{}";  // the resolved config
   int64_t selected_episodes = 0;   // in the whole selection (all shards)
-  std::string selection_hash;      // SelectionHash of the whole selection
+  std::string selection_hash;      // EpisodeListHash (run_manifest.h) of the whole selection
   struct Episode {
     int64_t position = 0;          // in the whole selection
     std::string scene_id, episode_id;

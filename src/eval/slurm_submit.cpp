@@ -20,9 +20,12 @@
 #include "src/core/log.h"
 #include "src/core/repo_paths.h"
 #include "src/data/episode_io.h"
+#include "src/data/gzip.h"
 #include "src/eval/config.h"
+#include "src/eval/episode_source.h"
 #include "src/eval/eval_setup.h"
 #include "src/eval/results.h"
+#include "src/eval/run_manifest.h"
 #include "src/eval/shard.h"
 
 extern char** environ;
@@ -209,6 +212,13 @@ Result<SlurmEvalPlan> PlanSlurmEval(const SlurmEvalOptions& o) {
   if (!fs::exists(eval.split_file)) {
     return NotFound("the episodes " + eval.split_file + " do not exist (from dataset.*; the jobs would all fail)");
   }
+  // The selection every task partitions (what its shard.json records), to compare with shards already there.
+  LoadOptions load;
+  load.allow_outside_paths = eval.allow_outside_paths;
+  BN_ASSIGN_OR_RETURN(Dataset dataset, LoadDataset(eval.split_file, load));
+  BN_ASSIGN_OR_RETURN(std::vector<RunEpisode> selection,
+                      BuildRunEpisodes(dataset, eval.scenes_dir, o.episodes, eval.allow_outside_paths));
+  const std::string selection_hash = EpisodeListHash(selection, selection.size());
 
   SlurmEvalPlan plan;
   plan.shards = o.shards;
@@ -231,16 +241,15 @@ Result<SlurmEvalPlan> PlanSlurmEval(const SlurmEvalOptions& o) {
 
   // What <out> already holds: the same config, and how far its shards got.
   if (fs::exists(plan.config_path)) {
-    const std::string old_text = ReadFileText(plan.config_path);
+    BN_ASSIGN_OR_RETURN(const std::string old_text, ReadFileBytes(plan.config_path));
     if (old_text.rfind(kConfigHeader, 0) != 0) {
       return InvalidArgument(plan.config_path + " was not written by `batchnav slurm eval`: not replacing it (use another --out)");
     }
     BN_ASSIGN_OR_RETURN(ConfigTree old, LoadConfig(plan.config_path, {}, schema));
-    if (RunConfigHash(old) != RunConfigHash(config)) {
-      std::string keys;
-      for (const std::string& k : DifferingConfigKeys(old.ToJson(-1), config.ToJson(-1))) keys += "\n  " + k;
-      return InvalidArgument(plan.out_dir + " holds a run of another config (" + plan.config_path +
-                             " vs this one):" + keys + "\nuse another --out, or the config it was made with");
+    if (ConfigHash(old.ToJson(-1)) != ConfigHash(config.ToJson(-1))) {
+      return InvalidArgument(plan.out_dir + " holds a run of another config (" + plan.config_path + " vs this one: " +
+                             DescribeConfigDifferences(old.ToJson(-1), config.ToJson(-1)) +
+                             "); use another --out, or the config it was made with");
     }
   }
   for (int i = 0; i < o.shards; ++i) plan.shards_to_run.push_back(i);
@@ -250,13 +259,19 @@ Result<SlurmEvalPlan> PlanSlurmEval(const SlurmEvalOptions& o) {
       return InvalidArgument(plan.out_dir + " holds a run split into " + std::to_string(state.shard_count) +
                              " shards: resubmit it with --shards " + std::to_string(state.shard_count) + ", or use another --out");
     }
+    if (!state.selection_hash.empty() && state.selection_hash != selection_hash) {
+      return InvalidArgument(plan.out_dir + " holds shards of other episodes (" + std::to_string(state.selected_episodes) +
+                             " selected then, " + std::to_string(selection.size()) +
+                             " now: another dataset, split or --episodes); use another --out, or the same selection");
+    }
     plan.shards_to_run.clear();
     for (const ShardStatus& s : state.shards) {
       if (!s.complete) plan.shards_to_run.push_back(s.index);
     }
   }
   if (fs::exists(plan.jobs_path)) {
-    std::istringstream lines(ReadFileText(plan.jobs_path));
+    BN_ASSIGN_OR_RETURN(const std::string jobs, ReadFileBytes(plan.jobs_path));
+    std::istringstream lines(jobs);
     std::string line, last;
     while (std::getline(lines, line)) {
       if (!line.empty()) last = line;
@@ -358,9 +373,9 @@ Result<SlurmSubmission> SubmitSlurmEval(const SlurmEvalPlan& plan) {
   std::error_code ec;
   fs::create_directories(fs::path(plan.out_dir) / "slurm" / "logs", ec);
   if (ec) return IoError("cannot create " + plan.out_dir + "/slurm/logs: " + ec.message());
-  BN_RETURN_IF_ERROR(WriteFileAtomic(plan.config_path, plan.config_text));
-  BN_RETURN_IF_ERROR(WriteFileAtomic(plan.eval_script_path, plan.eval_script));
-  BN_RETURN_IF_ERROR(WriteFileAtomic(plan.merge_script_path, plan.merge_script));
+  BN_RETURN_IF_ERROR(WriteFileBytes(plan.config_path, plan.config_text));
+  BN_RETURN_IF_ERROR(WriteFileBytes(plan.eval_script_path, plan.eval_script));
+  BN_RETURN_IF_ERROR(WriteFileBytes(plan.merge_script_path, plan.merge_script));
   for (const std::string* script : {&plan.eval_script_path, &plan.merge_script_path}) {
     fs::permissions(*script, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec, fs::perm_options::add, ec);
   }

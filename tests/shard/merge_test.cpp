@@ -3,12 +3,15 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <filesystem>
 
 #include "src/eval/results.h"
 #include "tests/shard/shard_fixture.h"
 
 namespace bn {
 namespace {
+
+namespace fs = std::filesystem;
 
 using testing::ReadFile;
 using testing::ReadLines;
@@ -216,12 +219,19 @@ TEST(ShardResume, CompleteShardIsKeptAndOtherConfigsAreRefused) {
   ASSERT_FALSE(other.ok());
   EXPECT_NE(other.status().message().find("shard.json was written by a different run"), std::string::npos)
       << other.status().message();
-  // Two runs never write into one shard folder at once.
-  auto lock = OutputLock::Acquire(Shard(out, 0));
-  ASSERT_TRUE(lock.ok());
-  auto blocked = testing::RunShard("configs/oracle.yaml", Set(), out, ShardSpec{0, 3}, 2, 4, true);
-  ASSERT_FALSE(blocked.ok());
-  EXPECT_NE(blocked.status().message().find("another batchnav eval is writing"), std::string::npos);
+  {  // Two runs never write into one shard folder at once.
+    auto lock = OutputLock::Acquire(Shard(out, 0));
+    ASSERT_TRUE(lock.ok());
+    auto blocked = testing::RunShard("configs/oracle.yaml", Set(), out, ShardSpec{0, 3}, 2, 4, true);
+    ASSERT_FALSE(blocked.ok());
+    EXPECT_NE(blocked.status().message().find("another batchnav eval is writing"), std::string::npos);
+  }
+  // The lock file exists only while held; one a killed run left behind (unlocked) does not block the next run.
+  EXPECT_FALSE(fs::exists(Shard(out, 0) + "/eval.lock"));
+  WriteFile(Shard(out, 0) + "/eval.lock", "");
+  auto after_kill = testing::RunShard("configs/oracle.yaml", Set(), out, ShardSpec{0, 3}, 2, 4, true);
+  ASSERT_TRUE(after_kill.ok()) << after_kill.status().ToString();
+  EXPECT_FALSE(fs::exists(Shard(out, 0) + "/eval.lock"));
 }
 
 }  // namespace

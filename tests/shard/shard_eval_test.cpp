@@ -17,7 +17,8 @@ TEST(ShardEval, FpeShardedAndMergedEqualsOneRun) {
   // 4 houses x 10 episodes: 3 shards of 13/13/14 split two of the houses between shards.
   const std::string dataset = testing::CachedHouseDataset(4, 10, 5);
   const std::vector<std::string> set = {"dataset.path=" + dataset, "camera.width=160", "camera.height=120"};
-  auto full = RunShard("configs/fpe.yaml", set, ShardTmp("fpe-full"), std::nullopt, 2, 8);
+  const std::string full_dir = ShardTmp("fpe-full");
+  auto full = RunShard("configs/fpe.yaml", set, full_dir, std::nullopt, 2, 8);
   ASSERT_TRUE(full.ok()) << full.status().ToString();
   ASSERT_EQ(ReadLines(full->episodes_path).size(), 40u);
 
@@ -41,6 +42,10 @@ TEST(ShardEval, FpeShardedAndMergedEqualsOneRun) {
 
   EXPECT_EQ(ComparableLines(out + "/episodes.jsonl"), ComparableLines(full->episodes_path));
   EXPECT_EQ(ComparableSummary(out + "/summary.json"), ComparableSummary(full->summary_path));
+  // run.json as the unsharded run's: the same config hash and episode selection (count and hash).
+  const auto run_merged = testing::ReadJson(out + "/run.json"), run_full = testing::ReadJson(full_dir + "/run.json");
+  EXPECT_EQ(run_merged["config_hash"], run_full["config_hash"]);
+  EXPECT_EQ(run_merged["episodes"], run_full["episodes"]);
   // The tables too, once the wall-time fields are the same.
   RunSummary summary = merged->summary;
   summary.wall_s = full->summary.wall_s;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "src/data/episode_io.h"
+#include "src/data/gzip.h"
 #include "src/eval/config.h"
 #include "src/eval/eval_setup.h"
 #include "src/eval/evaluator.h"
@@ -24,7 +25,11 @@ namespace bn::testing {
 
 inline std::string ShardTmp(const std::string& name) { return ScratchDir("shard", name); }
 
-inline std::string ReadFile(const std::string& path) { return ReadFileText(path); }
+inline std::string ReadFile(const std::string& path) {
+  auto bytes = ReadFileBytes(path);
+  EXPECT_TRUE(bytes.ok()) << bytes.status().ToString();
+  return bytes.ok() ? *bytes : "";
+}
 
 inline void WriteFile(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);

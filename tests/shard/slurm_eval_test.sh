@@ -6,7 +6,8 @@
 #   2. a second submission (held) loses one array task to scancel and another shard is cut short as a kill
 #      leaves it; the jobs end without a merge, `batchnav merge` names what is missing, and resubmitting the same
 #      run submits only those two shards (one resumes) and merges to the same result as 1.
-# If the daemons cannot start, the test fails with their logs: it never skips. Daemons are stopped by PID.
+# If the daemons cannot start, the test fails with their logs; it skips (exit 77) only when slurm-wlm or munge
+# is not installed. Daemons are stopped by PID.
 #
 #   slurm_eval_test.sh BATCHNAV_BIN REPO_DIR SCRATCH_DIR
 set -euo pipefail
@@ -20,11 +21,16 @@ fail() {
   exit 1
 }
 
-[ "$(id -u)" -eq 0 ] || fail "this test starts munged and slurmd and must run as root (CI does)"
-for tool in munged munge unmunge slurmctld slurmd sbatch squeue scancel scontrol sinfo python3; do
-  command -v "$tool" > /dev/null || [ -x "/usr/sbin/$tool" ] ||
-    fail "$tool is not installed (apt-get install slurm-wlm munge; both are in tools/packages.txt)"
+# Only a machine without the packages skips (ctest shows it as skipped, exit 77); anything else that keeps the
+# cluster from starting is a failure with the daemons' logs.
+for tool in munged munge unmunge slurmctld slurmd sbatch squeue scancel scontrol sinfo; do
+  if ! command -v "$tool" > /dev/null && [ ! -x "/usr/sbin/$tool" ]; then
+    echo "SKIP: $tool is not installed (apt-get install slurm-wlm munge; both are in tools/packages.txt)"
+    exit 77
+  fi
 done
+command -v python3 > /dev/null || fail "python3 is not installed"
+[ "$(id -u)" -eq 0 ] || fail "this test starts munged and slurmd and must run as root (CI does)"
 
 mkdir -p "$scratch"
 d=$(mktemp -d "${TMPDIR:-/tmp}/bn-slurm.XXXXXX")

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "src/eval/run_manifest.h"
 #include "src/eval/slurm_submit.h"
 #include "tests/shard/shard_fixture.h"
 
@@ -71,7 +72,7 @@ TEST(SlurmPlan, PlainScriptsWithAbsolutePathsAndTheResolvedConfig) {
                            {"dataset.path=" + fs::absolute(Dataset()).lexically_normal().string(), "camera.width=160",
                             "camera.height=120", "llm.prices_path=" + written->get<std::string>("llm.prices_path")});
   ASSERT_TRUE(direct.ok());
-  EXPECT_EQ(RunConfigHash(*written), RunConfigHash(*direct));
+  EXPECT_EQ(ConfigHash(written->ToJson(-1)), ConfigHash(direct->ToJson(-1)));
 }
 
 TEST(SlurmPlan, ResourcesGoIntoBothScripts) {
