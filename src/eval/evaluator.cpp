@@ -130,8 +130,9 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   load.allow_outside_paths = options.allow_outside_paths;
   BN_ASSIGN_OR_RETURN(Dataset dataset, LoadDataset(options.split_file, load));
 
-  BN_ASSIGN_OR_RETURN(std::vector<RunEpisode> episodes, BuildRunEpisodes(dataset, options.scenes_dir, options.max_episodes,
-                                                                         options.allow_outside_paths));
+  BN_ASSIGN_OR_RETURN(std::vector<RunEpisode> episodes,
+                      BuildRunEpisodes(dataset, options.scenes_dir, options.max_episodes, options.allow_outside_paths,
+                                       options.episodes_per_scene));
   // --shard I/N: only this shard's episodes, in its own folder, with a manifest for `batchnav merge`.
   std::string out_dir = options.out_dir;
   std::optional<ShardManifest> shard_manifest;
@@ -198,7 +199,9 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     }
   }
 
-  ScenePool pool(options.navmesh, options.scenes_dir);
+  ScenePool own_pool(options.navmesh, options.scenes_dir);
+  ScenePool& pool = options.scene_pool ? *options.scene_pool : own_pool;
+  const double load_s_before = pool.load_seconds();
   SlotSchedulerOptions schedule;
   schedule.prefer_loaded_scenes = true;  // each scene loaded once, whatever the file order
   schedule.list_name = options.split_file;
@@ -246,7 +249,8 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   result.summary.agent_steps = agent_steps;  // this invocation's steps over this invocation's time
   result.summary.steps_per_s = wall_s > 0 ? static_cast<double>(agent_steps) / wall_s : 0;
   result.privileged_controller = policy->privileged();
-  result.scene_load_s = pool.load_seconds();
+  const double scene_load_s = pool.load_seconds() - load_s_before;
+  result.scene_load_s = scene_load_s;
   result.table = FormatResultsTable(options.method, result.summary, result.privileged_controller);
   result.episodes_path = (std::filesystem::path(out_dir) / "episodes.jsonl").string();
   result.summary_path = summary_path;
@@ -263,11 +267,12 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   if (shard_manifest) record.shard_json = ShardSummaryJson(*shard_manifest);
   if (options.profile) {
     nlohmann::ordered_json p;
-    p["scene_load_s"] = pool.load_seconds();
+    p["scene_load_s"] = scene_load_s;
     p["reset_s"] = times.reset;
     p["act_s"] = times.act;
     p["move_s"] = times.move;
     p["sense_s"] = times.sense;
+    p["detect_s"] = times.detect;
     p["map_s"] = times.map;
     p["plan_s"] = times.plan;
     p["score_s"] = times.score;
@@ -281,8 +286,9 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     char buf[512];
     std::snprintf(buf, sizeof(buf),
                   "profile (s): scene load %.2f | reset %.2f (incl. loads) | act %.2f | move %.2f | sense %.2f | "
-                  "map %.2f | plan %.2f | score %.2f | io %.2f | LLM wait (all slots frozen) %.2f of %.2f wall\n",
-                  pool.load_seconds(), times.reset, times.act, times.move, times.sense, times.map, times.plan,
+                  "detect %.2f | map %.2f | plan %.2f | score %.2f | io %.2f | LLM wait (all slots frozen) %.2f of "
+                  "%.2f wall\n",
+                  scene_load_s, times.reset, times.act, times.move, times.sense, times.detect, times.map, times.plan,
                   times.score, io_s, times.llm_wait, wall_s);
     result.table += buf;
   }

@@ -217,7 +217,8 @@ Result<SlurmEvalPlan> PlanSlurmEval(const SlurmEvalOptions& o) {
   load.allow_outside_paths = eval.allow_outside_paths;
   BN_ASSIGN_OR_RETURN(Dataset dataset, LoadDataset(eval.split_file, load));
   BN_ASSIGN_OR_RETURN(std::vector<RunEpisode> selection,
-                      BuildRunEpisodes(dataset, eval.scenes_dir, o.episodes, eval.allow_outside_paths));
+                      BuildRunEpisodes(dataset, eval.scenes_dir, o.episodes, eval.allow_outside_paths,
+                                       eval.episodes_per_scene));
   const std::string selection_hash = EpisodeListHash(selection, selection.size());
 
   SlurmEvalPlan plan;
