@@ -1,6 +1,7 @@
 // batchnav slurm eval --config FILE [--set k=v]... --shards N --out DIR [--partition P] [--time HH:MM:SS]
 //                     [--cpus-per-task C] [--mem M] [--account A] [--sbatch-arg ARG]... [--episodes N] [--batch B]
 //                     [--dry-run] [--wait]
+// batchnav slurm study --spec FILE --shards N --out DIR [the same resource options] [--batch B] [--dry-run] [--wait]
 // Exit status: 0 submitted (with --wait: merged), 1 with --wait: shards incomplete after the jobs ended,
 // 2 bad input or a failed sbatch/squeue.
 #include <CLI/CLI.hpp>
@@ -91,6 +92,78 @@ int RunSlurmEval(const SlurmEvalArgs& args) {
   return 0;
 }
 
+struct SlurmStudyArgs {
+  SlurmStudyOptions options;
+  bool dry_run = false, wait = false;
+  double poll_s = 5;
+};
+
+int RunSlurmStudy(const SlurmStudyArgs& args) {
+  auto plan = PlanSlurmStudy(args.options);
+  if (!plan.ok()) return FatalInput("slurm study", plan.status().message());
+  if (args.dry_run) {
+    for (const auto& [path, text] : plan->files) std::printf("# %s\n%s\n", path.c_str(), text.c_str());
+    std::printf("# %s\n%s\n# %s\n%s\n", plan->eval_script_path.c_str(), plan->eval_script.c_str(),
+                plan->merge_script_path.c_str(), plan->merge_script.c_str());
+    std::printf("# would run (nothing is written or submitted with --dry-run):\n");
+    if (!plan->shards_to_run.empty()) std::printf("%s\n", ShellJoin(plan->eval_submit).c_str());
+    std::vector<std::string> merge = plan->merge_submit;
+    if (!plan->shards_to_run.empty()) merge.insert(merge.begin() + 2, "--dependency=afterok:<array job id>");
+    std::printf("%s\n", ShellJoin(merge).c_str());
+    return 0;
+  }
+  auto submission = SubmitSlurmEval(*plan);
+  if (!submission.ok()) return FatalInput("slurm study", submission.status().message());
+  const std::string logs = plan->out_dir + "/slurm/logs";
+  std::printf("submitted array job %s (%zu of %zu cell x shard tasks) and merge job %s (merges every cell, then "
+              "the study's tables)\nwatch:   squeue --jobs=%s%s\nlogs:    %s\nresults: %s/study.md\n",
+              submission->array_job_id.empty() ? "(none: every shard is complete)" : submission->array_job_id.c_str(),
+              plan->shards_to_run.size(), plan->cells.size() * static_cast<size_t>(plan->shards),
+              submission->merge_job_id.c_str(),
+              submission->array_job_id.empty() ? "" : (submission->array_job_id + ",").c_str(),
+              submission->merge_job_id.c_str(), logs.c_str(), plan->out_dir.c_str());
+  std::fflush(stdout);
+  if (!args.wait) return 0;
+  Status waited = WaitForSlurmJobs(*submission, args.poll_s);
+  if (!waited.ok()) return FatalInput("slurm study", waited.message());
+  const std::string merge_log = logs + "/merge-" + submission->merge_job_id + ".out";
+  std::ifstream log(merge_log);
+  std::stringstream text;
+  text << log.rdbuf();
+  if (!std::filesystem::exists(plan->out_dir + "/study.md") || text.str().find("study: ") == std::string::npos) {
+    std::fprintf(stderr, "batchnav slurm study: the jobs ended without the study's tables; see the logs in %s and "
+                 "resubmit with the same command (complete shards are skipped)\n%s", logs.c_str(), text.str().c_str());
+    return 1;
+  }
+  std::printf("%s", text.str().c_str());
+  return 0;
+}
+
+void AddResources(CLI::App* cmd, SlurmResources& r, std::string& batchnav_path) {
+  cmd->add_option("--partition", r.partition, "sbatch --partition (default: the site's)");
+  cmd->add_option("--account", r.account, "sbatch --account (default: the site's)");
+  cmd->add_option("--time", r.time, "sbatch --time per task, e.g. 02:00:00");
+  cmd->add_option("--cpus-per-task", r.cpus_per_task, "CPUs per task; each task runs --threads that many")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--mem", r.mem, "sbatch --mem per task, e.g. 4G");
+  cmd->add_option("--sbatch-arg", r.sbatch_args, "another sbatch option for both jobs, e.g. --qos=short (repeatable)")
+      ->allow_extra_args(false);
+  cmd->add_option("--batchnav", batchnav_path, "the batchnav executable the jobs run (default: this one)");
+}
+
+void AddStudy(CLI::App& slurm, const std::shared_ptr<SlurmStudyArgs>& args) {
+  CLI::App* study = slurm.add_subcommand("study", "a study as one SLURM job array of (cell, shard) tasks, then the merges and tables");
+  SlurmStudyOptions& o = args->options;
+  study->add_option("--spec", o.spec_path, "study spec (YAML), as for `batchnav study`")->required();
+  study->add_option("--shards", o.shards, "shards per cell (array tasks = cells x shards)")->required();
+  study->add_option("--out", o.out_dir, "study folder on the filesystem the nodes share")->required();
+  study->add_option("--batch", o.batch, "episodes in flight per task (default each cell's eval.batch)");
+  AddResources(study, o.resources, o.batchnav_path);
+  study->add_flag("--dry-run", args->dry_run, "print the cell files, the scripts and the sbatch commands; submit nothing");
+  study->add_flag("--wait", args->wait, "wait for the jobs to end, then print the study's tables (exit 1 if incomplete)");
+  study->add_option("--poll-seconds", args->poll_s, "with --wait: seconds between squeue polls")->check(CLI::PositiveNumber);
+}
+
 void AddEval(CLI::App& slurm, const std::shared_ptr<SlurmEvalArgs>& args) {
   CLI::App* eval = slurm.add_subcommand("eval", "an evaluation as a SLURM job array of shards plus a merge job");
   SlurmEvalOptions& o = args->options;
@@ -100,15 +173,7 @@ void AddEval(CLI::App& slurm, const std::shared_ptr<SlurmEvalArgs>& args) {
   eval->add_option("--out", o.out_dir, "run folder on the filesystem the nodes share")->required();
   eval->add_option("--episodes", o.episodes, "evaluate the first N episodes in file order");
   eval->add_option("--batch", o.batch, "episodes in flight per task (default eval.batch)");
-  eval->add_option("--partition", o.resources.partition, "sbatch --partition (default: the site's)");
-  eval->add_option("--account", o.resources.account, "sbatch --account (default: the site's)");
-  eval->add_option("--time", o.resources.time, "sbatch --time per task, e.g. 02:00:00");
-  eval->add_option("--cpus-per-task", o.resources.cpus_per_task, "CPUs per task; each task runs --threads that many")
-      ->check(CLI::PositiveNumber);
-  eval->add_option("--mem", o.resources.mem, "sbatch --mem per task, e.g. 4G");
-  eval->add_option("--sbatch-arg", o.resources.sbatch_args, "another sbatch option for both jobs, e.g. --qos=short (repeatable)")
-      ->allow_extra_args(false);
-  eval->add_option("--batchnav", o.batchnav_path, "the batchnav executable the jobs run (default: this one)");
+  AddResources(eval, o.resources, o.batchnav_path);
   eval->add_flag("--dry-run", args->dry_run, "print config.yaml, the scripts and the sbatch commands; submit nothing");
   eval->add_flag("--wait", args->wait, "wait for the jobs to end, then report the merged result (exit 1 if incomplete)");
   eval->add_option("--poll-seconds", args->poll_s, "with --wait: seconds between squeue polls")->check(CLI::PositiveNumber);
@@ -117,15 +182,18 @@ void AddEval(CLI::App& slurm, const std::shared_ptr<SlurmEvalArgs>& args) {
 RunFn Setup(CLI::App& sub) {
   sub.require_subcommand(1);
   auto eval_args = std::make_shared<SlurmEvalArgs>();
+  auto study_args = std::make_shared<SlurmStudyArgs>();
   AddEval(sub, eval_args);
+  AddStudy(sub, study_args);
   CLI::App* slurm = &sub;
-  return [slurm, eval_args] {
+  return [slurm, eval_args, study_args] {
     if (slurm->got_subcommand("eval")) return RunSlurmEval(*eval_args);
+    if (slurm->got_subcommand("study")) return RunSlurmStudy(*study_args);
     return 2;
   };
 }
 
-const bool kRegistered = RegisterCommand({"slurm", "run an evaluation on a SLURM cluster: shards as a job array, then a merge", &Setup});
+const bool kRegistered = RegisterCommand({"slurm", "run an evaluation or a study on a SLURM cluster: shards as a job array, then the merges", &Setup});
 
 }  // namespace
 }  // namespace bn::cli

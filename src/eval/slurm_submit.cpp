@@ -27,6 +27,7 @@
 #include "src/eval/results.h"
 #include "src/eval/run_manifest.h"
 #include "src/eval/shard.h"
+#include "src/eval/study.h"
 
 extern char** environ;
 
@@ -148,6 +149,22 @@ ConfigTree WithAbsolutePaths(const ConfigTree& config, const ConfigSchema& schem
   return out;
 }
 
+// The keys a config sets (every key not at its default, paths made absolute included) as nested JSON, which
+// `eval --config` loads to the same resolved config. Not every key: some checks refuse a key set where it has
+// no effect (perception.* under the gt detector), and a written default would count as set.
+std::string SetKeysJson(const ConfigTree& config, const ConfigSchema& schema) {
+  const nlohmann::ordered_json all = nlohmann::ordered_json::parse(config.ToJson(-1));
+  nlohmann::ordered_json set = nlohmann::ordered_json::object();
+  for (const ConfigKey& key : schema.keys()) {
+    if (config.Origin(key.path) == "default") continue;
+    std::string pointer = "/" + key.path;
+    std::replace(pointer.begin(), pointer.end(), '.', '/');
+    const nlohmann::ordered_json::json_pointer at(pointer);
+    set[at] = all.at(at);
+  }
+  return set.dump(2);
+}
+
 // "0-2", "1,3-5": SLURM's --array syntax.
 std::string ArrayRanges(const std::vector<int>& indices) {
   std::string text;
@@ -193,6 +210,90 @@ Result<std::string> SelfExecutable() {
   return exe.string();
 }
 
+// The absolute path of the batchnav the jobs run: `given`, or this process's own executable.
+Result<std::string> JobExecutable(const std::string& given) {
+  std::string exe = given;
+  if (exe.empty()) {
+    BN_ASSIGN_OR_RETURN(exe, SelfExecutable());
+  }
+  return fs::absolute(exe).lexically_normal().string();
+}
+
+std::string JobName(std::string name) {
+  for (char& c : name) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '_' && c != '-') c = '_';
+  }
+  return name;
+}
+
+// The job ids of the last submission recorded in jobs.jsonl (none when there is no such file).
+Result<std::vector<std::string>> PreviousJobIds(const std::string& jobs_path) {
+  std::vector<std::string> ids;
+  if (!fs::exists(jobs_path)) return ids;
+  BN_ASSIGN_OR_RETURN(const std::string jobs, ReadFileBytes(jobs_path));
+  std::istringstream lines(jobs);
+  std::string line, last;
+  while (std::getline(lines, line)) {
+    if (!line.empty()) last = line;
+  }
+  const nlohmann::json j = nlohmann::json::parse(last, nullptr, false);
+  for (const char* key : {"array_job", "merge_job"}) {
+    if (j.is_object() && j.contains(key) && j[key].is_string() && !j[key].get<std::string>().empty()) ids.push_back(j[key]);
+  }
+  return ids;
+}
+
+// The shards of the run in `out` that are not complete, after checking they split `selection_hash` into
+// `shards` (all of them when none has started).
+Result<std::vector<int>> IncompleteShards(const std::string& out, int shards, const std::string& selection_hash,
+                                          int64_t selected) {
+  std::vector<int> todo;
+  if (!fs::is_directory(fs::path(out) / "shards")) {
+    for (int i = 0; i < shards; ++i) todo.push_back(i);
+    return todo;
+  }
+  BN_ASSIGN_OR_RETURN(MergeResult state, InspectShards({out}));
+  if (state.shard_count != shards) {
+    return InvalidArgument(out + " holds a run split into " + std::to_string(state.shard_count) +
+                           " shards: resubmit it with --shards " + std::to_string(state.shard_count) + ", or use another --out");
+  }
+  if (!state.selection_hash.empty() && state.selection_hash != selection_hash) {
+    return InvalidArgument(out + " holds shards of other episodes (" + std::to_string(state.selected_episodes) +
+                           " selected then, " + std::to_string(selected) +
+                           " now: another dataset, split or --episodes); use another --out, or the same selection");
+  }
+  for (const ShardStatus& st : state.shards) {
+    if (!st.complete) todo.push_back(st.index);
+  }
+  return todo;
+}
+
+// The selection `eval` makes from `eval` options and --episodes, and its hash (what each shard.json records).
+Result<std::pair<int64_t, std::string>> SelectionOf(const EvalOptions& eval, int64_t episodes) {
+  if (!fs::exists(eval.split_file)) {
+    return NotFound("the episodes " + eval.split_file + " do not exist (from dataset.*; the jobs would all fail)");
+  }
+  LoadOptions load;
+  load.allow_outside_paths = eval.allow_outside_paths;
+  BN_ASSIGN_OR_RETURN(Dataset dataset, LoadDataset(eval.split_file, load));
+  BN_ASSIGN_OR_RETURN(std::vector<RunEpisode> selection,
+                      BuildRunEpisodes(dataset, eval.scenes_dir, episodes, eval.allow_outside_paths,
+                                       eval.episodes_per_scene));
+  return std::make_pair(static_cast<int64_t>(selection.size()), EpisodeListHash(selection, selection.size()));
+}
+
+std::string AbsoluteOut(const std::string& dir) {
+  std::string out = fs::absolute(dir).lexically_normal().string();
+  while (out.size() > 1 && out.back() == '/') out.pop_back();
+  return out;
+}
+
+std::string Preamble(const std::string& command) {
+  return "# Written by `batchnav " + command + "` (batchnav " + std::string(GitRevision()) +
+         "). Resubmit failed or cancelled shards with the same command: complete shards are\n"
+         "# skipped and partial ones resume.\n";
+}
+
 }  // namespace
 
 std::string ShellJoin(const std::vector<std::string>& argv) {
@@ -209,17 +310,8 @@ Result<SlurmEvalPlan> PlanSlurmEval(const SlurmEvalOptions& o) {
   BN_ASSIGN_OR_RETURN(ConfigTree loaded, LoadConfig(o.config_path, o.overrides, schema));
   const ConfigTree config = WithAbsolutePaths(loaded, schema);
   BN_ASSIGN_OR_RETURN(EvalOptions eval, EvalOptionsFromConfig(config));  // the checks `eval` makes at load
-  if (!fs::exists(eval.split_file)) {
-    return NotFound("the episodes " + eval.split_file + " do not exist (from dataset.*; the jobs would all fail)");
-  }
-  // The selection every task partitions (what its shard.json records), to compare with shards already there.
-  LoadOptions load;
-  load.allow_outside_paths = eval.allow_outside_paths;
-  BN_ASSIGN_OR_RETURN(Dataset dataset, LoadDataset(eval.split_file, load));
-  BN_ASSIGN_OR_RETURN(std::vector<RunEpisode> selection,
-                      BuildRunEpisodes(dataset, eval.scenes_dir, o.episodes, eval.allow_outside_paths,
-                                       eval.episodes_per_scene));
-  const std::string selection_hash = EpisodeListHash(selection, selection.size());
+  // The selection every task partitions, to compare with shards already there.
+  BN_ASSIGN_OR_RETURN(const auto selection, SelectionOf(eval, o.episodes));
 
   SlurmEvalPlan plan;
   plan.shards = o.shards;
@@ -230,12 +322,11 @@ Result<SlurmEvalPlan> PlanSlurmEval(const SlurmEvalOptions& o) {
                             " is one SQLite file in WAL mode, which SQLite does not support across machines on a "
                             "network filesystem: tasks on different nodes must not share it (see README, Scaling out)");
   }
-  plan.out_dir = fs::absolute(o.out_dir).lexically_normal().string();
-  while (plan.out_dir.size() > 1 && plan.out_dir.back() == '/') plan.out_dir.pop_back();
+  plan.out_dir = AbsoluteOut(o.out_dir);
   const fs::path out(plan.out_dir), slurm = out / "slurm";
   plan.config_path = (out / "config.yaml").string();
   plan.config_text = std::string(kConfigHeader) + "\n# From " + (o.config_path.empty() ? "the defaults" : o.config_path) +
-                     " (JSON is YAML): `batchnav eval --config` reads it as it is.\n" + config.ToJson(2) + "\n";
+                     " (JSON is YAML; the keys it sets, every other key is its\n# default): `batchnav eval --config` reads it as it is.\n" + SetKeysJson(config, schema) + "\n";
   plan.eval_script_path = (slurm / "eval.sbatch").string();
   plan.merge_script_path = (slurm / "merge.sbatch").string();
   plan.jobs_path = (slurm / "jobs.jsonl").string();
@@ -253,57 +344,18 @@ Result<SlurmEvalPlan> PlanSlurmEval(const SlurmEvalOptions& o) {
                              "); use another --out, or the config it was made with");
     }
   }
-  for (int i = 0; i < o.shards; ++i) plan.shards_to_run.push_back(i);
-  if (fs::is_directory(out / "shards")) {
-    BN_ASSIGN_OR_RETURN(MergeResult state, InspectShards({plan.out_dir}));
-    if (state.shard_count != o.shards) {
-      return InvalidArgument(plan.out_dir + " holds a run split into " + std::to_string(state.shard_count) +
-                             " shards: resubmit it with --shards " + std::to_string(state.shard_count) + ", or use another --out");
-    }
-    if (!state.selection_hash.empty() && state.selection_hash != selection_hash) {
-      return InvalidArgument(plan.out_dir + " holds shards of other episodes (" + std::to_string(state.selected_episodes) +
-                             " selected then, " + std::to_string(selection.size()) +
-                             " now: another dataset, split or --episodes); use another --out, or the same selection");
-    }
-    plan.shards_to_run.clear();
-    for (const ShardStatus& s : state.shards) {
-      if (!s.complete) plan.shards_to_run.push_back(s.index);
-    }
-  }
-  if (fs::exists(plan.jobs_path)) {
-    BN_ASSIGN_OR_RETURN(const std::string jobs, ReadFileBytes(plan.jobs_path));
-    std::istringstream lines(jobs);
-    std::string line, last;
-    while (std::getline(lines, line)) {
-      if (!line.empty()) last = line;
-    }
-    const nlohmann::json j = nlohmann::json::parse(last, nullptr, false);
-    for (const char* key : {"array_job", "merge_job"}) {
-      if (j.is_object() && j.contains(key) && j[key].is_string() && !j[key].get<std::string>().empty()) {
-        plan.previous_job_ids.push_back(j[key]);
-      }
-    }
-  }
-
-  std::string exe = o.batchnav_path;
-  if (exe.empty()) {
-    BN_ASSIGN_OR_RETURN(exe, SelfExecutable());
-  }
-  exe = fs::absolute(exe).lexically_normal().string();
+  BN_ASSIGN_OR_RETURN(plan.shards_to_run, IncompleteShards(plan.out_dir, o.shards, selection.second, selection.first));
+  BN_ASSIGN_OR_RETURN(plan.previous_job_ids, PreviousJobIds(plan.jobs_path));
+  BN_ASSIGN_OR_RETURN(const std::string exe, JobExecutable(o.batchnav_path));
   // The job name (squeue shows it): the config's name, or the run folder's for a config.yaml of an earlier submission.
-  std::string name = config.name() == "config" ? fs::path(plan.out_dir).filename().string() : config.name();
-  for (char& c : name) {
-    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '_' && c != '-') c = '_';
-  }
+  const std::string name = JobName(config.name() == "config" ? fs::path(plan.out_dir).filename().string() : config.name());
   const std::string logs = (slurm / "logs").string();
   std::string eval_args = " --config " + ShellQuote(plan.config_path) + " --out " + ShellQuote(plan.out_dir) +
                           " --shard \"${SLURM_ARRAY_TASK_ID}/" + std::to_string(o.shards) +
                           "\" --resume --threads \"${SLURM_CPUS_PER_TASK:-1}\"";
   if (o.episodes >= 0) eval_args += " --episodes " + std::to_string(o.episodes);
   if (o.batch >= 0) eval_args += " --batch " + std::to_string(o.batch);
-  const std::string preamble = "# Written by `batchnav slurm eval` (batchnav " + std::string(GitRevision()) +
-                               "). Resubmit failed or cancelled shards with the same command: complete shards are\n"
-                               "# skipped and partial ones resume.\n";
+  const std::string preamble = Preamble("slurm eval");
   plan.eval_script = "#!/bin/bash\n# One shard of " + plan.out_dir + " per array task.\n" + preamble +
                      "#SBATCH --job-name=bn-eval-" + name + "\n#SBATCH --array=0-" + std::to_string(o.shards - 1) +
                      "\n#SBATCH --output=" + logs + "/eval-%A_%a.out\n#SBATCH --chdir=" + plan.out_dir + "\n" +
@@ -314,6 +366,88 @@ Result<SlurmEvalPlan> PlanSlurmEval(const SlurmEvalOptions& o) {
                       "set -eu\nexec " + ShellQuote(exe) + " merge " + ShellQuote(plan.out_dir) + "\n";
   plan.eval_submit = {"sbatch", "--parsable"};
   if (plan.shards_to_run.size() != static_cast<size_t>(o.shards)) {
+    plan.eval_submit.push_back("--array=" + ArrayRanges(plan.shards_to_run));
+  }
+  plan.eval_submit.push_back(plan.eval_script_path);
+  plan.merge_submit = {"sbatch", "--parsable", "--kill-on-invalid-dep=yes", plan.merge_script_path};
+  return plan;
+}
+
+Result<SlurmEvalPlan> PlanSlurmStudy(const SlurmStudyOptions& o) {
+  if (o.shards < 1) return InvalidArgument("--shards must be at least 1 (got " + std::to_string(o.shards) + ")");
+  if (o.out_dir.empty()) return InvalidArgument("--out is required: the folder, shared by the nodes, that holds the study");
+  BN_RETURN_IF_ERROR(CheckResources(o.resources));
+  BN_ASSIGN_OR_RETURN(StudySpec spec, LoadStudySpec(o.spec_path));
+  BN_ASSIGN_OR_RETURN(std::vector<StudyCell> cells, BuildStudyCells(spec));
+  const ConfigSchema schema = DefaultSchema();
+
+  SlurmEvalPlan plan;
+  plan.shards = o.shards;
+  plan.out_dir = AbsoluteOut(o.out_dir);
+  const fs::path out(plan.out_dir), slurm = out / "slurm";
+  plan.eval_script_path = (slurm / "eval.sbatch").string();
+  plan.merge_script_path = (slurm / "merge.sbatch").string();
+  plan.jobs_path = (slurm / "jobs.jsonl").string();
+  std::error_code ec;
+  if (fs::exists(out, ec) && !fs::is_empty(out, ec) && !fs::exists(out / "cells", ec)) {
+    return InvalidArgument(plan.out_dir + " exists and is not a study folder: choose another --out");
+  }
+  std::string cell_list;
+  for (size_t c = 0; c < cells.size(); ++c) {
+    const StudyCell& cell = cells[c];
+    const ConfigTree config = WithAbsolutePaths(cell.config, schema);
+    BN_ASSIGN_OR_RETURN(EvalOptions eval, EvalOptionsFromConfig(config));
+    BN_ASSIGN_OR_RETURN(const auto selection, SelectionOf(eval, spec.episodes));
+    const fs::path dir = out / "cells" / cell.name;
+    // The cell's own folder, as `batchnav study` would check it: made for this cell's config, or new.
+    const std::string manifest = StudyCellManifestText(spec, cell), manifest_path = (dir / "cell.json").string();
+    if (fs::exists(manifest_path, ec)) {
+      BN_ASSIGN_OR_RETURN(const std::string before, ReadFileBytes(manifest_path));
+      if (before != manifest) {
+        return InvalidArgument(spec.path + ": cell '" + cell.name + "' in " + dir.string() + " was made with another "
+                               "config than the spec now gives (" + manifest_path + "); use another --out");
+      }
+    } else if (fs::exists(dir, ec) && !fs::is_empty(dir, ec)) {
+      return InvalidArgument(dir.string() + " holds files the study did not write: use another --out");
+    }
+    plan.files.emplace_back(manifest_path, manifest);
+    // The cell's file name is its name, so each shard's summary says which cell it is (policy.name says the method).
+    plan.files.emplace_back((slurm / "cells" / (cell.name + ".yaml")).string(),
+                            "# Written by `batchnav slurm study`: the resolved config of cell " + cell.name + " of " +
+                                spec.path + " (the keys it sets).\n" + SetKeysJson(config, schema) + "\n");
+    plan.cells.push_back(cell.name);
+    cell_list += " " + ShellQuote(cell.name);
+    if (fs::exists(dir / "summary.json", ec) && !fs::is_directory(dir / "shards", ec)) continue;  // ran unsharded
+    BN_ASSIGN_OR_RETURN(std::vector<int> todo, IncompleteShards(dir.string(), o.shards, selection.second, selection.first));
+    for (int shard : todo) plan.shards_to_run.push_back(static_cast<int>(c) * o.shards + shard);
+  }
+  BN_ASSIGN_OR_RETURN(plan.previous_job_ids, PreviousJobIds(plan.jobs_path));
+  BN_ASSIGN_OR_RETURN(const std::string exe, JobExecutable(o.batchnav_path));
+  const std::string spec_path = fs::absolute(o.spec_path).lexically_normal().string();
+  const std::string name = JobName(spec.name), logs = (slurm / "logs").string(), n = std::to_string(o.shards);
+  const std::string preamble = Preamble("slurm study");
+  std::string eval_args = " --config \"" + (slurm / "cells").string() + "/${cell}.yaml\" --out \"" +
+                          (out / "cells").string() + "/${cell}\" --shard \"${shard}/" + n +
+                          "\" --resume --threads \"${SLURM_CPUS_PER_TASK:-1}\"";
+  if (spec.episodes >= 0) eval_args += " --episodes " + std::to_string(spec.episodes);
+  if (o.batch >= 0) eval_args += " --batch " + std::to_string(o.batch);
+  plan.eval_script = "#!/bin/bash\n# Shard (task % " + n + ") of cell (task / " + n + ") of the study " + spec.name +
+                     " in " + plan.out_dir + ".\n" + preamble + "#SBATCH --job-name=bn-study-" + name +
+                     "\n#SBATCH --array=0-" + std::to_string(cells.size() * static_cast<size_t>(o.shards) - 1) +
+                     "\n#SBATCH --output=" + logs + "/eval-%A_%a.out\n#SBATCH --chdir=" + plan.out_dir + "\n" +
+                     ResourceLines(o.resources, true) + "set -eu\ncells=(" + cell_list + " )\ncell=${cells[$((SLURM_ARRAY_TASK_ID / " +
+                     n + "))]}\nshard=$((SLURM_ARRAY_TASK_ID % " + n + "))\nexec " + ShellQuote(exe) + " eval" + eval_args + "\n";
+  // The spec's relative paths (arm configs, dataset.path in set:) resolve as they did at submission.
+  plan.merge_script = "#!/bin/bash\n# Merges every cell of the study " + spec.name + " in " + plan.out_dir +
+                      " once every array task has succeeded, then writes its tables.\n" + preamble +
+                      "#SBATCH --job-name=bn-study-merge-" + name + "\n#SBATCH --output=" + logs +
+                      "/merge-%j.out\n#SBATCH --chdir=" + fs::current_path(ec).string() + "\n" +
+                      ResourceLines(o.resources, false) + "set -eu\nfor cell in" + cell_list + "; do\n  if [ -d \"" +
+                      (out / "cells").string() + "/${cell}/shards\" ]; then " + ShellQuote(exe) + " merge \"" +
+                      (out / "cells").string() + "/${cell}\"; fi\ndone\nexec " + ShellQuote(exe) + " study --spec " +
+                      ShellQuote(spec_path) + " --out " + ShellQuote(plan.out_dir) + " --analyze-only\n";
+  plan.eval_submit = {"sbatch", "--parsable"};
+  if (plan.shards_to_run.size() != cells.size() * static_cast<size_t>(o.shards)) {
     plan.eval_submit.push_back("--array=" + ArrayRanges(plan.shards_to_run));
   }
   plan.eval_submit.push_back(plan.eval_script_path);
@@ -374,7 +508,8 @@ Result<SlurmSubmission> SubmitSlurmEval(const SlurmEvalPlan& plan) {
   std::error_code ec;
   fs::create_directories(fs::path(plan.out_dir) / "slurm" / "logs", ec);
   if (ec) return IoError("cannot create " + plan.out_dir + "/slurm/logs: " + ec.message());
-  BN_RETURN_IF_ERROR(WriteFileBytes(plan.config_path, plan.config_text));
+  if (!plan.config_path.empty()) BN_RETURN_IF_ERROR(WriteFileBytes(plan.config_path, plan.config_text));
+  for (const auto& [path, text] : plan.files) BN_RETURN_IF_ERROR(WriteFileBytes(path, text));
   BN_RETURN_IF_ERROR(WriteFileBytes(plan.eval_script_path, plan.eval_script));
   BN_RETURN_IF_ERROR(WriteFileBytes(plan.merge_script_path, plan.merge_script));
   for (const std::string* script : {&plan.eval_script_path, &plan.merge_script_path}) {

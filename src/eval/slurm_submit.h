@@ -12,6 +12,7 @@
 // resumes) and refuses while jobs of the previous submission are still queued.
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "src/core/status.h"
@@ -49,11 +50,29 @@ struct SlurmEvalPlan {
   // The sbatch command lines; the merge's dependency is added when the array job's id is known.
   std::vector<std::string> eval_submit, merge_submit;
   std::vector<std::string> warnings;         // things that work on one machine and may not across nodes
+  std::vector<std::pair<std::string, std::string>> files;  // further (path, text) to write: a study's cell files
+  std::vector<std::string> cells;            // a study's cells, in task order (task = cell * shards + shard)
 };
 
 // Loads and checks the config (the same errors as `eval`), resolves the paths and reads what <out> already
 // holds: a config.yaml of another config is refused with the differing keys.
 Result<SlurmEvalPlan> PlanSlurmEval(const SlurmEvalOptions& options);
+
+// `batchnav slurm study --spec FILE --shards N --out DIR`: every cell of a study (study.h) as `shards` array
+// tasks of one array job (task t runs shard t % N of cell t / N, each cell's resolved config written to
+// <out>/slurm/cells/<cell>.yaml and its cell.json to <out>/cells/<cell>/), and one job after them that merges
+// each cell (`batchnav merge <out>/cells/<cell>`) and writes the study's tables (`batchnav study --analyze-only`).
+// Resubmitting runs only the (cell, shard) tasks that are not complete.
+struct SlurmStudyOptions {
+  std::string spec_path;
+  int shards = 0;
+  std::string out_dir;
+  int batch = -1;
+  SlurmResources resources;
+  std::string batchnav_path;
+};
+// plan.shards_to_run holds the array's task ids; config_path is empty (the configs are in plan.files).
+Result<SlurmEvalPlan> PlanSlurmStudy(const SlurmStudyOptions& options);
 
 struct SlurmSubmission {
   std::string array_job_id;  // "" when every shard was already complete

@@ -371,6 +371,10 @@ std::string NavmeshKey(const NavMeshSettings& s) {
 
 }  // namespace
 
+std::string StudyCellManifestText(const StudySpec& spec, const StudyCell& cell) {
+  return CellManifest(spec, cell).dump(2) + "\n";
+}
+
 Result<StudyResult> RunStudy(const StudyOptions& options) {
   const auto start = Clock::now();
   BN_ASSIGN_OR_RETURN(StudySpec spec, LoadStudySpec(options.spec_path));
@@ -432,7 +436,7 @@ Result<StudyResult> RunStudy(const StudyOptions& options) {
     if (options.analyze_only) return InvalidArgument("study " + spec.name + ": cell '" + cell.name + "' in " + run.dir + " is not complete");
     fs::create_directories(run.dir, ec);
     if (!fs::exists(fs::path(run.dir) / "cell.json", ec)) {
-      BN_RETURN_IF_ERROR(WriteFileAtomically(fs::path(run.dir) / "cell.json", manifests[i].dump(2) + "\n"));
+      BN_RETURN_IF_ERROR(WriteFileAtomically(fs::path(run.dir) / "cell.json", StudyCellManifestText(spec, cell)));
     }
     BN_ASSIGN_OR_RETURN(EvalOptions eval, EvalOptionsFromConfig(cell.config));
     eval.method = cell.name;

@@ -80,6 +80,10 @@ struct StudyCell {
 // checked. Errors name the cell and what its config said.
 Result<std::vector<StudyCell>> BuildStudyCells(const StudySpec& spec);
 
+// <out>/cells/<cell>/cell.json as the study writes it (the cell, its resolved config and its episode selection):
+// a cell folder without it, or with another one, is not the study's (`slurm study` writes it before the tasks run).
+std::string StudyCellManifestText(const StudySpec& spec, const StudyCell& cell);
+
 // Index of the cell with the given arm and factor levels.
 size_t StudyCellIndex(const StudySpec& spec, size_t arm, const std::vector<size_t>& levels);
 

@@ -5,7 +5,9 @@
 #   1. `slurm eval --shards 3 --wait` on a small generated dataset: the merge equals an unsharded run;
 #   2. a second submission (held) loses one array task to scancel and another shard is cut short as a kill
 #      leaves it; the jobs end without a merge, `batchnav merge` names what is missing, and resubmitting the same
-#      run submits only those two shards (one resumes) and merges to the same result as 1.
+#      run submits only those two shards (one resumes) and merges to the same result as 1;
+#   3. `slurm study --shards 2 --wait` on a two-cell study: the tables are written and each merged cell equals an
+#      unsharded eval of its arm.
 # If the daemons cannot start, the test fails with their logs; it skips (exit 77) only when slurm-wlm or munge
 # is not installed. Daemons are stopped by PID.
 #
@@ -204,4 +206,28 @@ python3 -c 'import json,sys; s=json.load(open(sys.argv[1])); sys.exit(0 if s["re
 same_results "$run1" "$run2" || fail "the resubmitted run differs from the first"
 [ "$(wc -l < "$run2/slurm/jobs.jsonl")" -eq 2 ] || fail "jobs.jsonl should record two submissions"
 echo "3. resubmission completed the run: same results ($((SECONDS - start_s)) s)"
+# --- 4. slurm study: 2 cells x 2 shards in one array, a merge per cell and the tables; cells == unsharded evals
+cat > "$scratch/study.yaml" << EOF
+name: tiny
+set: [dataset.path=$data, camera.width=160, camera.height=120]
+arms:
+  - {name: oracle, config: $repo/configs/oracle.yaml}
+  - {name: random, config: $repo/configs/random.yaml}
+baseline: oracle
+statistics: {resamples: 200, permutations: 200}
+EOF
+for policy in oracle random; do  # each cell as one unsharded eval of its arm
+  rm -rf "$scratch/cell-$policy"
+  "$batchnav" eval --config "$repo/configs/$policy.yaml" "${config[@]:2}" --out "$scratch/cell-$policy" --threads 1 --quiet > /dev/null
+done
+run3="$d/run3"
+"$batchnav" slurm study --spec "$scratch/study.yaml" --shards 2 --out "$run3" --cpus-per-task 1 --wait --poll-seconds 0.5 \
+  > "$d/run3.log" 2>&1 || { cat "$d/run3.log"; fail "slurm study --wait did not write the study's tables"; }
+grep -q "^#SBATCH --array=0-3$" "$run3/slurm/eval.sbatch" || fail "the study's array is not 2 cells x 2 shards"
+for cell in oracle random; do
+  [ -s "$run3/cells/$cell/shards/1-of-2/episodes.jsonl" ] || fail "cell $cell was not sharded"
+  same_results "$scratch/cell-$cell" "$run3/cells/$cell" || fail "cell $cell differs from an unsharded eval"
+done
+[ -s "$run3/study.md" ] && [ -s "$run3/study.json" ] || fail "no study.md/study.json"
+echo "4. slurm study --shards 2 --wait: cells == unsharded evals ($((SECONDS - start_s)) s)"
 echo "PASS ($((SECONDS - start_s)) s)"

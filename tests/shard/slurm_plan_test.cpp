@@ -160,5 +160,56 @@ TEST(SlurmPlan, BadInputIsRefusedBeforeAnythingIsSubmitted) {
   EXPECT_TRUE(Has(foreign.status().message(), "was not written by `batchnav slurm eval`"));
 }
 
+// A study: one array over (cell, shard), each cell's config and cell.json, one job for the merges and tables;
+// a resubmission runs only the tasks that are not complete, and a cell made with another config is refused.
+TEST(SlurmPlan, StudyIsOneArrayOverCellsAndShards) {
+  const std::string dir = ShardTmp("study");
+  const std::string oracle = std::string(BN_SOURCE_DIR) + "/configs/oracle.yaml";
+  const std::string spec_text = "name: two\nset: [dataset.path=" + Dataset() + ", camera.width=160, camera.height=120]\n"
+                                "dataset: {episodes: 8}\narms:\n  - {name: a, config: " + oracle + "}\n"
+                                "  - {name: b, config: " + oracle + ", set: [sim.max_steps=40]}\nbaseline: a\n";
+  testing::WriteFile(dir + "/two.yaml", spec_text);
+  SlurmStudyOptions o;
+  o.spec_path = dir + "/two.yaml";
+  o.shards = 3;
+  o.out_dir = dir + "/out";
+  o.batchnav_path = BN_BATCHNAV_BIN;
+  o.resources.cpus_per_task = 2;
+  auto plan = PlanSlurmStudy(o);
+  ASSERT_TRUE(plan.ok()) << plan.status().ToString();
+  EXPECT_EQ(plan->cells, (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(plan->shards_to_run, (std::vector<int>{0, 1, 2, 3, 4, 5}));
+  EXPECT_TRUE(Has(plan->eval_script, "#SBATCH --array=0-5\n")) << plan->eval_script;
+  EXPECT_TRUE(Has(plan->eval_script, "cells=( a b )\ncell=${cells[$((SLURM_ARRAY_TASK_ID / 3))]}\n")) << plan->eval_script;
+  EXPECT_TRUE(Has(plan->eval_script, "--shard \"${shard}/3\" --resume --threads \"${SLURM_CPUS_PER_TASK:-1}\" --episodes 8"));
+  EXPECT_TRUE(Has(plan->eval_script, "#SBATCH --cpus-per-task=2\n"));
+  EXPECT_FALSE(Has(plan->eval_script + plan->merge_script, "srun"));
+  EXPECT_TRUE(Has(plan->merge_script, " merge \"" + plan->out_dir + "/cells/${cell}\""));
+  EXPECT_TRUE(Has(plan->merge_script, " study --spec " + fs::absolute(o.spec_path).lexically_normal().string() + " --out " +
+                                          plan->out_dir + " --analyze-only\n"));
+  ASSERT_EQ(plan->files.size(), 4u);
+  EXPECT_EQ(plan->files[0].first, plan->out_dir + "/cells/a/cell.json");
+  EXPECT_EQ(plan->files[3].first, plan->out_dir + "/slurm/cells/b.yaml");
+  EXPECT_TRUE(Has(plan->files[3].second, "\"max_steps\": 40"));
+
+  // Cell a's shards 0 and 2 done: only the other four tasks are submitted.
+  for (const auto& [path, text] : plan->files) testing::WriteFile(path, text);
+  for (int shard : {0, 2}) {
+    auto done = testing::RunEvalConfig(LoadConfig(plan->out_dir + "/slurm/cells/a.yaml"), plan->out_dir + "/cells/a", 1, 4,
+                                       8, false, ShardSpec{shard, 3});
+    ASSERT_TRUE(done.ok()) << done.status().ToString();
+  }
+  auto again = PlanSlurmStudy(o);
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  EXPECT_EQ(again->shards_to_run, (std::vector<int>{1, 3, 4, 5}));
+  EXPECT_TRUE(Has(ShellJoin(again->eval_submit), "--array=1,3-5"));
+
+  // The spec changed under cell b: refused, naming the cell.
+  testing::WriteFile(dir + "/two.yaml", spec_text.substr(0, spec_text.find("sim.max_steps=40")) + "sim.max_steps=50]}\nbaseline: a\n");
+  auto changed = PlanSlurmStudy(o);
+  ASSERT_FALSE(changed.ok());
+  EXPECT_TRUE(Has(changed.status().message(), "cell 'b'")) << changed.status().message();
+}
+
 }  // namespace
 }  // namespace bn
