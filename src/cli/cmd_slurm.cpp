@@ -25,10 +25,25 @@ struct SlurmEvalArgs {
   double poll_s = 5;
 };
 
+// --dry-run: every file the submission would write, and the sbatch commands.
 void PrintPlan(const SlurmEvalPlan& plan) {
-  std::printf("# %s\n%s\n# %s\n%s\n# %s\n%s\n", plan.config_path.c_str(), plan.config_text.c_str(),
-              plan.eval_script_path.c_str(), plan.eval_script.c_str(), plan.merge_script_path.c_str(),
-              plan.merge_script.c_str());
+  if (!plan.config_path.empty()) std::printf("# %s\n%s\n", plan.config_path.c_str(), plan.config_text.c_str());
+  for (const auto& [path, text] : plan.files) std::printf("# %s\n%s\n", path.c_str(), text.c_str());
+  std::printf("# %s\n%s\n# %s\n%s\n", plan.eval_script_path.c_str(), plan.eval_script.c_str(),
+              plan.merge_script_path.c_str(), plan.merge_script.c_str());
+  std::printf("# would run (nothing is written or submitted with --dry-run):\n");
+  if (!plan.shards_to_run.empty()) std::printf("%s\n", ShellJoin(plan.eval_submit).c_str());
+  std::vector<std::string> merge = plan.merge_submit;
+  if (!plan.shards_to_run.empty()) merge.insert(merge.begin() + 2, "--dependency=afterok:<array job id>");
+  std::printf("%s\n", ShellJoin(merge).c_str());
+}
+
+// The merge job's log ("" before it has run).
+std::string MergeLog(const std::string& logs, const SlurmSubmission& submission) {
+  std::ifstream log(logs + "/merge-" + submission.merge_job_id + ".out");
+  std::stringstream text;
+  text << log.rdbuf();
+  return text.str();
 }
 
 int RunSlurmEval(const SlurmEvalArgs& args) {
@@ -39,11 +54,6 @@ int RunSlurmEval(const SlurmEvalArgs& args) {
   for (int s : plan->shards_to_run) todo += (todo.empty() ? "" : ",") + std::to_string(s);
   if (args.dry_run) {
     PrintPlan(*plan);
-    std::printf("# would run (nothing is written or submitted with --dry-run):\n");
-    if (!plan->shards_to_run.empty()) std::printf("%s\n", ShellJoin(plan->eval_submit).c_str());
-    std::vector<std::string> merge = plan->merge_submit;
-    if (!plan->shards_to_run.empty()) merge.insert(merge.begin() + 2, "--dependency=afterok:<array job id>");
-    std::printf("%s\n", ShellJoin(merge).c_str());
     return 0;
   }
   auto submission = SubmitSlurmEval(*plan);
@@ -79,16 +89,13 @@ int RunSlurmEval(const SlurmEvalArgs& args) {
                  logs.c_str());
     return 1;
   }
-  const std::string merge_log = logs + "/merge-" + submission->merge_job_id + ".out";
-  std::ifstream log(merge_log);
-  std::stringstream text;
-  text << log.rdbuf();
-  if (text.str().find("merged ") == std::string::npos) {
-    std::fprintf(stderr, "batchnav slurm eval: every shard is complete but the merge job did not merge (%s):\n%s",
-                 merge_log.c_str(), text.str().c_str());
+  const std::string text = MergeLog(logs, *submission);
+  if (text.find("merged ") == std::string::npos) {
+    std::fprintf(stderr, "batchnav slurm eval: every shard is complete but the merge job %s did not merge (%s):\n%s",
+                 submission->merge_job_id.c_str(), logs.c_str(), text.c_str());
     return 1;
   }
-  std::printf("%s", text.str().c_str());
+  std::printf("%s", text.c_str());
   return 0;
 }
 
@@ -102,14 +109,7 @@ int RunSlurmStudy(const SlurmStudyArgs& args) {
   auto plan = PlanSlurmStudy(args.options);
   if (!plan.ok()) return FatalInput("slurm study", plan.status().message());
   if (args.dry_run) {
-    for (const auto& [path, text] : plan->files) std::printf("# %s\n%s\n", path.c_str(), text.c_str());
-    std::printf("# %s\n%s\n# %s\n%s\n", plan->eval_script_path.c_str(), plan->eval_script.c_str(),
-                plan->merge_script_path.c_str(), plan->merge_script.c_str());
-    std::printf("# would run (nothing is written or submitted with --dry-run):\n");
-    if (!plan->shards_to_run.empty()) std::printf("%s\n", ShellJoin(plan->eval_submit).c_str());
-    std::vector<std::string> merge = plan->merge_submit;
-    if (!plan->shards_to_run.empty()) merge.insert(merge.begin() + 2, "--dependency=afterok:<array job id>");
-    std::printf("%s\n", ShellJoin(merge).c_str());
+    PrintPlan(*plan);
     return 0;
   }
   auto submission = SubmitSlurmEval(*plan);
@@ -126,16 +126,13 @@ int RunSlurmStudy(const SlurmStudyArgs& args) {
   if (!args.wait) return 0;
   Status waited = WaitForSlurmJobs(*submission, args.poll_s);
   if (!waited.ok()) return FatalInput("slurm study", waited.message());
-  const std::string merge_log = logs + "/merge-" + submission->merge_job_id + ".out";
-  std::ifstream log(merge_log);
-  std::stringstream text;
-  text << log.rdbuf();
-  if (!std::filesystem::exists(plan->out_dir + "/study.md") || text.str().find("study: ") == std::string::npos) {
+  const std::string text = MergeLog(logs, *submission);
+  if (!std::filesystem::exists(plan->out_dir + "/study.md") || text.find("study: ") == std::string::npos) {
     std::fprintf(stderr, "batchnav slurm study: the jobs ended without the study's tables; see the logs in %s and "
-                 "resubmit with the same command (complete shards are skipped)\n%s", logs.c_str(), text.str().c_str());
+                 "resubmit with the same command (complete shards are skipped)\n%s", logs.c_str(), text.c_str());
     return 1;
   }
-  std::printf("%s", text.str().c_str());
+  std::printf("%s", text.c_str());
   return 0;
 }
 
