@@ -190,6 +190,7 @@ Result<EvalResult> EvaluateConfig(const ConfigEvalOptions& o) {
   options.profile = o.profile;
   options.progress = o.progress;
   options.save_vis = o.save_vis;
+  options.shard = o.shard;
   return RunEvaluation(options);
 }
 
