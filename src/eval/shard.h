@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "src/core/status.h"
-#include "src/eval/episode_source.h"
+#include "src/sim/episode_source.h"
 
 namespace bn {
 

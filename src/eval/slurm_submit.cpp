@@ -22,7 +22,7 @@
 #include "src/data/episode_io.h"
 #include "src/data/gzip.h"
 #include "src/eval/config.h"
-#include "src/eval/episode_source.h"
+#include "src/sim/episode_source.h"
 #include "src/eval/eval_setup.h"
 #include "src/eval/results.h"
 #include "src/eval/run_manifest.h"
