@@ -42,6 +42,11 @@ struct HeightBands {
 
   // The final SCR mapper (default).
   static HeightBands Scrutinized() { return HeightBands{}; }
+  friend bool operator==(const HeightBands& a, const HeightBands& b) {
+    return a.scene_min_h == b.scene_min_h && a.ceiling_h == b.ceiling_h && a.obstacle_min_h == b.obstacle_min_h &&
+           a.nav_seed_max_h == b.nav_seed_max_h && a.nav_band_min_h == b.nav_band_min_h &&
+           a.nav_band_max_h == b.nav_band_max_h && a.default_standing_h == b.default_standing_h;
+  }
   // Original InstructNav mapper (INAV mapper.py:78-82): seeds h < floor, band -1.0 < h < -0.6.
   static HeightBands InstructNavOriginal() {
     HeightBands b;

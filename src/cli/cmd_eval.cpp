@@ -23,7 +23,7 @@ RunFn Setup(CLI::App& sub) {
   auto args = std::make_shared<ConfigEvalOptions>();
   args->progress = true;
   sub.add_option("--config", args->config_path, "experiment config (YAML), e.g. configs/fpe.yaml")->required();
-  sub.add_option("--set", args->overrides, "override a config key: --set a.b=v (repeatable)");
+  sub.add_option("--set", args->overrides, "override a config key: --set a.b=v (repeatable; the keys: batchnav config keys)");
   sub.add_option("--episodes", args->episodes, "evaluate the first N episodes in file order");
   sub.add_option("--threads", args->threads, "worker threads (0 = all cores; default eval.threads)");
   sub.add_option("--batch", args->batch, "episodes in flight (default eval.batch)");

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "src/core/config_keys.h"
+
 namespace bn {
 
 namespace {
@@ -137,5 +139,45 @@ DatasetPaths LayoutPaths(const std::string& root, const std::string& split) {
 }
 
 std::string LayoutSceneId(const std::string& scene_name) { return scene_name + "/" + scene_name + ".glb"; }
+
+const KeyTable<DatasetConfig>& DatasetConfigKeys() {
+  static const KeyTable<DatasetConfig> keys =
+      KeyTable<DatasetConfig>("DatasetConfig")
+          .Text("dataset.path", &DatasetConfig::path,
+                "our layout's root: scenes/<id>/<id>.glb and episodes/<split>/<split>.json.gz (relative paths are "
+                "relative to the working folder)")
+          .Text("dataset.split", &DatasetConfig::split,
+                "split name: episodes/<split>/<split>.json.gz; replaces {split} in dataset.episodes")
+          .Text("dataset.scenes_dir", &DatasetConfig::scenes_dir,
+                "habitat scenes folder that scene_id is joined onto (a leading data/scene_datasets/ is stripped); "
+                "empty: <dataset.path>/scenes, or scene_id as is when dataset.episodes is set")
+          .Text("dataset.episodes", &DatasetConfig::episodes,
+                "split file of a habitat install, e.g. data/datasets/objectnav/hm3d/v1/{split}/{split}.json.gz; "
+                "empty: use dataset.path")
+          .Require([](const ConfigValues& c) -> std::string {
+            if (c.get<std::string>("dataset.split").empty()) {
+              return "dataset.split (" + c.Origin("dataset.split") + ") must not be empty";
+            }
+            if (c.get<std::string>("dataset.path").empty() && c.get<std::string>("dataset.episodes").empty()) {
+              return "dataset.path and dataset.episodes are both empty: set one of them";
+            }
+            return "";
+          });
+  return keys;
+}
+
+DatasetPaths ResolveDatasetPaths(const DatasetConfig& dataset) {
+  if (!dataset.episodes.empty()) {
+    std::string episodes = dataset.episodes;
+    for (size_t pos = episodes.find("{split}"); pos != std::string::npos;
+         pos = episodes.find("{split}", pos + dataset.split.size())) {
+      episodes.replace(pos, 7, dataset.split);
+    }
+    return {episodes, dataset.scenes_dir};
+  }
+  DatasetPaths paths = LayoutPaths(dataset.path, dataset.split);
+  if (!dataset.scenes_dir.empty()) paths.scenes_dir = dataset.scenes_dir;
+  return paths;
+}
 
 }  // namespace bn

@@ -20,6 +20,9 @@
 
 namespace bn {
 
+template <class S>
+class KeyTable;
+
 using Vec3d = std::array<double, 3>;  // habitat world frame (y up), metres
 using Quatd = std::array<double, 4>;  // [x, y, z, w] as stored in the files (w LAST)
 
@@ -169,5 +172,18 @@ struct DatasetPaths {
 };
 DatasetPaths LayoutPaths(const std::string& root, const std::string& split);
 std::string LayoutSceneId(const std::string& scene_name);  // "<id>/<id>.glb"
+
+// Where a run's episodes and scenes are (the dataset.* config keys, DatasetConfigKeys()).
+struct DatasetConfig {
+  std::string path = "data/proc-val";  // our layout's root (LayoutPaths)
+  std::string split = "val";
+  std::string scenes_dir;              // habitat's scenes folder; "" = <path>/scenes (or scene_id as is)
+  std::string episodes;                // a habitat split file ("{split}" -> split); "" = our layout under path
+};
+const KeyTable<DatasetConfig>& DatasetConfigKeys();
+
+// dataset.episodes (the split file; "{split}" is replaced by dataset.split) with dataset.scenes_dir, as for a
+// habitat install; otherwise our own layout under dataset.path, dataset.scenes_dir overriding its scenes folder.
+DatasetPaths ResolveDatasetPaths(const DatasetConfig& dataset);
 
 }  // namespace bn

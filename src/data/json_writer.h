@@ -8,13 +8,10 @@
 #include <string_view>
 #include <vector>
 
+#include "src/core/python_float.h"  // AppendPythonFloat
 #include "src/core/status.h"
 
 namespace bn {
-
-// Appends repr(v) as Python prints it ("0.25", "1e-05", "-0.0", "100000.0", "1.5e+16").
-// Non-finite values have no JSON form: returns false and appends nothing.
-bool AppendPythonFloat(std::string* out, double v);
 
 // Appends a JSON string literal with Python's ensure_ascii escaping. Returns false on invalid UTF-8
 // (nothing sensible can be written then; the caller reports it).

@@ -11,9 +11,11 @@
 #include <nlohmann/json.hpp>
 
 #include "src/data/gzip.h"
-#include "src/data/json_writer.h"
-#include "src/eval/instructnav_setup.h"
-#include "src/eval/shf_setup.h"
+#include "src/eval/eval_setup.h"
+#include "src/llm/client.h"
+#include "src/sim/fpe_agent.h"
+#include "src/sim/instructnav_policy.h"
+#include "src/sim/shf_policy.h"
 
 namespace bn {
 
@@ -22,51 +24,7 @@ namespace fs = std::filesystem;
 // =========================================================================================================
 // Schema
 
-const char* ConfigTypeName(ConfigType type) {
-  switch (type) {
-    case ConfigType::kBool: return "a boolean (true/false)";
-    case ConfigType::kInt: return "an integer";
-    case ConfigType::kDouble: return "a number";
-    case ConfigType::kString: return "a string";
-    case ConfigType::kStringList: return "a list of strings";
-    case ConfigType::kDoubleList: return "a list of numbers";
-  }
-  return "a value";
-}
-
 namespace {
-
-std::string NumberText(double v) {
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  std::string s;
-  if (!AppendPythonFloat(&s, v)) return "nan";
-  // Integral values read better without ".0" in ranges and messages: "[1, 100000]".
-  if (s.size() > 2 && s.compare(s.size() - 2, 2, ".0") == 0) s.resize(s.size() - 2);
-  return s;
-}
-
-std::string ValueToText(const ConfigValue& v) {
-  struct Visitor {
-    std::string operator()(bool b) const { return b ? "true" : "false"; }
-    std::string operator()(int64_t i) const { return std::to_string(i); }
-    std::string operator()(double d) const {
-      std::string s;
-      return AppendPythonFloat(&s, d) ? s : "nan";
-    }
-    std::string operator()(const std::string& s) const { return s.empty() ? "\"\"" : s; }
-    std::string operator()(const std::vector<std::string>& l) const {
-      std::string s = "[";
-      for (size_t i = 0; i < l.size(); ++i) s += (i ? ", " : "") + l[i];
-      return s + "]";
-    }
-    std::string operator()(const std::vector<double>& l) const {
-      std::string s = "[";
-      for (size_t i = 0; i < l.size(); ++i) s += (i ? ", " : "") + (*this)(l[i]);
-      return s + "]";
-    }
-  };
-  return std::visit(Visitor{}, v);
-}
 
 bool ValueMatchesType(const ConfigValue& v, ConfigType t) {
   switch (t) {
@@ -83,7 +41,7 @@ bool ValueMatchesType(const ConfigValue& v, ConfigType t) {
 // "" when the value satisfies the key's range / allowed list, else what is wrong ("is out of range ...").
 std::string CheckValue(const ConfigKey& key, const ConfigValue& v) {
   auto out_of_range = [&](double x) {
-    return "= " + NumberText(x) + " is out of range: must be in " + key.range.ToString();
+    return "= " + ConfigNumberText(x) + " is out of range: must be in " + key.range.ToString();
   };
   if (auto* i = std::get_if<int64_t>(&v)) {
     if (!key.range.Contains(static_cast<double>(*i))) return out_of_range(static_cast<double>(*i));
@@ -91,7 +49,7 @@ std::string CheckValue(const ConfigKey& key, const ConfigValue& v) {
     if (!key.range.Contains(*d)) return out_of_range(*d);
   } else if (auto* l = std::get_if<std::vector<double>>(&v)) {
     for (double x : *l) {
-      if (!key.range.Contains(x)) return "has an element " + NumberText(x) + " out of range: each must be in " + key.range.ToString();
+      if (!key.range.Contains(x)) return "has an element " + ConfigNumberText(x) + " out of range: each must be in " + key.range.ToString();
     }
   } else if (auto* s = std::get_if<std::string>(&v)) {
     if (!key.allowed.empty() && std::find(key.allowed.begin(), key.allowed.end(), *s) == key.allowed.end()) {
@@ -133,24 +91,40 @@ std::string LastPart(const std::string& path) {
 
 }  // namespace
 
-bool ConfigRange::Contains(double v) const {
-  if (std::isnan(v)) return false;
-  if (min && (min_open ? !(v > *min) : !(v >= *min))) return false;
-  if (max && (max_open ? !(v < *max) : !(v <= *max))) return false;
-  return true;
-}
-
-std::string ConfigRange::ToString() const {
-  std::string s = (min && !min_open) ? "[" : "(";
-  s += min ? NumberText(*min) : "-inf";
-  s += ", ";
-  s += max ? NumberText(*max) : "inf";
-  s += (max && !max_open) ? "]" : ")";
-  return s;
-}
-
 void ConfigSchema::Fail(const std::string& message) {
   if (status_.ok()) status_ = Internal("config schema: " + message);
+}
+
+void ConfigSchema::AddTableKey(const ConfigKey& key) {
+  if (const ConfigKey* known = Find(key.path)) {
+    // The same declaration reached through a second Include (one table inside two others) is one key.
+    if (!key.owner.empty() && known->owner == key.owner) return;
+    Fail("key '" + key.path + "' is declared by " + (known->owner.empty() ? "the schema" : known->owner) + " and by " +
+         (key.owner.empty() ? "the schema" : key.owner));
+    return;
+  }
+  Add(key);
+}
+
+void ConfigSchema::AddTableRule(const std::string& owner, int index, std::function<std::string(const ConfigTree&)> check) {
+  const std::pair<std::string, int> id{owner, index};
+  if (std::find(rule_ids_.begin(), rule_ids_.end(), id) != rule_ids_.end()) return;
+  rule_ids_.push_back(id);
+  Check(std::move(check));
+}
+
+Status ConfigSchema::status() const {
+  if (!status_.ok()) return status_;
+  for (const ConfigKey& use : uses_) {
+    const ConfigKey* key = Find(use.path);
+    if (!key) return Internal("config schema: " + use.owner + " reads key '" + use.path + "', which no table declares");
+    if (key->type != use.type || key->allowed != use.allowed) {
+      return Internal("config schema: " + use.owner + " reads key '" + use.path + "' as " + ConfigTypeName(use.type) +
+                      (use.allowed.empty() ? "" : " with other names") + ", but " +
+                      (key->owner.empty() ? "the schema" : key->owner) + " declares it as " + ConfigTypeName(key->type));
+    }
+  }
+  return Status::Ok();
 }
 
 ConfigSchema& ConfigSchema::Add(ConfigKey key) {
@@ -190,17 +164,17 @@ ConfigSchema& ConfigSchema::Add(ConfigKey key) {
 }
 
 ConfigSchema& ConfigSchema::Bool(const std::string& path, bool default_value, const std::string& doc) {
-  return Add({path, ConfigType::kBool, default_value, doc, {}, {}});
+  return Add({path, ConfigType::kBool, default_value, doc, {}, {}, {}});
 }
 ConfigSchema& ConfigSchema::Int(const std::string& path, int64_t default_value, ConfigRange range, const std::string& doc) {
-  return Add({path, ConfigType::kInt, default_value, doc, range, {}});
+  return Add({path, ConfigType::kInt, default_value, doc, range, {}, {}});
 }
 ConfigSchema& ConfigSchema::Double(const std::string& path, double default_value, ConfigRange range,
                                    const std::string& doc) {
-  return Add({path, ConfigType::kDouble, default_value, doc, range, {}});
+  return Add({path, ConfigType::kDouble, default_value, doc, range, {}, {}});
 }
 ConfigSchema& ConfigSchema::String(const std::string& path, const std::string& default_value, const std::string& doc) {
-  return Add({path, ConfigType::kString, default_value, doc, {}, {}});
+  return Add({path, ConfigType::kString, default_value, doc, {}, {}, {}});
 }
 ConfigSchema& ConfigSchema::Enum(const std::string& path, const std::string& default_value,
                                  std::vector<std::string> allowed, const std::string& doc) {
@@ -208,15 +182,15 @@ ConfigSchema& ConfigSchema::Enum(const std::string& path, const std::string& def
     Fail("key '" + path + "': an enum needs allowed values");
     return *this;
   }
-  return Add({path, ConfigType::kString, default_value, doc, {}, std::move(allowed)});
+  return Add({path, ConfigType::kString, default_value, doc, {}, std::move(allowed), {}});
 }
 ConfigSchema& ConfigSchema::StringList(const std::string& path, std::vector<std::string> default_value,
                                        const std::string& doc) {
-  return Add({path, ConfigType::kStringList, std::move(default_value), doc, {}, {}});
+  return Add({path, ConfigType::kStringList, std::move(default_value), doc, {}, {}, {}});
 }
 ConfigSchema& ConfigSchema::DoubleList(const std::string& path, std::vector<double> default_value,
                                        ConfigRange element_range, const std::string& doc) {
-  return Add({path, ConfigType::kDoubleList, std::move(default_value), doc, element_range, {}});
+  return Add({path, ConfigType::kDoubleList, std::move(default_value), doc, element_range, {}, {}});
 }
 ConfigSchema& ConfigSchema::Check(std::function<std::string(const ConfigTree&)> check) {
   checks_.push_back(std::move(check));
@@ -252,8 +226,8 @@ std::string ConfigSchema::Suggest(const std::string& path) const {
   return "";
 }
 
-std::string ConfigSchema::MarkdownTable() const {
-  std::string s = "| key | type | default | allowed | description |\n|---|---|---|---|---|\n";
+std::vector<ConfigSchema::KeyRow> ConfigSchema::KeyRows() const {
+  std::vector<KeyRow> rows;
   for (const auto& k : keys_) {
     std::string allowed;
     if (!k.allowed.empty()) {
@@ -267,136 +241,49 @@ std::string ConfigSchema::MarkdownTable() const {
                        : k.type == ConfigType::kString ? (k.allowed.empty() ? "string" : "enum")
                        : k.type == ConfigType::kStringList ? "string list"
                                                             : "number list";
-    s += "| `" + k.path + "` | " + type + " | `" + ValueToText(k.default_value) + "` | " + allowed + " | " + k.doc + " |\n";
+    rows.push_back({k.path, type, ConfigValueText(k.default_value), allowed, k.doc});
+  }
+  return rows;
+}
+
+std::string ConfigSchema::MarkdownTable() const {
+  std::string s = "| key | type | default | allowed | description |\n|---|---|---|---|---|\n";
+  for (const KeyRow& r : KeyRows()) {
+    s += "| `" + r.key + "` | " + r.type + " | `" + r.default_value + "` | " + r.allowed + " | " + r.description + " |\n";
   }
   return s;
 }
 
-// =========================================================================================================
-// The keys of the modules that exist so far.
-
-void AddDatasetConfigKeys(ConfigSchema& s) {
-  s.String("dataset.path", "data/proc-val",
-           "our layout's root: scenes/<id>/<id>.glb and episodes/<split>/<split>.json.gz (relative paths are "
-           "relative to the working folder)");
-  s.String("dataset.split", "val", "split name: episodes/<split>/<split>.json.gz; replaces {split} in dataset.episodes");
-  s.String("dataset.scenes_dir", "",
-           "habitat scenes folder that scene_id is joined onto (a leading data/scene_datasets/ is stripped); "
-           "empty: <dataset.path>/scenes, or scene_id as is when dataset.episodes is set");
-  s.String("dataset.episodes", "",
-           "split file of a habitat install, e.g. data/datasets/objectnav/hm3d/v1/{split}/{split}.json.gz; "
-           "empty: use dataset.path");
-  s.Check([](const ConfigTree& c) -> std::string {
-    if (c.get<std::string>("dataset.split").empty()) return "dataset.split (" + c.Origin("dataset.split") + ") must not be empty";
-    if (c.get<std::string>("dataset.path").empty() && c.get<std::string>("dataset.episodes").empty()) {
-      return "dataset.path and dataset.episodes are both empty: set one of them";
-    }
-    return "";
-  });
-}
-
-void AddSimConfigKeys(ConfigSchema& s) {
-  s.Int("sim.max_steps", 500, ConfigRange::Closed(1, 1000000), "actions per episode, STOP included (habitat: 500)");
-  s.Double("sim.forward_step_m", 0.25, ConfigRange::OpenClosed(0, 10), "MOVE_FORWARD distance (the paper's text says 0.20; the code uses 0.25)");
-  s.Double("sim.turn_angle_deg", 30, ConfigRange::OpenClosed(0, 180), "TURN_LEFT / TURN_RIGHT angle");
-  s.Double("sim.success_distance_m", 0.25, ConfigRange::OpenClosed(0, 100),
-           "success: STOP with geodesic distance to a goal view point below this (habitat's ObjectNav: 0.1)");
-  s.Int("sim.seed", 0, ConfigRange::Closed(0, 9007199254740992.0), "run seed for every CounterRng stream");
-}
-
-void AddCameraConfigKeys(ConfigSchema& s) {
-  s.Int("camera.width", 640, ConfigRange::Closed(1, 8192), "image width, pixels");
-  s.Int("camera.height", 480, ConfigRange::Closed(1, 8192), "image height, pixels");
-  s.Double("camera.hfov_deg", 79, ConfigRange::Open(0, 180), "horizontal field of view");
-  s.Double("camera.height_m", 0.88, ConfigRange::Closed(0, 10), "camera height above the agent base");
-  s.Double("camera.min_depth_m", 0.5, ConfigRange::ClosedOpen(0, 1000), "depth is clipped to [min, max]");
-  s.Double("camera.max_depth_m", 5.0, ConfigRange::OpenClosed(0, 1000), "depth is clipped to [min, max]");
-  s.Check([](const ConfigTree& c) -> std::string {
-    if (c.get<double>("camera.min_depth_m") < c.get<double>("camera.max_depth_m")) return "";
-    return "camera.min_depth_m (" + c.ValueText("camera.min_depth_m") + ", " + c.Origin("camera.min_depth_m") +
-           ") must be less than camera.max_depth_m (" + c.ValueText("camera.max_depth_m") + ", " +
-           c.Origin("camera.max_depth_m") + ")";
-  });
-}
-
-void AddNavmeshConfigKeys(ConfigSchema& s) {
-  s.Double("navmesh.cell_size_m", 0.05, ConfigRange::OpenClosed(0, 1), "Recast cell size (habitat default 0.05)");
-  s.Double("navmesh.cell_height_m", 0.2, ConfigRange::OpenClosed(0, 1), "Recast cell height (habitat default 0.2; HM3D v2 episodes used 0.05)");
-  s.Double("navmesh.agent_radius_m", 0.18, ConfigRange::Closed(0, 5), "agent radius (ObjectNav: 0.18)");
-  s.Double("navmesh.agent_height_m", 0.88, ConfigRange::OpenClosed(0, 10), "agent height (ObjectNav: 0.88)");
-  s.Double("navmesh.agent_max_climb_m", 0.2, ConfigRange::Closed(0, 5), "highest step the agent climbs");
-  s.Double("navmesh.agent_max_slope_deg", 45, ConfigRange::ClosedOpen(0, 90), "steepest walkable slope");
-}
-
-void AddPolicyConfigKeys(ConfigSchema& s) {
-  s.Enum("policy.name", "fpe", {"fpe", "shf", "lfg", "instructnav_gt", "oracle", "random"},
-         "which policy drives the agent");
-}
-
-void AddEvalConfigKeys(ConfigSchema& s) {
-  s.Int("eval.batch", 32, ConfigRange::Closed(1, 65536), "episodes in flight at once");
-  s.Int("eval.threads", 0, ConfigRange::Closed(0, 4096), "worker threads; 0 = all hardware threads");
-}
-
-void AddFpeConfigKeys(ConfigSchema& s) {
-  // map.*: the per-episode map (seed-code-facts §2-§4).
-  s.Double("map.resolution_m", 0.05, ConfigRange::OpenClosed(0, 1),
-           "fine map cell and per-frame voxel size (the seed's --mapper_resolution)");
-  s.Double("map.grid_resolution_m", 0.2, ConfigRange::OpenClosed(0, 5),
-           "frontier/planning grid cell and per-frame navigable voxel (the seed's --path_resolution)");
-  s.Double("map.margin_m", 0.5, ConfigRange::Closed(0, 100), "fine grid margin around the scene's mesh bounds");
-  s.Double("map.max_extent_m", 50, ConfigRange::Closed(1, 10000),
-           "largest fine grid side; a bigger scene gets a window of this size around the start");
-  s.Int("map.pixel_stride", 1, ConfigRange::Closed(1, 64), "back-project every n-th row and column (1 = every pixel, the seed)");
-  s.Enum("map.height_bands", "scrutinized", {"scrutinized", "instructnav"},
-         "navigable height thresholds: the paper's code (seeds < floor+0.4, band < floor+0.3) or original InstructNav");
-  s.Double("map.object_min_area_fraction", 0.001, ConfigRange::Closed(0, 1),
-           "a GT instance counts in a frame above this fraction of the image ...");
-  s.Int("map.object_min_points", 10, ConfigRange::Closed(1, 100000000), "... and with at least this many valid-depth pixels");
-  s.Bool("map.track_target_only", false,
-         "only goal-class instances enter the object memory (the seed's --track_target_only; FPE acts the same either way)");
-  s.StringList("map.ignored_categories", {"unknown", "wall", "ceiling", "floor", "stairs", "beam", "book"},
-               "GT categories the perception ignores");
-  // policy.*: the FPE plan, state machine and controller (seed-code-facts §5-§7).
-  s.Enum("policy.frontier", "code", {"code", "paper"},
-         "frontiers: outer contour of the navigable blobs minus dilated obstacles (code) or explored/unknown boundary (paper)");
-  s.Enum("policy.normalization", "code", {"code", "paper"}, "distance normalisation: (d-min)/(max-min+1e-6) (code) or d/max (paper)");
-  s.Enum("policy.fusion", "code", {"code", "paper"},
-         "value fusion: (S+A+H)/3 clipped to [0.1, 1] and masked (code) or the sum A+H, masked (paper)");
-  s.Double("policy.r_fpe_m", 0.2, ConfigRange::OpenClosed(0, 100), "FPE action map radius r_FPE");
-  s.Double("policy.semantic_radius_m", 1.5, ConfigRange::OpenClosed(0, 100), "semantic map radius of a normal plan");
-  s.Double("policy.approach_radius_m", 0.1, ConfigRange::OpenClosed(0, 100), "semantic map radius of the approach plan");
-  s.Double("policy.obstacle_clearance_m", 0.25, ConfigRange::OpenClosed(0, 10), "obstacle mask: 3-D clearance");
-  s.Enum("policy.astar_heuristic", "octile_min_weight", {"octile_min_weight", "octile_node_weight", "octile", "zero"},
-         "A* heuristic (python-pathfinding 1.0.x: octile x min walkable weight)");
-  s.Int("policy.scan_turns", 12, ConfigRange::Closed(0, 1000), "right turns before the first plan (a replan turns one more)");
-  s.Double("policy.replan_distance_m", 3.0, ConfigRange::OpenClosed(0, 1000), "replan after moving this far from the last plan");
-  s.Double("policy.waypoint_advance_m", 0.6, ConfigRange::OpenClosed(0, 100), "advance the waypoint inside this distance");
-  s.Double("policy.goal_radius_m", 0.5, ConfigRange::OpenClosed(0, 100), "the controller's STOP radius around the waypoint");
-  s.Enum("policy.controller", "gt_follower", {"gt_follower", "map"},
-         "low-level control: habitat's greedy follower on the GT navmesh (the code; privileged) or A* on the own map");
-  s.Double("policy.heading_tolerance_deg", 15, ConfigRange::Open(0, 180), "map controller: move forward within this heading error");
-  s.Int("policy.max_collisions_per_plan", 8, ConfigRange::Closed(0, 1000000), "map controller: more collisions since a plan = failure");
-  s.Double("policy.bump_radius_m", 0.1, ConfigRange::Closed(0, 5), "map controller: obstacle disc marked at a collision");
-  s.Check([](const ConfigTree& c) -> std::string {
-    if (c.get<double>("map.grid_resolution_m") >= c.get<double>("map.resolution_m")) return "";
-    return "map.grid_resolution_m (" + c.ValueText("map.grid_resolution_m") + ", " + c.Origin("map.grid_resolution_m") +
-           ") must be >= map.resolution_m (" + c.ValueText("map.resolution_m") + ", " + c.Origin("map.resolution_m") + ")";
-  });
+std::string ConfigSchema::TextTable() const {
+  const std::vector<KeyRow> rows = KeyRows();
+  size_t w[4] = {3, 4, 7, 7};  // "key", "type", "default", "allowed"
+  for (const KeyRow& r : rows) {
+    w[0] = std::max(w[0], r.key.size());
+    w[1] = std::max(w[1], r.type.size());
+    w[2] = std::max(w[2], r.default_value.size());
+    w[3] = std::max(w[3], r.allowed.size());
+  }
+  auto line = [&](const std::string& a, const std::string& b, const std::string& c, const std::string& d,
+                  const std::string& e) {
+    std::string s = a + std::string(w[0] + 2 - a.size(), ' ') + b + std::string(w[1] + 2 - b.size(), ' ') + c +
+                    std::string(w[2] + 2 - c.size(), ' ') + d + std::string(w[3] + 2 - d.size(), ' ') + e;
+    while (!s.empty() && s.back() == ' ') s.pop_back();
+    return s + "\n";
+  };
+  std::string s = line("key", "type", "default", "allowed", "description");
+  for (const KeyRow& r : rows) s += line(r.key, r.type, r.default_value, r.allowed, r.description);
+  return s;
 }
 
 ConfigSchema DefaultSchema() {
   ConfigSchema s;
-  AddDatasetConfigKeys(s);
-  AddSimConfigKeys(s);
-  AddCameraConfigKeys(s);
-  AddNavmeshConfigKeys(s);
-  AddPolicyConfigKeys(s);
-  AddEvalConfigKeys(s);
-  AddFpeConfigKeys(s);
-  AddShfConfigKeys(s);
-  AddInstructNavConfigKeys(s);
-  // Other modules: add one line per module here, e.g. AddLlmConfigKeys(s);
+  // EvalOptions includes dataset.*, sim.* (with camera.*) and navmesh.*; FpeConfig includes map.* and the plan's
+  // policy.* keys. The order here is the order of `batchnav config keys` and of summary.json's config.
+  s.Add(EvalOptionsKeys());
+  s.Add(FpeConfigKeys());
+  s.Add(ShfConfigKeys());
+  s.Add(llm::LlmClientConfigKeys());
+  s.Add(InstructNavConfigKeys());
   return s;
 }
 
@@ -415,7 +302,7 @@ std::string ConfigTree::Origin(const std::string& path) const {
 
 std::string ConfigTree::ValueText(const std::string& path) const {
   const ConfigValue* v = Find(path);
-  return v ? ValueToText(*v) : "";
+  return v ? ConfigValueText(*v) : "";
 }
 
 void ConfigTree::SetValue(const std::string& path, ConfigValue value, std::string origin) {
@@ -431,12 +318,6 @@ void ConfigTree::SetSources(std::string source_file, std::vector<std::string> fi
 std::string ConfigTree::name() const {
   if (source_file_.empty()) return "default";
   return fs::path(source_file_).stem().string();
-}
-
-void ConfigTree::Misuse(const std::string& path, const char* wanted) const {
-  std::fprintf(stderr, "ConfigTree::get(\"%s\"): programming error: %s (expected %s)\n", path.c_str(),
-               Find(path) ? "the key has another type" : "the key is not declared in the schema", wanted);
-  std::abort();
 }
 
 std::string ConfigTree::ToJson(int indent) const {
@@ -737,7 +618,7 @@ struct Loader {
 
 Result<ConfigTree> LoadConfigFromString(const std::string& yaml_text, const std::string& virtual_path,
                                         const std::vector<std::string>& overrides, const ConfigSchema& schema) {
-  if (!schema.status().ok()) return schema.status();
+  if (Status status = schema.status(); !status.ok()) return status;
   Loader loader{schema, {}, {}, {}, {}, {}};
   for (const auto& key : schema.keys()) loader.tree.SetValue(key.path, key.default_value, "default");
   if (!virtual_path.empty() || !yaml_text.empty()) {
@@ -762,18 +643,9 @@ Result<ConfigTree> LoadConfig(const std::string& path, const std::vector<std::st
 }
 
 DatasetPaths ResolveDatasetPaths(const ConfigTree& config) {
-  const std::string split = config.get<std::string>("dataset.split");
-  const std::string scenes_dir = config.get<std::string>("dataset.scenes_dir");
-  std::string episodes = config.get<std::string>("dataset.episodes");
-  if (!episodes.empty()) {
-    for (size_t pos = episodes.find("{split}"); pos != std::string::npos; pos = episodes.find("{split}", pos + split.size())) {
-      episodes.replace(pos, 7, split);
-    }
-    return {episodes, scenes_dir};
-  }
-  DatasetPaths paths = LayoutPaths(config.get<std::string>("dataset.path"), split);
-  if (!scenes_dir.empty()) paths.scenes_dir = scenes_dir;
-  return paths;
+  DatasetConfig dataset;
+  DatasetConfigKeys().Read(config, &dataset);
+  return ResolveDatasetPaths(dataset);
 }
 
 }  // namespace bn

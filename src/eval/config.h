@@ -13,8 +13,10 @@
 // errors naming the key and the file:line (or the `--set` argument). Later sources win: bases in list order,
 // then the file itself, then the overrides in command-line order.
 //
-// Adding keys: each module owns a function `void Add<Module>ConfigKeys(ConfigSchema&)` that declares its keys;
-// DefaultSchema() (config.cpp) calls all of them. To add a module, declare its function and add one line there.
+// Keys are declared once, next to the settings struct they fill, as a KeyTable (src/core/config_keys.h);
+// DefaultSchema() is the union of the tables listed in config.cpp, and KeyTable::Read fills a struct from a
+// loaded ConfigTree. `batchnav config keys` prints the table (src/data/README.md's key reference is generated
+// from it). A new key is one entry in its struct's table; a new struct with keys adds its table to DefaultSchema().
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -24,46 +26,22 @@
 #include <variant>
 #include <vector>
 
+#include "src/core/config_keys.h"
 #include "src/core/status.h"
 #include "src/data/episode.h"
 
 namespace bn {
 
-enum class ConfigType { kBool, kInt, kDouble, kString, kStringList, kDoubleList };
-const char* ConfigTypeName(ConfigType type);  // "a boolean", "an integer", ...
-
-using ConfigValue = std::variant<bool, int64_t, double, std::string, std::vector<std::string>, std::vector<double>>;
-
-// A numeric range; each end may be open, closed or absent.
-struct ConfigRange {
-  std::optional<double> min, max;
-  bool min_open = false, max_open = false;
-
-  static ConfigRange Any() { return {}; }
-  static ConfigRange Closed(double lo, double hi) { return {lo, hi, false, false}; }
-  static ConfigRange OpenClosed(double lo, double hi) { return {lo, hi, true, false}; }  // (lo, hi]
-  static ConfigRange Open(double lo, double hi) { return {lo, hi, true, true}; }
-  static ConfigRange ClosedOpen(double lo, double hi) { return {lo, hi, false, true}; }  // [lo, hi)
-  static ConfigRange AtLeast(double lo) { return {lo, std::nullopt, false, false}; }
-  static ConfigRange Positive() { return {0.0, std::nullopt, true, false}; }  // (0, inf)
-
-  bool Contains(double v) const;
-  std::string ToString() const;  // "(0, 10]", "[1, inf)"
-};
-
-struct ConfigKey {
-  std::string path;  // "sim.max_steps": dot-separated, each part [a-z0-9_]+
-  ConfigType type = ConfigType::kString;
-  ConfigValue default_value;
-  std::string doc;
-  ConfigRange range;                 // kInt, kDouble, and each element of kDoubleList
-  std::vector<std::string> allowed;  // kString: the allowed values (empty = any string)
-};
-
 class ConfigTree;
 
 class ConfigSchema {
  public:
+  // Every key and rule of a table. A key reached again through another table's Include (same declaring table)
+  // is taken once; the same path declared by two tables is an error. Also-entries are checked by status():
+  // their key must be declared (by any table) with the same type and names.
+  template <class S>
+  ConfigSchema& Add(const KeyTable<S>& table);
+
   // Declarations. A bad one (duplicate path, malformed path, a key that is also a section, a default of the
   // wrong type / out of range / not allowed) is recorded: status() reports the first, and LoadConfig fails
   // with it, so a schema bug shows up in the first test that loads a config.
@@ -86,47 +64,43 @@ class ConfigSchema {
   bool IsSection(const std::string& path) const;
   const std::vector<ConfigKey>& keys() const { return keys_; }
   const std::vector<std::function<std::string(const ConfigTree&)>>& checks() const { return checks_; }
-  const Status& status() const { return status_; }
+  Status status() const;
   // The declared key closest to `path` by edit distance (for "did you mean"), or "" when none is close.
   std::string Suggest(const std::string& path) const;
-  // A Markdown table: key | type | default | allowed | description.
+  // Every key as text columns, in schema order: the key reference of the docs and of `batchnav config keys`.
+  struct KeyRow {
+    std::string key, type, default_value, allowed, description;  // type: bool, int, double, string, enum, ...
+  };
+  std::vector<KeyRow> KeyRows() const;
+  // A Markdown table: key | type | default | allowed | description (src/data/README.md holds it).
   std::string MarkdownTable() const;
+  // The same as aligned plain-text columns, one key per line.
+  std::string TextTable() const;
 
  private:
   void Fail(const std::string& message);
+  void AddTableKey(const ConfigKey& key);
+  void AddTableRule(const std::string& owner, int index, std::function<std::string(const ConfigTree&)> check);
 
   std::vector<ConfigKey> keys_;
+  std::vector<ConfigKey> uses_;  // Also-entries: keys a table reads but another declares
+  std::vector<std::pair<std::string, int>> rule_ids_;  // (owner, index) of the table rules added
   std::map<std::string, size_t> index_;
   std::vector<std::function<std::string(const ConfigTree&)>> checks_;
   Status status_;
 };
 
-// The keys each module declares (this file owns these; other modules add their own Add*ConfigKeys).
-void AddDatasetConfigKeys(ConfigSchema& schema);  // dataset.*
-void AddSimConfigKeys(ConfigSchema& schema);      // sim.*
-void AddCameraConfigKeys(ConfigSchema& schema);   // camera.*
-void AddNavmeshConfigKeys(ConfigSchema& schema);  // navmesh.*
-void AddPolicyConfigKeys(ConfigSchema& schema);   // policy.name
-void AddEvalConfigKeys(ConfigSchema& schema);     // eval.*
-void AddFpeConfigKeys(ConfigSchema& schema);      // map.* and the FPE pipeline's policy.* (src/sim/fpe_policy.h)
-// Every key batchnav knows: calls each module's Add*ConfigKeys.
+// Every key batchnav knows: the union of the settings structs' key tables.
 ConfigSchema DefaultSchema();
 
-// A fully resolved config: every schema key has a value (its default unless a source set it).
-class ConfigTree {
+// A fully resolved config: every schema key has a value (its default unless a source set it). get<T>(path) reads
+// one (ConfigValues); a KeyTable reads a whole struct.
+class ConfigTree : public ConfigValues {
  public:
-  // Typed access. T: bool, int, int64_t, double, float, std::string, std::vector<std::string>,
-  // std::vector<double>; an integer key may be read as double/float. Keys and types are checked at load, so a
-  // call with an undeclared key or an incompatible T is a programming error: it prints the key and aborts.
-  template <class T>
-  T get(const std::string& path) const;
-
   bool Has(const std::string& path) const { return values_.count(path) > 0; }
-  const ConfigValue* Find(const std::string& path) const;
-  // Where the value came from: "default", "<file>:<line>" or "--set <argument>".
-  std::string Origin(const std::string& path) const;
-  // The value as text: 0.25, 500, true, fpe, [a, b].
-  std::string ValueText(const std::string& path) const;
+  const ConfigValue* Find(const std::string& path) const override;
+  std::string Origin(const std::string& path) const override;
+  std::string ValueText(const std::string& path) const override;
 
   // The resolved config as nested JSON objects in schema order, e.g. {"dataset": {"path": "..."}, ...};
   // indent < 0 gives one line. For summary.json.
@@ -147,8 +121,6 @@ class ConfigTree {
     ConfigValue value;
     std::string origin;
   };
-  [[noreturn]] void Misuse(const std::string& path, const char* wanted) const;
-
   std::map<std::string, Entry> values_;
   std::vector<std::string> order_;  // schema order, for ToJson
   std::string source_file_;
@@ -171,35 +143,17 @@ Result<ConfigTree> LoadConfigFromString(const std::string& yaml_text, const std:
 DatasetPaths ResolveDatasetPaths(const ConfigTree& config);
 
 // ---- template implementation ----
-template <class T>
-T ConfigTree::get(const std::string& path) const {
-  const ConfigValue* v = Find(path);
-  if (!v) Misuse(path, "a declared key");
-  if constexpr (std::is_same_v<T, bool>) {
-    if (auto* b = std::get_if<bool>(v)) return *b;
-    Misuse(path, "bool");
-  } else if constexpr (std::is_same_v<T, double> || std::is_same_v<T, float>) {
-    if (auto* d = std::get_if<double>(v)) return static_cast<T>(*d);
-    if (auto* i = std::get_if<int64_t>(v)) return static_cast<T>(*i);
-    Misuse(path, "double");
-  } else if constexpr (std::is_integral_v<T>) {
-    if (auto* i = std::get_if<int64_t>(v)) {
-      if (static_cast<int64_t>(static_cast<T>(*i)) != *i) Misuse(path, "an integer type wide enough");
-      return static_cast<T>(*i);
-    }
-    Misuse(path, "integer");
-  } else if constexpr (std::is_same_v<T, std::string>) {
-    if (auto* s = std::get_if<std::string>(v)) return *s;
-    Misuse(path, "string");
-  } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
-    if (auto* s = std::get_if<std::vector<std::string>>(v)) return *s;
-    Misuse(path, "string list");
-  } else if constexpr (std::is_same_v<T, std::vector<double>>) {
-    if (auto* s = std::get_if<std::vector<double>>(v)) return *s;
-    Misuse(path, "double list");
-  } else {
-    static_assert(sizeof(T) == 0, "ConfigTree::get: unsupported type");
+template <class S>
+ConfigSchema& ConfigSchema::Add(const KeyTable<S>& table) {
+  if (!table.error().empty()) Fail(table.error());
+  for (const auto& e : table.entries()) {
+    if (e.declares) AddTableKey(e.key);
+    else uses_.push_back(e.key);
   }
+  for (const auto& r : table.rules()) {
+    AddTableRule(r.owner, r.index, [check = r.check](const ConfigTree& c) { return check(c); });
+  }
+  return *this;
 }
 
 }  // namespace bn

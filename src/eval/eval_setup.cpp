@@ -1,82 +1,84 @@
 #include "src/eval/eval_setup.h"
 
+#include "src/core/config_keys.h"
+#include "src/core/repo_paths.h"
 #include "src/eval/config.h"
-#include "src/eval/instructnav_setup.h"
-#include "src/eval/shf_setup.h"
 #include "src/sim/fpe_policy.h"
 
 namespace bn {
 
-Result<SimConfig> SimConfigFromConfig(const ConfigTree& c) {
-  SimConfig sim;
-  sim.camera.width = c.get<int>("camera.width");
-  sim.camera.height = c.get<int>("camera.height");
-  sim.camera.hfov_deg = c.get<float>("camera.hfov_deg");
-  sim.camera.height_m = c.get<float>("camera.height_m");
-  sim.camera.min_depth_m = c.get<float>("camera.min_depth_m");
-  sim.camera.max_depth_m = c.get<float>("camera.max_depth_m");
-  sim.max_steps = c.get<int>("sim.max_steps");
-  sim.dynamics.forward_step_m = c.get<float>("sim.forward_step_m");
-  sim.dynamics.turn_angle_deg = c.get<float>("sim.turn_angle_deg");
-  sim.success_distance_m = c.get<float>("sim.success_distance_m");
-  const std::string policy = c.get<std::string>("policy.name");
-  sim.rgb = policy == "instructnav_gt";
-  Status status = ValidateSimConfig(sim);
-  if (!status.ok()) return status.With(c.source_file().empty() ? "config" : c.source_file());
-  return sim;
-}
-
 namespace {
 
-// policy.* / map.* -> FpeConfig (the keys of AddFpeConfigKeys).
-Result<FpeConfig> FpeConfigFromConfig(const ConfigTree& c) {
-  FpeConfig f;
-  f.map.resolution_m = c.get<double>("map.resolution_m");
-  f.map.grid_resolution_m = c.get<double>("map.grid_resolution_m");
-  f.map.margin_m = c.get<double>("map.margin_m");
-  f.map.max_extent_m = c.get<double>("map.max_extent_m");
-  f.map.pixel_stride = c.get<int>("map.pixel_stride");
-  f.map.bands = c.get<std::string>("map.height_bands") == "instructnav" ? kernels::HeightBands::InstructNavOriginal()
-                                                                         : kernels::HeightBands::Scrutinized();
-  f.map.object_rule.min_area_fraction = c.get<double>("map.object_min_area_fraction");
-  f.map.object_rule.min_valid_points = c.get<int>("map.object_min_points");
-  f.map.ignored_categories = c.get<std::vector<std::string>>("map.ignored_categories");
-  f.map.track_target_only = c.get<bool>("map.track_target_only");
-  f.plan.grid_resolution_m = f.map.grid_resolution_m;
-  f.plan.frontier = c.get<std::string>("policy.frontier") == "paper" ? kernels::FrontierRule::kPaperExploredUnknown
-                                                                     : kernels::FrontierRule::kCodeOuterContour;
-  f.plan.normalization = c.get<std::string>("policy.normalization") == "paper" ? kernels::Normalization::kPaperMax
-                                                                               : kernels::Normalization::kCodeMinMax;
-  f.plan.fusion = c.get<std::string>("policy.fusion") == "paper" ? FpeFusion::kPaperSum : FpeFusion::kCodeMean3;
-  f.plan.r_fpe_m = c.get<float>("policy.r_fpe_m");
-  f.plan.semantic_radius_m = c.get<float>("policy.semantic_radius_m");
-  f.plan.approach_radius_m = c.get<float>("policy.approach_radius_m");
-  f.plan.obstacle.clearance_m = c.get<float>("policy.obstacle_clearance_m");
-  const std::string h = c.get<std::string>("policy.astar_heuristic");
-  f.plan.astar.heuristic = h == "octile_node_weight" ? kernels::AStarHeuristic::kOctileTimesNodeWeight
-                           : h == "octile"           ? kernels::AStarHeuristic::kOctile
-                           : h == "zero"             ? kernels::AStarHeuristic::kZero
-                                                     : kernels::AStarHeuristic::kOctileTimesMinWeight;
-  f.scan_turns = c.get<int>("policy.scan_turns");
-  f.replan_distance_m = c.get<double>("policy.replan_distance_m");
-  f.waypoint_advance_m = c.get<double>("policy.waypoint_advance_m");
-  f.follower_goal_radius_m = c.get<float>("policy.goal_radius_m");
-  f.controller = c.get<std::string>("policy.controller") == "map" ? FpeController::kMap : FpeController::kGtFollower;
-  f.heading_tolerance_deg = c.get<double>("policy.heading_tolerance_deg");
-  f.max_collisions_per_plan = c.get<int>("policy.max_collisions_per_plan");
-  f.bump_radius_m = c.get<double>("policy.bump_radius_m");
-  Status status = ValidateFpeConfig(f);
-  if (!status.ok()) return status.With(c.source_file().empty() ? "config" : c.source_file());
-  return f;
-}
+// What errors name as the file.
+std::string ConfigFileName(const ConfigTree& c) { return c.source_file().empty() ? "config" : c.source_file(); }
 
 }  // namespace
 
+const KeyTable<EvalOptions>& EvalOptionsKeys() {
+  static const KeyTable<EvalOptions> keys =
+      KeyTable<EvalOptions>("EvalOptions")
+          .Include(&EvalOptions::dataset, DatasetConfigKeys())
+          .Include(&EvalOptions::sim, SimConfigKeys())
+          .Include(&EvalOptions::navmesh, NavMeshSettingsKeys())
+          .OneOf("policy.name", &EvalOptions::method, {"fpe", "shf", "lfg", "instructnav_gt", "oracle", "random"},
+                 "which policy drives the agent")
+          .Number("eval.batch", &EvalOptions::batch, ConfigRange::Closed(1, 65536), "episodes in flight at once")
+          .Number("eval.threads", &EvalOptions::threads, ConfigRange::Closed(0, 4096),
+                  "worker threads; 0 = all hardware threads");
+  return keys;
+}
+
+Result<SimConfig> SimConfigFromConfig(const ConfigTree& c) {
+  SimConfig sim;
+  SimConfigKeys().Read(c, &sim);
+  sim.rgb = c.get<std::string>("policy.name") == "instructnav_gt";
+  Status status = ValidateSimConfig(sim);
+  if (!status.ok()) return status.With(ConfigFileName(c));
+  return sim;
+}
+
+Result<FpeConfig> FpeConfigFromConfig(const ConfigTree& c) {
+  FpeConfig f;
+  FpeConfigKeys().Read(c, &f);
+  Status status = ValidateFpeConfig(f);
+  if (!status.ok()) return status.With(ConfigFileName(c));
+  return f;
+}
+
+Result<llm::LlmClientConfig> LlmClientConfigFromConfig(const ConfigTree& c) {
+  llm::LlmClientConfig llm;
+  llm::LlmClientConfigKeys().Read(c, &llm);
+  llm.prices_path = FindRepoFile(llm.prices_path);
+  Status status = llm::ValidateLlmClientConfig(llm);
+  if (!status.ok()) return status.With(ConfigFileName(c));
+  return llm;
+}
+
+Result<ShfConfig> ShfConfigFromConfig(const ConfigTree& c, const FpeConfig& fpe) {
+  ShfConfig f;
+  ShfConfigKeys().Read(c, &f);
+  f.fpe = fpe;
+  f.action_only = c.get<std::string>("policy.name") == "lfg";
+  BN_ASSIGN_OR_RETURN(f.llm, LlmClientConfigFromConfig(c));
+  Status status = ValidateShfConfig(f);
+  if (!status.ok()) return status.With(ConfigFileName(c));
+  return f;
+}
+
+Result<InstructNavConfig> InstructNavConfigFromConfig(const ConfigTree& c, const FpeConfig& fpe) {
+  InstructNavConfig f;
+  InstructNavConfigKeys().Read(c, &f);
+  f.fpe = fpe;
+  BN_ASSIGN_OR_RETURN(f.llm, LlmClientConfigFromConfig(c));
+  Status status = ValidateInstructNavConfig(f);
+  if (!status.ok()) return status.With(ConfigFileName(c));
+  return f;
+}
+
 Result<std::unique_ptr<Policy>> MakePolicyFromConfig(const ConfigTree& c, const SimConfig& sim, int num_slots) {
   const std::string name = c.get<std::string>("policy.name");
-  const uint64_t seed = static_cast<uint64_t>(c.get<int64_t>("sim.seed"));
   if (name == "oracle") return MakeOraclePolicy(num_slots);
-  if (name == "random") return MakeRandomPolicy(num_slots, seed);
+  if (name == "random") return MakeRandomPolicy(num_slots, static_cast<uint64_t>(c.get<int64_t>("sim.seed")));
   if (name == "fpe") {
     BN_ASSIGN_OR_RETURN(FpeConfig fpe, FpeConfigFromConfig(c));
     return MakeFpePolicy(num_slots, fpe);
@@ -99,20 +101,12 @@ Result<std::unique_ptr<Policy>> MakePolicyFromConfig(const ConfigTree& c, const 
 
 Result<EvalOptions> EvalOptionsFromConfig(const ConfigTree& c) {
   EvalOptions o;
-  o.method = c.get<std::string>("policy.name");
-  const DatasetPaths paths = ResolveDatasetPaths(c);
+  EvalOptionsKeys().Read(c, &o);
+  const DatasetPaths paths = ResolveDatasetPaths(o.dataset);
   o.split_file = paths.split_file;
   o.scenes_dir = paths.scenes_dir;
-  o.batch = c.get<int>("eval.batch");
-  o.threads = c.get<int>("eval.threads");
   o.out_dir = "results/" + c.name();
   BN_ASSIGN_OR_RETURN(o.sim, SimConfigFromConfig(c));
-  o.navmesh.cell_size_m = c.get<float>("navmesh.cell_size_m");
-  o.navmesh.cell_height_m = c.get<float>("navmesh.cell_height_m");
-  o.navmesh.agent_radius_m = c.get<float>("navmesh.agent_radius_m");
-  o.navmesh.agent_height_m = c.get<float>("navmesh.agent_height_m");
-  o.navmesh.agent_max_climb_m = c.get<float>("navmesh.agent_max_climb_m");
-  o.navmesh.agent_max_slope_deg = c.get<float>("navmesh.agent_max_slope_deg");
   o.resolved_config_json = c.ToJson(-1);
   // The policy is built inside the run, for the batch size the run settles on.
   const ConfigTree config = c;

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "src/core/status.h"
+#include "src/data/episode.h"
 #include "src/eval/results.h"
 #include "src/nav/navmesh_settings.h"
 #include "src/sim/batch_simulator.h"
@@ -28,6 +29,7 @@ struct EvalOptions {
   double progress_interval_s = 10;   // for non-terminal output
   double time_limit_s = 0;           // > 0: stop stepping after this long (benchmarks); unfinished episodes are dropped
   int64_t save_vis = 0;              // --save-vis N: PNGs of the first N episodes in file order under <out>/vis (episode_vis.h)
+  DatasetConfig dataset;             // dataset.* as configured (split_file and scenes_dir are resolved from it)
   SimConfig sim;
   NavMeshSettings navmesh;
   std::string resolved_config_json = "{}";  // recorded in summary.json

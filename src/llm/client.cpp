@@ -15,6 +15,7 @@
 #include <mutex>
 #include <unordered_map>
 
+#include "src/core/config_keys.h"
 #include "src/core/log.h"
 #include "src/core/rng.h"
 
@@ -184,6 +185,29 @@ Status SetLlmClientOption(LlmClientConfig* c, std::string_view key_view, std::st
   else if (key == "jitter_seed") return as_u64(&c->jitter_seed);
   else return InvalidArgument("llm." + key + ": unknown key");
   return Status::Ok();
+}
+
+const KeyTable<LlmClientConfig>& LlmClientConfigKeys() {
+  auto mode = [](CacheMode m) { return std::pair<std::string, CacheMode>(CacheModeName(m), m); };
+  static const KeyTable<LlmClientConfig> keys =
+      KeyTable<LlmClientConfig>("LlmClientConfig")
+          .Text("llm.base_url", &LlmClientConfig::base_url,
+                "OpenAI-compatible endpoint (default: `batchnav serve-llm`)")
+          .Default(std::string("http://127.0.0.1:8000/v1"))
+          .Text("llm.model", &LlmClientConfig::model, "model name sent with every request; prices come from llm.prices_path")
+          .Text("llm.api_key_env", &LlmClientConfig::api_key_env,
+                "NAME of the environment variable holding the API key (\"\" = none)")
+          .Number("llm.max_in_flight", &LlmClientConfig::max_in_flight, ConfigRange::Closed(1, 4096),
+                  "concurrent HTTP requests")
+          .Number("llm.timeout_ms", &LlmClientConfig::timeout_ms, ConfigRange::Closed(1, 3600000), "per attempt")
+          .Number("llm.max_retries", &LlmClientConfig::max_retries, ConfigRange::Closed(0, 100),
+                  "retries after the first attempt (the code: @retry(tries=5))")
+          .Choice("llm.cache_mode", &LlmClientConfig::cache_mode,
+                  {mode(CacheMode::kOff), mode(CacheMode::kReadWrite), mode(CacheMode::kReplayOnly)},
+                  "SQLite reply cache")
+          .Text("llm.cache_path", &LlmClientConfig::cache_path, "cache file (required unless llm.cache_mode is off)")
+          .Text("llm.prices_path", &LlmClientConfig::prices_path, "price table for cost_usd");
+  return keys;
 }
 
 Status ValidateLlmClientConfig(const LlmClientConfig& c) {

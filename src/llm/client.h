@@ -62,6 +62,18 @@ struct LlmClientConfig {
 // above, plus "cache" for cache_mode. Optional numbers accept "none".
 Status SetLlmClientOption(LlmClientConfig* config, std::string_view key, std::string_view value);
 Status ValidateLlmClientConfig(const LlmClientConfig& config);
+
+}  // namespace bn::llm
+
+namespace bn {
+template <class S>
+class KeyTable;
+}  // namespace bn
+
+namespace bn::llm {
+
+// The llm.* config keys of every LLM policy (llm.base_url defaults to `batchnav serve-llm`, not to OpenAI).
+const KeyTable<LlmClientConfig>& LlmClientConfigKeys();
 ServerKind ResolveServerKind(const LlmClientConfig& config);
 const char* ServerKindName(ServerKind kind);
 

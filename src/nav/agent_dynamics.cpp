@@ -2,12 +2,24 @@
 
 #include <cmath>
 
+#include "src/core/config_keys.h"
+
 namespace bn {
 
 namespace {
 constexpr float kPi = 3.14159265358979323846f;
 constexpr float kDegToRad = kPi / 180.f;
 }  // namespace
+
+const KeyTable<DynamicsConfig>& DynamicsConfigKeys() {
+  static const KeyTable<DynamicsConfig> keys =
+      KeyTable<DynamicsConfig>("DynamicsConfig")
+          .Number("sim.forward_step_m", &DynamicsConfig::forward_step_m, ConfigRange::OpenClosed(0, 10),
+                  "MOVE_FORWARD distance (the paper's text says 0.20; the code uses 0.25)")
+          .Number("sim.turn_angle_deg", &DynamicsConfig::turn_angle_deg, ConfigRange::OpenClosed(0, 180),
+                  "TURN_LEFT / TURN_RIGHT angle");
+  return keys;
+}
 
 Status ValidateDynamicsConfig(const DynamicsConfig& c, const std::string& source) {
   if (!(c.forward_step_m > 0) || !std::isfinite(c.forward_step_m))

@@ -14,6 +14,11 @@ struct DynamicsConfig {
 // Validates ranges (forward_step_m > 0, 0 < turn_angle_deg < 360); errors name `source`.
 Status ValidateDynamicsConfig(const DynamicsConfig& config, const std::string& source);
 
+template <class S>
+class KeyTable;
+// sim.forward_step_m, sim.turn_angle_deg
+const KeyTable<DynamicsConfig>& DynamicsConfigKeys();
+
 // One action. MOVE_FORWARD moves forward_step_m along ForwardOf(yaw) through NavMesh::TryStep (no sliding);
 // turns change the yaw (left = +) and, like habitat (the filter runs for every body action), re-seat the
 // position on the surface; STOP changes nothing. `collided` (optional) gets habitat's collision flag.

@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "src/core/config_keys.h"
+
 namespace bn {
 
 namespace {
@@ -89,6 +91,24 @@ bool SettingsMatch(const NavMeshSettings& a, const NavMeshSettings& b) {
     if (f.b && a.*(f.b) != b.*(f.b)) return false;
   }
   return true;
+}
+
+const KeyTable<NavMeshSettings>& NavMeshSettingsKeys() {
+  static const KeyTable<NavMeshSettings> keys =
+      KeyTable<NavMeshSettings>("NavMeshSettings")
+          .Number("navmesh.cell_size_m", &NavMeshSettings::cell_size_m, ConfigRange::OpenClosed(0, 1),
+                  "Recast cell size (habitat default 0.05)")
+          .Number("navmesh.cell_height_m", &NavMeshSettings::cell_height_m, ConfigRange::OpenClosed(0, 1),
+                  "Recast cell height (habitat default 0.2; HM3D v2 episodes used 0.05)")
+          .Number("navmesh.agent_radius_m", &NavMeshSettings::agent_radius_m, ConfigRange::Closed(0, 5),
+                  "agent radius (ObjectNav: 0.18)")
+          .Number("navmesh.agent_height_m", &NavMeshSettings::agent_height_m, ConfigRange::OpenClosed(0, 10),
+                  "agent height (ObjectNav: 0.88)")
+          .Number("navmesh.agent_max_climb_m", &NavMeshSettings::agent_max_climb_m, ConfigRange::Closed(0, 5),
+                  "highest step the agent climbs")
+          .Number("navmesh.agent_max_slope_deg", &NavMeshSettings::agent_max_slope_deg, ConfigRange::ClosedOpen(0, 90),
+                  "steepest walkable slope");
+  return keys;
 }
 
 Status ValidateNavMeshSettings(const NavMeshSettings& s, const std::string& source) {

@@ -55,6 +55,11 @@ bool SettingsMatch(const NavMeshSettings& a, const NavMeshSettings& b);
 // Checks every value's range; errors name the key and `source`.
 Status ValidateNavMeshSettings(const NavMeshSettings& s, const std::string& source);
 
+template <class S>
+class KeyTable;
+// The navmesh.* config keys (the agent's size and the voxel size; the other fields keep their defaults).
+const KeyTable<NavMeshSettings>& NavMeshSettingsKeys();
+
 // A YAML mapping with snake_case keys (the field names above). Missing keys keep their defaults;
 // unknown keys, non-numeric values and out-of-range values are errors naming the key, line and source.
 Result<NavMeshSettings> ParseNavMeshSettingsYaml(const std::string& text, const std::string& source);

@@ -21,6 +21,11 @@ struct CameraSpec {
 // InvalidArgument naming the offending field, e.g. "camera.width must be positive (got 0)".
 Status ValidateCamera(const CameraSpec& camera);
 
+template <class S>
+class KeyTable;
+// camera.*
+const KeyTable<CameraSpec>& CameraSpecKeys();
+
 // Pixel (row r, column c), row 0 at the top, sees the camera-frame direction
 //   ((c - cx) / f, (cy - r) / f, -1)        (+x right, +y up, looking along -z)
 // so a pixel with z-depth d back-projects to (x, y_up, -d) = ((c - cx) d / f, ((H-1-r) - cy) d / f, -d),

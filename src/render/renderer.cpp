@@ -10,6 +10,7 @@
 #include <mutex>
 #include <string>
 
+#include "src/core/config_keys.h"
 #include "src/core/parallel.h"
 
 namespace bn {
@@ -334,6 +335,27 @@ void TraceSingleBand(const FrameConstants& fc, const SlotFrame& s, int band, int
 
 // ---------------------------------------------------------------------------------------------------------
 // Camera
+
+const KeyTable<CameraSpec>& CameraSpecKeys() {
+  static const KeyTable<CameraSpec> keys =
+      KeyTable<CameraSpec>("CameraSpec")
+          .Number("camera.width", &CameraSpec::width, ConfigRange::Closed(1, 8192), "image width, pixels")
+          .Number("camera.height", &CameraSpec::height, ConfigRange::Closed(1, 8192), "image height, pixels")
+          .Number("camera.hfov_deg", &CameraSpec::hfov_deg, ConfigRange::Open(0, 180), "horizontal field of view")
+          .Number("camera.height_m", &CameraSpec::height_m, ConfigRange::Closed(0, 10),
+                  "camera height above the agent base")
+          .Number("camera.min_depth_m", &CameraSpec::min_depth_m, ConfigRange::ClosedOpen(0, 1000),
+                  "depth is clipped to [min, max]")
+          .Number("camera.max_depth_m", &CameraSpec::max_depth_m, ConfigRange::OpenClosed(0, 1000),
+                  "depth is clipped to [min, max]")
+          .Require([](const ConfigValues& c) -> std::string {
+            if (c.get<double>("camera.min_depth_m") < c.get<double>("camera.max_depth_m")) return "";
+            return "camera.min_depth_m (" + c.ValueText("camera.min_depth_m") + ", " + c.Origin("camera.min_depth_m") +
+                   ") must be less than camera.max_depth_m (" + c.ValueText("camera.max_depth_m") + ", " +
+                   c.Origin("camera.max_depth_m") + ")";
+          });
+  return keys;
+}
 
 Status ValidateCamera(const CameraSpec& c) {
   if (c.width <= 0) return InvalidArgument("camera.width must be positive (got " + std::to_string(c.width) + ")");

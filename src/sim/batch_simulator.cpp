@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "src/core/config_keys.h"
 #include "src/core/parallel.h"
 #include "src/render/renderer.h"
 #include "src/scene/scene_mesh.h"
@@ -23,6 +24,20 @@ void IndexSceneCategories(SceneResources* scene) {
     if (it == scene->category_names.end()) scene->category_names.push_back(object.category);
     scene->object_category[static_cast<size_t>(object.id)] = index;
   }
+}
+
+const KeyTable<SimConfig>& SimConfigKeys() {
+  static const KeyTable<SimConfig> keys =
+      KeyTable<SimConfig>("SimConfig")
+          .Number("sim.max_steps", &SimConfig::max_steps, ConfigRange::Closed(1, 1000000),
+                  "actions per episode, STOP included (habitat: 500)")
+          .Include(&SimConfig::dynamics, DynamicsConfigKeys())
+          .Number("sim.success_distance_m", &SimConfig::success_distance_m, ConfigRange::OpenClosed(0, 100),
+                  "success: STOP with geodesic distance to a goal view point below this (habitat's ObjectNav: 0.1)")
+          .Number("sim.seed", &SimConfig::seed, ConfigRange::Closed(0, 9007199254740992.0),
+                  "run seed for every CounterRng stream")
+          .Include(&SimConfig::camera, CameraSpecKeys());
+  return keys;
 }
 
 Status ValidateSimConfig(const SimConfig& c) {

@@ -30,9 +30,15 @@ struct SimConfig {
   bool rgb = false;                   // render RGB as well (InstructNav's panorama)
   bool optimal_actions = true;        // run the greedy follower at reset for ASPL's a*
   float target_seen_fraction = 0.001f;  // a goal instance counts as seen at >= 0.1 % of the image
+  uint64_t seed = 0;                  // the run seed: keys the policies' CounterRng streams (the simulator draws none)
 };
 
 Status ValidateSimConfig(const SimConfig& config);
+
+template <class S>
+class KeyTable;
+// sim.* and camera.*
+const KeyTable<SimConfig>& SimConfigKeys();
 
 // Episode state, one entry per slot. Units in the comments; shapes are [N] unless noted.
 struct EpisodeBatch {

@@ -56,6 +56,11 @@ struct FpeConfig {
 // Checks ranges once (errors name the config key).
 Status ValidateFpeConfig(const FpeConfig& config);
 
+template <class S>
+class KeyTable;
+// map.* and the FPE pipeline's policy.* keys (the plan's, the state machine's and the controller's).
+const KeyTable<FpeConfig>& FpeConfigKeys();
+
 // One slot's agent. Buffers survive the slot's episodes (assign keeps capacity).
 struct FpeAgentSlot {
   FpeEpisodeMap map;

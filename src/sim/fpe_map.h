@@ -39,6 +39,11 @@ struct FpeMapParams {
   std::vector<std::string> ignored_categories = {"unknown", "wall", "ceiling", "floor", "stairs", "beam", "book"};
 };
 
+template <class S>
+class KeyTable;
+// map.*
+const KeyTable<FpeMapParams>& FpeMapParamsKeys();
+
 // One episode's map. Plain data; the policy owns one per slot.
 struct FpeEpisodeMap {
   kernels::GridGeometry fine;

@@ -5,8 +5,43 @@
 
 #include "kernels/map_layers.h"
 #include "kernels/waypoint.h"
+#include "src/core/config_keys.h"
 
 namespace bn {
+
+const KeyTable<FpePlanParams>& FpePlanParamsKeys() {
+  // The FPE plan (seed-code-facts §5-§6).
+  static const KeyTable<FpePlanParams> keys =
+      KeyTable<FpePlanParams>("FpePlanParams")
+          .Also("map.grid_resolution_m", &FpePlanParams::grid_resolution_m)
+          .Choice("policy.frontier", &FpePlanParams::frontier,
+                  {{"code", kernels::FrontierRule::kCodeOuterContour},
+                   {"paper", kernels::FrontierRule::kPaperExploredUnknown}},
+                  "frontiers: outer contour of the navigable blobs minus dilated obstacles (code) or explored/unknown "
+                  "boundary (paper)")
+          .Choice("policy.normalization", &FpePlanParams::normalization,
+                  {{"code", kernels::Normalization::kCodeMinMax}, {"paper", kernels::Normalization::kPaperMax}},
+                  "distance normalisation: (d-min)/(max-min+1e-6) (code) or d/max (paper)")
+          .Choice("policy.fusion", &FpePlanParams::fusion,
+                  {{"code", FpeFusion::kCodeMean3}, {"paper", FpeFusion::kPaperSum}},
+                  "value fusion: (S+A+H)/3 clipped to [0.1, 1] and masked (code) or the sum A+H, masked (paper)")
+          .Number("policy.r_fpe_m", &FpePlanParams::r_fpe_m, ConfigRange::OpenClosed(0, 100),
+                  "FPE action map radius r_FPE")
+          .Number("policy.semantic_radius_m", &FpePlanParams::semantic_radius_m, ConfigRange::OpenClosed(0, 100),
+                  "semantic map radius of a normal plan")
+          .Number("policy.approach_radius_m", &FpePlanParams::approach_radius_m, ConfigRange::OpenClosed(0, 100),
+                  "semantic map radius of the approach plan")
+          .Number("policy.obstacle_clearance_m",
+                  Nested(&FpePlanParams::obstacle, &kernels::ObstacleMaskParams::clearance_m),
+                  ConfigRange::OpenClosed(0, 10), "obstacle mask: 3-D clearance")
+          .Choice("policy.astar_heuristic", Nested(&FpePlanParams::astar, &kernels::AStarParams::heuristic),
+                  {{"octile_min_weight", kernels::AStarHeuristic::kOctileTimesMinWeight},
+                   {"octile_node_weight", kernels::AStarHeuristic::kOctileTimesNodeWeight},
+                   {"octile", kernels::AStarHeuristic::kOctile},
+                   {"zero", kernels::AStarHeuristic::kZero}},
+                  "A* heuristic (python-pathfinding 1.0.x: octile x min walkable weight)");
+  return keys;
+}
 
 namespace k = bn::kernels;
 

@@ -34,6 +34,11 @@ struct FpePlanParams {
   kernels::AStarParams astar;
 };
 
+template <class S>
+class KeyTable;
+// The plan's policy.* keys; grid_resolution_m follows map.grid_resolution_m.
+const KeyTable<FpePlanParams>& FpePlanParamsKeys();
+
 // Which branch of get_objnav_affordance_map a plan took.
 enum class FpePlanKind { kNormal, kApproach, kFailure, kNoNavigable };
 

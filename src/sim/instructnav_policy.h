@@ -61,6 +61,12 @@ struct InstructNavConfig {
 
 Status ValidateInstructNavConfig(const InstructNavConfig& config);
 
+template <class S>
+class KeyTable;
+// InstructNav-GT's own policy.* keys; policy.temperature and policy.parse (declared by ShfConfigKeys()) and
+// sim.seed fill its members too. FPE's keys are FpeConfigKeys(), the client's llm::LlmClientConfigKeys().
+const KeyTable<InstructNavConfig>& InstructNavConfigKeys();
+
 // What the last plan of a slot was made from (tests and tools).
 struct InstructNavPlanInfo {
   std::string action, landmark;   // the DCoN answer used ("None" after the fallback)

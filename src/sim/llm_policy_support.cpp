@@ -42,4 +42,9 @@ void AddLlmWait(std::chrono::steady_clock::time_point start, PolicyEpisodeStats*
   stats->llm_wait_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+const std::vector<std::pair<std::string, bool>>& LlmReplyParserNames() {
+  static const std::vector<std::pair<std::string, bool>> names = {{"strict", false}, {"tolerant", true}};
+  return names;
+}
+
 }  // namespace bn

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "src/llm/client.h"
 #include "src/sim/policy.h"
@@ -47,5 +49,8 @@ void CountLlmReply(const llm::ChatResponse& reply, PolicyEpisodeStats* stats);
 
 // The time a slot was frozen waiting for replies, from `start` to now, into stats->llm_wait_s.
 void AddLlmWait(std::chrono::steady_clock::time_point start, PolicyEpisodeStats* stats);
+
+// policy.parse, the names of the reply parsers (a policy's tolerant_parse): "strict" (the code's), "tolerant".
+const std::vector<std::pair<std::string, bool>>& LlmReplyParserNames();
 
 }  // namespace bn

@@ -41,6 +41,11 @@ struct ShfConfig {
 
 Status ValidateShfConfig(const ShfConfig& config);
 
+template <class S>
+class KeyTable;
+// SHF's own policy.* keys (FPE's are FpeConfigKeys(), the client's llm::LlmClientConfigKeys()) and sim.seed.
+const KeyTable<ShfConfig>& ShfConfigKeys();
+
 class ShfPolicy final : public LlmClientPolicy {
  public:
   // Creates the LLM client (loads the price table); errors name the llm.* key or file.

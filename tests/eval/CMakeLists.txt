@@ -1,3 +1,3 @@
-bn_add_test(eval_tests SOURCES evaluator_test.cpp results_test.cpp LIBS batchnav_eval batchnav_gen)
+bn_add_test(eval_tests SOURCES evaluator_test.cpp results_test.cpp config_cli_test.cpp LIBS batchnav_eval batchnav_gen)
 add_dependencies(eval_tests batchnav)
 target_compile_definitions(eval_tests PRIVATE BN_BATCHNAV_BIN="$<TARGET_FILE:batchnav>")

@@ -2,9 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "src/eval/eval_setup.h"
 
 namespace bn {
 namespace {
@@ -388,12 +392,12 @@ TEST(ConfigSchemaTest, BadDeclarationsFailTheLoad) {
   }
   {
     ConfigSchema s;
-    s.Add({"Bad.Key", ConfigType::kInt, int64_t{1}, "", {}, {}});
+    s.Add({"Bad.Key", ConfigType::kInt, int64_t{1}, "", {}, {}, {}});
     EXPECT_TRUE(Contains(s.status().message(), "not a valid path")) << s.status().message();
   }
   {
     ConfigSchema s;
-    s.Add({"a.b", ConfigType::kDouble, std::string("x"), "", {}, {}});
+    s.Add({"a.b", ConfigType::kDouble, std::string("x"), "", {}, {}, {}});
     EXPECT_TRUE(Contains(s.status().message(), "the default is not a number")) << s.status().message();
   }
 }
@@ -437,6 +441,188 @@ TEST(ConfigDatasetPaths, RealSplitFileFromAConfigLoads) {
                              "dataset.split=val_mini"});
   ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
   EXPECT_TRUE(fs::exists(ResolveDatasetPaths(*cfg).split_file)) << ResolveDatasetPaths(*cfg).split_file;
+}
+
+// ---- key tables ----
+
+struct TableA {
+  int n = 1;
+  double x = 0.5;
+};
+struct TableB {
+  TableA a;
+  double y = 2.0;
+  int copy_of_n = 0;
+};
+
+KeyTable<TableA> TableAKeys(int* rule_runs) {
+  return KeyTable<TableA>("TableA")
+      .Number("ta.n", &TableA::n, ConfigRange::Closed(0, 10), "n")
+      .Number("ta.x", &TableA::x, ConfigRange::Any(), "x")
+      .Require([rule_runs](const ConfigValues&) {
+        ++*rule_runs;
+        return std::string();
+      });
+}
+
+TEST(ConfigSchemaTest, ATableIncludedTwiceIsOneDeclaration) {
+  int runs = 0;
+  const KeyTable<TableA> a = TableAKeys(&runs);
+  const auto b = KeyTable<TableB>("TableB")
+                     .Include(&TableB::a, a)
+                     .Number("tb.y", &TableB::y, ConfigRange::Any(), "y")
+                     .Also("ta.n", &TableB::copy_of_n);
+  ConfigSchema s;
+  s.Add(a).Add(b);
+  ASSERT_TRUE(s.status().ok()) << s.status().ToString();
+  EXPECT_EQ(s.keys().size(), 3u);
+  auto cfg = LoadConfigFromString("ta.n: 4\ntb.y: 3.5\n", "t.yaml", {}, s);
+  ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
+  EXPECT_EQ(runs, 1);  // the rule of TableA runs once
+  TableB out;
+  b.Read(*cfg, &out);
+  EXPECT_EQ(out.a.n, 4);
+  EXPECT_EQ(out.a.x, 0.5);
+  EXPECT_EQ(out.y, 3.5);
+  EXPECT_EQ(out.copy_of_n, 4);
+}
+
+TEST(ConfigSchemaTest, TwoTablesDeclaringOneKeyIsAnError) {
+  struct Other {
+    int n = 2;
+  };
+  int runs = 0;
+  ConfigSchema s;
+  s.Add(TableAKeys(&runs)).Add(KeyTable<Other>("Other").Number("ta.n", &Other::n, ConfigRange::Closed(0, 5), ""));
+  const std::string m = s.status().message();
+  EXPECT_TRUE(Contains(m, "'ta.n' is declared by TableA and by Other")) << m;
+  EXPECT_FALSE(LoadConfig("", {}, s).ok());
+}
+
+TEST(ConfigSchemaTest, AlsoNeedsAKeyOfTheSameType) {
+  struct Reader {
+    int n = 0;
+    std::string text;
+  };
+  {
+    ConfigSchema s;
+    s.Add(KeyTable<Reader>("Reader").Also("nowhere.n", &Reader::n));
+    EXPECT_TRUE(Contains(s.status().message(), "Reader reads key 'nowhere.n', which no table declares"))
+        << s.status().message();
+  }
+  {
+    int runs = 0;
+    ConfigSchema s;
+    s.Add(TableAKeys(&runs)).Add(KeyTable<Reader>("Reader").Also("ta.n", &Reader::text));
+    EXPECT_TRUE(Contains(s.status().message(), "Reader reads key 'ta.n' as a string")) << s.status().message();
+  }
+  {
+    struct Flags {
+      bool tolerant = false;
+    };
+    ConfigSchema s = DefaultSchema();
+    s.Add(KeyTable<Flags>("Flags").Also("policy.parse", &Flags::tolerant, {{"strict", false}, {"loose", true}}));
+    EXPECT_TRUE(Contains(s.status().message(), "with other names")) << s.status().message();
+  }
+}
+
+// A value of `key` other than its default that the full schema accepts ("" when the test knows none).
+std::vector<std::string> OtherValues(const ConfigKey& key) {
+  switch (key.type) {
+    case ConfigType::kBool: return {std::get<bool>(key.default_value) ? "false" : "true"};
+    case ConfigType::kInt: {
+      const int64_t d = std::get<int64_t>(key.default_value);
+      return {std::to_string(d + 1), std::to_string(d - 1)};
+    }
+    case ConfigType::kDouble: return {"0.5", "0.25", "0.75", "0.1", "1.5", "2", "3", "0.125", "10", "100"};
+    case ConfigType::kString: {
+      if (key.allowed.empty()) return {"other_text"};
+      std::vector<std::string> names;
+      for (const auto& name : key.allowed) {
+        if (ConfigValue(name) != key.default_value) names.push_back(name);
+      }
+      return names;
+    }
+    case ConfigType::kStringList: return {"[a, b]"};
+    case ConfigType::kDoubleList: return {"[0.5, 0.25]"};
+  }
+  return {};
+}
+
+// Every entry of `table` reads its key into the struct: a non-default value set with --set comes back out of
+// the member (so no key is left unread or read into the wrong member).
+template <class S>
+void ExpectEveryKeyReachesItsMember(const KeyTable<S>& table) {
+  const ConfigSchema schema = DefaultSchema();
+  for (const auto& e : table.entries()) {
+    const ConfigKey* key = schema.Find(e.key.path);
+    ASSERT_NE(key, nullptr) << table.name() << ": " << e.key.path;
+    bool tried = false;
+    for (const std::string& text : OtherValues(*key)) {
+      if (ConfigValue(text) == key->default_value) continue;
+      auto cfg = LoadConfig("", {e.key.path + "=" + text});
+      if (!cfg.ok()) continue;  // out of range or against a cross-key rule: try the next value
+      if (*cfg->Find(e.key.path) == key->default_value) continue;
+      tried = true;
+      S s{};
+      table.Read(*cfg, &s);
+      EXPECT_EQ(e.value(s), *cfg->Find(e.key.path)) << table.name() << ": " << e.key.path << " = " << text;
+      EXPECT_NE(e.value(s), e.value(S{})) << table.name() << ": " << e.key.path << " = " << text;
+      break;
+    }
+    EXPECT_TRUE(tried) << table.name() << ": no other value of " << e.key.path << " loads";
+  }
+}
+
+TEST(ConfigSchemaTest, EveryKeyReachesItsMember) {
+  ExpectEveryKeyReachesItsMember(EvalOptionsKeys());
+  ExpectEveryKeyReachesItsMember(FpeConfigKeys());
+  ExpectEveryKeyReachesItsMember(ShfConfigKeys());
+  ExpectEveryKeyReachesItsMember(llm::LlmClientConfigKeys());
+  ExpectEveryKeyReachesItsMember(InstructNavConfigKeys());
+}
+
+TEST(ConfigSchemaTest, EverySchemaKeyBelongsToATable) {
+  const ConfigSchema s = DefaultSchema();
+  ASSERT_TRUE(s.status().ok()) << s.status().ToString();
+  for (const auto& k : s.keys()) EXPECT_FALSE(k.owner.empty()) << k.path;
+}
+
+// The key reference in src/data/README.md is `batchnav config keys --markdown`. BN_REGENERATE_GOLDEN=1 rewrites
+// it (between the two marker lines) instead of comparing.
+TEST(ConfigDocs, TheReadmeKeyTableIsTheSchemas) {
+  const std::string path = std::string(BN_SOURCE_DIR) + "/src/data/README.md";
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << path;
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  const std::string begin = "<!-- config keys: generated by `batchnav config keys --markdown`; do not edit -->\n";
+  const std::string end = "<!-- end of config keys -->";
+  const size_t a = text.find(begin), b = text.find(end);
+  ASSERT_NE(a, std::string::npos) << path << " has no line " << begin;
+  ASSERT_NE(b, std::string::npos) << path << " has no line " << end;
+  ASSERT_LT(a, b);
+  const std::string table = DefaultSchema().MarkdownTable();
+  const char* regenerate = std::getenv("BN_REGENERATE_GOLDEN");
+  if (regenerate && std::string(regenerate) == "1") {
+    std::ofstream(path) << text.substr(0, a + begin.size()) + table + text.substr(b);
+    GTEST_SKIP() << "rewrote the key table in " << path;
+  }
+  EXPECT_EQ(text.substr(a + begin.size(), b - a - begin.size()), table)
+      << path << " is out of date: BN_REGENERATE_GOLDEN=1 build/bin/eval_config_tests --gtest_filter=ConfigDocs.*";
+}
+
+TEST(ConfigDocs, TextTableHasEveryKeyOnItsLine) {
+  const ConfigSchema s = DefaultSchema();
+  std::istringstream lines(s.TextTable());
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line.rfind("key ", 0), 0u) << line;
+  for (const auto& k : s.keys()) {
+    ASSERT_TRUE(std::getline(lines, line));
+    EXPECT_EQ(line.rfind(k.path + " ", 0), 0u) << line;
+  }
 }
 
 }  // namespace

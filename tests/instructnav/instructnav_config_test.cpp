@@ -7,8 +7,6 @@
 
 #include "src/eval/config.h"
 #include "src/eval/eval_setup.h"
-#include "src/eval/instructnav_setup.h"
-#include "src/eval/shf_setup.h"
 
 namespace bn {
 namespace {
