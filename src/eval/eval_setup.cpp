@@ -105,6 +105,7 @@ Result<EvalOptions> EvalOptionsFromConfig(const ConfigTree& c) {
   const DatasetPaths paths = ResolveDatasetPaths(o.dataset);
   o.split_file = paths.split_file;
   o.scenes_dir = paths.scenes_dir;
+  o.allow_outside_paths = o.dataset.allow_outside_paths;
   o.out_dir = "results/" + c.name();
   BN_ASSIGN_OR_RETURN(o.sim, SimConfigFromConfig(c));
   o.resolved_config_json = c.ToJson(-1);

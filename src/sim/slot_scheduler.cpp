@@ -104,7 +104,7 @@ Status SlotScheduler::Refill(BatchSimulator& sim, Policy* policy, EpisodeObserve
         }
         auto scene = scenes_->Acquire(episode.spec.scene_id, episode.scene_path);
         if (!scene.ok()) {
-          fail(index, "scene " + episode.scene_path + ": " + scene.status().message(), true);
+          fail(index, scene.status().message(), true);  // it names the scene and its path once
           continue;
         }
         reset_slots.push_back(slot);
