@@ -20,6 +20,12 @@ if(BATCHNAV_NATIVE)
   add_compile_options(-march=native)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# A dropped [[nodiscard]] result (every kernel's KernelStatus) is a build error, not a warning.
+add_compile_options($<$<CXX_COMPILER_ID:GNU,Clang>:-Werror=unused-result>)
+option(BATCHNAV_KERNEL_CHECKS "Abort on a failing kernel status in the step stages (BN_KERNEL_CHECK) in every build type, not only Debug" OFF)
+if(BATCHNAV_KERNEL_CHECKS)
+  add_compile_definitions(BN_KERNEL_CHECKS)
+endif()
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)

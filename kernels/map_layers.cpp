@@ -45,76 +45,10 @@ void AccumulateScenePoints(Span<const Point3f> points, const HeightBands& b, con
   if (stats) *stats = st;
 }
 
-namespace {
-
-constexpr int64_t kKeyBias = int64_t{1} << 20;
-constexpr int64_t kKeyMask = (int64_t{1} << 21) - 1;
-constexpr int64_t kEmptyKey = -1;
-
-int64_t PackKey(int64_t ix, int64_t iy, int64_t ih) {
-  return ((ix + kKeyBias) & kKeyMask) | (((iy + kKeyBias) & kKeyMask) << 21) | (((ih + kKeyBias) & kKeyMask) << 42);
-}
-
-uint64_t HashKey(int64_t k) {
-  uint64_t x = static_cast<uint64_t>(k);
-  x ^= x >> 33;
-  x *= 0xff51afd7ed558ccdULL;
-  x ^= x >> 33;
-  return x;
-}
-
-void ClearTable(NavRayScratch* s) {
-  for (int32_t slot : s->used) s->keys[slot] = kEmptyKey;
-  s->used.clear();
-}
-
-void InitTable(NavRayScratch* s, std::size_t capacity) {
-  s->keys.assign(capacity, kEmptyKey);
-  s->sum_x.assign(capacity, 0);
-  s->sum_y.assign(capacity, 0);
-  s->sum_h.assign(capacity, 0);
-  s->count.assign(capacity, 0);
-  s->used.clear();
-  s->used.reserve(capacity / 2);
-}
-
-int32_t FindOrInsert(NavRayScratch* s, int64_t key) {
-  const std::size_t mask = s->keys.size() - 1;
-  std::size_t i = HashKey(key) & mask;
-  while (true) {
-    if (s->keys[i] == key) return static_cast<int32_t>(i);
-    if (s->keys[i] == kEmptyKey) {
-      s->keys[i] = key;
-      s->sum_x[i] = s->sum_y[i] = s->sum_h[i] = 0;
-      s->count[i] = 0;
-      s->used.push_back(static_cast<int32_t>(i));
-      return static_cast<int32_t>(i);
-    }
-    i = (i + 1) & mask;
-  }
-}
-
-// Doubles the table, keeping the insertion order of the used slots.
-void Grow(NavRayScratch* s) {
-  NavRayScratch old;
-  std::swap(old, *s);
-  InitTable(s, old.keys.size() * 2);
-  for (int32_t slot : old.used) {
-    const int32_t j = FindOrInsert(s, old.keys[slot]);
-    s->sum_x[j] = old.sum_x[slot];
-    s->sum_y[j] = old.sum_y[slot];
-    s->sum_h[j] = old.sum_h[slot];
-    s->count[j] = old.count[slot];
-  }
-}
-
-}  // namespace
-
 void AccumulateNavigableRays(Span<const Point3f> frame_points, double agent_x_m, double agent_y_m, const HeightBands& b,
                              const NavRayParams& params, NavRayScratch* s, const FineLayers& l, NavRayStats* stats) {
   NavRayStats st;
-  if (s->keys.empty() || (s->keys.size() & (s->keys.size() - 1)) != 0) InitTable(s, 4096);
-  ClearTable(s);
+  ResetVoxelTable(&s->table, 4096);
 
   // Standing height: mean of the seed heights (numpy mean over float32 -> accumulate in double).
   double sum_h = 0;
@@ -189,7 +123,7 @@ void AccumulateNavigableRays(Span<const Point3f> frame_points, double agent_x_m,
         ky[j] = static_cast<int64_t>(std::floor(fy[j] / v));
         kh[j] = static_cast<int64_t>(std::floor(fh[j] / v));
       }
-      int64_t run_key = kEmptyKey;
+      int64_t run_key = kEmptyVoxelKey;
       double rx = 0, ry = 0, rh = 0;
       int32_t rc = 0;
       int64_t run_slot = -1;
@@ -205,19 +139,19 @@ void AccumulateNavigableRays(Span<const Point3f> frame_points, double agent_x_m,
           rc = 0;
           return;
         }
-        if (s->used.size() * 2 >= s->keys.size()) Grow(s);
-        const int32_t slot = FindOrInsert(s, run_key);
-        s->sum_x[slot] += rx;
-        s->sum_y[slot] += ry;
-        s->sum_h[slot] += rh;
-        s->count[slot] += rc;
+        GrowVoxelTableIfHalfFull(&s->table);
+        const int32_t slot = VoxelSlot(&s->table, run_key);
+        s->table.sum_x[slot] += rx;
+        s->table.sum_y[slot] += ry;
+        s->table.sum_h[slot] += rh;
+        s->table.count[slot] += rc;
         rx = ry = rh = 0;
         rc = 0;
       };
       for (int32_t j = 0; j < m; ++j) {
         if (!(ph[j] > b.nav_band_min_h && ph[j] < b.nav_band_max_h)) continue;
         ++st.samples_kept;
-        const int64_t key = PackKey(kx[j], ky[j], kh[j]);
+        const int64_t key = PackVoxelKey(kx[j], ky[j], kh[j]);
         if (key != run_key) {
           flush();
           run_key = key;
@@ -263,7 +197,8 @@ void AccumulateNavigableRays(Span<const Point3f> frame_points, double agent_x_m,
     }
     s->dense_used.clear();
   } else {
-    for (int32_t slot : s->used) emit(s->sum_x[slot], s->sum_y[slot], s->sum_h[slot], s->count[slot]);
+    const VoxelTable& t = s->table;
+    for (int32_t slot : t.used) emit(t.sum_x[slot], t.sum_y[slot], t.sum_h[slot], t.count[slot]);
   }
   if (stats) *stats = st;
 }

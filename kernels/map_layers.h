@@ -26,6 +26,7 @@
 #include "kernels/grid.h"
 #include "kernels/kernel_status.h"
 #include "kernels/span.h"
+#include "kernels/voxel_hash.h"
 
 namespace bn::kernels {
 
@@ -90,10 +91,7 @@ struct NavRayParams {
 // Scratch for AccumulateNavigableRays: dense voxel sums over the frame's voxel box, or an open-addressing
 // table when the box is huge. Grows on first use, then is reused without allocation.
 struct NavRayScratch {
-  std::vector<int64_t> keys;
-  std::vector<double> sum_x, sum_y, sum_h;
-  std::vector<int32_t> count;
-  std::vector<int32_t> used;  // slots in first-insertion order
+  VoxelTable table;
   // Dense accumulation over the frame's voxel box (the common case); all zero between calls.
   std::vector<double> dense_x, dense_y, dense_h;
   std::vector<int32_t> dense_count;

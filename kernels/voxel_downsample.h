@@ -9,14 +9,12 @@
 #include "kernels/grid.h"
 #include "kernels/kernel_status.h"
 #include "kernels/span.h"
+#include "kernels/voxel_hash.h"
 
 namespace bn::kernels {
 
 struct VoxelScratch {
-  std::vector<int64_t> keys;
-  std::vector<double> sum_x, sum_y, sum_h;
-  std::vector<int32_t> count;
-  std::vector<int32_t> used;  // slots in first-insertion order
+  VoxelTable table;
   std::vector<int64_t> point_keys;  // per input point: the keys are computed in a separate, vectorisable pass
 };
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "src/sim/kernel_check.h"
+
 namespace bn {
 
 namespace k = bn::kernels;
@@ -79,8 +81,9 @@ void MapControllerOnPlan(const MapControllerParams& p, const FpeEpisodeMap& map,
   scratch->seeds.resize(cells);
   for (size_t i = 0; i < cells; ++i) scratch->seeds[i] = std::isfinite(map.obstacle_min_h[i]) ? 1 : 0;
   scratch->dist2.resize(cells);
-  k::EuclideanDistanceTransform(k::ConstGridView<uint8_t>(scratch->seeds.data(), fine.width, fine.height), &scratch->edt,
-                                k::GridView<float>(scratch->dist2.data(), fine.width, fine.height), {});
+  BN_KERNEL_CHECK(k::EuclideanDistanceTransform(
+      k::ConstGridView<uint8_t>(scratch->seeds.data(), fine.width, fine.height), &scratch->edt,
+      k::GridView<float>(scratch->dist2.data(), fine.width, fine.height), {}));
 
   s->clearance_m.assign(g.cell_count(), 0.f);
   s->flags.assign(g.cell_count(), 0);
@@ -166,8 +169,8 @@ MapControllerDecision MapControllerStep(const MapControllerParams& p, const k::M
     w_goal = std::max(w_goal, 1);
     scratch->path.resize(g.cell_count());
     k::AStarStats stats;
-    k::AStarPathfinding(k::ConstGridView<int32_t>(ws.data(), g.width, g.height), start, goal, p.astar, &scratch->astar,
-                        scratch->path, &len, &stats);
+    BN_KERNEL_CHECK(k::AStarPathfinding(k::ConstGridView<int32_t>(ws.data(), g.width, g.height), start, goal, p.astar,
+                                        &scratch->astar, scratch->path, &len, &stats));
     if (len > 0) break;
   }
   if (len == 0) {

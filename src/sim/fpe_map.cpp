@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "src/core/config_keys.h"
+#include "src/sim/kernel_check.h"
 
 namespace bn {
 
@@ -154,7 +155,8 @@ void MapFrame(const FpeMapParams& p, const FpeFrame& f, FpeEpisodeMap* m, FpeMap
     bp.valid = p.depth_valid;
     bp.pixel_stride = p.pixel_stride;
     // Shapes were validated when the policy was built; the call cannot fail.
-    k::BackprojectDepth(k::ConstGridView<float>(f.depth_m, w, h), f.intrinsics, f.camera, bp, s->points, s->pixel_index, &n);
+    BN_KERNEL_CHECK(k::BackprojectDepth(k::ConstGridView<float>(f.depth_m, w, h), f.intrinsics, f.camera, bp, s->points,
+                                        s->pixel_index, &n));
   }
   if (n == 0) {
     ++m->frames_without_depth;
@@ -164,7 +166,7 @@ void MapFrame(const FpeMapParams& p, const FpeFrame& f, FpeEpisodeMap* m, FpeMap
   size_t nv = 0;
   {
     FpeTimer t(profile, FpeKernel::kVoxelDownsample);
-    k::VoxelDownsample(raw, static_cast<float>(p.resolution_m), &s->voxel, s->voxels, &nv);
+    BN_KERNEL_CHECK(k::VoxelDownsample(raw, static_cast<float>(p.resolution_m), &s->voxel, s->voxels, &nv));
   }
   const k::Span<const k::Point3f> voxels(s->voxels.data(), nv);
   s->frame_points = n;
@@ -186,10 +188,10 @@ void MapFrame(const FpeMapParams& p, const FpeFrame& f, FpeEpisodeMap* m, FpeMap
     FpeTimer t(profile, FpeKernel::kSeenObjects);
     if (s->accepted.size() < m->objects.size()) s->accepted.resize(m->objects.size());
     size_t accepted = 0;
-    k::AccumulateSeenObjects(k::ConstGridView<int32_t>(f.instance_ids, w, h), raw,
-                             k::Span<const int32_t>(s->pixel_index.data(), n), m->object_flags, p.object_rule, m->fine,
-                             k::GridView<uint8_t>(m->target.data(), m->fine.width, m->fine.height), m->objects, &s->seen,
-                             s->accepted, &accepted);
+    BN_KERNEL_CHECK(k::AccumulateSeenObjects(
+        k::ConstGridView<int32_t>(f.instance_ids, w, h), raw, k::Span<const int32_t>(s->pixel_index.data(), n),
+        m->object_flags, p.object_rule, m->fine, k::GridView<uint8_t>(m->target.data(), m->fine.width, m->fine.height),
+        m->objects, &s->seen, s->accepted, &accepted));
   }
 }
 

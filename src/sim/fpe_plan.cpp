@@ -6,6 +6,7 @@
 #include "kernels/map_layers.h"
 #include "kernels/waypoint.h"
 #include "src/core/config_keys.h"
+#include "src/sim/kernel_check.h"
 
 namespace bn {
 
@@ -49,8 +50,8 @@ void FpePlanMaps::PlanarDistances(k::Span<const uint8_t> seeds, std::vector<floa
   const k::GridGeometry& fine = map_.fine;
   const int32_t w = fine.width, h = fine.height;
   s_->dist2.resize(fine.cell_count());
-  k::EuclideanDistanceTransform(k::ConstGridView<uint8_t>(seeds.data(), w, h), &s_->edt, k::GridView<float>(s_->dist2.data(), w, h),
-                                {});
+  BN_KERNEL_CHECK(k::EuclideanDistanceTransform(k::ConstGridView<uint8_t>(seeds.data(), w, h), &s_->edt,
+                                                k::GridView<float>(s_->dist2.data(), w, h), {}));
   out->resize(nav_.size());
   k::GatherPlanarDistances(k::ConstGridView<float>(s_->dist2.data(), w, h), fine.resolution_m, nav_, *out);
 }
@@ -63,10 +64,10 @@ void FpePlanMaps::Frontiers() {
       map_.fine, k::NavigableBounds(map_.NavView(), map_.ObstacleView(), true), p_.grid_resolution_m);
   s_->labels.resize(fgrid.cell_count());
   const k::GridView<uint8_t> labels(s_->labels.data(), fgrid.width, fgrid.height);
-  k::RasterizeCoarseLabels(map_.Layers(), fgrid, labels);
+  BN_KERNEL_CHECK(k::RasterizeCoarseLabels(map_.Layers(), fgrid, labels));
   s_->frontier_cells.resize(fgrid.cell_count());
   size_t nf = 0;
-  k::ExtractFrontiers(labels, p_.frontier, &s_->frontier, s_->frontier_cells, &nf, {});
+  BN_KERNEL_CHECK(k::ExtractFrontiers(labels, p_.frontier, &s_->frontier, s_->frontier_cells, &nf, {}));
   s_->frontier_points.resize(nf);
   k::CellsToPoints(k::Span<const k::Cell>(s_->frontier_cells.data(), nf), fgrid, k::CellPointMode::kCorner, s_->frontier_points);
 }
@@ -105,8 +106,9 @@ void FpePlanMaps::Trajectory() {
   for (size_t i = 0; i < s_->seeds.size(); ++i) s_->seeds[i] = std::isnan(map_.traj_h[i]) ? 0 : 1;
   s_->dist2.resize(fine.cell_count());
   s_->nearest.resize(fine.cell_count());
-  k::EuclideanDistanceTransform(k::ConstGridView<uint8_t>(s_->seeds.data(), w, h), &s_->edt,
-                                k::GridView<float>(s_->dist2.data(), w, h), k::GridView<int32_t>(s_->nearest.data(), w, h));
+  BN_KERNEL_CHECK(k::EuclideanDistanceTransform(k::ConstGridView<uint8_t>(s_->seeds.data(), w, h), &s_->edt,
+                                                k::GridView<float>(s_->dist2.data(), w, h),
+                                                k::GridView<int32_t>(s_->nearest.data(), w, h)));
   s_->d_traj.resize(nav_.size());
   k::GatherDistancesWithHeight(k::ConstGridView<float>(s_->dist2.data(), w, h),
                                k::ConstGridView<int32_t>(s_->nearest.data(), w, h), map_.TrajectoryView(), map_.NavView(),
@@ -120,7 +122,8 @@ void FpePlanMaps::Blocked() {
   have_blocked_ = true;
   FpeTimer t(profile_, FpeKernel::kObstacleMask);
   s_->blocked.resize(nav_.size());
-  k::ObstacleMask(map_.ObstacleView(), map_.NavView(), map_.fine.resolution_m, nav_, p_.obstacle, &s_->obstacle, s_->blocked);
+  BN_KERNEL_CHECK(k::ObstacleMask(map_.ObstacleView(), map_.NavView(), map_.fine.resolution_m, nav_, p_.obstacle,
+                                  &s_->obstacle, s_->blocked));
 }
 
 void FpePlanMaps::Semantic(float radius_m) {
@@ -158,9 +161,10 @@ void FinishFpePlanPath(const FpePlanParams& p, const FpeEpisodeMap& map, k::Span
     FpeTimer t(profile, FpeKernel::kCostmap);
     s->cost.resize(pgrid.cell_count());
     const k::GridView<float> cost(s->cost.data(), pgrid.width, pgrid.height);
-    k::BuildCostmap(fine, nav, values, pgrid, cost);
+    BN_KERNEL_CHECK(k::BuildCostmap(fine, nav, values, pgrid, cost));
     s->weights.resize(pgrid.cell_count());
-    k::CostmapToPathfindingWeights(cost, true, k::GridView<int32_t>(s->weights.data(), pgrid.height, pgrid.width));
+    BN_KERNEL_CHECK(
+        k::CostmapToPathfindingWeights(cost, true, k::GridView<int32_t>(s->weights.data(), pgrid.height, pgrid.width)));
   }
   const k::ConstGridView<int32_t> weights(s->weights.data(), pgrid.height, pgrid.width);
   const k::Cell start = k::SeedLayoutNode(pgrid.ClampedCellX(camera_x_m), pgrid.ClampedCellY(camera_y_m));
@@ -170,7 +174,7 @@ void FinishFpePlanPath(const FpePlanParams& p, const FpeEpisodeMap& map, k::Span
     FpeTimer t(profile, FpeKernel::kAStar);
     s->path_nodes.resize(pgrid.cell_count());
     k::AStarStats stats;
-    k::AStarPathfinding(weights, start, goal, p.astar, &s->astar, s->path_nodes, &len, &stats);
+    BN_KERNEL_CHECK(k::AStarPathfinding(weights, start, goal, p.astar, &s->astar, s->path_nodes, &len, &stats));
     r->astar_expansions = stats.expansions;
   }
   r->path.resize(len);
@@ -205,7 +209,7 @@ bool FpeValues(const FpePlanParams& p, FpePlanKind kind, bool landmark, size_t n
       maps->ExploreAction();
       maps->Blocked();
       FpeTimer t(profile, FpeKernel::kFusion);
-      k::FuseValueMaps({}, s->action, {}, {}, s->blocked, k::FusionParams::FailureMode(), s->values);
+      BN_KERNEL_CHECK(k::FuseValueMaps({}, s->action, {}, {}, s->blocked, k::FusionParams::FailureMode(), s->values));
       return k::PlanRecordsNonEmptyActionMap(false, s->action);
     }
     case FpePlanKind::kApproach: {
@@ -222,8 +226,8 @@ bool FpeValues(const FpePlanParams& p, FpePlanKind kind, bool landmark, size_t n
       // FPE's Landmark is None until a goal is seen, so S is zero except in the fallback after an approach.
       if (landmark) maps->Semantic(p.semantic_radius_m);
       FpeTimer t(profile, FpeKernel::kFusion);
-      k::FuseValueMaps(landmark ? k::Span<const float>(s->semantic) : k::Span<const float>(), s->action, s->trajectory, {},
-                       s->blocked, NormalFusion(p.fusion), s->values);
+      BN_KERNEL_CHECK(k::FuseValueMaps(landmark ? k::Span<const float>(s->semantic) : k::Span<const float>(), s->action,
+                                       s->trajectory, {}, s->blocked, NormalFusion(p.fusion), s->values));
       return k::PlanRecordsNonEmptyActionMap(false, s->action);
     }
   }
@@ -236,7 +240,7 @@ k::Span<const int32_t> CollectNavigable(const FpeEpisodeMap& map, FpePlanScratch
   FpeTimer t(profile, FpeKernel::kCollectNavigable);
   size_t n = 0;
   s->nav_cells.resize(map.fine.cell_count());
-  k::CollectNavigableCells(map.NavView(), s->nav_cells, &n);
+  BN_KERNEL_CHECK(k::CollectNavigableCells(map.NavView(), s->nav_cells, &n));
   return k::Span<const int32_t>(s->nav_cells.data(), n);
 }
 

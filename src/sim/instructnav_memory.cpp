@@ -5,6 +5,7 @@
 #include <iterator>
 
 #include "kernels/depth_projection.h"
+#include "src/sim/kernel_check.h"
 
 namespace bn {
 
@@ -63,7 +64,8 @@ void ObserveFrame(const FpeMapParams& p, const FpeFrame& f, const FpeEpisodeMap&
     bp.valid = p.depth_valid;
     bp.pixel_stride = p.pixel_stride;
     // MapFrame ran on the same frame with the same arguments, so this cannot fail.
-    k::BackprojectDepth(k::ConstGridView<float>(f.depth_m, w, h), f.intrinsics, f.camera, bp, s->points, s->pixel_index, &n);
+    BN_KERNEL_CHECK(k::BackprojectDepth(k::ConstGridView<float>(f.depth_m, w, h), f.intrinsics, f.camera, bp, s->points,
+                                        s->pixel_index, &n));
     points = s->points.data();
     pixel_index = s->pixel_index.data();
   }
@@ -101,7 +103,8 @@ void ObserveFrame(const FpeMapParams& p, const FpeFrame& f, const FpeEpisodeMap&
       s->voxels.resize(std::max<size_t>(n, 1));
       size_t nv = 0;
       if (n > 0) {
-        k::VoxelDownsample(k::Span<const k::Point3f>(points, n), static_cast<float>(p.resolution_m), &s->voxel, s->voxels, &nv);
+        BN_KERNEL_CHECK(k::VoxelDownsample(k::Span<const k::Point3f>(points, n), static_cast<float>(p.resolution_m),
+                                           &s->voxel, s->voxels, &nv));
       }
       m->view_clouds[v].assign(s->voxels.begin(), s->voxels.begin() + static_cast<std::ptrdiff_t>(nv));
     }

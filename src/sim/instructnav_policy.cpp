@@ -14,6 +14,7 @@
 #include "src/sim/batch_simulator.h"
 #include "src/sim/instructnav_memory.h"
 #include "src/sim/instructnav_panorama.h"
+#include "src/sim/kernel_check.h"
 
 namespace bn {
 
@@ -339,7 +340,7 @@ void InstructNavPolicy::FinishPlan(int, InstructNavSlot& st, InstructNavScratch&
     if (!have_points) {
       have_points = true;
       ts.nav_points.resize(n);
-      k::NavigablePoints3d(map.fine, map.NavView(), nav, ts.nav_points);
+      BN_KERNEL_CHECK(k::NavigablePoints3d(map.fine, map.NavView(), nav, ts.nav_points));
     }
     return ts.nav_points;
   };
@@ -357,7 +358,8 @@ void InstructNavPolicy::FinishPlan(int, InstructNavSlot& st, InstructNavScratch&
       *kind = FpePlanKind::kFailure;
       maps.ExploreAction();
       maps.Blocked();
-      k::FuseValueMaps({}, ps->action, {}, {}, ps->blocked, k::FusionParams::FailureMode(), ps->values);
+      BN_KERNEL_CHECK(
+          k::FuseValueMaps({}, ps->action, {}, {}, ps->blocked, k::FusionParams::FailureMode(), ps->values));
       return k::AnyNonZero(ps->action);
     }
     if (complete_flag) {
@@ -387,8 +389,8 @@ void InstructNavPolicy::FinishPlan(int, InstructNavSlot& st, InstructNavScratch&
         vf.min_depth_m = config_.view_min_depth_m;
         vf.max_depth_m = config_.view_max_depth_m;
         ps->action.resize(n);
-        k::ViewActionValueMap(nav_points(), st.intrinsics, agent.plan_camera, turn, vf, config_.view_action_radius_m,
-                              p.normalization, &ts.view, ps->action);
+        BN_KERNEL_CHECK(k::ViewActionValueMap(nav_points(), st.intrinsics, agent.plan_camera, turn, vf,
+                                              config_.view_action_radius_m, p.normalization, &ts.view, ps->action));
         break;
       }
       case ActionMap::kDoor:
@@ -409,15 +411,15 @@ void InstructNavPolicy::FinishPlan(int, InstructNavSlot& st, InstructNavScratch&
     if (st.info.view >= 0) {
       InavTimer t(&ts.profile, InavKernel::kIntuitionMap);
       k::BuildPointTree(st.memory.view_clouds[static_cast<size_t>(st.info.view)], &ts.cloud);
-      k::CloudProximityValueMap(nav_points(), ts.cloud, config_.intuition_radius_m, p.normalization, &ts.d_cloud,
-                                ts.intuition);
+      BN_KERNEL_CHECK(k::CloudProximityValueMap(nav_points(), ts.cloud, config_.intuition_radius_m, p.normalization,
+                                                &ts.d_cloud, ts.intuition));
     }
     maps.Trajectory();
     maps.Blocked();
     FpeTimer t(profile, FpeKernel::kFusion);
-    k::FuseValueMaps(ps->semantic, ps->action, ps->trajectory, ts.intuition, ps->blocked,
-                     p.fusion == FpeFusion::kPaperSum ? k::FusionParams::PaperSum() : k::FusionParams::CodeMean4(),
-                     ps->values);
+    BN_KERNEL_CHECK(k::FuseValueMaps(
+        ps->semantic, ps->action, ps->trajectory, ts.intuition, ps->blocked,
+        p.fusion == FpeFusion::kPaperSum ? k::FusionParams::PaperSum() : k::FusionParams::CodeMean4(), ps->values));
     return k::AnyNonZero(ps->action);
   };
 

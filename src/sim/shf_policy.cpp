@@ -9,6 +9,7 @@
 #include "src/core/config_keys.h"
 #include "src/llm/prompts.h"
 #include "src/sim/batch_simulator.h"
+#include "src/sim/kernel_check.h"
 
 namespace bn {
 
@@ -165,7 +166,7 @@ void ShfPolicy::StartPlan(int s, const BatchSimulator&, ShfSlot& st, ShfScratch&
     st.labels.resize(st.frontier_points.size());
     st.clusters = 0;
     if (!st.frontier_points.empty()) {
-      k::Dbscan2d(st.frontier_points, config_.cluster_eps_m, 1, &ts.dbscan, st.labels, &st.clusters);
+      BN_KERNEL_CHECK(k::Dbscan2d(st.frontier_points, config_.cluster_eps_m, 1, &ts.dbscan, st.labels, &st.clusters));
     }
   }
   // Object sets: every remembered entity's class joins the set of the nearest cluster centre (3-D; the
@@ -252,8 +253,9 @@ void ShfPolicy::FinishPlan(int s, ShfSlot& st, ShfScratch& ts) {
         int32_t& c = ts.cluster_cells[static_cast<size_t>(iy) * fine.width + ix];
         c = std::max(c, st.labels[i]);
       }
-      k::ClusterScoreActionMap(k::ConstGridView<int32_t>(ts.cluster_cells.data(), fine.width, fine.height),
-                               fine.resolution_m, nav, st.cluster_scores, config_.r_shf_m, ps->action);
+      BN_KERNEL_CHECK(
+          k::ClusterScoreActionMap(k::ConstGridView<int32_t>(ts.cluster_cells.data(), fine.width, fine.height),
+                                   fine.resolution_m, nav, st.cluster_scores, config_.r_shf_m, ps->action));
       if (config_.rescale == ShfRescale::kPaperAlpha) {
         for (float& a : ps->action) a = std::min(1.0f, a);
       }
@@ -264,16 +266,16 @@ void ShfPolicy::FinishPlan(int s, ShfSlot& st, ShfScratch& ts) {
     const bool action_only = config_.action_only && !st.full_fusion;
     ps->values.resize(n);
     if (action_only) {
-      k::FuseValueMaps({}, ps->action, {}, {}, {}, k::FusionParams::ActionOnly(), ps->values);
+      BN_KERNEL_CHECK(k::FuseValueMaps({}, ps->action, {}, {}, {}, k::FusionParams::ActionOnly(), ps->values));
     } else {
       maps.Trajectory();
       maps.Blocked();
       if (st.landmark) maps.Semantic(p.semantic_radius_m);
       FpeTimer t(profile, FpeKernel::kFusion);
-      k::FuseValueMaps(st.landmark ? k::Span<const float>(ps->semantic) : k::Span<const float>(), ps->action,
-                       ps->trajectory, {}, ps->blocked,
-                       p.fusion == FpeFusion::kPaperSum ? k::FusionParams::PaperSum() : k::FusionParams::CodeMean3(),
-                       ps->values);
+      BN_KERNEL_CHECK(k::FuseValueMaps(
+          st.landmark ? k::Span<const float>(ps->semantic) : k::Span<const float>(), ps->action, ps->trajectory, {},
+          ps->blocked, p.fusion == FpeFusion::kPaperSum ? k::FusionParams::PaperSum() : k::FusionParams::CodeMean3(),
+          ps->values));
     }
     best = k::ArgmaxFirst(ps->values);
     if (best.value == 0 && !st.retry_used) {

@@ -148,9 +148,11 @@ TEST(InstructNavMemory, ScanViewsKeepTheFramesVoxelCloudAndRgb) {
   std::vector<k::Point3f> pts(kW * kH), vox(kW * kH);
   std::vector<int32_t> idx(kW * kH);
   size_t n = 0, nv = 0;
-  k::BackprojectDepth(k::ConstGridView<float>(fx.depth.data(), kW, kH), k::HabitatPinhole(kW, kH, 79), {}, {}, pts, idx, &n);
+  ASSERT_EQ(k::BackprojectDepth(k::ConstGridView<float>(fx.depth.data(), kW, kH), k::HabitatPinhole(kW, kH, 79), {}, {},
+                                pts, idx, &n),
+            k::KernelStatus::kOk);
   k::VoxelScratch vs;
-  k::VoxelDownsample(k::Span<const k::Point3f>(pts.data(), n), 0.05f, &vs, vox, &nv);
+  ASSERT_EQ(k::VoxelDownsample(k::Span<const k::Point3f>(pts.data(), n), 0.05f, &vs, vox, &nv), k::KernelStatus::kOk);
   ASSERT_EQ(fx.memory.view_clouds[3].size(), nv);
   float lo = 1e9f, hi = -1e9f;
   for (size_t i = 0; i < nv; ++i) {

@@ -59,7 +59,7 @@ TEST(NearestPointDistance3d, DuplicatesAndCollinearPoints) {
   PointTree tree;
   BuildPointTree(sources, &tree);
   std::vector<float> out(queries.size());
-  NearestPointDistance3d(tree, queries, kInfiniteDistance, out);
+  ASSERT_EQ(NearestPointDistance3d(tree, queries, kInfiniteDistance, out), KernelStatus::kOk);
   EXPECT_EQ(out, BruteNearest(queries, sources));
 }
 
@@ -69,7 +69,7 @@ TEST(NearestPointDistance3d, CutOffGivesInfinityAndKeepsTheBoundary) {
   PointTree tree;
   BuildPointTree(sources, &tree);
   std::vector<float> out(3);
-  NearestPointDistance3d(tree, queries, 0.5, out);
+  ASSERT_EQ(NearestPointDistance3d(tree, queries, 0.5, out), KernelStatus::kOk);
   EXPECT_EQ(out[0], 0.5f);
   EXPECT_EQ(out[1], 0.25f);
   EXPECT_EQ(out[2], kInfiniteDistance);
@@ -149,22 +149,22 @@ TEST(PointsInView, ForwardIsAlongMinusZAndTheBandIsOpen) {
                               {1.9f, -2.0f, -0.88f}};  // outside the horizontal field of view
   std::vector<uint8_t> mask(pts.size());
   size_t n = 0;
-  PointsInView(pts, k, cam, {}, mask, &n);
+  ASSERT_EQ(PointsInView(pts, k, cam, {}, mask, &n), KernelStatus::kOk);
   EXPECT_EQ(mask, (std::vector<uint8_t>{1, 0, 0, 0, 0, 0}));
   // Turn_Left (+90 deg) sees the point on the left, Turn_Right the one on the right, Turn_Around the one behind.
   MapCameraPose left = cam;
   left.yaw_rad += ViewTurnYawOffsetRad(ViewTurn::kLeft);
-  PointsInView(pts, k, left, {}, mask, &n);
+  ASSERT_EQ(PointsInView(pts, k, left, {}, mask, &n), KernelStatus::kOk);
   EXPECT_EQ(mask, (std::vector<uint8_t>{0, 0, 1, 0, 0, 0}));
   MapCameraPose around = cam;
   around.yaw_rad += ViewTurnYawOffsetRad(ViewTurn::kAround);
-  PointsInView(pts, k, around, {}, mask, &n);
+  ASSERT_EQ(PointsInView(pts, k, around, {}, mask, &n), KernelStatus::kOk);
   EXPECT_EQ(mask, (std::vector<uint8_t>{0, 1, 0, 0, 0, 0}));
   std::vector<Point3f> right_pt = {{2.0f, 0, -0.88f}};
   std::vector<uint8_t> m1(1);
   MapCameraPose right = cam;
   right.yaw_rad += ViewTurnYawOffsetRad(ViewTurn::kRight);
-  PointsInView(right_pt, k, right, {}, m1, &n);
+  ASSERT_EQ(PointsInView(right_pt, k, right, {}, m1, &n), KernelStatus::kOk);
   EXPECT_EQ(m1[0], 1);
 }
 
@@ -177,7 +177,7 @@ TEST(PointsInView, TruncationKeepsTheFirstColumnAndDropsTheLast) {
   std::vector<Point3f> pts = {at_u(-0.5), at_u(-1.5), at_u(638.5), at_u(639.2)};
   std::vector<uint8_t> mask(pts.size());
   size_t n = 0;
-  PointsInView(pts, k, cam, {}, mask, &n);
+  ASSERT_EQ(PointsInView(pts, k, cam, {}, mask, &n), KernelStatus::kOk);
   EXPECT_EQ(mask, (std::vector<uint8_t>{1, 0, 1, 0}));
 }
 
@@ -269,13 +269,13 @@ TEST(CloudProximityValueMap, IntuitionMapEqualsBruteForce) {
   EXPECT_LT(positive, nav.size());
   PointTree empty;
   BuildPointTree({}, &empty);
-  CloudProximityValueMap(nav, empty, 0.1f, Normalization::kCodeMinMax, &scratch, got);
+  ASSERT_EQ(CloudProximityValueMap(nav, empty, 0.1f, Normalization::kCodeMinMax, &scratch, got), KernelStatus::kOk);
   for (float v : got) ASSERT_EQ(v, 0.f);
   // A cloud that no navigable point comes within 0.1 m of: zeros too.
   std::vector<Point3f> far = {{10.f, 10.f, 0.f}, {11.f, 10.f, 0.5f}};
   PointTree far_tree;
   BuildPointTree(far, &far_tree);
-  CloudProximityValueMap(nav, far_tree, 0.1f, Normalization::kCodeMinMax, &scratch, got);
+  ASSERT_EQ(CloudProximityValueMap(nav, far_tree, 0.1f, Normalization::kCodeMinMax, &scratch, got), KernelStatus::kOk);
   for (float v : got) ASSERT_EQ(v, 0.f);
 }
 
