@@ -54,25 +54,33 @@ Result<llm::LlmClientConfig> LlmClientConfigFromConfig(const ConfigTree& c) {
   return llm;
 }
 
-Result<ShfConfig> ShfConfigFromConfig(const ConfigTree& c, const FpeConfig& fpe) {
-  ShfConfig f;
-  ShfConfigKeys().Read(c, &f);
+namespace {
+
+// An LLM policy's config: its own keys, the FPE config it builds on and the client's llm.* keys, checked by
+// `validate` once `adjust` has set what the keys do not (errors name the config file).
+template <class C, class Adjust>
+Result<C> LlmPolicyConfigFromConfig(const ConfigTree& c, const FpeConfig& fpe, const KeyTable<C>& keys,
+                                    Status (*validate)(const C&), Adjust adjust) {
+  C f;
+  keys.Read(c, &f);
   f.fpe = fpe;
-  f.action_only = c.get<std::string>("policy.name") == "lfg";
+  adjust(f);
   BN_ASSIGN_OR_RETURN(f.llm, LlmClientConfigFromConfig(c));
-  Status status = ValidateShfConfig(f);
+  Status status = validate(f);
   if (!status.ok()) return status.With(ConfigFileName(c));
   return f;
 }
 
+}  // namespace
+
+Result<ShfConfig> ShfConfigFromConfig(const ConfigTree& c, const FpeConfig& fpe) {
+  const bool action_only = c.get<std::string>("policy.name") == "lfg";
+  return LlmPolicyConfigFromConfig(c, fpe, ShfConfigKeys(), ValidateShfConfig,
+                                   [action_only](ShfConfig& f) { f.action_only = action_only; });
+}
+
 Result<InstructNavConfig> InstructNavConfigFromConfig(const ConfigTree& c, const FpeConfig& fpe) {
-  InstructNavConfig f;
-  InstructNavConfigKeys().Read(c, &f);
-  f.fpe = fpe;
-  BN_ASSIGN_OR_RETURN(f.llm, LlmClientConfigFromConfig(c));
-  Status status = ValidateInstructNavConfig(f);
-  if (!status.ok()) return status.With(ConfigFileName(c));
-  return f;
+  return LlmPolicyConfigFromConfig(c, fpe, InstructNavConfigKeys(), ValidateInstructNavConfig, [](InstructNavConfig&) {});
 }
 
 Result<std::unique_ptr<Policy>> MakePolicyFromConfig(const ConfigTree& c, const SimConfig& sim, int num_slots) {
