@@ -7,16 +7,7 @@ namespace bn::kernels {
 KernelStatus VoxelDownsample(Span<const Point3f> points, float voxel_m, VoxelScratch* s, Span<Point3f> out, std::size_t* n_out) {
   *n_out = 0;
   if (!(voxel_m > 0)) return KernelStatus::kInvalidArgument;
-  // The table (a power of two, kept across calls) grows while more than half full, so it stays as small
-  // as the number of voxels allows (cache-resident for a frame's ~10^4 voxels).
-  VoxelTable* t = &s->table;
-  ResetVoxelTable(t, std::size_t{1} << 14);
-  // Neighbouring pixels often share a voxel: the current voxel's sums stay in registers while the key repeats
-  // (the same additions in the same order as summing in the table, without a store-to-load chain per point).
-  int64_t last_key = kEmptyVoxelKey;
-  int32_t slot = -1;
-  double sx = 0, sy = 0, sh = 0;
-  int32_t count = 0;
+  ClearVoxelIndex(&s->index);
   // Pass 1: voxel keys (floor in float32, converted through int32: every key the pack can hold fits).
   const std::size_t np = points.size();
   if (s->point_keys.size() < np) s->point_keys.resize(np);
@@ -27,43 +18,57 @@ KernelStatus VoxelDownsample(Span<const Point3f> points, float voxel_m, VoxelScr
                            static_cast<int32_t>(std::floor(pts[i].y / voxel_m)),
                            static_cast<int32_t>(std::floor(pts[i].h / voxel_m)));
   }
-  // Pass 2: sums per voxel.
+  // Pass 2: sums per voxel. Neighbouring pixels often share a voxel: the current voxel's sums stay in
+  // registers while the key repeats (the same additions in the same order as summing in the table).
+  int64_t last_key = kNoVoxelKey;
+  int32_t ordinal = -1;
+  double sx = 0, sy = 0, sh = 0;
+  int32_t count = 0;
+  auto store = [&] {
+    if (ordinal < 0) return;
+    const std::size_t o = static_cast<std::size_t>(ordinal);
+    s->sum_x[o] = sx;
+    s->sum_y[o] = sy;
+    s->sum_h[o] = sh;
+    s->count[o] = count;
+  };
   for (std::size_t i = 0; i < np; ++i) {
     const Point3f& p = pts[i];
     const int64_t key = keys[i];
     if (key != last_key) {
-      if (slot >= 0) {
-        t->sum_x[slot] = sx;
-        t->sum_y[slot] = sy;
-        t->sum_h[slot] = sh;
-        t->count[slot] = count;
+      store();
+      const std::size_t known = s->index.keys.size();
+      ordinal = FindOrAddVoxel(&s->index, key);
+      const std::size_t o = static_cast<std::size_t>(ordinal);
+      if (s->index.keys.size() != known) {  // a new voxel: its sums start at zero
+        if (o >= s->sum_x.size()) {
+          s->sum_x.resize(o + 1);
+          s->sum_y.resize(o + 1);
+          s->sum_h.resize(o + 1);
+          s->count.resize(o + 1);
+        }
+        s->sum_x[o] = s->sum_y[o] = s->sum_h[o] = 0;
+        s->count[o] = 0;
       }
-      GrowVoxelTableIfHalfFull(t);
-      slot = VoxelSlot(t, key);
       last_key = key;
-      sx = t->sum_x[slot];
-      sy = t->sum_y[slot];
-      sh = t->sum_h[slot];
-      count = t->count[slot];
+      sx = s->sum_x[o];
+      sy = s->sum_y[o];
+      sh = s->sum_h[o];
+      count = s->count[o];
     }
     sx += p.x;
     sy += p.y;
     sh += p.h;
     count += 1;
   }
-  if (slot >= 0) {
-    t->sum_x[slot] = sx;
-    t->sum_y[slot] = sy;
-    t->sum_h[slot] = sh;
-    t->count[slot] = count;
+  store();
+  const std::size_t nv = s->index.keys.size();
+  if (out.size() < nv) return KernelStatus::kBufferTooSmall;
+  for (std::size_t o = 0; o < nv; ++o) {
+    const double c = s->count[o];
+    out[o] = Point3f{static_cast<float>(s->sum_x[o] / c), static_cast<float>(s->sum_y[o] / c), static_cast<float>(s->sum_h[o] / c)};
   }
-  if (out.size() < t->used.size()) return KernelStatus::kBufferTooSmall;
-  std::size_t n = 0;
-  for (int32_t i : t->used) {
-    const double c = t->count[i];
-    out[n++] = Point3f{static_cast<float>(t->sum_x[i] / c), static_cast<float>(t->sum_y[i] / c), static_cast<float>(t->sum_h[i] / c)};
-  }
-  *n_out = n;
+  *n_out = nv;
   return KernelStatus::kOk;
 }
 
