@@ -189,6 +189,9 @@ const KeyTable<DatasetConfig>& DatasetConfigKeys() {
           .Text("dataset.episodes", &DatasetConfig::episodes,
                 "split file of a habitat install, e.g. data/datasets/objectnav/hm3d/v1/{split}/{split}.json.gz; "
                 "empty: use dataset.path")
+          .Number("dataset.episodes_per_scene", &DatasetConfig::episodes_per_scene, ConfigRange::Closed(0, 1000000000),
+                  "only the first N episodes of each scene, in file order (the paper's reduced splits: 10 per HM3D "
+                  "scene); --episodes then takes the first of those; 0 = all")
           .Flag("dataset.allow_outside_paths", &DatasetConfig::allow_outside_paths,
                 "read scene and content files whose paths (scene_id, content_scenes_path) resolve outside the "
                 "dataset's folders; off: such an episode is an error row, such a content file a load error")

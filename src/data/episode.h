@@ -190,6 +190,7 @@ struct DatasetConfig {
   std::string split = "val";
   std::string scenes_dir;              // habitat's scenes folder; "" = <path>/scenes (or scene_id as is)
   std::string episodes;                // a habitat split file ("{split}" -> split); "" = our layout under path
+  int64_t episodes_per_scene = 0;      // > 0: only the first N episodes of each scene, in file order
   bool allow_outside_paths = false;    // scene/content paths may resolve outside the dataset's folders
 };
 const KeyTable<DatasetConfig>& DatasetConfigKeys();

@@ -12,6 +12,7 @@
 
 #include "src/data/gzip.h"
 #include "src/eval/eval_setup.h"
+#include "src/eval/perception_setup.h"
 #include "src/llm/client.h"
 #include "src/sim/fpe_agent.h"
 #include "src/sim/instructnav_policy.h"
@@ -284,6 +285,7 @@ ConfigSchema DefaultSchema() {
   s.Add(ShfConfigKeys());
   s.Add(llm::LlmClientConfigKeys());
   s.Add(InstructNavConfigKeys());
+  AddPerceptionConfigKeys(s);  // perception.*, declared on the schema (src/eval/perception_setup.cpp)
   return s;
 }
 

@@ -3,6 +3,7 @@
 #include "src/core/config_keys.h"
 #include "src/core/repo_paths.h"
 #include "src/eval/config.h"
+#include "src/eval/perception_setup.h"
 #include "src/sim/fpe_policy.h"
 
 namespace bn {
@@ -31,7 +32,13 @@ const KeyTable<EvalOptions>& EvalOptionsKeys() {
 Result<SimConfig> SimConfigFromConfig(const ConfigTree& c) {
   SimConfig sim;
   SimConfigKeys().Read(c, &sim);
-  sim.rgb = c.get<std::string>("policy.name") == "instructnav_gt";
+  const std::string policy = c.get<std::string>("policy.name");
+  sim.rgb = policy == "instructnav_gt";
+  // Oracle and random read no semantics: they run without a detector whatever perception.* says.
+  if (DetectorEnabled(c) && policy != "oracle" && policy != "random") {
+    BN_ASSIGN_OR_RETURN(perception::DetectorModel model, DetectorModelFromConfig(c));
+    sim.detector = std::move(model);
+  }
   Status status = ValidateSimConfig(sim);
   if (!status.ok()) return status.With(ConfigFileName(c));
   return sim;
@@ -113,6 +120,7 @@ Result<EvalOptions> EvalOptionsFromConfig(const ConfigTree& c) {
   const DatasetPaths paths = ResolveDatasetPaths(o.dataset);
   o.split_file = paths.split_file;
   o.scenes_dir = paths.scenes_dir;
+  o.episodes_per_scene = o.dataset.episodes_per_scene;
   o.allow_outside_paths = o.dataset.allow_outside_paths;
   o.out_dir = "results/" + c.name();
   BN_ASSIGN_OR_RETURN(o.sim, SimConfigFromConfig(c));
