@@ -285,7 +285,7 @@ ConfigSchema DefaultSchema() {
   s.Add(ShfConfigKeys());
   s.Add(llm::LlmClientConfigKeys());
   s.Add(InstructNavConfigKeys());
-  AddPerceptionConfigKeys(s);  // perception.*, declared on the schema (src/eval/perception_setup.cpp)
+  s.Add(PerceptionConfigKeys());
   return s;
 }
 
