@@ -182,7 +182,10 @@ KernelStatus DepthVoxelMeans(const DepthFrame& frame, float voxel_m, DepthVoxelS
   if (!fast) {
     s->cloud.resize(static_cast<std::size_t>(sampled));
     std::size_t n = 0;
-    BackprojectDepth(frame.depth_m, k, pose, frame.params, s->cloud, {}, &n);
+    if (const KernelStatus st = BackprojectDepth(frame.depth_m, k, pose, frame.params, s->cloud, {}, &n);
+        st != KernelStatus::kOk) {
+      return st;
+    }
     if (num_points) *num_points = n;
     return VoxelDownsample(Span<const Point3f>(s->cloud.data(), n), voxel_m, &s->reference, out, num_voxels);
   }

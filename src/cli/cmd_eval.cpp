@@ -35,7 +35,7 @@ RunFn Setup(CLI::App& sub) {
   auto episodes = std::make_shared<int64_t>(0), threads = std::make_shared<int64_t>(0), batch = std::make_shared<int64_t>(0);
   args->progress = true;
   sub.add_option("--config", args->config_path, "experiment config (YAML), e.g. configs/fpe.yaml")->required();
-  sub.add_option("--set", args->overrides, "override a config key: --set a.b=v (repeatable)");
+  sub.add_option("--set", args->overrides, "override a config key: --set a.b=v (repeatable; the keys: batchnav config keys)");
   CLI::Option* episodes_opt = sub.add_option("--episodes", *episodes, "evaluate the first N episodes in file order (N >= 1)");
   CLI::Option* threads_opt = sub.add_option("--threads", *threads, "worker threads (0 = all cores; default eval.threads)");
   CLI::Option* batch_opt = sub.add_option("--batch", *batch, "episodes in flight, 1..65536 (default eval.batch)");
