@@ -13,32 +13,6 @@ namespace {
 constexpr float kFixedScale = 268435456.0f;  // 2^28
 constexpr double kFixedUnit = 1.0 / 268435456.0;
 
-// Which voxel indices of an axis take fixed-point sums: every coordinate of such a voxel is at least 2^-5
-// (so a multiple of 2^-28 as a float) and at most twice the smallest, which keeps every double partial sum
-// of up to 2^28 points exact (module comment in the header). Floats, so the tests vectorise with the keys.
-struct ExactRange {
-  float pos_min = 1;   // k >= pos_min
-  float neg_max = -2;  // k <= neg_max
-  bool Exact(float k) const { return (k >= pos_min) | (k <= neg_max); }
-};
-
-ExactRange ExactRangeOf(float voxel_m) {
-  const double v = voxel_m, lo = std::ldexp(1.0, -5), slack = 1e-6;
-  // k v >= 2^-5 with a margin for the rounding of p / v, and the voxel's largest coordinate below 2^(e+2)
-  // for the exponent e of its smallest; from |k| = 3 on the ratio of the two is at most 1.5.
-  auto ok = [&](double min, double max) { return min >= lo && max < std::ldexp(1.0, std::ilogb(min) + 2); };
-  auto ok_pos = [&](int64_t k) { return ok(k * v * (1 - slack), (k + 1) * v * (1 + slack)); };
-  auto ok_neg = [&](int64_t k) { return ok((-k - 1) * v * (1 - slack), -k * v * (1 + slack)); };  // k <= -2
-  ExactRange r;
-  int64_t k = 1;
-  while (!ok_pos(k) || !ok_pos(k + 1)) ++k;
-  r.pos_min = static_cast<float>(k);
-  k = -2;
-  while (!ok_neg(k) || !ok_neg(k - 1)) --k;
-  r.neg_max = static_cast<float>(k);
-  return r;
-}
-
 // A frame's voxel keys as 31-bit integers: per axis the voxel index minus the camera's, biased to be
 // non-negative, in as many bits as the view's reach on that axis needs.
 struct CompactKeys {

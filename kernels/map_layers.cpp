@@ -45,33 +45,6 @@ void AccumulateScenePoints(Span<const Point3f> points, const HeightBands& b, con
   if (stats) *stats = st;
 }
 
-namespace {
-
-// Nav voxel indices whose coordinates take order-free sums on an axis: at least 2^-5 from zero and at most
-// twice the smallest (kernels/depth_voxels.h has the argument): there every double partial sum of up to 2^28
-// float coordinates is exact, so the seed's per-run grouping does not change the sum.
-struct NavExactRange {
-  float pos_min = 1, neg_max = -2;
-  bool Exact(float k) const { return k >= pos_min || k <= neg_max; }
-};
-
-NavExactRange NavExactRangeOf(float voxel_m) {
-  const double v = voxel_m, lo = std::ldexp(1.0, -5), slack = 1e-6;
-  auto ok = [&](double min, double max) { return min >= lo && max < std::ldexp(1.0, std::ilogb(min) + 2); };
-  auto ok_pos = [&](int64_t k) { return ok(k * v * (1 - slack), (k + 1) * v * (1 + slack)); };
-  auto ok_neg = [&](int64_t k) { return ok((-k - 1) * v * (1 - slack), -k * v * (1 + slack)); };
-  NavExactRange r;
-  int64_t k = 1;
-  while (!ok_pos(k) || !ok_pos(k + 1)) ++k;
-  r.pos_min = static_cast<float>(k);
-  k = -2;
-  while (!ok_neg(k) || !ok_neg(k - 1)) --k;
-  r.neg_max = static_cast<float>(k);
-  return r;
-}
-
-}  // namespace
-
 void AccumulateNavigableRays(Span<const Point3f> frame_points, double agent_x_m, double agent_y_m, const HeightBands& b,
                              const NavRayParams& params, NavRayScratch* s, const FineLayers& l, NavRayStats* stats) {
   NavRayStats st;
@@ -110,7 +83,7 @@ void AccumulateNavigableRays(Span<const Point3f> frame_points, double agent_x_m,
   std::vector<NavRayScratch::Sum>& sums = s->sums;
   int32_t voxels = 0;
   // Order-free sums need exact partial sums (fewer than 2^28 samples per voxel).
-  const NavExactRange exact_range = NavExactRangeOf(v);
+  const ExactRange exact_range = ExactRangeOf(v);
   const bool exact_allowed = static_cast<double>(st.seeds) * n < std::ldexp(1.0, 27);
 
   // Per seed: the samples are computed in small arrays the compiler can vectorise. Voxels away from the

@@ -4,6 +4,7 @@
 // ordinals 0, 1, 2, ... in first-insertion order. Callers keep their per-voxel sums in arrays indexed by the
 // ordinal, so the order of the means (the order of each voxel's first point) comes for free and growing the
 // table never moves the sums. Pure, thread-compatible (one index per thread).
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -45,5 +46,32 @@ extern template void ClearVoxelIndex(VoxelIndexOf<int64_t>*);
 extern template void ClearVoxelIndex(VoxelIndexOf<int32_t>*);
 extern template int32_t FindOrAddVoxel(VoxelIndexOf<int64_t>*, int64_t);
 extern template int32_t FindOrAddVoxel(VoxelIndexOf<int32_t>*, int32_t);
+
+// Which voxel indices of an axis take exact order-free sums: every coordinate of such a voxel is at least 2^-5
+// (so a multiple of 2^-28 as a float) and at most twice the smallest, which keeps every double partial sum of
+// up to 2^28 float coordinates exact (kernels/depth_voxels.h has the argument). Floats, so the tests vectorise
+// with the keys. Shared by DepthVoxelMeans and AccumulateNavigableRays.
+struct ExactRange {
+  float pos_min = 1;   // k >= pos_min
+  float neg_max = -2;  // k <= neg_max
+  bool Exact(float k) const { return (k >= pos_min) | (k <= neg_max); }
+};
+
+inline ExactRange ExactRangeOf(float voxel_m) {
+  const double v = voxel_m, lo = std::ldexp(1.0, -5), slack = 1e-6;
+  // k v >= 2^-5 with a margin for the rounding of p / v, and the voxel's largest coordinate below 2^(e+2)
+  // for the exponent e of its smallest; from |k| = 3 on the ratio of the two is at most 1.5.
+  auto ok = [&](double min, double max) { return min >= lo && max < std::ldexp(1.0, std::ilogb(min) + 2); };
+  auto ok_pos = [&](int64_t k) { return ok(k * v * (1 - slack), (k + 1) * v * (1 + slack)); };
+  auto ok_neg = [&](int64_t k) { return ok((-k - 1) * v * (1 - slack), -k * v * (1 + slack)); };  // k <= -2
+  ExactRange r;
+  int64_t k = 1;
+  while (!ok_pos(k) || !ok_pos(k + 1)) ++k;
+  r.pos_min = static_cast<float>(k);
+  k = -2;
+  while (!ok_neg(k) || !ok_neg(k - 1)) --k;
+  r.neg_max = static_cast<float>(k);
+  return r;
+}
 
 }  // namespace bn::kernels
