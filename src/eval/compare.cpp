@@ -454,10 +454,10 @@ std::string ComparisonToJson(const Comparison& c, const std::vector<RunFolder>& 
     run["errors"] = c.errors[r];
     run["not_shared"] = c.not_shared[r];
     if (r < runs.size()) {
-      RunInfo info;
+      RunRecord info;
       info.method = runs[r].method;
       info.privileged_controller = runs[r].privileged_controller;
-      ordered_json all = ordered_json::parse(SummaryToJson(Summarize(runs[r].rows, runs[r].wall_s, c.options.bootstrap), info));
+      ordered_json all = ordered_json::parse(SummaryJson(Summarize(runs[r].rows, runs[r].wall_s, c.options.bootstrap), info));
       all.erase("config");
       all.erase("git_revision");
       all.erase("config_hash");

@@ -1,6 +1,10 @@
 #include "src/eval/results.h"
 
+#include <fcntl.h>
 #include <nlohmann/json.hpp>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -186,6 +190,41 @@ Status EpisodeLog::Append(const EpisodeRow& row) {
   return Status::Ok();
 }
 
+Result<OutputLock> OutputLock::Acquire(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return IoError("cannot create output directory " + dir + ": " + ec.message());
+  const std::string path = (std::filesystem::path(dir) / kOutputLockFile).string();
+  // The holder removes the file before it lets go, so a lock taken on a file that is no longer at `path` was
+  // taken too late: open the new one.
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) return IoError("cannot open " + path + ": " + std::strerror(errno));
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      const int err = errno;
+      ::close(fd);
+      if (err == EWOULDBLOCK) {
+        return InvalidArgument("another batchnav eval is writing into " + dir + " (" + path +
+                               " is locked); wait for it to end or stop it first");
+      }
+      return IoError("cannot lock " + path + ": " + std::strerror(err));
+    }
+    struct stat held {}, named {};
+    if (::fstat(fd, &held) == 0 && ::stat(path.c_str(), &named) == 0 && held.st_ino == named.st_ino &&
+        held.st_dev == named.st_dev) {
+      return OutputLock(fd, path);
+    }
+    ::close(fd);
+  }
+  return IoError("cannot lock " + path + ": it keeps being replaced");
+}
+
+OutputLock::~OutputLock() {
+  if (fd_ < 0) return;
+  ::unlink(path_.c_str());  // while still holding the lock: a results folder keeps only results
+  ::close(fd_);             // closing releases the lock
+}
+
 const std::vector<std::string>& KnownFailureCauses() {
   static const std::vector<std::string> causes{"success", "bad_stop", "never_saw_target", "saw_target_not_reached",
                                                "timeout", "error"};
@@ -228,13 +267,19 @@ GroupMetrics MeansOf(const std::vector<const EpisodeRow*>& rows) {
 }  // namespace
 
 RunSummary Summarize(const std::vector<EpisodeRow>& rows, double wall_s, const stats::BootstrapOptions& ci) {
+  // Sums and the bootstrap run over the rows sorted by (scene_id, episode_id), whatever order they come in, so a
+  // merge of shards gives the same numbers, to the last bit, as one unsharded run (whose rows are in finishing
+  // order).
+  std::vector<const EpisodeRow*> sorted(rows.size());
+  for (size_t i = 0; i < rows.size(); ++i) sorted[i] = &rows[i];
+  std::stable_sort(sorted.begin(), sorted.end(), [](const EpisodeRow* a, const EpisodeRow* b) { return a->Key() < b->Key(); });
   RunSummary s;
   s.wall_s = wall_s;
   s.ci_options = ci;
-  std::vector<const EpisodeRow*> all;
   std::map<std::string, std::vector<const EpisodeRow*>> by_category;
   std::map<std::string, int64_t> causes;
-  for (const auto& r : rows) {
+  for (const EpisodeRow* row : sorted) {
+    const EpisodeRow& r = *row;
     s.api_calls += r.api_calls;
     s.prompt_tokens += r.prompt_tokens;
     s.completion_tokens += r.completion_tokens;
@@ -245,11 +290,10 @@ RunSummary Summarize(const std::vector<EpisodeRow>& rows, double wall_s, const s
     s.llm_fallbacks += r.llm_fallbacks;
     s.llm_retries += r.llm_retries;
     s.llm_wait_s += r.llm_wait_s;
-    all.push_back(&r);
     by_category[r.object_category].push_back(&r);
     ++causes[r.error ? std::string("error") : r.failure_cause];
   }
-  static_cast<GroupMetrics&>(s) = MeansOf(all);
+  static_cast<GroupMetrics&>(s) = MeansOf(sorted);
   for (const auto& [category, members] : by_category) s.categories.push_back({category, MeansOf(members)});
   for (const std::string& cause : KnownFailureCauses()) {
     auto it = causes.find(cause);
@@ -259,12 +303,12 @@ RunSummary Summarize(const std::vector<EpisodeRow>& rows, double wall_s, const s
   for (const auto& [cause, count] : causes) s.failure_causes.emplace_back(cause, count);
 
   std::vector<double> success, spl, soft_spl, aspl;
-  for (const EpisodeRow& r : CanonicalOrder(rows)) {
-    if (r.error) continue;
-    success.push_back(r.success);
-    spl.push_back(r.spl);
-    soft_spl.push_back(r.soft_spl);
-    aspl.push_back(r.aspl);
+  for (const EpisodeRow* r : sorted) {
+    if (r->error) continue;
+    success.push_back(r->success);
+    spl.push_back(r->spl);
+    soft_spl.push_back(r->soft_spl);
+    aspl.push_back(r->aspl);
   }
   const std::vector<stats::Interval> cis = stats::BootstrapMeanCis({success, spl, soft_spl, aspl}, ci);
   s.success_rate_ci = cis[0];
@@ -317,9 +361,9 @@ ordered_json IntervalJson(const stats::Interval& ci) { return ordered_json::arra
 
 }  // namespace
 
-std::string SummaryToJson(const RunSummary& s, const RunInfo& info) {
+std::string SummaryJson(const RunSummary& s, const RunRecord& record) {
   ordered_json j;
-  j["method"] = info.method;
+  j["method"] = record.method;
   j.update(MetricsJson(s));
   j["success_rate_ci"] = IntervalJson(s.success_rate_ci);
   j["spl_ci"] = IntervalJson(s.spl_ci);
@@ -348,14 +392,15 @@ std::string SummaryToJson(const RunSummary& s, const RunInfo& info) {
   ordered_json categories = ordered_json::object();
   for (const auto& c : s.categories) categories[c.category] = MetricsJson(c.metrics);
   j["per_category"] = categories;
-  j["privileged_controller"] = info.privileged_controller;
-  j["resumed_episodes"] = info.resumed_episodes;
-  j["threads"] = info.threads;
-  j["batch"] = info.batch;
-  j["git_revision"] = info.git_revision;
-  if (!info.config_hash.empty()) j["config_hash"] = info.config_hash;
-  j["config"] = ordered_json::parse(info.config_json, nullptr, false);
-  if (!info.profile_json.empty()) j["profile"] = ordered_json::parse(info.profile_json, nullptr, false);
+  j["privileged_controller"] = record.privileged_controller;
+  j["resumed_episodes"] = record.resumed_episodes;
+  j["threads"] = record.threads ? ordered_json(*record.threads) : ordered_json(nullptr);
+  j["batch"] = record.batch ? ordered_json(*record.batch) : ordered_json(nullptr);
+  j["git_revision"] = record.git_revision;
+  j["config_hash"] = record.config_hash;
+  if (!record.shard_json.empty()) j["shard"] = ordered_json::parse(record.shard_json, nullptr, false);
+  j["config"] = ordered_json::parse(record.config_json, nullptr, false);
+  if (!record.profile_json.empty()) j["profile"] = ordered_json::parse(record.profile_json, nullptr, false);
   // Invalid UTF-8 (in a config string, say) is replaced rather than thrown on.
   return j.dump(2, ' ', false, ordered_json::error_handler_t::replace) + "\n";
 }

@@ -79,6 +79,23 @@ class EpisodeLog {
   std::set<std::pair<std::string, std::string>> done_;
 };
 
+// An exclusive lock on a results folder (<dir>/eval.lock, flock; the file exists only while held) held while a
+// run writes there, so two runs (e.g. a resubmitted SLURM task and one still running) never append to the same
+// episodes.jsonl.
+inline constexpr const char* kOutputLockFile = "eval.lock";
+class OutputLock {
+ public:
+  static Result<OutputLock> Acquire(const std::string& dir);
+  OutputLock(OutputLock&& other) noexcept : fd_(other.fd_), path_(std::move(other.path_)) { other.fd_ = -1; }
+  OutputLock& operator=(OutputLock&&) = delete;
+  ~OutputLock();  // removes <dir>/eval.lock, then releases it
+
+ private:
+  OutputLock(int fd, std::string path) : fd_(fd), path_(std::move(path)) {}
+  int fd_ = -1;
+  std::string path_;
+};
+
 // Means over one group of episodes (a run, or one object category of it). NaN when no episode of the
 // group produced a metric (none, or every one an error row): summary.json writes null, tables "no episodes".
 struct GroupMetrics {
@@ -119,27 +136,30 @@ const std::vector<std::string>& KnownFailureCauses();
 // depend on the order episodes finished in (threads, batch, resume).
 std::vector<EpisodeRow> CanonicalOrder(std::vector<EpisodeRow> rows);
 
-// Means over the rows without error; errors are counted. wall_s is the run's wall time.
+// Means over the rows without error; errors are counted. wall_s is the run's wall time. The sums (and the
+// bootstrap) run over the rows in CanonicalOrder, whatever order they come in, so a merge of shards gives the same
+// numbers, to the last bit, as one unsharded run (whose rows are in finishing order).
 RunSummary Summarize(const std::vector<EpisodeRow>& rows, double wall_s, const stats::BootstrapOptions& ci = {});
 
 // Why a run has no metric, "" when it has one: "no episode finished" for no rows, else "all N episodes failed:"
 // with the distinct error messages, most frequent first (at most three, then how many more).
 std::string NoMetricReason(const std::vector<EpisodeRow>& rows);
 
-// What summary.json records besides the summary itself.
-struct RunInfo {
+// What summary.json records besides the metrics of RunSummary.
+struct RunRecord {
   std::string method;
   bool privileged_controller = false;
   int64_t resumed_episodes = 0;
-  int threads = 0, batch = 0;
+  std::optional<int> threads, batch;  // null in a merge of shards that used different values
   std::string git_revision;
-  std::string config_hash;         // run_manifest.h ConfigHash; "" = not recorded
-  std::string config_json = "{}";  // the resolved config
-  std::string profile_json;        // --profile: per-stage seconds; "" = none
+  std::string config_hash;            // ConfigHash of the resolved config (run_manifest.h)
+  std::string config_json = "{}";     // the resolved config
+  std::string profile_json;           // per-stage seconds (--profile); "" = none
+  std::string shard_json;             // the shard of a sharded run ({"index", "count", ...}); "" = none
 };
 
-// summary.json's text (ARCHITECTURE §3 plus the intervals, failure causes and categories).
-std::string SummaryToJson(const RunSummary& summary, const RunInfo& info);
+// The text of summary.json (ARCHITECTURE §3): every run, sharded or merged, writes it with this function.
+std::string SummaryJson(const RunSummary& summary, const RunRecord& record);
 
 // Three tables in the paper's layouts: Table 1 (SR, SPL, ASPL; "GT follower" marks the privileged
 // controller), Table 2 (API cost, tokens and runtime) and Table 5 (the empty action-value-map rate), then the

@@ -4,7 +4,9 @@
 #include <ctime>
 #include <filesystem>
 
+#include "src/eval/results.h"
 #include "src/eval/run_manifest.h"
+#include "src/eval/shard.h"
 
 namespace bn {
 
@@ -13,7 +15,7 @@ namespace fs = std::filesystem;
 const std::vector<std::string>& ResultEntryNames() {
   // report.html and report_figures/ are what `batchnav report RUN` writes by default: made from these results.
   static const std::vector<std::string> kNames = {"episodes.jsonl", "summary.json", kRunManifestFile, "vis",
-                                                  "report.html", "report_figures"};
+                                                  kShardManifestFile, "report.html", "report_figures"};
   return kNames;
 }
 
@@ -43,6 +45,7 @@ Result<ResultsFolderState> PrepareResultsFolder(const std::string& dir, bool res
   std::vector<std::string> ours, entries;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
     const std::string name = entry.path().filename().string();
+    if (name == kOutputLockFile) continue;  // held by this run (OutputLock), not a result
     entries.push_back(name);
     for (const std::string& n : ResultEntryNames()) {
       if (name == n) ours.push_back(name);

@@ -5,8 +5,57 @@
 
 #include "kernels/map_layers.h"
 #include "kernels/waypoint.h"
+#include "src/core/config_keys.h"
+#include "src/sim/kernel_check.h"
 
 namespace bn {
+
+const KeyTable<FpePlanParams>& FpePlanParamsKeys() {
+  // The FPE plan (seed-code-facts §5-§6).
+  static const KeyTable<FpePlanParams> keys =
+      KeyTable<FpePlanParams>("FpePlanParams")
+          .Also("map.grid_resolution_m", &FpePlanParams::grid_resolution_m)
+          .Choice("policy.frontier", &FpePlanParams::frontier,
+                  {{"code", kernels::FrontierRule::kCodeOuterContour},
+                   {"paper", kernels::FrontierRule::kPaperExploredUnknown}},
+                  "frontiers: outer contour of the navigable blobs minus dilated obstacles (code) or explored/unknown "
+                  "boundary (paper)")
+          .Choice("policy.normalization", &FpePlanParams::normalization,
+                  {{"code", kernels::Normalization::kCodeMinMax}, {"paper", kernels::Normalization::kPaperMax}},
+                  "distance normalisation: (d-min)/(max-min+1e-6) (code) or d/max (paper)")
+          .Choice("policy.fusion", &FpePlanParams::fusion,
+                  {{"code", FpeFusion::kCodeMean3}, {"paper", FpeFusion::kPaperSum}},
+                  "value fusion: (S+A+H)/3 clipped to [0.1, 1] and masked (code) or the sum A+H, masked (paper)")
+          .Flag("policy.value_maps.semantic", Nested(&FpePlanParams::maps, &ValueMapSwitches::semantic),
+                "normal plans fuse the semantic map S (off: S contributes nothing)")
+          .Flag("policy.value_maps.action", Nested(&FpePlanParams::maps, &ValueMapSwitches::action),
+                "normal plans fuse the action map A (off: no action preference, an empty AVM)")
+          .Flag("policy.value_maps.trajectory", Nested(&FpePlanParams::maps, &ValueMapSwitches::trajectory),
+                "normal plans fuse the trajectory map H (off with policy.name: shf = LFG as the paper describes it)")
+          .Flag("policy.value_maps.intuition", Nested(&FpePlanParams::maps, &ValueMapSwitches::intuition),
+                "InstructNav-GT's normal plans fuse the intuition map I")
+          .Flag("policy.value_maps.obstacle_mask", Nested(&FpePlanParams::maps, &ValueMapSwitches::obstacle_mask),
+                "normal plans zero V where the obstacle mask is set")
+          .Flag("policy.value_maps.clip", Nested(&FpePlanParams::maps, &ValueMapSwitches::clip), "normal plans clip V to [0.1, 1] (policy.fusion: code)")
+          .Choice("policy.value_maps.divisor", Nested(&FpePlanParams::maps, &ValueMapSwitches::active_divisor), {{"code", false}, {"active", true}},
+                  "V = sum / 3 (4 with the intuition map), as the code, or / the number of maps switched on")
+          .Number("policy.r_fpe_m", &FpePlanParams::r_fpe_m, ConfigRange::OpenClosed(0, 100),
+                  "FPE action map radius r_FPE")
+          .Number("policy.semantic_radius_m", &FpePlanParams::semantic_radius_m, ConfigRange::OpenClosed(0, 100),
+                  "semantic map radius of a normal plan")
+          .Number("policy.approach_radius_m", &FpePlanParams::approach_radius_m, ConfigRange::OpenClosed(0, 100),
+                  "semantic map radius of the approach plan")
+          .Number("policy.obstacle_clearance_m",
+                  Nested(&FpePlanParams::obstacle, &kernels::ObstacleMaskParams::clearance_m),
+                  ConfigRange::OpenClosed(0, 10), "obstacle mask: 3-D clearance")
+          .Choice("policy.astar_heuristic", Nested(&FpePlanParams::astar, &kernels::AStarParams::heuristic),
+                  {{"octile_min_weight", kernels::AStarHeuristic::kOctileTimesMinWeight},
+                   {"octile_node_weight", kernels::AStarHeuristic::kOctileTimesNodeWeight},
+                   {"octile", kernels::AStarHeuristic::kOctile},
+                   {"zero", kernels::AStarHeuristic::kZero}},
+                  "A* heuristic (python-pathfinding 1.0.x: octile x min walkable weight)");
+  return keys;
+}
 
 namespace k = bn::kernels;
 
@@ -14,8 +63,8 @@ void FpePlanMaps::PlanarDistances(k::Span<const uint8_t> seeds, std::vector<floa
   const k::GridGeometry& fine = map_.fine;
   const int32_t w = fine.width, h = fine.height;
   s_->dist2.resize(fine.cell_count());
-  k::EuclideanDistanceTransform(k::ConstGridView<uint8_t>(seeds.data(), w, h), &s_->edt, k::GridView<float>(s_->dist2.data(), w, h),
-                                {});
+  BN_KERNEL_CHECK(k::EuclideanDistanceTransform(k::ConstGridView<uint8_t>(seeds.data(), w, h), &s_->edt,
+                                                k::GridView<float>(s_->dist2.data(), w, h), {}));
   out->resize(nav_.size());
   k::GatherPlanarDistances(k::ConstGridView<float>(s_->dist2.data(), w, h), fine.resolution_m, nav_, *out);
 }
@@ -28,10 +77,10 @@ void FpePlanMaps::Frontiers() {
       map_.fine, k::NavigableBounds(map_.NavView(), map_.ObstacleView(), true), p_.grid_resolution_m);
   s_->labels.resize(fgrid.cell_count());
   const k::GridView<uint8_t> labels(s_->labels.data(), fgrid.width, fgrid.height);
-  k::RasterizeCoarseLabels(map_.Layers(), fgrid, labels);
+  BN_KERNEL_CHECK(k::RasterizeCoarseLabels(map_.Layers(), fgrid, labels));
   s_->frontier_cells.resize(fgrid.cell_count());
   size_t nf = 0;
-  k::ExtractFrontiers(labels, p_.frontier, &s_->frontier, s_->frontier_cells, &nf, {});
+  BN_KERNEL_CHECK(k::ExtractFrontiers(labels, p_.frontier, &s_->frontier, s_->frontier_cells, &nf, {}));
   s_->frontier_points.resize(nf);
   k::CellsToPoints(k::Span<const k::Cell>(s_->frontier_cells.data(), nf), fgrid, k::CellPointMode::kCorner, s_->frontier_points);
 }
@@ -70,8 +119,9 @@ void FpePlanMaps::Trajectory() {
   for (size_t i = 0; i < s_->seeds.size(); ++i) s_->seeds[i] = std::isnan(map_.traj_h[i]) ? 0 : 1;
   s_->dist2.resize(fine.cell_count());
   s_->nearest.resize(fine.cell_count());
-  k::EuclideanDistanceTransform(k::ConstGridView<uint8_t>(s_->seeds.data(), w, h), &s_->edt,
-                                k::GridView<float>(s_->dist2.data(), w, h), k::GridView<int32_t>(s_->nearest.data(), w, h));
+  BN_KERNEL_CHECK(k::EuclideanDistanceTransform(k::ConstGridView<uint8_t>(s_->seeds.data(), w, h), &s_->edt,
+                                                k::GridView<float>(s_->dist2.data(), w, h),
+                                                k::GridView<int32_t>(s_->nearest.data(), w, h)));
   s_->d_traj.resize(nav_.size());
   k::GatherDistancesWithHeight(k::ConstGridView<float>(s_->dist2.data(), w, h),
                                k::ConstGridView<int32_t>(s_->nearest.data(), w, h), map_.TrajectoryView(), map_.NavView(),
@@ -85,7 +135,8 @@ void FpePlanMaps::Blocked() {
   have_blocked_ = true;
   FpeTimer t(profile_, FpeKernel::kObstacleMask);
   s_->blocked.resize(nav_.size());
-  k::ObstacleMask(map_.ObstacleView(), map_.NavView(), map_.fine.resolution_m, nav_, p_.obstacle, &s_->obstacle, s_->blocked);
+  BN_KERNEL_CHECK(k::ObstacleMask(map_.ObstacleView(), map_.NavView(), map_.fine.resolution_m, nav_, p_.obstacle,
+                                  &s_->obstacle, s_->blocked));
 }
 
 void FpePlanMaps::Semantic(float radius_m) {
@@ -134,9 +185,10 @@ void FinishFpePlanPath(const FpePlanParams& p, const FpeEpisodeMap& map, k::Span
       for (size_t i = 0; i < values.size(); ++i) s->cost_values[i] = values[i] / best.value;
       cost_values = s->cost_values;
     }
-    k::BuildCostmap(fine, nav, cost_values, pgrid, cost);
+    BN_KERNEL_CHECK(k::BuildCostmap(fine, nav, cost_values, pgrid, cost));
     s->weights.resize(pgrid.cell_count());
-    k::CostmapToPathfindingWeights(cost, true, k::GridView<int32_t>(s->weights.data(), pgrid.height, pgrid.width));
+    BN_KERNEL_CHECK(
+        k::CostmapToPathfindingWeights(cost, true, k::GridView<int32_t>(s->weights.data(), pgrid.height, pgrid.width)));
     if (paper) {
       for (int32_t& w : s->weights) w = std::max(w, 1);
     }
@@ -149,7 +201,7 @@ void FinishFpePlanPath(const FpePlanParams& p, const FpeEpisodeMap& map, k::Span
     FpeTimer t(profile, FpeKernel::kAStar);
     s->path_nodes.resize(pgrid.cell_count());
     k::AStarStats stats;
-    k::AStarPathfinding(weights, start, goal, p.astar, &s->astar, s->path_nodes, &len, &stats);
+    BN_KERNEL_CHECK(k::AStarPathfinding(weights, start, goal, p.astar, &s->astar, s->path_nodes, &len, &stats));
     r->astar_expansions = stats.expansions;
   }
   r->path.resize(len);
@@ -182,9 +234,10 @@ bool FuseNormalPlan(const FpePlanParams& p, k::Span<const float> semantic, k::Sp
   }
   f.clip = f.clip && m.clip;
   f.apply_obstacle_mask = m.obstacle_mask;
-  k::FuseValueMaps(m.semantic ? semantic : k::Span<const float>(), m.action ? action : k::Span<const float>(),
-                   m.trajectory ? trajectory : k::Span<const float>(), m.intuition ? intuition : k::Span<const float>(),
-                   m.obstacle_mask ? blocked : k::Span<const uint8_t>(), f, values);
+  BN_KERNEL_CHECK(k::FuseValueMaps(
+      m.semantic ? semantic : k::Span<const float>(), m.action ? action : k::Span<const float>(),
+      m.trajectory ? trajectory : k::Span<const float>(), m.intuition ? intuition : k::Span<const float>(),
+      m.obstacle_mask ? blocked : k::Span<const uint8_t>(), f, values));
   return m.action && k::AnyNonZero(action);
 }
 
@@ -199,7 +252,7 @@ bool FpeValues(const FpePlanParams& p, FpePlanKind kind, bool landmark, size_t n
       maps->ExploreAction();
       maps->Blocked();
       FpeTimer t(profile, FpeKernel::kFusion);
-      k::FuseValueMaps({}, s->action, {}, {}, s->blocked, k::FusionParams::FailureMode(), s->values);
+      BN_KERNEL_CHECK(k::FuseValueMaps({}, s->action, {}, {}, s->blocked, k::FusionParams::FailureMode(), s->values));
       return k::PlanRecordsNonEmptyActionMap(false, s->action);
     }
     case FpePlanKind::kApproach: {
@@ -246,7 +299,7 @@ k::Span<const int32_t> CollectNavigable(const FpeEpisodeMap& map, FpePlanScratch
   FpeTimer t(profile, FpeKernel::kCollectNavigable);
   size_t n = 0;
   s->nav_cells.resize(map.fine.cell_count());
-  k::CollectNavigableCells(map.NavView(), s->nav_cells, &n);
+  BN_KERNEL_CHECK(k::CollectNavigableCells(map.NavView(), s->nav_cells, &n));
   return k::Span<const int32_t>(s->nav_cells.data(), n);
 }
 

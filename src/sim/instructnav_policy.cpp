@@ -8,16 +8,42 @@
 #include "kernels/map_layers.h"
 #include "kernels/value_maps.h"
 #include "kernels/view_maps.h"
+#include "src/core/config_keys.h"
 #include "src/core/rng.h"
 #include "src/llm/prompts.h"
 #include "src/sim/batch_simulator.h"
 #include "src/sim/instructnav_memory.h"
 #include "src/sim/instructnav_panorama.h"
+#include "src/sim/kernel_check.h"
 
 namespace bn {
 
 namespace k = bn::kernels;
 using Clock = std::chrono::steady_clock;
+
+const KeyTable<InstructNavConfig>& InstructNavConfigKeys() {
+  static const KeyTable<InstructNavConfig> keys =
+      KeyTable<InstructNavConfig>("InstructNavConfig")
+          .Flag("policy.intuition", &InstructNavConfig::intuition,
+                "InstructNav-GT: the GPT-4V intuition call with the scan panorama (InstructNav); false: the "
+                "scrutinized code, where it is commented out (I = 0, the fusion still divides by 4)")
+          .Flag("policy.strip_spaces", &InstructNavConfig::strip_spaces,
+                "InstructNav-GT: remove every space of the DCoN reply before parsing (the code: 'Move Forward' -> "
+                "'MoveForward' selects no action map); false keeps spaces and matches 'Move Forward' to Move_Forward")
+          .Number("policy.max_parse_attempts", &InstructNavConfig::max_parse_attempts, ConfigRange::Closed(1, 100),
+                  "InstructNav-GT: requests per DCoN / intuition question before the fallback (the code: 10)")
+          .Number("policy.max_tokens", &InstructNavConfig::max_tokens, ConfigRange::Closed(1, 1000000),
+                  "InstructNav-GT: max_tokens of both calls (the code: 1000)")
+          .Number("policy.jpeg_quality", &InstructNavConfig::jpeg_quality, ConfigRange::Closed(1, 100),
+                  "InstructNav-GT: panorama JPEG quality (cv2.imencode: 95)")
+          .Choice("policy.image_detail", &InstructNavConfig::image_detail,
+                  {{"none", ""}, {"low", "low"}, {"high", "high"}, {"auto", "auto"}},
+                  "InstructNav-GT: image_url.detail of the panorama (none = omitted, as the code)")
+          .Also("policy.temperature", &InstructNavConfig::temperature)
+          .Also("policy.parse", &InstructNavConfig::tolerant_parse, LlmReplyParserNames())
+          .Also("sim.seed", &InstructNavConfig::sample_seed);
+  return keys;
+}
 
 Status ValidateInstructNavConfig(const InstructNavConfig& c) {
   BN_RETURN_IF_ERROR(ValidateFpeConfig(c.fpe));
@@ -314,7 +340,7 @@ void InstructNavPolicy::FinishPlan(int, InstructNavSlot& st, InstructNavScratch&
     if (!have_points) {
       have_points = true;
       ts.nav_points.resize(n);
-      k::NavigablePoints3d(map.fine, map.NavView(), nav, ts.nav_points);
+      BN_KERNEL_CHECK(k::NavigablePoints3d(map.fine, map.NavView(), nav, ts.nav_points));
     }
     return ts.nav_points;
   };
@@ -332,7 +358,8 @@ void InstructNavPolicy::FinishPlan(int, InstructNavSlot& st, InstructNavScratch&
       *kind = FpePlanKind::kFailure;
       maps.ExploreAction();
       maps.Blocked();
-      k::FuseValueMaps({}, ps->action, {}, {}, ps->blocked, k::FusionParams::FailureMode(), ps->values);
+      BN_KERNEL_CHECK(
+          k::FuseValueMaps({}, ps->action, {}, {}, ps->blocked, k::FusionParams::FailureMode(), ps->values));
       return k::AnyNonZero(ps->action);
     }
     if (complete_flag) {
@@ -362,8 +389,8 @@ void InstructNavPolicy::FinishPlan(int, InstructNavSlot& st, InstructNavScratch&
         vf.min_depth_m = config_.view_min_depth_m;
         vf.max_depth_m = config_.view_max_depth_m;
         ps->action.resize(n);
-        k::ViewActionValueMap(nav_points(), st.intrinsics, agent.plan_camera, turn, vf, config_.view_action_radius_m,
-                              p.normalization, &ts.view, ps->action);
+        BN_KERNEL_CHECK(k::ViewActionValueMap(nav_points(), st.intrinsics, agent.plan_camera, turn, vf,
+                                              config_.view_action_radius_m, p.normalization, &ts.view, ps->action));
         break;
       }
       case ActionMap::kDoor:
@@ -384,8 +411,8 @@ void InstructNavPolicy::FinishPlan(int, InstructNavSlot& st, InstructNavScratch&
     if (st.info.view >= 0) {
       InavTimer t(&ts.profile, InavKernel::kIntuitionMap);
       k::BuildPointTree(st.memory.view_clouds[static_cast<size_t>(st.info.view)], &ts.cloud);
-      k::CloudProximityValueMap(nav_points(), ts.cloud, config_.intuition_radius_m, p.normalization, &ts.d_cloud,
-                                ts.intuition);
+      BN_KERNEL_CHECK(k::CloudProximityValueMap(nav_points(), ts.cloud, config_.intuition_radius_m, p.normalization,
+                                                &ts.d_cloud, ts.intuition));
     }
     if (p.maps.trajectory) maps.Trajectory();
     if (p.maps.obstacle_mask) maps.Blocked();

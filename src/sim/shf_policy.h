@@ -42,6 +42,11 @@ struct ShfConfig {
 
 Status ValidateShfConfig(const ShfConfig& config);
 
+template <class S>
+class KeyTable;
+// SHF's own policy.* keys (FPE's are FpeConfigKeys(), the client's llm::LlmClientConfigKeys()) and sim.seed.
+const KeyTable<ShfConfig>& ShfConfigKeys();
+
 struct ShfSlot;
 struct ShfScratch;
 

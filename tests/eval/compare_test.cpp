@@ -32,9 +32,9 @@ std::string WriteRun(const std::string& dir, const std::vector<EpisodeRow>& rows
   std::filesystem::create_directories(dir);
   std::ofstream jsonl(dir + "/episodes.jsonl");
   for (const auto& r : rows) jsonl << EpisodeRowToJson(r) << "\n";
-  RunInfo info;
+  RunRecord info;
   info.method = method;
-  std::ofstream(dir + "/summary.json") << SummaryToJson(Summarize(rows, 12.5), info);
+  std::ofstream(dir + "/summary.json") << SummaryJson(Summarize(rows, 12.5), info);
   return dir;
 }
 

@@ -100,7 +100,7 @@ TEST(Results, SummaryCountsFailureCausesAndCategories) {
   EXPECT_NE(table.find("| fpe | 2 | 1 | 1 | 0 | 0 | 1 | 1 |"), std::string::npos) << table;
   EXPECT_NE(table.find("| bed | 2 | 0 | 50.0 | 35.0 | 51.5 | 30.0 | 45.0 |"), std::string::npos) << table;
   EXPECT_NE(table.find("| sofa | 0 | 1 | no episodes |"), std::string::npos) << table;
-  const auto j = nlohmann::json::parse(SummaryToJson(s, RunInfo{}));
+  const auto j = nlohmann::json::parse(SummaryJson(s, RunRecord{}));
   EXPECT_EQ(j["failure_causes"]["false_detection_stop"], 1);
   EXPECT_EQ(j["failure_causes"]["timeout"], 0);
   EXPECT_EQ(j["per_category"]["chair"]["episodes"], 2);
@@ -136,7 +136,7 @@ TEST(Results, NoEpisodeWithMetricsIsNullAndSaysSo) {
   const RunSummary s = Summarize(rows, 2.0);
   EXPECT_FALSE(s.has_metrics());
   EXPECT_TRUE(std::isnan(s.success_rate) && std::isnan(s.mean_steps) && std::isnan(s.spl_ci.lo));
-  const auto j = nlohmann::json::parse(SummaryToJson(s, RunInfo{}));
+  const auto j = nlohmann::json::parse(SummaryJson(s, RunRecord{}));
   for (const char* key : {"success_rate", "spl", "soft_spl", "aspl", "mean_steps"}) EXPECT_TRUE(j[key].is_null()) << key;
   EXPECT_TRUE(j["spl_ci"][0].is_null());
   EXPECT_EQ(j["errors"], 3);
