@@ -316,8 +316,9 @@ def compare(runs, *, baseline=None, seed=0, resamples=2000, confidence=0.95, per
     """`batchnav compare RUN... --format json` as a dict: the runs on the episodes they all share, paired
     differences vs the baseline (default the first run) with 95 % paired bootstrap intervals, exact McNemar
     (SR) and sign-flip permutation (SPL, SoftSPL, ASPL) p-values, per category, and the outcome flips. Each
-    entry of "runs" also holds "all_rows", the summary of all its episodes. A folder that is not a batchnav run
-    raises ValueError naming it."""
+    entry of "runs" also holds "all_rows", the summary of all its episodes, and "privileged_controller". A study
+    folder stands for its cells (each entry then has "study"; the default baseline is the study's baseline cell).
+    A folder that is not a batchnav run raises ValueError naming it (for unmerged shards: run merge() first)."""
     paths = [os.fspath(runs)] if isinstance(runs, (str, os.PathLike)) else [os.fspath(r) for r in runs]
     return json.loads(compare_runs(paths, os.fspath(baseline or ""), int(seed), int(resamples), float(confidence),
                                    int(permutations)))

@@ -92,11 +92,22 @@ class _Run:
         self.summary = merged
         self.rows = frame
         self.no_metric_reason = entry.get("no_metric_reason", "")
+        self.study = entry.get("study", "")  # the study folder this run is a cell of
         self.ok = frame[frame["error"].isna()] if len(frame) else frame
 
     @property
     def has_metrics(self):
         return self.summary.get("success_rate") is not None and self.summary.get("episodes", 0) > 0
+
+    @property
+    def privileged(self):
+        """The run used privileged information: the ground-truth navmesh follower (summary.json)."""
+        return bool(self.summary.get("privileged_controller"))
+
+    @property
+    def tick(self):
+        """The run's name on figure axes and legends; " (GT)" marks privileged information."""
+        return f"{self.name} (GT)" if self.privileged else self.name
 
     @property
     def label(self):
@@ -157,7 +168,7 @@ class _Figures:
 
 def _bar_labels(ax, runs):
     ax.set_xticks(range(len(runs)))
-    ax.set_xticklabels([r.name for r in runs], rotation=20 if len(runs) > 3 else 0, ha="right" if len(runs) > 3 else "center")
+    ax.set_xticklabels([r.tick for r in runs], rotation=20 if len(runs) > 3 else 0, ha="right" if len(runs) > 3 else "center")
 
 
 def _fig_success(plt, runs):
@@ -234,7 +245,7 @@ def _fig_categories(plt, runs):
     ax.set_xticks(range(len(categories)))
     ax.set_xticklabels(categories, rotation=30, ha="right")
     ax.set_yticks(range(len(runs)))
-    ax.set_yticklabels([r.name for r in runs])
+    ax.set_yticklabels([r.tick for r in runs])
     ax.set_xlabel("object category")
     ax.set_ylabel("run")
     ax.spines[:].set_visible(False)
@@ -267,7 +278,7 @@ def _fig_spl_distance(plt, runs):
         keep = np.isfinite(d) & (d >= 0)
         which = np.clip(np.digitize(d[keep], edges) - 1, 0, bins - 1)  # the longest distance joins the last bin
         means = [100 * spl[keep][which == b].mean() if np.any(which == b) else np.nan for b in range(bins)]
-        ax.plot(centres, means, label=r.name, markersize=5, linewidth=1.2, **_style(k))
+        ax.plot(centres, means, label=r.tick, markersize=5, linewidth=1.2, **_style(k))
     ax.set_xticks(edges)
     ax.set_xticklabels([f"{e:.1f}" for e in edges])
     ax.set_ylim(-2, 102)
@@ -290,7 +301,7 @@ def _fig_distributions(plt, runs):
             box.set_hatch(HATCHES[k % len(HATCHES)])
             box.set_alpha(0.85)
         ax.set_xticks(range(1, len(runs) + 1))
-        ax.set_xticklabels([r.name for r in runs], rotation=20 if len(runs) > 2 else 0,
+        ax.set_xticklabels([r.tick for r in runs], rotation=20 if len(runs) > 2 else 0,
                            ha="right" if len(runs) > 2 else "center")
         ax.set_ylabel(label)
         ax.set_xlabel("run")
@@ -325,7 +336,7 @@ def _fig_stages(plt, runs):
                 hatch=HATCHES[k % len(HATCHES)], edgecolor="black", linewidth=0.4)
         left = [a + b for a, b in zip(left, values)]
     ax.set_yticks(range(len(runs)))
-    ax.set_yticklabels([r.name for r in runs])
+    ax.set_yticklabels([r.tick for r in runs])
     ax.invert_yaxis()
     ax.set_xlabel("time per stage, summed over the run (s)")
     ax.legend(frameon=False, fontsize=7, ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.25))
@@ -373,7 +384,7 @@ def _fig_kernels(plt, runs):
     height = 0.8 / len(runs)
     for k, (r, seconds) in enumerate(zip(runs, per_run)):
         y = [i + (k - (len(runs) - 1) / 2) * height for i in range(len(kernels))]
-        ax.barh(y, [seconds.get(name, 0) for name in kernels], height, label=r.name, color=PALETTE[k % len(PALETTE)],
+        ax.barh(y, [seconds.get(name, 0) for name in kernels], height, label=r.tick, color=PALETTE[k % len(PALETTE)],
                 hatch=HATCHES[k % len(HATCHES)], edgecolor="black", linewidth=0.4)
     ax.set_yticks(range(len(kernels)))
     ax.set_yticklabels(kernels, fontsize=7)
@@ -404,7 +415,8 @@ def _fig_forest(plt, runs, comparison):
         ax.set_xlabel(f"{label}: run - {base} (percentage points)")
         ax.margins(x=0.25)
     axes[0].set_yticks(range(len(diffs)))
-    axes[0].set_yticklabels([d["run"] for d in diffs])
+    ticks = {r.name: r.tick for r in runs}
+    axes[0].set_yticklabels([ticks.get(d["run"], d["run"]) for d in diffs])
     axes[0].set_ylim(len(diffs) - 0.5, -0.5)
     axes[0].set_ylabel("run")
     fig.tight_layout()
@@ -549,6 +561,54 @@ def _comparison_tables(comparison):
     return "\n".join(out)
 
 
+def _study_tables(study_dir):
+    """A factorial study's own analysis from its study.json (C++, study_report.h): each cell vs the baseline arm at
+    the same factor levels, and the main effects and interactions. "" for a study without factors (its cells vs
+    the baseline cell are the paired comparison above) or without study.json."""
+    try:
+        with open(os.path.join(study_dir, "study.json")) as f:
+            study = json.load(f)
+    except (OSError, ValueError):
+        return ""
+    if not study.get("factors") or not isinstance(study.get("cells"), list):
+        return ""
+    keys = ("success_rate", "spl", "soft_spl", "aspl")
+
+    def tested(m):
+        if not isinstance(m, dict) or m.get("estimate") is None:
+            return '<td class="num">-</td>'
+        p = "-" if m.get("p_value") is None else format(m["p_value"], ".3g")
+        return (f'<td class="num" data-value="{m["estimate"]}">{100 * m["estimate"]:.1f} [{100 * m["lo"]:.1f}, '
+                f'{100 * m["hi"]:.1f}]<br><span class="p">p = {p}</span></td>')
+
+    name = study.get("study", os.path.basename(os.path.normpath(study_dir)))
+    out = [f"<h2>Study {_esc(name)}: its own analysis</h2>",
+           "<p>From the study's study.json (the numbers of study.md): each cell against the baseline arm "
+           f"<b>{_esc(study.get('baseline', ''))}</b> at the same factor levels, on the episodes both ran, then the "
+           "main effect of each factor level and the interaction of each pair of levels (per-episode contrasts over "
+           "the cells). Percentage points with 95 % bootstrap intervals; p: exact McNemar for the cells' SR, "
+           "sign-flip permutation otherwise; not adjusted for multiple comparisons.</p>"]
+    rows = []
+    for c in study["cells"]:
+        d = c.get("vs_baseline")
+        if not isinstance(d, dict):
+            continue
+        rows.append(f"<tr><td>{_esc(c.get('cell', ''))}</td><td>{_esc(d.get('baseline', ''))}</td>"
+                    f'<td class="num">{d.get("episodes", 0)}</td>' + "".join(tested(d.get(k)) for k in keys) + "</tr>")
+    out.append(_table(["Cell", "Baseline cell", "Shared episodes", "dSR (pp), p", "dSPL (pp), p", "dSoftSPL (pp), p",
+                       "dASPL (pp), p"], rows, "study-cells"))
+    rows = []
+    for e in study.get("effects", []):
+        what = " x ".join(f"{_esc(f)}={_esc(l)} vs {_esc(r)}" for f, l, r in
+                          zip(e.get("factors", []), e.get("levels", []), e.get("references", [])))
+        rows.append(f"<tr><td>{_esc(e.get('kind', ''))}</td><td>{what}</td><td class=\"num\">{e.get('cells', 0)}</td>"
+                    f'<td class="num">{e.get("episodes", 0)}</td>' + "".join(tested(e.get(k)) for k in keys) + "</tr>")
+    if rows:
+        out.append(_table(["Effect", "Levels vs references", "Cells", "Episodes", "SR (pp), p", "SPL (pp), p",
+                           "SoftSPL (pp), p", "ASPL (pp), p"], rows, "study-effects"))
+    return "\n".join(out)
+
+
 def _thumbnails(runs, out_dir, limit):
     try:
         from PIL import Image
@@ -606,11 +666,12 @@ def _check_writable(out, fig_dir):
 
 def report(runs, out=None, *, baseline=None, title=None, seed=0, resamples=2000, confidence=0.95,
            permutations=10000, thumbnails=12):
-    """Writes the HTML report of `runs` (run folders) and returns its path.
+    """Writes the HTML report of `runs` (run folders; a study folder stands for its cells, a merged sharded run is
+    a run) and returns its path.
 
-    out: the HTML file (default: <run>/report.html for one run, ./report.html for several); the figures go to
+    out: the HTML file (default: <folder>/report.html for one folder, ./report.html for several); the figures go to
     <out stem>_figures/ as PDF and SVG. baseline: the run the others are compared with (name or path; default
-    the first). seed/resamples/confidence/permutations: the paired comparison's statistics (as `batchnav
+    a study's baseline cell, else the first). seed/resamples/confidence/permutations: the paired comparison's statistics (as `batchnav
     compare`). thumbnails: at most this many --save-vis pictures per run. Raises ValueError naming the folder
     that is not a batchnav run, or an output that batchnav did not write."""
     paths = [os.fspath(p) for p in ([runs] if isinstance(runs, (str, os.PathLike)) else runs)]
@@ -687,9 +748,28 @@ def report(runs, out=None, *, baseline=None, title=None, seed=0, resamples=2000,
     body.append(_table(["Run", "Folder", "Method", "Rows", "Revision"], run_rows, "runs"))
     if notes:
         body.append('<div class="note" id="no-episodes">' + "<br>".join(notes) + "</div>")
+    privileged = [r for r in loaded if r.privileged]
+    if privileged:
+        body.append('<div class="note" id="privileged"><b>Privileged information:</b> ' +
+                    ", ".join(f"<b>{_esc(r.name)}</b>" for r in privileged) +
+                    " used the ground-truth navmesh follower to reach goals (marked GT follower in the tables, (GT) "
+                    "in the figures): its numbers rest on ground-truth paths, not the agent's own map; compare it "
+                    "with runs that did the same.</div>")
+    studies = list(dict.fromkeys(r.study for r in loaded if r.study))
+    for study in studies:
+        cells = [r.name for r in loaded if r.study == study]
+        md = os.path.join(study, "study.md")
+        body.append(f'<p class="study">Study <code>{_esc(os.path.abspath(study))}</code>: its {len(cells)} cells '
+                    f'({_esc(", ".join(cells))}) are the runs here, compared with the baseline '
+                    f'{_esc(comparison["baseline"])}.' +
+                    (f' The study\'s own analysis (each cell vs the baseline arm at the same factor levels, main '
+                     f'effects and interactions) is in <code>{_esc(os.path.abspath(md))}</code>.'
+                     if os.path.isfile(md) else "") + "</p>")
     body.append(_run_tables(loaded))
     if len(loaded) > 1:
         body.append(_comparison_tables(comparison))
+    for study in studies:
+        body.append(_study_tables(study))
     body.append("<h2>Figures</h2>")
     if not figures.items:
         body.append('<p class="note" id="no-figures">No figures: no run has an episode with metrics.</p>')
@@ -713,9 +793,11 @@ def main(argv=None):
     parser = argparse.ArgumentParser(prog="batchnav report", description=(
         "Writes a self-contained HTML report (tables with 95 % intervals, figures, paired comparison) of batchnav "
         "run folders, each figure also as PDF and SVG in <out stem>_figures/."))
-    parser.add_argument("runs", nargs="+", help="run folders (episodes.jsonl + summary.json)")
+    parser.add_argument("runs", nargs="+", help="run folders (episodes.jsonl + summary.json), or study folders (each "
+                        "stands for its cells; its baseline cell is the default baseline)")
     parser.add_argument("--out", help="the HTML file (default: RUN/report.html for one run, ./report.html for several)")
-    parser.add_argument("--baseline", help="the run the others are compared with (default: the first)")
+    parser.add_argument("--baseline", help="the run the others are compared with (default: a study's baseline cell, "
+                        "else the first)")
     parser.add_argument("--title", help="the page title")
     parser.add_argument("--seed", type=int, default=0, help="seed of the paired comparison's resamples")
     parser.add_argument("--resamples", type=int, default=2000, help="bootstrap resamples of the paired comparison")

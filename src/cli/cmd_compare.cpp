@@ -1,4 +1,4 @@
-// batchnav compare RUN_A RUN_B [RUN_C ...] [--baseline RUN] [--format md|csv|json] [--seed S] [--resamples R]
+// batchnav compare RUN_A RUN_B [RUN_C ...] | STUDY_DIR [--baseline RUN] [--format md|csv|json] [--seed S] [--resamples R]
 //                  [--confidence C] [--permutations P]
 // Prints the runs side by side on their shared episodes, the paired differences vs the baseline with their
 // intervals and tests, per category, and the episodes whose outcome flips (src/eval/compare.h).
@@ -23,9 +23,9 @@ struct CompareArgs {
 constexpr int kNothingShared = 3;
 
 int Run(const CompareArgs& args) {
-  if (args.runs.size() < 2) return FatalInput("compare", "give at least two run folders");
   auto runs = LoadRunFolders(args.runs);
   if (!runs.ok()) return FatalInput("compare", runs.status().message());
+  if (runs->size() < 2) return FatalInput("compare", "give at least two run folders (or a study folder with two cells)");
   auto comparison = CompareRuns(*runs, args.options);
   if (!comparison.ok()) return FatalInput("compare", comparison.status().message());
   const std::string text = args.format == "json"  ? ComparisonToJson(*comparison, *runs)
@@ -42,8 +42,8 @@ int Run(const CompareArgs& args) {
 
 RunFn Setup(CLI::App& sub) {
   auto args = std::make_shared<CompareArgs>();
-  sub.add_option("runs", args->runs, "run folders (each with episodes.jsonl and summary.json)")->required();
-  sub.add_option("--baseline", args->options.baseline, "the run the others are compared with (default: the first)");
+  sub.add_option("runs", args->runs, "run folders (each with episodes.jsonl and summary.json), or study folders (each stands for its cells)")->required();
+  sub.add_option("--baseline", args->options.baseline, "the run the others are compared with (default: a study's baseline cell, else the first)");
   sub.add_option("--format", args->format, "md (tables), csv (long format) or json")
       ->check(CLI::IsMember({"md", "csv", "json"}));
   sub.add_option("--seed", args->options.bootstrap.seed, "seed of the bootstrap resamples and random sign flips");

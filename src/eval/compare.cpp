@@ -2,14 +2,18 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 
 #include "src/core/json_depth.h"
+#include "src/data/gzip.h"
+#include "src/eval/shard.h"
 
 namespace bn {
 
@@ -37,6 +41,75 @@ std::string FolderName(const std::string& path) {
   return name.empty() ? path : name;
 }
 
+// "x is not a batchnav run: ..." with what the folder holds instead, for a folder without summary.json.
+std::string MissingSummary(const std::string& path) {
+  std::error_code ec;
+  if (fs::is_regular_file(fs::path(path) / "episodes.jsonl", ec)) {
+    return NotARun(path, "it has episodes.jsonl but no summary.json (a run stopped before its end? `batchnav eval "
+                         "--resume` finishes it and writes summary.json)");
+  }
+  std::vector<std::string> shards;
+  for (const auto& entry : fs::directory_iterator(fs::path(path) / "shards", ec)) {
+    if (entry.is_directory(ec) && ParseShardName(entry.path().filename().string()).ok()) {
+      shards.push_back(entry.path().filename().string());
+    }
+  }
+  if (!shards.empty()) {
+    std::sort(shards.begin(), shards.end());
+    return NotARun(path, "it holds the shards of a sharded run (shards/" + shards.front() +
+                             (shards.size() > 1 ? ", ..." : "") + ") but not their merge; `batchnav merge " + path +
+                             "` merges them into one run there");
+  }
+  return NotARun(path, "no summary.json");
+}
+
+// A study folder: what `batchnav study` writes (study.json, cells/).
+bool IsStudyFolder(const std::string& path) {
+  std::error_code ec;
+  return !fs::exists(fs::path(path) / "summary.json", ec) &&
+         (fs::is_regular_file(fs::path(path) / "study.json", ec) || fs::is_directory(fs::path(path) / "cells", ec));
+}
+
+// The study's cell folders in its cell order, and the index of its baseline cell (cells.size() when unknown).
+Result<std::pair<std::vector<std::string>, size_t>> StudyCells(const std::string& study) {
+  const fs::path root(study);
+  std::vector<std::string> cells;
+  size_t baseline = std::numeric_limits<size_t>::max();
+  std::error_code ec;
+  const fs::path json_path = root / "study.json";
+  if (fs::is_regular_file(json_path, ec)) {
+    BN_ASSIGN_OR_RETURN(std::string text, ReadFileBytes(json_path.string()));
+    BN_RETURN_IF_ERROR(CheckJsonNesting(text, json_path.string()));
+    const ordered_json j = ordered_json::parse(text, nullptr, /*allow_exceptions=*/false);
+    if (j.is_discarded() || !j.is_object() || !j.contains("cells") || !j["cells"].is_array()) {
+      return ParseError(json_path.string() + " is not a study.json of `batchnav study` (no \"cells\" list)");
+    }
+    const std::string baseline_arm = j.contains("baseline") && j["baseline"].is_string() ? j["baseline"].get<std::string>() : "";
+    for (const ordered_json& cell : j["cells"]) {
+      if (!cell.is_object() || !cell.contains("cell") || !cell["cell"].is_string()) {
+        return ParseError(json_path.string() + ": a cells entry has no \"cell\" name");
+      }
+      const std::string name = cell["cell"];
+      if (name.empty() || name == "." || name == ".." || name.find('/') != std::string::npos) {
+        return ParseError(json_path.string() + ": cell name '" + name + "' is not a folder name");
+      }
+      const bool is_baseline_arm = cell.contains("arm") && cell["arm"].is_string() && cell["arm"] == baseline_arm;
+      if (is_baseline_arm && baseline == std::numeric_limits<size_t>::max()) baseline = cells.size();
+      cells.push_back((root / "cells" / name).string());
+    }
+  } else {
+    // A study that has not written study.json yet (still running its first cells): the cell folders by name.
+    std::vector<std::string> names;
+    for (const auto& entry : fs::directory_iterator(root / "cells", ec)) {
+      if (entry.is_directory(ec)) names.push_back(entry.path().filename().string());
+    }
+    std::sort(names.begin(), names.end());
+    for (const std::string& name : names) cells.push_back((root / "cells" / name).string());
+  }
+  if (cells.empty()) return InvalidArgument("study folder " + study + " holds no cells (cells/ is empty)");
+  return std::make_pair(std::move(cells), baseline);
+}
+
 }  // namespace
 
 Result<RunFolder> LoadRunFolder(const std::string& path) {
@@ -46,12 +119,7 @@ Result<RunFolder> LoadRunFolder(const std::string& path) {
   }
   const std::string summary_path = (fs::path(path) / "summary.json").string();
   const std::string episodes_path = (fs::path(path) / "episodes.jsonl").string();
-  if (!fs::is_regular_file(summary_path, ec)) {
-    return InvalidArgument(NotARun(path, fs::is_regular_file(episodes_path, ec)
-                                             ? "it has episodes.jsonl but no summary.json (a run stopped before its "
-                                               "end? `batchnav eval --resume` finishes it and writes summary.json)"
-                                             : "no summary.json"));
-  }
+  if (!fs::is_regular_file(summary_path, ec)) return InvalidArgument(MissingSummary(path));
   if (!fs::is_regular_file(episodes_path, ec)) return InvalidArgument(NotARun(path, "no episodes.jsonl"));
 
   RunFolder run;
@@ -95,9 +163,24 @@ Result<std::vector<RunFolder>> LoadRunFolders(const std::vector<std::string>& pa
   std::vector<RunFolder> runs;
   std::map<std::string, int> name_count;
   for (const std::string& path : paths) {
-    BN_ASSIGN_OR_RETURN(RunFolder run, LoadRunFolder(path));
-    ++name_count[run.name];
-    runs.push_back(std::move(run));
+    if (!IsStudyFolder(path)) {
+      BN_ASSIGN_OR_RETURN(RunFolder run, LoadRunFolder(path));
+      ++name_count[run.name];
+      runs.push_back(std::move(run));
+      continue;
+    }
+    BN_ASSIGN_OR_RETURN(auto cells, StudyCells(path));
+    for (size_t i = 0; i < cells.first.size(); ++i) {
+      auto run = LoadRunFolder(cells.first[i]);
+      if (!run.ok()) {
+        return Status(run.status().code(), "study " + path + ": cell " + fs::path(cells.first[i]).filename().string() +
+                                               " is not complete: " + run.status().message());
+      }
+      run->study = path;
+      run->study_baseline = i == cells.second;
+      ++name_count[run->name];
+      runs.push_back(std::move(*run));
+    }
   }
   for (RunFolder& run : runs) {
     if (name_count[run.name] > 1) run.name = run.path;
@@ -175,8 +258,16 @@ Result<Comparison> CompareRuns(const std::vector<RunFolder>& runs, const Compare
     c.names.push_back(run.name);
     c.paths.push_back(run.path);
     c.methods.push_back(run.method);
+    c.privileged.push_back(run.privileged_controller);
   }
-  if (!options.baseline.empty()) {
+  if (options.baseline.empty()) {
+    for (size_t r = 0; r < runs.size(); ++r) {
+      if (runs[r].study_baseline) {
+        c.baseline = r;
+        break;
+      }
+    }
+  } else {
     size_t found = runs.size();
     for (size_t r = 0; r < runs.size(); ++r) {
       if (options.baseline == runs[r].name || options.baseline == runs[r].path ||
@@ -284,7 +375,8 @@ void MetricsTable(std::ostringstream& out, const Comparison& c, const GroupCompa
       << " SR (%) | SPL (%) | SoftSPL (%) | ASPL (%) |\n|---|---|" << (with_counts ? "---|---|---|" : "")
       << "---|---|---|---|\n";
   for (size_t r = 0; r < c.names.size(); ++r) {
-    out << "| " << c.names[r] << (r == c.baseline ? " (baseline)" : "") << " | " << c.methods[r] << " |";
+    out << "| " << c.names[r] << (r == c.baseline ? " (baseline)" : "") << (c.privileged[r] ? " (GT follower)" : "")
+        << " | " << c.methods[r] << " |";
     if (with_counts) out << " " << c.rows[r] << " | " << c.errors[r] << " | " << c.not_shared[r] << " |";
     const MetricSet& m = g.runs[r];
     out << " " << PercentInterval(m.success_rate) << " | " << PercentInterval(m.spl) << " | "
@@ -316,6 +408,15 @@ std::string ComparisonToMarkdown(const Comparison& c) {
   if (c.shared_with_errors > 0) out << ", " << c.shared_with_errors << " shared episodes are an error row in some run";
   out << "); 95 % bootstrap intervals\n";
   if (c.shared == 0) out << "no shared episodes: nothing to compare\n";
+  std::string privileged;
+  for (size_t r = 0; r < c.names.size(); ++r) {
+    if (c.privileged[r]) privileged += (privileged.empty() ? "" : ", ") + c.names[r];
+  }
+  if (!privileged.empty()) {
+    out << "Privileged information: " << privileged
+        << " used the ground-truth navmesh follower (GT follower) to reach goals: its numbers rest on ground-truth "
+           "paths, not the agent's own map; compare it with runs that did the same\n";
+  }
   MetricsTable(out, c, c.all, /*with_counts=*/true);
   if (c.names.size() > 1) {
     out << "\nPaired differences vs the baseline " << base
@@ -450,6 +551,8 @@ std::string ComparisonToJson(const Comparison& c, const std::vector<RunFolder>& 
     run["name"] = c.names[r];
     run["path"] = c.paths[r];
     run["method"] = c.methods[r];
+    run["privileged_controller"] = static_cast<bool>(c.privileged[r]);
+    if (r < runs.size() && !runs[r].study.empty()) run["study"] = runs[r].study;
     run["rows"] = c.rows[r];
     run["errors"] = c.errors[r];
     run["not_shared"] = c.not_shared[r];

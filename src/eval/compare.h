@@ -7,7 +7,13 @@
 //                   writes; read for "method", "privileged_controller" and "wall_s"), and
 //   episodes.jsonl  one episode row per line (results.h), each (scene_id, episode_id) at most once; a torn
 //                   last line is skipped as --resume does.
-// Anything else in the folder (vis/, report.html, run.json) is ignored. Nothing is ever written into a run.
+// Anything else in the folder (vis/, report.html, run.json, shards/ of a merged run) is ignored. Nothing is ever
+// written into a run.
+//
+// A study folder (`batchnav study`: study.json and/or cells/) given in place of a run stands for its cells' runs,
+// cells/<cell>/, in the study's cell order (study.json; by name while the study has not written it yet); its
+// baseline cell (the first cell of the baseline arm) is the default baseline. A folder with shards/I-of-N/ but
+// no summary.json is a sharded run not merged yet: the error says `batchnav merge` first.
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -23,19 +29,23 @@ struct RunFolder {
   std::string path;           // as given
   std::string name;           // label in tables: the folder's name, or `path` when two runs share a name
   std::string method;         // summary.json "method" ("" when absent)
+  // The policy used privileged information (the ground-truth navmesh follower; summary.json
+  // "privileged_controller"): its numbers are an upper bound, not a method's result.
   bool privileged_controller = false;
   double wall_s = 0;          // summary.json "wall_s"
+  std::string study;          // the study folder this run is a cell of, "" when given as a run
+  bool study_baseline = false;  // the study's baseline cell
   std::string summary_json;   // summary.json as read
   std::vector<EpisodeRow> rows;  // episodes.jsonl in file order
 };
 
 // Loads one run; an error names the folder and what is missing or malformed.
 Result<RunFolder> LoadRunFolder(const std::string& path);
-// Loads several and gives each a distinct name.
+// Loads several (a study folder: each of its cells) and gives each a distinct name.
 Result<std::vector<RunFolder>> LoadRunFolders(const std::vector<std::string>& paths);
 
 struct CompareOptions {
-  std::string baseline;  // a run's name or path as given; "" = the first run
+  std::string baseline;  // a run's name or path as given; "" = a study's baseline cell, else the first run
   stats::BootstrapOptions bootstrap;
   stats::PermutationOptions permutation;
 };
@@ -72,6 +82,7 @@ struct GroupComparison {
 
 struct Comparison {
   std::vector<std::string> names, paths, methods;
+  std::vector<bool> privileged;    // per run: RunFolder::privileged_controller
   size_t baseline = 0;
   std::vector<int64_t> rows, errors, not_shared;  // per run: rows, error rows, rows outside the shared set
   int64_t shared = 0;              // episodes in every run, an error row in none

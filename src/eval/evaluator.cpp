@@ -110,7 +110,7 @@ std::string RunNoMetricReason(const EvalOptions& options, const Dataset& dataset
   if (dataset.episodes.empty()) return "the split file " + options.split_file + " holds no episodes";
   if (shard && shard->selected_episodes > 0) {
     return "shard " + shard->shard.Text() + " holds none of the " + std::to_string(shard->selected_episodes) +
-           " selected episodes (more shards than scenes' episodes)";
+           " selected episodes (more shards than episodes)";
   }
   return "no episode of the split file " + options.split_file + " was selected";
 }

@@ -65,20 +65,11 @@ struct CellRows {
 Result<CellRows> ReadCell(const std::string& dir) {
   CellRows cell;
   const std::string path = (fs::path(dir) / "episodes.jsonl").string();
-  std::ifstream in(path);
-  if (!in) return NotFound(path + " not found (the cell did not run)");
-  std::string line;
-  int number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    if (line.empty()) continue;
-    auto row = EpisodeRowFromJson(line);
-    if (!row.ok()) {
-      if (in.peek() == EOF) break;  // a torn last line, as --resume drops it
-      return ParseError(path + ":" + std::to_string(number) + ": " + row.status().message());
-    }
-    cell.rows.push_back(std::move(*row));
-  }
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return NotFound(path + " not found (the cell did not run)");
+  // A torn last line is dropped, as --resume drops it; any other bad line is an error naming path:line.
+  BN_ASSIGN_OR_RETURN(EpisodeFile file, ReadEpisodeFile(path));
+  cell.rows = std::move(file.rows);
   for (const EpisodeRow& r : cell.rows) {
     if (!r.error) cell.by_key[r.Key()] = &r;
   }

@@ -195,6 +195,107 @@ TEST(Compare, NothingSharedHasNoDifferences) {
   EXPECT_TRUE(nlohmann::json::parse(ComparisonToJson(*c, *runs))["all"]["differences"][0]["spl"]["diff"].is_null());
 }
 
+// A study folder as `batchnav study` writes it: study.json (cells in grid order, the baseline arm) and cells/.
+std::string WriteStudy(const std::string& root, bool with_study_json) {
+  WriteRun(root + "/cells/zeta__x", {Row("s", 1, 1, ""), Row("s", 2, 0, "timeout")}, "zeta__x");
+  WriteRun(root + "/cells/alpha__x", {Row("s", 1, 0, "bad_stop"), Row("s", 2, 0, "timeout")}, "alpha__x");
+  if (with_study_json) {
+    std::ofstream(root + "/study.json") << R"({"study": "s", "baseline": "alpha", "cells": [
+        {"cell": "zeta__x", "arm": "zeta"}, {"cell": "alpha__x", "arm": "alpha"}]})";
+  }
+  return root;
+}
+
+TEST(Compare, StudyFolderStandsForItsCellsWithItsBaseline) {
+  const std::string study = WriteStudy(TmpDir("cmp-study"), true);
+  auto runs = LoadRunFolders({study});
+  ASSERT_TRUE(runs.ok()) << runs.status().ToString();
+  ASSERT_EQ(runs->size(), 2u);
+  EXPECT_EQ((*runs)[0].name, "zeta__x");  // the study's cell order, not the names'
+  EXPECT_EQ((*runs)[1].name, "alpha__x");
+  EXPECT_EQ((*runs)[0].study, study);
+  EXPECT_TRUE((*runs)[1].study_baseline);
+  auto c = CompareRuns(*runs, {});
+  ASSERT_TRUE(c.ok());
+  EXPECT_EQ(c->baseline, 1u);  // the baseline arm's cell
+  EXPECT_EQ(c->shared, 2);
+  EXPECT_EQ(nlohmann::json::parse(ComparisonToJson(*c, *runs))["runs"][0]["study"], study);
+  CompareOptions o;
+  o.baseline = "zeta__x";  // --baseline still wins
+  EXPECT_EQ(CompareRuns(*runs, o)->baseline, 0u);
+  // With a run given beside it, and on the command line as the only argument.
+  const std::string other = WriteRun(TmpDir("cmp-study-run") + "/extra", {Row("s", 1, 1, "")}, "extra");
+  auto mixed = LoadRunFolders({other, study});
+  ASSERT_TRUE(mixed.ok());
+  EXPECT_EQ(mixed->size(), 3u);
+  EXPECT_EQ(CompareRuns(*mixed, {})->baseline, 2u);
+  std::string out, err;
+  EXPECT_EQ(RunCli("compare " + study, &out, &err), 0) << err;
+  EXPECT_NE(out.find("| alpha__x (baseline) | alpha__x |"), std::string::npos) << out;
+
+  // Before study.json is written (the study still runs): the cells by name; an unfinished cell is named.
+  const std::string running = WriteStudy(TmpDir("cmp-study-running"), false);
+  auto by_name = LoadRunFolders({running});
+  ASSERT_TRUE(by_name.ok()) << by_name.status().ToString();
+  EXPECT_EQ((*by_name)[0].name, "alpha__x");
+  EXPECT_FALSE((*by_name)[0].study_baseline || (*by_name)[1].study_baseline);
+  std::filesystem::create_directories(running + "/cells/mid__x");
+  std::ofstream(running + "/cells/mid__x/episodes.jsonl") << EpisodeRowToJson(Row("s", 1, 1, "")) << "\n";
+  auto unfinished = LoadRunFolders({running});
+  ASSERT_FALSE(unfinished.ok());
+  EXPECT_EQ(unfinished.status().message().find("study " + running + ": cell mid__x is not complete: " + running +
+                                               "/cells/mid__x is not a batchnav run: it has episodes.jsonl but no "
+                                               "summary.json"),
+            0u)
+      << unfinished.status().message();
+  const std::string empty = TmpDir("cmp-study-empty");
+  std::filesystem::create_directories(empty + "/cells");
+  EXPECT_EQ(LoadRunFolders({empty}).status().message(), "study folder " + empty + " holds no cells (cells/ is empty)");
+}
+
+TEST(Compare, ShardsNotMergedYetSuggestMerge) {
+  const std::string root = TmpDir("cmp-shards");
+  WriteRun(root + "/shards/0-of-2", {Row("s", 1, 1, "")}, "fpe");
+  WriteRun(root + "/shards/1-of-2", {Row("s", 2, 1, "")}, "fpe");
+  auto run = LoadRunFolder(root);
+  ASSERT_FALSE(run.ok());
+  EXPECT_EQ(run.status().message(), root + " is not a batchnav run: it holds the shards of a sharded run (shards/0-of-2, "
+                                           "...) but not their merge; `batchnav merge " + root +
+                                           "` merges them into one run there (a run folder holds the summary.json and "
+                                           "episodes.jsonl that `batchnav eval` writes)");
+  // Once merged (summary.json and episodes.jsonl beside shards/) it is a run.
+  WriteRun(root, {Row("s", 1, 1, ""), Row("s", 2, 1, "")}, "fpe");
+  EXPECT_TRUE(LoadRunFolder(root).ok());
+}
+
+TEST(Compare, RunsWithPrivilegedInformationAreFlagged) {
+  const std::string root = TmpDir("cmp-privileged");
+  const std::string a = WriteRun(root + "/fpe", {Row("s", 1, 1, ""), Row("s", 2, 0, "timeout")}, "fpe");
+  const std::string gt = root + "/gt";
+  std::filesystem::create_directories(gt);
+  std::ofstream(gt + "/episodes.jsonl") << EpisodeRowToJson(Row("s", 1, 1, "")) << "\n"
+                                        << EpisodeRowToJson(Row("s", 2, 1, "")) << "\n";
+  RunRecord record;
+  record.method = "instructnav_gt";
+  record.privileged_controller = true;
+  std::ofstream(gt + "/summary.json") << SummaryJson(Summarize({Row("s", 1, 1, ""), Row("s", 2, 1, "")}, 1), record);
+  auto runs = LoadRunFolders({a, gt});
+  ASSERT_TRUE(runs.ok());
+  auto c = CompareRuns(*runs, {});
+  ASSERT_TRUE(c.ok());
+  EXPECT_EQ(c->privileged, (std::vector<bool>{false, true}));
+  const std::string md = ComparisonToMarkdown(*c);
+  EXPECT_NE(md.find("Privileged information: gt used the ground-truth navmesh follower"), std::string::npos) << md;
+  EXPECT_NE(md.find("| gt (GT follower) | instructnav_gt |"), std::string::npos) << md;
+  EXPECT_EQ(md.find("fpe (GT follower)"), std::string::npos) << md;
+  const auto j = nlohmann::json::parse(ComparisonToJson(*c, *runs));
+  EXPECT_EQ(j["runs"][1]["privileged_controller"], true);
+  EXPECT_EQ(j["runs"][0]["privileged_controller"], false);
+  // Without a privileged run there is no such line.
+  auto plain = CompareRuns(*LoadRunFolders({a, a + "/"}), {});
+  EXPECT_EQ(ComparisonToMarkdown(*plain).find("Privileged information"), std::string::npos);
+}
+
 TEST(Compare, CommandLine) {
   const auto dirs = TwoRuns(TmpDir("cmp-cli"));
   std::string out, err;
@@ -207,7 +308,7 @@ TEST(Compare, CommandLine) {
   EXPECT_EQ(RunCli("compare " + dirs[0] + " " + dirs[1] + " --format csv", &out, &err), 0) << err;
   EXPECT_EQ(out.rfind("section,category,run", 0), 0u);
   EXPECT_EQ(RunCli("compare " + dirs[0], &out, &err), 2);
-  EXPECT_NE(err.find("give at least two run folders"), std::string::npos) << err;
+  EXPECT_NE(err.find("give at least two run folders (or a study folder with two cells)"), std::string::npos) << err;
   EXPECT_EQ(RunCli("compare " + dirs[0] + " " + dirs[1] + " --baseline zzz", &out, &err), 2);
   EXPECT_NE(err.find("--baseline zzz is not one of the runs"), std::string::npos) << err;
   const std::string root = TmpDir("cmp-cli-none");

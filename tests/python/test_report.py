@@ -131,6 +131,16 @@ def test_three_run_report_in_chromium(cli, runs, browser, tmp_path):
     page = check_page(browser, out)
     check_figures_render(page, names)
     check_tables_hold_summary(page, runs)
+    # The oracle and FPE (its default controller, as in the paper) steer with the ground-truth navmesh follower:
+    # privileged information, flagged on the page; the random walk does not.
+    assert [summary_of(r)["privileged_controller"] for r in runs] == [True, False, True]
+    privileged = page.evaluate("document.getElementById('privileged').textContent")
+    assert privileged.startswith("Privileged information: oracle, fpe used the ground-truth navmesh follower"), \
+        privileged
+    assert "random" not in privileged
+    labels = page.evaluate("Array.from(document.querySelectorAll('#table1 tr')).slice(1).map(tr => "
+                           "tr.cells[0].textContent)")
+    assert labels == ["oracle (GT follower)", "random", "fpe (GT follower)"]
     # Nothing sticks out of the 1200 px window (a wide table scrolls in its own box).
     assert page.evaluate("document.documentElement.scrollWidth") <= page.evaluate("window.innerWidth")
     # The paired comparison holds the C++ numbers (batchnav compare --format json).
@@ -235,6 +245,86 @@ def test_not_a_run_folder_is_an_error_naming_it(cli, runs, tmp_path):
     assert result.returncode == 2 and "nowhere: no such folder" in result.stderr
     result = run_cli(cli, "compare", runs[0], stray)
     assert result.returncode == 2 and "holiday-photos is not a batchnav run" in result.stderr
+
+
+def test_report_and_compare_of_a_study_folder(cli, dataset, browser, tmp_path):
+    """A study folder stands for its cells: compare and report take it as one argument, with the study's baseline
+    arm's first cell as the baseline (the arm is the second here); the report says which study the runs are cells
+    of and shows the study's own analysis (cells vs the baseline arm at the same levels, effects) from study.json."""
+    spec = tmp_path / "grid.yaml"
+    spec.write_text(f"name: grid\nset: [dataset.path={dataset}, camera.width=128, camera.height=96]\n"
+                    "dataset: {episodes_per_scene: 2}\n"
+                    f"arms:\n  - {{name: rand, config: {config('random')}}}\n"
+                    f"  - {{name: gt, config: {config('oracle')}}}\n"
+                    "factors:\n  steps:\n    - {name: long, set: [sim.max_steps=500]}\n"
+                    "    - {name: short, set: [sim.max_steps=30]}\n"
+                    "baseline: gt\nstatistics: {resamples: 300, permutations: 500}\n")
+    study = tmp_path / "study"
+    ran = run_cli(cli, "study", "--spec", spec, "--out", study, "--quiet", "--threads", 1)
+    assert ran.returncode == 0, ran.stderr
+    cells = ["rand__long", "rand__short", "gt__long", "gt__short"]
+    compared = run_cli(cli, "compare", study)
+    assert compared.returncode == 0, compared.stderr
+    assert "Paired differences vs the baseline gt__long" in compared.stdout
+    assert "| gt__long (baseline) (GT follower) | gt__long |" in compared.stdout
+    assert "Privileged information: gt__long, gt__short used the ground-truth navmesh follower" in compared.stdout
+    as_json = batchnav.compare(study)
+    assert [r["name"] for r in as_json["runs"]] == cells and as_json["baseline"] == "gt__long"
+    assert all(r["study"] == str(study) for r in as_json["runs"])
+
+    result = run_cli(cli, "report", study)
+    assert result.returncode == 0, result.stderr
+    out = study / "report.html"
+    assert f"report: {out}" in result.stdout
+    assert figure_names(out)[-1] == "paired_differences"
+    text = out.read_text()
+    assert "Paired comparison vs the baseline gt__long" in text
+    assert f"Study <code>{study}</code>: its 4 cells ({', '.join(cells)}) are the runs here" in text
+    page = check_page(browser, out)
+    check_tables_hold_summary(page, [study / "cells" / c for c in cells])
+    assert "gt__long, gt__short used the ground-truth" in page.evaluate(
+        "document.getElementById('privileged').textContent")
+    # The study's own analysis, with study.json's numbers: rand__short is compared with gt__short, not gt__long.
+    analysis = json.loads((study / "study.json").read_text())
+    shown = page.evaluate("Array.from(document.querySelectorAll('#study-cells tr')).slice(1).map(tr => "
+                          "[tr.cells[0].textContent, tr.cells[1].textContent, tr.cells[3].dataset.value])")
+    expected = [[c["cell"], c["vs_baseline"]["baseline"], c["vs_baseline"]["success_rate"]["estimate"]]
+                for c in analysis["cells"] if c["vs_baseline"]]
+    assert [[a, b, float(v)] for a, b, v in shown] == expected
+    assert ["rand__short", "gt__short"] in [row[:2] for row in shown]
+    effects = page.evaluate("document.querySelectorAll('#study-effects tr').length")
+    assert effects == 1 + len(analysis["effects"]) and len(analysis["effects"]) == 3
+    page.close()
+    # The study continues untroubled by the report in its folder.
+    again = run_cli(cli, "study", "--spec", spec, "--out", study, "--quiet", "--resume")
+    assert again.returncode == 0, again.stderr
+
+
+def test_report_of_a_sharded_run(cli, small, browser, tmp_path):
+    """Before `batchnav merge` the run folder is not a run (the error says to merge); after it, its report holds
+    the merged summary.json's numbers."""
+    run = tmp_path / "sharded"
+    for i in range(2):
+        shard = run_cli(cli, "eval", "--config", config("random"), *set_args(small), "--out", run, "--shard",
+                        f"{i}/2", "--episodes", 6, "--quiet")
+        assert shard.returncode == 0, shard.stderr
+    early = run_cli(cli, "report", run)
+    assert early.returncode == 2
+    assert f"it holds the shards of a sharded run (shards/0-of-2, ...) but not their merge; `batchnav merge {run}`" \
+        in early.stderr
+    early = run_cli(cli, "compare", run, run / "shards" / "0-of-2")
+    assert early.returncode == 2 and f"`batchnav merge {run}`" in early.stderr
+    merged = run_cli(cli, "merge", run)
+    assert merged.returncode == 0, merged.stderr
+    result = run_cli(cli, "report", run)
+    assert result.returncode == 0, result.stderr
+    assert summary_of(run)["merged"]["complete"]
+    page = check_page(browser, run / "report.html")
+    check_tables_hold_summary(page, [run])
+    page.close()
+    # Each shard is a run of its own as well: compared with the merge, on the episodes it ran.
+    both = batchnav.compare([run, run / "shards" / "1-of-2"])
+    assert both["shared_episodes"] == summary_of(run / "shards" / "1-of-2")["episodes"]
 
 
 def test_report_never_replaces_a_file_it_did_not_write(runs, broken_runs, tmp_path):

@@ -50,3 +50,13 @@ def test_bad_shard_is_a_value_error(small, tmp_path):
         batchnav.evaluate(config("random"), small, out=tmp_path, shard=(3, 3))
     with pytest.raises(ValueError, match="expected \\(i, n\\)"):
         batchnav.evaluate(config("random"), small, out=tmp_path, shard=3)
+
+
+def test_an_empty_shard_names_why_it_has_no_metric(small, tmp_path):
+    # 2 episodes in 3 shards: the first gets none; like any run without a metric, that is an error unless allowed.
+    with pytest.raises(RuntimeError, match=r"shard 0/3 holds none of the 2 selected episodes \(more shards than "
+                                           r"episodes\)"):
+        batchnav.evaluate(config("random"), small, out=tmp_path, shard=(0, 3), episodes=2)
+    summary = batchnav.evaluate(config("random"), small, out=tmp_path / "allowed", shard=(0, 3), episodes=2,
+                                allow_errors=True)
+    assert summary["episodes"] == 0 and summary["success_rate"] is None
