@@ -561,15 +561,25 @@ def _comparison_tables(comparison):
     return "\n".join(out)
 
 
-def _study_tables(study_dir):
-    """A factorial study's own analysis from its study.json (C++, study_report.h): each cell vs the baseline arm at
-    the same factor levels, and the main effects and interactions. "" for a study without factors (its cells vs
-    the baseline cell are the paired comparison above) or without study.json."""
+def _read_study(study_dir):
+    """The study folder's study.json as a dict, {} when it has none (yet) or it does not parse."""
     try:
         with open(os.path.join(study_dir, "study.json")) as f:
             study = json.load(f)
     except (OSError, ValueError):
-        return ""
+        return {}
+    return study if isinstance(study, dict) else {}
+
+
+def _study_name(study_dir):
+    return _read_study(study_dir).get("study") or os.path.basename(os.path.normpath(study_dir))
+
+
+def _study_tables(study_dir):
+    """A factorial study's own analysis from its study.json (C++, study_report.h): each cell vs the baseline arm at
+    the same factor levels, and the main effects and interactions. "" for a study without factors (its cells vs
+    the baseline cell are the paired comparison above) or without study.json."""
+    study = _read_study(study_dir)
     if not study.get("factors") or not isinstance(study.get("cells"), list):
         return ""
     keys = ("success_rate", "spl", "soft_spl", "aspl")
@@ -581,8 +591,7 @@ def _study_tables(study_dir):
         return (f'<td class="num" data-value="{m["estimate"]}">{100 * m["estimate"]:.1f} [{100 * m["lo"]:.1f}, '
                 f'{100 * m["hi"]:.1f}]<br><span class="p">p = {p}</span></td>')
 
-    name = study.get("study", os.path.basename(os.path.normpath(study_dir)))
-    out = [f"<h2>Study {_esc(name)}: its own analysis</h2>",
+    out = [f"<h2>Study {_esc(_study_name(study_dir))}: its own analysis</h2>",
            "<p>From the study's study.json (the numbers of study.md): each cell against the baseline arm "
            f"<b>{_esc(study.get('baseline', ''))}</b> at the same factor levels, on the episodes both ran, then the "
            "main effect of each factor level and the interaction of each pair of levels (per-episode contrasts over "
@@ -740,6 +749,9 @@ def report(runs, out=None, *, baseline=None, title=None, seed=0, resamples=2000,
     with open(marker, "w") as f:
         f.write("\n".join(figures.written) + "\n")
 
+    studies = list(dict.fromkeys(r.study for r in loaded if r.study))  # the study folders given, in order
+    if not title and len(studies) == 1 and all(r.study for r in loaded):
+        title = f"batchnav report: study {_study_name(studies[0])}"
     title = title or ("batchnav report: " + ", ".join(r.name for r in loaded))
     body = [f"<h1>{_esc(title)}</h1>"]
     run_rows = [f"<tr><td>{_esc(r.name)}</td><td><code>{_esc(os.path.abspath(r.path))}</code></td>"
@@ -755,7 +767,6 @@ def report(runs, out=None, *, baseline=None, title=None, seed=0, resamples=2000,
                     " used the ground-truth navmesh follower to reach goals (marked GT follower in the tables, (GT) "
                     "in the figures): its numbers rest on ground-truth paths, not the agent's own map; compare it "
                     "with runs that did the same.</div>")
-    studies = list(dict.fromkeys(r.study for r in loaded if r.study))
     for study in studies:
         cells = [r.name for r in loaded if r.study == study]
         md = os.path.join(study, "study.md")

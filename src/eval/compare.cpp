@@ -70,7 +70,7 @@ bool IsStudyFolder(const std::string& path) {
          (fs::is_regular_file(fs::path(path) / "study.json", ec) || fs::is_directory(fs::path(path) / "cells", ec));
 }
 
-// The study's cell folders in its cell order, and the index of its baseline cell (cells.size() when unknown).
+// The study's cell folders in its cell order, and the index of its baseline cell (SIZE_MAX when unknown).
 Result<std::pair<std::vector<std::string>, size_t>> StudyCells(const std::string& study) {
   const fs::path root(study);
   std::vector<std::string> cells;
@@ -173,8 +173,8 @@ Result<std::vector<RunFolder>> LoadRunFolders(const std::vector<std::string>& pa
     for (size_t i = 0; i < cells.first.size(); ++i) {
       auto run = LoadRunFolder(cells.first[i]);
       if (!run.ok()) {
-        return Status(run.status().code(), "study " + path + ": cell " + fs::path(cells.first[i]).filename().string() +
-                                               " is not complete: " + run.status().message());
+        return Status(run.status().code(), "study " + path + ", cell " + fs::path(cells.first[i]).filename().string() +
+                                               ": " + run.status().message());
       }
       run->study = path;
       run->study_baseline = i == cells.second;

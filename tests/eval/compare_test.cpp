@@ -243,7 +243,7 @@ TEST(Compare, StudyFolderStandsForItsCellsWithItsBaseline) {
   std::ofstream(running + "/cells/mid__x/episodes.jsonl") << EpisodeRowToJson(Row("s", 1, 1, "")) << "\n";
   auto unfinished = LoadRunFolders({running});
   ASSERT_FALSE(unfinished.ok());
-  EXPECT_EQ(unfinished.status().message().find("study " + running + ": cell mid__x is not complete: " + running +
+  EXPECT_EQ(unfinished.status().message().find("study " + running + ", cell mid__x: " + running +
                                                "/cells/mid__x is not a batchnav run: it has episodes.jsonl but no "
                                                "summary.json"),
             0u)

@@ -279,6 +279,7 @@ def test_report_and_compare_of_a_study_folder(cli, dataset, browser, tmp_path):
     assert figure_names(out)[-1] == "paired_differences"
     text = out.read_text()
     assert "Paired comparison vs the baseline gt__long" in text
+    assert "<title>batchnav report: study grid</title>" in text
     assert f"Study <code>{study}</code>: its 4 cells ({', '.join(cells)}) are the runs here" in text
     page = check_page(browser, out)
     check_tables_hold_summary(page, [study / "cells" / c for c in cells])
@@ -294,6 +295,8 @@ def test_report_and_compare_of_a_study_folder(cli, dataset, browser, tmp_path):
     assert ["rand__short", "gt__short"] in [row[:2] for row in shown]
     effects = page.evaluate("document.querySelectorAll('#study-effects tr').length")
     assert effects == 1 + len(analysis["effects"]) and len(analysis["effects"]) == 3
+    OUTPUT.mkdir(parents=True, exist_ok=True)
+    (OUTPUT / "study.png").write_bytes(page.screenshot())
     page.close()
     # The study continues untroubled by the report in its folder.
     again = run_cli(cli, "study", "--spec", spec, "--out", study, "--quiet", "--resume")
