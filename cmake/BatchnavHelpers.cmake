@@ -18,5 +18,7 @@ function(bn_add_test name)
     BN_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     BN_BINARY_DIR="${CMAKE_BINARY_DIR}"
     BN_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # A private cache folder (navmeshes batchnav builds): tests never read or fill the user's ~/.cache.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES TIMEOUT 600 ENVIRONMENT "XDG_CACHE_HOME=${CMAKE_BINARY_DIR}/test_cache")
 endfunction()

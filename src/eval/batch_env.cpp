@@ -50,7 +50,9 @@ Result<std::unique_ptr<BatchEnv>> BatchEnv::Create(const BatchEnvOptions& option
   if (options.expert) {
     BN_ASSIGN_OR_RETURN(env->expert_, MakePolicyFromConfig(config, sim, slots));
   }
-  env->pool_ = std::make_unique<ScenePool>(eval.navmesh);
+  SceneSetup scenes = eval.scenes;
+  BN_RETURN_IF_ERROR(ReadDatasetSceneRecord(eval.split_file, &scenes));
+  env->pool_ = std::make_unique<ScenePool>(eval.navmesh, std::move(scenes));
   env->config_ = std::make_unique<ConfigTree>(std::move(config));
 
   const size_t n = static_cast<size_t>(slots);

@@ -10,6 +10,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include "src/core/repo_paths.h"
 #include "src/data/gzip.h"
 #include "src/data/json_writer.h"
 #include "src/eval/instructnav_setup.h"
@@ -286,6 +287,12 @@ void AddDatasetConfigKeys(ConfigSchema& s) {
   s.String("dataset.episodes", "",
            "split file of a habitat install, e.g. data/datasets/objectnav/hm3d/v1/{split}/{split}.json.gz; "
            "empty: use dataset.path");
+  s.String("dataset.cache_dir", "",
+           "folder for derived files batchnav keeps between runs (navmeshes it builds, under navmesh/); empty: "
+           "$XDG_CACHE_HOME/batchnav or ~/.cache/batchnav. Nothing is ever written beside a scene");
+  s.Enum("dataset.preset", "", {"", "hm3d_v1", "hm3d_v2", "mp3d"},
+         "agent, sensor, success and navmesh settings of a Habitat ObjectNav benchmark "
+         "(configs/datasets/<preset>.yaml), applied like a first base: the config file and --set still win");
   s.Check([](const ConfigTree& c) -> std::string {
     if (c.get<std::string>("dataset.split").empty()) return "dataset.split (" + c.Origin("dataset.split") + ") must not be empty";
     if (c.get<std::string>("dataset.path").empty() && c.get<std::string>("dataset.episodes").empty()) {
@@ -326,6 +333,20 @@ void AddNavmeshConfigKeys(ConfigSchema& s) {
   s.Double("navmesh.agent_height_m", 0.88, ConfigRange::OpenClosed(0, 10), "agent height (ObjectNav: 0.88)");
   s.Double("navmesh.agent_max_climb_m", 0.2, ConfigRange::Closed(0, 5), "highest step the agent climbs");
   s.Double("navmesh.agent_max_slope_deg", 45, ConfigRange::ClosedOpen(0, 90), "steepest walkable slope");
+  s.StringList("navmesh.non_walkable", {},
+               "regexes (case-insensitive) over node names and object categories: matched geometry is rendered and "
+               "solid but never walkable (terrain, roofs, furniture tops); a dataset made by gen-episodes records its own");
+}
+
+void AddSceneConfigKeys(ConfigSchema& s) {
+  s.Enum("scene.up", "auto", {"auto", "y", "z"},
+         "up axis of the scene files: auto = Habitat's rule (a stage config beside the file, else z-up for .glb/.gltf, "
+         "as stored for other formats); a dataset made by gen-episodes records its own");
+  s.Double("scene.scale", 0, ConfigRange::Closed(0, 1e6),
+           "metres per file unit (0.01 for centimetres); 0 = the stage config's, else 1");
+  s.StringList("scene.remove", {},
+               "regexes (case-insensitive) over node names and object categories: matched geometry is removed from "
+               "rendering, collision and the navmesh (closed door leaves, props)");
 }
 
 void AddPolicyConfigKeys(ConfigSchema& s) {
@@ -391,6 +412,7 @@ ConfigSchema DefaultSchema() {
   AddSimConfigKeys(s);
   AddCameraConfigKeys(s);
   AddNavmeshConfigKeys(s);
+  AddSceneConfigKeys(s);
   AddPolicyConfigKeys(s);
   AddEvalConfigKeys(s);
   AddFpeConfigKeys(s);
@@ -733,6 +755,26 @@ struct Loader {
   }
 };
 
+// dataset.preset: the preset file's values for every key no source set (so it acts like a first base).
+Status ApplyPreset(const ConfigSchema& schema, Loader* loader) {
+  if (schema.Find("dataset.preset") == nullptr) return Status::Ok();
+  const std::string preset = loader->tree.get<std::string>("dataset.preset");
+  if (preset.empty()) return Status::Ok();
+  const std::string path = FindRepoFile("configs/datasets/" + preset + ".yaml");
+  Loader preset_loader{schema, {}, {}, {}, {}, {}};
+  for (const auto& key : schema.keys()) preset_loader.tree.SetValue(key.path, key.default_value, "default");
+  Status status = preset_loader.ApplyFile(path, loader->tree.Origin("dataset.preset"));
+  if (!status.ok()) return status.With("dataset.preset = " + preset);
+  for (const auto& key : schema.keys()) {
+    const std::string origin = preset_loader.tree.Origin(key.path);
+    if (origin == "default" || loader->tree.Origin(key.path) != "default") continue;
+    if (key.path == "dataset.preset") return InvalidArgument(origin + ": a preset cannot set dataset.preset");
+    loader->tree.SetValue(key.path, *preset_loader.tree.Find(key.path), origin + " (dataset.preset)");
+  }
+  for (const auto& f : preset_loader.files) loader->files.push_back(f);
+  return Status::Ok();
+}
+
 }  // namespace
 
 Result<ConfigTree> LoadConfigFromString(const std::string& yaml_text, const std::string& virtual_path,
@@ -744,6 +786,7 @@ Result<ConfigTree> LoadConfigFromString(const std::string& yaml_text, const std:
     BN_RETURN_IF_ERROR(loader.ApplyText(yaml_text, virtual_path.empty() ? "<config>" : virtual_path));
   }
   for (const auto& arg : overrides) BN_RETURN_IF_ERROR(loader.ApplyOverride(arg));
+  BN_RETURN_IF_ERROR(ApplyPreset(schema, &loader));
   for (const auto& check : schema.checks()) {
     std::string why = check(loader.tree);
     if (!why.empty()) return InvalidArgument((virtual_path.empty() ? "config" : virtual_path) + ": " + why);

@@ -106,6 +106,7 @@ void AddDatasetConfigKeys(ConfigSchema& schema);  // dataset.*
 void AddSimConfigKeys(ConfigSchema& schema);      // sim.*
 void AddCameraConfigKeys(ConfigSchema& schema);   // camera.*
 void AddNavmeshConfigKeys(ConfigSchema& schema);  // navmesh.*
+void AddSceneConfigKeys(ConfigSchema& schema);    // scene.*
 void AddPolicyConfigKeys(ConfigSchema& schema);   // policy.name
 void AddEvalConfigKeys(ConfigSchema& schema);     // eval.*
 void AddFpeConfigKeys(ConfigSchema& schema);      // map.* and the FPE pipeline's policy.* (src/sim/fpe_policy.h)

@@ -1,5 +1,6 @@
 #include "src/eval/episode_source.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "src/core/rng.h"
@@ -7,6 +8,7 @@
 #include "src/nav/navmesh_cache.h"
 #include "src/render/renderer.h"
 #include "src/scene/scene_loader.h"
+#include "src/scene/scene_record.h"
 
 namespace bn {
 
@@ -38,17 +40,39 @@ Result<std::vector<RunEpisode>> BuildRunEpisodes(const Dataset& dataset, const s
   return episodes;
 }
 
+Status ReadDatasetSceneRecord(const std::string& split_file, SceneSetup* setup) {
+  BN_ASSIGN_OR_RETURN(std::vector<SceneRecord> records, ReadSceneRecords(SceneRecordPathFor(split_file)));
+  for (SceneRecord& r : records) setup->recorded[r.scene_id] = std::move(r.options);
+  return Status::Ok();
+}
+
+SceneLoadOptions SceneLoadOptionsFor(const SceneSetup& setup, const std::string& scene_id) {
+  auto it = setup.recorded.find(scene_id);
+  if (it == setup.recorded.end()) return setup.load;
+  SceneLoadOptions o = it->second;
+  auto set = [&](const char* key) {
+    return std::find(setup.explicit_keys.begin(), setup.explicit_keys.end(), key) != setup.explicit_keys.end();
+  };
+  if (set("scene.up")) o.up_axis = setup.load.up_axis;
+  if (set("scene.scale")) o.scale = setup.load.scale;
+  if (set("scene.remove")) o.remove = setup.load.remove;
+  if (set("navmesh.non_walkable")) o.non_walkable = setup.load.non_walkable;
+  o.load_textures = setup.load.load_textures;
+  return o;
+}
+
 Result<const SceneResources*> ScenePool::Acquire(const std::string& scene_id, const std::string& path) {
   auto it = scenes_.find(scene_id);
   if (it != scenes_.end()) return static_cast<const SceneResources*>(it->second.get());
   const auto start = std::chrono::steady_clock::now();
-  BN_ASSIGN_OR_RETURN(SceneMesh mesh, LoadScene(path));
+  BN_ASSIGN_OR_RETURN(SceneMesh mesh, LoadScene(path, SceneLoadOptionsFor(setup_, scene_id)));
   auto resources = std::make_unique<SceneResources>();
   resources->scene_id = scene_id;
   resources->mesh = std::make_shared<const SceneMesh>(std::move(mesh));
   BN_ASSIGN_OR_RETURN(resources->render, RenderScene::Build(resources->mesh));
-  NavMeshCacheInfo info;
-  BN_ASSIGN_OR_RETURN(std::shared_ptr<NavMesh> nav, LoadOrBuildNavMesh(*resources->mesh, settings_, &info));
+  NavMeshCacheOptions cache;
+  cache.cache_dir = setup_.cache_dir;
+  BN_ASSIGN_OR_RETURN(std::shared_ptr<NavMesh> nav, LoadOrBuildNavMesh(*resources->mesh, settings_, cache));
   resources->navmesh = std::move(nav);
   IndexSceneCategories(resources.get());
   load_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

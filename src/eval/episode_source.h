@@ -10,6 +10,7 @@
 #include "src/core/status.h"
 #include "src/data/episode.h"
 #include "src/nav/navmesh_settings.h"
+#include "src/scene/scene_loader.h"
 #include "src/sim/episode_spec.h"
 
 namespace bn {
@@ -25,9 +26,24 @@ struct RunEpisode {
 Result<std::vector<RunEpisode>> BuildRunEpisodes(const Dataset& dataset, const std::string& scenes_dir,
                                                  int64_t max_episodes);
 
+// How the scenes of a run are loaded: the same edits and navmesh cache for eval, BatchEnv and benchmarks.
+struct SceneSetup {
+  SceneLoadOptions load;  // scene.up, scene.scale, scene.remove, navmesh.non_walkable (semantics: auto-detect)
+  // Which of those keys the config set itself (not defaults): they replace what a dataset's record says.
+  std::vector<std::string> explicit_keys;
+  std::string cache_dir;  // dataset.cache_dir ("" = DefaultCacheDir())
+  std::map<std::string, SceneLoadOptions> recorded;  // by scene_id: the dataset's <split>.scenes.yaml
+};
+
+// Reads the scene record beside `split_file` (SceneRecordPathFor; none is fine) into setup->recorded.
+Status ReadDatasetSceneRecord(const std::string& split_file, SceneSetup* setup);
+// The load options of one scene: its recorded ones with the explicitly set config keys on top, or the config's.
+SceneLoadOptions SceneLoadOptionsFor(const SceneSetup& setup, const std::string& scene_id);
+
 class ScenePool {
  public:
-  explicit ScenePool(const NavMeshSettings& settings) : settings_(settings) {}
+  explicit ScenePool(const NavMeshSettings& settings, SceneSetup setup = {})
+      : settings_(settings), setup_(std::move(setup)) {}
 
   // The scene, loading it (and building or loading its navmesh) if needed; errors name the file.
   Result<const SceneResources*> Acquire(const std::string& scene_id, const std::string& path);
@@ -38,6 +54,7 @@ class ScenePool {
 
  private:
   NavMeshSettings settings_;
+  SceneSetup setup_;
   std::map<std::string, std::unique_ptr<SceneResources>> scenes_;
   double load_seconds_ = 0;
 };

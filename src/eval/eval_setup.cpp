@@ -113,6 +113,14 @@ Result<EvalOptions> EvalOptionsFromConfig(const ConfigTree& c) {
   o.navmesh.agent_height_m = c.get<float>("navmesh.agent_height_m");
   o.navmesh.agent_max_climb_m = c.get<float>("navmesh.agent_max_climb_m");
   o.navmesh.agent_max_slope_deg = c.get<float>("navmesh.agent_max_slope_deg");
+  BN_ASSIGN_OR_RETURN(o.scenes.load.up_axis, ParseUpAxis(c.get<std::string>("scene.up")));
+  o.scenes.load.scale = c.get<float>("scene.scale");
+  o.scenes.load.remove = c.get<std::vector<std::string>>("scene.remove");
+  o.scenes.load.non_walkable = c.get<std::vector<std::string>>("navmesh.non_walkable");
+  for (const char* key : {"scene.up", "scene.scale", "scene.remove", "navmesh.non_walkable"}) {
+    if (c.Origin(key) != "default") o.scenes.explicit_keys.push_back(key);
+  }
+  o.scenes.cache_dir = c.get<std::string>("dataset.cache_dir");
   o.resolved_config_json = c.ToJson(-1);
   // The policy is built inside the run, for the batch size the run settles on.
   const ConfigTree config = c;

@@ -113,7 +113,9 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
 
   BN_ASSIGN_OR_RETURN(std::unique_ptr<BatchSimulator> sim, BatchSimulator::Create(options.sim, options.batch));
   BN_ASSIGN_OR_RETURN(std::unique_ptr<Policy> policy, options.make_policy(options.batch));
-  ScenePool pool(options.navmesh);
+  SceneSetup scenes = options.scenes;
+  BN_RETURN_IF_ERROR(ReadDatasetSceneRecord(options.split_file, &scenes));
+  ScenePool pool(options.navmesh, std::move(scenes));
   std::map<std::string, int64_t> scene_uses;  // pending + running episodes per scene
   for (size_t i : pending) scene_uses[episodes[i].spec.scene_id]++;
 

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "src/core/status.h"
+#include "src/eval/episode_source.h"
 #include "src/eval/results.h"
 #include "src/nav/navmesh_settings.h"
 #include "src/sim/batch_simulator.h"
@@ -30,6 +31,7 @@ struct EvalOptions {
   int64_t save_vis = 0;              // --save-vis N: PNGs of the first N episodes in file order under <out>/vis (episode_vis.h)
   SimConfig sim;
   NavMeshSettings navmesh;
+  SceneSetup scenes;                 // scene edits and the navmesh cache; the dataset's scene record is added at run
   std::string resolved_config_json = "{}";  // recorded in summary.json
   // Builds the policy for `num_slots` slots.
   std::function<Result<std::unique_ptr<Policy>>(int num_slots)> make_policy;

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 
 #include "src/core/rng.h"
+#include "src/gen/walkable_areas.h"
 #include "src/nav/navmesh.h"
 #include "src/render/renderer.h"
 #include "src/scene/scene_mesh.h"
@@ -52,6 +54,12 @@ std::vector<Vec3f> ObjectSamplePoints(const SceneMesh& mesh, const std::vector<u
   return points;
 }
 
+std::string Num(float v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%g", static_cast<double>(v));
+  return buf;
+}
+
 double ShortestRepr(double v) {
   // Keep 6 decimals (micrometres): enough for navigation and short in the files.
   return std::round(v * 1e6) / 1e6;
@@ -59,13 +67,103 @@ double ShortestRepr(double v) {
 
 }  // namespace
 
+double EasyEpisodeKeepProbability(double r, double easy_ratio) {
+  if (!(r < easy_ratio)) return 1.0;
+  return std::min(1.0, 20.0 * (r - 0.98) * (r - 0.98));
+}
+
+std::string DrawRejections::Describe(const EpisodeGenConfig& config) const {
+  const std::pair<int, std::string> parts[] = {
+      {island, "on an island that is no storey floor of " + Num(config.island_min_area_m2) + " m2"},
+      {outdoor, "outdoors (nothing above)"},
+      {not_floor, "off a floor level (stairs, steps)"},
+      {unreachable, "with no path to a view point"},
+      {too_near, "nearer than " + Num(config.min_geodesic_m) + " m"},
+      {too_far, "farther than " + Num(config.max_geodesic_m) + " m"},
+      {easy, "too straight (easy-episode filter, ratio < " + Num(config.easy_ratio) + ")"},
+      {other_storey, "on another storey than the one being filled"}};
+  std::string out;
+  for (const auto& [count, what] : parts) {
+    if (count > 0) out += (out.empty() ? "" : ", ") + std::to_string(count) + " " + what;
+  }
+  return out.empty() ? "none" : out;
+}
+
+std::string DrawRejections::Dominant(const EpisodeGenConfig& config) const {
+  const std::pair<int, std::string> parts[] = {
+      {island, "the island rule (--island-min-area, " + Num(config.island_min_area_m2) + " m2)"},
+      {outdoor, "the indoor rule (starts need a roof or ceiling above)"},
+      {not_floor, "the floor-level rule (starts off stairs and steps)"},
+      {unreachable, "reachability (no navmesh path to a view point)"},
+      {too_near, "--min-geodesic (" + Num(config.min_geodesic_m) + " m)"},
+      {too_far, "--max-geodesic (" + Num(config.max_geodesic_m) + " m)"},
+      {easy, "the easy-episode filter (--easy-ratio " + Num(config.easy_ratio) + ")"},
+      {other_storey, "storey sampling"}};
+  int best = 0;
+  std::string what;
+  for (const auto& [count, rule] : parts) {
+    if (count > best) {
+      best = count;
+      what = rule;
+    }
+  }
+  return what;
+}
+
+std::vector<std::string> EpisodeGenStats::CategoryLines(const EpisodeGenConfig& config) const {
+  std::vector<std::string> lines;
+  for (const CategoryGenStats& c : categories) {
+    std::string line = c.category + ": ";
+    if (c.objects == 0) {
+      line += "no object in the scene";
+    } else if (c.goals == 0) {
+      line += std::to_string(c.objects) + (c.objects == 1 ? " object" : " objects") +
+              ", none with a view point (a navigable spot of a storey floor within " +
+              Num(config.view_point_max_distance_m) + " m from which it is visible)";
+    } else {
+      line += std::to_string(c.episodes) + (c.episodes < c.requested ? " of " + std::to_string(c.requested) : "") +
+              " episodes (" + std::to_string(c.goals) + (c.goals == 1 ? " goal, " : " goals, ") +
+              std::to_string(c.view_points) + " view points";
+      if (c.storeys.size() > 1) {
+        line += ", storeys";
+        for (size_t k = 0; k < c.storeys.size(); ++k) line += (k ? "," : " ") + std::to_string(c.storeys[k]);
+      }
+      line += ")";
+      if (c.episodes < c.requested) {
+        line += "; " + std::to_string(c.rejected.Total()) + " start draws rejected: " + c.rejected.Describe(config) +
+                " - mostly by " + c.rejected.Dominant(config);
+      }
+    }
+    lines.push_back(line);
+  }
+  return lines;
+}
+
+bool EpisodeGenStats::ShortOfRequest() const {
+  for (const CategoryGenStats& c : categories) {
+    if (c.goals > 0 && c.episodes < c.requested) return true;
+  }
+  return false;
+}
+
 Status GenerateEpisodes(const SceneMesh& mesh, const RenderScene& render, const NavMesh& nav,
                         const std::string& scene_id, const EpisodeGenConfig& config, Dataset* dataset,
                         EpisodeGenStats* stats) {
   EpisodeGenStats local;
   EpisodeGenStats& st = stats ? *stats : local;
+  st = EpisodeGenStats();
   const std::string scene_name = SceneName(scene_id);
   const uint64_t scene_key = HashString(scene_name);
+
+  WalkableAreaOptions area_options;
+  area_options.island_min_area_m2 = config.island_min_area_m2;
+  const WalkableAreas areas = AnalyzeWalkableAreas(nav, render, area_options);
+  st.storeys = DescribeStoreys(areas);
+  st.islands = DescribeIslands(areas);
+  auto counts = [&](int island) {
+    return island >= 0 && static_cast<size_t>(island) < areas.islands.size() &&
+           areas.islands[static_cast<size_t>(island)].eligible;
+  };
 
   // Triangles of each object.
   std::map<int32_t, std::vector<uint32_t>> object_triangles;
@@ -75,6 +173,7 @@ Status GenerateEpisodes(const SceneMesh& mesh, const RenderScene& render, const 
 
   struct CategoryGoals {
     std::string category;
+    size_t stats_index = 0;
     std::vector<ObjectGoal> goals;
     std::vector<Vec3f> view_points;      // all view points of the category
     std::vector<size_t> view_point_goal;  // goal index of each view point
@@ -83,9 +182,13 @@ Status GenerateEpisodes(const SceneMesh& mesh, const RenderScene& render, const 
   for (const std::string& category : config.categories) {
     CategoryGoals cg;
     cg.category = category;
+    cg.stats_index = st.categories.size();
+    CategoryGenStats cs;
+    cs.category = category;
     for (const SceneObject& object : mesh.objects) {
       if (object.category != category) continue;
       ++st.goals;
+      ++cs.objects;
       const auto tri = object_triangles.find(object.id);
       if (tri == object_triangles.end()) {
         ++st.dropped_goals;
@@ -113,7 +216,7 @@ Status GenerateEpisodes(const SceneMesh& mesh, const RenderScene& render, const 
           const float ex = snapped->x - candidate.x, ez = snapped->z - candidate.z;
           if (ex * ex + ez * ez > 1e-4f) continue;
           const int island = nav.IslandId(*snapped);
-          if (island < 0 || nav.IslandRadius(island) < config.island_radius_min_m) continue;
+          if (!counts(island) || nav.IslandRadius(island) < config.island_radius_min_m) continue;
           const Vec3f eye{snapped->x, snapped->y + config.camera_height_m, snapped->z};
           int visible = 0;
           for (const Vec3f& target : samples) {
@@ -137,12 +240,17 @@ Status GenerateEpisodes(const SceneMesh& mesh, const RenderScene& render, const 
         continue;
       }
       st.view_points += static_cast<int>(goal.view_points.size());
+      cs.view_points += static_cast<int>(goal.view_points.size());
+      ++cs.goals;
       cg.goals.push_back(std::move(goal));
     }
+    st.categories.push_back(cs);
     if (!cg.goals.empty()) categories.push_back(std::move(cg));
   }
   if (categories.empty()) {
-    return InvalidArgument("scene " + scene_id + ": no object of the goal categories has a view point");
+    std::string detail;
+    for (const std::string& line : st.CategoryLines(config)) detail += "; " + line;
+    return InvalidArgument("scene " + scene_id + ": no object of the goal categories has a view point" + detail);
   }
 
   for (const CategoryGoals& cg : categories) {
@@ -153,75 +261,109 @@ Status GenerateEpisodes(const SceneMesh& mesh, const RenderScene& render, const 
     }
   }
 
-  const int n_categories = static_cast<int>(categories.size());
   int64_t next_id = 0;
   for (const auto& e : dataset->episodes) {
     if (SceneName(e.scene_id) == scene_name) ++next_id;
   }
-  // Per category: its navmesh-projected view points and the islands starts are drawn on (area weighted).
-  // Elsewhere (a roof, a bed top) no episode can be solved, and Habitat's generator would reject the draw anyway.
-  struct CategorySampler {
-    NavGoals targets;
+  // One sampler per category, or per (category, storey) when its view points lie on several storeys, so that
+  // every storey with goals gets episodes. Starts are drawn on the islands holding the category's view points
+  // (area weighted): elsewhere no episode can be solved.
+  struct Sampler {
+    size_t category = 0;
+    int storey = -1;  // -1: any
     std::vector<int> islands;
     std::vector<double> cumulative_area;
     uint64_t key = 0;
     int drawn = 0;           // episode draws so far (keys the random streams)
     bool exhausted = false;  // a draw ran out of attempts: its remaining budget goes to the others
   };
-  std::vector<CategorySampler> samplers(categories.size());
+  std::vector<NavGoals> targets(categories.size());
+  std::vector<Sampler> samplers;
+  std::vector<std::vector<size_t>> samplers_of(categories.size());
   for (size_t c = 0; c < categories.size(); ++c) {
-    CategorySampler& cs = samplers[c];
-    cs.targets = nav.PrepareGoals(categories[c].view_points.data(), categories[c].view_points.size());
-    cs.key = scene_key ^ (HashString(categories[c].category) * 31);
+    targets[c] = nav.PrepareGoals(categories[c].view_points.data(), categories[c].view_points.size());
+    const uint64_t key = scene_key ^ (HashString(categories[c].category) * 31);
+    std::vector<int> islands, storeys;
     for (const Vec3f& vp : categories[c].view_points) {
       const int island = nav.IslandId(vp);
-      if (island >= 0 && std::find(cs.islands.begin(), cs.islands.end(), island) == cs.islands.end()) {
-        cs.islands.push_back(island);
-        cs.cumulative_area.push_back(static_cast<double>(nav.NavigableArea(island)) +
-                                     (cs.cumulative_area.empty() ? 0.0 : cs.cumulative_area.back()));
+      if (island >= 0 && std::find(islands.begin(), islands.end(), island) == islands.end()) islands.push_back(island);
+      const int storey = areas.StoreyOf(vp.y);
+      if (storey >= 0 && std::find(storeys.begin(), storeys.end(), storey) == storeys.end()) storeys.push_back(storey);
+    }
+    std::sort(storeys.begin(), storeys.end());
+    st.categories[categories[c].stats_index].storeys = storeys;
+    auto add = [&](int storey) {
+      Sampler s;
+      s.category = c;
+      s.storey = storey;
+      s.key = storey < 0 ? key : key ^ (HashString("storey " + std::to_string(storey)) * 131);
+      for (int island : islands) {
+        if (storey >= 0) {
+          const auto& on = areas.storeys[static_cast<size_t>(storey)].islands;
+          if (std::find(on.begin(), on.end(), island) == on.end()) continue;
+        }
+        s.islands.push_back(island);
+        s.cumulative_area.push_back(static_cast<double>(nav.NavigableArea(island)) +
+                                    (s.cumulative_area.empty() ? 0.0 : s.cumulative_area.back()));
       }
+      if (s.islands.empty()) return;
+      samplers_of[c].push_back(samplers.size());
+      samplers.push_back(std::move(s));
+    };
+    if (storeys.size() <= 1) {
+      add(-1);
+    } else {
+      for (int storey : storeys) add(storey);
     }
   }
 
-  // One episode of category c, or false when max_attempts_per_episode draws all fail the rules.
-  auto place = [&](size_t c) -> bool {
-    const CategoryGoals& cg = categories[c];
-    CategorySampler& cs = samplers[c];
-    const int k = cs.drawn++;
+  // One episode from sampler s, or false when max_attempts_per_episode draws all fail the rules.
+  auto place = [&](Sampler& s) -> bool {
+    const CategoryGoals& cg = categories[s.category];
+    CategoryGenStats& cs = st.categories[cg.stats_index];
+    const int k = s.drawn++;
     for (int attempt = 0; attempt < config.max_attempts_per_episode; ++attempt) {
       ++st.attempts;
-      CounterRng rng(config.seed, cs.key + static_cast<uint64_t>(k), static_cast<uint64_t>(attempt));
-      const double pick = rng.Uniform() * cs.cumulative_area.back();
+      ++cs.attempts;
+      CounterRng rng(config.seed, s.key + static_cast<uint64_t>(k), static_cast<uint64_t>(attempt));
+      const double pick = rng.Uniform() * s.cumulative_area.back();
       const size_t which = std::min(
-          static_cast<size_t>(std::upper_bound(cs.cumulative_area.begin(), cs.cumulative_area.end(), pick) -
-                              cs.cumulative_area.begin()),
-          cs.islands.size() - 1);
-      auto start = nav.RandomNavigablePoint(rng, cs.islands[which]);
+          static_cast<size_t>(std::upper_bound(s.cumulative_area.begin(), s.cumulative_area.end(), pick) -
+                              s.cumulative_area.begin()),
+          s.islands.size() - 1);
+      auto start = nav.RandomNavigablePoint(rng, s.islands[which]);
       if (!start) continue;
       const int island = nav.IslandId(*start);
-      if (island < 0 || nav.IslandRadius(island) < config.island_radius_min_m) {
-        ++st.rejected_island;
+      int* rejected = nullptr;
+      if (!counts(island)) {
+        rejected = &cs.rejected.island;
+      } else if (areas.roofed && !IsIndoor(render, *start, area_options.max_ceiling_m)) {
+        rejected = &cs.rejected.outdoor;
+      } else if (!areas.OnIslandLevel(island, start->y)) {
+        rejected = &cs.rejected.not_floor;
+      } else if (s.storey >= 0 && areas.StoreyOf(start->y) != s.storey) {
+        rejected = &cs.rejected.other_storey;
+      }
+      if (rejected != nullptr) {
+        ++*rejected;
         continue;
       }
       int closest = -1;
-      const float d = nav.GeodesicDistance(*start, cs.targets, &closest);
+      const float d = nav.GeodesicDistance(*start, targets[s.category], &closest);
       if (!std::isfinite(d) || closest < 0) {
-        ++st.rejected_unreachable;
+        ++cs.rejected.unreachable;
         continue;
       }
       if (d < config.min_geodesic_m || d > config.max_geodesic_m) {
-        ++(d < config.min_geodesic_m ? st.rejected_too_near : st.rejected_too_far);
+        ++(d < config.min_geodesic_m ? cs.rejected.too_near : cs.rejected.too_far);
         continue;
       }
       const ObjectGoal& goal = cg.goals[cg.view_point_goal[static_cast<size_t>(closest)]];
       const float euclid_centre = Distance(*start, ToVec3f(goal.position));
       const float r = euclid_centre > 0 ? d / euclid_centre : INFINITY;
-      if (r < config.easy_ratio) {
-        const double keep = 20.0 * (r - 0.98) * (r - 0.98);
-        if (r < 0.98 || rng.Uniform() >= keep) {
-          ++st.rejected_easy;
-          continue;
-        }
+      if (r < config.easy_ratio && rng.Uniform() > EasyEpisodeKeepProbability(r, config.easy_ratio)) {
+        ++cs.rejected.easy;
+        continue;
       }
       const double yaw = rng.Uniform(-M_PI, M_PI);
       Episode e;
@@ -237,44 +379,60 @@ Status GenerateEpisodes(const SceneMesh& mesh, const RenderScene& render, const 
       e.info = info;
       e.object_category = cg.category;
       dataset->episodes.push_back(std::move(e));
+      ++cs.episodes;
       return true;
     }
     return false;
   };
 
-  // Even shares first; a category whose draws run dry (e.g. every start sees its goal in a straight line)
-  // hands the rest of its share to the categories after it, round robin.
+  // Even shares first (per category, then per storey); a sampler whose draws run dry hands the rest of its
+  // share to the samplers after it, round robin.
+  const int n_categories = static_cast<int>(categories.size());
   int deficit = 0;
   for (int c = 0; c < n_categories; ++c) {
     const int budget = config.episodes / n_categories + (c < config.episodes % n_categories ? 1 : 0);
-    for (int k = 0; k < budget; ++k) {
-      if (samplers[static_cast<size_t>(c)].exhausted || !place(static_cast<size_t>(c))) {
-        samplers[static_cast<size_t>(c)].exhausted = true;
-        ++deficit;
+    st.categories[categories[static_cast<size_t>(c)].stats_index].requested = budget;
+    const std::vector<size_t>& mine = samplers_of[static_cast<size_t>(c)];
+    for (size_t j = 0; j < mine.size(); ++j) {
+      Sampler& s = samplers[mine[j]];
+      const int n = static_cast<int>(mine.size());
+      const int share = budget / n + (static_cast<int>(j) < budget % n ? 1 : 0);
+      for (int k = 0; k < share; ++k) {
+        if (s.exhausted || !place(s)) {
+          s.exhausted = true;
+          ++deficit;
+        }
       }
     }
   }
-  for (int c = 0; deficit > 0; c = (c + 1) % n_categories) {
+  for (size_t i = 0; deficit > 0 && !samplers.empty(); i = (i + 1) % samplers.size()) {
     bool any_left = false;
-    for (const auto& cs : samplers) any_left = any_left || !cs.exhausted;
-    if (!any_left) {
-      return InvalidArgument("scene " + scene_id + ": only " +
-                             std::to_string(config.episodes - deficit) + " of " + std::to_string(config.episodes) +
-                             " episodes satisfy the rules (start draws rejected: " +
-                             std::to_string(st.rejected_island) + " small island, " +
-                             std::to_string(st.rejected_unreachable) + " unreachable, " +
-                             std::to_string(st.rejected_too_near) + " nearer than " +
-                             std::to_string(config.min_geodesic_m) + " m, " + std::to_string(st.rejected_too_far) +
-                             " farther than " + std::to_string(config.max_geodesic_m) + " m, " +
-                             std::to_string(st.rejected_easy) + " too straight)");
-    }
-    CategorySampler& cs = samplers[static_cast<size_t>(c)];
-    if (cs.exhausted) continue;
-    if (place(static_cast<size_t>(c))) {
+    for (const Sampler& s : samplers) any_left = any_left || !s.exhausted;
+    if (!any_left) break;
+    Sampler& s = samplers[i];
+    if (s.exhausted) continue;
+    if (place(s)) {
       --deficit;
     } else {
-      cs.exhausted = true;
+      s.exhausted = true;
     }
+  }
+  int made = 0;
+  for (const CategoryGenStats& cs : st.categories) {
+    made += cs.episodes;
+    st.rejected.island += cs.rejected.island;
+    st.rejected.outdoor += cs.rejected.outdoor;
+    st.rejected.not_floor += cs.rejected.not_floor;
+    st.rejected.unreachable += cs.rejected.unreachable;
+    st.rejected.too_near += cs.rejected.too_near;
+    st.rejected.too_far += cs.rejected.too_far;
+    st.rejected.easy += cs.rejected.easy;
+    st.rejected.other_storey += cs.rejected.other_storey;
+  }
+  if (made == 0) {
+    return InvalidArgument("scene " + scene_id + ": no start satisfies the rules (" + std::to_string(st.attempts) +
+                           " draws rejected: " + st.rejected.Describe(config) + "; mostly by " +
+                           st.rejected.Dominant(config) + ")");
   }
   for (const CategoryGoals& cg : categories) {
     Episode key_of;

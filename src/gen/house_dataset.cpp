@@ -18,9 +18,6 @@ namespace bn {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-// The HM3D ObjectNav category ids (habitat-formats.md §2.3), so our episodes use the same goal ids.
 void SetHm3dCategoryMaps(Dataset* dataset) {
   const char* names[] = {"chair", "bed", "plant", "toilet", "tv_monitor", "sofa"};
   for (int64_t i = 0; i < 6; ++i) {
@@ -28,6 +25,8 @@ void SetHm3dCategoryMaps(Dataset* dataset) {
     dataset->category_to_scene_annotation_category_id.entries.push_back({names[i], i});
   }
 }
+
+namespace {
 
 struct HouseOutput {
   Status status;
@@ -72,6 +71,12 @@ HouseOutput MakeHouse(const HouseDatasetConfig& config, const HouseConfig& house
   episodes.seed = config.seed;
   EpisodeGenStats stats;
   out.status = GenerateEpisodes(*shared_mesh, **render, **nav, LayoutSceneId(id), episodes, &out.dataset, &stats);
+  if (out.status.ok() && static_cast<int>(out.dataset.episodes.size()) < episodes.episodes) {
+    std::string why;
+    for (const std::string& line : stats.CategoryLines(episodes)) why += "; " + line;
+    out.status = InvalidArgument("scene " + id + ": only " + std::to_string(out.dataset.episodes.size()) + " of " +
+                                 std::to_string(episodes.episodes) + " episodes satisfy the rules" + why);
+  }
   out.line = id + ": " + std::to_string(house->rooms.size()) + " rooms, " +
              std::to_string(shared_mesh->NumTriangles()) + " triangles, " +
              std::to_string(static_cast<int>((*nav)->NavigableArea())) + " m2 navigable, " +
@@ -126,29 +131,6 @@ Status GenerateHouseDataset(const HouseDatasetConfig& config,
   const DatasetPaths paths = LayoutPaths(config.out_dir, config.split);
   BN_RETURN_IF_ERROR(SaveDataset(dataset, paths.split_file));
   return WriteSyntheticDatasetReadme(config.out_dir, info);
-}
-
-Status GenerateSceneEpisodes(const SceneEpisodesConfig& config, std::string* summary) {
-  SceneLoadOptions load;
-  load.semantics_path = config.semantics_path;
-  BN_ASSIGN_OR_RETURN(SceneMesh mesh, LoadScene(config.scene_path, load));
-  auto shared_mesh = std::make_shared<const SceneMesh>(std::move(mesh));
-  NavMeshCacheInfo cache;
-  BN_ASSIGN_OR_RETURN(std::shared_ptr<NavMesh> nav, LoadOrBuildNavMesh(*shared_mesh, config.navmesh, &cache));
-  BN_ASSIGN_OR_RETURN(std::shared_ptr<const RenderScene> render, RenderScene::Build(shared_mesh));
-  Dataset dataset;
-  SetHm3dCategoryMaps(&dataset);
-  EpisodeGenStats stats;
-  BN_RETURN_IF_ERROR(GenerateEpisodes(*shared_mesh, *render, *nav, config.scene_path, config.episodes, &dataset, &stats));
-  BN_RETURN_IF_ERROR(AssignContentLayout(&dataset));
-  const std::string split_file = (fs::path(config.out_dir) / (config.split + ".json.gz")).string();
-  BN_RETURN_IF_ERROR(SaveDataset(dataset, split_file));
-  if (summary) {
-    *summary = std::to_string(dataset.episodes.size()) + " episodes, " +
-               std::to_string(stats.goals - stats.dropped_goals) + " goals (" + std::to_string(stats.dropped_goals) +
-               " without a view point), " + std::to_string(stats.view_points) + " view points -> " + split_file;
-  }
-  return Status::Ok();
 }
 
 }  // namespace bn

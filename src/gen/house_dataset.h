@@ -7,6 +7,7 @@
 #include <string>
 
 #include "src/core/status.h"
+#include "src/data/episode.h"
 #include "src/gen/episode_generator.h"
 #include "src/nav/navmesh_settings.h"
 
@@ -28,16 +29,7 @@ struct HouseDatasetConfig {
 Status GenerateHouseDataset(const HouseDatasetConfig& config,
                             const std::function<void(int done, int total, const std::string& line)>& progress = {});
 
-// Episodes for one scene file (`batchnav gen-episodes`): writes <out_dir>/<split>.json.gz and
-// <out_dir>/content/<scene>.json.gz, scene_id = the scene path as given.
-struct SceneEpisodesConfig {
-  std::string scene_path;
-  std::string semantics_path;  // "" = auto-detect beside the scene
-  std::string out_dir;
-  std::string split = "val";
-  NavMeshSettings navmesh;
-  EpisodeGenConfig episodes;
-};
-Status GenerateSceneEpisodes(const SceneEpisodesConfig& config, std::string* summary = nullptr);
+// The HM3D ObjectNav category ids (habitat-formats.md §2.3), so our episodes use the same goal ids.
+void SetHm3dCategoryMaps(Dataset* dataset);
 
 }  // namespace bn

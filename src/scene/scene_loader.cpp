@@ -20,6 +20,7 @@
 
 #include "src/core/log.h"
 #include "src/scene/ply_reader.h"
+#include "src/scene/scene_edits.h"
 #include "src/scene/semantic_formats.h"
 
 namespace bn {
@@ -88,8 +89,6 @@ Frame FrameFromUpFront(const Vec3f& up, const Vec3f& front, const Vec3f& scale) 
   return f;
 }
 
-Frame ZUpFrame() { return FrameFromUpFront({0, 0, 1}, {0, 1, 0}, {1, 1, 1}); }
-
 bool DefaultsToZUp(const std::string& path) {
   const std::string lower = Lower(path);
   return EndsWith(lower, ".glb") || EndsWith(lower, ".gltf") || EndsWith(lower, "_semantic.ply");
@@ -103,50 +102,76 @@ Result<Vec3f> ReadVec3(const nlohmann::json& j, const char* key, const std::stri
   return Vec3f{v[0].get<float>(), v[1].get<float>(), v[2].get<float>()};
 }
 
-// Habitat's rule: a stage config beside the file sets up/front (and scale); without one, .glb is z-up.
-Result<Frame> ResolveFrame(const std::string& path, UpAxis up_axis) {
-  if (up_axis == UpAxis::kY) return Frame{};
-  if (up_axis == UpAxis::kZ) return ZUpFrame();
+// The file's orientation and unit scale, with where each came from.
+struct FrameSpec {
+  Vec3f up{0, 1, 0}, front{0, 0, -1}, scale{1, 1, 1};  // in the file's own axes
+  std::string up_source, scale_source;
+  Frame frame;
+};
+
+Vec3f DefaultFront(const Vec3f& up) { return std::fabs(up.z) > 0.5f ? Vec3f{0, 1, 0} : Vec3f{0, 0, -1}; }
+
+std::string StageConfigFor(const std::string& path) {
   const SceneName n = SplitSceneName(path);
-  std::string config;
   for (const std::string& base : {n.stem, n.id}) {
     std::string candidate = Join(n.dir, base + ".stage_config.json");
-    if (IsFile(candidate)) {
-      config = candidate;
-      break;
-    }
+    if (IsFile(candidate)) return candidate;
   }
-  const bool z_default = DefaultsToZUp(path);
-  if (config.empty()) return z_default ? ZUpFrame() : Frame{};
+  return "";
+}
 
-  nlohmann::json j;
-  try {
-    std::ifstream in(config);
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    return ParseError(config + ": " + e.what());
+// Habitat's rule: a stage config beside the file sets up/front (and scale); without one, .glb is z-up.
+// `up_axis` and `scale` > 0 override the config and the default.
+Result<FrameSpec> ResolveFrame(const std::string& path, UpAxis up_axis, float scale) {
+  FrameSpec f;
+  const bool z_default = DefaultsToZUp(path);
+  const std::string config = StageConfigFor(path);
+  if (z_default) f.up = {0, 0, 1};
+  f.up_source = z_default ? "Habitat's default for this format (no stage config)" : "as stored (not glTF)";
+  f.scale_source = "default";
+  if (!config.empty()) {
+    nlohmann::json j;
+    try {
+      std::ifstream in(config);
+      j = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+      return ParseError(config + ": " + e.what());
+    }
+    if (!j.is_object()) return ParseError(config + ": expected a JSON object");
+    if (j.contains("up")) {
+      BN_ASSIGN_OR_RETURN(f.up, ReadVec3(j, "up", config));
+      f.up_source = config;
+    }
+    f.front = DefaultFront(f.up);
+    if (j.contains("front")) {
+      BN_ASSIGN_OR_RETURN(f.front, ReadVec3(j, "front", config));
+      f.up_source = config;
+    }
+    if (j.contains("scale")) {
+      BN_ASSIGN_OR_RETURN(f.scale, ReadVec3(j, "scale", config));
+      f.scale_source = config;
+    }
+  } else {
+    f.front = DefaultFront(f.up);
   }
-  if (!j.is_object()) return ParseError(config + ": expected a JSON object");
-  Vec3f up = z_default ? Vec3f{0, 0, 1} : Vec3f{0, 1, 0};
-  Vec3f scale{1, 1, 1};
-  if (j.contains("up")) {
-    BN_ASSIGN_OR_RETURN(up, ReadVec3(j, "up", config));
+  if (up_axis != UpAxis::kAuto) {
+    f.up = up_axis == UpAxis::kZ ? Vec3f{0, 0, 1} : Vec3f{0, 1, 0};
+    f.front = DefaultFront(f.up);
+    f.up_source = "override (--up / scene.up)";
   }
-  // Habitat's default fronts: -z for a y-up frame, +y for a z-up frame.
-  Vec3f front = std::fabs(up.z) > 0.5f ? Vec3f{0, 1, 0} : Vec3f{0, 0, -1};
-  if (j.contains("front")) {
-    BN_ASSIGN_OR_RETURN(front, ReadVec3(j, "front", config));
+  if (scale > 0) {
+    f.scale = {scale, scale, scale};
+    f.scale_source = "override (--scale / scene.scale)";
   }
-  if (j.contains("scale")) {
-    BN_ASSIGN_OR_RETURN(scale, ReadVec3(j, "scale", config));
-  }
-  const float nu = up.Norm(), nf = front.Norm();
-  if (nu < 1e-6f || nf < 1e-6f) return ParseError(config + ": 'up' and 'front' must be non-zero");
-  up = up * (1.f / nu);
-  front = front * (1.f / nf);
-  if (std::fabs(up.Dot(front)) > 1e-3f) return ParseError(config + ": 'up' and 'front' must be perpendicular");
-  if (!(scale.x > 0 && scale.y > 0 && scale.z > 0)) return ParseError(config + ": 'scale' must be positive");
-  return FrameFromUpFront(up, front, scale);
+  const std::string where = config.empty() ? path : config;
+  const float nu = f.up.Norm(), nf = f.front.Norm();
+  if (nu < 1e-6f || nf < 1e-6f) return ParseError(where + ": 'up' and 'front' must be non-zero");
+  f.up = f.up * (1.f / nu);
+  f.front = f.front * (1.f / nf);
+  if (std::fabs(f.up.Dot(f.front)) > 1e-3f) return ParseError(where + ": 'up' and 'front' must be perpendicular");
+  if (!(f.scale.x > 0 && f.scale.y > 0 && f.scale.z > 0)) return ParseError(where + ": 'scale' must be positive");
+  f.frame = FrameFromUpFront(f.up, f.front, f.scale);
+  return f;
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -572,8 +597,14 @@ Status AttachMp3d(SceneMesh* mesh, const SemanticSources& src, const Frame& fram
   return Status::Ok();
 }
 
-Status AttachYaml(SceneMesh* mesh, const RawScene& raw, const std::string& map_path) {
+Status AttachYaml(SceneMesh* mesh, const RawScene& raw, const std::string& map_path,
+                  std::vector<ScenePatternMatch>* matches) {
   BN_ASSIGN_OR_RETURN(std::vector<SemanticMapRule> rules, ParseSemanticMapYaml(map_path));
+  matches->assign(rules.size(), ScenePatternMatch{});
+  for (size_t r = 0; r < rules.size(); ++r) {
+    (*matches)[r].pattern = rules[r].pattern;
+    (*matches)[r].category = rules[r].category;
+  }
   // Preorder: a parent is resolved before its children, and a matched node claims its whole subtree.
   std::vector<int32_t> node_object(raw.node_names.size(), -1);
   std::vector<int> object_rule;
@@ -584,6 +615,7 @@ Status AttachYaml(SceneMesh* mesh, const RawScene& raw, const std::string& map_p
       continue;
     }
     const int r = FirstMatchingRule(rules, raw.node_names[n]);
+    if (r >= 0) ++(*matches)[static_cast<size_t>(r)].nodes;
     if (r >= 0) {
       node_object[n] = static_cast<int32_t>(object_rule.size());
       object_rule.push_back(r);
@@ -603,6 +635,9 @@ Status AttachYaml(SceneMesh* mesh, const RawScene& raw, const std::string& map_p
     o.category = rules[object_rule[k]].category;
     o.region_id = rules[object_rule[k]].region_id;
     id_of[k] = o.id;
+    ScenePatternMatch& m = (*matches)[static_cast<size_t>(object_rule[k])];
+    ++m.objects;
+    m.triangles += count[k];
     mesh->objects.push_back(std::move(o));
   }
   const size_t t_count = mesh->NumTriangles();
@@ -678,7 +713,57 @@ SemanticsFormat FormatFromName(const std::string& path) {
 
 std::string StripSuffix(const std::string& s, size_t n) { return s.substr(0, s.size() - n); }
 
-Result<SceneMesh> LoadSceneImpl(const std::string& path, const SceneLoadOptions& options) {
+std::string AxisName(const Vec3f& up) {
+  if (up == Vec3f{0, 1, 0}) return "y";
+  if (up == Vec3f{0, 0, 1}) return "z";
+  if (up == Vec3f{1, 0, 0}) return "x";
+  char buf[96];
+  std::snprintf(buf, sizeof(buf), "up [%g, %g, %g]", up.x, up.y, up.z);
+  return buf;
+}
+
+std::string Area(double m2) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.1f m2", m2);
+  return buf;
+}
+
+void Warn(SceneLoadReport* report, const std::string& message) {
+  LogWarning(message);
+  report->warnings.push_back(message);
+}
+
+// Which file axis would leave walkable-facing surface, compared with the chosen one.
+void CheckUpAxis(const SceneMesh& mesh, const FrameSpec& spec, SceneLoadReport* report) {
+  report->up_facing_area_m2 = UpFacingArea(mesh, {0, 1, 0});
+  const char* names[3] = {"x", "y", "z"};
+  for (int a = 0; a < 3; ++a) {
+    const Vec3f file_axis{a == 0 ? 1.f : 0.f, a == 1 ? 1.f : 0.f, a == 2 ? 1.f : 0.f};
+    if (std::fabs(file_axis.Dot(spec.up)) > 0.99f) continue;
+    // The world direction the file axis has under the chosen frame.
+    Vec3f w{spec.frame.m[0][a], spec.frame.m[1][a], spec.frame.m[2][a]};
+    w = w * (1.f / w.Norm());
+    const double area = UpFacingArea(mesh, w);
+    if (area > report->best_other_up_facing_area_m2) {
+      report->best_other_up_facing_area_m2 = area;
+      report->best_other_up = names[a];
+    }
+  }
+  if (report->best_other_up_facing_area_m2 >= 1.0 &&
+      report->up_facing_area_m2 < 0.25 * report->best_other_up_facing_area_m2) {
+    report->better_up = report->best_other_up;
+    const std::string hint = report->better_up == "x"
+                                 ? "write a " + fs::path(mesh.source_path).stem().string() +
+                                       ".stage_config.json with \"up\": [1, 0, 0] beside it"
+                                 : "set --up " + report->better_up + " (scene.up: " + report->better_up + ")";
+    Warn(report, mesh.source_path + ": with up axis " + report->up_axis + " (" + report->up_source + ") only " +
+                     Area(report->up_facing_area_m2) + " of surface faces up, with " + report->better_up + " up " +
+                     Area(report->best_other_up_facing_area_m2) + " would; the model is probably " +
+                     report->better_up + "-up (glTF exporters write y-up): " + hint);
+  }
+}
+
+Result<SceneMesh> LoadSceneImpl(const std::string& path, const SceneLoadOptions& options, SceneLoadReport* report) {
   std::error_code ec;
   if (!fs::exists(path, ec)) return NotFound(path + ": file not found");
   if (!IsFile(path)) return InvalidArgument(path + ": not a regular file");
@@ -686,16 +771,30 @@ Result<SceneMesh> LoadSceneImpl(const std::string& path, const SceneLoadOptions&
     std::ifstream probe(path, std::ios::binary);
     if (!probe.good()) return IoError(path + ": cannot read file");
   }
-  BN_ASSIGN_OR_RETURN(Frame frame, ResolveFrame(path, options.up_axis));
+  BN_ASSIGN_OR_RETURN(FrameSpec spec, ResolveFrame(path, options.up_axis, options.scale));
+  const Frame& frame = spec.frame;
   BN_ASSIGN_OR_RETURN(SemanticSources sources, ResolveSemantics(path, options));
+  report->file_up = spec.up;
+  report->file_front = spec.front;
+  report->file_scale = spec.scale;
+  report->up_axis = AxisName(spec.up);
+  report->up_source = spec.up_source;
+  report->scale_source = spec.scale_source;
 
   RawScene raw;
   PlyMesh scene_ply;
   if (EndsWith(Lower(path), "_semantic.ply")) {
     BN_ASSIGN_OR_RETURN(raw, ImportPly(path, frame, &scene_ply));
   } else {
-    BN_ASSIGN_OR_RETURN(raw, ImportWithAssimp(path, frame, options.load_textures,
-                                              sources.format == SemanticsFormat::kYaml));
+    BN_ASSIGN_OR_RETURN(raw, ImportWithAssimp(path, frame, options.load_textures, /*want_nodes=*/true));
+  }
+  report->nodes = static_cast<int>(raw.node_names.size());
+  {
+    std::vector<uint8_t> listed(raw.node_names.size(), 0);
+    for (int32_t node : raw.triangle_node) {
+      if (report->node_names.size() >= 12) break;
+      if (listed[static_cast<size_t>(node)]++ == 0) report->node_names.push_back(raw.node_names[static_cast<size_t>(node)]);
+    }
   }
   SceneMesh mesh = std::move(raw.mesh);
   mesh.source_path = path;
@@ -710,18 +809,88 @@ Result<SceneMesh> LoadSceneImpl(const std::string& path, const SceneLoadOptions&
       break;
     }
     case SemanticsFormat::kYaml:
-      BN_RETURN_IF_ERROR(AttachYaml(&mesh, raw, sources.table_path));
+      BN_RETURN_IF_ERROR(AttachYaml(&mesh, raw, sources.table_path, &report->semantic_rules));
       break;
     default:
       break;
   }
+  if (sources.format == SemanticsFormat::kYaml) {
+    size_t labelled = 0;
+    for (const ScenePatternMatch& m : report->semantic_rules) labelled += m.objects;
+    std::string names;
+    for (size_t i = 0; i < report->node_names.size() && i < 6; ++i) names += (i ? ", " : "") + ("'" + report->node_names[i] + "'");
+    if (labelled == 0) {
+      Warn(report, sources.table_path + " labels no object of " + path + ": none of its " +
+                       std::to_string(report->semantic_rules.size()) + " patterns matches a node with triangles (the file has " +
+                       std::to_string(report->nodes) + " nodes" + (names.empty() ? "" : ", e.g. " + names) +
+                       "; an export that drops node names, e.g. OBJ without groups, cannot carry this map)");
+    } else {
+      for (const ScenePatternMatch& m : report->semantic_rules) {
+        if (m.objects == 0) {
+          Warn(report, sources.table_path + ": pattern '" + m.pattern + "' (" + m.category + ") matches no node of " + path);
+        }
+      }
+    }
+  }
+
+  // Edits: only the render mesh's triangles carry nodes; a semantic mesh that replaced it is matched by category.
+  SceneNodeTable nodes;
+  nodes.names = std::move(raw.node_names);
+  nodes.parent = std::move(raw.node_parent);
+  if (raw.triangle_node.size() == mesh.NumTriangles()) nodes.triangle_node = std::move(raw.triangle_node);
+  BN_RETURN_IF_ERROR(ApplySceneEdits(&mesh, &nodes, options.remove, options.non_walkable, report));
+  if (mesh.NumTriangles() == 0) return InvalidArgument(path + ": scene.remove removed every triangle");
+  for (const auto* list : {&report->remove, &report->non_walkable}) {
+    const char* option = list == &report->remove ? "scene.remove" : "navmesh.non_walkable";
+    for (const ScenePatternMatch& m : *list) {
+      if (m.triangles == 0) {
+        Warn(report, path + ": " + option + " pattern '" + m.pattern + "' matches no node name or object category");
+      }
+    }
+  }
+
+  // What differs from the file as Habitat would load it (a dataset's own navmesh was built from that).
+  BN_ASSIGN_OR_RETURN(FrameSpec habitat, ResolveFrame(path, UpAxis::kAuto, 0));
+  std::string edits;
+  auto add = [&](const std::string& e) { edits += (edits.empty() ? "" : ", ") + e; };
+  if (!(spec.up == habitat.up) || !(spec.front == habitat.front)) add("up axis " + report->up_axis);
+  if (!(spec.scale == habitat.scale)) add("scale " + std::to_string(spec.scale.x));
+  if (report->removed_triangles > 0) add(std::to_string(report->removed_triangles) + " triangles removed");
+  if (report->non_walkable_triangles > 0) add(std::to_string(report->non_walkable_triangles) + " triangles non-walkable");
+  mesh.geometry_edits = edits;
+
   mesh.bounds = Aabb{};
   for (const Vec3f& v : mesh.vertices) mesh.bounds.Extend(v);
   BN_RETURN_IF_ERROR(FinalizeObjects(&mesh));
+  CheckUpAxis(mesh, spec, report);
+  const Vec3f size = mesh.bounds.max - mesh.bounds.min;
+  const float extent = std::max({size.x, size.y, size.z});
+  if (extent > 500.f && options.scale <= 0) {
+    char buf[64];
+    std::snprintf(buf, sizeof(buf), "%.0f m", extent);
+    Warn(report, path + ": the scene is " + buf + " across; if its units are centimetres or millimetres, set "
+                 "--scale 0.01 or 0.001 (scene.scale)");
+  }
   return mesh;
 }
 
 }  // namespace
+
+const char* UpAxisName(UpAxis axis) {
+  switch (axis) {
+    case UpAxis::kAuto: return "auto";
+    case UpAxis::kY: return "y";
+    case UpAxis::kZ: return "z";
+  }
+  return "?";
+}
+
+Result<UpAxis> ParseUpAxis(const std::string& text) {
+  if (text == "auto" || text.empty()) return UpAxis::kAuto;
+  if (text == "y") return UpAxis::kY;
+  if (text == "z") return UpAxis::kZ;
+  return InvalidArgument("up axis '" + text + "': expected auto, y or z");
+}
 
 const char* SemanticsFormatName(SemanticsFormat format) {
   switch (format) {
@@ -802,10 +971,35 @@ Result<SemanticSources> ResolveSemantics(const std::string& scene_path, const Sc
   return s;
 }
 
-Result<SceneMesh> LoadScene(const std::string& path, const SceneLoadOptions& options) {
+SemanticSources DetectedSemanticsNames(const std::string& scene_path, SemanticsFormat format) {
+  const SceneName n = SplitSceneName(scene_path);
+  SemanticSources s;
+  s.format = format;
+  switch (format) {
+    case SemanticsFormat::kHm3d:
+      s.table_path = Join(n.dir, n.id + ".semantic.txt");
+      s.mesh_path = Join(n.dir, n.id + ".semantic.glb");
+      break;
+    case SemanticsFormat::kMp3d:
+      s.table_path = Join(n.dir, n.id + ".house");
+      s.mesh_path = Join(n.dir, n.id + "_semantic.ply");
+      break;
+    case SemanticsFormat::kYaml:
+      s.table_path = Join(n.dir, n.stem + ".semantics.yaml");
+      break;
+    default:
+      break;
+  }
+  return s;
+}
+
+Result<SceneMesh> LoadScene(const std::string& path, const SceneLoadOptions& options, SceneLoadReport* report) {
+  SceneLoadReport local;
+  SceneLoadReport& out = report != nullptr ? *report : local;
+  out = SceneLoadReport();
   // assimp, OpenCV, yaml-cpp and the standard library may throw; nothing escapes src/.
   try {
-    return LoadSceneImpl(path, options);
+    return LoadSceneImpl(path, options, &out);
   } catch (const std::bad_alloc&) {
     return Internal(path + ": out of memory while loading");
   } catch (const std::exception& e) {

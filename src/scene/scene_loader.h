@@ -3,6 +3,7 @@
 // (HM3D semantic.glb + semantic.txt, MP3D _semantic.ply + .house, or a YAML node-name map).
 // Runs once per scene at load time; the result is immutable and shared. Thread-safe (no shared state).
 #include <string>
+#include <vector>
 
 #include "src/core/status.h"
 #include "src/scene/scene_mesh.h"
@@ -13,6 +14,9 @@ namespace bn {
 // ("up"/"front"/"scale"); without one, .glb/.gltf and MP3D `_semantic.ply` files are z-up and every other
 // format is taken as stored (y-up). kY / kZ override both the config and the default.
 enum class UpAxis { kAuto, kY, kZ };
+// "auto", "y", "z" <-> UpAxis; ParseUpAxis fails on anything else.
+const char* UpAxisName(UpAxis axis);
+Result<UpAxis> ParseUpAxis(const std::string& text);
 
 enum class SemanticsFormat {
   kAuto,  // detect beside the scene file (see ResolveSemantics)
@@ -29,6 +33,43 @@ struct SceneLoadOptions {
   // Its kind is taken from the name unless `semantics` says otherwise. Empty: auto-detect.
   std::string semantics_path;
   bool load_textures = true;  // decode base-colour textures (embedded or beside the file) for RGB
+  // Metres per file unit, uniform; overrides a stage config's scale. 0 = the stage config's, else 1.
+  float scale = 0;
+  // Scene edits, applied identically wherever a scene is loaded. ECMAScript regexes, searched
+  // case-insensitively in every node name (a matching node takes its whole subtree) and in every object's
+  // semantic category.
+  std::vector<std::string> remove;        // scene.remove: gone from rendering, collision and the navmesh
+  std::vector<std::string> non_walkable;  // navmesh.non_walkable: rendered and solid, never walkable
+};
+
+// How one pattern (a semantic map rule, a scene.remove or navmesh.non_walkable entry) matched.
+struct ScenePatternMatch {
+  std::string pattern;
+  std::string category;   // semantic map rules: the rule's category
+  int nodes = 0;          // nodes whose own name matches
+  int objects = 0;        // objects it labelled (semantic map) or whose category matches (edits)
+  size_t triangles = 0;   // triangles it labelled, removed or marked
+};
+
+// What LoadScene did, for scene-info, the generators' messages and the dataset record.
+struct SceneLoadReport {
+  // Orientation and unit scale in the file's own axes (what a Habitat stage config holds), and their origins:
+  // "override (--up / scene.up)", a stage config path, "Habitat's default ...", "as stored ...", "default".
+  Vec3f file_up{0, 1, 0}, file_front{0, 0, -1}, file_scale{1, 1, 1};
+  std::string up_axis;  // "y", "z", or "up [x, y, z]" for another axis
+  std::string up_source, scale_source;
+  // Surface that faces up (slope <= 45 degrees, i.e. could be walked) with the chosen axis, and the most any
+  // other file axis would give. `better_up` names that axis ("y", "z", "x") when the chosen one leaves almost
+  // none (< 25 %) of what it would give; empty otherwise.
+  double up_facing_area_m2 = 0;
+  double best_other_up_facing_area_m2 = 0;
+  std::string best_other_up, better_up;
+  // Nodes of the file (render mesh; MP3D/HM3D semantic meshes replace it) and a few of their names.
+  int nodes = 0;
+  std::vector<std::string> node_names;  // up to 12 distinct names of nodes with triangles, in file order
+  std::vector<ScenePatternMatch> semantic_rules, remove, non_walkable;
+  size_t removed_triangles = 0, non_walkable_triangles = 0;
+  std::vector<std::string> warnings;  // each also logged once
 };
 
 // The semantic files LoadScene would use for a scene.
@@ -46,6 +87,11 @@ struct SemanticSources {
 // With an explicit options.semantics_path the partner file is derived from it and must exist.
 Result<SemanticSources> ResolveSemantics(const std::string& scene_path, const SceneLoadOptions& options);
 
+// The files auto-detection looks for beside `scene_path` for one format (HM3D: table = <id>.semantic.txt,
+// mesh = <id>.semantic.glb; MP3D: <id>.house, <id>_semantic.ply; YAML: <stem>.semantics.yaml), whether or not
+// they exist: where to put a scene's semantics so that they are found.
+SemanticSources DetectedSemanticsNames(const std::string& scene_path, SemanticsFormat format);
+
 // Loads the scene. Errors (missing or corrupt file, bad semantics) name the file and the line or field.
 //
 // Geometry: every node instance of every mesh appears, with the node's global transform and then the
@@ -54,7 +100,14 @@ Result<SemanticSources> ResolveSemantics(const std::string& scene_path, const Sc
 // Semantics transfer: when the semantic mesh has the same triangle count as the render mesh, ids transfer
 // by triangle index; otherwise the semantic mesh's geometry replaces the render geometry (it then has no
 // textures, and its triangles take the semantic mesh's material colour).
-Result<SceneMesh> LoadScene(const std::string& path, const SceneLoadOptions& options = {});
+//
+// Edits: triangles matched by `remove` are dropped (with the vertices only they used, and objects left without
+// triangles); triangles matched by `non_walkable` get SceneMesh::triangle_non_walkable. An invalid pattern is
+// an error naming it. A pattern that matches nothing, a semantic map that labels nothing and a likely wrong
+// up axis or unit are warnings (logged, and in `report`). SceneMesh::geometry_edits says what differs from
+// the file as Habitat loads it.
+Result<SceneMesh> LoadScene(const std::string& path, const SceneLoadOptions& options = {},
+                            SceneLoadReport* report = nullptr);
 
 const char* SemanticsFormatName(SemanticsFormat format);  // "auto", "none", "hm3d", "mp3d", "yaml"
 

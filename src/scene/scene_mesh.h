@@ -36,6 +36,12 @@ struct SceneMesh {
   std::vector<Texture> textures;
   std::vector<SceneObject> objects;               // sorted by id; ids are unique
   Aabb bounds;                                    // of all vertices
+  // [T] 1 = rendered and collided with but never walkable (navmesh.non_walkable: terrain, roofs, furniture
+  // tops); empty when no triangle is marked.
+  std::vector<uint8_t> triangle_non_walkable;
+  // Empty when the geometry is the file's as Habitat loads it; otherwise what changed it (an up axis or scale
+  // override, removed nodes, non-walkable marks). A dataset's own .navmesh was built without these edits.
+  std::string geometry_edits;
 
   size_t NumTriangles() const { return indices.size() / 3; }
   // The object with this id, or nullptr (binary search; objects are sorted by id).

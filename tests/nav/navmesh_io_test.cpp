@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -191,59 +192,176 @@ TEST(NavMeshCache, PathIsBesideTheScene) {
   EXPECT_EQ(NavMeshPathFor("dir.v2/abc"), "dir.v2/abc.navmesh");
 }
 
-TEST(NavMeshCache, BuildsSavesThenReusesAndRebuildsOnOtherSettings) {
-  const std::string dir = Tmp("cache");
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  SceneMesh scene = test::TwoRoomScene();
-  scene.source_path = dir + "/two_rooms.glb";
-  NavMeshCacheInfo info;
-  auto first = LoadOrBuildNavMesh(scene, NavMeshSettings(), &info);
-  ASSERT_TRUE(first.ok()) << first.status().ToString();
-  EXPECT_FALSE(info.loaded);
-  EXPECT_TRUE(info.saved);
-  EXPECT_EQ(info.path, dir + "/two_rooms.navmesh");
-  ASSERT_TRUE(std::filesystem::exists(info.path));
+// A fresh scene folder and cache folder per test.
+struct CacheFixture {
+  std::string scene_dir, cache_dir;
+  explicit CacheFixture(const std::string& name) {
+    scene_dir = Tmp("cache/" + name + "/scenes");
+    cache_dir = Tmp("cache/" + name + "/cache");
+    std::filesystem::remove_all(Tmp("cache/" + name));
+    std::filesystem::create_directories(scene_dir);
+  }
+  NavMeshCacheOptions Options() const {
+    NavMeshCacheOptions o;
+    o.cache_dir = cache_dir;
+    return o;
+  }
+};
 
-  auto second = LoadOrBuildNavMesh(scene, NavMeshSettings(), &info);
+std::filesystem::file_time_type MTime(const std::string& path) { return std::filesystem::last_write_time(path); }
+
+TEST(NavMeshCache, BuildsIntoTheCacheFolderThenReusesAndNeverWritesBesideTheScene) {
+  CacheFixture f("reuse");
+  SceneMesh scene = test::TwoRoomScene();
+  scene.source_path = f.scene_dir + "/two_rooms.glb";
+  NavMeshCacheInfo info;
+  auto first = LoadOrBuildNavMesh(scene, NavMeshSettings(), f.Options(), &info);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  EXPECT_EQ(info.source, NavMeshCacheInfo::Source::kBuilt);
+  EXPECT_TRUE(info.saved);
+  EXPECT_EQ(info.path, f.cache_dir + "/navmesh/" + NavMeshCacheKey(scene, NavMeshSettings()) + ".navmesh");
+  EXPECT_NE(info.reason.find("no navmesh beside the scene"), std::string::npos) << info.reason;
+  EXPECT_TRUE(std::filesystem::exists(f.cache_dir + "/navmesh/" + NavMeshCacheKey(scene, NavMeshSettings()) + ".json"));
+  EXPECT_TRUE(std::filesystem::is_empty(f.scene_dir));
+
+  auto second = LoadOrBuildNavMesh(scene, NavMeshSettings(), f.Options(), &info);
   ASSERT_TRUE(second.ok());
-  EXPECT_TRUE(info.loaded);
+  EXPECT_EQ(info.source, NavMeshCacheInfo::Source::kCache);
   EXPECT_EQ((*second)->Serialize(), (*first)->Serialize());
 
   NavMeshSettings other;
   other.agent_radius_m = 0.1f;
-  auto third = LoadOrBuildNavMesh(scene, other, &info);
+  const std::string first_entry = info.path;
+  auto third = LoadOrBuildNavMesh(scene, other, f.Options(), &info);
   ASSERT_TRUE(third.ok());
-  EXPECT_FALSE(info.loaded);
-  EXPECT_NE(info.reason.find("other settings"), std::string::npos);
+  EXPECT_EQ(info.source, NavMeshCacheInfo::Source::kBuilt);
+  EXPECT_NE(info.path, first_entry);  // another key: both builds stay cached
   EXPECT_TRUE(SettingsMatch((*third)->settings(), other));
-  auto reread = NavMesh::Load(info.path);
-  ASSERT_TRUE(reread.ok());
-  EXPECT_TRUE(SettingsMatch((*reread)->settings(), other));  // the file now holds the new build
+  EXPECT_TRUE(std::filesystem::exists(first_entry));
+  EXPECT_TRUE(std::filesystem::is_empty(f.scene_dir));
 }
 
-TEST(NavMeshCache, CorruptCacheFileIsRebuilt) {
-  const std::string dir = Tmp("cache_corrupt");
-  std::filesystem::create_directories(dir);
-  SceneMesh scene = test::FloorScene();
-  scene.source_path = dir + "/floor.glb";
-  WriteBytes(dir + "/floor.navmesh", {'n', 'o', 'p', 'e'});
+TEST(NavMeshCache, KeyFollowsGeometrySettingsAndNonWalkableMarks) {
+  SceneMesh scene = test::TwoRoomScene();
+  const std::string key = NavMeshCacheKey(scene, NavMeshSettings());
+  EXPECT_EQ(key.size(), 32u);
+  EXPECT_EQ(NavMeshCacheKey(test::TwoRoomScene(), NavMeshSettings()), key);
+  scene.source_path = "elsewhere/two_rooms.glb";  // the same bytes anywhere are the same entry
+  EXPECT_EQ(NavMeshCacheKey(scene, NavMeshSettings()), key);
+  NavMeshSettings other;
+  other.cell_height_m = 0.05f;
+  EXPECT_NE(NavMeshCacheKey(scene, other), key);
+  SceneMesh moved = scene;
+  moved.vertices[0].y += 1e-3f;
+  EXPECT_NE(NavMeshCacheKey(moved, NavMeshSettings()), key);
+  SceneMesh marked = scene;
+  marked.triangle_non_walkable.assign(marked.NumTriangles(), 0);
+  marked.triangle_non_walkable[0] = 1;
+  EXPECT_NE(NavMeshCacheKey(marked, NavMeshSettings()), key);
+}
+
+TEST(NavMeshCache, DatasetNavmeshIsUsedReadOnlyWhenItsSettingsFit) {
+  CacheFixture f("dataset");
+  SceneMesh scene = test::TwoRoomScene();
+  scene.source_path = f.scene_dir + "/two_rooms.glb";
+  const std::string own = f.scene_dir + "/two_rooms.navmesh";
+  auto built = NavMesh::Build(scene, NavMeshSettings());
+  ASSERT_TRUE(built.ok());
+  ASSERT_TRUE((*built)->Save(own).ok());
+  const std::vector<uint8_t> bytes = ReadBytes(own);
+  const auto mtime = MTime(own);
+
   NavMeshCacheInfo info;
-  auto nav = LoadOrBuildNavMesh(scene, NavMeshSettings(), &info);
+  auto nav = LoadOrBuildNavMesh(scene, NavMeshSettings(), f.Options(), &info);
   ASSERT_TRUE(nav.ok());
-  EXPECT_FALSE(info.loaded);
-  EXPECT_TRUE(info.saved);
-  EXPECT_NE(info.reason.find("unreadable"), std::string::npos);
-  EXPECT_TRUE(NavMesh::Load(dir + "/floor.navmesh").ok());
+  EXPECT_EQ(info.source, NavMeshCacheInfo::Source::kDataset);
+  EXPECT_EQ(info.path, own);
+  EXPECT_FALSE(std::filesystem::exists(f.cache_dir));
+
+  // Other settings: built into the cache; the dataset's file keeps its bytes and its time stamp.
+  NavMeshSettings other;
+  other.agent_radius_m = 0.1f;
+  auto rebuilt = LoadOrBuildNavMesh(scene, other, f.Options(), &info);
+  ASSERT_TRUE(rebuilt.ok());
+  EXPECT_EQ(info.source, NavMeshCacheInfo::Source::kBuilt);
+  EXPECT_NE(info.reason.find("other settings: agent_radius_m 0.18 (wanted 0.1)"), std::string::npos) << info.reason;
+  EXPECT_EQ(info.path.rfind(f.cache_dir, 0), 0u);
+  EXPECT_EQ(ReadBytes(own), bytes);
+  EXPECT_EQ(MTime(own), mtime);
+
+  // Edited geometry (scene.remove, an up override, ...): the dataset's navmesh does not describe it.
+  scene.geometry_edits = "12 triangles removed";
+  auto edited = LoadOrBuildNavMesh(scene, NavMeshSettings(), f.Options(), &info);
+  ASSERT_TRUE(edited.ok());
+  EXPECT_EQ(info.source, NavMeshCacheInfo::Source::kBuilt);
+  EXPECT_NE(info.reason.find("built without the scene edits (12 triangles removed)"), std::string::npos) << info.reason;
+  EXPECT_EQ(ReadBytes(own), bytes);
 }
 
-TEST(NavMeshCache, UnwritableDirectoryStillReturnsTheBuild) {
+TEST(NavMeshCache, CorruptDatasetNavmeshIsLeftAloneAndACorruptCacheEntryIsReplaced) {
+  CacheFixture f("corrupt");
   SceneMesh scene = test::FloorScene();
+  scene.source_path = f.scene_dir + "/floor.glb";
+  const std::string own = f.scene_dir + "/floor.navmesh";
+  WriteBytes(own, {'n', 'o', 'p', 'e'});
   NavMeshCacheInfo info;
-  auto nav = LoadOrBuildNavMesh(scene, NavMeshSettings(), "/proc/batchnav_no_such_dir/floor.navmesh", &info);
+  auto nav = LoadOrBuildNavMesh(scene, NavMeshSettings(), f.Options(), &info);
+  ASSERT_TRUE(nav.ok());
+  EXPECT_EQ(info.source, NavMeshCacheInfo::Source::kBuilt);
+  EXPECT_NE(info.reason.find("unreadable"), std::string::npos);
+  EXPECT_EQ(ReadBytes(own), (std::vector<uint8_t>{'n', 'o', 'p', 'e'}));
+
+  const std::string entry = info.path;
+  WriteBytes(entry, {'b', 'a', 'd'});  // our own file, damaged: rebuilt in place
+  nav = LoadOrBuildNavMesh(scene, NavMeshSettings(), f.Options(), &info);
+  ASSERT_TRUE(nav.ok());
+  EXPECT_EQ(info.source, NavMeshCacheInfo::Source::kBuilt);
+  EXPECT_NE(info.reason.find("cache entry"), std::string::npos) << info.reason;
+  EXPECT_TRUE(NavMesh::Load(entry).ok());
+}
+
+TEST(NavMeshCache, UnwritableCacheStillReturnsTheBuild) {
+  SceneMesh scene = test::FloorScene();
+  NavMeshCacheOptions options;
+  options.cache_dir = "/proc/batchnav_no_such_dir";
+  NavMeshCacheInfo info;
+  auto nav = LoadOrBuildNavMesh(scene, NavMeshSettings(), options, &info);
   ASSERT_TRUE(nav.ok());
   EXPECT_FALSE(info.saved);
   EXPECT_NE(info.reason.find("not saved"), std::string::npos);
+}
+
+// Sets an environment variable for the scope of a test and restores it afterwards.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) {
+    const char* old = std::getenv(name);
+    had_ = old != nullptr;
+    if (had_) old_ = old;
+    setenv(name, value, 1);
+  }
+  ~ScopedEnv() {
+    if (had_) {
+      setenv(name_, old_.c_str(), 1);
+    } else {
+      unsetenv(name_);
+    }
+  }
+
+ private:
+  const char* name_;
+  bool had_ = false;
+  std::string old_;
+};
+
+TEST(NavMeshCache, DefaultFolderFollowsXdgCacheHome) {
+  {
+    ScopedEnv xdg("XDG_CACHE_HOME", "/somewhere/cache");
+    EXPECT_EQ(DefaultCacheDir(), "/somewhere/cache/batchnav");
+  }
+  ScopedEnv xdg("XDG_CACHE_HOME", "relative/is/ignored");
+  ScopedEnv home("HOME", "/home/someone");
+  EXPECT_EQ(DefaultCacheDir(), "/home/someone/.cache/batchnav");
 }
 
 }  // namespace

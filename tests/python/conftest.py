@@ -17,6 +17,12 @@ def config(name):
     return str(REPO / "configs" / f"{name}.yaml")
 
 
+@pytest.fixture(scope="session", autouse=True)
+def private_cache(tmp_path_factory):
+    """Navmeshes batchnav builds go to a private cache folder (also for the CLI runs), never ~/.cache."""
+    os.environ["XDG_CACHE_HOME"] = str(tmp_path_factory.mktemp("cache"))
+
+
 @pytest.fixture(scope="session")
 def dataset(tmp_path_factory):
     root = tmp_path_factory.mktemp("houses")
