@@ -361,7 +361,8 @@ Status GenerateEpisodes(const SceneMesh& mesh, const RenderScene& render, const 
       const ObjectGoal& goal = cg.goals[cg.view_point_goal[static_cast<size_t>(closest)]];
       const float euclid_centre = Distance(*start, ToVec3f(goal.position));
       const float r = euclid_centre > 0 ? d / euclid_centre : INFINITY;
-      if (r < config.easy_ratio && rng.Uniform() > EasyEpisodeKeepProbability(r, config.easy_ratio)) {
+      if (r < config.reject_ratio_below ||
+          (r < config.easy_ratio && rng.Uniform() > EasyEpisodeKeepProbability(r, config.easy_ratio))) {
         ++cs.rejected.easy;
         continue;
       }

@@ -52,6 +52,9 @@ struct EpisodeGenConfig {
   float min_geodesic_m = 1.0f;
   float max_geodesic_m = 30.0f;
   float easy_ratio = 1.05f;                 // r below this is kept with probability min(1, 20 (r - 0.98)^2)
+  // r below this is rejected outright. 0 = Habitat's rule. gen-houses sets 0.98: the rule its datasets have been
+  // made with, so that a generator version and seed keep reproducing the same files (house_dataset.h).
+  float reject_ratio_below = 0.0f;
   int max_attempts_per_episode = 2000;
 };
 

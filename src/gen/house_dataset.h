@@ -21,7 +21,13 @@ struct HouseDatasetConfig {
   std::string split = "val";
   std::string house_config_path;  // configs/house_rooms.yaml
   NavMeshSettings navmesh;        // the ObjectNav agent's
-  EpisodeGenConfig episodes;      // episodes and seed are set per house from the fields above
+  // episodes and seed are set per house from the fields above. reject_ratio_below = 0.98 is part of the house
+  // dataset's version (its files reproduce byte for byte): gen-episodes follows Habitat's rule instead.
+  EpisodeGenConfig episodes = [] {
+    EpisodeGenConfig e;
+    e.reject_ratio_below = 0.98f;
+    return e;
+  }();
 };
 
 // Houses are generated in parallel; the output depends on the seed only. `progress` (optional) is called

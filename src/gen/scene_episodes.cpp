@@ -99,11 +99,6 @@ std::vector<std::string> SideFiles(const std::string& scene_path, std::vector<st
   return refs;
 }
 
-std::string JsonArray(const Vec3f& v) {
-  nlohmann::json j = {v.x, v.y, v.z};
-  return j.dump();
-}
-
 // Habitat's stage config for the scene as it was read: the source's own (other attributes kept) with up, front
 // and scale set, or a new one.
 std::string StageConfigJson(const std::string& scene_path, const SceneLoadReport& report) {

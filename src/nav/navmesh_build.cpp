@@ -113,6 +113,12 @@ Result<std::shared_ptr<NavMesh>> NavMesh::Build(const SceneMesh& mesh, const Nav
   std::vector<unsigned char> areas(num_tris, 0);
   rcMarkWalkableTriangles(&ctx, cfg.walkableSlopeAngle, verts.data(), static_cast<int>(num_verts), tris.data(),
                           num_tris, areas.data());
+  // navmesh.non_walkable: still rasterised (solid, so it blocks and bounds), never a walkable surface.
+  if (mesh.triangle_non_walkable.size() == static_cast<size_t>(num_tris)) {
+    for (int t = 0; t < num_tris; ++t) {
+      if (mesh.triangle_non_walkable[static_cast<size_t>(t)]) areas[static_cast<size_t>(t)] = RC_NULL_AREA;
+    }
+  }
   if (!rcRasterizeTriangles(&ctx, verts.data(), static_cast<int>(num_verts), tris.data(), areas.data(), num_tris,
                             *ws.solid, cfg.walkableClimb))
     return fail("rasterisation");

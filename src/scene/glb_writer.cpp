@@ -152,19 +152,62 @@ Result<std::string> EncodeGlb(const SceneMesh& mesh, const std::vector<std::arra
     accessors.push_back({{"bufferView", view}, {"componentType", kFloat}, {"count", vn}, {"type", "VEC4"}});
     attributes["COLOR_0"] = accessors.size() - 1;
   }
+  // Node groups: (name, first triangle index in `indices` / 3, triangle count).
+  struct Group {
+    std::string name;
+    size_t first = 0, count = 0;
+  };
+  std::vector<Group> groups;
+  if (options.object_node_names.empty() || mesh.triangle_object.size() != triangles) {
+    groups.push_back({options.node_name, 0, triangles});
+  } else {
+    std::vector<int32_t> order;  // object ids by first triangle
+    std::unordered_map<int32_t, std::vector<size_t>> of;
+    for (size_t t = 0; t < triangles; ++t) {
+      const int32_t id = mesh.triangle_object[t];
+      auto [it, fresh] = of.try_emplace(id);
+      if (fresh) order.push_back(id);
+      it->second.push_back(t);
+    }
+    std::vector<uint32_t> grouped;
+    grouped.reserve(indices.size());
+    for (int32_t id : order) {
+      auto name = options.object_node_names.find(id);
+      Group g;
+      g.name = name != options.object_node_names.end() ? name->second
+               : id < 0                                  ? std::string("unlabeled")
+                                                         : "object_" + std::to_string(id);
+      g.first = grouped.size() / 3;
+      g.count = of[id].size();
+      for (size_t t : of[id]) grouped.insert(grouped.end(), indices.begin() + 3 * t, indices.begin() + 3 * t + 3);
+      groups.push_back(g);
+    }
+    indices = std::move(grouped);
+  }
   const int index_view = add_view(indices.data(), indices.size() * sizeof(uint32_t), kElementArrayBuffer);
-  accessors.push_back({{"bufferView", index_view}, {"componentType", kUnsignedInt}, {"count", indices.size()},
-                       {"type", "SCALAR"}});
-  const size_t index_accessor = accessors.size() - 1;
+  nlohmann::ordered_json scene_nodes = nlohmann::ordered_json::array();
+  nlohmann::ordered_json nodes = nlohmann::ordered_json::array();
+  nlohmann::ordered_json meshes = nlohmann::ordered_json::array();
+  for (size_t g = 0; g < groups.size(); ++g) {
+    nlohmann::ordered_json accessor = {{"bufferView", index_view}};
+    if (groups[g].first > 0) accessor["byteOffset"] = groups[g].first * 3 * sizeof(uint32_t);
+    accessor["componentType"] = kUnsignedInt;
+    accessor["count"] = groups[g].count * 3;
+    accessor["type"] = "SCALAR";
+    accessors.push_back(accessor);
+    nlohmann::ordered_json primitive = {
+        {"attributes", attributes}, {"indices", accessors.size() - 1}, {"material", 0}, {"mode", 4}};
+    scene_nodes.push_back(g);
+    nodes.push_back({{"name", groups[g].name}, {"mesh", g}});
+    meshes.push_back({{"name", groups[g].name}, {"primitives", {primitive}}});
+  }
 
   nlohmann::ordered_json doc;
   doc["asset"] = {{"version", "2.0"}, {"generator", options.generator}};
   doc["scene"] = 0;
-  doc["scenes"] = nlohmann::ordered_json::array({{{"nodes", {0}}}});
-  doc["nodes"] = nlohmann::ordered_json::array({{{"name", options.node_name}, {"mesh", 0}}});
-  nlohmann::ordered_json primitive = {
-      {"attributes", attributes}, {"indices", index_accessor}, {"material", 0}, {"mode", 4}};
-  doc["meshes"] = nlohmann::ordered_json::array({{{"name", options.node_name}, {"primitives", {primitive}}}});
+  doc["scenes"] = nlohmann::ordered_json::array({{{"nodes", scene_nodes}}});
+  doc["nodes"] = nodes;
+  doc["meshes"] = meshes;
   doc["materials"] = nlohmann::ordered_json::array(
       {{{"name", "vertex_color"},
         {"pbrMetallicRoughness", {{"baseColorFactor", {1.0, 1.0, 1.0, 1.0}}, {"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}}}});

@@ -1,10 +1,12 @@
 #pragma once
-// A minimal glTF 2.0 binary (.glb) writer for SceneMesh: one node, one mesh, one triangle primitive with
+// A minimal glTF 2.0 binary (.glb) writer for SceneMesh: one node, one mesh, one triangle primitive (or one
+// named node per object, GlbWriteOptions::object_node_names) with
 // POSITION, NORMAL (optional), COLOR_0 (RGBA vertex colours) and 32-bit indices, and one
 // white material so the vertex colours are the base colour. The output bytes are a deterministic
 // function of the input (no timestamps, fixed JSON key order), so generated datasets are reproducible.
 #include <array>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -20,6 +22,10 @@ struct GlbWriteOptions {
   bool write_normals = true;
   std::string generator = "batchnav";  // asset.generator
   std::string node_name = "scene";
+  // When set: one node (and mesh) per object id, in the order of their first triangle, named by this map
+  // ("object_<id>" for ids it lacks, "unlabeled" for -1), the way modelling tools export named parts; the
+  // triangles are grouped by object. Empty: the single node `node_name`.
+  std::map<int32_t, std::string> object_node_names;
   // How COLOR_0 carries the per-triangle colours:
   //   kLinearFloat  sRGB bytes converted to linear floats (glTF's meaning of COLOR_0), for render meshes;
   //                 a spec-following reader converts back to the same bytes

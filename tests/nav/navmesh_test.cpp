@@ -42,6 +42,19 @@ TEST(NavMeshBuild, IsDeterministic) {
   EXPECT_EQ(a->Serialize(), b->Serialize());
 }
 
+TEST(NavMeshBuild, NonWalkableTrianglesAreSolidButNeverWalkable) {
+  SceneMesh scene = test::TwoFloorScene();  // floors [0, 4] x [0, 4] and [6, 10] x [0, 4]
+  scene.triangle_non_walkable.assign(scene.NumTriangles(), 0);
+  for (size_t t = 0; t < scene.NumTriangles(); ++t) {
+    if (scene.vertices[scene.indices[3 * t]].x > 5) scene.triangle_non_walkable[t] = 1;
+  }
+  auto nav = BuildOrDie(scene);
+  EXPECT_EQ(nav->NumIslands(), 1);
+  EXPECT_FALSE(nav->IsNavigable({8, 0.2f, 2}));
+  EXPECT_TRUE(nav->IsNavigable({2, 0.2f, 2}));
+  EXPECT_NEAR(nav->NavigableArea(), 3.5f * 3.5f, 0.5f);  // the first floor only, less 0.25 m at each edge
+}
+
 TEST(NavMeshBuild, SceneWithoutNavigableAreaIsAnError) {
   auto nav = NavMesh::Build(test::SteepScene(), NavMeshSettings());
   ASSERT_FALSE(nav.ok());
