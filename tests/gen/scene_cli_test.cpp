@@ -18,16 +18,16 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Run {
+struct CliRun {
   int exit_code = -1;
   std::string out, err;
 };
 
 // Runs `command` in `cwd` (sh -c), capturing stdout and stderr separately.
-Run Shell(const std::string& command, const std::string& cwd) {
+CliRun Shell(const std::string& command, const std::string& cwd) {
   const std::string err_file = testing::ScratchDir("scene_cli", "stderr") + "/err.txt";
   const std::string full = "cd '" + cwd + "' && " + command + " 2>'" + err_file + "'";
-  Run r;
+  CliRun r;
   FILE* pipe = popen(full.c_str(), "r");
   if (pipe == nullptr) return r;
   std::array<char, 4096> buf;
@@ -65,7 +65,7 @@ std::string GenArgs(const House& h, const std::string& out) {
 TEST(GenEpisodesCli, ReportsEachCategoryAndPrintsAnEvalCommandThatWorksAnywhere) {
   const House h = WriteHouse("gen");
   const std::string out = testing::ScratchDir("scene_cli", "gen-out");
-  Run r = Shell(Exe() + GenArgs(h, out) + " --categories chair,plant,sofa,bed", h.dir);
+  CliRun r = Shell(Exe() + GenArgs(h, out) + " --categories chair,plant,sofa,bed", h.dir);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.err.find("gen-episodes: chair: 3 episodes"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("gen-episodes: plant: 3 episodes"), std::string::npos) << r.err;
@@ -81,14 +81,14 @@ TEST(GenEpisodesCli, ReportsEachCategoryAndPrintsAnEvalCommandThatWorksAnywhere)
   std::string command = r.out.substr(at + marker.size());
   command = command.substr(0, command.find('\n'));
   const std::string results = testing::ScratchDir("scene_cli", "eval-out");
-  Run e = Shell(Exe() + " " + command + " --set policy.name=oracle --set camera.width=64 --set camera.height=48 --quiet --out '" +
+  CliRun e = Shell(Exe() + " " + command + " --set policy.name=oracle --set camera.width=64 --set camera.height=48 --quiet --out '" +
                     results + "'",
                 "/");
   ASSERT_EQ(e.exit_code, 0) << command << "\n" << e.out << e.err;
   EXPECT_EQ(testing::ReadLines(results + "/episodes.jsonl").size(), 6u);
 
   // --strict: the sofa category fell short.
-  Run strict = Shell(Exe() + GenArgs(h, testing::ScratchDir("scene_cli", "gen-strict")) + " --categories chair,sofa --strict",
+  CliRun strict = Shell(Exe() + GenArgs(h, testing::ScratchDir("scene_cli", "gen-strict")) + " --categories chair,sofa --strict",
                      h.dir);
   EXPECT_NE(strict.exit_code, 0);
   EXPECT_NE(strict.err.find("--strict"), std::string::npos) << strict.err;
@@ -96,7 +96,7 @@ TEST(GenEpisodesCli, ReportsEachCategoryAndPrintsAnEvalCommandThatWorksAnywhere)
 
 TEST(GenEpisodesCli, NoEpisodeAtAllIsAnErrorNamingTheRule) {
   const House h = WriteHouse("none");
-  Run r = Shell(Exe() + GenArgs(h, testing::ScratchDir("scene_cli", "none-out")) + " --categories chair --min-geodesic 40",
+  CliRun r = Shell(Exe() + GenArgs(h, testing::ScratchDir("scene_cli", "none-out")) + " --categories chair --min-geodesic 40",
                 h.dir);
   EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
   EXPECT_NE(r.err.find("nearer than 40 m"), std::string::npos) << r.err;
@@ -105,7 +105,7 @@ TEST(GenEpisodesCli, NoEpisodeAtAllIsAnErrorNamingTheRule) {
 
 TEST(SceneInfoCli, UpAxisScalePatternsIslandsAndStoreys) {
   const House h = WriteHouse("info");
-  Run r = Shell(Exe() + " scene-info '" + h.scene + "' --semantics '" + h.map +
+  CliRun r = Shell(Exe() + " scene-info '" + h.scene + "' --semantics '" + h.map +
                     "' --up y --remove '^Door' --remove '^Nothing' --non-walkable Terrain --navmesh",
                 h.dir);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
@@ -118,7 +118,7 @@ TEST(SceneInfoCli, UpAxisScalePatternsIslandsAndStoreys) {
   EXPECT_NE(r.out.find("island 0:"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("storeys:    1 storey: floor y"), std::string::npos) << r.out;
 
-  Run j = Shell(Exe() + " scene-info '" + h.scene + "' --json", h.dir);
+  CliRun j = Shell(Exe() + " scene-info '" + h.scene + "' --json", h.dir);
   ASSERT_EQ(j.exit_code, 0) << j.out << j.err;
   auto info = nlohmann::json::parse(j.out);
   EXPECT_EQ(info["up"]["axis"], "z");
