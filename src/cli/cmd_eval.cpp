@@ -1,5 +1,5 @@
 // batchnav eval --config FILE [--set k=v]... [--episodes N] [--threads T] [--batch B] [--out DIR] [--resume]
-//               [--profile] [--quiet] [--save-vis N]
+//               [--profile] [--quiet] [--save-vis N] [--up auto|y|z] [--scale S]
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -11,7 +11,15 @@
 namespace bn::cli {
 namespace {
 
-int RunEval(const ConfigEvalOptions& args) {
+// --up / --scale are shorthands for --set scene.up=... / scene.scale=... (applied after the other --set).
+struct SceneFlags {
+  std::string up;
+  std::string scale;
+};
+
+int RunEval(ConfigEvalOptions args, const SceneFlags& scene) {
+  if (!scene.up.empty()) args.overrides.push_back("scene.up=" + scene.up);
+  if (!scene.scale.empty()) args.overrides.push_back("scene.scale=" + scene.scale);
   auto result = EvaluateConfig(args);
   if (!result.ok()) return FatalInput("eval", result.status().message());
   std::printf("\n%s", result->table.c_str());
@@ -34,7 +42,11 @@ RunFn Setup(CLI::App& sub) {
   sub.add_option("--save-vis", args->save_vis,
                  "top-down PNGs (map, values, trajectory) of the first N episodes in <out>/vis; 0 = off")
       ->check(CLI::NonNegativeNumber);
-  return [args] { return RunEval(*args); };
+  auto scene = std::make_shared<SceneFlags>();
+  sub.add_option("--up", scene->up, "up axis of the scene files (scene.up): auto, y or z")
+      ->check(CLI::IsMember({"auto", "y", "z"}));
+  sub.add_option("--scale", scene->scale, "metres per scene file unit (scene.scale; 0 = the stage config's, else 1)");
+  return [args, scene] { return RunEval(*args, *scene); };
 }
 
 const bool kRegistered = RegisterCommand({"eval", "evaluate a policy on a dataset split", &Setup});

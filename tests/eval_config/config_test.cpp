@@ -1,4 +1,5 @@
 #include "src/eval/config.h"
+#include "src/eval/eval_setup.h"
 
 #include <gtest/gtest.h>
 
@@ -410,6 +411,47 @@ TEST(ConfigDeathTest, GetWithAnUndeclaredKeyAborts) {
   ASSERT_TRUE(cfg.ok());
   EXPECT_DEATH(cfg->get<int>("sim.nope"), "not declared");
   EXPECT_DEATH(cfg->get<int>("policy.name"), "another type");
+}
+
+TEST(ConfigPresets, HabitatBenchmarkValuesBelowTheFileAndOverrides) {
+  auto preset = LoadConfig("", {"dataset.preset=hm3d_v2"});
+  ASSERT_TRUE(preset.ok()) << preset.status().ToString();
+  EXPECT_DOUBLE_EQ(preset->get<double>("sim.success_distance_m"), 0.1);
+  EXPECT_EQ(preset->get<int>("sim.max_steps"), 500);
+  EXPECT_DOUBLE_EQ(preset->get<double>("camera.hfov_deg"), 79);
+  EXPECT_DOUBLE_EQ(preset->get<double>("navmesh.agent_radius_m"), 0.18);
+  EXPECT_TRUE(Contains(preset->Origin("sim.success_distance_m"), "configs/datasets/hm3d_v2.yaml:"));
+  EXPECT_TRUE(Contains(preset->Origin("sim.success_distance_m"), "(dataset.preset)"));
+  // The config file and --set still win over the preset.
+  auto mine = LoadConfigFromString("dataset.preset: mp3d\nsim.success_distance_m: 0.3\n", "p.yaml", {"camera.width=320"});
+  ASSERT_TRUE(mine.ok()) << mine.status().ToString();
+  EXPECT_DOUBLE_EQ(mine->get<double>("sim.success_distance_m"), 0.3);
+  EXPECT_EQ(mine->get<int>("camera.width"), 320);
+  EXPECT_EQ(mine->get<int>("camera.height"), 480);
+  // The same file as an include.
+  auto included = LoadConfigFromString("base: " + std::string(BN_SOURCE_DIR) + "/configs/datasets/hm3d_v1.yaml\n", "i.yaml");
+  ASSERT_TRUE(included.ok()) << included.status().ToString();
+  EXPECT_DOUBLE_EQ(included->get<double>("sim.success_distance_m"), 0.1);
+  const std::string bad = ErrorOf(LoadConfig("", {"dataset.preset=hm3d_v3"}));
+  EXPECT_TRUE(Contains(bad, "hm3d_v1, hm3d_v2, mp3d")) << bad;
+}
+
+TEST(ConfigSceneKeys, UpScaleAndEditsReachTheSceneSetup) {
+  auto cfg = LoadConfig("", {"scene.up=y", "scene.scale=0.01", "scene.remove=[^Door, lamp]",
+                             "navmesh.non_walkable=[terrain]", "dataset.cache_dir=/tmp/somewhere"});
+  ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
+  EXPECT_EQ(cfg->get<std::string>("scene.up"), "y");
+  EXPECT_EQ(cfg->get<std::vector<std::string>>("scene.remove"), (std::vector<std::string>{"^Door", "lamp"}));
+  auto options = EvalOptionsFromConfig(*cfg);
+  ASSERT_TRUE(options.ok()) << options.status().ToString();
+  EXPECT_EQ(options->scenes.load.up_axis, UpAxis::kY);
+  EXPECT_FLOAT_EQ(options->scenes.load.scale, 0.01f);
+  EXPECT_EQ(options->scenes.load.non_walkable, std::vector<std::string>{"terrain"});
+  EXPECT_EQ(options->scenes.cache_dir, "/tmp/somewhere");
+  EXPECT_EQ(options->scenes.explicit_keys,
+            (std::vector<std::string>{"scene.up", "scene.scale", "scene.remove", "navmesh.non_walkable"}));
+  EXPECT_TRUE(Contains(ErrorOf(LoadConfig("", {"scene.up=x"})), "auto, y, z"));
+  EXPECT_TRUE(Contains(ErrorOf(LoadConfig("", {"scene.scale=-1"})), "scene.scale"));
 }
 
 TEST(ConfigDatasetPaths, OwnLayoutAndHabitatInstall) {

@@ -334,6 +334,26 @@ TEST(SceneEpisodes, ExistingFilesBatchnavDidNotWriteAreNotReplaced) {
   Generate(c);
 }
 
+TEST(SceneSetup, ARecordedSceneKeepsItsOptionsUnlessTheConfigSetsTheKey) {
+  SceneSetup setup;
+  setup.load.up_axis = UpAxis::kZ;
+  setup.load.remove = {"lamp"};
+  SceneLoadOptions recorded;
+  recorded.up_axis = UpAxis::kY;
+  recorded.remove = {"^Door"};
+  recorded.non_walkable = {"terrain"};
+  setup.recorded["house/house.glb"] = recorded;
+  SceneLoadOptions o = SceneLoadOptionsFor(setup, "house/house.glb");
+  EXPECT_EQ(o.up_axis, UpAxis::kY);
+  EXPECT_EQ(o.remove, std::vector<std::string>{"^Door"});
+  EXPECT_EQ(SceneLoadOptionsFor(setup, "other/other.glb").remove, std::vector<std::string>{"lamp"});
+  setup.explicit_keys = {"scene.remove"};
+  o = SceneLoadOptionsFor(setup, "house/house.glb");
+  EXPECT_EQ(o.remove, std::vector<std::string>{"lamp"});
+  EXPECT_EQ(o.up_axis, UpAxis::kY);
+  EXPECT_EQ(o.non_walkable, std::vector<std::string>{"terrain"});
+}
+
 TEST(EpisodeRules, EasyEpisodeKeepProbabilityIsHabitats) {
   EXPECT_DOUBLE_EQ(EasyEpisodeKeepProbability(1.10, 1.05), 1.0);
   EXPECT_DOUBLE_EQ(EasyEpisodeKeepProbability(1.05, 1.05), 1.0);

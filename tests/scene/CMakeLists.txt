@@ -1,5 +1,5 @@
 bn_add_test(scene_tests
-  SOURCES scene_loader_test.cpp semantics_test.cpp bad_input_test.cpp
+  SOURCES scene_loader_test.cpp semantics_test.cpp bad_input_test.cpp scene_edits_test.cpp
   LIBS batchnav_scene nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 target_include_directories(scene_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
 
