@@ -70,7 +70,7 @@ struct EpisodesArgs : NavArgs {
 };
 
 // The eval command for the new dataset, with absolute paths so it works from any folder.
-std::string EvalCommand(const EpisodesArgs& args, const SceneEpisodesConfig& c) {
+std::string EvalCommand(const SceneEpisodesConfig& c, const SceneEpisodesResult& result) {
   std::error_code ec;
   std::string cmd = "batchnav eval --config " + fs::absolute(FindRepoFile("configs/fpe.yaml"), ec).string() +
                     " --set dataset.path=" + fs::absolute(c.out_dir, ec).lexically_normal().string();
@@ -88,7 +88,8 @@ std::string EvalCommand(const EpisodesArgs& args, const SceneEpisodesConfig& c) 
   for (const auto& [key, values] : keys) {
     if (values.first != values.second) cmd += " --set " + std::string(key) + "=" + std::to_string(values.first);
   }
-  (void)args;
+  // A symbolic link into the user's folder resolves outside the dataset (hard links and copies do not).
+  if (result.symlinked) cmd += " --set dataset.allow_outside_paths=true";
   return cmd;
 }
 
@@ -105,7 +106,7 @@ int RunEpisodes(EpisodesArgs& args) {
   for (const std::string& line : result.category_lines) std::fprintf(stderr, "gen-episodes: %s\n", line.c_str());
   if (!status.ok()) return FatalInput("gen-episodes", status.message());
   std::printf("%s", result.report.c_str());
-  std::printf("wrote %s\nevaluate with:\n  %s\n", result.split_file.c_str(), EvalCommand(args, args.config).c_str());
+  std::printf("wrote %s\nevaluate with:\n  %s\n", result.split_file.c_str(), EvalCommand(args.config, result).c_str());
   bool short_category = result.stats.ShortOfRequest();
   for (const CategoryGenStats& c : result.stats.categories) short_category = short_category || (c.objects > 0 && c.goals == 0);
   if (args.strict && short_category) {

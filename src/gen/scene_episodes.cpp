@@ -170,19 +170,25 @@ Status WriteFile(const fs::path& path, const std::string& bytes) {
   return Status::Ok();
 }
 
-// Links (or copies) `source` to `target`, replacing what CheckTarget allowed. Returns "linked"/"copied".
-Result<std::string> Place(const fs::path& target, const std::string& source, bool copy) {
+enum class Placed { kHardLink, kSymlink, kCopy };
+
+// Links (or copies) `source` to `target`, replacing what CheckTarget allowed. A hard link first: it stays inside
+// the dataset's folder for eval's path confinement (a symbolic link resolves into the user's folder); a symbolic
+// link across file systems; a copy where neither works or with `copy`.
+Result<Placed> Place(const fs::path& target, const std::string& source, bool copy) {
   std::error_code ec;
   fs::create_directories(target.parent_path(), ec);
   if (ec) return IoError(target.parent_path().string() + ": cannot create: " + ec.message());
   fs::remove(target, ec);
   if (!copy) {
+    fs::create_hard_link(source, target, ec);
+    if (!ec) return Placed::kHardLink;
     fs::create_symlink(source, target, ec);
-    if (!ec) return std::string("linked");
+    if (!ec) return Placed::kSymlink;
   }
   fs::copy_file(source, target, fs::copy_options::overwrite_existing, ec);
   if (ec) return IoError(target.string() + ": cannot copy " + source + ": " + ec.message());
-  return std::string("copied");
+  return Placed::kCopy;
 }
 
 std::string Join(const std::vector<std::string>& items, const std::string& sep) {
@@ -358,8 +364,8 @@ Status GenerateSceneEpisodes(const SceneEpisodesConfig& config, SceneEpisodesRes
   for (const Planned& f : plan) {
     if (f.rel == record_rel) continue;  // last: the record marks a complete dataset
     if (f.kind == Planned::kLink) {
-      BN_ASSIGN_OR_RETURN(std::string how, Place(root / f.rel, f.source, config.copy_scene));
-      (void)how;
+      BN_ASSIGN_OR_RETURN(Placed how, Place(root / f.rel, f.source, config.copy_scene));
+      out.symlinked = out.symlinked || how == Placed::kSymlink;
     } else {
       fs::create_directories((root / f.rel).parent_path(), ec);
       BN_RETURN_IF_ERROR(WriteFile(root / f.rel, f.bytes));

@@ -2,9 +2,9 @@
 // `batchnav gen-episodes`: ObjectNav episodes for one scene file the user has, written as a dataset root that
 // `batchnav eval --set dataset.path=<out>` runs from any folder:
 //
-//   <out>/scenes/<name>/<scene file>             a symbolic link to the scene (a copy with copy_scene, or when the
-//                                                 file system has no links), plus the files it refers to (.gltf
-//                                                 buffers and images, .obj material libraries and their maps)
+//   <out>/scenes/<name>/<scene file>             a hard link to the scene (a symbolic link across file systems, a
+//                                                 copy with copy_scene or where neither works), plus the files it
+//                                                 refers to (.gltf buffers and images, .obj libraries and maps)
 //   <out>/scenes/<name>/<stem>.stage_config.json  Habitat's stage config: the up/front/scale the scene was read with
 //   <out>/scenes/<name>/<habitat semantic names>  the semantics used, linked under the names Habitat and
 //                                                 batchnav look for (<id>.semantic.txt + .semantic.glb,
@@ -48,6 +48,8 @@ struct SceneEpisodesResult {
   NavMeshCacheInfo navmesh;
   std::vector<std::string> category_lines;  // EpisodeGenStats::CategoryLines
   std::string report;                       // the text of <split>.report.txt
+  // A file was placed as a symbolic link: eval then needs dataset.allow_outside_paths (it resolves outside <out>).
+  bool symlinked = false;
 };
 
 // Fails (naming the scene and what to try: --semantics with the file's node names, --up, the rule that rejected

@@ -202,7 +202,9 @@ TEST(SceneEpisodes, RecordedSemanticsAndEditsAreUsedByEval) {
   EXPECT_EQ((*records)[0].semantics, "yaml");
   EXPECT_EQ((*records)[0].options.up_axis, UpAxis::kY);
   EXPECT_EQ((*records)[0].options.remove, std::vector<std::string>{"^Door"});
-  EXPECT_TRUE(fs::is_symlink(c.out_dir + "/scenes/house/house.glb"));
+  // A hard link (same file system): inside the dataset for eval's path confinement, the user's bytes shared.
+  EXPECT_FALSE(fs::is_symlink(c.out_dir + "/scenes/house/house.glb"));
+  EXPECT_TRUE(fs::equivalent(c.out_dir + "/scenes/house/house.glb", f.scene));
   EXPECT_TRUE(fs::exists(c.out_dir + "/scenes/house/house.semantics.yaml"));
   EXPECT_TRUE(fs::exists(c.out_dir + "/scenes/house/house.stage_config.json"));
 
