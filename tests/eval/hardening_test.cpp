@@ -101,7 +101,7 @@ TEST(ScenePoolErrors, AFailedSceneIsRememberedNotRetried) {
   const std::string dir = TmpDir("pool-memo");
   const std::string path = dir + "/broken.glb";
   std::ofstream(path) << "not a scene";
-  ScenePool pool(NavMeshSettings{}, dir);
+  ScenePool pool(NavMeshSettings{}, SceneSetup{}, dir);
   ::testing::internal::CaptureStderr();
   auto first = pool.Acquire("broken.glb", path);
   // Even once the file is fixed on disk, the run keeps its first verdict (the episodes must agree).

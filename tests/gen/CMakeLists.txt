@@ -2,8 +2,8 @@
 bn_add_test(gen_tests SOURCES house_dataset_test.cpp LIBS batchnav_gen)
 
 # gen-episodes, eval and scene-info on small buildings written the way users export them (tests/common/
-# building_scenes.h), library calls and the command line.
-bn_add_test(scene_episodes_tests SOURCES scene_episodes_test.cpp scene_cli_test.cpp
+# building_scenes.h) and on habitat-sim's test scenes, library calls and the command line.
+bn_add_test(scene_episodes_tests SOURCES scene_episodes_test.cpp scene_cli_test.cpp real_scenes_test.cpp
   LIBS batchnav_gen batchnav_eval)
 if(TARGET batchnav)
   add_dependencies(scene_episodes_tests batchnav)

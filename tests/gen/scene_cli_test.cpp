@@ -40,6 +40,11 @@ CliRun Shell(const std::string& command, const std::string& cwd) {
   return r;
 }
 
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
 std::string Exe() { return std::string("'") + BN_BATCHNAV_EXE + "'"; }
 
 struct House {
@@ -92,6 +97,60 @@ TEST(GenEpisodesCli, ReportsEachCategoryAndPrintsAnEvalCommandThatWorksAnywhere)
                      h.dir);
   EXPECT_NE(strict.exit_code, 0);
   EXPECT_NE(strict.err.find("--strict"), std::string::npos) << strict.err;
+}
+
+TEST(EvalCli, UpAndScaleFlagsOverrideTheScenesOrientation) {
+  // A dataset of y-up scenes without batchnav's record or a stage config: eval reads them z-up (Habitat's rule)
+  // unless told --up y.
+  const House h = WriteHouse("eval-up");
+  const std::string out = testing::ScratchDir("scene_cli", "eval-up-out");
+  CliRun gen = Shell(Exe() + GenArgs(h, out) + " --categories chair", h.dir);
+  ASSERT_EQ(gen.exit_code, 0) << gen.out << gen.err;
+  fs::remove(out + "/episodes/val/val.scenes.yaml");
+  fs::remove(out + "/scenes/house/house.stage_config.json");
+  const std::string eval = Exe() + " eval --config '" + BN_SOURCE_DIR + "/configs/oracle.yaml' --set dataset.path='" + out +
+                           "' --set scene.remove=[^Door] --set camera.width=64 --set camera.height=48 --quiet --out ";
+  const std::string wrong_dir = testing::ScratchDir("scene_cli", "eval-up-z");
+  CliRun wrong = Shell(eval + "'" + wrong_dir + "'", "/");
+  EXPECT_NE(wrong.err.find("--up y (scene.up: y)"), std::string::npos) << wrong.out << wrong.err;
+  const auto wrong_summary = nlohmann::json::parse(ReadText(wrong_dir + "/summary.json"), nullptr, false);
+  EXPECT_LT(wrong_summary.value("success_rate", 0.0), 1.0) << wrong.out << wrong.err;
+  const std::string right_dir = testing::ScratchDir("scene_cli", "eval-up-y");
+  CliRun right = Shell(eval + "'" + right_dir + "' --up y --scale 1", "/");
+  ASSERT_EQ(right.exit_code, 0) << right.out << right.err;
+  EXPECT_EQ(right.err.find("--up y (scene.up: y)"), std::string::npos) << right.err;
+  const auto summary = nlohmann::json::parse(ReadText(right_dir + "/summary.json"), nullptr, false);
+  EXPECT_EQ(summary.value("success_rate", 0.0), 1.0) << right.out << right.err;
+  EXPECT_NE(Shell(eval + "'" + right_dir + "-x' --up x", "/").exit_code, 0);
+}
+
+size_t Count(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+TEST(GenEpisodesCli, OneLogLinePerNavmeshBuildSayingWhy) {
+  const House h = WriteHouse("log");
+  const std::string cache = testing::ScratchDir("scene_cli", "log-cache");
+  const std::string flags = " --categories chair --cache-dir '" + cache + "'";
+  CliRun first = Shell(Exe() + GenArgs(h, testing::ScratchDir("scene_cli", "log-out1")) + flags, h.dir);
+  ASSERT_EQ(first.exit_code, 0) << first.out << first.err;
+  EXPECT_EQ(Count(first.err, "navmesh: built "), 1u) << first.err;
+  EXPECT_NE(first.err.find("no navmesh beside the scene"), std::string::npos) << first.err;
+  EXPECT_NE(first.err.find("cached as " + cache + "/navmesh/"), std::string::npos) << first.err;
+  // The same scene and settings again: the cache entry, no build and no line.
+  CliRun second = Shell(Exe() + GenArgs(h, testing::ScratchDir("scene_cli", "log-out2")) + flags, h.dir);
+  ASSERT_EQ(second.exit_code, 0) << second.out << second.err;
+  EXPECT_EQ(Count(second.err, "navmesh: built "), 0u) << second.err;
+  // Other settings: one rebuild.
+  const std::string settings = h.dir + "/nav.yaml";
+  std::ofstream(settings) << "agent_radius_m: 0.15\n";
+  CliRun third = Shell(Exe() + GenArgs(h, testing::ScratchDir("scene_cli", "log-out3")) + flags +
+                           " --navmesh-settings '" + settings + "'",
+                       h.dir);
+  ASSERT_EQ(third.exit_code, 0) << third.out << third.err;
+  EXPECT_EQ(Count(third.err, "navmesh: built "), 1u) << third.err;
 }
 
 TEST(GenEpisodesCli, NoEpisodeAtAllIsAnErrorNamingTheRule) {
