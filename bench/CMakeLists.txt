@@ -8,3 +8,7 @@ function(bn_add_bench name)
 endfunction()
 
 bn_add_bench(render_bench SOURCES render_bench.cpp LIBS batchnav_render)
+if(TARGET batchnav_sim)
+  bn_add_bench(map_bench SOURCES map_bench.cpp LIBS batchnav_sim batchnav_gen batchnav_render batchnav_scene)
+endif()
+bn_add_bench(perception_bench SOURCES perception_bench.cpp LIBS batchnav_render batchnav_perception)

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "kernels/depth_projection.h"
 #include "kernels/grid.h"
 #include "kernels/kernel_status.h"
 #include "kernels/span.h"
@@ -27,7 +28,9 @@ struct SeenObjectRule {
 enum SeenObjectFlags : uint8_t {
   kObjectEligible = 1,     // not an ignored class (unknown, wall, ceiling, floor, stairs, beam, book) and,
                            // with --track_target_only, a goal class
-  kObjectPaintTarget = 2,  // its points' fine cells are written into target_cells (e.g. goal-class objects)
+  kObjectPaintTarget = 2,  // its points' fine cells are marked in target_cells (e.g. goal-class objects)
+  kObjectFalseDetection = 4,  // a detector's false positive: it marks its target cells with bit 2, true
+                              // instances with bit 1, so a plan can tell what its goal came from
 };
 
 // The accumulated memory of one instance. Centroid = sum / points (mapper frame).
@@ -47,12 +50,14 @@ struct SeenObjectScratch {
   std::vector<int32_t> valid_points;  // per instance, this frame (0 = not a candidate, else 1 + count)
   std::vector<Sum> sums;              // per candidate instance, this frame: valid points' coordinate sums
   std::vector<int32_t> touched;       // instances with a non-zero pixel count this frame
+  BackprojectedRow row;               // the depth-frame overload's back-projected rows
 };
 
 // instance_ids: H x W semantic image (GT instance id per pixel; ids outside [0, objects.size()) are
 // ignored). points / pixel_index: BackprojectDepth's output for the same frame (pixel_stride 1 for the
 // seed's counts). instance_flags: one entry per instance id. target_cells [opt, may be empty]: fine layer
-// receiving 1 under each point of a kObjectPaintTarget instance accepted this frame. objects: the memory,
+// where each point of a kObjectPaintTarget instance accepted this frame sets bit 1 (bit 2 for a
+// kObjectFalseDetection instance). objects: the memory,
 // updated in place. accepted_out [opt]: instance ids accepted this frame, ascending.
 // Errors: kInvalidArgument when spans disagree in length (points vs pixel_index, flags vs objects) or a
 // pixel index is outside the image (checked only when some instance passes the area test: a frame where none
@@ -62,5 +67,14 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> instance_ids, Span<con
                                    const SeenObjectRule& rule, const GridGeometry& fine, GridView<uint8_t> target_cells,
                                    Span<SeenObject> objects, SeenObjectScratch* scratch, Span<int32_t> accepted_out,
                                    std::size_t* num_accepted);
+
+// The same on the depth frame itself: its valid pixels back-projected row by row (the map stage, which never
+// materialises the cloud). The points, their order and so the results are those of the overload above fed
+// with BackprojectDepth's output. Errors: kInvalidArgument when the frame fails CheckDepthFrame, the id
+// image's shape differs from the frame's or flags and objects disagree in length; kBufferTooSmall as above.
+KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> instance_ids, const DepthFrame& frame,
+                                   Span<const uint8_t> instance_flags, const SeenObjectRule& rule, const GridGeometry& fine,
+                                   GridView<uint8_t> target_cells, Span<SeenObject> objects, SeenObjectScratch* scratch,
+                                   Span<int32_t> accepted_out, std::size_t* num_accepted);
 
 }  // namespace bn::kernels

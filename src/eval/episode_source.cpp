@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <map>
 
 #include "src/core/log.h"
 #include "src/core/rng.h"
@@ -15,14 +16,21 @@
 namespace bn {
 
 Result<std::vector<RunEpisode>> BuildRunEpisodes(const Dataset& dataset, const std::string& scenes_dir,
-                                                 int64_t max_episodes, bool allow_outside_paths) {
+                                                 int64_t max_episodes, bool allow_outside_paths,
+                                                 int64_t episodes_per_scene) {
   const std::vector<std::string> problems = ValidateEpisodes(dataset);
-  const size_t count = max_episodes < 0 ? dataset.episodes.size()
-                                        : std::min(dataset.episodes.size(), static_cast<size_t>(max_episodes));
-  std::vector<RunEpisode> episodes(count);
-  for (size_t i = 0; i < count; ++i) {
+  std::vector<size_t> selected;  // dataset indices, file order
+  std::map<std::string, int64_t> per_scene;
+  for (size_t i = 0; i < dataset.episodes.size(); ++i) {
+    if (max_episodes >= 0 && static_cast<int64_t>(selected.size()) >= max_episodes) break;
+    if (episodes_per_scene > 0 && per_scene[dataset.episodes[i].scene_id]++ >= episodes_per_scene) continue;
+    selected.push_back(i);
+  }
+  std::vector<RunEpisode> episodes(selected.size());
+  for (size_t k = 0; k < selected.size(); ++k) {
+    const size_t i = selected[k];
     const Episode& e = dataset.episodes[i];
-    RunEpisode& r = episodes[i];
+    RunEpisode& r = episodes[k];
     r.spec.scene_id = e.scene_id;
     r.spec.episode_id = e.HabitatEpisodeId();
     r.spec.object_category = e.object_category;
@@ -65,6 +73,25 @@ SceneLoadOptions SceneLoadOptionsFor(const SceneSetup& setup, const std::string&
   if (set("navmesh.non_walkable")) o.non_walkable = setup.load.non_walkable;
   o.load_textures = setup.load.load_textures;
   return o;
+}
+
+namespace {
+
+std::string LoadOptionsKey(const SceneLoadOptions& o) {
+  std::string key = std::to_string(static_cast<int>(o.up_axis)) + "," + std::to_string(static_cast<int>(o.semantics)) +
+                    "," + std::to_string(o.load_textures) + "," + std::to_string(o.scale) + ",sem=" + o.semantics_path;
+  for (const std::string& r : o.remove) key += ",rm=" + r;
+  for (const std::string& n : o.non_walkable) key += ",nw=" + n;
+  return key;
+}
+
+}  // namespace
+
+std::string SceneSetupKey(const SceneSetup& setup) {
+  std::string key = "cache=" + setup.cache_dir + ";load=" + LoadOptionsKey(setup.load) + ";set=";
+  for (const std::string& k : setup.explicit_keys) key += k + ",";
+  for (const auto& [scene_id, options] : setup.recorded) key += ";" + scene_id + "=" + LoadOptionsKey(options);
+  return key;
 }
 
 namespace {
