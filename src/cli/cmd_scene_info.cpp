@@ -94,7 +94,7 @@ int Run(SceneInfoOptions& o) {
   std::optional<NavmeshInfo> nav;
   if (o.navmesh) {
     auto analyzed = AnalyzeNavmesh(o, mesh);
-    if (!analyzed.ok()) return FatalInput("scene-info", analyzed.status().message());
+    if (!analyzed.ok()) return FatalInput("scene-info", WithUpAxisHint(analyzed.status(), report).message());
     nav = std::move(*analyzed);
   }
 

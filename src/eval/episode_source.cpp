@@ -98,15 +98,17 @@ namespace {
 
 Result<std::unique_ptr<SceneResources>> LoadSceneResources(const std::string& scene_id, const std::string& path,
                                                            const NavMeshSettings& settings, const SceneSetup& setup) {
-  BN_ASSIGN_OR_RETURN(SceneMesh mesh, LoadScene(path, SceneLoadOptionsFor(setup, scene_id)));
+  SceneLoadReport report;
+  BN_ASSIGN_OR_RETURN(SceneMesh mesh, LoadScene(path, SceneLoadOptionsFor(setup, scene_id), &report));
   auto resources = std::make_unique<SceneResources>();
   resources->scene_id = scene_id;
   resources->mesh = std::make_shared<const SceneMesh>(std::move(mesh));
   BN_ASSIGN_OR_RETURN(resources->render, RenderScene::Build(resources->mesh));
   NavMeshCacheOptions cache;
   cache.cache_dir = setup.cache_dir;
-  BN_ASSIGN_OR_RETURN(std::shared_ptr<NavMesh> nav, LoadOrBuildNavMesh(*resources->mesh, settings, cache));
-  resources->navmesh = std::move(nav);
+  auto nav = LoadOrBuildNavMesh(*resources->mesh, settings, cache);
+  if (!nav.ok()) return WithUpAxisHint(nav.status(), report);
+  resources->navmesh = std::move(*nav);
   IndexSceneCategories(resources.get());
   return resources;
 }

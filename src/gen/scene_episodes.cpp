@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "src/core/text.h"
 #include "src/data/episode_io.h"
 #include "src/gen/house_dataset.h"
 #include "src/gen/walkable_areas.h"
@@ -22,15 +23,6 @@ namespace bn {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string Lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
-bool EndsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
 
 std::string ReadAll(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -48,7 +40,7 @@ bool Contained(const std::string& ref) {
 // and their texture maps. `outside` collects references that leave the folder (they are not linked).
 std::vector<std::string> SideFiles(const std::string& scene_path, std::vector<std::string>* outside) {
   std::vector<std::string> refs;
-  const std::string lower = Lower(scene_path);
+  const std::string lower = AsciiLower(scene_path);
   const fs::path dir = fs::path(scene_path).parent_path();
   auto add = [&](std::string ref) {
     // glTF URIs are percent-encoded; the common case is a plain relative name (spaces as %20).
@@ -216,10 +208,10 @@ std::string NoGoalHint(const SceneEpisodesConfig& config, const SceneLoadReport&
            "patterns to categories; see src/scene/README.md), or --categories with categories the scene has";
   } else {
     hint = std::to_string(objects) + " objects of the goal categories, none with a view point";
-    if (!report.better_up.empty()) hint += "; the up axis looks wrong: try --up " + report.better_up;
+    if (!report.up_hint.empty()) hint += "; the up axis looks wrong: " + report.up_hint;
     hint += "; storeys: " + stats.storeys + "\nislands:\n" + stats.islands;
   }
-  if (!report.better_up.empty() && objects == 0) hint += "; the up axis also looks wrong: try --up " + report.better_up;
+  if (!report.up_hint.empty() && objects == 0) hint += "; the up axis also looks wrong: " + report.up_hint;
   return hint;
 }
 
@@ -251,7 +243,9 @@ Status GenerateSceneEpisodes(const SceneEpisodesConfig& config, SceneEpisodesRes
   auto shared_mesh = std::make_shared<const SceneMesh>(std::move(mesh));
   NavMeshCacheOptions cache;
   cache.cache_dir = config.cache_dir;
-  BN_ASSIGN_OR_RETURN(std::shared_ptr<NavMesh> nav, LoadOrBuildNavMesh(*shared_mesh, config.navmesh, cache, &out.navmesh));
+  auto built = LoadOrBuildNavMesh(*shared_mesh, config.navmesh, cache, &out.navmesh);
+  if (!built.ok()) return WithUpAxisHint(built.status(), out.load);
+  const std::shared_ptr<NavMesh> nav = std::move(*built);
   BN_ASSIGN_OR_RETURN(std::shared_ptr<const RenderScene> render, RenderScene::Build(shared_mesh));
 
   const std::string name = LayoutSceneName(source);

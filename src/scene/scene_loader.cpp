@@ -18,6 +18,7 @@
 
 #include "src/core/json_depth.h"
 #include "src/core/log.h"
+#include "src/core/text.h"
 #include "src/scene/ply_reader.h"
 #include "src/scene/scene_edits.h"
 #include "src/scene/semantic_formats.h"
@@ -31,15 +32,6 @@ namespace {
 
 // ---------------------------------------------------------------------------------------------------------
 // Paths
-
-std::string Lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
-bool EndsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
 
 bool IsFile(const std::string& p) {
   std::error_code ec;
@@ -59,7 +51,7 @@ SceneName SplitSceneName(const std::string& path) {
   SceneName n;
   n.dir = p.parent_path().string();
   const std::string name = p.filename().string();
-  const std::string lower = Lower(name);
+  const std::string lower = AsciiLower(name);
   n.stem = p.stem().string();
   n.id = n.stem;
   for (const char* suffix : {".basis.glb", ".semantic.glb", "_semantic.ply"}) {
@@ -90,7 +82,7 @@ Frame FrameFromUpFront(const Vec3f& up, const Vec3f& front, const Vec3f& scale) 
 }
 
 bool DefaultsToZUp(const std::string& path) {
-  const std::string lower = Lower(path);
+  const std::string lower = AsciiLower(path);
   return EndsWith(lower, ".glb") || EndsWith(lower, ".gltf") || EndsWith(lower, "_semantic.ply");
 }
 
@@ -245,7 +237,7 @@ constexpr uint32_t kGlbJsonChunk = 0x4E4F534Au;  // "JSON"
 
 // Reads what CheckGltfBytes needs: a .gltf whole, a binary glTF's header and JSON chunk.
 Status CheckGltfFile(const std::string& path) {
-  const std::string lower = Lower(path);
+  const std::string lower = AsciiLower(path);
   const bool text = EndsWith(lower, ".gltf");
   std::error_code ec;
   const uintmax_t size = fs::file_size(path, ec);
@@ -282,7 +274,7 @@ Result<RawScene> ImportWithAssimp(const std::string& path, const Frame& frame, b
   if ((scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) || scene->mRootNode == nullptr) {
     return ParseError(path + ": mesh file is incomplete (no scene graph)");
   }
-  const std::string lower = Lower(path);
+  const std::string lower = AsciiLower(path);
   const bool linear_colors = EndsWith(lower, ".glb") || EndsWith(lower, ".gltf");  // glTF factors are linear
 
   RawScene raw;
@@ -717,7 +709,7 @@ Status FinalizeObjects(SceneMesh* mesh) {
 }
 
 SemanticsFormat FormatFromName(const std::string& path) {
-  const std::string lower = Lower(path);
+  const std::string lower = AsciiLower(path);
   if (EndsWith(lower, ".txt")) return SemanticsFormat::kHm3d;
   if (EndsWith(lower, ".house") || EndsWith(lower, "_semantic.ply")) return SemanticsFormat::kMp3d;
   if (EndsWith(lower, ".yaml") || EndsWith(lower, ".yml")) return SemanticsFormat::kYaml;
@@ -765,14 +757,14 @@ void CheckUpAxis(const SceneMesh& mesh, const FrameSpec& spec, SceneLoadReport* 
   if (report->best_other_up_facing_area_m2 >= 1.0 &&
       report->up_facing_area_m2 < 0.25 * report->best_other_up_facing_area_m2) {
     report->better_up = report->best_other_up;
-    const std::string hint = report->better_up == "x"
+    report->up_hint = report->better_up == "x"
                                  ? "write a " + fs::path(mesh.source_path).stem().string() +
                                        ".stage_config.json with \"up\": [1, 0, 0] beside it"
                                  : "set --up " + report->better_up + " (scene.up: " + report->better_up + ")";
     Warn(report, mesh.source_path + ": with up axis " + report->up_axis + " (" + report->up_source + ") only " +
                      Area(report->up_facing_area_m2) + " of surface faces up, with " + report->better_up + " up " +
                      Area(report->best_other_up_facing_area_m2) + " would; the model is probably " +
-                     report->better_up + "-up (glTF exporters write y-up): " + hint);
+                     report->better_up + "-up (glTF exporters write y-up): " + report->up_hint);
   }
 }
 
@@ -796,7 +788,7 @@ Result<SceneMesh> LoadSceneImpl(const std::string& path, const SceneLoadOptions&
 
   RawScene raw;
   PlyMesh scene_ply;
-  if (EndsWith(Lower(path), "_semantic.ply")) {
+  if (EndsWith(AsciiLower(path), "_semantic.ply")) {
     BN_ASSIGN_OR_RETURN(raw, ImportPly(path, frame, &scene_ply));
   } else {
     BN_ASSIGN_OR_RETURN(raw, ImportWithAssimp(path, frame, options.load_textures, /*want_nodes=*/true));
@@ -924,7 +916,7 @@ Result<SemanticSources> ResolveSemantics(const std::string& scene_path, const Sc
 
   if (!explicit_path.empty()) {
     SemanticsFormat fmt = options.semantics != SemanticsFormat::kAuto ? options.semantics : FormatFromName(explicit_path);
-    const std::string lower = Lower(explicit_path);
+    const std::string lower = AsciiLower(explicit_path);
     s.format = fmt;
     switch (fmt) {
       case SemanticsFormat::kHm3d:
@@ -1027,6 +1019,11 @@ SemanticSources DetectedSemanticsNames(const std::string& scene_path, SemanticsF
       break;
   }
   return s;
+}
+
+Status WithUpAxisHint(const Status& status, const SceneLoadReport& report) {
+  if (status.ok() || report.up_hint.empty()) return status;
+  return Status(status.code(), status.message() + "; the up axis looks wrong: " + report.up_hint);
 }
 
 Result<SceneMesh> LoadScene(const std::string& path, const SceneLoadOptions& options, SceneLoadReport* report) {

@@ -66,6 +66,7 @@ struct SceneLoadReport {
   double up_facing_area_m2 = 0;
   double best_other_up_facing_area_m2 = 0;
   std::string best_other_up, better_up;
+  std::string up_hint;  // with better_up: what to do ("set --up y (scene.up: y)"), for later errors to repeat
   // Nodes of the file (render mesh; MP3D/HM3D semantic meshes replace it) and a few of their names.
   int nodes = 0;
   std::vector<std::string> node_names;  // up to 12 distinct names of nodes with triangles, in file order
@@ -111,7 +112,11 @@ SemanticSources DetectedSemanticsNames(const std::string& scene_path, SemanticsF
 Result<SceneMesh> LoadScene(const std::string& path, const SceneLoadOptions& options = {},
                             SceneLoadReport* report = nullptr);
 
-const char* SemanticsFormatName(SemanticsFormat format);  // "auto", "none", "hm3d", "mp3d", "yaml"
+const char* SemanticsFormatName(SemanticsFormat format);
+
+// `status` with "; the up axis looks wrong: <report.up_hint>" appended when the load flagged the up axis (a
+// navmesh that finds no floor, a scene without view points): the error then names the flag, not only a warning.
+Status WithUpAxisHint(const Status& status, const SceneLoadReport& report);  // "auto", "none", "hm3d", "mp3d", "yaml"
 
 // What LoadScene checks before handing a glTF file to assimp: `bytes` is a .gltf's whole text (text_gltf) or
 // the start of a file of `file_size` bytes (a binary glTF's 20-byte header and its JSON chunk; other formats

@@ -118,18 +118,15 @@ Result<std::vector<SceneRecord>> ReadSceneRecords(const std::string& path) {
           continue;
         }
         if (!v.IsScalar()) return InvalidArgument(at + ": '" + key + "' must be a single value");
-        if (key == "scene_id") {
-          r.scene_id = v.Scalar();
-        } else if (key == "source") {
-          r.source = v.Scalar();
-        } else if (key == "semantics") {
-          r.semantics = v.Scalar();
-        } else if (key == "semantics_source") {
-          r.semantics_source = v.Scalar();
-        } else if (key == "up_source") {
-          r.up_source = v.Scalar();
-        } else if (key == "scale_source") {
-          r.scale_source = v.Scalar();
+        const std::pair<const char*, std::string*> texts[] = {
+            {"scene_id", &r.scene_id},         {"source", &r.source},       {"semantics", &r.semantics},
+            {"semantics_source", &r.semantics_source}, {"up_source", &r.up_source}, {"scale_source", &r.scale_source}};
+        std::string* text = nullptr;
+        for (const auto& [name, field] : texts) {
+          if (key == name) text = field;
+        }
+        if (text != nullptr) {
+          *text = v.Scalar();
         } else if (key == "up") {
           auto up = ParseUpAxis(v.Scalar());
           if (!up.ok()) return InvalidArgument(at + ": " + up.status().message());

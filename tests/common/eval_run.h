@@ -30,6 +30,14 @@ inline Result<EvalResult> RunEvalConfig(const Result<ConfigTree>& config, const 
   return RunEvaluation(*options);
 }
 
+// The oracle (configs/oracle.yaml, 64x48 camera) on the dataset root `dataset`, one thread: every goal it can
+// reach counts as a success, so a success rate below 1 means the scenes are not what the episodes expect.
+inline Result<EvalResult> RunOracleOnDataset(const std::string& dataset, const std::string& out_dir, int batch,
+                                             std::vector<std::string> overrides = {}) {
+  overrides.insert(overrides.begin(), {"dataset.path=" + dataset, "camera.width=64", "camera.height=48"});
+  return RunEvalConfig(LoadConfig(std::string(BN_SOURCE_DIR) + "/configs/oracle.yaml", overrides), out_dir, 1, batch);
+}
+
 // episodes.jsonl as rows, by (scene, episode).
 inline std::vector<EpisodeRow> EpisodeRows(const std::string& path) {
   std::vector<EpisodeRow> rows;

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "src/eval/config.h"
+#include "src/eval/episode_source.h"
 #include "src/gen/scene_episodes.h"
 #include "src/nav/navmesh.h"
 #include "src/scene/scene_loader.h"
@@ -55,6 +56,20 @@ TEST(RealScenes, AYUpGlbWithoutItsStageConfigIsFlaggedNamingTheUpFlag) {
   for (const std::string& w : report.warnings) named = named || w.find("--up y (scene.up: y)") != std::string::npos;
   EXPECT_TRUE(named) << ::testing::PrintToString(report.warnings);
 
+  // Read z-up it has no floor: gen-episodes' and eval's errors repeat the flag, not only the warning.
+  SceneEpisodesConfig c;
+  c.scene_path = alone + "/stage_floor1.glb";
+  c.out_dir = testing::ScratchDir("real_scenes", "floor-alone-out");
+  c.episodes.episodes = 2;
+  const Status gen = GenerateSceneEpisodes(c, nullptr);
+  ASSERT_FALSE(gen.ok());
+  EXPECT_NE(gen.message().find("the up axis looks wrong: set --up y (scene.up: y)"), std::string::npos) << gen.message();
+  ScenePool pool(NavMeshSettings{});
+  auto acquired = pool.Acquire("stage_floor1.glb", c.scene_path);
+  ASSERT_FALSE(acquired.ok());
+  EXPECT_NE(acquired.status().message().find("the up axis looks wrong: set --up y (scene.up: y)"), std::string::npos)
+      << acquired.status().message();
+
   // With its stage config: up and scale (2) come from the config, and nothing is flagged.
   const std::string with = UserFolder("floor-config", {"stage_floor1.glb", "stage_floor1.stage_config.json"});
   ASSERT_TRUE(LoadScene(with + "/stage_floor1.glb", {}, &report).ok());
@@ -86,6 +101,24 @@ TEST(RealScenes, NoSemanticsSuggestsTheFlagAndShowsTheNodes) {
   EXPECT_FALSE(fs::exists(c.out_dir + "/episodes"));
 }
 
+TEST(RealScenes, ASemanticMapPatternThatMatchesNoNodeIsNamed) {
+  const std::string dir = UserFolder("room-map", {"simple_room.glb", "simple_room.stage_config.json"});
+  std::ofstream(dir + "/map.yaml") << "- pattern: '^Cube\\.002$'\n  category: table\n"
+                                      "- pattern: '^Sofa'\n  category: sofa\n";
+  SceneLoadOptions options;
+  options.semantics_path = dir + "/map.yaml";
+  SceneLoadReport report;
+  auto mesh = LoadScene(dir + "/simple_room.glb", options, &report);
+  ASSERT_TRUE(mesh.ok()) << mesh.status().ToString();
+  ASSERT_EQ(report.semantic_rules.size(), 2u);
+  EXPECT_EQ(report.semantic_rules[0].nodes, 1);
+  EXPECT_EQ(report.semantic_rules[0].objects, 1);
+  EXPECT_EQ(report.semantic_rules[1].nodes, 0);
+  bool named = false;
+  for (const std::string& w : report.warnings) named = named || w.find("pattern '^Sofa' (sofa) matches no node") != std::string::npos;
+  EXPECT_TRUE(named) << ::testing::PrintToString(report.warnings);
+}
+
 TEST(RealScenes, ItsOwnNavmeshIsUsedReadOnlyAndLeftByteIdenticalByGenEpisodesAndEval) {
   const std::string dir = UserFolder("room-own", {"simple_room.glb", "simple_room.stage_config.json"});
   // The user's own navmesh (habitat's format and default settings), and a semantics map in the same folder.
@@ -114,10 +147,8 @@ TEST(RealScenes, ItsOwnNavmeshIsUsedReadOnlyAndLeftByteIdenticalByGenEpisodesAnd
   EXPECT_EQ(r.navmesh.path, dir + "/simple_room.navmesh");
   EXPECT_EQ(r.load.up_source, dir + "/simple_room.stage_config.json");
 
-  auto result = testing::RunEvalConfig(
-      LoadConfig(std::string(BN_SOURCE_DIR) + "/configs/oracle.yaml",
-                 {"dataset.path=" + c.out_dir, "dataset.cache_dir=" + c.cache_dir, "camera.width=64", "camera.height=48"}),
-      testing::ScratchDir("real_scenes", "room-own-eval"), 1, 2);
+  auto result = testing::RunOracleOnDataset(c.out_dir, testing::ScratchDir("real_scenes", "room-own-eval"), 2,
+                                            {"dataset.cache_dir=" + c.cache_dir});
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   EXPECT_EQ(result->summary.episodes, 5);
   EXPECT_EQ(result->summary.errors, 0);

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "tests/common/building_scenes.h"
+#include "tests/common/run_command.h"
 #include "tests/common/test_datasets.h"
 
 namespace bn {
@@ -27,14 +28,10 @@ struct CliRun {
 CliRun Shell(const std::string& command, const std::string& cwd) {
   const std::string err_file = testing::ScratchDir("scene_cli", "stderr") + "/err.txt";
   const std::string full = "cd '" + cwd + "' && " + command + " 2>'" + err_file + "'";
+  const testing::CommandResult c = testing::RunCommand(full);
   CliRun r;
-  FILE* pipe = popen(full.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.exit_code = c.exit_code;
+  r.out = c.out;
   std::ifstream in(err_file);
   r.err.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   return r;

@@ -223,10 +223,7 @@ TEST(SceneEpisodes, RecordedSemanticsAndEditsAreUsedByEval) {
   EXPECT_EQ(doors, 0);
 
   // And an evaluation run reaches every goal (starts in room A need the removed door).
-  auto result = testing::RunEvalConfig(
-      LoadConfig(std::string(BN_SOURCE_DIR) + "/configs/oracle.yaml",
-                 {"dataset.path=" + c.out_dir, "camera.width=64", "camera.height=48"}),
-      Dir("record-eval"), 1, 3);
+  auto result = testing::RunOracleOnDataset(c.out_dir, Dir("record-eval"), 3);
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   EXPECT_EQ(result->summary.episodes, 6);
   EXPECT_EQ(result->summary.errors, 0);
@@ -262,10 +259,7 @@ TEST(SceneEpisodes, NavmeshBesideTheSceneStaysUntouched) {
   SceneEpisodesResult r;
   Generate(c, &r);
   EXPECT_NE(r.navmesh.source, NavMeshCacheInfo::Source::kDataset);  // built now, or by an earlier test: cached
-  auto result = testing::RunEvalConfig(
-      LoadConfig(std::string(BN_SOURCE_DIR) + "/configs/oracle.yaml",
-                 {"dataset.path=" + c.out_dir, "camera.width=64", "camera.height=48"}),
-      Dir("own-navmesh-eval"), 1, 2);
+  auto result = testing::RunOracleOnDataset(c.out_dir, Dir("own-navmesh-eval"), 2);
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   EXPECT_EQ(result->summary.errors, 0);
 

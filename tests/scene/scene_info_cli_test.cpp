@@ -1,12 +1,9 @@
 // `batchnav scene-info` end to end: output on real scenes, and a non-zero exit naming the file on bad input.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
-#include <sys/wait.h>
-
-#include <array>
-#include <cstdio>
 #include <fstream>
 
+#include "tests/common/run_command.h"
 #include "tests/scene/glb_fixture.h"
 #include "tests/scene/test_util.h"
 
@@ -22,15 +19,8 @@ struct RunResult {
 
 RunResult RunSceneInfo(const std::string& args) {
   const std::string cmd = std::string(BN_BATCHNAV_EXE) + " scene-info " + args + " 2>&1";
-  RunResult r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  const testing::CommandResult c = testing::RunCommand(cmd);
+  return RunResult{c.exit_code, c.out};
 }
 
 TEST(SceneInfoCliTest, PrintsCountsForSimpleRoom) {
