@@ -341,9 +341,9 @@ TEST(Config, ToJsonIsNestedInSchemaOrder) {
   // The core sections come first, in schema order; modules (map, llm, ...) add theirs after.
   std::vector<std::string> sections;
   for (const auto& [k, v] : j.items()) sections.push_back(k);
-  ASSERT_GE(sections.size(), 6u);
-  EXPECT_EQ(std::vector<std::string>(sections.begin(), sections.begin() + 6),
-            (std::vector<std::string>{"dataset", "sim", "camera", "navmesh", "policy", "eval"}));
+  ASSERT_GE(sections.size(), 7u);
+  EXPECT_EQ(std::vector<std::string>(sections.begin(), sections.begin() + 7),
+            (std::vector<std::string>{"dataset", "sim", "camera", "navmesh", "scene", "policy", "eval"}));
   EXPECT_EQ(cfg->ToJson(-1).find('\n'), std::string::npos);
 }
 
