@@ -18,10 +18,10 @@
 #include <vector>
 
 #include "src/core/status.h"
-#include "src/eval/episode_source.h"
 #include "src/eval/evaluator.h"
 #include "src/eval/results.h"
 #include "src/sim/batch_simulator.h"
+#include "src/sim/episode_source.h"
 #include "src/sim/policy.h"
 #include "src/sim/slot_scheduler.h"
 
@@ -137,6 +137,7 @@ struct ConfigEvalOptions {
   bool profile = false;
   bool progress = false;  // the live progress line on stdout
   int64_t save_vis = 0;   // --save-vis N: PNGs of the first N episodes (EvalOptions::save_vis)
+  std::optional<ShardSpec> shard;  // --shard I/N: shard I of the selection, in <out>/shards/I-of-N/
 };
 Result<EvalResult> EvaluateConfig(const ConfigEvalOptions& options);
 

@@ -6,12 +6,35 @@
 
 #include "kernels/dbscan.h"
 #include "kernels/map_layers.h"
+#include "src/core/config_keys.h"
 #include "src/llm/prompts.h"
 #include "src/sim/batch_simulator.h"
+#include "src/sim/kernel_check.h"
 
 namespace bn {
 
 namespace k = bn::kernels;
+
+const KeyTable<ShfConfig>& ShfConfigKeys() {
+  static const KeyTable<ShfConfig> keys =
+      KeyTable<ShfConfig>("ShfConfig")
+          .Number("policy.k", &ShfConfig::k, ConfigRange::Closed(1, 128),
+                  "SHF/LFG: samples per polarity (positive and negative prompt)")
+          .Number("policy.temperature", &ShfConfig::temperature, ConfigRange::Closed(0, 2), "SHF/LFG: sampling temperature")
+          .Number("policy.r_shf_m", &ShfConfig::r_shf_m, ConfigRange::OpenClosed(0, 100),
+                  "SHF/LFG 'LLM' action map radius r_SHF")
+          .Number("policy.cluster_eps_m", &ShfConfig::cluster_eps_m, ConfigRange::OpenClosed(0, 100),
+                  "SHF/LFG: DBSCAN eps of the frontier clusters")
+          .Choice("policy.rescale", &ShfConfig::rescale,
+                  {{"code", ShfRescale::kCodeMinMax}, {"paper", ShfRescale::kPaperAlpha}},
+                  "cluster scores: min-max of (n+ - n-)/k over clusters (code) or alpha = (H + k)/2k, A = min(1, sum) "
+                  "(paper)")
+          .Choice("policy.parse", &ShfConfig::tolerant_parse, LlmReplyParserNames(),
+                  "SHF reply parser: the code's (needs 'reasoning: ', plain 'answer:') or tolerant (markdown, stray "
+                  "words)")
+          .Also("sim.seed", &ShfConfig::sample_seed);
+  return keys;
+}
 
 Status ValidateShfConfig(const ShfConfig& c) {
   BN_RETURN_IF_ERROR(ValidateFpeConfig(c.fpe));
@@ -143,7 +166,7 @@ void ShfPolicy::StartPlan(int s, const BatchSimulator&, ShfSlot& st, ShfScratch&
     st.labels.resize(st.frontier_points.size());
     st.clusters = 0;
     if (!st.frontier_points.empty()) {
-      k::Dbscan2d(st.frontier_points, config_.cluster_eps_m, 1, &ts.dbscan, st.labels, &st.clusters);
+      BN_KERNEL_CHECK(k::Dbscan2d(st.frontier_points, config_.cluster_eps_m, 1, &ts.dbscan, st.labels, &st.clusters));
     }
   }
   // Object sets: every remembered entity's class joins the set of the nearest cluster centre (3-D; the
@@ -231,8 +254,9 @@ void ShfPolicy::FinishPlan(int s, ShfSlot& st, ShfScratch& ts) {
         int32_t& c = ts.cluster_cells[static_cast<size_t>(iy) * fine.width + ix];
         c = std::max(c, st.labels[i]);
       }
-      k::ClusterScoreActionMap(k::ConstGridView<int32_t>(ts.cluster_cells.data(), fine.width, fine.height),
-                               fine.resolution_m, nav, st.cluster_scores, config_.r_shf_m, ps->action);
+      BN_KERNEL_CHECK(
+          k::ClusterScoreActionMap(k::ConstGridView<int32_t>(ts.cluster_cells.data(), fine.width, fine.height),
+                                   fine.resolution_m, nav, st.cluster_scores, config_.r_shf_m, ps->action));
       if (config_.rescale == ShfRescale::kPaperAlpha) {
         for (float& a : ps->action) a = std::min(1.0f, a);
       }
@@ -243,7 +267,7 @@ void ShfPolicy::FinishPlan(int s, ShfSlot& st, ShfScratch& ts) {
     const bool action_only = config_.action_only && !st.full_fusion;
     ps->values.resize(n);
     if (action_only) {
-      k::FuseValueMaps({}, ps->action, {}, {}, {}, k::FusionParams::ActionOnly(), ps->values);
+      BN_KERNEL_CHECK(k::FuseValueMaps({}, ps->action, {}, {}, {}, k::FusionParams::ActionOnly(), ps->values));
     } else {
       if (p.maps.trajectory) maps.Trajectory();
       if (p.maps.obstacle_mask) maps.Blocked();

@@ -7,7 +7,7 @@
 #include <set>
 
 #include "src/data/episode_io.h"
-#include "src/eval/episode_source.h"
+#include "src/sim/episode_source.h"
 #include "tests/eval/eval_fixture.h"
 
 namespace bn {

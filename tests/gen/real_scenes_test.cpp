@@ -10,7 +10,7 @@
 #include <string>
 
 #include "src/eval/config.h"
-#include "src/eval/episode_source.h"
+#include "src/sim/episode_source.h"
 #include "src/gen/scene_episodes.h"
 #include "src/nav/navmesh.h"
 #include "src/scene/scene_loader.h"

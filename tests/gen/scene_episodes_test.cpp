@@ -14,7 +14,7 @@
 #include <set>
 
 #include "src/data/episode_io.h"
-#include "src/eval/episode_source.h"
+#include "src/sim/episode_source.h"
 #include "src/gen/scene_episodes.h"
 #include "src/nav/navmesh.h"
 #include "src/scene/scene_loader.h"

@@ -1,4 +1,4 @@
-#include "src/eval/episode_source.h"
+#include "src/sim/episode_source.h"
 
 #include <algorithm>
 #include <chrono>
@@ -52,6 +52,26 @@ Result<std::vector<RunEpisode>> BuildRunEpisodes(const Dataset& dataset, const s
     }
   }
   return episodes;
+}
+
+const KeyTable<SceneSetup>& SceneSetupKeys() {
+  static const KeyTable<SceneSetup> keys =
+      KeyTable<SceneSetup>("SceneSetup")
+          .Choice("scene.up", Nested(&SceneSetup::load, &SceneLoadOptions::up_axis),
+                  {{"auto", UpAxis::kAuto}, {"y", UpAxis::kY}, {"z", UpAxis::kZ}},
+                  "up axis of the scene files: auto = Habitat's rule (a stage config beside the file, else z-up for "
+                  ".glb/.gltf, as stored for other formats); a dataset made by gen-episodes records its own")
+          .Number("scene.scale", Nested(&SceneSetup::load, &SceneLoadOptions::scale), ConfigRange::Closed(0, 1e6),
+                  "metres per file unit (0.01 for centimetres); 0 = the stage config's, else 1")
+          .TextList("scene.remove", Nested(&SceneSetup::load, &SceneLoadOptions::remove),
+                    "regexes (case-insensitive) over node names and object categories: matched geometry is removed "
+                    "from rendering, collision and the navmesh (closed door leaves, props)")
+          .TextList("navmesh.non_walkable", Nested(&SceneSetup::load, &SceneLoadOptions::non_walkable),
+                    "regexes (case-insensitive) over node names and object categories: matched geometry is rendered "
+                    "and solid but never walkable (terrain, roofs, furniture tops); a dataset made by gen-episodes "
+                    "records its own")
+          .Also("dataset.cache_dir", &SceneSetup::cache_dir);
+  return keys;
 }
 
 Status ReadDatasetSceneRecord(const std::string& split_file, SceneSetup* setup) {

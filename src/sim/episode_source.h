@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "src/core/config_keys.h"
 #include "src/core/status.h"
 #include "src/data/episode.h"
 #include "src/nav/navmesh_settings.h"
@@ -34,6 +35,9 @@ struct SceneSetup {
   std::string cache_dir;  // dataset.cache_dir ("" = DefaultCacheDir())
   std::map<std::string, SceneLoadOptions> recorded;  // by scene_id: the dataset's <split>.scenes.yaml
 };
+// scene.up, scene.scale, scene.remove, navmesh.non_walkable into `load`; dataset.cache_dir (DatasetConfigKeys) into
+// cache_dir. explicit_keys and recorded are filled by the caller (from the config's origins, the dataset's record).
+const KeyTable<SceneSetup>& SceneSetupKeys();
 
 // Reads the scene record beside `split_file` (SceneRecordPathFor; none is fine) into setup->recorded.
 Status ReadDatasetSceneRecord(const std::string& split_file, SceneSetup* setup);
