@@ -86,8 +86,13 @@ TEST(SceneLoaderTest, StageFloorConfigIsYUpWithScale) {
 
 TEST(SceneLoaderTest, ForcedZUpRotatesStageFloor) {
   SceneLoadOptions opt;
-  opt.up_axis = UpAxis::kZ;  // overrides the config (and its scale)
+  opt.up_axis = UpAxis::kZ;  // overrides the stage config's up axis; its scale (2) still applies (scene.scale: 0)
   auto r = LoadScene(kScenes + "stage_floor1.glb", opt);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ExpectVec(r->bounds.min, 2 * -9.998819f, 2 * -9.998819f, 2 * -1.077979f, 1e-3f);
+  ExpectVec(r->bounds.max, 2 * 9.998819f, 2 * 9.998819f, 2 * 0.793098f, 1e-3f);
+  opt.scale = 1;  // and scene.scale overrides the scale on its own
+  r = LoadScene(kScenes + "stage_floor1.glb", opt);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   ExpectVec(r->bounds.min, -9.998819f, -9.998819f, -1.077979f, 1e-3f);
   ExpectVec(r->bounds.max, 9.998819f, 9.998819f, 0.793098f, 1e-3f);
