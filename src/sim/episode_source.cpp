@@ -1,5 +1,6 @@
 #include "src/sim/episode_source.h"
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <map>
@@ -10,6 +11,7 @@
 #include "src/nav/navmesh_cache.h"
 #include "src/render/renderer.h"
 #include "src/scene/scene_loader.h"
+#include "src/scene/scene_record.h"
 
 namespace bn {
 
@@ -52,18 +54,81 @@ Result<std::vector<RunEpisode>> BuildRunEpisodes(const Dataset& dataset, const s
   return episodes;
 }
 
+const KeyTable<SceneSetup>& SceneSetupKeys() {
+  static const KeyTable<SceneSetup> keys =
+      KeyTable<SceneSetup>("SceneSetup")
+          .Choice("scene.up", Nested(&SceneSetup::load, &SceneLoadOptions::up_axis),
+                  {{"auto", UpAxis::kAuto}, {"y", UpAxis::kY}, {"z", UpAxis::kZ}},
+                  "up axis of the scene files: auto = Habitat's rule (a stage config beside the file, else z-up for "
+                  ".glb/.gltf, as stored for other formats); a dataset made by gen-episodes records its own")
+          .Number("scene.scale", Nested(&SceneSetup::load, &SceneLoadOptions::scale), ConfigRange::Closed(0, 1e6),
+                  "metres per file unit (0.01 for centimetres); 0 = the stage config's, else 1")
+          .TextList("scene.remove", Nested(&SceneSetup::load, &SceneLoadOptions::remove),
+                    "regexes (case-insensitive) over node names and object categories: matched geometry is removed "
+                    "from rendering, collision and the navmesh (closed door leaves, props)")
+          .TextList("navmesh.non_walkable", Nested(&SceneSetup::load, &SceneLoadOptions::non_walkable),
+                    "regexes (case-insensitive) over node names and object categories: matched geometry is rendered "
+                    "and solid but never walkable (terrain, roofs, furniture tops); a dataset made by gen-episodes "
+                    "records its own")
+          .Also("dataset.cache_dir", &SceneSetup::cache_dir);
+  return keys;
+}
+
+Status ReadDatasetSceneRecord(const std::string& split_file, SceneSetup* setup) {
+  BN_ASSIGN_OR_RETURN(std::vector<SceneRecord> records, ReadSceneRecords(SceneRecordPathFor(split_file)));
+  for (SceneRecord& r : records) setup->recorded[r.scene_id] = std::move(r.options);
+  return Status::Ok();
+}
+
+SceneLoadOptions SceneLoadOptionsFor(const SceneSetup& setup, const std::string& scene_id) {
+  auto it = setup.recorded.find(scene_id);
+  if (it == setup.recorded.end()) return setup.load;
+  SceneLoadOptions o = it->second;
+  auto set = [&](const char* key) {
+    return std::find(setup.explicit_keys.begin(), setup.explicit_keys.end(), key) != setup.explicit_keys.end();
+  };
+  if (set("scene.up")) o.up_axis = setup.load.up_axis;
+  if (set("scene.scale")) o.scale = setup.load.scale;
+  if (set("scene.remove")) o.remove = setup.load.remove;
+  if (set("navmesh.non_walkable")) o.non_walkable = setup.load.non_walkable;
+  o.load_textures = setup.load.load_textures;
+  return o;
+}
+
+namespace {
+
+std::string LoadOptionsKey(const SceneLoadOptions& o) {
+  std::string key = std::to_string(static_cast<int>(o.up_axis)) + "," + std::to_string(static_cast<int>(o.semantics)) +
+                    "," + std::to_string(o.load_textures) + "," + std::to_string(o.scale) + ",sem=" + o.semantics_path;
+  for (const std::string& r : o.remove) key += ",rm=" + r;
+  for (const std::string& n : o.non_walkable) key += ",nw=" + n;
+  return key;
+}
+
+}  // namespace
+
+std::string SceneSetupKey(const SceneSetup& setup) {
+  std::string key = "cache=" + setup.cache_dir + ";load=" + LoadOptionsKey(setup.load) + ";set=";
+  for (const std::string& k : setup.explicit_keys) key += k + ",";
+  for (const auto& [scene_id, options] : setup.recorded) key += ";" + scene_id + "=" + LoadOptionsKey(options);
+  return key;
+}
+
 namespace {
 
 Result<std::unique_ptr<SceneResources>> LoadSceneResources(const std::string& scene_id, const std::string& path,
-                                                           const NavMeshSettings& settings) {
-  BN_ASSIGN_OR_RETURN(SceneMesh mesh, LoadScene(path));
+                                                           const NavMeshSettings& settings, const SceneSetup& setup) {
+  SceneLoadReport report;
+  BN_ASSIGN_OR_RETURN(SceneMesh mesh, LoadScene(path, SceneLoadOptionsFor(setup, scene_id), &report));
   auto resources = std::make_unique<SceneResources>();
   resources->scene_id = scene_id;
   resources->mesh = std::make_shared<const SceneMesh>(std::move(mesh));
   BN_ASSIGN_OR_RETURN(resources->render, RenderScene::Build(resources->mesh));
-  NavMeshCacheInfo info;
-  BN_ASSIGN_OR_RETURN(std::shared_ptr<NavMesh> nav, LoadOrBuildNavMesh(*resources->mesh, settings, &info));
-  resources->navmesh = std::move(nav);
+  NavMeshCacheOptions cache;
+  cache.cache_dir = setup.cache_dir;
+  auto nav = LoadOrBuildNavMesh(*resources->mesh, settings, cache);
+  if (!nav.ok()) return WithUpAxisHint(nav.status(), report);
+  resources->navmesh = std::move(*nav);
   IndexSceneCategories(resources.get());
   return resources;
 }
@@ -78,7 +143,7 @@ Result<const SceneResources*> ScenePool::Acquire(const std::string& scene_id, co
   std::error_code ec;
   Result<std::unique_ptr<SceneResources>> loaded =
       std::filesystem::exists(path, ec)
-          ? LoadSceneResources(scene_id, path, settings_)
+          ? LoadSceneResources(scene_id, path, settings_, setup_)
           : Result<std::unique_ptr<SceneResources>>(NotFound(
                 "scene file " + path + " not found (scene_id '" + scene_id + "' " +
                 (scenes_dir_.empty() ? std::string("taken as is: no scenes folder is set")
