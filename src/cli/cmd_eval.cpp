@@ -1,5 +1,6 @@
 // batchnav eval --config FILE [--set k=v]... [--episodes N] [--threads T] [--batch B] [--out DIR]
-//               [--resume | --overwrite] [--shard I/N] [--profile] [--quiet] [--save-vis N] [--allow-errors]
+//               [--resume | --overwrite] [--shard I/N] [--profile] [--quiet] [--save-vis N] [--up auto|y|z]
+//               [--scale S] [--allow-errors]
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -15,7 +16,15 @@ namespace {
 // Exit code of a run in which no episode produced a metric (no episode, or every one an error row).
 constexpr int kNoMetricExit = 3;
 
-int RunEval(ConfigEvalOptions args, const std::string& shard, bool allow_errors) {
+// --up / --scale are shorthands for --set scene.up=... / scene.scale=... (applied after the other --set).
+struct SceneFlags {
+  std::string up;
+  std::string scale;
+};
+
+int RunEval(ConfigEvalOptions args, const std::string& shard, const SceneFlags& scene, bool allow_errors) {
+  if (!scene.up.empty()) args.overrides.push_back("scene.up=" + scene.up);
+  if (!scene.scale.empty()) args.overrides.push_back("scene.scale=" + scene.scale);
   if (!shard.empty()) {
     auto spec = ParseShardSpec(shard);
     if (!spec.ok()) return FatalInput("eval", spec.status().message());
@@ -62,11 +71,15 @@ RunFn Setup(CLI::App& sub) {
       ->check(CLI::NonNegativeNumber);
   sub.add_flag("--allow-errors", *allow_errors,
                "exit 0 even when no episode produced a metric (none selected, or every one an error row)");
-  return [args, shard, allow_errors, episodes, threads, batch, episodes_opt, threads_opt, batch_opt] {
+  auto scene = std::make_shared<SceneFlags>();
+  sub.add_option("--up", scene->up, "up axis of the scene files (scene.up): auto, y or z")
+      ->check(CLI::IsMember({"auto", "y", "z"}));
+  sub.add_option("--scale", scene->scale, "metres per scene file unit (scene.scale; 0 = the stage config's, else 1)");
+  return [args, shard, scene, allow_errors, episodes, threads, batch, episodes_opt, threads_opt, batch_opt] {
     if (episodes_opt->count()) args->episodes = *episodes;
     if (threads_opt->count()) args->threads = *threads;
     if (batch_opt->count()) args->batch = *batch;
-    return RunEval(*args, *shard, *allow_errors);
+    return RunEval(*args, *shard, *scene, *allow_errors);
   };
 }
 

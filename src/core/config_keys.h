@@ -16,6 +16,7 @@
 // keys` and the key reference in the docs all come from these entries, and KeyTable::Read fills the struct from a
 // loaded config. Bad declarations (a range that does not fit the member, a default that is no allowed name) are
 // recorded in error() and fail every config load, so they show in the first test.
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -377,7 +378,12 @@ KeyTable<S>& KeyTable<S>::Choice(std::string path, F field, Names<F> names, std:
   std::vector<std::string> allowed;
   for (const auto& n : names) allowed.push_back(n.first);
   Writer value = ChoiceWriter(field, names);
-  if (std::get<std::string>(value(S{})).empty()) Fail("key '" + path + "': the member's default is none of the names");
+  // By value, not by the writer's text: "" may be one of the names (dataset.preset).
+  S defaults{};
+  const auto& default_value = std::invoke(field, defaults);
+  if (std::none_of(names.begin(), names.end(), [&](const auto& n) { return n.second == default_value; })) {
+    Fail("key '" + path + "': the member's default is none of the names");
+  }
   return Add(ConfigType::kString, std::move(path), {}, std::move(allowed), std::move(help), true,
              ChoiceReader(field, std::move(names)), std::move(value));
 }

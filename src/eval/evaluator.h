@@ -10,6 +10,7 @@
 #include "src/core/status.h"
 #include "src/data/episode.h"
 #include "src/eval/results.h"
+#include "src/sim/episode_source.h"
 #include "src/eval/shard.h"
 #include "src/nav/navmesh_settings.h"
 #include "src/sim/batch_simulator.h"
@@ -41,10 +42,12 @@ struct EvalOptions {
   DatasetConfig dataset;             // dataset.* as configured (split_file and scenes_dir are resolved from it)
   SimConfig sim;
   NavMeshSettings navmesh;
+  SceneSetup scenes;                 // scene edits and the navmesh cache; the dataset's scene record is added at run
   std::string resolved_config_json = "{}";  // recorded in summary.json
   // Loaded scenes shared with other runs in this process (a study's cells: a pool that keeps its scenes,
   // ScenePool::set_keep_loaded); nullptr = the run's own pool, which releases each scene after its last
-  // episode. Its navmesh settings must equal `navmesh`.
+  // episode. Its navmesh settings must equal `navmesh`, its SceneSetup this run's with the dataset's record
+  // (SceneSetupKey equal).
   ScenePool* scene_pool = nullptr;
   // Builds the policy for `num_slots` slots.
   std::function<Result<std::unique_ptr<Policy>>(int num_slots)> make_policy;
