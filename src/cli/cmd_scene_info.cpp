@@ -92,10 +92,16 @@ int Run(SceneInfoOptions& o) {
   auto mesh = std::make_shared<const SceneMesh>(std::move(*loaded));
   const SceneMesh& m = *mesh;
   std::optional<NavmeshInfo> nav;
+  // A navmesh that cannot be built (no navigable area, e.g. the wrong up axis) still gets the rest of the report,
+  // which says why; the command then fails.
+  std::string nav_error;
   if (o.navmesh) {
     auto analyzed = AnalyzeNavmesh(o, mesh);
-    if (!analyzed.ok()) return FatalInput("scene-info", WithUpAxisHint(analyzed.status(), report).message());
-    nav = std::move(*analyzed);
+    if (analyzed.ok()) {
+      nav = std::move(*analyzed);
+    } else {
+      nav_error = WithUpAxisHint(analyzed.status(), report).message();
+    }
   }
 
   std::map<std::string, int> per_category;  // objects that have triangles, by category
@@ -162,9 +168,11 @@ int Run(SceneInfoOptions& o) {
                       {"roofed", nav->areas.roofed},
                       {"storeys", storeys},
                       {"storeys_connected", nav->areas.connected}};
+    } else if (!nav_error.empty()) {
+      j["navmesh"] = {{"error", nav_error}};
     }
     std::printf("%s\n", j.dump().c_str());
-    return 0;
+    return nav_error.empty() ? 0 : 2;
   }
   std::printf("file:       %s\n", o.file.c_str());
   std::printf("triangles:  %zu\n", m.NumTriangles());
@@ -206,6 +214,9 @@ int Run(SceneInfoOptions& o) {
                 nav->cache.path.empty() ? "built, not cached" : nav->cache.path.c_str());
     std::printf("%s", DescribeIslands(nav->areas).c_str());
     std::printf("storeys:    %s\n", DescribeStoreys(nav->areas).c_str());
+  } else if (!nav_error.empty()) {
+    std::printf("navmesh:    none\n");
+    return FatalInput("scene-info", nav_error);
   }
   return 0;
 }

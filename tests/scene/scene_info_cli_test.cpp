@@ -56,6 +56,22 @@ TEST(SceneInfoCliTest, StageConfigUpAxis) {
   EXPECT_NEAR(j["bounds"]["max"][1].get<double>(), 2 * 1.077979, 1e-3);
 }
 
+TEST(SceneInfoCliTest, ANavmeshThatCannotBeBuiltStillPrintsTheReport) {
+  // stage_floor1 forced z-up lies on its side: no navigable area. The report still says why, then the exit is 2.
+  RunResult r = RunSceneInfo(kScenes + "stage_floor1.glb --up z --navmesh");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("triangles:  2048\n"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("up axis:    z"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("navmesh:    none\n"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no navigable area"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--up y"), std::string::npos) << r.output;
+  RunResult j = RunSceneInfo(kScenes + "stage_floor1.glb --up z --navmesh --json");
+  EXPECT_EQ(j.exit_code, 2) << j.output;
+  auto json = nlohmann::json::parse(j.output);
+  EXPECT_EQ(json["triangles"], 2048);
+  EXPECT_NE(json["navmesh"]["error"].get<std::string>().find("no navigable area"), std::string::npos) << j.output;
+}
+
 TEST(SceneInfoCliTest, MissingFileExitsNonZero) {
   const std::string path = testing::TmpDir("cli_missing") + "/absent.glb";
   RunResult r = RunSceneInfo(path);
