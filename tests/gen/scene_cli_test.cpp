@@ -111,7 +111,9 @@ TEST(EvalCli, UpAndScaleFlagsOverrideTheScenesOrientation) {
   CliRun wrong = Shell(eval + "'" + wrong_dir + "'", "/");
   EXPECT_NE(wrong.err.find("--up y (scene.up: y)"), std::string::npos) << wrong.out << wrong.err;
   const auto wrong_summary = nlohmann::json::parse(ReadText(wrong_dir + "/summary.json"), nullptr, false);
-  EXPECT_LT(wrong_summary.value("success_rate", 0.0), 1.0) << wrong.out << wrong.err;
+  // Read z-up, the episodes fail or are error rows (then no episode has a metric: success_rate is null).
+  const nlohmann::json wrong_sr = wrong_summary.is_object() ? wrong_summary["success_rate"] : nlohmann::json();
+  EXPECT_TRUE(wrong_sr.is_null() || wrong_sr.get<double>() < 1.0) << wrong.out << wrong.err;
   const std::string right_dir = testing::ScratchDir("scene_cli", "eval-up-y");
   CliRun right = Shell(eval + "'" + right_dir + "' --up y --scale 1", "/");
   ASSERT_EQ(right.exit_code, 0) << right.out << right.err;
