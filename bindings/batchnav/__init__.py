@@ -9,6 +9,7 @@
     rows = batchnav.load_results("results/oracle")                      # episodes.jsonl as dicts
     batchnav.evaluate("configs/fpe.yaml", out="results/fpe", shard=(0, 4))   # one of 4 shards ...
     summary = batchnav.merge("results/fpe")                             # ... and, once all 4 ran, `batchnav merge`
+    batchnav.report(["results/fpe", "results/shf"], out="report.html")  # HTML report (batchnav.report module)
 
 The C++ core (`batchnav._batchnav`) does all the work; this package only shapes its outputs.
 """
@@ -17,10 +18,11 @@ import os
 
 import numpy as np
 
-from ._batchnav import BatchEnvCore, evaluate_config, gen_houses, merge_shards, parse_episode_row, run_study
+from ._batchnav import (BatchEnvCore, compare_runs, evaluate_config, gen_houses, merge_shards, parse_episode_row,
+                        run_study)
 
-__all__ = ["BatchEnv", "evaluate", "merge", "study", "Study", "load_results", "gen_houses", "ACTIONS", "STOP",
-           "MOVE_FORWARD", "TURN_LEFT", "TURN_RIGHT"]
+__all__ = ["BatchEnv", "evaluate", "merge", "study", "Study", "load_results", "compare", "report", "gen_houses",
+           "ACTIONS", "STOP", "MOVE_FORWARD", "TURN_LEFT", "TURN_RIGHT"]
 
 # Habitat ObjectNav v1 action ids.
 STOP, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT = 0, 1, 2, 3
@@ -165,7 +167,8 @@ def _shard_text(shard):
 
 
 def evaluate(config, overrides=None, *, episodes=None, threads=None, batch=None, out=None, resume=False,
-             overwrite=False, profile=False, progress=False, save_vis=0, shard=None, **kw_overrides):
+             overwrite=False, profile=False, progress=False, save_vis=0, shard=None, allow_errors=False,
+             **kw_overrides):
     """`batchnav eval --config CONFIG` in this process: runs the config's built-in policy in C++ and writes the
     same files as the CLI (<out>/episodes.jsonl and summary.json; out defaults to results/<config name>).
 
@@ -175,7 +178,9 @@ def evaluate(config, overrides=None, *, episodes=None, threads=None, batch=None,
     refused otherwise, unless resume=True); progress=True prints the live progress line. shard=(i, n) runs only
     shard i (0-based) of n disjoint parts of the selected episodes, in <out>/shards/i-of-n/ (`--shard i/n`; merge
     the n shards with merge(out)). Returns the summary dict (summary.json) plus "results_dir". Config errors raise
-    ValueError with the CLI's message."""
+    ValueError with the CLI's message. When no episode produced a metric (none selected, or every one an error
+    row) the files are still written and RuntimeError names the cause, as `batchnav eval` exits non-zero;
+    allow_errors=True returns the summary instead (its metrics are None)."""
     result = evaluate_config(os.fspath(config), _override_list(overrides, kw_overrides),
                              None if episodes is None else int(episodes), None if threads is None else int(threads),
                              None if batch is None else int(batch), "" if out is None else os.fspath(out),
@@ -186,6 +191,8 @@ def evaluate(config, overrides=None, *, episodes=None, threads=None, batch=None,
     summary["results_dir"] = os.path.dirname(result["summary_path"])
     if progress:
         print(result["table"], end="")
+    if result["no_metric_reason"] and not allow_errors:
+        raise RuntimeError(f"{result['no_metric_reason']} (results in {summary['results_dir']})")
     return summary
 
 
@@ -303,3 +310,23 @@ def study(spec, overrides=None, *, out=None, resume=False, threads=None, batch=N
     result = run_study(os.fspath(spec), _override_list(overrides, kw_overrides), "" if out is None else os.fspath(out), bool(resume),
                        -1 if threads is None else int(threads), -1 if batch is None else int(batch), bool(progress))
     return Study(result)
+
+
+def compare(runs, *, baseline=None, seed=0, resamples=2000, confidence=0.95, permutations=10000):
+    """`batchnav compare RUN... --format json` as a dict: the runs on the episodes they all share, paired
+    differences vs the baseline (default the first run) with 95 % paired bootstrap intervals, exact McNemar
+    (SR) and sign-flip permutation (SPL, SoftSPL, ASPL) p-values, per category, and the outcome flips. Each
+    entry of "runs" also holds "all_rows", the summary of all its episodes, and "privileged_controller". A study
+    folder stands for its cells (each entry then has "study"; the default baseline is the study's baseline cell).
+    A folder that is not a batchnav run raises ValueError naming it (for unmerged shards: run merge() first)."""
+    paths = [os.fspath(runs)] if isinstance(runs, (str, os.PathLike)) else [os.fspath(r) for r in runs]
+    return json.loads(compare_runs(paths, os.fspath(baseline or ""), int(seed), int(resamples), float(confidence),
+                                   int(permutations)))
+
+
+def __getattr__(name):
+    # batchnav.report (the module, callable as batchnav.report(runs, out=...)) is imported on first use.
+    if name == "report":
+        import importlib
+        return importlib.import_module(".report", __name__)
+    raise AttributeError(f"module 'batchnav' has no attribute {name!r}")

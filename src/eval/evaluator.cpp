@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -35,54 +36,48 @@ double SecondsSince(Clock::time_point t) { return std::chrono::duration<double>(
 class Progress {
  public:
   Progress(bool enabled, double interval_s, int64_t total)
-      : enabled_(enabled), tty_(isatty(STDOUT_FILENO)), interval_s_(interval_s), total_(total) {}
+      : enabled_(enabled), tty_(isatty(STDOUT_FILENO)), interval_s_(interval_s), total_(total) {
+    state_.total = total;
+  }
 
+  // Prints when due (or at once when final); the final line is printed exactly once, so a periodic line
+  // never repeats it.
   void Update(const std::vector<EpisodeRow>& rows, int64_t agent_steps, double elapsed_s, bool final = false) {
-    if (!enabled_) return;
-    const double since = SecondsSince(last_);
-    if (!final && since < (tty_ ? 0.5 : interval_s_)) return;
+    if (!enabled_ || final_printed_) return;
+    const int64_t done = static_cast<int64_t>(rows.size());
+    if (!final && (done >= total_ || SecondsSince(last_) < (tty_ ? 0.5 : interval_s_))) return;
     last_ = Clock::now();
-    double sr = 0, spl = 0;
-    int64_t ok = 0;
     for (size_t i = counted_; i < rows.size(); ++i) {
       if (!rows[i].error) {
-        sr_sum_ += rows[i].success;
-        spl_sum_ += rows[i].spl;
-        ++ok_;
+        state_.success_sum += rows[i].success;
+        state_.spl_sum += rows[i].spl;
+        ++state_.with_metrics;
       }
     }
     counted_ = rows.size();
-    ok = ok_;
-    if (ok > 0) {
-      sr = sr_sum_ / static_cast<double>(ok);
-      spl = spl_sum_ / static_cast<double>(ok);
-    }
-    const int64_t done = static_cast<int64_t>(rows.size());
-    const double steps_per_s = elapsed_s > 0 ? static_cast<double>(agent_steps) / elapsed_s : 0;
-    const double rate = elapsed_s > 0 ? static_cast<double>(done - resumed_) / elapsed_s : 0;
-    const double eta = rate > 0 ? static_cast<double>(total_ - done) / rate : 0;
-    char line[256];
-    std::snprintf(line, sizeof(line), "episodes %lld/%lld  SR %.3f  SPL %.3f  %.0f agent-steps/s  ETA %.0f s",
-                  static_cast<long long>(done), static_cast<long long>(total_), sr, spl, steps_per_s, eta);
+    state_.done = done;
+    state_.agent_steps = agent_steps;
+    state_.elapsed_s = elapsed_s;
+    const std::string line = FormatProgressLine(state_);
     if (tty_) {
-      std::printf("\r%-90s", line);
+      std::printf("\r%-100s", line.c_str());
       if (final) std::printf("\n");
     } else {
-      std::printf("%s\n", line);
+      std::printf("%s\n", line.c_str());
     }
+    final_printed_ = final;
     std::fflush(stdout);
   }
-  void SetResumed(int64_t n) { resumed_ = n; }
+  void SetResumed(int64_t n) { state_.resumed = n; }
 
  private:
   bool enabled_, tty_;
   double interval_s_;
   int64_t total_;
-  int64_t resumed_ = 0;
+  ProgressState state_;
   Clock::time_point last_ = Clock::now() - std::chrono::hours(1);
   size_t counted_ = 0;
-  double sr_sum_ = 0, spl_sum_ = 0;
-  int64_t ok_ = 0;
+  bool final_printed_ = false;
 };
 
 // On --resume with nothing left to run: the run as its summary.json recorded it, when that summary is of this
@@ -105,6 +100,19 @@ std::optional<EvalResult> CompletedRun(const EvalOptions& options, const std::st
   result.table = FormatResultsTable(options.method, result.summary, result.privileged_controller);
   result.summary_path = summary_path;
   return result;
+}
+
+// Why the run has no metric ("" when it has one). The rows' errors already name what to fix (a scene file not
+// found names dataset.scenes_dir).
+std::string RunNoMetricReason(const EvalOptions& options, const Dataset& dataset,
+                              const std::optional<ShardManifest>& shard, const std::vector<EpisodeRow>& rows) {
+  if (!rows.empty()) return NoMetricReason(rows);
+  if (dataset.episodes.empty()) return "the split file " + options.split_file + " holds no episodes";
+  if (shard && shard->selected_episodes > 0) {
+    return "shard " + shard->shard.Text() + " holds none of the " + std::to_string(shard->selected_episodes) +
+           " selected episodes (more shards than episodes)";
+  }
+  return "no episode of the split file " + options.split_file + " was selected";
 }
 
 }  // namespace
@@ -199,6 +207,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     // A complete run (e.g. a finished shard of a resubmitted SLURM array) keeps its summary and timings.
     if (auto done = CompletedRun(options, manifest.config_hash, log.rows(), count, summary_path)) {
       done->episodes_path = (std::filesystem::path(out_dir) / "episodes.jsonl").string();
+      done->no_metric_reason = RunNoMetricReason(options, dataset, shard_manifest, log.rows());
       return *done;
     }
   }
@@ -261,6 +270,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   result.table = FormatResultsTable(options.method, result.summary, result.privileged_controller);
   result.episodes_path = (std::filesystem::path(out_dir) / "episodes.jsonl").string();
   result.summary_path = summary_path;
+  result.no_metric_reason = RunNoMetricReason(options, dataset, shard_manifest, log.rows());
 
   RunRecord record;
   record.method = options.method;

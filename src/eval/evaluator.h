@@ -63,6 +63,9 @@ struct EvalResult {
   double cpu_s = 0;             // process CPU seconds of the run (every thread)
   double scene_load_cpu_s = 0;  // of cpu_s, spent loading scenes and navmeshes
   std::string profile_json;     // per-stage seconds (and the policy's per-kernel times) when options.profile
+  // Why no episode produced a metric (no episode selected or finished, every one an error row), "" when some
+  // did. `batchnav eval` then exits non-zero unless --allow-errors.
+  std::string no_metric_reason;
 };
 
 // Largest --batch / eval.batch and --threads / eval.threads.
