@@ -15,9 +15,27 @@ option(BATCHNAV_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(BATCHNAV_BUILD_BENCH "Build the Google Benchmark drivers" ON)
 option(BATCHNAV_BUILD_PYTHON "Build the pybind11 module" ON)
 
+# Sanitizers and fuzzing (tools/fuzz.sh and tools/test.sh --sanitize configure build-fuzz/ with clang):
+# BATCHNAV_SANITIZE=address,undefined instruments everything (any finding aborts); BATCHNAV_FUZZ also adds
+# libFuzzer's coverage to every library and builds the tests/fuzz targets against libFuzzer.
+set(BATCHNAV_SANITIZE "" CACHE STRING "sanitizers to build with, e.g. address,undefined (empty: none)")
+option(BATCHNAV_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
+
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 if(BATCHNAV_NATIVE)
   add_compile_options(-march=native)
+endif()
+if(BATCHNAV_SANITIZE)
+  # -O1 keeps the stack traces exact and compiles faster; asserts stay on.
+  set(CMAKE_CXX_FLAGS_RELEASE "-O1 -g")
+  add_compile_options(-fsanitize=${BATCHNAV_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${BATCHNAV_SANITIZE})
+endif()
+if(BATCHNAV_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "BATCHNAV_FUZZ needs clang (tools/fuzz.sh uses clang++-14)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 

@@ -62,6 +62,8 @@ class NavMesh {
   static Result<std::shared_ptr<NavMesh>> Build(const SceneMesh& mesh, const NavMeshSettings& settings);
   // habitat-sim `.navmesh` (magic 'MSET', version 1 or 2). Errors name the file.
   static Result<std::shared_ptr<NavMesh>> Load(const std::string& path);
+  // The same from a file's bytes; `path` names it in messages and is the source().
+  static Result<std::shared_ptr<NavMesh>> Deserialize(const std::vector<uint8_t>& bytes, const std::string& path);
   // Writes version 2 (with the settings block), as current habitat-sim does.
   Status Save(const std::string& path) const;
   // The same bytes Save writes.

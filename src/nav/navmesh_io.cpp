@@ -189,7 +189,10 @@ Result<std::shared_ptr<NavMesh>> NavMesh::Load(const std::string& path) {
   if (!in) return NotFound(path + ": cannot open navmesh file");
   std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) return IoError(path + ": read failed");
+  return Deserialize(bytes, path);
+}
 
+Result<std::shared_ptr<NavMesh>> NavMesh::Deserialize(const std::vector<uint8_t>& bytes, const std::string& path) {
   Reader r{bytes};
   int32_t magic = 0, version = 0, num_tiles = 0;
   dtNavMeshParams params;
