@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages batchnav needs (only the missing ones) and builds build/ in Release.
-# Sourced by tools/test.sh and tools/demo.sh; BUILD_DIR and BATCHNAV_NATIVE may be overridden.
+# Run by tools/test.sh, tools/demo.sh and tools/fuzz.sh; BUILD_DIR and BATCHNAV_NATIVE may be overridden.
+# --packages-only: install the packages and stop.
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${BUILD_DIR:-$repo/build}"
@@ -19,6 +20,7 @@ if [ ${#missing[@]} -gt 0 ]; then
   $sudo_cmd apt-get update -q
   DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -q "${missing[@]}"
 fi
+[ "${1:-}" = "--packages-only" ] && exit 0
 
 cmake -S "$repo" -B "$build_dir" -DCMAKE_BUILD_TYPE=Release \
   -DBATCHNAV_NATIVE="${BATCHNAV_NATIVE:-ON}" -DPython_EXECUTABLE=/usr/bin/python3 > "$build_dir.configure.log" 2>&1 \
