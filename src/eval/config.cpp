@@ -707,7 +707,7 @@ struct Loader {
       if (!it->first.IsScalar() || it->first.Scalar() != "base") continue;
       const std::string where = name + ":" + std::to_string(it->first.Mark().line + 1);
       std::vector<std::string> bases;
-      const YAML::Node& v = it->second;
+      const YAML::Node v = it->second;  // a copy: it-> is a proxy that dies with the statement
       if (v.IsScalar()) {
         bases.push_back(v.Scalar());
       } else if (v.IsSequence()) {
