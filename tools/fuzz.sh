@@ -20,11 +20,7 @@ shared="$(cd "$repo/.." && pwd)/shared/data/third_party"
 [ -d "$shared" ] || shared="/work/shared/data/third_party"
 
 # Configures and builds build-fuzz/ (shared with tools/test.sh --sanitize: one instrumented build for both).
-"$repo/tools/setup.sh" --packages-only
-export CC=clang-14 CXX=clang++-14
-cmake -S "$repo" -B "$build" -DCMAKE_BUILD_TYPE=Release -DBATCHNAV_NATIVE=OFF -DBATCHNAV_SANITIZE=address,undefined \
-  -DBATCHNAV_FUZZ=ON -DBATCHNAV_BUILD_PYTHON=OFF -DBATCHNAV_BUILD_BENCH=OFF > "$build.configure.log" 2>&1 \
-  || { cat "$build.configure.log"; exit 1; }
+FUZZ_BUILD_DIR="$build" "$repo/tools/setup.sh" --fuzz
 cmake --build "$build" -j "$(nproc)" --target fuzz_targets batchnav
 
 targets=("$@")

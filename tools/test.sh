@@ -25,16 +25,14 @@ release_tests() {
 
 sanitize_tests() {
   local build="${FUZZ_BUILD_DIR:-$repo/build-fuzz}"
-  "$repo/tools/setup.sh" --packages-only
-  CC=clang-14 CXX=clang++-14 cmake -S "$repo" -B "$build" -DCMAKE_BUILD_TYPE=Release -DBATCHNAV_NATIVE=OFF \
-    -DBATCHNAV_SANITIZE=address,undefined -DBATCHNAV_FUZZ=ON -DBATCHNAV_BUILD_PYTHON=OFF -DBATCHNAV_BUILD_BENCH=OFF \
-    -DBATCHNAV_SHARED_DIR="${BATCHNAV_SHARED_DIR:-$(cd "$repo/.." && pwd)/shared}" > "$build.configure.log" 2>&1 \
-    || { cat "$build.configure.log"; exit 1; }
+  FUZZ_BUILD_DIR="$build" "$repo/tools/setup.sh" --fuzz
   cmake --build "$build" -j "$(nproc)" --target "${sanitize_suites[@]}"
   # Each suite in one process (faster than one process per test); two at a time.
   printf '%s\n' "${sanitize_suites[@]}" | ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
     xargs -P "$(nproc)" -I{} bash -c '"$0/bin/$1" --gtest_brief=1 > "$0/sanitize-$1.log" 2>&1 \
-      && echo "sanitize $1: ok" || { echo "sanitize $1: FAILED"; tail -40 "$0/sanitize-$1.log"; exit 1; }' "$build" {}
+      && echo "sanitize $1: ok" || { echo "sanitize $1: FAILED (log: $0/sanitize-$1.log)"
+        grep -m1 -A24 -E "ERROR: (Address|Leak)Sanitizer|runtime error:" "$0/sanitize-$1.log" \
+          || grep -E "^\[  FAILED  \]|Failure" "$0/sanitize-$1.log" | head -40; exit 1; }' "$build" {}
 }
 
 timed() {
