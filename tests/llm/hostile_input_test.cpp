@@ -71,7 +71,7 @@ TEST(ServeLlm, DeeplyNestedMessagesAreABadRequestNotACrash) {
 TEST(ServeLlm, HandlerRejectsWhatItCannotReadWithoutThrowing) {
   auto handler = ChatCompletionsHandler::Create(HandlerOptions());
   ASSERT_TRUE(handler.ok()) << handler.status().ToString();
-  for (const std::string body : {std::string(R"({"model": 5, "messages": [{"role": "user", "content": "hi"}]})"),
+  for (const std::string& body : {std::string(R"({"model": 5, "messages": [{"role": "user", "content": "hi"}]})"),
                                  std::string(R"({"messages": [{"role": "user", "content": [{"type": 1}]}]})"),
                                  std::string("\xff\xfe"), std::string(R"({"n": 18446744073709551615, "messages": []})")}) {
     const ChatHttpResponse r = (*handler)->Handle({body, {}});
