@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <string>
 
+#include "src/llm/chat.h"
 #include "src/llm/server.h"
 #include "tests/fuzz/fuzz_input.h"
 
