@@ -13,6 +13,8 @@
 
 #include "src/eval/batch_env.h"
 #include "src/eval/config.h"
+#include "src/eval/merge.h"
+#include "src/eval/shard.h"
 #include "src/gen/house_dataset.h"
 #include "src/core/repo_paths.h"
 #include "src/eval/results.h"
@@ -268,7 +270,7 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
   m.def("evaluate_config",
         [](const std::string& config, const std::vector<std::string>& overrides, std::optional<int64_t> episodes,
            std::optional<int64_t> threads, std::optional<int64_t> batch, const std::string& out, bool resume,
-           bool profile, bool progress, int64_t save_vis, bool overwrite) {
+           bool profile, bool progress, int64_t save_vis, bool overwrite, const std::string& shard) {
           bn::ConfigEvalOptions o;
           o.config_path = config;
           o.overrides = overrides;
@@ -281,6 +283,11 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
           o.profile = profile;
           o.progress = progress;
           o.save_vis = save_vis;
+          if (!shard.empty()) {
+            auto spec = bn::ParseShardSpec(shard);
+            if (!spec.ok()) Throw(spec.status());
+            o.shard = *spec;
+          }
           bn::Result<bn::EvalResult> result = [&] {
             py::gil_scoped_release release;
             return bn::EvaluateConfig(o);
@@ -295,12 +302,42 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
         py::arg("config"), py::arg("overrides") = std::vector<std::string>{}, py::arg("episodes") = py::none(),
         py::arg("threads") = py::none(), py::arg("batch") = py::none(), py::arg("out") = "", py::arg("resume") = false,
         py::arg("profile") = false, py::arg("progress") = false, py::arg("save_vis") = 0, py::arg("overwrite") = false,
+        py::arg("shard") = "",
         "`batchnav eval` in-process; returns summary_path, episodes_path and the results table.");
 
+  m.def("merge_shards",
+        [](const std::vector<std::string>& inputs, const std::string& out, bool allow_partial) {
+          bn::MergeOptions o;
+          o.inputs = inputs;
+          o.out_dir = out;
+          o.allow_partial = allow_partial;
+          bn::Result<bn::MergeResult> result = [&] {
+            py::gil_scoped_release release;
+            return bn::MergeShards(o);
+          }();
+          if (!result.ok()) Throw(result.status());
+          py::dict d;
+          d["complete"] = result->complete;
+          d["written"] = result->written;
+          d["problems"] = result->problems;
+          d["shards"] = result->shard_count;
+          d["selected_episodes"] = result->selected_episodes;
+          d["merged_episodes"] = result->merged_episodes;
+          d["missing_episodes"] = result->missing_episodes;
+          d["summary_path"] = result->summary_path;
+          d["episodes_path"] = result->episodes_path;
+          d["table"] = result->table;
+          return d;
+        },
+        py::arg("inputs"), py::arg("out") = "", py::arg("allow_partial") = false,
+        "`batchnav merge` in-process: the shards of a run into its episodes.jsonl and summary.json.");
+
   m.def("run_study",
-        [](const std::string& spec, const std::string& out, bool resume, int threads, int batch, bool progress) {
+        [](const std::string& spec, const std::vector<std::string>& overrides, const std::string& out, bool resume,
+           int threads, int batch, bool progress) {
           bn::StudyOptions o;
           o.spec_path = spec;
+          o.set = overrides;
           o.out_dir = out;
           o.resume = resume;
           o.threads = threads;
@@ -319,7 +356,8 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
           d["table"] = result->table;
           return d;
         },
-        py::arg("spec"), py::arg("out") = "", py::arg("resume") = false, py::arg("threads") = -1, py::arg("batch") = -1,
+        py::arg("spec"), py::arg("overrides") = std::vector<std::string>{}, py::arg("out") = "", py::arg("resume") = false,
+        py::arg("threads") = -1, py::arg("batch") = -1,
         py::arg("progress") = false,
         "`batchnav study --spec SPEC` in-process; returns out_dir, json_path, csv_path, markdown_path and the table.");
 

@@ -7,8 +7,8 @@
 #include "src/data/episode_io.h"
 #include "src/eval/config.h"
 #include "src/eval/episode_rows.h"
-#include "src/eval/episode_source.h"
 #include "src/eval/eval_setup.h"
+#include "src/sim/episode_source.h"
 #include "src/sim/step.h"
 
 namespace bn {
@@ -190,6 +190,7 @@ Result<EvalResult> EvaluateConfig(const ConfigEvalOptions& o) {
   options.profile = o.profile;
   options.progress = o.progress;
   options.save_vis = o.save_vis;
+  options.shard = o.shard;
   return RunEvaluation(options);
 }
 

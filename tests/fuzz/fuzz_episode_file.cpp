@@ -5,7 +5,7 @@
 #include "src/data/episode.h"
 #include "src/data/episode_io.h"
 #include "src/data/gzip.h"
-#include "src/eval/episode_source.h"
+#include "src/sim/episode_source.h"
 #include "src/eval/run_manifest.h"
 #include "tests/fuzz/fuzz_input.h"
 
