@@ -8,6 +8,7 @@
 #include <string>
 
 #include "src/core/status.h"
+#include "src/data/episode.h"
 #include "src/eval/results.h"
 #include "src/eval/shard.h"
 #include "src/nav/navmesh_settings.h"
@@ -37,6 +38,7 @@ struct EvalOptions {
   int64_t save_vis = 0;              // --save-vis N: PNGs of the first N episodes in file order under <out>/vis (episode_vis.h)
   // --shard I/N: run only shard I of the selection (shard.h), in <out_dir>/shards/I-of-N/.
   std::optional<ShardSpec> shard;
+  DatasetConfig dataset;             // dataset.* as configured (split_file and scenes_dir are resolved from it)
   SimConfig sim;
   NavMeshSettings navmesh;
   std::string resolved_config_json = "{}";  // recorded in summary.json

@@ -5,6 +5,7 @@
 #include <iterator>
 
 #include "kernels/depth_projection.h"
+#include "src/sim/kernel_check.h"
 
 namespace bn {
 
@@ -81,7 +82,8 @@ void ObserveFrame(const FpeMapParams& p, const FpeFrame& f, const FpeEpisodeMap&
       s->voxels.resize(static_cast<size_t>(depth.SampledColumns()) * static_cast<size_t>(depth.SampledRows()));
       size_t nv = 0, n = 0;
       // MapFrame ran on the same frame with the same arguments, so this cannot fail.
-      k::DepthVoxelMeans(depth, static_cast<float>(p.resolution_m), &s->depth_voxels, s->voxels, &nv, &n);
+      BN_KERNEL_CHECK(
+          k::DepthVoxelMeans(depth, static_cast<float>(p.resolution_m), &s->depth_voxels, s->voxels, &nv, &n));
       m->view_clouds[v].assign(s->voxels.begin(), s->voxels.begin() + static_cast<std::ptrdiff_t>(nv));
     }
     if (rgb) {
