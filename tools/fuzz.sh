@@ -59,7 +59,9 @@ run_one() {
     for f in "$shared"/habitat-sim/scenes/*.json; do [ -e "$f" ] && { printf '\1'; cat "$f"; } > "$seeds/$(basename "$f").txt"; done
   fi
   local regress="$repo/tests/fuzz/regressions/$name"
-  local dirs=("$work" "$repo/tests/fuzz/corpus/$name" "$seeds")
+  local corpus="$repo/tests/fuzz/corpus/$name"
+  local dirs=("$work" "$seeds")  # libFuzzer stops on a folder that does not exist: add only those that do
+  [ -d "$corpus" ] && dirs+=("$corpus")
   [ -d "$regress" ] && dirs+=("$regress")
   local log="$build/fuzz-$name.log"
   if ASAN_OPTIONS="detect_leaks=1:allocator_may_return_null=1" UBSAN_OPTIONS="print_stacktrace=1" \

@@ -13,7 +13,8 @@ mode="${1:-}"
 # The suites the sanitizer step runs: every unit suite that finishes in seconds (the evaluator and policy suites
 # that run whole episodes are left to the Release step; the fuzz targets cover their parsers).
 sanitize_suites=(core_tests data_tests kernels_tests llm_unit_tests llm_client_tests eval_config_tests scene_tests
-                 nav_tests sim_tests)
+                 nav_tests sim_tests sim_step_tests sim_scheduler_tests render_tests perception_tests stats_tests
+                 instructnav_kernel_tests instructnav_memory_tests instructnav_panorama_tests)
 
 release_tests() {
   "$repo/tools/setup.sh"

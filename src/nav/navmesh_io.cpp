@@ -1,3 +1,4 @@
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -21,6 +22,15 @@ static_assert(sizeof(dtNavMeshParams) == 28, "dtNavMeshParams layout differs fro
 static_assert(sizeof(dtPolyRef) == 4, "habitat files need 32-bit poly refs (DT_POLYREF64 off)");
 
 size_t Align4(size_t x) { return (x + 3) & ~size_t(3); }
+
+bool AllFinite(const uint8_t* floats, size_t n) {
+  for (size_t i = 0; i < n; ++i) {
+    float f;
+    std::memcpy(&f, floats + sizeof(float) * i, sizeof(f));
+    if (!std::isfinite(f)) return false;
+  }
+  return true;
+}
 
 // Detour trusts a tile blob's counts completely; check them so a corrupt file is an error, not a crash.
 Status ValidateTileBlob(const uint8_t* data, size_t size, const std::string& where) {
@@ -49,6 +59,9 @@ Status ValidateTileBlob(const uint8_t* data, size_t size, const std::string& whe
     return ParseError(where + ": tile data is truncated (" + std::to_string(size) + " bytes, its header needs " +
                       std::to_string(need) + ")");
   }
+  // Detour's funnel (findStraightPath) never advances past a NaN or infinite corner: it loops forever.
+  if (!AllFinite(data + Align4(sizeof(dtMeshHeader)), 3 * size_t(h.vertCount)))
+    return ParseError(where + ": tile has a vertex that is not a finite number");
   const uint8_t* p = data + Align4(sizeof(dtMeshHeader)) + Align4(sizeof(float) * 3 * size_t(h.vertCount));
   for (int i = 0; i < h.polyCount; ++i) {
     dtPoly poly;
@@ -84,8 +97,10 @@ Status ValidateTileBlob(const uint8_t* data, size_t size, const std::string& whe
       }
     }
   }
-  p += Align4(sizeof(dtPolyDetail) * size_t(h.detailMeshCount)) + Align4(sizeof(float) * 3 * size_t(h.detailVertCount)) +
-       Align4(4 * size_t(h.detailTriCount));
+  p += Align4(sizeof(dtPolyDetail) * size_t(h.detailMeshCount));
+  if (!AllFinite(p, 3 * size_t(h.detailVertCount)))
+    return ParseError(where + ": tile has a detail vertex that is not a finite number");
+  p += Align4(sizeof(float) * 3 * size_t(h.detailVertCount)) + Align4(4 * size_t(h.detailTriCount));
   for (int i = 0; i < h.bvNodeCount; ++i) {
     dtBVNode node;
     std::memcpy(&node, p + sizeof(dtBVNode) * i, sizeof(node));

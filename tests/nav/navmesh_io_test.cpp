@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 
 #include "src/core/rng.h"
 #include "src/nav/navmesh.h"
@@ -177,6 +178,21 @@ TEST(NavMeshFile, CorruptPolygonVertexIndexIsRejected) {
   auto loaded = NavMesh::Load(path);
   ASSERT_FALSE(loaded.ok());
   EXPECT_NE(loaded.status().message().find("vertex index"), std::string::npos) << loaded.status().message();
+}
+
+// A NaN corner made Detour's straight-path funnel loop forever (found by fuzz_navmesh; the regression input is
+// tests/fuzz/regressions/navmesh/): vertices must be finite at load.
+TEST(NavMeshFile, NonFiniteVertexIsRejected) {
+  for (const float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+    std::vector<uint8_t> bytes = House()->Serialize();
+    std::memcpy(bytes.data() + 104 + 100, &bad, 4);  // the first vertex's x, right after the tile header
+    const std::string path = Tmp("nan_vertex.navmesh");
+    WriteBytes(path, bytes);
+    auto loaded = NavMesh::Load(path);
+    ASSERT_FALSE(loaded.ok());
+    EXPECT_NE(loaded.status().message().find("not a finite number"), std::string::npos) << loaded.status().message();
+    EXPECT_NE(loaded.status().message().find("nan_vertex.navmesh"), std::string::npos) << loaded.status().message();
+  }
 }
 
 TEST(NavMeshFile, MissingFileIsNotFound) {
