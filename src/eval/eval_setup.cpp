@@ -21,6 +21,7 @@ const KeyTable<EvalOptions>& EvalOptionsKeys() {
           .Include(&EvalOptions::dataset, DatasetConfigKeys())
           .Include(&EvalOptions::sim, SimConfigKeys())
           .Include(&EvalOptions::navmesh, NavMeshSettingsKeys())
+          .Include(&EvalOptions::scenes, SceneSetupKeys())
           .OneOf("policy.name", &EvalOptions::method, {"fpe", "shf", "lfg", "instructnav_gt", "oracle", "random"},
                  "which policy drives the agent")
           .Number("eval.batch", &EvalOptions::batch, ConfigRange::Closed(1, 65536), "episodes in flight at once")
@@ -124,6 +125,9 @@ Result<EvalOptions> EvalOptionsFromConfig(const ConfigTree& c) {
   o.allow_outside_paths = o.dataset.allow_outside_paths;
   o.out_dir = "results/" + c.name();
   BN_ASSIGN_OR_RETURN(o.sim, SimConfigFromConfig(c));
+  for (const char* key : {"scene.up", "scene.scale", "scene.remove", "navmesh.non_walkable"}) {
+    if (c.Origin(key) != "default") o.scenes.explicit_keys.push_back(key);
+  }
   o.resolved_config_json = c.ToJson(-1);
   // The policy is built inside the run, for the batch size the run settles on.
   const ConfigTree config = c;

@@ -457,10 +457,14 @@ Result<StudyResult> RunStudy(const StudyOptions& options) {
     if (options.threads >= 0) eval.threads = options.threads;
     if (options.batch > 0) eval.batch = options.batch;
     eval.progress = options.progress;
-    // Scenes are keyed by scene_id within a pool, so cells share one only with the same scenes folder too.
-    std::unique_ptr<ScenePool>& pool = pools[NavmeshKey(eval.navmesh) + "|" + eval.scenes_dir];
+    // Scenes are keyed by scene_id within a pool, so cells share one only with the same scenes folder and the
+    // same scene setup (up axis, scale, edits, the dataset's scene record) too.
+    SceneSetup scenes = eval.scenes;
+    BN_RETURN_IF_ERROR(ReadDatasetSceneRecord(eval.split_file, &scenes));
+    std::unique_ptr<ScenePool>& pool =
+        pools[NavmeshKey(eval.navmesh) + "|" + eval.scenes_dir + "|" + SceneSetupKey(scenes)];
     if (!pool) {
-      pool = std::make_unique<ScenePool>(eval.navmesh, eval.scenes_dir);
+      pool = std::make_unique<ScenePool>(eval.navmesh, std::move(scenes), eval.scenes_dir);
       pool->set_keep_loaded(true);
     }
     eval.scene_pool = pool.get();
