@@ -9,5 +9,5 @@ endfunction()
 
 bn_add_bench(render_bench SOURCES render_bench.cpp LIBS batchnav_render)
 if(TARGET batchnav_sim)
-  bn_add_bench(map_bench SOURCES map_bench.cpp LIBS batchnav_sim batchnav_render batchnav_scene)
+  bn_add_bench(map_bench SOURCES map_bench.cpp LIBS batchnav_sim batchnav_gen batchnav_render batchnav_scene)
 endif()

@@ -21,9 +21,10 @@
 #include "src/core/repo_paths.h"
 #include "src/render/renderer.h"
 #include "src/render/test_scenes.h"
-#include "src/scene/house_config.h"
-#include "src/scene/house_generator.h"
+#include "src/gen/house_config.h"
+#include "src/gen/house_generator.h"
 #include "src/sim/fpe_map.h"
+#include "src/sim/instructnav_memory.h"
 
 namespace bn {
 namespace {
@@ -131,6 +132,31 @@ void BM_MapFrame(benchmark::State& state) {
   Finish(state);
 }
 BENCHMARK(BM_MapFrame)->ArgName("target_only")->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
+
+// InstructNav-GT's map stage: MapFrame (every eligible class) then its entity memory's ObserveFrame. Arg 1:
+// the memory takes the accepted instances' cells from MapFrame's seen-object pass (collect_object_cells, what
+// the policy runs); 0: ObserveFrame back-projects the frame again for them.
+void BM_MapAndObserve(benchmark::State& state) {
+  const Frames& f = TheFrames();
+  if (!f.ok) return state.SkipWithError("fixture failed");
+  FpeMapParams params;
+  params.collect_object_cells = state.range(0) != 0;
+  FpeEpisodeMap map;
+  FpeMapScratch scratch;
+  InstructNavMemory memory;
+  InstructNavMemoryScratch memory_scratch;
+  for (auto _ : state) {
+    ResetMap(f, params, &map);
+    ResetInstructNavMemory(map, &memory);
+    for (int i = 0; i < kFrames; ++i) {
+      MapFrame(params, FrameAt(f, i), &map, &scratch, nullptr);
+      ObserveFrame(params, FrameAt(f, i), map, nullptr, -1, &memory_scratch, &memory, &scratch);
+    }
+    benchmark::DoNotOptimize(memory.cells.data());
+  }
+  Finish(state);
+}
+BENCHMARK(BM_MapAndObserve)->ArgName("collect")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // Back-projection + 0.05 m voxel means as two passes over a materialised cloud (the reference kernels).
 void BM_BackprojectThenVoxelDownsample(benchmark::State& state) {

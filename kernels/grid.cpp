@@ -28,14 +28,4 @@ GridGeometry BoundingBoxGeometryOfCells(const GridGeometry& fine, const CellBoun
                              fine.CenterY(bounds.max_y), resolution_m);
 }
 
-bool PointToCell(const GridGeometry& g, double x_m, double y_m, double slack_cells, Cell* cell) {
-  const double fx = (x_m - g.origin_x_m) / g.resolution_m + slack_cells;
-  const double fy = (y_m - g.origin_y_m) / g.resolution_m + slack_cells;
-  const double ix = std::floor(fx), iy = std::floor(fy);
-  if (ix < 0 || iy < 0 || ix >= g.width || iy >= g.height) return false;
-  cell->x = static_cast<int32_t>(ix);
-  cell->y = static_cast<int32_t>(iy);
-  return true;
-}
-
 }  // namespace bn::kernels

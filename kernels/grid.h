@@ -130,6 +130,15 @@ GridGeometry BoundingBoxGeometryOfCells(const GridGeometry& fine, const CellBoun
 
 // Cell index of a point with the geometry's floor rule plus a slack of `slack_cells` (>= 0) so that points
 // lying on a cell boundary up to rounding land in the upper cell. Returns false when outside the grid.
-bool PointToCell(const GridGeometry& g, double x_m, double y_m, double slack_cells, Cell* cell);
+// Inline: the map kernels call it once per point.
+inline bool PointToCell(const GridGeometry& g, double x_m, double y_m, double slack_cells, Cell* cell) {
+  const double fx = (x_m - g.origin_x_m) / g.resolution_m + slack_cells;
+  const double fy = (y_m - g.origin_y_m) / g.resolution_m + slack_cells;
+  const double ix = std::floor(fx), iy = std::floor(fy);
+  if (ix < 0 || iy < 0 || ix >= g.width || iy >= g.height) return false;
+  cell->x = static_cast<int32_t>(ix);
+  cell->y = static_cast<int32_t>(iy);
+  return true;
+}
 
 }  // namespace bn::kernels

@@ -29,7 +29,8 @@ template <class ForEachPoint>
 KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_point, Span<const uint8_t> flags,
                         const SeenObjectRule& rule, const GridGeometry& fine, GridView<uint8_t> target_cells,
                         Span<SeenObject> objects, SeenObjectScratch* s, Span<int32_t> accepted_out,
-                        std::size_t* num_accepted) {
+                        std::size_t* num_accepted, std::vector<uint64_t>* accepted_cells) {
+  if (accepted_cells) accepted_cells->clear();
   const uint32_t n_obj = static_cast<uint32_t>(objects.size());
   const int64_t n_pix = static_cast<int64_t>(ids.width) * ids.height;
   s->pixels.resize(objects.size(), 0);
@@ -96,9 +97,17 @@ KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_poin
   }
   // Pass 2: valid-depth points and coordinate sums of the candidates. The sums are per frame and added to
   // the memory once per accepted instance, so a rejected instance's points never reach it. Points come in
-  // pixel order, so runs of one id are again summed in registers.
+  // pixel order, so runs of one id are again summed in registers. The cells of collecting candidates are
+  // keyed here too (the same points), and the keys of the rejected ones dropped after the accept step.
+  const bool collect = accepted_cells != nullptr;
+  uint64_t call = 0;
+  if (collect) {
+    s->cell_keys.clear();
+    if (s->cell_stamp.size() < fine.cell_count()) s->cell_stamp.resize(fine.cell_count(), 0);
+    call = ++s->calls << 32;
+  }
   int32_t run_id = -1, run = 0;
-  bool run_candidate = false;
+  bool run_candidate = false, run_collect = false;
   double rx = 0, ry = 0, rh = 0;
   auto flush_points = [&] {
     if (!run_candidate) return;
@@ -117,12 +126,22 @@ KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_poin
       run = 0;
       rx = ry = rh = 0;
       run_candidate = static_cast<uint32_t>(id) < n_obj && s->valid_points[id] != 0;
+      run_collect = collect && run_candidate && (flags[id] & kObjectCollectCells);
     }
     if (run_candidate) {
       ++run;
       rx += x;
       ry += y;
       rh += h;
+    }
+    Cell c;
+    if (run_collect && PointToCell(fine, x, y, 0.0, &c)) {
+      const size_t cell = static_cast<size_t>(c.y) * static_cast<size_t>(fine.width) + static_cast<size_t>(c.x);
+      const uint64_t stamp = call | static_cast<uint64_t>(id + 1);
+      if (s->cell_stamp[cell] != stamp) {  // else another point of this instance in this cell, this frame
+        s->cell_stamp[cell] = stamp;
+        s->cell_keys.push_back(static_cast<uint64_t>(id) << 32 | cell);
+      }
     }
     return true;
   });
@@ -133,8 +152,8 @@ KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_poin
   flush_points();
   std::sort(s->touched.begin(), s->touched.end());
 
-  // Accept: area strictly above the fraction, enough valid points. Accepted instances that paint are
-  // re-marked -1 for pass 3.
+  // Accept: area strictly above the fraction, enough valid points. Accepted instances are re-marked -1 for
+  // pass 3 and the cell keys.
   const bool paint = !target_cells.empty();
   bool any_paint = false;
   std::size_t n_acc = 0;
@@ -149,10 +168,8 @@ KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_poin
     o.sum_x += s->sums[id].x;
     o.sum_y += s->sums[id].y;
     o.sum_h += s->sums[id].h;
-    if (paint && (flags[id] & kObjectPaintTarget)) {
-      s->valid_points[id] = -1;
-      any_paint = true;
-    }
+    s->valid_points[id] = -1;
+    any_paint = any_paint || (paint && (flags[id] & kObjectPaintTarget));
     if (!accepted_out.empty() || num_accepted) {
       if (n_acc < accepted_out.size()) accepted_out[n_acc] = id;
       else if (!accepted_out.empty()) too_small = true;
@@ -163,11 +180,16 @@ KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_poin
   if (any_paint) {
     for_each_point([&](int32_t p, float x, float y, float) {
       const int32_t id = IdAt(ids, p);
-      if (static_cast<uint32_t>(id) >= n_obj || s->valid_points[id] != -1) return true;
+      if (static_cast<uint32_t>(id) >= n_obj || s->valid_points[id] != -1 || !(flags[id] & kObjectPaintTarget)) return true;
       Cell c;
       if (PointToCell(fine, x, y, 0.0, &c) && target_cells.contains(c.x, c.y)) target_cells(c.x, c.y) = 1;
       return true;
     });
+  }
+  if (collect) {
+    for (uint64_t key : s->cell_keys) {
+      if (s->valid_points[key >> 32] == -1) accepted_cells->push_back(key);
+    }
   }
   clear();
   if (num_accepted) *num_accepted = accepted_out.empty() ? n_acc : std::min(n_acc, accepted_out.size());
@@ -179,8 +201,10 @@ KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_poin
 KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, Span<const Point3f> points, Span<const int32_t> pixel_index,
                                    Span<const uint8_t> flags, const SeenObjectRule& rule, const GridGeometry& fine,
                                    GridView<uint8_t> target_cells, Span<SeenObject> objects, SeenObjectScratch* s,
-                                   Span<int32_t> accepted_out, std::size_t* num_accepted) {
+                                   Span<int32_t> accepted_out, std::size_t* num_accepted,
+                                   std::vector<uint64_t>* accepted_cells) {
   if (num_accepted) *num_accepted = 0;
+  if (accepted_cells) accepted_cells->clear();
   if (points.size() != pixel_index.size() || flags.size() != objects.size()) return KernelStatus::kInvalidArgument;
   auto for_each_point = [&](auto&& fn) {
     for (std::size_t i = 0; i < points.size(); ++i) {
@@ -188,14 +212,16 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, Span<const Point3
     }
     return true;
   };
-  return Accumulate(ids, for_each_point, flags, rule, fine, target_cells, objects, s, accepted_out, num_accepted);
+  return Accumulate(ids, for_each_point, flags, rule, fine, target_cells, objects, s, accepted_out, num_accepted,
+                    accepted_cells);
 }
 
 KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, const DepthFrame& frame, Span<const uint8_t> flags,
                                    const SeenObjectRule& rule, const GridGeometry& fine, GridView<uint8_t> target_cells,
                                    Span<SeenObject> objects, SeenObjectScratch* s, Span<int32_t> accepted_out,
-                                   std::size_t* num_accepted) {
+                                   std::size_t* num_accepted, std::vector<uint64_t>* accepted_cells) {
   if (num_accepted) *num_accepted = 0;
+  if (accepted_cells) accepted_cells->clear();
   if (flags.size() != objects.size() || CheckDepthFrame(frame) != KernelStatus::kOk ||
       ids.width != frame.intrinsics.width_px || ids.height != frame.intrinsics.height_px) {
     return KernelStatus::kInvalidArgument;
@@ -205,7 +231,8 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, const DepthFrame&
     ForEachBackprojectedPoint(frame, &s->row, [&](int32_t p, float x, float y, float h) { fn(p, x, y, h); });
     return true;
   };
-  return Accumulate(ids, for_each_point, flags, rule, fine, target_cells, objects, s, accepted_out, num_accepted);
+  return Accumulate(ids, for_each_point, flags, rule, fine, target_cells, objects, s, accepted_out, num_accepted,
+                    accepted_cells);
 }
 
 }  // namespace bn::kernels

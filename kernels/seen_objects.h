@@ -29,6 +29,7 @@ enum SeenObjectFlags : uint8_t {
   kObjectEligible = 1,     // not an ignored class (unknown, wall, ceiling, floor, stairs, beam, book) and,
                            // with --track_target_only, a goal class
   kObjectPaintTarget = 2,  // its points' fine cells are written into target_cells (e.g. goal-class objects)
+  kObjectCollectCells = 4, // its points' fine cells are listed in accepted_cells (a memory of every instance)
 };
 
 // The accumulated memory of one instance. Centroid = sum / points (mapper frame).
@@ -49,13 +50,20 @@ struct SeenObjectScratch {
   std::vector<Sum> sums;              // per candidate instance, this frame: valid points' coordinate sums
   std::vector<int32_t> touched;       // instances with a non-zero pixel count this frame
   BackprojectedRow row;               // the depth-frame overload's back-projected rows
+  // accepted_cells: the candidates' keys, and per fine cell (call << 32 | id + 1) of the last key written
+  // there, so that a frame's many points of one instance in one cell give one key without a sort.
+  std::vector<uint64_t> cell_keys, cell_stamp;
+  uint64_t calls = 0;
 };
 
 // instance_ids: H x W semantic image (GT instance id per pixel; ids outside [0, objects.size()) are
 // ignored). points / pixel_index: BackprojectDepth's output for the same frame (pixel_stride 1 for the
 // seed's counts). instance_flags: one entry per instance id. target_cells [opt, may be empty]: fine layer
 // receiving 1 under each point of a kObjectPaintTarget instance accepted this frame. objects: the memory,
-// updated in place. accepted_out [opt]: instance ids accepted this frame, ascending.
+// updated in place. accepted_out [opt]: instance ids accepted this frame, ascending. accepted_cells [opt,
+// nullptr]: replaced by the keys (id << 32 | cy * fine.width + cx) of the fine cells under the points of every
+// kObjectCollectCells instance accepted this frame (PointToCell with no slack; cells outside the grid left
+// out), in point order with repeats (each (instance, cell) at least once; sort and unique them for a set).
 // Errors: kInvalidArgument when spans disagree in length (points vs pixel_index, flags vs objects) or a
 // pixel index is outside the image (checked only when some instance passes the area test: a frame where none
 // does returns after the pixel pass); kBufferTooSmall when accepted_out cannot hold the accepted ids.
@@ -63,7 +71,7 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> instance_ids, Span<con
                                    Span<const int32_t> pixel_index, Span<const uint8_t> instance_flags,
                                    const SeenObjectRule& rule, const GridGeometry& fine, GridView<uint8_t> target_cells,
                                    Span<SeenObject> objects, SeenObjectScratch* scratch, Span<int32_t> accepted_out,
-                                   std::size_t* num_accepted);
+                                   std::size_t* num_accepted, std::vector<uint64_t>* accepted_cells = nullptr);
 
 // The same on the depth frame itself: its valid pixels back-projected row by row (the map stage, which never
 // materialises the cloud). The points, their order and so the results are those of the overload above fed
@@ -72,6 +80,7 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> instance_ids, Span<con
 KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> instance_ids, const DepthFrame& frame,
                                    Span<const uint8_t> instance_flags, const SeenObjectRule& rule, const GridGeometry& fine,
                                    GridView<uint8_t> target_cells, Span<SeenObject> objects, SeenObjectScratch* scratch,
-                                   Span<int32_t> accepted_out, std::size_t* num_accepted);
+                                   Span<int32_t> accepted_out, std::size_t* num_accepted,
+                                   std::vector<uint64_t>* accepted_cells = nullptr);
 
 }  // namespace bn::kernels

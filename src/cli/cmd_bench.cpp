@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "src/cli/command.h"
+#include "src/core/cpu_clock.h"
 #include "src/core/parallel.h"
 #include "src/eval/config.h"
 #include "src/eval/eval_setup.h"
@@ -83,14 +84,6 @@ Result<BenchScene> MakeBenchScene(const BenchOptions& options) {
     return Internal("could not place " + std::to_string(options.slots) + " views in " + bench.name);
   }
   return bench;
-}
-
-// CPU seconds used by the whole process (all threads). Images per CPU-second is much less sensitive than
-// wall-clock rates to other processes sharing the cores.
-double ProcessCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 double Median(std::vector<double> v) {

@@ -7,4 +7,7 @@ namespace bn {
 // CPU seconds the calling thread has run (CLOCK_THREAD_CPUTIME_ID).
 double ThreadCpuSeconds();
 
+// CPU seconds all threads of the process have run (CLOCK_PROCESS_CPUTIME_ID).
+double ProcessCpuSeconds();
+
 }  // namespace bn

@@ -197,6 +197,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   result.summary.steps_per_s = wall_s > 0 ? static_cast<double>(agent_steps) / wall_s : 0;
   result.privileged_controller = policy->privileged();
   result.scene_load_s = pool.load_seconds();
+  result.step_cpu_s = times.cpu.act + times.cpu.move + times.cpu.sense + times.cpu.map + times.cpu.plan + times.cpu.score;
   result.table = FormatResultsTable(options.method, result.summary, result.privileged_controller);
   result.episodes_path = (std::filesystem::path(options.out_dir) / "episodes.jsonl").string();
   result.summary_path = (std::filesystem::path(options.out_dir) / "summary.json").string();
@@ -244,6 +245,13 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     p["io_s"] = io_s;
     p["llm_wait_s"] = times.llm_wait;
     p["compute_s"] = wall_s - times.llm_wait;
+    // Process CPU seconds per stage (all threads): what to compare on a shared machine.
+    p["act_cpu_s"] = times.cpu.act;
+    p["move_cpu_s"] = times.cpu.move;
+    p["sense_cpu_s"] = times.cpu.sense;
+    p["map_cpu_s"] = times.cpu.map;
+    p["plan_cpu_s"] = times.cpu.plan;
+    p["score_cpu_s"] = times.cpu.score;
     const std::string policy_profile = policy->ProfileJson();
     if (!policy_profile.empty()) p["policy"] = nlohmann::ordered_json::parse(policy_profile, nullptr, false);
     result.profile_json = p.dump();

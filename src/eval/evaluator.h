@@ -43,6 +43,7 @@ struct EvalResult {
   std::string table;   // the printed results table
   std::string summary_path, episodes_path;
   double scene_load_s = 0;      // of wall_s, time spent loading scenes and navmeshes
+  double step_cpu_s = 0;        // process CPU seconds of the step stages (act .. score; no resets or loads)
   std::string profile_json;     // per-stage seconds (and the policy's per-kernel times) when options.profile
 };
 

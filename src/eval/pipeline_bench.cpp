@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <sys/resource.h>
+
 #include <cstdlib>
 #include <filesystem>
 
@@ -19,6 +21,9 @@ std::string PipelineBenchLine::ToJson() const {
   j["seconds"] = seconds;
   j["agent_steps"] = agent_steps;
   j["agent_steps_per_s"] = agent_steps_per_s;
+  j["cpu_s"] = cpu_s;
+  j["agent_steps_per_cpu_s"] = cpu_s > 0 ? static_cast<double>(agent_steps) / cpu_s : 0;
+  j["peak_rss_mib"] = peak_rss_mib;
   if (!profile_json.empty()) j["profile"] = nlohmann::ordered_json::parse(profile_json, nullptr, false);
   return j.dump();
 }
@@ -55,6 +60,9 @@ Result<std::vector<PipelineBenchLine>> RunPipelineBench(EvalOptions options, dou
     line.seconds = result->summary.wall_s - result->scene_load_s;
     line.agent_steps = result->summary.agent_steps;
     line.agent_steps_per_s = line.seconds > 0 ? static_cast<double>(line.agent_steps) / line.seconds : 0;
+    line.cpu_s = result->step_cpu_s;
+    rusage usage{};
+    if (getrusage(RUSAGE_SELF, &usage) == 0) line.peak_rss_mib = static_cast<double>(usage.ru_maxrss) / 1024.0;
     line.profile_json = result->profile_json;
     lines.push_back(line);
   }

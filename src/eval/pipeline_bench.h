@@ -17,6 +17,8 @@ struct PipelineBenchLine {
   double seconds = 0;      // stepping time (scene loading excluded)
   long long agent_steps = 0;
   double agent_steps_per_s = 0;
+  double cpu_s = 0;          // process CPU seconds of the step stages (all threads; scene loads excluded)
+  double peak_rss_mib = 0;   // the process's peak resident set so far (getrusage), after this mode ran
   std::string profile_json;  // per-stage seconds when options.profile
   std::string ToJson() const;
 };

@@ -82,7 +82,10 @@ void ResetEpisodeMap(const FpeMapParams& p, const FpeMapEpisodeInfo& info, FpeEp
     const bool ignored =
         std::find(p.ignored_categories.begin(), p.ignored_categories.end(), name) != p.ignored_categories.end();
     const bool goal = std::find(info.goal_categories.begin(), info.goal_categories.end(), name) != info.goal_categories.end();
-    if (!ignored && (goal || !p.track_target_only)) m->object_flags[id] = k::kObjectEligible | (goal ? k::kObjectPaintTarget : 0);
+    if (!ignored && (goal || !p.track_target_only)) {
+      m->object_flags[id] = k::kObjectEligible | (goal ? k::kObjectPaintTarget : 0) |
+                            (p.collect_object_cells ? k::kObjectCollectCells : 0);
+    }
     m->goal_object[id] = goal ? 1 : 0;
   }
   m->frames = 0;
@@ -107,6 +110,7 @@ void MapFrame(const FpeMapParams& p, const FpeFrame& f, FpeEpisodeMap* m, FpeMap
     k::MarkTrajectory(f.camera, m->fine, k::GridView<float>(m->traj_h.data(), m->fine.width, m->fine.height));
   }
   ++m->frames;
+  s->accepted_cells.clear();
 
   const k::DepthFrame depth = DepthFrameOf(p, f);
   const size_t sampled = static_cast<size_t>(depth.SampledColumns()) * static_cast<size_t>(depth.SampledRows());
@@ -143,7 +147,7 @@ void MapFrame(const FpeMapParams& p, const FpeFrame& f, FpeEpisodeMap* m, FpeMap
     size_t accepted = 0;
     k::AccumulateSeenObjects(k::ConstGridView<int32_t>(f.instance_ids, w, h), depth, m->object_flags, p.object_rule, m->fine,
                              k::GridView<uint8_t>(m->target.data(), m->fine.width, m->fine.height), m->objects, &s->seen,
-                             s->accepted, &accepted);
+                             s->accepted, &accepted, p.collect_object_cells ? &s->accepted_cells : nullptr);
   }
 }
 

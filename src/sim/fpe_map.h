@@ -35,6 +35,9 @@ struct FpeMapParams {
   // The seed's --track_target_only: only goal-class instances enter the memory. FPE reads nothing else (the
   // goal check and the semantic map use goal instances only), so its behaviour is the same either way.
   bool track_target_only = false;
+  // MapFrame also lists the fine cells under every accepted instance (FpeMapScratch::accepted_cells), for a
+  // policy that remembers them (InstructNav-GT's entity memory); FPE's own map does not change.
+  bool collect_object_cells = false;
   // GT classes the perception ignores (GT_Percevior's list).
   std::vector<std::string> ignored_categories = {"unknown", "wall", "ceiling", "floor", "stairs", "beam", "book"};
 };
@@ -94,6 +97,9 @@ struct FpeMapScratch {
   kernels::NavRayScratch nav;
   kernels::SeenObjectScratch seen;
   std::vector<int32_t> accepted;
+  // With params.collect_object_cells: the last MapFrame call's (instance id << 32 | fine cell index) keys under
+  // the points of the instances it accepted (AccumulateSeenObjects' accepted_cells; repeats possible).
+  std::vector<uint64_t> accepted_cells;
   // What the last MapFrame call left in voxels (the frame's 0.05 m voxel means), for a policy that reads the
   // same frame again; 0 when it had no valid depth.
   size_t frame_voxels = 0;

@@ -49,21 +49,26 @@ void ObserveFrame(const FpeMapParams& p, const FpeFrame& f, const FpeEpisodeMap&
   const int32_t w = f.intrinsics.width_px, h = f.intrinsics.height_px;
   const k::DepthFrame depth = DepthFrameOf(p, f);
   if (any_accepted && f.instance_ids) {
-    // The same cell rule as AccumulateSeenObjects' target painting, on the same points.
-    s->keys.clear();
-    if (s->cell_stamp.size() < map.fine.cell_count()) s->cell_stamp.assign(map.fine.cell_count(), 0);
-    const uint64_t call = ++s->calls << 32;
-    k::ForEachBackprojectedPoint(depth, &s->row, [&](int32_t pixel, float x, float y, float) {
-      const int32_t id = f.instance_ids[pixel];
-      if (id < 0 || static_cast<size_t>(id) >= n_obj || !s->accepted_now[static_cast<size_t>(id)]) return;
-      k::Cell c;
-      if (!k::PointToCell(map.fine, x, y, 0.0, &c)) return;
-      const size_t cell = static_cast<size_t>(c.y) * static_cast<size_t>(map.fine.width) + static_cast<size_t>(c.x);
-      const uint64_t stamp = call | static_cast<uint64_t>(id + 1);
-      if (s->cell_stamp[cell] == stamp) return;  // another point of this instance in this cell, this frame
-      s->cell_stamp[cell] = stamp;
-      s->keys.push_back(static_cast<uint64_t>(id) << 32 | cell);
-    });
+    if (mapped && p.collect_object_cells) {
+      // MapFrame keyed the cells of the instances it accepted in its seen-object pass over these points.
+      s->keys.assign(mapped->accepted_cells.begin(), mapped->accepted_cells.end());
+    } else {
+      // The same cell rule as AccumulateSeenObjects' target painting, on the same points.
+      s->keys.clear();
+      if (s->cell_stamp.size() < map.fine.cell_count()) s->cell_stamp.assign(map.fine.cell_count(), 0);
+      const uint64_t call = ++s->calls << 32;
+      k::ForEachBackprojectedPoint(depth, &s->row, [&](int32_t pixel, float x, float y, float) {
+        const int32_t id = f.instance_ids[pixel];
+        if (id < 0 || static_cast<size_t>(id) >= n_obj || !s->accepted_now[static_cast<size_t>(id)]) return;
+        k::Cell c;
+        if (!k::PointToCell(map.fine, x, y, 0.0, &c)) return;
+        const size_t cell = static_cast<size_t>(c.y) * static_cast<size_t>(map.fine.width) + static_cast<size_t>(c.x);
+        const uint64_t stamp = call | static_cast<uint64_t>(id + 1);
+        if (s->cell_stamp[cell] == stamp) return;  // another point of this instance in this cell, this frame
+        s->cell_stamp[cell] = stamp;
+        s->keys.push_back(static_cast<uint64_t>(id) << 32 | cell);
+      });
+    }
     std::sort(s->keys.begin(), s->keys.end());
     s->keys.erase(std::unique(s->keys.begin(), s->keys.end()), s->keys.end());
     s->merged.clear();

@@ -8,6 +8,7 @@
 #include "kernels/map_layers.h"
 #include "kernels/value_maps.h"
 #include "kernels/view_maps.h"
+#include "src/core/cpu_clock.h"
 #include "src/core/rng.h"
 #include "src/llm/prompts.h"
 #include "src/sim/batch_simulator.h"
@@ -75,15 +76,17 @@ const char* InavKernelName(InavKernel k) {
 }
 
 struct InavProfile {
-  std::array<double, static_cast<size_t>(InavKernel::kCount)> seconds{};
+  std::array<double, static_cast<size_t>(InavKernel::kCount)> seconds{};      // wall
+  std::array<double, static_cast<size_t>(InavKernel::kCount)> cpu_seconds{};  // the worker thread's CPU time
   std::array<int64_t, static_cast<size_t>(InavKernel::kCount)> calls{};
 };
 
 class InavTimer {
  public:
-  InavTimer(InavProfile* p, InavKernel k) : p_(p), k_(k), start_(Clock::now()) {}
+  InavTimer(InavProfile* p, InavKernel k) : p_(p), k_(k), start_(Clock::now()), cpu_start_(ThreadCpuSeconds()) {}
   ~InavTimer() {
     p_->seconds[static_cast<size_t>(k_)] += std::chrono::duration<double>(Clock::now() - start_).count();
+    p_->cpu_seconds[static_cast<size_t>(k_)] += ThreadCpuSeconds() - cpu_start_;
     p_->calls[static_cast<size_t>(k_)] += 1;
   }
   InavTimer(const InavTimer&) = delete;
@@ -93,6 +96,7 @@ class InavTimer {
   InavProfile* p_;
   InavKernel k_;
   Clock::time_point start_;
+  double cpu_start_;
 };
 
 }  // namespace
@@ -126,8 +130,19 @@ struct InstructNavScratch {
   InavProfile profile;
 };
 
+namespace {
+
+// The memory takes every accepted instance's cells from MapFrame's seen-object pass (no second pass over the
+// frame); the map itself does not change.
+InstructNavConfig WithCollectedCells(InstructNavConfig c) {
+  c.fpe.map.collect_object_cells = true;
+  return c;
+}
+
+}  // namespace
+
 InstructNavPolicy::InstructNavPolicy(int num_slots, const InstructNavConfig& config, std::unique_ptr<llm::LlmClient> client)
-    : MapPolicy(num_slots, config.fpe, std::move(client)), config_(config) {}
+    : MapPolicy(num_slots, WithCollectedCells(config).fpe, std::move(client)), config_(WithCollectedCells(config)) {}
 
 InstructNavPolicy::~InstructNavPolicy() = default;
 
@@ -427,6 +442,7 @@ std::string InstructNavPolicy::ExtraProfileJson() const {
   for (const auto& s : scratch_.all()) {
     for (size_t k = 0; k < inav.seconds.size(); ++k) {
       inav.seconds[k] += s->profile.seconds[k];
+      inav.cpu_seconds[k] += s->profile.cpu_seconds[k];
       inav.calls[k] += s->profile.calls[k];
     }
   }
@@ -434,7 +450,7 @@ std::string InstructNavPolicy::ExtraProfileJson() const {
   for (size_t k = 0; k < inav.seconds.size(); ++k) {
     if (k) j += ", ";
     j += "\"" + std::string(InavKernelName(static_cast<InavKernel>(k))) + "\": {\"s\": " + std::to_string(inav.seconds[k]) +
-         ", \"calls\": " + std::to_string(inav.calls[k]) + "}";
+         ", \"cpu_s\": " + std::to_string(inav.cpu_seconds[k]) + ", \"calls\": " + std::to_string(inav.calls[k]) + "}";
   }
   return j + "}";
 }

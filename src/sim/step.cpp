@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "src/core/cpu_clock.h"
 #include "src/sim/batch_simulator.h"
 #include "src/sim/policy.h"
 
@@ -11,21 +12,33 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Adds the time since the last Lap (or construction) to one StageTimes field; times may be nullptr.
+// Adds the wall time (and, given a Cpu field, the process CPU time) since the last Lap or construction to
+// StageTimes fields; times may be nullptr.
 class StageClock {
  public:
-  explicit StageClock(StageTimes* times) : times_(times) {}
-  void Lap(double StageTimes::*stage) {
+  explicit StageClock(StageTimes* times) : times_(times) { Skip(); }
+  void Lap(double StageTimes::*stage, double StageTimes::Cpu::*cpu_stage = nullptr) {
+    if (!times_) return;
     const Clock::time_point now = Clock::now();
-    if (times_) times_->*stage += std::chrono::duration<double>(now - last_).count();
+    times_->*stage += std::chrono::duration<double>(now - last_).count();
     last_ = now;
+    if (cpu_stage) {
+      const double cpu_now = ProcessCpuSeconds();
+      times_->cpu.*cpu_stage += cpu_now - last_cpu_;
+      last_cpu_ = cpu_now;
+    }
   }
   // Starts the next lap without counting the time since the last one (a stage that timed itself).
-  void Skip() { last_ = Clock::now(); }
+  void Skip() {
+    if (!times_) return;
+    last_ = Clock::now();
+    last_cpu_ = ProcessCpuSeconds();
+  }
 
  private:
   StageTimes* times_;
-  Clock::time_point last_ = Clock::now();
+  Clock::time_point last_;
+  double last_cpu_ = 0;
 };
 
 bool AllRunningFrozen(const BatchSimulator& sim, const Policy& policy) {
@@ -48,9 +61,10 @@ void ActStage(const BatchSimulator& sim, Policy& policy, Action* actions, StageT
     policy.WaitForReplies(50);
     policy.Pump();
     clock.Lap(&StageTimes::llm_wait);
+    clock.Skip();
   }
   policy.Act(sim, actions);
-  clock.Lap(&StageTimes::act);
+  clock.Lap(&StageTimes::act, &StageTimes::Cpu::act);
 }
 
 void ObserveStage(const BatchSimulator& sim, Policy* policy, const std::vector<uint8_t>& frames, StageTimes* times) {
@@ -58,9 +72,9 @@ void ObserveStage(const BatchSimulator& sim, Policy* policy, const std::vector<u
   StageClock clock(times);
   // detect (src/perception, when it exists) goes here: between the sensors and the policy's map.
   policy->Map(sim, frames);
-  clock.Lap(&StageTimes::map);
+  clock.Lap(&StageTimes::map, &StageTimes::Cpu::map);
   policy->Plan(sim, frames);
-  clock.Lap(&StageTimes::plan);
+  clock.Lap(&StageTimes::plan, &StageTimes::Cpu::plan);
 }
 
 void ResetStage(const BatchSimulator& sim, Policy* policy, const std::vector<int>& slots,
@@ -89,17 +103,17 @@ int64_t StepBatch(BatchSimulator& sim, Policy* policy, Action* actions, ActionSo
   } else {
     sim.Move(actions);
   }
-  clock.Lap(&StageTimes::move);
+  clock.Lap(&StageTimes::move, &StageTimes::Cpu::move);
   if (source == ActionSource::kPolicy) {
     sim.Sense([policy](int s) { return policy->WantsRgb(s); });
   } else {
     sim.Sense();
   }
-  clock.Lap(&StageTimes::sense);
+  clock.Lap(&StageTimes::sense, &StageTimes::Cpu::sense);
   ObserveStage(sim, policy, sim.new_frames(), times);
   clock.Skip();
   sim.Score();
-  clock.Lap(&StageTimes::score);
+  clock.Lap(&StageTimes::score, &StageTimes::Cpu::score);
   return agent_steps;
 }
 

@@ -23,6 +23,11 @@ struct StageTimes {
   double reset = 0;     // starting episodes: picking them, scene loads, the simulator's and the policy's Reset
   double act = 0, move = 0, sense = 0, map = 0, plan = 0, score = 0;
   double llm_wait = 0;  // steps in which every running slot was frozen on an LLM reply (nothing to compute)
+  // The same stages in CPU seconds of the whole process (all threads, TBB workers' waiting included): on a
+  // shared machine these compare across runs where the wall seconds above do not.
+  struct Cpu {
+    double act = 0, move = 0, sense = 0, map = 0, plan = 0, score = 0;
+  } cpu;
 };
 
 // Told when a slot starts an episode, after the policy's Reset and before the episode's first frame is mapped

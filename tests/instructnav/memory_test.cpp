@@ -31,7 +31,9 @@ struct Fixture {
   std::vector<int32_t> ids = std::vector<int32_t>(kW * kH, 1);
   std::vector<uint8_t> rgb = std::vector<uint8_t>(kW * kH * 3, 0);
 
-  Fixture() {
+  // collect_cells: MapFrame lists the accepted instances' cells for ObserveFrame (what InstructNav-GT runs).
+  explicit Fixture(bool collect_cells = false) {
+    params.collect_object_cells = collect_cells;
     FpeMapEpisodeInfo info;
     info.scene_bounds.Extend({-5.f, 0.f, -5.f});
     info.scene_bounds.Extend({5.f, 2.7f, 5.f});
@@ -109,31 +111,39 @@ TEST(InstructNavMemory, GoalClassCellsEqualFpesTargetLayer) {
 }
 
 TEST(InstructNavMemory, ReusingMapFramesPointsGivesTheSameMemory) {
-  Fixture recompute, reuse;
-  for (Fixture* fx : {&recompute, &reuse}) {
+  // reuse: MapFrame's voxel means; collected: also the cells MapFrame's seen-object pass listed.
+  Fixture recompute, reuse, collected(true);
+  const Fixture* reusing[] = {&reuse, &collected};
+  for (Fixture* fx : {&recompute, &reuse, &collected}) {
     fx->Paint(0, 20, 3);
     fx->Paint(20, 40, 2);
   }
   const double yaws[] = {0, 0.5, 1.0, -0.7};
   for (int i = 0; i < 4; ++i) {
     if (i == 2) {
-      for (Fixture* fx : {&recompute, &reuse}) fx->Paint(40, 60, 4);
+      for (Fixture* fx : {&recompute, &reuse, &collected}) fx->Paint(40, 60, 4);
     }
     recompute.Observe(i, yaws[i], false);
     reuse.Observe(i, yaws[i], true);
+    collected.Observe(i, yaws[i], true);
+    EXPECT_FALSE(collected.map_scratch.accepted_cells.empty());
+    EXPECT_TRUE(reuse.map_scratch.accepted_cells.empty());
   }
-  EXPECT_EQ(reuse.memory.entities, recompute.memory.entities);
-  EXPECT_EQ(reuse.memory.cells, recompute.memory.cells);
-  EXPECT_FALSE(reuse.memory.cells.empty());
-  for (int v = 0; v < 4; ++v) {
-    const auto& a = reuse.memory.view_clouds[static_cast<size_t>(v)];
-    const auto& b = recompute.memory.view_clouds[static_cast<size_t>(v)];
-    ASSERT_EQ(a.size(), b.size()) << "view " << v;
-    ASSERT_FALSE(a.empty());
-    for (size_t i = 0; i < a.size(); ++i) {
-      EXPECT_EQ(a[i].x, b[i].x);
-      EXPECT_EQ(a[i].y, b[i].y);
-      EXPECT_EQ(a[i].h, b[i].h);
+  EXPECT_EQ(collected.map.target, recompute.map.target);  // FPE's own map does not change
+  for (const Fixture* fx : reusing) {
+    EXPECT_EQ(fx->memory.entities, recompute.memory.entities);
+    EXPECT_EQ(fx->memory.cells, recompute.memory.cells);
+    EXPECT_FALSE(fx->memory.cells.empty());
+    for (int v = 0; v < 4; ++v) {
+      const auto& a = fx->memory.view_clouds[static_cast<size_t>(v)];
+      const auto& b = recompute.memory.view_clouds[static_cast<size_t>(v)];
+      ASSERT_EQ(a.size(), b.size()) << "view " << v;
+      ASSERT_FALSE(a.empty());
+      for (size_t i = 0; i < a.size(); ++i) {
+        EXPECT_EQ(a[i].x, b[i].x);
+        EXPECT_EQ(a[i].y, b[i].y);
+        EXPECT_EQ(a[i].h, b[i].h);
+      }
     }
   }
 }

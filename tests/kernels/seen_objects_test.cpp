@@ -158,6 +158,7 @@ struct Reference {
   std::vector<SeenObject> objects;
   std::vector<uint8_t> target;
   std::vector<int32_t> accepted;
+  std::vector<uint64_t> cells;  // sorted (id << 32 | cell) of the accepted collecting instances' points
   void Frame(const std::vector<int32_t>& ids, int w, int h, int stride, const std::vector<Point3f>& points,
              const std::vector<int32_t>& pixel, const std::vector<uint8_t>& flags, const GridGeometry& fine) {
     const int n_obj = static_cast<int>(objects.size());
@@ -174,6 +175,7 @@ struct Reference {
       if (id >= 0 && id < n_obj && (flags[id] & kObjectEligible)) ++valid[id];
     }
     accepted.clear();
+    cells.clear();
     for (int id = 0; id < n_obj; ++id) {
       if (!(area[id] > 0.001 * w * h && valid[id] >= 10)) continue;
       accepted.push_back(id);
@@ -193,9 +195,20 @@ struct Reference {
           c.x >= 0 && c.x < fine.width && c.y >= 0 && c.y < fine.height) {
         target[static_cast<std::size_t>(c.y) * fine.width + c.x] = 1;
       }
+      if ((flags[id] & kObjectCollectCells) && PointToCell(fine, points[i].x, points[i].y, 0.0, &c)) {
+        cells.push_back(static_cast<uint64_t>(id) << 32 | (static_cast<uint64_t>(c.y) * fine.width + c.x));
+      }
     }
+    std::sort(cells.begin(), cells.end());
+    cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
   }
 };
+
+std::vector<uint64_t> SortedUnique(std::vector<uint64_t> v) {
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+  return v;
+}
 
 TEST(AccumulateSeenObjects, MatchesThePerPixelRuleOnRandomBlockyFrames) {
   constexpr int W = 48, H = 30, kStride = 53, kObjects = 9;
@@ -203,15 +216,18 @@ TEST(AccumulateSeenObjects, MatchesThePerPixelRuleOnRandomBlockyFrames) {
   std::mt19937 rng(11);
   std::vector<uint8_t> flags(kObjects);
   for (int id = 0; id < kObjects; ++id) {
-    flags[id] = id == 0 ? 0 : static_cast<uint8_t>(kObjectEligible | (id % 3 == 0 ? kObjectPaintTarget : 0));
+    flags[id] = id == 0 ? 0
+                        : static_cast<uint8_t>(kObjectEligible | (id % 3 == 0 ? kObjectPaintTarget : 0) |
+                                               (id % 2 == 1 ? kObjectCollectCells : 0));
   }
-  flags[5] = kObjectPaintTarget;  // not eligible: ignored even though it would paint
+  flags[5] = kObjectPaintTarget | kObjectCollectCells;  // not eligible: ignored even though it would paint
   Reference ref;
   ref.objects.resize(kObjects);
   ref.target.assign(fine.cell_count(), 0);
   std::vector<SeenObject> objects(kObjects);
   std::vector<uint8_t> target(fine.cell_count(), 0);
   SeenObjectScratch scratch;
+  size_t collected = 0;
   for (int frame = 0; frame < 40; ++frame) {
     // Runs of random length with ids in [-1, kObjects + 1) (out-of-range ids must be ignored), some runs
     // crossing row ends; the padding beyond W in each row holds ids the view must never read.
@@ -237,10 +253,13 @@ TEST(AccumulateSeenObjects, MatchesThePerPixelRuleOnRandomBlockyFrames) {
     ref.Frame(ids, W, H, kStride, points, pixel, flags, fine);
     std::vector<int32_t> accepted(kObjects);
     std::size_t n_acc = 0;
+    std::vector<uint64_t> cells = {7};  // replaced, not appended to
     ASSERT_EQ(AccumulateSeenObjects(ConstGridView<int32_t>(ids.data(), W, H, kStride), points, pixel, flags,
                                     SeenObjectRule{}, fine, GridView<uint8_t>(target.data(), fine.width, fine.height),
-                                    objects, &scratch, accepted, &n_acc),
+                                    objects, &scratch, accepted, &n_acc, &cells),
               KernelStatus::kOk);
+    ASSERT_EQ(SortedUnique(cells), ref.cells) << "frame " << frame;
+    collected += ref.cells.size();
     ASSERT_EQ(std::vector<int32_t>(accepted.begin(), accepted.begin() + static_cast<std::ptrdiff_t>(n_acc)), ref.accepted)
         << "frame " << frame;
     for (int i = 0; i < kObjects; ++i) {
@@ -257,6 +276,7 @@ TEST(AccumulateSeenObjects, MatchesThePerPixelRuleOnRandomBlockyFrames) {
   int accepted_frames = 0;
   for (const SeenObject& o : objects) accepted_frames += o.frames_accepted;
   EXPECT_GT(accepted_frames, 40);  // the fixture exercises acceptance, not only rejection
+  EXPECT_GT(collected, 100u);
 }
 
 }  // namespace
@@ -275,10 +295,13 @@ TEST(AccumulateSeenObjects, OnTheDepthFrameEqualsTheCloudOverload) {
   std::vector<uint8_t> flags(kObjects, kObjectEligible);
   flags[0] = 0;
   flags[2] |= kObjectPaintTarget;
+  flags[3] |= kObjectCollectCells;
+  flags[4] |= kObjectCollectCells | kObjectPaintTarget;
   for (int stride : {1, 2}) {
     std::vector<SeenObject> by_depth(kObjects), by_cloud(kObjects);
     std::vector<uint8_t> target_depth(fine.cell_count(), 0), target_cloud(fine.cell_count(), 0);
     SeenObjectScratch s1, s2;
+    size_t collected = 0;
     for (int frame = 0; frame < 12; ++frame) {
       std::vector<int32_t> ids(W * H);
       std::vector<float> depth(W * H);
@@ -302,14 +325,18 @@ TEST(AccumulateSeenObjects, OnTheDepthFrameEqualsTheCloudOverload) {
       pixel.resize(n);
       std::vector<int32_t> acc1(kObjects), acc2(kObjects);
       std::size_t n1 = 0, n2 = 0;
+      std::vector<uint64_t> cells1, cells2;
       const ConstGridView<int32_t> view(ids.data(), W, H);
       ASSERT_EQ(AccumulateSeenObjects(view, DepthFrame{ConstGridView<float>(depth.data(), W, H), k, pose, bp}, flags,
                                       SeenObjectRule{}, fine, GridView<uint8_t>(target_depth.data(), fine.width, fine.height),
-                                      by_depth, &s1, acc1, &n1),
+                                      by_depth, &s1, acc1, &n1, &cells1),
                 KernelStatus::kOk);
       ASSERT_EQ(AccumulateSeenObjects(view, points, pixel, flags, SeenObjectRule{}, fine,
-                                      GridView<uint8_t>(target_cloud.data(), fine.width, fine.height), by_cloud, &s2, acc2, &n2),
+                                      GridView<uint8_t>(target_cloud.data(), fine.width, fine.height), by_cloud, &s2, acc2, &n2,
+                                      &cells2),
                 KernelStatus::kOk);
+      ASSERT_EQ(cells1, cells2);
+      collected += cells1.size();
       ASSERT_EQ(n1, n2);
       ASSERT_EQ(acc1, acc2);
       for (int i = 0; i < kObjects; ++i) {
@@ -325,6 +352,7 @@ TEST(AccumulateSeenObjects, OnTheDepthFrameEqualsTheCloudOverload) {
     for (const SeenObject& o : by_depth) accepted += o.frames_accepted;
     EXPECT_GT(accepted, 12);
     EXPECT_GT(std::count(target_depth.begin(), target_depth.end(), 1), 0);
+    EXPECT_GT(collected, 0u);
   }
 }
 
