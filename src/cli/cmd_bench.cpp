@@ -45,6 +45,7 @@ struct BenchOptions {
   std::string scene = "apartment";
   int subdivisions = 3;     // apartment: quads per box-face edge (3: 6.5k triangles, 8: 46k, 24: 415k)
   int house_index = 0;      // house: which procedural house of seed 1
+  float detail_edge_m = 0;  // house: gen-houses --detail-edge-m (0.05: HM3D-sized meshes)
   std::string house_config = "configs/house_rooms.yaml";
   std::string config = "configs/fpe.yaml";  // pipeline: the experiment config
   std::vector<std::string> overrides;       // pipeline: --set a.b=v
@@ -72,8 +73,10 @@ Result<BenchScene> MakeBenchScene(const BenchOptions& options) {
     mesh = std::make_shared<const SceneMesh>(MakeSyntheticApartment(apartment));
   } else if (options.scene == "house") {
     BN_ASSIGN_OR_RETURN(HouseConfig config, LoadHouseConfig(FindRepoFile(options.house_config)));
+    config.detail_edge_m = options.detail_edge_m;
     BN_ASSIGN_OR_RETURN(GeneratedHouse house, GenerateHouse(config, 1, options.house_index));
     bench.name = house.id;
+    if (options.detail_edge_m > 0) bench.name += "-detail" + std::to_string(options.detail_edge_m).substr(0, 5);
     mesh = std::make_shared<const SceneMesh>(std::move(house.mesh));
   } else {
     return InvalidArgument("--scene: unknown scene '" + options.scene + "' (expected apartment or house)");
@@ -203,6 +206,8 @@ RunFn Setup(CLI::App& sub) {
   sub.add_option("--subdivisions", options->subdivisions, "apartment box-face subdivisions (triangle count)");
   sub.add_option("--house-index", options->house_index, "house: index of the procedural house (seed 1)");
   sub.add_option("--house-config", options->house_config, "house: room/furniture table");
+  sub.add_option("--detail-edge-m", options->detail_edge_m,
+                 "house: split faces into cells of at most this many metres (gen-houses --detail-edge-m)");
   return [options]() -> int {
     const auto& modes = BenchModes();
     auto it = modes.find(options->mode);

@@ -55,6 +55,9 @@ RunFn SetupHouses(CLI::App& sub) {
   sub.add_option("--split", args->config.split, "split name (default val)");
   sub.add_option("--house-config", args->house_config, "room/furniture table (default configs/house_rooms.yaml)");
   sub.add_option("--navmesh-settings", args->navmesh_settings, "navmesh settings file (YAML or habitat JSON)");
+  sub.add_option("--detail-edge-m", args->config.detail_edge_m,
+                 "split every face into cells of at most this many metres, curved parts to match (0 = off; 0.05 gives "
+                 "HM3D-sized meshes of 0.5-1.5M triangles); the same houses and objects");
   return [args] { return RunHouses(*args); };
 }
 

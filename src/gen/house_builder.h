@@ -92,7 +92,9 @@ class RoomPlacer {
 
 class HouseBuilder {
  public:
-  HouseBuilder(const HouseConfig& c, uint64_t seed, int index) : c_(c), seed_(seed), index_(index), mb_(&h_.mesh) {}
+  HouseBuilder(const HouseConfig& c, uint64_t seed, int index) : c_(c), seed_(seed), index_(index), mb_(&h_.mesh) {
+    mb_.SetDetail(c.detail_edge_m);
+  }
 
   Result<GeneratedHouse> Build();
 

@@ -296,6 +296,11 @@ Status ValidateHouseConfig(const HouseConfig& c) {
     return InvalidArgument(src + ": " + field + ": " + what);
   };
   if (c.room_types.empty()) return bad("room_types", "no room types");
+  // Below 5 mm a house would have hundreds of millions of triangles.
+  if (!(c.detail_edge_m == 0 || (c.detail_edge_m >= 0.005f && c.detail_edge_m <= 10.f))) {
+    return InvalidArgument("detail edge (--detail-edge-m) must be 0 (off) or in [0.005, 10] m, got " +
+                           std::to_string(c.detail_edge_m));
+  }
   if (c.rooms.lo < 2 || c.rooms.lo > c.rooms.hi) return bad("house.rooms", "need 2 <= lo <= hi");
   if (c.footprint_min_m.lo > c.footprint_max_m.lo || c.footprint_min_m.hi > c.footprint_max_m.hi) {
     return bad("house.footprint_min_m", "larger than footprint_max_m");

@@ -64,6 +64,10 @@ struct HouseConfig {
   // When both are > 0, every house gets exactly this footprint (x by z, metres) and rooms are scaled to
   // fill it; used by benchmarks and memory tests that want a large house.
   float fixed_footprint_x_m = 0, fixed_footprint_z_m = 0;
+  // When > 0 (gen-houses --detail-edge-m), the mesh is built with MeshBuilder::SetDetail(detail_edge_m): the
+  // same houses, objects and ids, with every face split into cells of at most this size (HM3D-sized meshes
+  // of 0.5-1.5M triangles at 0.05 m). Not a YAML key: it changes the mesh, not the house.
+  float detail_edge_m = 0;
   RangeF wall_thickness_m{0.10f, 0.15f};
   RangeF wall_height_m{2.5f, 2.8f};
   RangeF door_width_m{0.8f, 1.0f};

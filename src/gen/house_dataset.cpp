@@ -90,6 +90,7 @@ Status GenerateHouseDataset(const HouseDatasetConfig& config,
   }
   BN_RETURN_IF_ERROR(ValidateNavMeshSettings(config.navmesh, "navmesh settings"));
   BN_ASSIGN_OR_RETURN(HouseConfig house_config, LoadHouseConfig(config.house_config_path));
+  house_config.detail_edge_m = config.detail_edge_m;
   std::error_code ec;
   fs::create_directories(config.out_dir, ec);
   if (ec) return IoError("cannot create " + config.out_dir + ": " + ec.message());
@@ -115,6 +116,7 @@ Status GenerateHouseDataset(const HouseDatasetConfig& config,
   info.config_path = config.house_config_path;
   info.split = config.split;
   info.episodes_per_scene = config.episodes_per_scene;
+  info.detail_edge_m = config.detail_edge_m;
   for (size_t i = 0; i < outputs.size(); ++i) {
     BN_RETURN_IF_ERROR(outputs[i].status);
     Dataset& d = outputs[i].dataset;

@@ -19,6 +19,7 @@ struct HouseDatasetConfig {
   uint64_t seed = 0;
   std::string split = "val";
   std::string house_config_path;  // configs/house_rooms.yaml
+  float detail_edge_m = 0;        // > 0: HouseConfig::detail_edge_m (finer meshes, the same houses)
   NavMeshSettings navmesh;        // the ObjectNav agent's
   EpisodeGenConfig episodes;      // episodes and seed are set per house from the fields above
 };

@@ -42,10 +42,42 @@ void MeshBuilder::Quad(const Vec3f& a, const Vec3f& b, const Vec3f& c, const Vec
   }
   // Quads share vertices between their two triangles (same colour, same object).
   const uint32_t base = static_cast<uint32_t>(mesh_->vertices.size());
-  mesh_->vertices.insert(mesh_->vertices.end(), {wa, wb, wc, wd});
-  mesh_->indices.insert(mesh_->indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
-  mesh_->triangle_object.insert(mesh_->triangle_object.end(), {object_, object_});
-  mesh_->triangle_color.insert(mesh_->triangle_color.end(), {color, color});
+  if (max_edge_m_ <= 0) {
+    mesh_->vertices.insert(mesh_->vertices.end(), {wa, wb, wc, wd});
+    mesh_->indices.insert(mesh_->indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+    mesh_->triangle_object.insert(mesh_->triangle_object.end(), {object_, object_});
+    mesh_->triangle_color.insert(mesh_->triangle_color.end(), {color, color});
+    return;
+  }
+  // Detail: an nu x nv grid over the (bilinear) quad, sharing the grid's vertices, each cell two triangles
+  // wound like the quad.
+  auto cells = [&](float length) {
+    return std::clamp(static_cast<int>(std::ceil(length / max_edge_m_)), 1, 4 * kMaxDetailSegments);
+  };
+  const int nu = cells(std::max((wb - wa).Norm(), (wc - wd).Norm()));
+  const int nv = cells(std::max((wd - wa).Norm(), (wc - wb).Norm()));
+  for (int j = 0; j <= nv; ++j) {
+    const float v = static_cast<float>(j) / static_cast<float>(nv);
+    const Vec3f left = wa + (wd - wa) * v, right = wb + (wc - wb) * v;
+    for (int i = 0; i <= nu; ++i) mesh_->vertices.push_back(left + (right - left) * (static_cast<float>(i) / static_cast<float>(nu)));
+  }
+  const uint32_t row = static_cast<uint32_t>(nu + 1);
+  for (int j = 0; j < nv; ++j) {
+    for (int i = 0; i < nu; ++i) {
+      const uint32_t p00 = base + static_cast<uint32_t>(j) * row + static_cast<uint32_t>(i), p10 = p00 + 1, p11 = p10 + row,
+                     p01 = p00 + row;
+      mesh_->indices.insert(mesh_->indices.end(), {p00, p10, p11, p00, p11, p01});
+    }
+  }
+  const size_t triangles = 2 * static_cast<size_t>(nu) * static_cast<size_t>(nv);
+  mesh_->triangle_object.insert(mesh_->triangle_object.end(), triangles, object_);
+  mesh_->triangle_color.insert(mesh_->triangle_color.end(), triangles, color);
+}
+
+int MeshBuilder::Segments(int segments, float radius) const {
+  if (max_edge_m_ <= 0) return segments;
+  const int detailed = static_cast<int>(std::ceil(2 * kPi * radius / max_edge_m_));
+  return std::max(segments, std::min(detailed, kMaxDetailSegments));
 }
 
 void MeshBuilder::Box(const Vec3f& lo, const Vec3f& hi, const Rgb& color, int skip) {
@@ -61,6 +93,7 @@ void MeshBuilder::Box(const Vec3f& lo, const Vec3f& hi, const Rgb& color, int sk
 void MeshBuilder::Cylinder(const Vec3f& base, Axis axis, float length, float r0, float r1, int sides,
                            const Rgb& color) {
   // Local basis: u, v span the cross-section, w is the axis.
+  sides = Segments(sides, std::max(r0, r1));
   Vec3f u, v, w;
   switch (axis) {
     case Axis::kX: u = {0, 1, 0}; v = {0, 0, 1}; w = {1, 0, 0}; break;
@@ -92,6 +125,7 @@ void MeshBuilder::Cylinder(const Vec3f& base, Axis axis, float length, float r0,
 
 void MeshBuilder::Cone(const Vec3f& base, float height, float r_bottom, float r_top, int sides,
                        const Rgb& color) {
+  sides = Segments(sides, std::max(r_bottom, r_top));
   const Vec3f top = base + Vec3f{0, height, 0};
   for (int i = 0; i < sides; ++i) {
     const float a0 = 2 * kPi * static_cast<float>(i) / static_cast<float>(sides);
@@ -120,6 +154,9 @@ void MeshBuilder::Cone(const Vec3f& base, float height, float r_bottom, float r_
 
 void MeshBuilder::Ellipsoid(const Vec3f& center, const Vec3f& radii, int slices, int stacks,
                             const Rgb& color) {
+  const float radius = std::max({radii.x, radii.y, radii.z});
+  slices = Segments(slices, radius);
+  stacks = std::max(stacks, Segments(stacks, radius) / 2);
   auto point = [&](int i, int j) {
     const float theta = kPi * static_cast<float>(j) / static_cast<float>(stacks);  // 0 = top
     const float phi = 2 * kPi * static_cast<float>(i) / static_cast<float>(slices);

@@ -30,6 +30,10 @@ class MeshBuilder {
   explicit MeshBuilder(SceneMesh* mesh) : mesh_(mesh) {}
 
   void SetObject(int32_t id) { object_ = id; }
+  // Detail (HM3D-sized meshes for benchmarks): > 0 splits every quad into a grid of cells with edges of at
+  // most max_edge_m and gives curved parts at least one segment per max_edge_m of circumference (up to
+  // kMaxDetailSegments). 0 (the default) builds the plain shapes.
+  void SetDetail(float max_edge_m) { max_edge_m_ = max_edge_m; }
   void SetFrame(const Frame& frame) { frame_ = frame; }
   const Frame& frame() const { return frame_; }
 
@@ -52,11 +56,16 @@ class MeshBuilder {
 
  private:
   void Triangle(const Vec3f& a, const Vec3f& b, const Vec3f& c, const Rgb& color);  // world coords
+  // Segments for a curved part of radius r with `segments` plain segments (more with detail).
+  int Segments(int segments, float radius) const;
 
   SceneMesh* mesh_;
   int32_t object_ = -1;
   Frame frame_;
+  float max_edge_m_ = 0;
 };
+
+constexpr int kMaxDetailSegments = 128;
 
 // Recomputes mesh.bounds and every object's bounds and area-weighted centroid from its triangles.
 // Objects without triangles keep an empty box and a zero centroid.

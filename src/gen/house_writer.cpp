@@ -125,6 +125,10 @@ Status WriteSyntheticDatasetReadme(const std::string& dataset_dir, const Synthet
     << "- scenes: " << info.scene_ids.size() << "\n"
     << "- split: " << info.split << "\n";
   if (info.episodes_per_scene > 0) s << "- episodes per scene: " << info.episodes_per_scene << "\n";
+  if (info.detail_edge_m > 0) {
+    s << "- mesh detail: faces split into cells of at most " << info.detail_edge_m
+      << " m (`--detail-edge-m`; the same houses and objects as without it, HM3D-sized meshes)\n";
+  }
   s << "\nThe same generator version, config and seed reproduce these files byte for byte.\n\n"
     << "## What the houses are\n\n"
     << "Single-floor homes of 4-10 typed rooms (living room, kitchen, dining room, bedrooms, bathrooms, office,\n"

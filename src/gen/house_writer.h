@@ -37,6 +37,7 @@ struct SyntheticDatasetInfo {
   std::vector<std::string> scene_ids;
   std::string split = "val";
   int episodes_per_scene = 0;           // 0: not stated
+  float detail_edge_m = 0;              // gen-houses --detail-edge-m (0: plain meshes)
 };
 
 // Writes <dataset_dir>/README.md stating that the data is synthetic: generator version, seed, config,

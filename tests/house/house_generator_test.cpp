@@ -480,3 +480,80 @@ TEST(HouseGenerator, ReportsTiming) {
 
 }  // namespace
 }  // namespace bn
+
+namespace bn {
+namespace {
+
+double ObjectArea(const SceneMesh& m, int32_t id) {
+  double area = 0;
+  for (size_t t = 0; t < m.NumTriangles(); ++t) {
+    if (m.triangle_object[t] != id) continue;
+    const Vec3f& a = m.vertices[m.indices[3 * t]];
+    area += 0.5 * (m.vertices[m.indices[3 * t + 1]] - a).Cross(m.vertices[m.indices[3 * t + 2]] - a).Norm();
+  }
+  return area;
+}
+
+// --detail-edge-m: the same house (layout, objects, ids, colours) with finer triangles of about the same surfaces.
+TEST(HouseGenerator, DetailSplitsFacesAndKeepsTheHouse) {
+  HouseConfig detailed = Config();
+  detailed.detail_edge_m = 0.25f;
+  Result<GeneratedHouse> plain = GenerateHouse(Config(), 5, 1);
+  Result<GeneratedHouse> fine = GenerateHouse(detailed, 5, 1);
+  ASSERT_TRUE(plain.ok() && fine.ok());
+  const SceneMesh &a = plain->mesh, &b = fine->mesh;
+  EXPECT_EQ(fine->id, plain->id);
+  ASSERT_EQ(fine->items.size(), plain->items.size());
+  for (size_t i = 0; i < plain->items.size(); ++i) {
+    EXPECT_EQ(fine->items[i].category, plain->items[i].category);
+    EXPECT_EQ(fine->items[i].footprint.min_x, plain->items[i].footprint.min_x);
+    EXPECT_EQ(fine->items[i].footprint.max_z, plain->items[i].footprint.max_z);
+  }
+  ASSERT_EQ(b.objects.size(), a.objects.size());
+  EXPECT_GT(b.NumTriangles(), 4 * a.NumTriangles());
+  ASSERT_EQ(b.triangle_object.size(), b.NumTriangles());
+  ASSERT_EQ(b.triangle_color.size(), b.NumTriangles());
+  for (size_t i = 0; i < a.objects.size(); ++i) {
+    const SceneObject &oa = a.objects[i], &ob = b.objects[i];
+    SCOPED_TRACE(oa.category + " " + std::to_string(oa.id));
+    EXPECT_EQ(ob.id, oa.id);
+    EXPECT_EQ(ob.category, oa.category);
+    EXPECT_EQ(ob.region_id, oa.region_id);
+    // Curved parts get more segments on the same circles: bounds and area move by a few per cent at most.
+    EXPECT_NEAR(ob.bounds.min.x, oa.bounds.min.x, 0.02f);
+    EXPECT_NEAR(ob.bounds.min.y, oa.bounds.min.y, 0.02f);
+    EXPECT_NEAR(ob.bounds.min.z, oa.bounds.min.z, 0.02f);
+    EXPECT_NEAR(ob.bounds.max.x, oa.bounds.max.x, 0.02f);
+    EXPECT_NEAR(ob.bounds.max.y, oa.bounds.max.y, 0.02f);
+    EXPECT_NEAR(ob.bounds.max.z, oa.bounds.max.z, 0.02f);
+    const double area_a = ObjectArea(a, oa.id);
+    EXPECT_NEAR(ObjectArea(b, ob.id), area_a, 0.06 * area_a + 1e-6);
+  }
+  // Quad cells have sides <= 0.25 m (diagonal <= 0.36 m); only cap fans may be longer.
+  size_t long_edges = 0;
+  for (size_t t = 0; t < b.NumTriangles(); ++t) {
+    const Vec3f& p0 = b.vertices[b.indices[3 * t]];
+    const Vec3f& p1 = b.vertices[b.indices[3 * t + 1]];
+    const Vec3f& p2 = b.vertices[b.indices[3 * t + 2]];
+    const float longest = std::max({(p1 - p0).Norm(), (p2 - p1).Norm(), (p0 - p2).Norm()});
+    long_edges += longest > 0.25f * std::sqrt(2.f) + 1e-4f;
+  }
+  EXPECT_LT(long_edges, b.NumTriangles() / 100);
+  Result<GeneratedHouse> again = GenerateHouse(detailed, 5, 1);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->mesh.indices, b.indices);
+  for (float bad : {0.001f, -0.1f, 20.f}) {
+    detailed.detail_edge_m = bad;
+    Result<GeneratedHouse> h = GenerateHouse(detailed, 5, 1);
+    ASSERT_FALSE(h.ok());
+    EXPECT_NE(h.status().message().find("--detail-edge-m"), std::string::npos) << h.status().message();
+  }
+  ASSERT_EQ(again->mesh.vertices.size(), b.vertices.size());
+  for (size_t v = 0; v < b.vertices.size(); ++v) {
+    ASSERT_TRUE(again->mesh.vertices[v].x == b.vertices[v].x && again->mesh.vertices[v].y == b.vertices[v].y &&
+                again->mesh.vertices[v].z == b.vertices[v].z);
+  }
+}
+
+}  // namespace
+}  // namespace bn
