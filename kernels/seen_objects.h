@@ -28,8 +28,10 @@ struct SeenObjectRule {
 enum SeenObjectFlags : uint8_t {
   kObjectEligible = 1,     // not an ignored class (unknown, wall, ceiling, floor, stairs, beam, book) and,
                            // with --track_target_only, a goal class
-  kObjectPaintTarget = 2,  // its points' fine cells are written into target_cells (e.g. goal-class objects)
-  kObjectCollectCells = 4, // its points' fine cells are listed in accepted_cells (a memory of every instance)
+  kObjectPaintTarget = 2,  // its points' fine cells are marked in target_cells (e.g. goal-class objects)
+  kObjectFalseDetection = 4,  // a detector's false positive: it marks its target cells with bit 2, true
+                              // instances with bit 1, so a plan can tell what its goal came from
+  kObjectCollectCells = 8,  // its points' fine cells are listed in accepted_cells (a memory of every instance)
 };
 
 // The accumulated memory of one instance. Centroid = sum / points (mapper frame).
@@ -59,11 +61,12 @@ struct SeenObjectScratch {
 // instance_ids: H x W semantic image (GT instance id per pixel; ids outside [0, objects.size()) are
 // ignored). points / pixel_index: BackprojectDepth's output for the same frame (pixel_stride 1 for the
 // seed's counts). instance_flags: one entry per instance id. target_cells [opt, may be empty]: fine layer
-// receiving 1 under each point of a kObjectPaintTarget instance accepted this frame. objects: the memory,
-// updated in place. accepted_out [opt]: instance ids accepted this frame, ascending. accepted_cells [opt,
-// nullptr]: replaced by the keys (id << 32 | cy * fine.width + cx) of the fine cells under the points of every
-// kObjectCollectCells instance accepted this frame (PointToCell with no slack; cells outside the grid left
-// out), in point order with repeats (each (instance, cell) at least once; sort and unique them for a set).
+// where each point of a kObjectPaintTarget instance accepted this frame sets bit 1 (bit 2 for a
+// kObjectFalseDetection instance). objects: the memory, updated in place. accepted_out [opt]: instance ids
+// accepted this frame, ascending. accepted_cells [opt, nullptr]: replaced by the keys (id << 32 | cy *
+// fine.width + cx) of the fine cells under the points of every kObjectCollectCells instance accepted this
+// frame (PointToCell with no slack; cells outside the grid left out), in point order with repeats (each
+// (instance, cell) at least once; sort and unique them for a set).
 // Errors: kInvalidArgument when spans disagree in length (points vs pixel_index, flags vs objects) or a
 // pixel index is outside the image (checked only when some instance passes the area test: a frame where none
 // does returns after the pixel pass); kBufferTooSmall when accepted_out cannot hold the accepted ids.

@@ -13,6 +13,7 @@
 #include "src/data/gzip.h"
 #include "src/data/json_writer.h"
 #include "src/eval/instructnav_setup.h"
+#include "src/eval/perception_setup.h"
 #include "src/eval/shf_setup.h"
 
 namespace bn {
@@ -286,6 +287,9 @@ void AddDatasetConfigKeys(ConfigSchema& s) {
   s.String("dataset.episodes", "",
            "split file of a habitat install, e.g. data/datasets/objectnav/hm3d/v1/{split}/{split}.json.gz; "
            "empty: use dataset.path");
+  s.Int("dataset.episodes_per_scene", 0, ConfigRange::Closed(0, 1000000000),
+        "only the first N episodes of each scene, in file order (the paper's reduced splits: 10 per HM3D scene); "
+        "--episodes then takes the first of those; 0 = all");
   s.Bool("dataset.allow_outside_paths", false,
          "read scene and content files whose paths (scene_id, content_scenes_path) resolve outside the dataset's "
          "folders; off: such an episode is an error row, such a content file a load error");
@@ -366,6 +370,15 @@ void AddFpeConfigKeys(ConfigSchema& s) {
   s.Enum("policy.normalization", "code", {"code", "paper"}, "distance normalisation: (d-min)/(max-min+1e-6) (code) or d/max (paper)");
   s.Enum("policy.fusion", "code", {"code", "paper"},
          "value fusion: (S+A+H)/3 clipped to [0.1, 1] and masked (code) or the sum A+H, masked (paper)");
+  s.Bool("policy.value_maps.semantic", true, "normal plans fuse the semantic map S (off: S contributes nothing)");
+  s.Bool("policy.value_maps.action", true, "normal plans fuse the action map A (off: no action preference, an empty AVM)");
+  s.Bool("policy.value_maps.trajectory", true,
+         "normal plans fuse the trajectory map H (off with policy.name: shf = LFG as the paper describes it)");
+  s.Bool("policy.value_maps.intuition", true, "InstructNav-GT's normal plans fuse the intuition map I");
+  s.Bool("policy.value_maps.obstacle_mask", true, "normal plans zero V where the obstacle mask is set");
+  s.Bool("policy.value_maps.clip", true, "normal plans clip V to [0.1, 1] (policy.fusion: code)");
+  s.Enum("policy.value_maps.divisor", "code", {"code", "active"},
+         "V = sum / 3 (4 with the intuition map), as the code, or / the number of maps switched on");
   s.Double("policy.r_fpe_m", 0.2, ConfigRange::OpenClosed(0, 100), "FPE action map radius r_FPE");
   s.Double("policy.semantic_radius_m", 1.5, ConfigRange::OpenClosed(0, 100), "semantic map radius of a normal plan");
   s.Double("policy.approach_radius_m", 0.1, ConfigRange::OpenClosed(0, 100), "semantic map radius of the approach plan");
@@ -399,6 +412,7 @@ ConfigSchema DefaultSchema() {
   AddFpeConfigKeys(s);
   AddShfConfigKeys(s);
   AddInstructNavConfigKeys(s);
+  AddPerceptionConfigKeys(s);
   // Other modules: add one line per module here, e.g. AddLlmConfigKeys(s);
   return s;
 }

@@ -2,6 +2,7 @@
 
 #include "src/eval/config.h"
 #include "src/eval/instructnav_setup.h"
+#include "src/eval/perception_setup.h"
 #include "src/eval/shf_setup.h"
 #include "src/sim/fpe_policy.h"
 
@@ -21,6 +22,12 @@ Result<SimConfig> SimConfigFromConfig(const ConfigTree& c) {
   sim.success_distance_m = c.get<float>("sim.success_distance_m");
   const std::string policy = c.get<std::string>("policy.name");
   sim.rgb = policy == "instructnav_gt";
+  sim.seed = static_cast<uint64_t>(c.get<int64_t>("sim.seed"));
+  // Oracle and random read no semantics: they run without a detector whatever perception.* says.
+  if (DetectorEnabled(c) && policy != "oracle" && policy != "random") {
+    BN_ASSIGN_OR_RETURN(perception::DetectorModel model, DetectorModelFromConfig(c));
+    sim.detector = std::move(model);
+  }
   Status status = ValidateSimConfig(sim);
   if (!status.ok()) return status.With(c.source_file().empty() ? "config" : c.source_file());
   return sim;
@@ -48,6 +55,13 @@ Result<FpeConfig> FpeConfigFromConfig(const ConfigTree& c) {
   f.plan.normalization = c.get<std::string>("policy.normalization") == "paper" ? kernels::Normalization::kPaperMax
                                                                                : kernels::Normalization::kCodeMinMax;
   f.plan.fusion = c.get<std::string>("policy.fusion") == "paper" ? FpeFusion::kPaperSum : FpeFusion::kCodeMean3;
+  f.plan.maps.semantic = c.get<bool>("policy.value_maps.semantic");
+  f.plan.maps.action = c.get<bool>("policy.value_maps.action");
+  f.plan.maps.trajectory = c.get<bool>("policy.value_maps.trajectory");
+  f.plan.maps.intuition = c.get<bool>("policy.value_maps.intuition");
+  f.plan.maps.obstacle_mask = c.get<bool>("policy.value_maps.obstacle_mask");
+  f.plan.maps.clip = c.get<bool>("policy.value_maps.clip");
+  f.plan.maps.active_divisor = c.get<std::string>("policy.value_maps.divisor") == "active";
   f.plan.r_fpe_m = c.get<float>("policy.r_fpe_m");
   f.plan.semantic_radius_m = c.get<float>("policy.semantic_radius_m");
   f.plan.approach_radius_m = c.get<float>("policy.approach_radius_m");
@@ -103,6 +117,7 @@ Result<EvalOptions> EvalOptionsFromConfig(const ConfigTree& c) {
   const DatasetPaths paths = ResolveDatasetPaths(c);
   o.split_file = paths.split_file;
   o.scenes_dir = paths.scenes_dir;
+  o.episodes_per_scene = c.get<int64_t>("dataset.episodes_per_scene");
   o.allow_outside_paths = c.get<bool>("dataset.allow_outside_paths");
   o.batch = c.get<int>("eval.batch");
   o.threads = c.get<int>("eval.threads");
