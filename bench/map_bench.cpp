@@ -25,6 +25,7 @@
 #include "src/gen/house_generator.h"
 #include "src/sim/fpe_map.h"
 #include "src/sim/instructnav_memory.h"
+#include "src/sim/kernel_check.h"
 
 namespace bn {
 namespace {
@@ -170,9 +171,9 @@ void BM_BackprojectThenVoxelDownsample(benchmark::State& state) {
     for (int i = 0; i < kFrames; ++i) {
       const FpeFrame fr = FrameAt(f, i);
       size_t n = 0, nv = 0;
-      k::BackprojectDepth(k::ConstGridView<float>(fr.depth_m, f.camera.width, f.camera.height), f.intrinsics, fr.camera,
-                          k::BackprojectParams{}, points, pixel_index, &n);
-      k::VoxelDownsample(k::Span<const k::Point3f>(points.data(), n), 0.05f, &scratch, voxels, &nv);
+      BN_KERNEL_CHECK(k::BackprojectDepth(k::ConstGridView<float>(fr.depth_m, f.camera.width, f.camera.height),
+                                          f.intrinsics, fr.camera, k::BackprojectParams{}, points, pixel_index, &n));
+      BN_KERNEL_CHECK(k::VoxelDownsample(k::Span<const k::Point3f>(points.data(), n), 0.05f, &scratch, voxels, &nv));
       benchmark::DoNotOptimize(voxels.data());
     }
   }
@@ -193,7 +194,7 @@ void BM_DepthVoxelMeans(benchmark::State& state) {
       size_t nv = 0, np = 0;
       const k::DepthFrame frame{k::ConstGridView<float>(fr.depth_m, f.camera.width, f.camera.height), f.intrinsics,
                                 fr.camera, {}};
-      k::DepthVoxelMeans(frame, 0.05f, &scratch, voxels, &nv, &np);
+      BN_KERNEL_CHECK(k::DepthVoxelMeans(frame, 0.05f, &scratch, voxels, &nv, &np));
       benchmark::DoNotOptimize(voxels.data());
     }
   }

@@ -80,7 +80,7 @@ KernelStatus CloudProximityValueMap(Span<const Point3f> nav_points, const PointT
   // distances a little past the radius (so float rounding at the boundary matches a full computation), the
   // rest replaced by the largest nearest distance, which leaves min, max and the zeroed entries unchanged.
   const double reach = static_cast<double>(radius_m) * (1 + 1e-6) + 1e-9;
-  NearestPointDistance3d(cloud, nav_points, reach, *d);
+  if (const KernelStatus st = NearestPointDistance3d(cloud, nav_points, reach, *d); st != KernelStatus::kOk) return st;
   bool any_within = false;
   for (float v : *d) any_within = any_within || v != kInfiniteDistance;
   if (any_within) {

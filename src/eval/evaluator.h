@@ -4,10 +4,13 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "src/core/status.h"
+#include "src/data/episode.h"
 #include "src/eval/results.h"
+#include "src/eval/shard.h"
 #include "src/nav/navmesh_settings.h"
 #include "src/sim/batch_simulator.h"
 #include "src/sim/policy.h"
@@ -33,6 +36,9 @@ struct EvalOptions {
   double progress_interval_s = 10;   // for non-terminal output
   double time_limit_s = 0;           // > 0: stop stepping after this long (benchmarks); unfinished episodes are dropped
   int64_t save_vis = 0;              // --save-vis N: PNGs of the first N episodes in file order under <out>/vis (episode_vis.h)
+  // --shard I/N: run only shard I of the selection (shard.h), in <out_dir>/shards/I-of-N/.
+  std::optional<ShardSpec> shard;
+  DatasetConfig dataset;             // dataset.* as configured (split_file and scenes_dir are resolved from it)
   SimConfig sim;
   NavMeshSettings navmesh;
   std::string resolved_config_json = "{}";  // recorded in summary.json
@@ -48,9 +54,11 @@ struct EvalResult {
   RunSummary summary;
   bool privileged_controller = false;
   std::string table;   // the printed results table
-  std::string summary_path, episodes_path;
+  std::string summary_path, episodes_path;  // in the shard's folder for a sharded run
+  bool already_complete = false;  // --resume found every episode done and its summary.json in place: nothing ran
   double scene_load_s = 0;      // of wall_s, time spent loading scenes and navmeshes
-  double step_cpu_s = 0;        // process CPU seconds of the step stages (act .. score; no resets or loads)
+  double cpu_s = 0;             // process CPU seconds of the run (every thread)
+  double scene_load_cpu_s = 0;  // of cpu_s, spent loading scenes and navmeshes
   std::string profile_json;     // per-stage seconds (and the policy's per-kernel times) when options.profile
 };
 

@@ -4,14 +4,17 @@
 #include <ctime>
 #include <filesystem>
 
+#include "src/eval/results.h"
 #include "src/eval/run_manifest.h"
+#include "src/eval/shard.h"
 
 namespace bn {
 
 namespace fs = std::filesystem;
 
 const std::vector<std::string>& ResultEntryNames() {
-  static const std::vector<std::string> kNames = {"episodes.jsonl", "summary.json", kRunManifestFile, "vis"};
+  static const std::vector<std::string> kNames = {"episodes.jsonl", "summary.json", kRunManifestFile, "vis",
+                                                  kShardManifestFile};
   return kNames;
 }
 
@@ -41,6 +44,7 @@ Result<ResultsFolderState> PrepareResultsFolder(const std::string& dir, bool res
   std::vector<std::string> ours, entries;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
     const std::string name = entry.path().filename().string();
+    if (name == kOutputLockFile) continue;  // held by this run (OutputLock), not a result
     entries.push_back(name);
     for (const std::string& n : ResultEntryNames()) {
       if (name == n) ours.push_back(name);

@@ -58,6 +58,9 @@ struct StudySpec {
   int64_t episodes = -1;          // cap on the selection, -1 = all
   int64_t episodes_per_scene = 0; // 0 = all
   std::vector<std::string> set;
+  // The command line's --set ("a.b=v"): applied to every cell after everything the file says (RunStudy
+  // copies StudyOptions::set here), e.g. a smaller dataset.episodes_per_scene.
+  std::vector<std::string> command_line_set;
   std::vector<StudyArm> arms;
   std::vector<StudyFactor> factors;
   size_t baseline = 0;            // index into arms
@@ -80,6 +83,10 @@ struct StudyCell {
 // checked. Errors name the cell and what its config said.
 Result<std::vector<StudyCell>> BuildStudyCells(const StudySpec& spec);
 
+// <out>/cells/<cell>/cell.json as the study writes it (the cell, its resolved config and its episode selection):
+// a cell folder without it, or with another one, is not the study's (`slurm study` writes it before the tasks run).
+std::string StudyCellManifestText(const StudySpec& spec, const StudyCell& cell);
+
 // Index of the cell with the given arm and factor levels.
 size_t StudyCellIndex(const StudySpec& spec, size_t arm, const std::vector<size_t>& levels);
 
@@ -90,6 +97,7 @@ struct StudyOptions {
   int threads = -1;               // -1: each cell's eval.threads
   int batch = -1;                 // -1: each cell's eval.batch
   bool progress = true;
+  std::vector<std::string> set;   // --set a.b=v for every cell, after the spec's own (recorded in cell.json)
   // Runs only the analysis of cells that are already complete (no evaluation); for a report of a study
   // that ran elsewhere.
   bool analyze_only = false;

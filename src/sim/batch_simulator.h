@@ -35,7 +35,7 @@ struct SimConfig {
   // What the policies see (src/perception): none = the GT semantic frame; a validated model = its detected
   // frame (perception.detector: noisy). Metrics and target_seen always use the ground truth.
   std::optional<perception::DetectorModel> detector;
-  uint64_t seed = 0;                  // sim.seed: keys the detector's draws (with episode, step, instance)
+  uint64_t seed = 0;                  // sim.seed: keys the detector's draws (with episode, step, instance) and the policies' CounterRng streams
 };
 
 // What the policies know of a slot's objects: label -> category index into `names` (the scene's GT table,
@@ -47,6 +47,11 @@ struct PerceivedObjects {
 };
 
 Status ValidateSimConfig(const SimConfig& config);
+
+template <class S>
+class KeyTable;
+// sim.* and camera.*
+const KeyTable<SimConfig>& SimConfigKeys();
 
 // Episode state, one entry per slot. Units in the comments; shapes are [N] unless noted.
 struct EpisodeBatch {

@@ -34,7 +34,7 @@ struct RunEpisode {
   std::string error;       // non-empty when it cannot run (then it becomes an error row)
 };
 
-// Where scenes come from (src/eval/episode_source.h: ScenePool loads the mesh, BVH and navmesh).
+// Where scenes come from (src/sim/episode_source.h: ScenePool loads the mesh, BVH and navmesh).
 class SceneSource {
  public:
   virtual ~SceneSource() = default;
@@ -89,6 +89,8 @@ class SlotScheduler {
   // Wall seconds since the slot's episode started (the row's wall_s).
   double SecondsRunning(int slot) const;
   int64_t started() const { return started_; }  // episodes started since construction
+  // Process CPU seconds spent in SceneSource::Acquire calls that loaded a scene (to leave out of per-CPU rates).
+  double scene_load_cpu_s() const { return scene_load_cpu_s_; }
 
  private:
   // The next episode to start (index into order_); needs HasNext().
@@ -111,6 +113,7 @@ class SlotScheduler {
   size_t failures_in_a_row_ = 0;       // episodes that could not start since the last one that did
   std::string first_error_;
   int64_t started_ = 0;
+  double scene_load_cpu_s_ = 0;
 };
 
 }  // namespace bn
