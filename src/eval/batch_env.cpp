@@ -57,7 +57,9 @@ Result<std::unique_ptr<BatchEnv>> BatchEnv::Create(const BatchEnvOptions& option
   if (options.expert) {
     BN_ASSIGN_OR_RETURN(env->expert_, MakePolicyFromConfig(config, sim, slots));
   }
-  env->pool_ = std::make_unique<ScenePool>(eval.navmesh, eval.scenes_dir);
+  SceneSetup scenes = eval.scenes;
+  BN_RETURN_IF_ERROR(ReadDatasetSceneRecord(eval.split_file, &scenes));
+  env->pool_ = std::make_unique<ScenePool>(eval.navmesh, std::move(scenes), eval.scenes_dir);
   std::vector<size_t> order(env->episodes_.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   SlotSchedulerOptions schedule;

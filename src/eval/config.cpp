@@ -10,6 +10,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include "src/core/repo_paths.h"
 #include "src/data/gzip.h"
 #include "src/eval/eval_setup.h"
 #include "src/eval/perception_setup.h"
@@ -640,6 +641,26 @@ struct Loader {
   }
 };
 
+// dataset.preset: the preset file's values for every key no source set (so it acts like a first base).
+Status ApplyPreset(const ConfigSchema& schema, Loader* loader) {
+  if (schema.Find("dataset.preset") == nullptr) return Status::Ok();
+  const std::string preset = loader->tree.get<std::string>("dataset.preset");
+  if (preset.empty()) return Status::Ok();
+  const std::string path = FindRepoFile("configs/datasets/" + preset + ".yaml");
+  Loader preset_loader{schema, {}, {}, {}, {}, {}};
+  for (const auto& key : schema.keys()) preset_loader.tree.SetValue(key.path, key.default_value, "default");
+  Status status = preset_loader.ApplyFile(path, loader->tree.Origin("dataset.preset"));
+  if (!status.ok()) return status.With("dataset.preset = " + preset);
+  for (const auto& key : schema.keys()) {
+    const std::string origin = preset_loader.tree.Origin(key.path);
+    if (origin == "default" || loader->tree.Origin(key.path) != "default") continue;
+    if (key.path == "dataset.preset") return InvalidArgument(origin + ": a preset cannot set dataset.preset");
+    loader->tree.SetValue(key.path, *preset_loader.tree.Find(key.path), origin + " (dataset.preset)");
+  }
+  for (const auto& f : preset_loader.files) loader->files.push_back(f);
+  return Status::Ok();
+}
+
 }  // namespace
 
 Result<ConfigTree> LoadConfigFromString(const std::string& yaml_text, const std::string& virtual_path,
@@ -651,6 +672,7 @@ Result<ConfigTree> LoadConfigFromString(const std::string& yaml_text, const std:
     BN_RETURN_IF_ERROR(loader.ApplyText(yaml_text, virtual_path.empty() ? "<config>" : virtual_path));
   }
   for (const auto& arg : overrides) BN_RETURN_IF_ERROR(loader.ApplyOverride(arg));
+  BN_RETURN_IF_ERROR(ApplyPreset(schema, &loader));
   for (const auto& check : schema.checks()) {
     std::string why = check(loader.tree);
     if (!why.empty()) return InvalidArgument((virtual_path.empty() ? "config" : virtual_path) + ": " + why);
