@@ -299,6 +299,13 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     p["scene_load_cpu_s"] = result.scene_load_cpu_s;
     p["agent_steps_per_s"] = per_wall_s;
     p["agent_steps_per_cpu_s"] = per_cpu_s;
+    // Process CPU seconds per stage (all threads): what to compare on a shared machine.
+    p["act_cpu_s"] = times.cpu.act;
+    p["move_cpu_s"] = times.cpu.move;
+    p["sense_cpu_s"] = times.cpu.sense;
+    p["map_cpu_s"] = times.cpu.map;
+    p["plan_cpu_s"] = times.cpu.plan;
+    p["score_cpu_s"] = times.cpu.score;
     const std::string policy_profile = policy->ProfileJson();
     if (!policy_profile.empty()) p["policy"] = nlohmann::ordered_json::parse(policy_profile, nullptr, false);
     result.profile_json = p.dump();

@@ -20,6 +20,7 @@ struct PipelineBenchLine {
   double agent_steps_per_s = 0;
   double cpu_seconds = 0;  // process CPU seconds of the same (every thread; scene loading excluded)
   double agent_steps_per_cpu_s = 0;
+  double peak_rss_mib = 0;   // the process's peak resident set so far (getrusage), after this mode ran
   std::string profile_json;  // per-stage seconds when options.profile
   std::string ToJson() const;
 };

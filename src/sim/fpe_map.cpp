@@ -125,7 +125,8 @@ void ResetEpisodeMap(const FpeMapParams& p, const FpeMapEpisodeInfo& info, FpeEp
     const bool false_detection = info.true_instances >= 0 && id >= static_cast<size_t>(info.true_instances);
     if (!ignored && (goal || !p.track_target_only)) {
       m->object_flags[id] = k::kObjectEligible | (goal ? k::kObjectPaintTarget : 0) |
-                            (false_detection ? k::kObjectFalseDetection : 0);
+                            (false_detection ? k::kObjectFalseDetection : 0) |
+                            (p.collect_object_cells ? k::kObjectCollectCells : 0);
     }
     m->goal_object[id] = goal ? 1 : 0;
   }
@@ -151,6 +152,7 @@ void MapFrame(const FpeMapParams& p, const FpeFrame& f, FpeEpisodeMap* m, FpeMap
     k::MarkTrajectory(f.camera, m->fine, k::GridView<float>(m->traj_h.data(), m->fine.width, m->fine.height));
   }
   ++m->frames;
+  s->accepted_cells.clear();
 
   const k::DepthFrame depth = DepthFrameOf(p, f);
   const size_t sampled = static_cast<size_t>(depth.SampledColumns()) * static_cast<size_t>(depth.SampledRows());
@@ -189,7 +191,8 @@ void MapFrame(const FpeMapParams& p, const FpeFrame& f, FpeEpisodeMap* m, FpeMap
     BN_KERNEL_CHECK(k::AccumulateSeenObjects(k::ConstGridView<int32_t>(f.instance_ids, w, h), depth, m->object_flags,
                                              p.object_rule, m->fine,
                                              k::GridView<uint8_t>(m->target.data(), m->fine.width, m->fine.height),
-                                             m->objects, &s->seen, s->accepted, &accepted));
+                                             m->objects, &s->seen, s->accepted, &accepted,
+                                             p.collect_object_cells ? &s->accepted_cells : nullptr));
   }
 }
 
