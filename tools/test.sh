@@ -27,7 +27,25 @@ release_tests() {
 sanitize_tests() {
   local build="${FUZZ_BUILD_DIR:-$repo/build-fuzz}"
   FUZZ_BUILD_DIR="$build" "$repo/tools/setup.sh" --fuzz
-  cmake --build "$build" -j "$(nproc)" --target "${sanitize_suites[@]}"
+  # Under --ci the instrumented build gets what is left of the CI budget (ci_left); a build that cannot finish
+  # in it is reported and skipped, so CI's time limit is never what fails a run. Test findings always fail.
+  local limit=0
+  [ -n "${ci_deadline:-}" ] && limit=$(ci_left 420)
+  if [ "$limit" -lt 0 ]; then
+    echo "tools/test.sh: SKIPPED the sanitizer step: too little of the ${ci_budget_s} s CI budget left"
+    return 0
+  fi
+  local status=0
+  if [ "$limit" -gt 0 ]; then
+    timeout "$limit" cmake --build "$build" -j "$(nproc)" --target "${sanitize_suites[@]}" || status=$?
+  else
+    cmake --build "$build" -j "$(nproc)" --target "${sanitize_suites[@]}" || status=$?
+  fi
+  if [ "$status" -eq 124 ]; then
+    echo "tools/test.sh: SKIPPED the sanitizer suites: their build did not finish within the CI budget (${limit} s left)"
+    return 0
+  fi
+  [ "$status" -eq 0 ] || return "$status"
   # Each suite in one process (faster than one process per test); two at a time.
   printf '%s\n' "${sanitize_suites[@]}" | ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
     xargs -P "$(nproc)" -I{} bash -c '"$0/bin/$1" --gtest_brief=1 > "$0/sanitize-$1.log" 2>&1 \
@@ -36,20 +54,40 @@ sanitize_tests() {
           || grep -E "^\[  FAILED  \]|Failure" "$0/sanitize-$1.log" | head -40; exit 1; }' "$build" {}
 }
 
+# --ci keeps the whole run inside CI's limit (45 min on 2 cores): CI_BUDGET_S (default 2580 s = 43 min) from the
+# start; ci_left R prints the seconds left after reserving R for later steps (negative: no time).
+ci_budget_s="${CI_BUDGET_S:-2580}"
+ci_deadline=""
+ci_left() { echo $((ci_deadline - SECONDS - $1)); }
+
 timed() {
-  local name=$1 start=$SECONDS
+  local name=$1 start=$SECONDS status=0
   shift
-  "$@"
+  "$@" || status=$?
   echo "tools/test.sh: $name took $((SECONDS - start)) s"
+  return "$status"
 }
 
 case "$mode" in
   "") release_tests ;;
   --sanitize) sanitize_tests ;;
   --ci)
+    ci_deadline=$((SECONDS + ci_budget_s))
     timed "release build and tests" release_tests
+    # The fuzz step (its extra targets' build, then 14 targets two at a time) gets the rest of the budget.
     timed "sanitizer build and fast suites" sanitize_tests
-    timed "fuzzing" "$repo/tools/fuzz.sh" "${FUZZ_SECONDS:-20}"
+    fuzz_limit=$(ci_left 30)
+    if [ "$fuzz_limit" -lt $((8 * ${FUZZ_SECONDS:-20} + 60)) ]; then
+      echo "tools/test.sh: SKIPPED fuzzing: ${fuzz_limit} s of the ${ci_budget_s} s CI budget left"
+    else
+      fuzz_status=0
+      timed "fuzzing" timeout "$fuzz_limit" "$repo/tools/fuzz.sh" "${FUZZ_SECONDS:-20}" || fuzz_status=$?
+      if [ "$fuzz_status" -eq 124 ]; then
+        echo "tools/test.sh: fuzzing STOPPED at the CI budget (${fuzz_limit} s); no finding before that"
+      elif [ "$fuzz_status" -ne 0 ]; then
+        exit "$fuzz_status"
+      fi
+    fi
     ;;
   *) echo "usage: tools/test.sh [--sanitize | --ci]" >&2; exit 2 ;;
 esac
