@@ -2,33 +2,19 @@
 // with a clear message for bad input.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
-#include <sys/wait.h>
-
-#include <array>
-#include <cstdio>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "tests/common/run_command.h"
+
 namespace bn {
 namespace {
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out;  // stdout, plus stderr when asked for
-};
+using RunResult = testing::CommandResult;
 
 RunResult RunBench(const std::string& args, bool with_stderr) {
-  const std::string cmd = std::string(BN_BATCHNAV_EXE) + " bench " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
-  RunResult r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return testing::RunCommand(std::string(BN_BATCHNAV_EXE) + " bench " + args + (with_stderr ? " 2>&1" : " 2>/dev/null"));
 }
 
 TEST(BenchSensorCli, PrintsOneJsonLinePerMode) {
