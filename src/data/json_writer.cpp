@@ -2,6 +2,8 @@
 
 #include <cstdio>
 
+#include "src/core/text.h"
+
 namespace bn {
 
 namespace {
@@ -38,16 +40,8 @@ bool AppendJsonString(std::string* out, std::string_view s) {
       continue;
     }
     // Decode one UTF-8 sequence, then escape it as Python does (surrogate pairs above U+FFFF).
-    int len = (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xe ? 3 : (c >> 3) == 0x1e ? 4 : 0;
-    if (len == 0 || i + static_cast<size_t>(len) > s.size()) return false;
-    unsigned cp = c & (0xff >> (len + 1));
-    for (int k = 1; k < len; ++k) {
-      const unsigned char cc = static_cast<unsigned char>(s[i + static_cast<size_t>(k)]);
-      if ((cc >> 6) != 0x2) return false;
-      cp = (cp << 6) | (cc & 0x3f);
-    }
-    const unsigned min_cp = len == 2 ? 0x80 : len == 3 ? 0x800 : 0x10000;
-    if (cp < min_cp || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff)) return false;
+    unsigned cp;
+    if (!DecodeUtf8(s, &i, &cp)) return false;
     if (cp >= 0x10000) {
       cp -= 0x10000;
       AppendU16Escape(out, 0xd800 + (cp >> 10));
@@ -55,7 +49,6 @@ bool AppendJsonString(std::string* out, std::string_view s) {
     } else {
       AppendU16Escape(out, cp);
     }
-    i += static_cast<size_t>(len);
   }
   out->push_back('"');
   return true;

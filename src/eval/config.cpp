@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "src/core/repo_paths.h"
+#include "src/core/text.h"
 #include "src/data/gzip.h"
 #include "src/eval/eval_setup.h"
 #include "src/eval/perception_setup.h"
@@ -334,7 +335,8 @@ std::string ConfigTree::ToJson(int indent) const {
     }
     std::visit([&](const auto& v) { (*node)[path.substr(start)] = v; }, values_.at(path).value);
   }
-  return root.dump(indent);
+  // Loading refuses non-UTF-8 strings; a value set from code is replaced, not thrown on, as a last line.
+  return root.dump(indent, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
 }
 
 // =========================================================================================================
@@ -427,6 +429,17 @@ std::string NodeKind(const YAML::Node& n) {
   }
 }
 
+// The resolved config is written as JSON (run manifests, summaries), and JSON text is UTF-8: a string that is not
+// is refused here, at load, rather than met by the writer.
+Status CheckUtf8(const std::string& text, const ConfigKey& key, const std::string& where) {
+  const size_t bad = FirstInvalidUtf8(text);
+  if (bad == std::string::npos) return Status::Ok();
+  char byte[8];
+  std::snprintf(byte, sizeof(byte), "0x%02x", static_cast<unsigned char>(text[bad]));
+  return InvalidArgument(where + ": " + key.path + " is not valid UTF-8 text (byte " + byte + " at offset " +
+                         std::to_string(bad) + "); config files and --set values must be UTF-8");
+}
+
 // Converts a YAML node to the key's type and checks its range. `where` is "<file>:<line>" or "--set <arg>".
 Result<ConfigValue> ConvertNode(const YAML::Node& node, const ConfigKey& key, const std::string& where) {
   auto wrong = [&](const std::string& got) {
@@ -458,6 +471,7 @@ Result<ConfigValue> ConvertNode(const YAML::Node& node, const ConfigKey& key, co
     }
     case ConfigType::kString:
       if (!node.IsScalar()) return wrong(NodeKind(node));
+      if (Status s = CheckUtf8(node.Scalar(), key, where); !s.ok()) return s;
       value = node.Scalar();
       break;
     case ConfigType::kStringList: {
@@ -465,6 +479,7 @@ Result<ConfigValue> ConvertNode(const YAML::Node& node, const ConfigKey& key, co
       std::vector<std::string> list;
       for (const auto& e : node) {
         if (!e.IsScalar()) return wrong("a list holding " + NodeKind(e));
+        if (Status s = CheckUtf8(e.Scalar(), key, where); !s.ok()) return s;
         list.push_back(e.Scalar());
       }
       value = std::move(list);

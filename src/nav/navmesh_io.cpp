@@ -32,6 +32,18 @@ bool AllFinite(const uint8_t* floats, size_t n) {
   return true;
 }
 
+// Far larger than any building; small enough that Detour's squared distances stay finite floats.
+constexpr float kMaxCoordinateM = 1e6f;
+
+bool AllWithin(const uint8_t* floats, size_t n, float bound) {
+  for (size_t i = 0; i < n; ++i) {
+    float f;
+    std::memcpy(&f, floats + sizeof(float) * i, sizeof(f));
+    if (!(std::fabs(f) <= bound)) return false;
+  }
+  return true;
+}
+
 // Detour trusts a tile blob's counts completely; check them so a corrupt file is an error, not a crash.
 Status ValidateTileBlob(const uint8_t* data, size_t size, const std::string& where) {
   if (size < sizeof(dtMeshHeader)) return ParseError(where + ": tile data is shorter than its header");
@@ -59,14 +71,26 @@ Status ValidateTileBlob(const uint8_t* data, size_t size, const std::string& whe
     return ParseError(where + ": tile data is truncated (" + std::to_string(size) + " bytes, its header needs " +
                       std::to_string(need) + ")");
   }
-  // Detour's funnel (findStraightPath) never advances past a NaN or infinite corner: it loops forever.
+  // Detour's funnel (findStraightPath) never advances past a NaN or infinite corner: it loops forever. Coordinates
+  // beyond kMaxCoordinateM make Detour's squared distances overflow to infinity, which it does not expect either.
   if (!AllFinite(data + Align4(sizeof(dtMeshHeader)), 3 * size_t(h.vertCount)))
     return ParseError(where + ": tile has a vertex that is not a finite number");
+  if (!AllWithin(data + Align4(sizeof(dtMeshHeader)), 3 * size_t(h.vertCount), kMaxCoordinateM))
+    return ParseError(where + ": tile has a vertex farther than " + std::to_string(int(kMaxCoordinateM)) +
+                      " m from the origin");
   const uint8_t* p = data + Align4(sizeof(dtMeshHeader)) + Align4(sizeof(float) * 3 * size_t(h.vertCount));
   for (int i = 0; i < h.polyCount; ++i) {
     dtPoly poly;
     std::memcpy(&poly, p + sizeof(dtPoly) * i, sizeof(poly));
     if (poly.vertCount > DT_VERTS_PER_POLYGON) return ParseError(where + ": polygon with too many vertices");
+    // Detour reads a ground polygon's detail mesh by polygon index and an off-mesh connection's two end points
+    // without looking at the counts.
+    if (poly.getType() == DT_POLYTYPE_GROUND) {
+      if (poly.vertCount < 3) return ParseError(where + ": polygon with fewer than 3 vertices");
+      if (i >= h.detailMeshCount) return ParseError(where + ": polygon " + std::to_string(i) + " has no detail mesh");
+    } else if (poly.vertCount != 2) {
+      return ParseError(where + ": off-mesh connection polygon without exactly 2 end points");
+    }
     for (int k = 0; k < poly.vertCount; ++k) {
       if (poly.verts[k] >= h.vertCount) return ParseError(where + ": polygon vertex index out of range");
       const unsigned short nei = poly.neis[k];
@@ -90,16 +114,25 @@ Status ValidateTileBlob(const uint8_t* data, size_t size, const std::string& whe
                           Align4(sizeof(dtLink) * size_t(h.maxLinkCount)) +
                           Align4(sizeof(dtPolyDetail) * size_t(h.detailMeshCount)) +
                           Align4(sizeof(float) * 3 * size_t(h.detailVertCount));
+    // getPolyHeight falls back to the nearest detail edge, and finds none (then reads through a null pointer) when
+    // the polygon has no detail triangle or only degenerate ones.
+    if (poly.getType() == DT_POLYTYPE_GROUND && pd.triCount == 0)
+      return ParseError(where + ": polygon " + std::to_string(i) + " has an empty detail mesh");
     for (int j = 0; j < pd.triCount; ++j) {
+      const uint8_t* t = tris + (size_t(pd.triBase) + j) * 4;
       for (int k = 0; k < 3; ++k) {
-        if (tris[(pd.triBase + j) * 4 + k] >= poly.vertCount + pd.vertCount)
-          return ParseError(where + ": detail triangle index out of range");
+        if (t[k] >= poly.vertCount + pd.vertCount) return ParseError(where + ": detail triangle index out of range");
       }
+      if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+        return ParseError(where + ": polygon " + std::to_string(i) + " has a degenerate detail triangle");
     }
   }
   p += Align4(sizeof(dtPolyDetail) * size_t(h.detailMeshCount));
   if (!AllFinite(p, 3 * size_t(h.detailVertCount)))
     return ParseError(where + ": tile has a detail vertex that is not a finite number");
+  if (!AllWithin(p, 3 * size_t(h.detailVertCount), kMaxCoordinateM))
+    return ParseError(where + ": tile has a detail vertex farther than " + std::to_string(int(kMaxCoordinateM)) +
+                      " m from the origin");
   p += Align4(sizeof(float) * 3 * size_t(h.detailVertCount)) + Align4(4 * size_t(h.detailTriCount));
   for (int i = 0; i < h.bvNodeCount; ++i) {
     dtBVNode node;

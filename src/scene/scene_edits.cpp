@@ -5,6 +5,8 @@
 #include <regex>
 #include <unordered_map>
 
+#include "src/scene/name_pattern.h"
+
 namespace bn {
 
 namespace {
@@ -17,12 +19,12 @@ struct CompiledPatterns {
 Result<CompiledPatterns> Compile(const std::vector<std::string>& patterns, const char* option) {
   CompiledPatterns c;
   for (const std::string& p : patterns) {
-    try {
-      c.regex.emplace_back(p, std::regex::ECMAScript | std::regex::icase);
-    } catch (const std::regex_error& e) {
+    Result<std::regex> regex = CompileNamePattern(p, /*ignore_case=*/true);
+    if (!regex.ok()) {
       return InvalidArgument(std::string(option) + ": pattern '" + p + "' is not a valid regular expression (" +
-                             e.what() + ")");
+                             regex.status().message() + ")");
     }
+    c.regex.push_back(std::move(*regex));
     ScenePatternMatch m;
     m.pattern = p;
     c.matches.push_back(m);

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "src/scene/name_pattern.h"
 #include "src/scene/scene_mesh.h"
 
 namespace bn {
@@ -239,18 +240,14 @@ Result<std::vector<SemanticMapRule>> ParseSemanticMapYamlText(const std::string&
       return ParseError(where + "bad value: " + e.msg);
     }
     if (!has_pattern) return ParseError(where + "missing 'pattern'");
-    // std::regex compiles and matches recursively: a bounded pattern keeps both off the end of the stack.
+    // std::regex compiles recursively: a bounded pattern keeps it off the end of the stack.
     if (rule.pattern.size() > kMaxPatternLength) {
       return ParseError(where + "pattern is longer than " + std::to_string(kMaxPatternLength) + " characters");
     }
     if (!has_category || rule.category.empty()) return ParseError(where + "missing 'category'");
-    try {
-      auto flags = std::regex::ECMAScript | std::regex::optimize;
-      if (ignore_case) flags |= std::regex::icase;
-      rule.regex = std::regex(rule.pattern, flags);
-    } catch (const std::regex_error& e) {
-      return ParseError(where + "invalid regex \"" + rule.pattern + "\": " + e.what());
-    }
+    Result<std::regex> regex = CompileNamePattern(rule.pattern, ignore_case);
+    if (!regex.ok()) return ParseError(where + "invalid regex \"" + rule.pattern + "\": " + regex.status().message());
+    rule.regex = std::move(*regex);
     rules.push_back(std::move(rule));
   }
   return rules;

@@ -146,6 +146,20 @@ TEST(Config, NonFiniteNumberIsRejected) {
   EXPECT_TRUE(Contains(m, "has the wrong type")) << m;
 }
 
+// Found by fuzz_config_yaml: the byte 0x92 in a string reached the JSON writer of the resolved config, which threw.
+TEST(Config, NonUtf8StringIsRejectedNamingTheKey) {
+  std::string m = ErrorOf(LoadConfigFromString("llm:\n  cache_path: x.sq\x92\xda.db\n", "u.yaml"));
+  EXPECT_TRUE(Contains(m, "u.yaml:2: llm.cache_path is not valid UTF-8 text (byte 0x92 at offset 4)")) << m;
+  m = ErrorOf(LoadConfigFromString("scene:\n  remove: [ok, bad\x92]\n", "l.yaml"));
+  EXPECT_TRUE(Contains(m, "scene.remove is not valid UTF-8 text")) << m;
+  m = ErrorOf(LoadConfigFromString("", "o.yaml", {"llm.cache_path=a\xc3"}));
+  EXPECT_TRUE(Contains(m, "--set llm.cache_path=a\xc3: llm.cache_path is not valid UTF-8 text (byte 0xc3 at offset 1)")) << m;
+  // Multi-byte text is fine, and the resolved config still writes as JSON.
+  auto ok = LoadConfigFromString("llm:\n  cache_path: caf\xc3\xa9-\xe2\x82\xac.db\n", "v.yaml");
+  ASSERT_TRUE(ok.ok()) << ok.status().ToString();
+  EXPECT_TRUE(Contains(ok->ToJson(-1), "caf\xc3\xa9-\xe2\x82\xac.db"));
+}
+
 TEST(Config, SectionGivenAValue) {
   const std::string m = ErrorOf(LoadConfigFromString("sim: 3\n", "s.yaml"));
   EXPECT_TRUE(Contains(m, "s.yaml:1: 'sim' is a section")) << m;

@@ -196,6 +196,61 @@ TEST(NavMeshFile, NonFiniteVertexIsRejected) {
   }
 }
 
+// Offsets into the first tile of a serialized navmesh: its data starts at byte 104 with a 100-byte dtMeshHeader,
+// then vertices (12 B), polygons (dtPoly, 32 B), links (dtLink, 12 B), detail meshes (dtPolyDetail, 12 B),
+// detail vertices (12 B) and detail triangles (4 B).
+struct TileOffsets {
+  size_t detail_meshes = 0, detail_tris = 0;
+  explicit TileOffsets(const std::vector<uint8_t>& bytes) {
+    int32_t c[12];
+    std::memcpy(c, bytes.data() + 104, sizeof(c));  // magic, version, x, y, layer, userId, then the counts
+    const size_t polys = size_t(c[6]), verts = size_t(c[7]), links = size_t(c[8]), dmeshes = size_t(c[9]),
+                 dverts = size_t(c[10]);
+    detail_meshes = 104 + 100 + verts * 12 + polys * 32 + links * 12;
+    detail_tris = detail_meshes + dmeshes * 12 + dverts * 12;
+  }
+};
+
+// A polygon whose detail mesh holds no usable triangle made dtNavMeshQuery::getPolyHeight read through a null
+// pointer (found by fuzz_navmesh; the input is in tests/fuzz/regressions/navmesh/): both are refused at load.
+TEST(NavMeshFile, EmptyOrDegenerateDetailMeshIsRejected) {
+  {
+    std::vector<uint8_t> bytes = House()->Serialize();
+    bytes[TileOffsets(bytes).detail_meshes + 9] = 0;  // polygon 0's dtPolyDetail::triCount
+    const std::string path = Tmp("empty_detail.navmesh");
+    WriteBytes(path, bytes);
+    auto loaded = NavMesh::Load(path);
+    ASSERT_FALSE(loaded.ok());
+    EXPECT_NE(loaded.status().message().find("polygon 0 has an empty detail mesh"), std::string::npos)
+        << loaded.status().message();
+  }
+  {
+    std::vector<uint8_t> bytes = House()->Serialize();
+    const TileOffsets at(bytes);
+    uint32_t tri_base = 0;
+    std::memcpy(&tri_base, bytes.data() + at.detail_meshes + 4, 4);  // polygon 0's dtPolyDetail::triBase
+    uint8_t* tri = bytes.data() + at.detail_tris + tri_base * 4;
+    tri[1] = tri[0];
+    const std::string path = Tmp("degenerate_detail.navmesh");
+    WriteBytes(path, bytes);
+    auto loaded = NavMesh::Load(path);
+    ASSERT_FALSE(loaded.ok());
+    EXPECT_NE(loaded.status().message().find("polygon 0 has a degenerate detail triangle"), std::string::npos)
+        << loaded.status().message();
+  }
+}
+
+TEST(NavMeshFile, VertexFarFromTheOriginIsRejected) {
+  std::vector<uint8_t> bytes = House()->Serialize();
+  const float far = 3e7f;
+  std::memcpy(bytes.data() + 104 + 100 + 8, &far, 4);  // the first vertex's z
+  const std::string path = Tmp("far_vertex.navmesh");
+  WriteBytes(path, bytes);
+  auto loaded = NavMesh::Load(path);
+  ASSERT_FALSE(loaded.ok());
+  EXPECT_NE(loaded.status().message().find("farther than 1000000 m"), std::string::npos) << loaded.status().message();
+}
+
 TEST(NavMeshFile, MissingFileIsNotFound) {
   auto loaded = NavMesh::Load(Tmp("nope.navmesh"));
   ASSERT_FALSE(loaded.ok());

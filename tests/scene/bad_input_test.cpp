@@ -174,6 +174,31 @@ TEST(SceneBadInputTest, YamlMapInvalidRegex) {
   EXPECT_ERROR(r, StatusCode::kParseError, dir + "/map.yaml:3:", "entry 2", "invalid regex", "Table[(");
 }
 
+// Found by fuzz_semantic_yaml: with the default backtracking executor, "^G***...$" over a near-miss name took more
+// than 20 s (exponential in the name's length). Name patterns run on the breadth-first executor now.
+TEST(SceneBadInputTest, YamlMapPatternsThatBacktrackExponentiallyStillMatchQuickly) {
+  auto rules = ParseSemanticMapYamlText(
+      "- pattern: '^G****************************$'\n  category: chair\n"
+      "- pattern: '^(a+)+b'\n  category: table\n"
+      "- pattern: '(x|x)*y'\n  category: sofa\n",
+      "slow.yaml");
+  ASSERT_TRUE(rules.ok()) << rules.status().ToString();
+  const std::string near_miss_g(std::string(60, 'G') + "!");
+  const std::string near_miss_a(std::string(60, 'a') + "!");
+  const std::string near_miss_x(std::string(60, 'x'));
+  EXPECT_EQ(FirstMatchingRule(*rules, near_miss_g), -1);
+  EXPECT_EQ(FirstMatchingRule(*rules, near_miss_a), -1);
+  EXPECT_EQ(FirstMatchingRule(*rules, near_miss_x), -1);
+  EXPECT_EQ(FirstMatchingRule(*rules, std::string(60, 'G')), 0);
+  EXPECT_EQ(FirstMatchingRule(*rules, std::string(60, 'a') + "b"), 1);
+  EXPECT_EQ(FirstMatchingRule(*rules, near_miss_x + "y"), 2);
+}
+
+TEST(SceneBadInputTest, YamlMapBackReferenceIsRefusedByName) {
+  auto r = ParseSemanticMapYamlText("- pattern: '(ab)\\1'\n  category: chair\n", "br.yaml");
+  EXPECT_ERROR(r, StatusCode::kParseError, "br.yaml", "entry 1", "invalid regex", "back-references");
+}
+
 TEST(SceneBadInputTest, YamlMapUnknownKey) {
   const std::string dir = TmpDir("bad_yaml_key");
   std::ofstream(dir + "/map.yaml") << "- pattern: x\n  categroy: chair\n";
