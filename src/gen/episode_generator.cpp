@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <map>
+#include <utility>
 
 #include "src/core/rng.h"
 #include "src/gen/walkable_areas.h"
@@ -265,6 +267,10 @@ Status GenerateEpisodes(const SceneMesh& mesh, const RenderScene& render, const 
   for (const auto& e : dataset->episodes) {
     if (SceneName(e.scene_id) == scene_name) ++next_id;
   }
+  const size_t first_new = dataset->episodes.size();
+  // Per new episode: (its ordinal within its category, the category): the file order, see the end.
+  std::vector<std::pair<int, size_t>> order_key;
+  std::vector<int> placed_of(categories.size(), 0);
   // One sampler per category, or per (category, storey) when its view points lie on several storeys, so that
   // every storey with goals gets episodes. Starts are drawn on the islands holding the category's view points
   // (area weighted): elsewhere no episode can be solved.
@@ -368,7 +374,6 @@ Status GenerateEpisodes(const SceneMesh& mesh, const RenderScene& render, const 
       }
       const double yaw = rng.Uniform(-M_PI, M_PI);
       Episode e;
-      e.episode_id = std::to_string(next_id++);
       e.scene_id = scene_id;
       e.start_position = {ShortestRepr(start->x), ShortestRepr(start->y), ShortestRepr(start->z)};
       e.start_rotation = QuaternionFromYaw(yaw);
@@ -380,6 +385,7 @@ Status GenerateEpisodes(const SceneMesh& mesh, const RenderScene& render, const 
       e.info = info;
       e.object_category = cg.category;
       dataset->episodes.push_back(std::move(e));
+      order_key.emplace_back(placed_of[s.category]++, s.category);
       ++cs.episodes;
       return true;
     }
@@ -418,6 +424,21 @@ Status GenerateEpisodes(const SceneMesh& mesh, const RenderScene& render, const 
       s.exhausted = true;
     }
   }
+  // The scene's episodes are written with the categories interleaved (the first of each category, then the
+  // second of each, ...), so the first N of a scene, the paper's reduced splits, cover its categories rather than
+  // only the first. Only the order and the ids depend on this: every episode was drawn from its own sampler's
+  // stream above.
+  std::vector<size_t> order(order_key.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return order_key[a] < order_key[b]; });
+  std::vector<Episode> drawn(std::make_move_iterator(dataset->episodes.begin() + static_cast<std::ptrdiff_t>(first_new)),
+                             std::make_move_iterator(dataset->episodes.end()));
+  dataset->episodes.resize(first_new);
+  for (size_t i : order) {
+    drawn[i].episode_id = std::to_string(next_id++);
+    dataset->episodes.push_back(std::move(drawn[i]));
+  }
+
   int made = 0;
   for (const CategoryGenStats& cs : st.categories) {
     made += cs.episodes;

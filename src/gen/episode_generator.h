@@ -106,6 +106,9 @@ struct EpisodeGenStats {
 // in it are added). Makes every episode the rules allow up to config.episodes; fails only when no goal category
 // has a goal with a view point, or when no draw at all satisfies the rules (the message names the scene and
 // says which rules rejected the draws). `stats` says per category what was made and why a share fell short.
+// The scene's episodes are appended with the categories taking turns (the first episode of each category in
+// config order, then the second of each, ...) and numbered in that order, so the first N episodes of a scene
+// (dataset.episodes_per_scene, the paper's reduced splits) cover its categories.
 Status GenerateEpisodes(const SceneMesh& mesh, const RenderScene& render, const NavMesh& navmesh,
                         const std::string& scene_id, const EpisodeGenConfig& config, Dataset* dataset,
                         EpisodeGenStats* stats = nullptr);

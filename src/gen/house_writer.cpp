@@ -124,7 +124,10 @@ Status WriteSyntheticDatasetReadme(const std::string& dataset_dir, const Synthet
     << "- house config: `" << (info.config_path.empty() ? "<unspecified>" : info.config_path) << "`\n"
     << "- scenes: " << info.scene_ids.size() << "\n"
     << "- split: " << info.split << "\n";
-  if (info.episodes_per_scene > 0) s << "- episodes per scene: " << info.episodes_per_scene << "\n";
+  if (info.episodes_per_scene > 0) {
+    s << "- episodes per scene: " << info.episodes_per_scene
+      << " (in file order the goal categories take turns, so the first N of a scene cover its categories)\n";
+  }
   if (info.detail_edge_m > 0) {
     s << "- mesh detail: faces split into cells of at most " << info.detail_edge_m
       << " m (`--detail-edge-m`; the same houses and objects as without it, HM3D-sized meshes)\n";
