@@ -137,7 +137,8 @@ Status ValidateTileBlob(const uint8_t* data, size_t size, const std::string& whe
   for (int i = 0; i < h.bvNodeCount; ++i) {
     dtBVNode node;
     std::memcpy(&node, p + sizeof(dtBVNode) * i, sizeof(node));
-    if (node.i >= 0 ? node.i >= h.polyCount : i - node.i > h.bvNodeCount)
+    // A negative index is an escape offset: the subtree it skips must end inside the tree (int64: -node.i can be 2^31).
+    if (node.i >= 0 ? node.i >= h.polyCount : int64_t{i} - node.i > h.bvNodeCount)
       return ParseError(where + ": bounding-volume tree index out of range");
   }
   p += Align4(sizeof(dtBVNode) * size_t(h.bvNodeCount));
