@@ -1,5 +1,6 @@
 #include "src/core/config_keys.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -67,6 +68,28 @@ std::string ConfigValueText(const ConfigValue& v) {
     }
   };
   return std::visit(Visitor{}, v);
+}
+
+std::string CheckConfigValue(const ConfigKey& key, const ConfigValue& v) {
+  auto out_of_range = [&](double x) {
+    return "= " + ConfigNumberText(x) + " is out of range: must be in " + key.range.ToString();
+  };
+  if (auto* i = std::get_if<int64_t>(&v)) {
+    if (!key.range.Contains(static_cast<double>(*i))) return out_of_range(static_cast<double>(*i));
+  } else if (auto* d = std::get_if<double>(&v)) {
+    if (!key.range.Contains(*d)) return out_of_range(*d);
+  } else if (auto* l = std::get_if<std::vector<double>>(&v)) {
+    for (double x : *l) {
+      if (!key.range.Contains(x)) return "has an element " + ConfigNumberText(x) + " out of range: each must be in " + key.range.ToString();
+    }
+  } else if (auto* s = std::get_if<std::string>(&v)) {
+    if (!key.allowed.empty() && std::find(key.allowed.begin(), key.allowed.end(), *s) == key.allowed.end()) {
+      std::string list;
+      for (size_t k = 0; k < key.allowed.size(); ++k) list += (k ? ", " : "") + key.allowed[k];
+      return "= '" + *s + "' is not allowed: expected one of " + list;
+    }
+  }
+  return "";
 }
 
 void ConfigKeyMisuse(const std::string& path, const char* problem) {

@@ -14,17 +14,22 @@
 // default is the member's value in S{} (Default() overrides it where the config's default differs on purpose).
 // src/eval's ConfigSchema is the union of the tables DefaultSchema() lists: the YAML checks, `batchnav config
 // keys` and the key reference in the docs all come from these entries, and KeyTable::Read fills the struct from a
-// loaded config. Bad declarations (a range that does not fit the member, a default that is no allowed name) are
+// loaded config. KeyTable::Check holds a struct built in code (bindings, benchmarks, tests) to the same
+// declarations, so each Validate*Config has one source of truth for its ranges. Bad declarations (a range that does not fit the member, a default that is no allowed name) are
 // recorded in error() and fail every config load, so they show in the first test.
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <map>
 #include <optional>
 #include <string>
 #include <type_traits>
 #include <utility>
 #include <variant>
 #include <vector>
+
+#include "src/core/status.h"
 
 namespace bn {
 
@@ -64,6 +69,11 @@ struct ConfigKey {
 // ConfigNumberText drops a trailing ".0" (ranges read "[1, 100000]").
 std::string ConfigValueText(const ConfigValue& value);
 std::string ConfigNumberText(double v);
+
+// "" when `value` satisfies the key's range (each element's, for a list) and allowed names, else what is wrong,
+// to follow the key's name: "= 0 is out of range: must be in [1, 1000000]". The YAML loader and KeyTable::Check
+// both use it, so a value reads the same wherever it was set.
+std::string CheckConfigValue(const ConfigKey& key, const ConfigValue& value);
 
 // A program that reads a key no loaded schema declares, or with a type it does not have: prints and aborts.
 [[noreturn]] void ConfigKeyMisuse(const std::string& path, const char* problem);
@@ -108,6 +118,7 @@ class KeyTable {
     bool declares = true;   // false: Also, a member filled from a key another table declares
     std::function<void(const ConfigValue&, S&)> read;  // config value -> member
     std::function<ConfigValue(const S&)> value;        // member -> config value (how S{} gives the default)
+    std::function<bool(const S&)> named;               // a choice: the member's value is one of the names
   };
   struct Rule {
     std::string owner;  // the declaring table, so a table reached through two includes runs its rules once
@@ -151,6 +162,10 @@ class KeyTable {
   KeyTable& Also(std::string path, F field);
   template <class F>
   KeyTable& Also(std::string path, F field, Names<F> names);
+  // The same, taking the key's range, names and default from the table that declares it, so Check holds the
+  // member to that declaration too.
+  template <class F, class T>
+  KeyTable& Also(std::string path, F field, const KeyTable<T>& declared_by);
 
   // Every key and rule of `sub`, filling the member `field` (a struct of type T).
   template <class F, class T>
@@ -162,6 +177,14 @@ class KeyTable {
   // Fills `out` from a loaded config; every key must be in it (a table missing from DefaultSchema() is a
   // programming error and aborts).
   void Read(const ConfigValues& values, S* out) const;
+
+  // A struct built in code against the declarations: each member's range and names, one value for members one
+  // key fills, then the table's rules over the struct's values (StructValues). "" when it passes, else the first
+  // problem naming the key: "sim.max_steps = 0 is out of range: must be in [1, 1000000]". A struct Read from a
+  // loaded config passes (the loader checked the same declarations).
+  std::string Check(const S& s) const;
+  // Check as a Status: InvalidArgument with the message, prefixed by "<context>: " when context is not empty.
+  Status Validate(const S& s, const std::string& context = "") const;
 
   const std::string& name() const { return name_; }
   const std::vector<Entry>& entries() const { return entries_; }
@@ -186,6 +209,8 @@ class KeyTable {
   template <class F>
   static Writer ChoiceWriter(F field, Names<F> names);
   template <class F>
+  static std::function<bool(const S&)> ChoiceNamed(F field, Names<F> names);
+  template <class F>
   static constexpr ConfigType TypeOf();
 
   std::string name_;
@@ -193,6 +218,26 @@ class KeyTable {
   std::vector<Rule> rules_;
   int own_rules_ = 0;
   std::string error_;
+};
+
+// A struct's values by key, as its table maps them: the ConfigValues a table's rules read when KeyTable::Check
+// runs them on a struct built in code. Origin is "default" for a value equal to the key's default, else
+// "set in code". A key the table does not map is a programming error in the rule (get() aborts naming it).
+template <class S>
+class StructValues : public ConfigValues {
+ public:
+  StructValues(const KeyTable<S>& table, const S& s);
+  const ConfigValue* Find(const std::string& path) const override;
+  std::string Origin(const std::string& path) const override;
+  std::string ValueText(const std::string& path) const override;
+
+ private:
+  struct Value {
+    ConfigValue value;
+    const ConfigKey* key = nullptr;  // the entry the value came from (a declaring one when the table has it)
+    bool declares = false;
+  };
+  std::map<std::string, Value> values_;
 };
 
 // ---- template implementation ----
@@ -307,6 +352,18 @@ typename KeyTable<S>::Writer KeyTable<S>::ChoiceWriter(F field, Names<F> names) 
 }
 
 template <class S>
+template <class F>
+std::function<bool(const S&)> KeyTable<S>::ChoiceNamed(F field, Names<F> names) {
+  return [field, names = std::move(names)](const S& s) {
+    const auto& m = std::invoke(field, s);
+    for (const auto& n : names) {
+      if (n.second == m) return true;
+    }
+    return false;
+  };
+}
+
+template <class S>
 KeyTable<S>& KeyTable<S>::Add(ConfigType type, std::string path, ConfigRange range, std::vector<std::string> allowed,
                               std::string help, bool declares, Reader read, Writer value) {
   Entry e;
@@ -378,8 +435,10 @@ KeyTable<S>& KeyTable<S>::Choice(std::string path, F field, Names<F> names, std:
   for (const auto& n : names) allowed.push_back(n.first);
   Writer value = ChoiceWriter(field, names);
   if (std::get<std::string>(value(S{})).empty()) Fail("key '" + path + "': the member's default is none of the names");
-  return Add(ConfigType::kString, std::move(path), {}, std::move(allowed), std::move(help), true,
-             ChoiceReader(field, std::move(names)), std::move(value));
+  Add(ConfigType::kString, std::move(path), {}, std::move(allowed), std::move(help), true, ChoiceReader(field, names),
+      std::move(value));
+  entries_.back().named = ChoiceNamed(field, std::move(names));
+  return *this;
 }
 
 template <class S>
@@ -412,8 +471,28 @@ template <class F>
 KeyTable<S>& KeyTable<S>::Also(std::string path, F field, Names<F> names) {
   std::vector<std::string> allowed;
   for (const auto& n : names) allowed.push_back(n.first);
-  return Add(ConfigType::kString, std::move(path), {}, std::move(allowed), "", false, ChoiceReader(field, names),
-             ChoiceWriter(field, names));
+  Add(ConfigType::kString, std::move(path), {}, std::move(allowed), "", false, ChoiceReader(field, names),
+      ChoiceWriter(field, names));
+  entries_.back().named = ChoiceNamed(field, std::move(names));
+  return *this;
+}
+
+template <class S>
+template <class F, class T>
+KeyTable<S>& KeyTable<S>::Also(std::string path, F field, const KeyTable<T>& declared_by) {
+  const typename KeyTable<T>::Entry* declared = nullptr;
+  for (const auto& e : declared_by.entries()) {
+    if (e.declares && e.key.path == path) declared = &e;
+  }
+  if (!declared) Fail("key '" + path + "': " + declared_by.name() + " does not declare it");
+  Also(std::move(path), field);
+  if (declared) {
+    ConfigKey& key = entries_.back().key;
+    key.range = declared->key.range;
+    key.allowed = declared->key.allowed;
+    key.default_value = declared->key.default_value;
+  }
+  return *this;
 }
 
 template <class S>
@@ -427,6 +506,7 @@ KeyTable<S>& KeyTable<S>::Include(F field, const KeyTable<T>& sub) {
     copy.declares = e.declares;
     copy.read = [field, read = e.read](const ConfigValue& v, S& s) { read(v, std::invoke(field, s)); };
     copy.value = [field, value = e.value](const S& s) { return value(std::invoke(field, s)); };
+    if (e.named) copy.named = [field, named = e.named](const S& s) { return named(std::invoke(field, s)); };
     entries_.push_back(std::move(copy));
   }
   for (const auto& r : sub.rules()) rules_.push_back({r.owner, r.index, r.check});
@@ -446,6 +526,73 @@ void KeyTable<S>::Read(const ConfigValues& values, S* out) const {
     if (!v) ConfigKeyMisuse(e.key.path, ("is not in the schema: add the table " + name_ + " to DefaultSchema()").c_str());
     e.read(*v, *out);
   }
+}
+
+template <class S>
+std::string KeyTable<S>::Check(const S& s) const {
+  const StructValues<S> values(*this, s);
+  for (const auto& e : entries_) {
+    const std::string& path = e.key.path;
+    if (e.named && !e.named(s)) {
+      std::string list;
+      for (size_t k = 0; k < e.key.allowed.size(); ++k) list += (k ? ", " : "") + e.key.allowed[k];
+      return path + " holds a value none of its names stands for: expected one of " + list;
+    }
+    const ConfigValue v = e.value(s);
+    if (std::string why = CheckConfigValue(e.key, v); !why.empty()) return path + " " + why;
+    // One key filling two members (Also): a struct built in code must give both the same value.
+    const ConfigValue* first = values.Find(path);
+    if (first && *first != v) {
+      return path + " = " + ConfigValueText(v) + " in " + e.key.owner + " differs from " + ConfigValueText(*first) +
+             " elsewhere in " + name_ + ": one key fills both, they must be equal";
+    }
+  }
+  std::vector<std::pair<std::string, int>> seen;  // a sub-table reached through two includes runs its rules once
+  for (const auto& r : rules_) {
+    const std::pair<std::string, int> id{r.owner, r.index};
+    if (std::find(seen.begin(), seen.end(), id) != seen.end()) continue;
+    seen.push_back(id);
+    if (std::string why = r.check(values); !why.empty()) return why;
+  }
+  return "";
+}
+
+template <class S>
+Status KeyTable<S>::Validate(const S& s, const std::string& context) const {
+  std::string why = Check(s);
+  if (why.empty()) return Status::Ok();
+  return InvalidArgument(context.empty() ? why : context + ": " + why);
+}
+
+template <class S>
+StructValues<S>::StructValues(const KeyTable<S>& table, const S& s) {
+  for (const auto& e : table.entries()) {
+    auto it = values_.find(e.key.path);
+    if (it == values_.end()) {
+      values_.emplace(e.key.path, Value{e.value(s), &e.key, e.declares});
+    } else if (e.declares && !it->second.declares) {
+      it->second = Value{e.value(s), &e.key, true};  // a declaring entry speaks for the key over an Also of it
+    }
+  }
+}
+
+template <class S>
+const ConfigValue* StructValues<S>::Find(const std::string& path) const {
+  auto it = values_.find(path);
+  return it == values_.end() ? nullptr : &it->second.value;
+}
+
+template <class S>
+std::string StructValues<S>::Origin(const std::string& path) const {
+  auto it = values_.find(path);
+  if (it == values_.end()) return "";
+  return it->second.value == it->second.key->default_value ? "default" : "set in code";
+}
+
+template <class S>
+std::string StructValues<S>::ValueText(const std::string& path) const {
+  const ConfigValue* v = Find(path);
+  return v ? ConfigValueText(*v) : "";
 }
 
 }  // namespace bn

@@ -39,29 +39,6 @@ bool ValueMatchesType(const ConfigValue& v, ConfigType t) {
   return false;
 }
 
-// "" when the value satisfies the key's range / allowed list, else what is wrong ("is out of range ...").
-std::string CheckValue(const ConfigKey& key, const ConfigValue& v) {
-  auto out_of_range = [&](double x) {
-    return "= " + ConfigNumberText(x) + " is out of range: must be in " + key.range.ToString();
-  };
-  if (auto* i = std::get_if<int64_t>(&v)) {
-    if (!key.range.Contains(static_cast<double>(*i))) return out_of_range(static_cast<double>(*i));
-  } else if (auto* d = std::get_if<double>(&v)) {
-    if (!key.range.Contains(*d)) return out_of_range(*d);
-  } else if (auto* l = std::get_if<std::vector<double>>(&v)) {
-    for (double x : *l) {
-      if (!key.range.Contains(x)) return "has an element " + ConfigNumberText(x) + " out of range: each must be in " + key.range.ToString();
-    }
-  } else if (auto* s = std::get_if<std::string>(&v)) {
-    if (!key.allowed.empty() && std::find(key.allowed.begin(), key.allowed.end(), *s) == key.allowed.end()) {
-      std::string list;
-      for (size_t k = 0; k < key.allowed.size(); ++k) list += (k ? ", " : "") + key.allowed[k];
-      return "= '" + *s + "' is not allowed: expected one of " + list;
-    }
-  }
-  return "";
-}
-
 bool ValidPath(const std::string& path) {
   if (path.empty() || path.front() == '.' || path.back() == '.' || path.find("..") != std::string::npos) return false;
   for (char c : path) {
@@ -155,7 +132,7 @@ ConfigSchema& ConfigSchema::Add(ConfigKey key) {
     Fail("key '" + key.path + "': the default is not " + ConfigTypeName(key.type));
     return *this;
   }
-  if (std::string why = CheckValue(key, key.default_value); !why.empty()) {
+  if (std::string why = CheckConfigValue(key, key.default_value); !why.empty()) {
     Fail("key '" + key.path + "': the default " + why);
     return *this;
   }
@@ -481,7 +458,7 @@ Result<ConfigValue> ConvertNode(const YAML::Node& node, const ConfigKey& key, co
       break;
     }
   }
-  if (std::string why = CheckValue(key, value); !why.empty()) return InvalidArgument(where + ": " + key.path + " " + why);
+  if (std::string why = CheckConfigValue(key, value); !why.empty()) return InvalidArgument(where + ": " + key.path + " " + why);
   return value;
 }
 

@@ -227,13 +227,9 @@ Status ValidateLlmClientConfig(const LlmClientConfig& c) {
     return InvalidArgument("llm.base_url: '" + c.base_url + "' must start with http:// or https://");
   }
   if (c.model.empty()) return InvalidArgument("llm.model: must not be empty");
-  if (c.max_in_flight < 1 || c.max_in_flight > 4096) return InvalidArgument("llm.max_in_flight: must be in [1, 4096]");
-  if (c.timeout_ms < 1) return InvalidArgument("llm.timeout_ms: must be >= 1");
+  BN_RETURN_IF_ERROR(LlmClientConfigKeys().Validate(c));  // llm.max_in_flight, timeout_ms, ... and cache_mode
+  // Members no key sets (the `batchnav llm` flags and code set them).
   if (c.connect_timeout_ms < 1) return InvalidArgument("llm.connect_timeout_ms: must be >= 1");
-  if (c.max_retries < 0 || c.max_retries > 100) return InvalidArgument("llm.max_retries: must be in [0, 100]");
-  if (c.max_response_bytes < 1024 || c.max_response_bytes > (int64_t{1} << 40)) {
-    return InvalidArgument("llm.max_response_bytes: must be in [1024, 2^40]");
-  }
   if (!(c.backoff_base_ms >= 0)) return InvalidArgument("llm.backoff_base_ms: must be >= 0");
   if (!(c.backoff_max_ms >= c.backoff_base_ms)) return InvalidArgument("llm.backoff_max_ms: must be >= backoff_base_ms");
   if (!(c.max_retry_after_ms >= 0)) return InvalidArgument("llm.max_retry_after_ms: must be >= 0");

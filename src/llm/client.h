@@ -64,6 +64,8 @@ struct LlmClientConfig {
 // Sets one option from text ("max_in_flight", "64"); errors name the key. Keys are the field names
 // above, plus "cache" for cache_mode. Optional numbers accept "none".
 Status SetLlmClientOption(LlmClientConfig* config, std::string_view key, std::string_view value);
+// The llm.* keys' ranges and names (LlmClientConfigKeys().Check), then what no key declares (base_url scheme,
+// a model, timeouts, backoff, the cache path a cache mode needs). Errors name the key.
 Status ValidateLlmClientConfig(const LlmClientConfig& config);
 
 }  // namespace bn::llm

@@ -22,11 +22,7 @@ const KeyTable<DynamicsConfig>& DynamicsConfigKeys() {
 }
 
 Status ValidateDynamicsConfig(const DynamicsConfig& c, const std::string& source) {
-  if (!(c.forward_step_m > 0) || !std::isfinite(c.forward_step_m))
-    return InvalidArgument(source + ": forward_step_m must be > 0, got " + std::to_string(c.forward_step_m));
-  if (!(c.turn_angle_deg > 0 && c.turn_angle_deg < 360))
-    return InvalidArgument(source + ": turn_angle_deg must be in (0, 360), got " + std::to_string(c.turn_angle_deg));
-  return Status::Ok();
+  return DynamicsConfigKeys().Validate(c, source);
 }
 
 float WrapYaw(float yaw_rad) {

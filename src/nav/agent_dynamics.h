@@ -11,7 +11,7 @@ struct DynamicsConfig {
   float turn_angle_deg = 30.f;   // TURN_LEFT / TURN_RIGHT angle (ObjectNav turn_angle)
 };
 
-// Validates ranges (forward_step_m > 0, 0 < turn_angle_deg < 360); errors name `source`.
+// The sim.forward_step_m / sim.turn_angle_deg ranges (DynamicsConfigKeys().Check); errors name `source` and the key.
 Status ValidateDynamicsConfig(const DynamicsConfig& config, const std::string& source);
 
 template <class S>

@@ -115,13 +115,8 @@ Status ValidateNavMeshSettings(const NavMeshSettings& s, const std::string& sour
   for (const FieldInfo& f : kFields) {
     if (f.f && !std::isfinite(s.*(f.f))) return RangeError(source, f.snake, s.*(f.f), "must be finite");
   }
-  if (!(s.cell_size_m > 0)) return RangeError(source, "cell_size_m", s.cell_size_m, "> 0");
-  if (!(s.cell_height_m > 0)) return RangeError(source, "cell_height_m", s.cell_height_m, "> 0");
-  if (!(s.agent_height_m > 0)) return RangeError(source, "agent_height_m", s.agent_height_m, "> 0");
-  if (!(s.agent_radius_m >= 0)) return RangeError(source, "agent_radius_m", s.agent_radius_m, ">= 0");
-  if (!(s.agent_max_climb_m >= 0)) return RangeError(source, "agent_max_climb_m", s.agent_max_climb_m, ">= 0");
-  if (!(s.agent_max_slope_deg >= 0 && s.agent_max_slope_deg < 90))
-    return RangeError(source, "agent_max_slope_deg", s.agent_max_slope_deg, "0 <= x < 90");
+  // navmesh.cell_size_m ... navmesh.agent_max_slope_deg; the Recast fields below have no config key.
+  BN_RETURN_IF_ERROR(NavMeshSettingsKeys().Validate(s, source));
   if (!(s.region_min_size >= 0)) return RangeError(source, "region_min_size", s.region_min_size, ">= 0");
   if (!(s.region_merge_size >= 0)) return RangeError(source, "region_merge_size", s.region_merge_size, ">= 0");
   if (!(s.edge_max_len >= 0)) return RangeError(source, "edge_max_len", s.edge_max_len, ">= 0");

@@ -52,7 +52,8 @@ NavMeshSettings HabitatDefaultNavMeshSettings();
 // Field-wise equality with habitat's tolerance (|a-b| < 1e-5 for floats): decides navmesh cache reuse.
 bool SettingsMatch(const NavMeshSettings& a, const NavMeshSettings& b);
 
-// Checks every value's range; errors name the key and `source`.
+// Every float finite, the navmesh.* keys' ranges (NavMeshSettingsKeys().Check), then the Recast fields no key
+// sets; errors name `source` and the key.
 Status ValidateNavMeshSettings(const NavMeshSettings& s, const std::string& source);
 
 template <class S>

@@ -18,7 +18,8 @@ struct CameraSpec {
   float max_depth_m = 5.0f;   // hits farther than this read max_depth_m; misses read 0
 };
 
-// InvalidArgument naming the offending field, e.g. "camera.width must be positive (got 0)".
+// The camera.* keys' ranges and rule (CameraSpecKeys().Check): InvalidArgument naming the key, e.g.
+// "camera.width = 0 is out of range: must be in [1, 8192]".
 Status ValidateCamera(const CameraSpec& camera);
 
 template <class S>

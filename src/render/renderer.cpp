@@ -358,29 +358,8 @@ const KeyTable<CameraSpec>& CameraSpecKeys() {
 }
 
 Status ValidateCamera(const CameraSpec& c) {
-  if (c.width <= 0) return InvalidArgument("camera.width must be positive (got " + std::to_string(c.width) + ")");
-  if (c.height <= 0) {
-    return InvalidArgument("camera.height must be positive (got " + std::to_string(c.height) + ")");
-  }
-  // 2^14 per side keeps [H][W] pixel indices and per-slot buffer sizes far from overflow.
-  if (c.width > 16384) return InvalidArgument("camera.width must be at most 16384 (got " + std::to_string(c.width) + ")");
-  if (c.height > 16384) {
-    return InvalidArgument("camera.height must be at most 16384 (got " + std::to_string(c.height) + ")");
-  }
-  if (!(c.hfov_deg > 0.f && c.hfov_deg < 180.f)) {
-    return InvalidArgument("camera.hfov_deg must be in (0, 180) degrees (got " + std::to_string(c.hfov_deg) + ")");
-  }
-  if (!std::isfinite(c.height_m)) {
-    return InvalidArgument("camera.height_m must be finite (got " + std::to_string(c.height_m) + ")");
-  }
-  if (!(c.min_depth_m >= 0.f) || !std::isfinite(c.min_depth_m)) {
-    return InvalidArgument("camera.min_depth_m must be finite and >= 0 (got " + std::to_string(c.min_depth_m) + ")");
-  }
-  if (!(c.max_depth_m > c.min_depth_m) || !std::isfinite(c.max_depth_m)) {
-    return InvalidArgument("camera.max_depth_m must be finite and greater than camera.min_depth_m (got " +
-                           std::to_string(c.max_depth_m) + " <= " + std::to_string(c.min_depth_m) + ")");
-  }
-  return Status::Ok();
+  // The table's ranges are finite: they also keep [H][W] pixel indices and per-slot buffers far from overflow.
+  return CameraSpecKeys().Validate(c);
 }
 
 // ---------------------------------------------------------------------------------------------------------

@@ -41,10 +41,7 @@ const KeyTable<SimConfig>& SimConfigKeys() {
 }
 
 Status ValidateSimConfig(const SimConfig& c) {
-  BN_RETURN_IF_ERROR(ValidateCamera(c.camera));
-  BN_RETURN_IF_ERROR(ValidateDynamicsConfig(c.dynamics, "sim"));
-  if (c.max_steps <= 0) return InvalidArgument("sim.max_steps must be positive (got " + std::to_string(c.max_steps) + ")");
-  if (!(c.success_distance_m > 0)) return InvalidArgument("sim.success_distance_m must be positive");
+  BN_RETURN_IF_ERROR(SimConfigKeys().Validate(c));  // sim.*, camera.*
   if (!(c.target_seen_fraction > 0 && c.target_seen_fraction <= 1)) {
     return InvalidArgument("sim.target_seen_fraction must be in (0, 1]");
   }

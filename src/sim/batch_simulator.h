@@ -46,6 +46,8 @@ struct PerceivedObjects {
   int32_t true_labels = 0;
 };
 
+// The sim.* and camera.* keys' ranges and rules (SimConfigKeys().Check), then target_seen_fraction. Errors name
+// the key: "sim.max_steps = 0 is out of range: must be in [1, 1000000]".
 Status ValidateSimConfig(const SimConfig& config);
 
 template <class S>

@@ -40,25 +40,9 @@ const KeyTable<FpeConfig>& FpeConfigKeys() {
 }
 
 Status ValidateFpeConfig(const FpeConfig& c) {
-  auto bad = [](const std::string& key, const std::string& why) { return InvalidArgument(key + " " + why); };
-  if (!(c.map.resolution_m > 0)) return bad("map.resolution_m", "must be positive");
-  if (!(c.map.grid_resolution_m >= c.map.resolution_m)) return bad("map.grid_resolution_m", "must be >= map.resolution_m");
-  if (std::abs(c.plan.grid_resolution_m - c.map.grid_resolution_m) > 1e-12) {
-    return bad("policy grid resolution", "must equal map.grid_resolution_m");
-  }
-  if (!(c.map.margin_m >= 0)) return bad("map.margin_m", "must be >= 0");
-  if (!(c.map.max_extent_m >= 1)) return bad("map.max_extent_m", "must be >= 1");
-  if (c.map.pixel_stride < 1) return bad("map.pixel_stride", "must be >= 1");
-  if (!(c.plan.r_fpe_m > 0)) return bad("policy.r_fpe_m", "must be positive");
-  if (!(c.plan.semantic_radius_m > 0)) return bad("policy.semantic_radius_m", "must be positive");
-  if (!(c.plan.approach_radius_m > 0)) return bad("policy.approach_radius_m", "must be positive");
-  if (!(c.plan.obstacle.clearance_m > 0)) return bad("policy.obstacle_clearance_m", "must be positive");
-  if (c.scan_turns < 0) return bad("policy.scan_turns", "must be >= 0");
-  if (!(c.replan_distance_m > 0)) return bad("policy.replan_distance_m", "must be positive");
-  if (!(c.waypoint_advance_m > 0)) return bad("policy.waypoint_advance_m", "must be positive");
-  if (!(c.follower_goal_radius_m > 0)) return bad("policy.goal_radius_m", "must be positive");
-  if (!(c.heading_tolerance_deg > 0)) return bad("policy.heading_tolerance_deg", "must be positive");
-  return Status::Ok();
+  // map.* and policy.*, the rule map.grid_resolution_m >= map.resolution_m, and the plan's copy of
+  // map.grid_resolution_m equal to the map's.
+  return FpeConfigKeys().Validate(c);
 }
 
 namespace {

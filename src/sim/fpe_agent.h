@@ -54,7 +54,8 @@ struct FpeConfig {
   double bump_radius_m = 0.1;          // fine cells marked as obstacles around a collision point
 };
 
-// Checks ranges once (errors name the config key).
+// FpeConfigKeys().Check: every map.* / policy.* range and name, map.grid_resolution_m >= map.resolution_m, and
+// the plan's grid resolution equal to the map's (one key fills both). Errors name the config key.
 Status ValidateFpeConfig(const FpeConfig& config);
 
 template <class S>

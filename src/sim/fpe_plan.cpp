@@ -14,7 +14,7 @@ const KeyTable<FpePlanParams>& FpePlanParamsKeys() {
   // The FPE plan (seed-code-facts §5-§6).
   static const KeyTable<FpePlanParams> keys =
       KeyTable<FpePlanParams>("FpePlanParams")
-          .Also("map.grid_resolution_m", &FpePlanParams::grid_resolution_m)
+          .Also("map.grid_resolution_m", &FpePlanParams::grid_resolution_m, FpeMapParamsKeys())
           .Choice("policy.frontier", &FpePlanParams::frontier,
                   {{"code", kernels::FrontierRule::kCodeOuterContour},
                    {"paper", kernels::FrontierRule::kPaperExploredUnknown}},

@@ -14,6 +14,7 @@
 #include "src/sim/batch_simulator.h"
 #include "src/sim/instructnav_memory.h"
 #include "src/sim/instructnav_panorama.h"
+#include "src/sim/shf_policy.h"
 #include "src/sim/kernel_check.h"
 
 namespace bn {
@@ -39,21 +40,15 @@ const KeyTable<InstructNavConfig>& InstructNavConfigKeys() {
           .Choice("policy.image_detail", &InstructNavConfig::image_detail,
                   {{"none", ""}, {"low", "low"}, {"high", "high"}, {"auto", "auto"}},
                   "InstructNav-GT: image_url.detail of the panorama (none = omitted, as the code)")
-          .Also("policy.temperature", &InstructNavConfig::temperature)
+          .Also("policy.temperature", &InstructNavConfig::temperature, ShfConfigKeys())
           .Also("policy.parse", &InstructNavConfig::tolerant_parse, LlmReplyParserNames())
-          .Also("sim.seed", &InstructNavConfig::sample_seed);
+          .Also("sim.seed", &InstructNavConfig::sample_seed, SimConfigKeys());
   return keys;
 }
 
 Status ValidateInstructNavConfig(const InstructNavConfig& c) {
   BN_RETURN_IF_ERROR(ValidateFpeConfig(c.fpe));
-  if (c.max_parse_attempts < 1) return InvalidArgument("policy.max_parse_attempts must be >= 1");
-  if (!(c.temperature >= 0)) return InvalidArgument("policy.temperature must be >= 0");
-  if (c.max_tokens < 1) return InvalidArgument("policy.max_tokens must be >= 1");
-  if (c.jpeg_quality < 1 || c.jpeg_quality > 100) return InvalidArgument("policy.jpeg_quality must be in [1, 100]");
-  if (!c.image_detail.empty() && c.image_detail != "low" && c.image_detail != "high" && c.image_detail != "auto") {
-    return InvalidArgument("policy.image_detail must be one of none, low, high, auto");
-  }
+  BN_RETURN_IF_ERROR(InstructNavConfigKeys().Validate(c));
   if (c.intuition && c.fpe.scan_turns != kPanoramaViews) {
     // The panorama's "Direction i" means view i of a 12 x 30 deg scan.
     return InvalidArgument("policy.intuition needs policy.scan_turns = 12 (got " + std::to_string(c.fpe.scan_turns) + ")");

@@ -60,6 +60,9 @@ struct InstructNavConfig {
   llm::LlmClientConfig llm;
 };
 
+// The FPE config, the InstructNav keys (InstructNavConfigKeys().Check: ranges, image_detail's names, the
+// temperature and seed as ShfConfig / SimConfig declare them), the rules across structs (intuition needs a
+// 12-view scan) and the map radii no key sets, then the LLM client. Errors name the key.
 Status ValidateInstructNavConfig(const InstructNavConfig& config);
 
 template <class S>

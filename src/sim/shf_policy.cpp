@@ -32,16 +32,13 @@ const KeyTable<ShfConfig>& ShfConfigKeys() {
           .Choice("policy.parse", &ShfConfig::tolerant_parse, LlmReplyParserNames(),
                   "SHF reply parser: the code's (needs 'reasoning: ', plain 'answer:') or tolerant (markdown, stray "
                   "words)")
-          .Also("sim.seed", &ShfConfig::sample_seed);
+          .Also("sim.seed", &ShfConfig::sample_seed, SimConfigKeys());
   return keys;
 }
 
 Status ValidateShfConfig(const ShfConfig& c) {
   BN_RETURN_IF_ERROR(ValidateFpeConfig(c.fpe));
-  if (c.k < 1) return InvalidArgument("policy.k must be >= 1");
-  if (!(c.temperature >= 0)) return InvalidArgument("policy.temperature must be >= 0");
-  if (!(c.r_shf_m > 0)) return InvalidArgument("policy.r_shf_m must be positive");
-  if (!(c.cluster_eps_m > 0)) return InvalidArgument("policy.cluster_eps_m must be positive");
+  BN_RETURN_IF_ERROR(ShfConfigKeys().Validate(c));
   return llm::ValidateLlmClientConfig(c.llm);
 }
 

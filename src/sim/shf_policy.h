@@ -40,6 +40,7 @@ struct ShfConfig {
   llm::LlmClientConfig llm;
 };
 
+// The FPE config, the SHF keys' ranges (ShfConfigKeys().Check) and the LLM client; errors name the key.
 Status ValidateShfConfig(const ShfConfig& config);
 
 template <class S>

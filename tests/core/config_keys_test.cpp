@@ -1,9 +1,11 @@
 // KeyTable: types and defaults come from the struct, Read fills every member (nested, included, shared keys),
-// and bad declarations are recorded instead of failing silently.
+// bad declarations are recorded instead of failing silently, and Check holds a struct built in code to the
+// declarations (each kind of bad value is named by its key).
 #include "src/core/config_keys.h"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <map>
 #include <string>
 #include <vector>
@@ -186,6 +188,110 @@ TEST(KeyTable, FloatsKeepTheirShortestDecimal) {
   EXPECT_EQ(FloatAsShortestDouble(1e-7f), 1e-7);
   EXPECT_EQ(FloatAsShortestDouble(30.f), 30.0);
   EXPECT_EQ(static_cast<float>(FloatAsShortestDouble(0.1f)), 0.1f);
+}
+
+// ---- Check: a struct built in code against its table ----
+
+struct Checked {
+  int steps = 10;
+  float ratio = 0.5f;
+  double lo_m = 1, hi_m = 2;
+  std::vector<double> weights = {0.5};
+  Mode mode = Mode::kA;
+  std::string detail;  // "" stands for "none"
+  std::string method = "fpe";
+  Inner inner;
+  double shared_m = 0.25, shared_copy_m = 0.25;  // one key fills both
+};
+
+const KeyTable<Checked>& CheckedKeys() {
+  static const KeyTable<Checked> keys =
+      KeyTable<Checked>("Checked")
+          .Number("c.steps", &Checked::steps, ConfigRange::Closed(1, 1000), "")
+          .Number("c.ratio", &Checked::ratio, ConfigRange::OpenClosed(0, 1), "")
+          .Number("c.lo_m", &Checked::lo_m, ConfigRange::AtLeast(0), "")
+          .Number("c.hi_m", &Checked::hi_m, ConfigRange::AtLeast(0), "")
+          .NumberList("c.weights", &Checked::weights, ConfigRange::Closed(0, 1), "")
+          .Choice("c.mode", &Checked::mode, {{"a", Mode::kA}, {"b", Mode::kB}}, "")
+          .Choice("c.detail", &Checked::detail, {{"none", ""}, {"low", "low"}}, "")
+          .OneOf("c.method", &Checked::method, {"fpe", "shf"}, "")
+          .Include(&Checked::inner, InnerKeys())
+          .Number("c.shared_m", &Checked::shared_m, ConfigRange::Positive(), "")
+          .Also("c.shared_m", &Checked::shared_copy_m)
+          .Require([](const ConfigValues& c) -> std::string {
+            if (c.get<double>("c.lo_m") < c.get<double>("c.hi_m")) return "";
+            return "c.lo_m (" + c.ValueText("c.lo_m") + ", " + c.Origin("c.lo_m") + ") must be below c.hi_m (" +
+                   c.ValueText("c.hi_m") + ", " + c.Origin("c.hi_m") + ")";
+          });
+  return keys;
+}
+
+std::string CheckOf(void (*change)(Checked&)) {
+  Checked c;
+  change(c);
+  return CheckedKeys().Check(c);
+}
+
+TEST(KeyTableCheck, DefaultsPass) {
+  ASSERT_EQ(CheckedKeys().error(), "");
+  EXPECT_EQ(CheckedKeys().Check(Checked{}), "");
+  EXPECT_TRUE(CheckedKeys().Validate(Checked{}).ok());
+}
+
+TEST(KeyTableCheck, EachKindOfBadValueNamesItsKey) {
+  EXPECT_EQ(CheckOf([](Checked& c) { c.steps = 0; }), "c.steps = 0 is out of range: must be in [1, 1000]");
+  EXPECT_EQ(CheckOf([](Checked& c) { c.ratio = 0.f; }), "c.ratio = 0 is out of range: must be in (0, 1]");
+  EXPECT_EQ(CheckOf([](Checked& c) { c.ratio = NAN; }), "c.ratio = nan is out of range: must be in (0, 1]");
+  EXPECT_EQ(CheckOf([](Checked& c) { c.weights = {0.5, 1.5}; }),
+            "c.weights has an element 1.5 out of range: each must be in [0, 1]");
+  EXPECT_EQ(CheckOf([](Checked& c) { c.mode = static_cast<Mode>(7); }),
+            "c.mode holds a value none of its names stands for: expected one of a, b");
+  // "" is the value of a name here, so a value outside the names is caught by value, not by an empty name.
+  EXPECT_EQ(CheckOf([](Checked& c) { c.detail = "medium"; }),
+            "c.detail holds a value none of its names stands for: expected one of none, low");
+  EXPECT_EQ(CheckOf([](Checked& c) { c.method = "lfg"; }),
+            "c.method holds a value none of its names stands for: expected one of fpe, shf");
+  // Included tables' keys are checked in the outer struct.
+  EXPECT_EQ(CheckOf([](Checked& c) { c.inner.deep.n = 11; }), "t.inner.n = 11 is out of range: must be in [0, 10]");
+  EXPECT_EQ(CheckOf([](Checked& c) { c.shared_copy_m = 0.5; }),
+            "c.shared_m = 0.5 in Checked differs from 0.25 elsewhere in Checked: one key fills both, they must be "
+            "equal");
+}
+
+TEST(KeyTableCheck, RulesRunOverTheStructsValues) {
+  // Origin says "default" for a value equal to the key's default, "set in code" otherwise.
+  EXPECT_EQ(CheckOf([](Checked& c) { c.lo_m = 3; }), "c.lo_m (3.0, set in code) must be below c.hi_m (2.0, default)");
+  // Ranges come first: a struct the rule would also reject reports the range.
+  EXPECT_EQ(CheckOf([](Checked& c) { c.lo_m = -1; c.hi_m = -2; }),
+            "c.lo_m = -1 is out of range: must be in [0, inf)");
+  const Status s = CheckedKeys().Validate([] { Checked c; c.steps = 0; return c; }(), "bench sensor");
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(s.message(), "bench sensor: c.steps = 0 is out of range: must be in [1, 1000]");
+}
+
+TEST(KeyTableCheck, AlsoTakesTheDeclarationFromItsTable) {
+  struct Copy {
+    int steps = 10;
+  };
+  const auto t = KeyTable<Copy>("Copy").Also("c.steps", &Copy::steps, CheckedKeys());
+  ASSERT_EQ(t.error(), "");
+  EXPECT_EQ(t.entries()[0].key.range.ToString(), "[1, 1000]");
+  EXPECT_EQ(t.Check(Copy{}), "");
+  EXPECT_EQ(t.Check(Copy{0}), "c.steps = 0 is out of range: must be in [1, 1000]");
+  const std::string error = KeyTable<Copy>("Copy").Also("c.nothing", &Copy::steps, CheckedKeys()).error();
+  EXPECT_NE(error.find("Checked does not declare it"), std::string::npos) << error;
+}
+
+TEST(KeyTableCheck, StructValuesMapEveryKey) {
+  Checked c;
+  c.steps = 20;
+  const StructValues<Checked> v(CheckedKeys(), c);
+  EXPECT_EQ(v.get<int>("c.steps"), 20);
+  EXPECT_EQ(v.Origin("c.steps"), "set in code");
+  EXPECT_EQ(v.Origin("c.ratio"), "default");
+  EXPECT_EQ(v.ValueText("c.mode"), "a");
+  EXPECT_EQ(v.get<int>("t.inner.n"), 4);
+  EXPECT_EQ(v.Find("c.unknown"), nullptr);
 }
 
 }  // namespace
