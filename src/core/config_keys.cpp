@@ -38,6 +38,12 @@ std::string ConfigNumberText(double v) {
   return s;
 }
 
+std::string ConfigNamesText(const std::vector<std::string>& names) {
+  std::string list;
+  for (size_t k = 0; k < names.size(); ++k) list += (k ? ", " : "") + names[k];
+  return list;
+}
+
 std::string ConfigRange::ToString() const {
   std::string s = (min && !min_open) ? "[" : "(";
   s += min ? ConfigNumberText(*min) : "-inf";
@@ -84,9 +90,7 @@ std::string CheckConfigValue(const ConfigKey& key, const ConfigValue& v) {
     }
   } else if (auto* s = std::get_if<std::string>(&v)) {
     if (!key.allowed.empty() && std::find(key.allowed.begin(), key.allowed.end(), *s) == key.allowed.end()) {
-      std::string list;
-      for (size_t k = 0; k < key.allowed.size(); ++k) list += (k ? ", " : "") + key.allowed[k];
-      return "= '" + *s + "' is not allowed: expected one of " + list;
+      return "= '" + *s + "' is not allowed: expected one of " + ConfigNamesText(key.allowed);
     }
   }
   return "";

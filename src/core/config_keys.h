@@ -69,6 +69,8 @@ struct ConfigKey {
 // ConfigNumberText drops a trailing ".0" (ranges read "[1, 100000]").
 std::string ConfigValueText(const ConfigValue& value);
 std::string ConfigNumberText(double v);
+// A key's allowed names as messages list them: "code, paper".
+std::string ConfigNamesText(const std::vector<std::string>& names);
 
 // "" when `value` satisfies the key's range (each element's, for a list) and allowed names, else what is wrong,
 // to follow the key's name: "= 0 is out of range: must be in [1, 1000000]". The YAML loader and KeyTable::Check
@@ -534,9 +536,7 @@ std::string KeyTable<S>::Check(const S& s) const {
   for (const auto& e : entries_) {
     const std::string& path = e.key.path;
     if (e.named && !e.named(s)) {
-      std::string list;
-      for (size_t k = 0; k < e.key.allowed.size(); ++k) list += (k ? ", " : "") + e.key.allowed[k];
-      return path + " holds a value none of its names stands for: expected one of " + list;
+      return path + " holds a value none of its names stands for: expected one of " + ConfigNamesText(e.key.allowed);
     }
     const ConfigValue v = e.value(s);
     if (std::string why = CheckConfigValue(e.key, v); !why.empty()) return path + " " + why;

@@ -209,7 +209,7 @@ std::vector<ConfigSchema::KeyRow> ConfigSchema::KeyRows() const {
   for (const auto& k : keys_) {
     std::string allowed;
     if (!k.allowed.empty()) {
-      for (size_t i = 0; i < k.allowed.size(); ++i) allowed += (i ? ", " : "") + k.allowed[i];
+      allowed = ConfigNamesText(k.allowed);
     } else if (k.type == ConfigType::kInt || k.type == ConfigType::kDouble || k.type == ConfigType::kDoubleList) {
       if (k.range.min || k.range.max) allowed = k.range.ToString();
     }

@@ -62,12 +62,12 @@ TEST(ValidateConfig, StructsBuiltInCodeNameTheKey) {
   EXPECT_EQ(MessageOf(ValidateFpeConfig(fpe)), "map.pixel_stride = 0 is out of range: must be in [1, 64]");
   fpe = FpeConfig{};
   fpe.map.resolution_m = 0.5;  // coarser than the grid: the table's rule
-  EXPECT_NE(MessageOf(ValidateFpeConfig(fpe)).find("map.grid_resolution_m (0.1, default) must be >= map.resolution_m"),
+  EXPECT_NE(MessageOf(ValidateFpeConfig(fpe)).find("map.grid_resolution_m (0.2, default) must be >= map.resolution_m (0.5, set in code)"),
             std::string::npos)
       << MessageOf(ValidateFpeConfig(fpe));
   fpe = FpeConfig{};
-  fpe.plan.grid_resolution_m = 0.2;  // one key (map.grid_resolution_m) fills both members
-  EXPECT_NE(MessageOf(ValidateFpeConfig(fpe)).find("map.grid_resolution_m = 0.2 in FpePlanParams differs from 0.1"),
+  fpe.plan.grid_resolution_m = 0.3;  // one key (map.grid_resolution_m) fills both members
+  EXPECT_NE(MessageOf(ValidateFpeConfig(fpe)).find("map.grid_resolution_m = 0.3 in FpePlanParams differs from 0.2"),
             std::string::npos)
       << MessageOf(ValidateFpeConfig(fpe));
 
