@@ -114,7 +114,7 @@ auto Nested(A a, B b, C c, Rest... rest) {
 template <class S>
 class KeyTable {
  public:
-  using Check = std::function<std::string(const ConfigValues&)>;
+  using RuleCheck = std::function<std::string(const ConfigValues&)>;
   struct Entry {
     ConfigKey key;          // for a use (declares = false): path, type and allowed only
     bool declares = true;   // false: Also, a member filled from a key another table declares
@@ -125,7 +125,7 @@ class KeyTable {
   struct Rule {
     std::string owner;  // the declaring table, so a table reached through two includes runs its rules once
     int index = 0;
-    Check check;        // "" when fine, else the message (name the keys; ConfigValues::Origin says where)
+    RuleCheck check;    // "" when fine, else the message (name the keys; ConfigValues::Origin says where)
   };
 
   // A member's type (what Choice's names stand for).
@@ -174,7 +174,7 @@ class KeyTable {
   KeyTable& Include(F field, const KeyTable<T>& sub);
 
   // A rule over several keys, checked after every source is applied.
-  KeyTable& Require(Check check);
+  KeyTable& Require(RuleCheck check);
 
   // Fills `out` from a loaded config; every key must be in it (a table missing from DefaultSchema() is a
   // programming error and aborts).
@@ -516,7 +516,7 @@ KeyTable<S>& KeyTable<S>::Include(F field, const KeyTable<T>& sub) {
 }
 
 template <class S>
-KeyTable<S>& KeyTable<S>::Require(Check check) {
+KeyTable<S>& KeyTable<S>::Require(RuleCheck check) {
   rules_.push_back({name_, own_rules_++, std::move(check)});
   return *this;
 }

@@ -88,7 +88,7 @@ TEST(ValidateConfig, StructsBuiltInCodeNameTheKey) {
   inav = InstructNavConfig{};
   inav.temperature = 3;  // declared by ShfConfig: [0, 2]
   EXPECT_EQ(MessageOf(ValidateInstructNavConfig(inav)),
-            "policy.temperature = 3.0 is out of range: must be in [0, 2]");
+            "policy.temperature = 3 is out of range: must be in [0, 2]");
   inav = InstructNavConfig{};
   inav.jpeg_quality = 101;
   EXPECT_EQ(MessageOf(ValidateInstructNavConfig(inav)), "policy.jpeg_quality = 101 is out of range: must be in [1, 100]");
@@ -169,7 +169,9 @@ void ExpectTableAgreesWithLoader(const KeyTable<S>& table, std::set<std::string>
     covered->insert(e.key.path);
     for (const ConfigValue& v : Probes(e.key)) {
       S s = base;
-      e.read(v, s);
+      for (const auto& same : table.entries()) {
+        if (same.key.path == e.key.path) same.read(v, s);  // one key fills every member it feeds
+      }
       if (e.value(s) != v) continue;  // the member cannot hold v (a float's rounding, a name of the same value)
       const std::string why = table.Check(s);
       std::vector<std::string> overrides = kBase;
@@ -198,7 +200,8 @@ TEST(ValidateConfig, TableCheckAndLoaderAgreeOnEveryKey) {
   ExpectTableAgreesWithLoader(llm::LlmClientConfigKeys(), &covered, &compared);
   ExpectTableAgreesWithLoader(InstructNavConfigKeys(), &covered, &compared);
   ExpectTableAgreesWithLoader(PerceptionConfigKeys(), &covered, &compared);
-  for (const ConfigKey& key : DefaultSchema().keys()) EXPECT_TRUE(covered.count(key.path)) << key.path << " is not probed";
+  const ConfigSchema schema = DefaultSchema();
+  for (const ConfigKey& key : schema.keys()) EXPECT_TRUE(covered.count(key.path)) << key.path << " is not probed";
   EXPECT_GT(compared, 3 * static_cast<int>(covered.size()));
 }
 
