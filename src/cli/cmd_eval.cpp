@@ -1,5 +1,6 @@
 // batchnav eval --config FILE [--set k=v]... [--episodes N] [--threads T] [--batch B] [--out DIR]
-//               [--resume | --overwrite] [--shard I/N] [--profile] [--quiet] [--save-vis N]
+//               [--resume | --overwrite] [--shard I/N] [--profile] [--quiet] [--save-vis N] [--up auto|y|z]
+//               [--scale S]
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -12,7 +13,15 @@
 namespace bn::cli {
 namespace {
 
-int RunEval(ConfigEvalOptions args, const std::string& shard) {
+// --up / --scale are shorthands for --set scene.up=... / scene.scale=... (applied after the other --set).
+struct SceneFlags {
+  std::string up;
+  std::string scale;
+};
+
+int RunEval(ConfigEvalOptions args, const std::string& shard, const SceneFlags& scene) {
+  if (!scene.up.empty()) args.overrides.push_back("scene.up=" + scene.up);
+  if (!scene.scale.empty()) args.overrides.push_back("scene.scale=" + scene.scale);
   if (!shard.empty()) {
     auto spec = ParseShardSpec(shard);
     if (!spec.ok()) return FatalInput("eval", spec.status().message());
@@ -51,11 +60,15 @@ RunFn Setup(CLI::App& sub) {
   sub.add_option("--save-vis", args->save_vis,
                  "top-down PNGs (map, values, trajectory) of the first N episodes in <out>/vis; 0 = off")
       ->check(CLI::NonNegativeNumber);
-  return [args, shard, episodes, threads, batch, episodes_opt, threads_opt, batch_opt] {
+  auto scene = std::make_shared<SceneFlags>();
+  sub.add_option("--up", scene->up, "up axis of the scene files (scene.up): auto, y or z")
+      ->check(CLI::IsMember({"auto", "y", "z"}));
+  sub.add_option("--scale", scene->scale, "metres per scene file unit (scene.scale; 0 = the stage config's, else 1)");
+  return [args, shard, scene, episodes, threads, batch, episodes_opt, threads_opt, batch_opt] {
     if (episodes_opt->count()) args->episodes = *episodes;
     if (threads_opt->count()) args->threads = *threads;
     if (batch_opt->count()) args->batch = *batch;
-    return RunEval(*args, *shard);
+    return RunEval(*args, *shard, *scene);
   };
 }
 

@@ -436,10 +436,12 @@ KeyTable<S>& KeyTable<S>::Choice(std::string path, F field, Names<F> names, std:
   std::vector<std::string> allowed;
   for (const auto& n : names) allowed.push_back(n.first);
   Writer value = ChoiceWriter(field, names);
-  if (std::get<std::string>(value(S{})).empty()) Fail("key '" + path + "': the member's default is none of the names");
-  Add(ConfigType::kString, std::move(path), {}, std::move(allowed), std::move(help), true, ChoiceReader(field, names),
-      std::move(value));
-  entries_.back().named = ChoiceNamed(field, std::move(names));
+  std::function<bool(const S&)> named = ChoiceNamed(field, names);
+  // By value, not by the writer's text: "" may be one of the names (dataset.preset).
+  if (!named(S{})) Fail("key '" + path + "': the member's default is none of the names");
+  Add(ConfigType::kString, std::move(path), {}, std::move(allowed), std::move(help), true,
+      ChoiceReader(field, std::move(names)), std::move(value));
+  entries_.back().named = std::move(named);
   return *this;
 }
 

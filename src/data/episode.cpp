@@ -195,6 +195,12 @@ const KeyTable<DatasetConfig>& DatasetConfigKeys() {
           .Flag("dataset.allow_outside_paths", &DatasetConfig::allow_outside_paths,
                 "read scene and content files whose paths (scene_id, content_scenes_path) resolve outside the "
                 "dataset's folders; off: such an episode is an error row, such a content file a load error")
+          .Text("dataset.cache_dir", &DatasetConfig::cache_dir,
+                "folder for derived files batchnav keeps between runs (navmeshes it builds, under navmesh/); empty: "
+                "$XDG_CACHE_HOME/batchnav or ~/.cache/batchnav. Nothing is ever written beside a scene")
+          .OneOf("dataset.preset", &DatasetConfig::preset, {"", "hm3d_v1", "hm3d_v2", "mp3d"},
+                 "agent, sensor, success and navmesh settings of a Habitat ObjectNav benchmark "
+                 "(configs/datasets/<preset>.yaml), applied like a first base: the config file and --set still win")
           .Require([](const ConfigValues& c) -> std::string {
             if (c.get<std::string>("dataset.split").empty()) {
               return "dataset.split (" + c.Origin("dataset.split") + ") must not be empty";

@@ -192,6 +192,8 @@ struct DatasetConfig {
   std::string episodes;                // a habitat split file ("{split}" -> split); "" = our layout under path
   int64_t episodes_per_scene = 0;      // > 0: only the first N episodes of each scene, in file order
   bool allow_outside_paths = false;    // scene/content paths may resolve outside the dataset's folders
+  std::string cache_dir;               // derived files (built navmeshes); "" = DefaultCacheDir() (navmesh_cache.h)
+  std::string preset;                  // "" or a configs/datasets/<preset>.yaml, applied by the config loader
 };
 const KeyTable<DatasetConfig>& DatasetConfigKeys();
 

@@ -150,6 +150,8 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
 
   BN_ASSIGN_OR_RETURN(std::unique_ptr<BatchSimulator> sim, BatchSimulator::Create(options.sim, options.batch));
   BN_ASSIGN_OR_RETURN(std::unique_ptr<Policy> policy, options.make_policy(options.batch));
+  SceneSetup scenes = options.scenes;
+  BN_RETURN_IF_ERROR(ReadDatasetSceneRecord(options.split_file, &scenes));
 
   // Only now, with everything set up, is the results folder touched: locked first, so that two runs never
   // prepare or write it at once.
@@ -201,7 +203,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
     }
   }
 
-  ScenePool own_pool(options.navmesh, options.scenes_dir);
+  ScenePool own_pool(options.navmesh, std::move(scenes), options.scenes_dir);
   ScenePool& pool = options.scene_pool ? *options.scene_pool : own_pool;
   const double load_s_before = pool.load_seconds();
   SlotSchedulerOptions schedule;

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "src/core/status.h"
+#include "src/data/episode.h"
 #include "src/gen/episode_generator.h"
 #include "src/nav/navmesh_settings.h"
 
@@ -20,7 +21,13 @@ struct HouseDatasetConfig {
   std::string split = "val";
   std::string house_config_path;  // configs/house_rooms.yaml
   NavMeshSettings navmesh;        // the ObjectNav agent's
-  EpisodeGenConfig episodes;      // episodes and seed are set per house from the fields above
+  // episodes and seed are set per house from the fields above. reject_ratio_below = 0.98 is part of the house
+  // dataset's version (its files reproduce byte for byte): gen-episodes follows Habitat's rule instead.
+  EpisodeGenConfig episodes = [] {
+    EpisodeGenConfig e;
+    e.reject_ratio_below = 0.98f;
+    return e;
+  }();
 };
 
 // Houses are generated in parallel; the output depends on the seed only. `progress` (optional) is called
@@ -28,16 +35,7 @@ struct HouseDatasetConfig {
 Status GenerateHouseDataset(const HouseDatasetConfig& config,
                             const std::function<void(int done, int total, const std::string& line)>& progress = {});
 
-// Episodes for one scene file (`batchnav gen-episodes`): writes <out_dir>/<split>.json.gz and
-// <out_dir>/content/<scene>.json.gz, scene_id = the scene path as given.
-struct SceneEpisodesConfig {
-  std::string scene_path;
-  std::string semantics_path;  // "" = auto-detect beside the scene
-  std::string out_dir;
-  std::string split = "val";
-  NavMeshSettings navmesh;
-  EpisodeGenConfig episodes;
-};
-Status GenerateSceneEpisodes(const SceneEpisodesConfig& config, std::string* summary = nullptr);
+// The HM3D ObjectNav category ids (habitat-formats.md §2.3), so our episodes use the same goal ids.
+void SetHm3dCategoryMaps(Dataset* dataset);
 
 }  // namespace bn

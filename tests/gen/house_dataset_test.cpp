@@ -9,6 +9,7 @@
 #include "src/core/parallel.h"
 #include "src/data/episode_io.h"
 #include "src/gen/house_dataset.h"
+#include "src/gen/scene_episodes.h"
 #include "src/nav/navmesh.h"
 #include "src/render/renderer.h"
 #include "src/scene/scene_loader.h"
@@ -144,12 +145,14 @@ TEST(HouseDataset, GenEpisodesForOneScene) {
   config.out_dir = TmpDir("gen-episodes");
   config.episodes.episodes = 12;
   config.episodes.seed = 3;
-  std::string summary;
-  ASSERT_TRUE(GenerateSceneEpisodes(config, &summary).ok()) << summary;
-  auto dataset = LoadDataset(config.out_dir + "/val.json.gz");
+  SceneEpisodesResult result;
+  const Status status = GenerateSceneEpisodes(config, &result);
+  ASSERT_TRUE(status.ok()) << status.ToString();
+  auto dataset = LoadDataset(config.out_dir + "/episodes/val/val.json.gz");
   ASSERT_TRUE(dataset.ok()) << dataset.status().ToString();
   EXPECT_EQ(dataset->episodes.size(), 12u);
-  EXPECT_EQ(dataset->episodes[0].scene_id, scene);
+  const std::string name = fs::path(scene).stem().string();
+  EXPECT_EQ(dataset->episodes[0].scene_id, name + "/" + name + ".glb");
   // Balanced over the categories present: no category gets more than one episode above another.
   std::map<std::string, int> per_category;
   for (const auto& e : dataset->episodes) per_category[e.object_category]++;

@@ -1,12 +1,9 @@
 // `batchnav scene-info` end to end: output on real scenes, and a non-zero exit naming the file on bad input.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
-#include <sys/wait.h>
-
-#include <array>
-#include <cstdio>
 #include <fstream>
 
+#include "tests/common/run_command.h"
 #include "tests/scene/glb_fixture.h"
 #include "tests/scene/test_util.h"
 
@@ -22,15 +19,8 @@ struct RunResult {
 
 RunResult RunSceneInfo(const std::string& args) {
   const std::string cmd = std::string(BN_BATCHNAV_EXE) + " scene-info " + args + " 2>&1";
-  RunResult r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  const testing::CommandResult c = testing::RunCommand(cmd);
+  return RunResult{c.exit_code, c.out};
 }
 
 TEST(SceneInfoCliTest, PrintsCountsForSimpleRoom) {
@@ -64,6 +54,22 @@ TEST(SceneInfoCliTest, StageConfigUpAxis) {
   auto j = nlohmann::json::parse(r.output);
   EXPECT_EQ(j["triangles"], 2048);
   EXPECT_NEAR(j["bounds"]["max"][1].get<double>(), 2 * 1.077979, 1e-3);
+}
+
+TEST(SceneInfoCliTest, ANavmeshThatCannotBeBuiltStillPrintsTheReport) {
+  // stage_floor1 forced z-up lies on its side: no navigable area. The report still says why, then the exit is 2.
+  RunResult r = RunSceneInfo(kScenes + "stage_floor1.glb --up z --navmesh");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("triangles:  2048\n"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("up axis:    z"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("navmesh:    none\n"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no navigable area"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--up y"), std::string::npos) << r.output;
+  RunResult j = RunSceneInfo(kScenes + "stage_floor1.glb --up z --navmesh --json");
+  EXPECT_EQ(j.exit_code, 2) << j.output;
+  auto json = nlohmann::json::parse(j.output);
+  EXPECT_EQ(json["triangles"], 2048);
+  EXPECT_NE(json["navmesh"]["error"].get<std::string>().find("no navigable area"), std::string::npos) << j.output;
 }
 
 TEST(SceneInfoCliTest, MissingFileExitsNonZero) {
