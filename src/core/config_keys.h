@@ -15,8 +15,9 @@
 // src/eval's ConfigSchema is the union of the tables DefaultSchema() lists: the YAML checks, `batchnav config
 // keys` and the key reference in the docs all come from these entries, and KeyTable::Read fills the struct from a
 // loaded config. KeyTable::Check holds a struct built in code (bindings, benchmarks, tests) to the same
-// declarations, so each Validate*Config has one source of truth for its ranges. Bad declarations (a range that does not fit the member, a default that is no allowed name) are
-// recorded in error() and fail every config load, so they show in the first test.
+// declarations, so each Validate*Config has one source of truth for its ranges. Bad declarations (a range that
+// does not fit the member, a default that is no allowed name) are recorded in error() and fail every config
+// load, so they show in the first test.
 #include <algorithm>
 #include <cstdint>
 #include <functional>
@@ -116,7 +117,8 @@ class KeyTable {
  public:
   using RuleCheck = std::function<std::string(const ConfigValues&)>;
   struct Entry {
-    ConfigKey key;          // for a use (declares = false): path, type and allowed only
+    ConfigKey key;          // for a use (declares = false): path, type and allowed (Also with the declaring
+                            // table: its range and default too)
     bool declares = true;   // false: Also, a member filled from a key another table declares
     std::function<void(const ConfigValue&, S&)> read;  // config value -> member
     std::function<ConfigValue(const S&)> value;        // member -> config value (how S{} gives the default)
