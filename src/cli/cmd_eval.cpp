@@ -1,6 +1,6 @@
 // batchnav eval --config FILE [--set k=v]... [--episodes N] [--threads T] [--batch B] [--out DIR]
 //               [--resume | --overwrite] [--shard I/N] [--profile] [--quiet] [--save-vis N] [--up auto|y|z]
-//               [--scale S]
+//               [--scale S] [--allow-errors]
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -13,13 +13,16 @@
 namespace bn::cli {
 namespace {
 
+// Exit code of a run in which no episode produced a metric (no episode, or every one an error row).
+constexpr int kNoMetricExit = 3;
+
 // --up / --scale are shorthands for --set scene.up=... / scene.scale=... (applied after the other --set).
 struct SceneFlags {
   std::string up;
   std::string scale;
 };
 
-int RunEval(ConfigEvalOptions args, const std::string& shard, const SceneFlags& scene) {
+int RunEval(ConfigEvalOptions args, const std::string& shard, const SceneFlags& scene, bool allow_errors) {
   if (!scene.up.empty()) args.overrides.push_back("scene.up=" + scene.up);
   if (!scene.scale.empty()) args.overrides.push_back("scene.scale=" + scene.scale);
   if (!shard.empty()) {
@@ -34,11 +37,17 @@ int RunEval(ConfigEvalOptions args, const std::string& shard, const SceneFlags& 
   }
   std::printf("\n%s", result->table.c_str());
   std::printf("results: %s\nsummary: %s\n", result->episodes_path.c_str(), result->summary_path.c_str());
+  if (!result->no_metric_reason.empty()) {
+    std::fflush(stdout);
+    std::fprintf(stderr, "batchnav eval: %s: %s\n", allow_errors ? "warning" : "error", result->no_metric_reason.c_str());
+    if (!allow_errors) return kNoMetricExit;
+  }
   return 0;
 }
 
 RunFn Setup(CLI::App& sub) {
   auto args = std::make_shared<ConfigEvalOptions>();
+  auto allow_errors = std::make_shared<bool>(false);
   auto shard = std::make_shared<std::string>();
   // Parsed as int64 and range-checked by EvaluateConfig, so a negative or huge value is an error, not ignored.
   auto episodes = std::make_shared<int64_t>(0), threads = std::make_shared<int64_t>(0), batch = std::make_shared<int64_t>(0);
@@ -60,15 +69,17 @@ RunFn Setup(CLI::App& sub) {
   sub.add_option("--save-vis", args->save_vis,
                  "top-down PNGs (map, values, trajectory) of the first N episodes in <out>/vis; 0 = off")
       ->check(CLI::NonNegativeNumber);
+  sub.add_flag("--allow-errors", *allow_errors,
+               "exit 0 even when no episode produced a metric (none selected, or every one an error row)");
   auto scene = std::make_shared<SceneFlags>();
   sub.add_option("--up", scene->up, "up axis of the scene files (scene.up): auto, y or z")
       ->check(CLI::IsMember({"auto", "y", "z"}));
   sub.add_option("--scale", scene->scale, "metres per scene file unit (scene.scale; 0 = the stage config's, else 1)");
-  return [args, shard, scene, episodes, threads, batch, episodes_opt, threads_opt, batch_opt] {
+  return [args, shard, scene, allow_errors, episodes, threads, batch, episodes_opt, threads_opt, batch_opt] {
     if (episodes_opt->count()) args->episodes = *episodes;
     if (threads_opt->count()) args->threads = *threads;
     if (batch_opt->count()) args->batch = *batch;
-    return RunEval(*args, *shard, *scene);
+    return RunEval(*args, *shard, *scene, *allow_errors);
   };
 }
 

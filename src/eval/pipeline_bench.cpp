@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <sys/resource.h>
+
 #include <cstdlib>
 #include <filesystem>
 
@@ -21,6 +23,7 @@ std::string PipelineBenchLine::ToJson() const {
   j["agent_steps_per_s"] = agent_steps_per_s;
   j["cpu_seconds"] = cpu_seconds;
   j["agent_steps_per_cpu_s"] = agent_steps_per_cpu_s;
+  j["peak_rss_mib"] = peak_rss_mib;
   if (!profile_json.empty()) j["profile"] = nlohmann::ordered_json::parse(profile_json, nullptr, false);
   return j.dump();
 }
@@ -59,6 +62,8 @@ Result<std::vector<PipelineBenchLine>> RunPipelineBench(EvalOptions options, dou
     line.agent_steps_per_s = line.seconds > 0 ? static_cast<double>(line.agent_steps) / line.seconds : 0;
     line.cpu_seconds = result->cpu_s - result->scene_load_cpu_s;
     line.agent_steps_per_cpu_s = line.cpu_seconds > 0 ? static_cast<double>(line.agent_steps) / line.cpu_seconds : 0;
+    rusage usage{};
+    if (getrusage(RUSAGE_SELF, &usage) == 0) line.peak_rss_mib = static_cast<double>(usage.ru_maxrss) / 1024.0;
     line.profile_json = result->profile_json;
     lines.push_back(line);
   }

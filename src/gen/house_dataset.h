@@ -20,6 +20,7 @@ struct HouseDatasetConfig {
   uint64_t seed = 0;
   std::string split = "val";
   std::string house_config_path;  // configs/house_rooms.yaml
+  float detail_edge_m = 0;        // > 0: HouseConfig::detail_edge_m (finer meshes, the same houses)
   NavMeshSettings navmesh;        // the ObjectNav agent's
   // episodes and seed are set per house from the fields above. reject_ratio_below = 0.98 is part of the house
   // dataset's version (its files reproduce byte for byte): gen-episodes follows Habitat's rule instead.

@@ -51,6 +51,14 @@ TEST(Profile, EvalProfileHasStagesAndCpuRates) {
                    static_cast<double>(r->summary.agent_steps) / (r->cpu_s - r->scene_load_cpu_s));
   EXPECT_DOUBLE_EQ(p["agent_steps_per_s"].get<double>(),
                    static_cast<double>(r->summary.agent_steps) / (r->summary.wall_s - r->scene_load_s));
+  // Per-stage process CPU seconds: present for every stage, and the stages that do work used some.
+  for (const char* key : {"act_cpu_s", "move_cpu_s", "sense_cpu_s", "map_cpu_s", "plan_cpu_s", "score_cpu_s"}) {
+    ASSERT_TRUE(p.contains(key)) << key << " in " << r->profile_json;
+    EXPECT_GE(p[key].get<double>(), 0.0) << key;
+  }
+  EXPECT_GT(p["sense_cpu_s"].get<double>(), 0.0);
+  EXPECT_GT(p["map_cpu_s"].get<double>(), 0.0);
+  EXPECT_LE(p["map_cpu_s"].get<double>(), r->cpu_s);
   EXPECT_TRUE(p.contains("policy") && p["policy"].contains("episode_bytes_max")) << r->profile_json;
   EXPECT_NE(r->table.find("agent-steps per CPU-second"), std::string::npos) << r->table;
 }
