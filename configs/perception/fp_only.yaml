@@ -2,8 +2,8 @@
 # rates, persistence, confusion table and mask bleed. Every number is an assumption; see glee_like.yaml.
 perception:
   detector: noisy
-  fp_object_rate: 0.04
-  fp_surface_rate: 0.03
+  fp_object_rate: 0.003
+  fp_surface_rate: 0.0025
   fp_persistence: 0.8
   fp_min_area_px: 2500
   surface_categories: [wall, floor, ceiling]
