@@ -3,9 +3,8 @@
 #   tools/test.sh             installs missing packages, builds build/ in Release, runs ctest, then pytest
 #   tools/test.sh --sanitize  builds the fast unit suites into build-fuzz/ with clang, AddressSanitizer and
 #                             UndefinedBehaviorSanitizer and runs them (any finding fails)
-#   tools/test.sh --ci        the default, then --sanitize, then tools/fuzz.sh $FUZZ_SECONDS (.ci/run runs only
-#                             the default until tests/fuzz/open-findings/ is fixed);
-#                             (default 20 s per target), each step timed
+#   tools/test.sh --ci        the default, then --sanitize, then tools/fuzz.sh $FUZZ_SECONDS (default 20 s per
+#                             target), each step timed, inside CI_BUDGET_S; what .ci/run runs
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${BUILD_DIR:-$repo/build}"

@@ -25,6 +25,7 @@ void ContentHash::Mix(uint64_t word) {
 }
 
 void ContentHash::Update(const void* data, size_t bytes) {
+  if (bytes == 0) return;  // data may be null then (an empty vector's data()), and memcpy must not see it
   const auto* p = static_cast<const uint8_t*>(data);
   length_ += bytes;
   while (bytes > 0 && tail_size_ > 0) {

@@ -110,7 +110,7 @@ Result<std::vector<SceneRecord>> ReadSceneRecords(const std::string& path) {
     try {
       for (auto it = entry.begin(); it != entry.end(); ++it) {
         const std::string key = it->first.Scalar();
-        const YAML::Node& v = it->second;
+        const YAML::Node v = it->second;  // a copy: it->second lives in a proxy that dies with the statement
         const std::string at = Where(path, it->first);
         if (key == "remove" || key == "non_walkable" || key == "files") {
           BN_ASSIGN_OR_RETURN(std::vector<std::string> list, StringList(v, at, key.c_str()));
