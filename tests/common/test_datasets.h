@@ -25,13 +25,44 @@ inline std::string ScratchDir(const std::string& area, const std::string& name) 
   return dir;
 }
 
-// <BN_TEST_TMP>/datasets/houses-<scenes>x<episodes>-seed<seed>, generated on first use.
+// A cached dataset is stale when another build of the generator made it (a rebuilt generator may write other
+// files, and a test must not pass on data an older build made): each carries the build time of the generator
+// library in a stamp file.
+inline std::string GeneratorBuildStamp() {
+  std::error_code ec;
+  const auto built = std::filesystem::last_write_time(std::string(BN_BINARY_DIR) + "/lib/libbatchnav_gen.a", ec);
+  return ec ? "unknown" : std::to_string(built.time_since_epoch().count());
+}
+
+inline bool FreshDataset(const std::filesystem::path& dir) {
+  std::ifstream stamp(dir / ".generator-build");
+  std::string text;
+  std::getline(stamp, text);
+  return std::filesystem::exists(dir / "episodes/val/val.json.gz") && text == GeneratorBuildStamp();
+}
+
+// Moves a complete dataset from `staging` to `dir` with this build's stamp. A stale `dir` is renamed aside
+// first; when another process publishes first, its copy is used and `staging` removed.
+inline void PublishDataset(const std::filesystem::path& staging, const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  std::ofstream(staging / ".generator-build") << GeneratorBuildStamp() << "\n";
+  std::error_code ec;
+  if (fs::exists(dir) && !FreshDataset(dir)) {
+    const fs::path aside = dir.string() + ".stale" + std::to_string(getpid());
+    fs::rename(dir, aside, ec);
+    fs::remove_all(aside, ec);
+  }
+  fs::rename(staging, dir, ec);
+  fs::remove_all(staging, ec);
+}
+
+// <BN_TEST_TMP>/datasets/houses-<scenes>x<episodes>-seed<seed>, generated on first use by each build.
 inline std::string CachedHouseDataset(int scenes, int episodes_per_scene, uint64_t seed) {
   namespace fs = std::filesystem;
   const std::string name = "houses-" + std::to_string(scenes) + "x" + std::to_string(episodes_per_scene) + "-seed" +
                            std::to_string(seed);
   const fs::path dir = fs::path(BN_TEST_TMP) / "datasets" / name;
-  if (fs::exists(dir / "episodes/val/val.json.gz")) return dir.string();
+  if (FreshDataset(dir)) return dir.string();
   const fs::path staging = fs::path(BN_TEST_TMP) / "datasets" / (name + ".tmp" + std::to_string(getpid()));
   fs::remove_all(staging);
   HouseDatasetConfig config;
@@ -42,9 +73,7 @@ inline std::string CachedHouseDataset(int scenes, int episodes_per_scene, uint64
   config.house_config_path = std::string(BN_SOURCE_DIR) + "/configs/house_rooms.yaml";
   const Status s = GenerateHouseDataset(config);
   EXPECT_TRUE(s.ok()) << s.ToString();
-  std::error_code ec;
-  fs::rename(staging, dir, ec);  // fails when another process got there first: use theirs
-  fs::remove_all(staging, ec);
+  PublishDataset(staging, dir);
   return dir.string();
 }
 

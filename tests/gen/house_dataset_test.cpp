@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <set>
 
 #include "src/core/parallel.h"
 #include "src/data/episode_io.h"
@@ -105,6 +106,31 @@ TEST(HouseDataset, EpisodesFollowTheGenerationRules) {
     bool found = false;
     for (const auto& g : *EpisodeGoals(*dataset, e)) found = found || g.object_id == *e.info->closest_goal_object_id;
     EXPECT_TRUE(found);
+  }
+}
+
+// The first N episodes of a scene (dataset.episodes_per_scene) must cover its categories: in file order the
+// categories take turns (round r holds the r-th episode of every category that has one), ids count up.
+TEST(HouseDataset, CategoriesTakeTurnsInFileOrder) {
+  auto dataset = LoadDataset(SmallDataset() + "/episodes/val/val.json.gz");
+  ASSERT_TRUE(dataset.ok()) << dataset.status().ToString();
+  std::map<std::string, std::vector<const Episode*>> by_scene;
+  for (const Episode& e : dataset->episodes) by_scene[e.scene_id].push_back(&e);
+  ASSERT_EQ(by_scene.size(), 2u);
+  for (const auto& [scene, episodes] : by_scene) {
+    std::map<std::string, int> seen;  // category -> episodes so far
+    int previous_round = 0;
+    for (size_t i = 0; i < episodes.size(); ++i) {
+      EXPECT_EQ(episodes[i]->episode_id, std::to_string(i)) << scene;
+      const int round = seen[episodes[i]->object_category]++;
+      EXPECT_GE(round, previous_round) << scene << " episode " << i << " (" << episodes[i]->object_category << ")";
+      previous_round = round;
+    }
+    ASSERT_GE(seen.size(), 2u) << scene;
+    // So the first |categories| episodes are one of each.
+    std::set<std::string> first;
+    for (size_t i = 0; i < seen.size(); ++i) first.insert(episodes[i]->object_category);
+    EXPECT_EQ(first.size(), seen.size()) << scene;
   }
 }
 

@@ -117,13 +117,13 @@ std::string Canonical(const std::vector<std::string>& rows) {
   return text;
 }
 
-// The LLM test dataset plus one episode per error path, written once per build (a private folder renamed
-// into place, as CachedHouseDataset does).
+// The LLM test dataset plus one episode per error path, written once per build of the generator (a private
+// folder published into place, as CachedHouseDataset does).
 const std::string& GoldenDataset() {
   static const std::string root = [] {
     const std::string source = bn::testing::LlmTestDataset();
     const fs::path dir = fs::path(BN_TEST_TMP) / "datasets" / "golden-rows-v1";
-    if (fs::exists(dir / "episodes/val/val.json.gz")) return dir.string();
+    if (bn::testing::FreshDataset(dir)) return dir.string();
     auto dataset = LoadDataset(source + "/episodes/val/val.json.gz");
     EXPECT_TRUE(dataset.ok()) << dataset.status().ToString();
     if (!dataset.ok() || dataset->episodes.size() < 3) return dir.string();
@@ -147,9 +147,7 @@ const std::string& GoldenDataset() {
     fs::remove_all(staging);
     const Status saved = SaveDataset(d, (staging / "episodes/val/val.json.gz").string());
     EXPECT_TRUE(saved.ok()) << saved.ToString();
-    std::error_code ec;
-    fs::rename(staging, dir, ec);  // fails when another process got there first: use theirs
-    fs::remove_all(staging, ec);
+    bn::testing::PublishDataset(staging, dir);
     return dir.string();
   }();
   return root;
