@@ -19,10 +19,10 @@
 #include "kernels/voxel_downsample.h"
 #include "src/core/parallel.h"
 #include "src/core/repo_paths.h"
-#include "src/render/renderer.h"
-#include "src/render/test_scenes.h"
 #include "src/gen/house_config.h"
 #include "src/gen/house_generator.h"
+#include "src/render/renderer.h"
+#include "src/render/test_scenes.h"
 #include "src/sim/fpe_map.h"
 #include "src/sim/instructnav_memory.h"
 #include "src/sim/kernel_check.h"
@@ -36,8 +36,8 @@ namespace k = bn::kernels;
 struct Frames {
   CameraSpec camera;
   k::PinholeIntrinsics intrinsics;
-  std::vector<float> depth;     // [kFrames][H][W]
-  std::vector<int32_t> ids;     // [kFrames][H][W]
+  std::vector<float> depth;  // [kFrames][H][W]
+  std::vector<int32_t> ids;  // [kFrames][H][W]
   std::vector<k::MapCameraPose> poses;
   Aabb bounds;
   Vec3f initial_camera;
@@ -71,8 +71,8 @@ const Frames& TheFrames() {
     f.initial_camera = CameraPositionOf(f.camera, poses[0]);
     for (const AgentPose& p : poses) {
       const Vec3f c = CameraPositionOf(f.camera, p);
-      f.poses.push_back(k::MapPoseFromHabitat(c.x, c.y, c.z, p.yaw_rad, f.initial_camera.x, f.initial_camera.y,
-                                              f.initial_camera.z));
+      f.poses.push_back(
+          k::MapPoseFromHabitat(c.x, c.y, c.z, p.yaw_rad, f.initial_camera.x, f.initial_camera.y, f.initial_camera.z));
     }
     // Dense id -> category index, as the simulator builds it for an episode.
     int32_t max_id = 0;
@@ -111,9 +111,8 @@ void ResetMap(const Frames& f, const FpeMapParams& params, FpeEpisodeMap* map) {
 }
 
 void Finish(benchmark::State& state) {
-  state.counters["frame_ms"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * kFrames * 1e-3,
-                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["frame_ms"] = benchmark::Counter(static_cast<double>(state.iterations()) * kFrames * 1e-3,
+                                                  benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 // The whole map stage; arg 0: track_target_only (1 = FPE's config, 0 = every eligible class, as SHF and
@@ -192,8 +191,8 @@ void BM_DepthVoxelMeans(benchmark::State& state) {
     for (int i = 0; i < kFrames; ++i) {
       const FpeFrame fr = FrameAt(f, i);
       size_t nv = 0, np = 0;
-      const k::DepthFrame frame{k::ConstGridView<float>(fr.depth_m, f.camera.width, f.camera.height), f.intrinsics,
-                                fr.camera, {}};
+      const k::DepthFrame frame{
+          k::ConstGridView<float>(fr.depth_m, f.camera.width, f.camera.height), f.intrinsics, fr.camera, {}};
       BN_KERNEL_CHECK(k::DepthVoxelMeans(frame, 0.05f, &scratch, voxels, &nv, &np));
       benchmark::DoNotOptimize(voxels.data());
     }

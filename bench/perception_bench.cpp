@@ -68,7 +68,8 @@ void BM_Sense(benchmark::State& state) {
     }
     benchmark::DoNotOptimize(f.renderer->semantic(0));
   }
-  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()) * kSlots, benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * kSlots, benchmark::Counter::kIsRate);
 }
 
 perception::DetectorModel Preset(int which) {
@@ -96,7 +97,8 @@ void BM_Detect(benchmark::State& state) {
   const perception::DetectorModel model = Preset(static_cast<int>(state.range(0)));
   std::vector<perception::DetectorEpisode> episodes(kSlots);
   for (int s = 0; s < kSlots; ++s) {
-    perception::BeginDetectorEpisode(model, 0, static_cast<uint64_t>(s), f.object_category, f.category_names, &episodes[s]);
+    perception::BeginDetectorEpisode(model, 0, static_cast<uint64_t>(s), f.object_category, f.category_names,
+                                     &episodes[s]);
   }
   perception::DetectorScratch scratch;
   std::vector<int32_t> out(static_cast<size_t>(f.camera.width * f.camera.height));
@@ -112,7 +114,8 @@ void BM_Detect(benchmark::State& state) {
     }
     ++step;
   }
-  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()) * kSlots, benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * kSlots, benchmark::Counter::kIsRate);
   state.counters["fp_per_frame"] = static_cast<double>(fp) / (static_cast<double>(state.iterations()) * kSlots);
 }
 

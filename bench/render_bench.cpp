@@ -98,8 +98,8 @@ void BM_CastRay(benchmark::State& state) {
     const Vec3f forward = ForwardOf(pose.yaw_rad + 0.01f * static_cast<float>(i % 97));
     benchmark::DoNotOptimize(scene.CastRay({pose.position.x, 0.88f, pose.position.z}, forward));
   }
-  state.counters["rays_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()),
-                                                    benchmark::Counter::kIsRate);
+  state.counters["rays_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_CastRay);
 

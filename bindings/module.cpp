@@ -11,16 +11,16 @@
 #include <string>
 #include <vector>
 
+#include "src/core/repo_paths.h"
 #include "src/eval/batch_env.h"
 #include "src/eval/compare.h"
 #include "src/eval/config.h"
 #include "src/eval/episode_vis.h"
 #include "src/eval/merge.h"
-#include "src/eval/shard.h"
-#include "src/gen/house_dataset.h"
-#include "src/core/repo_paths.h"
 #include "src/eval/results.h"
+#include "src/eval/shard.h"
 #include "src/eval/study.h"
+#include "src/gen/house_dataset.h"
 
 namespace py = pybind11;
 
@@ -37,10 +37,8 @@ static_assert(sizeof(bn::Vec3f) == 3 * sizeof(float), "Vec3f must be three packe
       PyErr_SetString(PyExc_OSError, status.message().c_str());
       throw py::error_already_set();
     case bn::StatusCode::kUnavailable:
-    case bn::StatusCode::kInternal:
-      throw std::runtime_error(status.message());
-    default:
-      throw py::value_error(status.message());
+    case bn::StatusCode::kInternal: throw std::runtime_error(status.message());
+    default: throw py::value_error(status.message());
   }
 }
 
@@ -116,8 +114,9 @@ py::array Copy(const py::dtype& dtype, int n, const void* data) {
 }  // namespace
 
 PYBIND11_MODULE(_batchnav, m) {
-  m.doc() = "batchnav C++ core: BatchEnvCore (vectorised ObjectNav over a dataset split), evaluate_config, "
-            "gen_houses. Use the `batchnav` package, which wraps these.";
+  m.doc() =
+      "batchnav C++ core: BatchEnvCore (vectorised ObjectNav over a dataset split), evaluate_config, "
+      "gen_houses. Use the `batchnav` package, which wraps these.";
 
   py::class_<Env>(m, "BatchEnvCore", R"doc(
 The C++ batch environment. Prefer batchnav.BatchEnv, which adds the gymnasium-style reset/step.
@@ -148,108 +147,140 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
            py::arg("config") = "", py::arg("num_envs") = 0, py::arg("overrides") = std::vector<std::string>{},
            py::arg("max_episodes") = -1, py::arg("threads") = -1, py::arg("rgb") = false, py::arg("cycle") = true,
            py::arg("expert") = false)
-      .def("_reset", [](Env& e) {
-             Env::Call call(e);
-             bn::Status status;
-             {
-               py::gil_scoped_release release;
-               status = e.env->Reset();
-             }
-             Check(status);
-           }, "Starts every slot on the first episodes in file order.")
-      .def("_step", [](Env& e, const py::handle actions) {
-             Env::Call call(e);
-             const auto a = ActionArray(actions, e.env->num_envs());
-             bn::Status status;
-             {
-               py::gil_scoped_release release;
-               status = e.env->Step(a.data());
-             }
-             Check(status);
-           }, py::arg("actions"), "One lockstep step with int actions [num_envs]; finished slots are refilled.")
-      .def("expert_actions", [](Env& e) {
-             Env::Call call(e);
-             py::array_t<int32_t> out(e.env->num_envs());
-             int32_t* data = out.mutable_data();
-             bn::Status status;
-             {
-               py::gil_scoped_release release;
-               status = e.env->ExpertAct(data);
-             }
-             Check(status);
-             return out;
-           }, "The config's built-in policy's actions for the current observations (a new int32 [num_envs] array; "
-              "needs expert=True).")
-      .def("benchmark_cpp", [](Env& e, const py::handle actions) {
-             Env::Call call(e);
-             py::array a = py::array::ensure(actions);
-             const int n = e.env->num_envs();
-             if (!a || a.ndim() != 2 || a.shape(1) != n || (a.dtype().kind() != 'i' && a.dtype().kind() != 'u')) {
-               throw py::value_error("actions must be an integer array of shape (steps, " + std::to_string(n) + ")");
-             }
-             CheckActionValues(a);
-             const auto c = py::array_t<int32_t, py::array::c_style | py::array::forcecast>::ensure(a);
-             const int64_t steps = static_cast<int64_t>(c.shape(0));
-             bn::Result<bn::BatchEnv::Timing> timing = [&] {
-               py::gil_scoped_release release;
-               return e.env->Benchmark(c.data(), steps);
-             }();
-             if (!timing.ok()) Throw(timing.status());
-             py::dict out;
-             out["agent_steps"] = timing->agent_steps;
-             out["seconds"] = timing->seconds;
-             out["agent_steps_per_s"] = timing->seconds > 0 ? static_cast<double>(timing->agent_steps) / timing->seconds : 0.0;
-             return out;
-           }, py::arg("actions"),
-           "Steps through actions[t] (int [steps, num_envs]) in a C++ loop; returns agent_steps, seconds, "
-           "agent_steps_per_s. The reference for the Python loop's overhead.")
-      .def("observations", [](const py::object& self) {
-             const bn::BatchEnv& env = *self.cast<Env&>().env;
-             const bn::BatchSimulator& sim = env.sim();
-             const bn::EpisodeBatch& b = sim.batch();
-             const py::ssize_t n = env.num_envs(), h = sim.config().camera.height, w = sim.config().camera.width;
-             py::dict obs;
-             obs["depth"] = View(self, py::dtype::of<float>(), {n, h, w}, sim.depth(0));
-             obs["semantic"] = View(self, py::dtype::of<int32_t>(), {n, h, w}, sim.semantic(0));
-             if (sim.rgb(0)) obs["rgb"] = View(self, py::dtype::of<uint8_t>(), {n, h, w, 3}, sim.rgb(0));
-             obs["position"] = View(self, py::dtype::of<float>(), {n, 3}, b.position.data());
-             obs["yaw"] = View(self, py::dtype::of<float>(), {n}, b.yaw_rad.data());
-             obs["objectgoal"] = View(self, py::dtype::of<int32_t>(), {n}, b.object_goal.data());
-             obs["collided"] = View(self, py::dtype::of<bool>(), {n}, b.collided.data());
-             return obs;
-           }, "Views: depth [N,H,W] float32 m (0 = no hit), semantic [N,H,W] int32 instance id (-1 none), rgb "
-              "[N,H,W,3] uint8 (when enabled), position [N,3] float32 m, yaw [N] float32 rad, objectgoal [N] int32, "
-              "collided [N] bool.")
-      .def_property_readonly("active", [](const py::object& self) {
-             const bn::BatchEnv& env = *self.cast<Env&>().env;
-             return View(self, py::dtype::of<bool>(), {env.num_envs()}, env.sim().batch().active.data());
-           }, "View [N] bool: the slot holds an episode (false once the episodes ran out, with cycle=False).")
-      .def("_outcome", [](Env& e) {
-             const int n = e.env->num_envs();
-             return py::make_tuple(Copy(py::dtype::of<float>(), n, e.env->reward()),
-                                   Copy(py::dtype::of<bool>(), n, e.env->terminated()),
-                                   Copy(py::dtype::of<bool>(), n, e.env->truncated()));
-           }, "(reward float32 [N], terminated bool [N], truncated bool [N]) of the last step, as copies.")
-      .def("_finished", [](Env& e) {
-             py::list out;
-             for (const auto& f : e.env->finished()) out.append(py::make_tuple(f.slot, bn::EpisodeRowToJson(f.row)));
-             return out;
-           }, "[(slot, episodes.jsonl row as JSON)] for the episodes that ended in the last call.")
-      .def("_errors", [](Env& e) {
-             py::list out;
-             for (const auto& row : e.env->errors()) out.append(bn::EpisodeRowToJson(row));
-             return out;
-           }, "[episodes.jsonl error row as JSON] for episodes that could not start in the last call.")
+      .def(
+          "_reset",
+          [](Env& e) {
+            Env::Call call(e);
+            bn::Status status;
+            {
+              py::gil_scoped_release release;
+              status = e.env->Reset();
+            }
+            Check(status);
+          },
+          "Starts every slot on the first episodes in file order.")
+      .def(
+          "_step",
+          [](Env& e, const py::handle actions) {
+            Env::Call call(e);
+            const auto a = ActionArray(actions, e.env->num_envs());
+            bn::Status status;
+            {
+              py::gil_scoped_release release;
+              status = e.env->Step(a.data());
+            }
+            Check(status);
+          },
+          py::arg("actions"), "One lockstep step with int actions [num_envs]; finished slots are refilled.")
+      .def(
+          "expert_actions",
+          [](Env& e) {
+            Env::Call call(e);
+            py::array_t<int32_t> out(e.env->num_envs());
+            int32_t* data = out.mutable_data();
+            bn::Status status;
+            {
+              py::gil_scoped_release release;
+              status = e.env->ExpertAct(data);
+            }
+            Check(status);
+            return out;
+          },
+          "The config's built-in policy's actions for the current observations (a new int32 [num_envs] array; "
+          "needs expert=True).")
+      .def(
+          "benchmark_cpp",
+          [](Env& e, const py::handle actions) {
+            Env::Call call(e);
+            py::array a = py::array::ensure(actions);
+            const int n = e.env->num_envs();
+            if (!a || a.ndim() != 2 || a.shape(1) != n || (a.dtype().kind() != 'i' && a.dtype().kind() != 'u')) {
+              throw py::value_error("actions must be an integer array of shape (steps, " + std::to_string(n) + ")");
+            }
+            CheckActionValues(a);
+            const auto c = py::array_t<int32_t, py::array::c_style | py::array::forcecast>::ensure(a);
+            const int64_t steps = static_cast<int64_t>(c.shape(0));
+            bn::Result<bn::BatchEnv::Timing> timing = [&] {
+              py::gil_scoped_release release;
+              return e.env->Benchmark(c.data(), steps);
+            }();
+            if (!timing.ok()) Throw(timing.status());
+            py::dict out;
+            out["agent_steps"] = timing->agent_steps;
+            out["seconds"] = timing->seconds;
+            out["agent_steps_per_s"] =
+                timing->seconds > 0 ? static_cast<double>(timing->agent_steps) / timing->seconds : 0.0;
+            return out;
+          },
+          py::arg("actions"),
+          "Steps through actions[t] (int [steps, num_envs]) in a C++ loop; returns agent_steps, seconds, "
+          "agent_steps_per_s. The reference for the Python loop's overhead.")
+      .def(
+          "observations",
+          [](const py::object& self) {
+            const bn::BatchEnv& env = *self.cast<Env&>().env;
+            const bn::BatchSimulator& sim = env.sim();
+            const bn::EpisodeBatch& b = sim.batch();
+            const py::ssize_t n = env.num_envs(), h = sim.config().camera.height, w = sim.config().camera.width;
+            py::dict obs;
+            obs["depth"] = View(self, py::dtype::of<float>(), {n, h, w}, sim.depth(0));
+            obs["semantic"] = View(self, py::dtype::of<int32_t>(), {n, h, w}, sim.semantic(0));
+            if (sim.rgb(0)) obs["rgb"] = View(self, py::dtype::of<uint8_t>(), {n, h, w, 3}, sim.rgb(0));
+            obs["position"] = View(self, py::dtype::of<float>(), {n, 3}, b.position.data());
+            obs["yaw"] = View(self, py::dtype::of<float>(), {n}, b.yaw_rad.data());
+            obs["objectgoal"] = View(self, py::dtype::of<int32_t>(), {n}, b.object_goal.data());
+            obs["collided"] = View(self, py::dtype::of<bool>(), {n}, b.collided.data());
+            return obs;
+          },
+          "Views: depth [N,H,W] float32 m (0 = no hit), semantic [N,H,W] int32 instance id (-1 none), rgb "
+          "[N,H,W,3] uint8 (when enabled), position [N,3] float32 m, yaw [N] float32 rad, objectgoal [N] int32, "
+          "collided [N] bool.")
+      .def_property_readonly(
+          "active",
+          [](const py::object& self) {
+            const bn::BatchEnv& env = *self.cast<Env&>().env;
+            return View(self, py::dtype::of<bool>(), {env.num_envs()}, env.sim().batch().active.data());
+          },
+          "View [N] bool: the slot holds an episode (false once the episodes ran out, with cycle=False).")
+      .def(
+          "_outcome",
+          [](Env& e) {
+            const int n = e.env->num_envs();
+            return py::make_tuple(Copy(py::dtype::of<float>(), n, e.env->reward()),
+                                  Copy(py::dtype::of<bool>(), n, e.env->terminated()),
+                                  Copy(py::dtype::of<bool>(), n, e.env->truncated()));
+          },
+          "(reward float32 [N], terminated bool [N], truncated bool [N]) of the last step, as copies.")
+      .def(
+          "_finished",
+          [](Env& e) {
+            py::list out;
+            for (const auto& f : e.env->finished()) out.append(py::make_tuple(f.slot, bn::EpisodeRowToJson(f.row)));
+            return out;
+          },
+          "[(slot, episodes.jsonl row as JSON)] for the episodes that ended in the last call.")
+      .def(
+          "_errors",
+          [](Env& e) {
+            py::list out;
+            for (const auto& row : e.env->errors()) out.append(bn::EpisodeRowToJson(row));
+            return out;
+          },
+          "[episodes.jsonl error row as JSON] for episodes that could not start in the last call.")
       .def("slot_episode_ids", [](Env& e) { return Strings(*e.env, &bn::BatchEnv::episode_id); })
       .def("slot_scene_ids", [](Env& e) { return Strings(*e.env, &bn::BatchEnv::scene_id); })
       .def("slot_object_categories", [](Env& e) { return Strings(*e.env, &bn::BatchEnv::object_category); })
-      .def("goal_object_mask", [](Env& e, int slot) {
-             if (slot < 0 || slot >= e.env->num_envs()) throw py::index_error("slot " + std::to_string(slot) + " out of range");
-             const auto& mask = e.env->sim().batch().goal_object_mask[static_cast<size_t>(slot)];
-             return Copy(py::dtype::of<bool>(), static_cast<int>(mask.size()), mask.data());
-           }, py::arg("slot"),
-           "bool [max object id + 1]: true for the instance ids of the slot's goal objects (ground-truth semantics; "
-           "a copy, valid for the slot's current episode).")
+      .def(
+          "goal_object_mask",
+          [](Env& e, int slot) {
+            if (slot < 0 || slot >= e.env->num_envs())
+              throw py::index_error("slot " + std::to_string(slot) + " out of range");
+            const auto& mask = e.env->sim().batch().goal_object_mask[static_cast<size_t>(slot)];
+            return Copy(py::dtype::of<bool>(), static_cast<int>(mask.size()), mask.data());
+          },
+          py::arg("slot"),
+          "bool [max object id + 1]: true for the instance ids of the slot's goal objects (ground-truth semantics; "
+          "a copy, valid for the slot's current episode).")
       .def_property_readonly("num_envs", [](Env& e) { return e.env->num_envs(); })
       .def_property_readonly("height", [](Env& e) { return e.env->sim().config().camera.height; })
       .def_property_readonly("width", [](Env& e) { return e.env->sim().config().camera.width; })
@@ -262,170 +293,176 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
       .def_property_readonly("has_expert", [](Env& e) { return e.env->has_expert(); })
       .def_property_readonly("num_episodes", [](Env& e) { return e.env->num_episodes(); })
       .def_property_readonly("started", [](Env& e) { return e.env->started(); })
-      .def_property_readonly("exhausted", [](Env& e) { return e.env->exhausted(); },
-                             "No slot runs and no episode is left (only with cycle=False).")
+      .def_property_readonly(
+          "exhausted", [](Env& e) { return e.env->exhausted(); },
+          "No slot runs and no episode is left (only with cycle=False).")
       .def_property_readonly("agent_steps", [](Env& e) { return e.env->agent_steps(); })
       .def_property_readonly("episodes_started", [](Env& e) { return e.env->episodes_started(); })
-      .def_property_readonly("config_json", [](Env& e) { return e.env->config().ToJson(-1); },
-                             "The resolved config as one-line JSON.");
+      .def_property_readonly(
+          "config_json", [](Env& e) { return e.env->config().ToJson(-1); }, "The resolved config as one-line JSON.");
 
-  m.def("evaluate_config",
-        [](const std::string& config, const std::vector<std::string>& overrides, std::optional<int64_t> episodes,
-           std::optional<int64_t> threads, std::optional<int64_t> batch, const std::string& out, bool resume,
-           bool profile, bool progress, int64_t save_vis, bool overwrite, const std::string& shard) {
-          bn::ConfigEvalOptions o;
-          o.config_path = config;
-          o.overrides = overrides;
-          o.episodes = episodes;
-          o.threads = threads;
-          o.batch = batch;
-          o.out_dir = out;
-          o.resume = resume;
-          o.overwrite = overwrite;
-          o.profile = profile;
-          o.progress = progress;
-          o.save_vis = save_vis;
-          if (!shard.empty()) {
-            auto spec = bn::ParseShardSpec(shard);
-            if (!spec.ok()) Throw(spec.status());
-            o.shard = *spec;
-          }
-          bn::Result<bn::EvalResult> result = [&] {
-            py::gil_scoped_release release;
-            return bn::EvaluateConfig(o);
-          }();
-          if (!result.ok()) Throw(result.status());
-          py::dict d;
-          d["summary_path"] = result->summary_path;
-          d["episodes_path"] = result->episodes_path;
-          d["table"] = result->table;
-          d["no_metric_reason"] = result->no_metric_reason;
-          return d;
-        },
-        py::arg("config"), py::arg("overrides") = std::vector<std::string>{}, py::arg("episodes") = py::none(),
-        py::arg("threads") = py::none(), py::arg("batch") = py::none(), py::arg("out") = "", py::arg("resume") = false,
-        py::arg("profile") = false, py::arg("progress") = false, py::arg("save_vis") = 0, py::arg("overwrite") = false,
-        py::arg("shard") = "",
-        "`batchnav eval` in-process; returns summary_path, episodes_path, the results table and no_metric_reason "
-        "(why no episode produced a metric, \"\" when some did).");
+  m.def(
+      "evaluate_config",
+      [](const std::string& config, const std::vector<std::string>& overrides, std::optional<int64_t> episodes,
+         std::optional<int64_t> threads, std::optional<int64_t> batch, const std::string& out, bool resume,
+         bool profile, bool progress, int64_t save_vis, bool overwrite, const std::string& shard) {
+        bn::ConfigEvalOptions o;
+        o.config_path = config;
+        o.overrides = overrides;
+        o.episodes = episodes;
+        o.threads = threads;
+        o.batch = batch;
+        o.out_dir = out;
+        o.resume = resume;
+        o.overwrite = overwrite;
+        o.profile = profile;
+        o.progress = progress;
+        o.save_vis = save_vis;
+        if (!shard.empty()) {
+          auto spec = bn::ParseShardSpec(shard);
+          if (!spec.ok()) Throw(spec.status());
+          o.shard = *spec;
+        }
+        bn::Result<bn::EvalResult> result = [&] {
+          py::gil_scoped_release release;
+          return bn::EvaluateConfig(o);
+        }();
+        if (!result.ok()) Throw(result.status());
+        py::dict d;
+        d["summary_path"] = result->summary_path;
+        d["episodes_path"] = result->episodes_path;
+        d["table"] = result->table;
+        d["no_metric_reason"] = result->no_metric_reason;
+        return d;
+      },
+      py::arg("config"), py::arg("overrides") = std::vector<std::string>{}, py::arg("episodes") = py::none(),
+      py::arg("threads") = py::none(), py::arg("batch") = py::none(), py::arg("out") = "", py::arg("resume") = false,
+      py::arg("profile") = false, py::arg("progress") = false, py::arg("save_vis") = 0, py::arg("overwrite") = false,
+      py::arg("shard") = "",
+      "`batchnav eval` in-process; returns summary_path, episodes_path, the results table and no_metric_reason "
+      "(why no episode produced a metric, \"\" when some did).");
 
-  m.def("merge_shards",
-        [](const std::vector<std::string>& inputs, const std::string& out, bool allow_partial) {
-          bn::MergeOptions o;
-          o.inputs = inputs;
-          o.out_dir = out;
-          o.allow_partial = allow_partial;
-          bn::Result<bn::MergeResult> result = [&] {
-            py::gil_scoped_release release;
-            return bn::MergeShards(o);
-          }();
-          if (!result.ok()) Throw(result.status());
-          py::dict d;
-          d["complete"] = result->complete;
-          d["written"] = result->written;
-          d["problems"] = result->problems;
-          d["shards"] = result->shard_count;
-          d["selected_episodes"] = result->selected_episodes;
-          d["merged_episodes"] = result->merged_episodes;
-          d["missing_episodes"] = result->missing_episodes;
-          d["summary_path"] = result->summary_path;
-          d["episodes_path"] = result->episodes_path;
-          d["table"] = result->table;
-          return d;
-        },
-        py::arg("inputs"), py::arg("out") = "", py::arg("allow_partial") = false,
-        "`batchnav merge` in-process: the shards of a run into its episodes.jsonl and summary.json.");
+  m.def(
+      "merge_shards",
+      [](const std::vector<std::string>& inputs, const std::string& out, bool allow_partial) {
+        bn::MergeOptions o;
+        o.inputs = inputs;
+        o.out_dir = out;
+        o.allow_partial = allow_partial;
+        bn::Result<bn::MergeResult> result = [&] {
+          py::gil_scoped_release release;
+          return bn::MergeShards(o);
+        }();
+        if (!result.ok()) Throw(result.status());
+        py::dict d;
+        d["complete"] = result->complete;
+        d["written"] = result->written;
+        d["problems"] = result->problems;
+        d["shards"] = result->shard_count;
+        d["selected_episodes"] = result->selected_episodes;
+        d["merged_episodes"] = result->merged_episodes;
+        d["missing_episodes"] = result->missing_episodes;
+        d["summary_path"] = result->summary_path;
+        d["episodes_path"] = result->episodes_path;
+        d["table"] = result->table;
+        return d;
+      },
+      py::arg("inputs"), py::arg("out") = "", py::arg("allow_partial") = false,
+      "`batchnav merge` in-process: the shards of a run into its episodes.jsonl and summary.json.");
 
-  m.def("run_study",
-        [](const std::string& spec, const std::vector<std::string>& overrides, const std::string& out, bool resume,
-           int threads, int batch, bool progress) {
-          bn::StudyOptions o;
-          o.spec_path = spec;
-          o.set = overrides;
-          o.out_dir = out;
-          o.resume = resume;
-          o.threads = threads;
-          o.batch = batch;
-          o.progress = progress;
-          bn::Result<bn::StudyResult> result = [&] {
-            py::gil_scoped_release release;
-            return bn::RunStudy(o);
-          }();
-          if (!result.ok()) Throw(result.status());
-          py::dict d;
-          d["out_dir"] = result->out_dir;
-          d["json_path"] = result->json_path;
-          d["csv_path"] = result->csv_path;
-          d["markdown_path"] = result->markdown_path;
-          d["table"] = result->table;
-          return d;
-        },
-        py::arg("spec"), py::arg("overrides") = std::vector<std::string>{}, py::arg("out") = "", py::arg("resume") = false,
-        py::arg("threads") = -1, py::arg("batch") = -1,
-        py::arg("progress") = false,
-        "`batchnav study --spec SPEC` in-process; returns out_dir, json_path, csv_path, markdown_path and the table.");
+  m.def(
+      "run_study",
+      [](const std::string& spec, const std::vector<std::string>& overrides, const std::string& out, bool resume,
+         int threads, int batch, bool progress) {
+        bn::StudyOptions o;
+        o.spec_path = spec;
+        o.set = overrides;
+        o.out_dir = out;
+        o.resume = resume;
+        o.threads = threads;
+        o.batch = batch;
+        o.progress = progress;
+        bn::Result<bn::StudyResult> result = [&] {
+          py::gil_scoped_release release;
+          return bn::RunStudy(o);
+        }();
+        if (!result.ok()) Throw(result.status());
+        py::dict d;
+        d["out_dir"] = result->out_dir;
+        d["json_path"] = result->json_path;
+        d["csv_path"] = result->csv_path;
+        d["markdown_path"] = result->markdown_path;
+        d["table"] = result->table;
+        return d;
+      },
+      py::arg("spec"), py::arg("overrides") = std::vector<std::string>{}, py::arg("out") = "",
+      py::arg("resume") = false, py::arg("threads") = -1, py::arg("batch") = -1, py::arg("progress") = false,
+      "`batchnav study --spec SPEC` in-process; returns out_dir, json_path, csv_path, markdown_path and the table.");
 
-  m.def("gen_houses",
-        [](const std::string& out, int scenes, int episodes_per_scene, uint64_t seed, const std::string& split) {
-          bn::HouseDatasetConfig c;
-          c.out_dir = out;
-          c.scenes = scenes;
-          c.episodes_per_scene = episodes_per_scene;
-          c.seed = seed;
-          c.split = split;
-          c.house_config_path = bn::FindRepoFile("configs/house_rooms.yaml");
-          bn::Status status;
-          {
-            py::gil_scoped_release release;
-            status = bn::GenerateHouseDataset(c);
-          }
-          Check(status);
-        },
-        py::arg("out"), py::arg("scenes"), py::arg("episodes_per_scene"), py::arg("seed") = 0,
-        py::arg("split") = "val", "`batchnav gen-houses`: a synthetic dataset in the HM3D layout under `out`.");
+  m.def(
+      "gen_houses",
+      [](const std::string& out, int scenes, int episodes_per_scene, uint64_t seed, const std::string& split) {
+        bn::HouseDatasetConfig c;
+        c.out_dir = out;
+        c.scenes = scenes;
+        c.episodes_per_scene = episodes_per_scene;
+        c.seed = seed;
+        c.split = split;
+        c.house_config_path = bn::FindRepoFile("configs/house_rooms.yaml");
+        bn::Status status;
+        {
+          py::gil_scoped_release release;
+          status = bn::GenerateHouseDataset(c);
+        }
+        Check(status);
+      },
+      py::arg("out"), py::arg("scenes"), py::arg("episodes_per_scene"), py::arg("seed") = 0, py::arg("split") = "val",
+      "`batchnav gen-houses`: a synthetic dataset in the HM3D layout under `out`.");
 
-  m.def("compare_runs",
-        [](const std::vector<std::string>& paths, const std::string& baseline, uint64_t seed, int64_t resamples,
-           double confidence, int64_t permutations) {
-          bn::CompareOptions o;
-          o.baseline = baseline;
-          o.bootstrap.seed = seed;
-          o.bootstrap.resamples = resamples;
-          o.bootstrap.confidence = confidence;
-          o.permutation.seed = seed;
-          o.permutation.permutations = permutations;
-          if (resamples < 1 || permutations < 1 || !(confidence > 0 && confidence < 1)) {
-            throw py::value_error("compare_runs: resamples and permutations must be >= 1, confidence in (0, 1)");
-          }
-          std::string json;
-          bn::Status status;
-          {
-            py::gil_scoped_release release;
-            auto runs = bn::LoadRunFolders(paths);
-            if (!runs.ok()) {
-              status = runs.status();
+  m.def(
+      "compare_runs",
+      [](const std::vector<std::string>& paths, const std::string& baseline, uint64_t seed, int64_t resamples,
+         double confidence, int64_t permutations) {
+        bn::CompareOptions o;
+        o.baseline = baseline;
+        o.bootstrap.seed = seed;
+        o.bootstrap.resamples = resamples;
+        o.bootstrap.confidence = confidence;
+        o.permutation.seed = seed;
+        o.permutation.permutations = permutations;
+        if (resamples < 1 || permutations < 1 || !(confidence > 0 && confidence < 1)) {
+          throw py::value_error("compare_runs: resamples and permutations must be >= 1, confidence in (0, 1)");
+        }
+        std::string json;
+        bn::Status status;
+        {
+          py::gil_scoped_release release;
+          auto runs = bn::LoadRunFolders(paths);
+          if (!runs.ok()) {
+            status = runs.status();
+          } else {
+            auto comparison = bn::CompareRuns(*runs, o);
+            if (comparison.ok()) {
+              json = bn::ComparisonToJson(*comparison, *runs);
             } else {
-              auto comparison = bn::CompareRuns(*runs, o);
-              if (comparison.ok()) {
-                json = bn::ComparisonToJson(*comparison, *runs);
-              } else {
-                status = comparison.status();
-              }
+              status = comparison.status();
             }
           }
-          if (!status.ok()) Throw(status);
-          return json;
-        },
-        py::arg("paths"), py::arg("baseline") = "", py::arg("seed") = 0, py::arg("resamples") = 2000,
-        py::arg("confidence") = 0.95, py::arg("permutations") = 10000,
-        "`batchnav compare --format json` of run folders (one or more): the JSON text.");
+        }
+        if (!status.ok()) Throw(status);
+        return json;
+      },
+      py::arg("paths"), py::arg("baseline") = "", py::arg("seed") = 0, py::arg("resamples") = 2000,
+      py::arg("confidence") = 0.95, py::arg("permutations") = 10000,
+      "`batchnav compare --format json` of run folders (one or more): the JSON text.");
   m.def("vis_folder_name", &bn::VisFolderName, py::arg("scene_id"), py::arg("episode_id"),
         "The --save-vis folder name of an episode under <out>/vis.");
-  m.def("parse_episode_row",
-        [](const std::string& line) {
-          bn::Result<bn::EpisodeRow> row = bn::EpisodeRowFromJson(line);
-          if (!row.ok()) Throw(row.status());
-          return bn::EpisodeRowToJson(*row);
-        },
-        py::arg("line"), "One episodes.jsonl line, checked and rewritten with every field (JSON).");
+  m.def(
+      "parse_episode_row",
+      [](const std::string& line) {
+        bn::Result<bn::EpisodeRow> row = bn::EpisodeRowFromJson(line);
+        if (!row.ok()) Throw(row.status());
+        return bn::EpisodeRowToJson(*row);
+      },
+      py::arg("line"), "One episodes.jsonl line, checked and rewritten with every field (JSON).");
 }

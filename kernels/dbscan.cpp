@@ -54,9 +54,8 @@ KernelStatus Dbscan2d(Span<const Point2d> points, double eps, int32_t min_sample
     s->keys[i] = Key(kx, ky);
     s->order[i] = i;
   }
-  std::sort(s->order.begin(), s->order.end(), [&](int32_t a, int32_t b) {
-    return s->keys[a] != s->keys[b] ? s->keys[a] < s->keys[b] : a < b;
-  });
+  std::sort(s->order.begin(), s->order.end(),
+            [&](int32_t a, int32_t b) { return s->keys[a] != s->keys[b] ? s->keys[a] < s->keys[b] : a < b; });
   s->cell_keys.clear();
   s->cell_start.clear();
   for (int32_t t = 0; t < n; ++t) {

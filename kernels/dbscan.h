@@ -20,12 +20,12 @@
 namespace bn::kernels {
 
 struct DbscanScratch {
-  std::vector<int64_t> keys;       // cell key per point
-  std::vector<int32_t> order;      // points sorted by cell key
-  std::vector<int64_t> cell_keys;  // unique keys, ascending
-  std::vector<int32_t> cell_start; // first index into order of each cell (+ sentinel)
-  std::vector<int32_t> parent;     // union-find over core points
-  std::vector<int32_t> neighbours; // neighbour counts
+  std::vector<int64_t> keys;        // cell key per point
+  std::vector<int32_t> order;       // points sorted by cell key
+  std::vector<int64_t> cell_keys;   // unique keys, ascending
+  std::vector<int32_t> cell_start;  // first index into order of each cell (+ sentinel)
+  std::vector<int32_t> parent;      // union-find over core points
+  std::vector<int32_t> neighbours;  // neighbour counts
   std::vector<int32_t> root_label;
 };
 

@@ -15,7 +15,8 @@ PinholeIntrinsics HabitatPinhole(int32_t width_px, int32_t height_px, double hfo
   return k;
 }
 
-PixelBackprojector MakePixelBackprojector(const PinholeIntrinsics& k, const MapCameraPose& pose, const DepthValidRange& valid) {
+PixelBackprojector MakePixelBackprojector(const PinholeIntrinsics& k, const MapCameraPose& pose,
+                                          const DepthValidRange& valid) {
   PixelBackprojector b;
   b.inv_f = 1.0f / k.focal_px;
   b.cx = k.cx_px;
@@ -34,8 +35,9 @@ PixelBackprojector MakePixelBackprojector(const PinholeIntrinsics& k, const MapC
 KernelStatus CheckDepthFrame(const DepthFrame& f) {
   const PinholeIntrinsics& k = f.intrinsics;
   const MapCameraPose& p = f.pose;
-  if (f.depth_m.width != k.width_px || f.depth_m.height != k.height_px || f.params.pixel_stride < 1 || !(k.focal_px > 0) ||
-      !std::isfinite(p.x_m) || !std::isfinite(p.y_m) || !std::isfinite(p.h_m) || !std::isfinite(p.yaw_rad)) {
+  if (f.depth_m.width != k.width_px || f.depth_m.height != k.height_px || f.params.pixel_stride < 1 ||
+      !(k.focal_px > 0) || !std::isfinite(p.x_m) || !std::isfinite(p.y_m) || !std::isfinite(p.h_m) ||
+      !std::isfinite(p.yaw_rad)) {
     return KernelStatus::kInvalidArgument;
   }
   return KernelStatus::kOk;
@@ -77,13 +79,14 @@ void BackprojectRow(const DepthFrame& f, const PixelBackprojector& b, int32_t r,
   const float* depth = f.depth_m.row(r);
   const float v = b.RowV(r);
   if (stride == 1) {
-    BackprojectSamples(b, depth, v, cols, [](int32_t j) { return j; }, row->x.data(), row->y.data(), row->h.data(),
-                       row->valid.data());
+    BackprojectSamples(
+        b, depth, v, cols, [](int32_t j) { return j; }, row->x.data(), row->y.data(), row->h.data(), row->valid.data());
     return;
   }
   for (int32_t j = 0; j < cols; ++j) row->samples[static_cast<std::size_t>(j)] = depth[j * stride];
-  BackprojectSamples(b, row->samples.data(), v, cols, [stride](int32_t j) { return j * stride; }, row->x.data(),
-                     row->y.data(), row->h.data(), row->valid.data());
+  BackprojectSamples(
+      b, row->samples.data(), v, cols, [stride](int32_t j) { return j * stride; }, row->x.data(), row->y.data(),
+      row->h.data(), row->valid.data());
 }
 
 KernelStatus BackprojectDepth(ConstGridView<float> depth_m, const PinholeIntrinsics& k, const MapCameraPose& pose,
@@ -94,7 +97,8 @@ KernelStatus BackprojectDepth(ConstGridView<float> depth_m, const PinholeIntrins
     return KernelStatus::kInvalidArgument;
   }
   const int32_t s = params.pixel_stride;
-  const std::size_t sampled = static_cast<std::size_t>((k.height_px + s - 1) / s) * static_cast<std::size_t>((k.width_px + s - 1) / s);
+  const std::size_t sampled =
+      static_cast<std::size_t>((k.height_px + s - 1) / s) * static_cast<std::size_t>((k.width_px + s - 1) / s);
   if (points_out.size() < sampled || (!pixel_index_out.empty() && pixel_index_out.size() < sampled)) {
     return KernelStatus::kBufferTooSmall;
   }

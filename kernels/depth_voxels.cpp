@@ -101,7 +101,8 @@ constexpr StartPositions kStartPositions;
 // keys[cols] must hold a value no key equals; is_start has room for cols rounded up to 8, starts for that + 9.
 // Branch-free: the flags of 8 columns become one byte (a multiply gathers the flag bytes' low bits) whose
 // set-bit positions come from a table.
-int32_t RunStarts(const int32_t* __restrict keys, int32_t cols, uint8_t* __restrict is_start, int32_t* __restrict starts) {
+int32_t RunStarts(const int32_t* __restrict keys, int32_t cols, uint8_t* __restrict is_start,
+                  int32_t* __restrict starts) {
   const int32_t padded = (cols + 7) & ~7;
   for (int32_t j = 0; j < padded; ++j) is_start[j] = j < cols && keys[j] != keys[j - 1];
   int32_t n = 0;
@@ -216,11 +217,12 @@ KernelStatus DepthVoxelMeans(const DepthFrame& frame, float voxel_m, DepthVoxelS
             s->sums.resize(oi + 1);
             s->voxels.resize(oi + 1);
           }
-          const float kx = VoxelFloor(xs[j0], voxel_m), ky = VoxelFloor(ys[j0], voxel_m), kh = VoxelFloor(hs[j0], voxel_m);
+          const float kx = VoxelFloor(xs[j0], voxel_m), ky = VoxelFloor(ys[j0], voxel_m),
+                      kh = VoxelFloor(hs[j0], voxel_m);
           const bool exact = exact_range.Exact(kx) && exact_range.Exact(ky) && exact_range.Exact(kh);
           s->sums[oi] = DepthVoxelScratch::Sums{0, 0, 0, 0, exact ? 1 : 0};
-          s->voxels[oi] = DepthVoxelScratch::Voxel{static_cast<int32_t>(kx), static_cast<int32_t>(ky),
-                                                   static_cast<int32_t>(kh), {0.0, 0.0, 0.0}};
+          s->voxels[oi] = DepthVoxelScratch::Voxel{
+              static_cast<int32_t>(kx), static_cast<int32_t>(ky), static_cast<int32_t>(kh), {0.0, 0.0, 0.0}};
         }
       }
       DepthVoxelScratch::Sums& sum = s->sums[static_cast<std::size_t>(o)];

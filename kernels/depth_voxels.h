@@ -33,7 +33,7 @@ struct DepthVoxelScratch {
   struct Sums {
     int64_t x, y, h;  // sums of the fixed-point residuals (2^-28 m); 0 for non-exact voxels
     int32_t count;
-    int32_t exact;    // 1: fixed-point sums; 0: Voxel::double_sum, in point order
+    int32_t exact;  // 1: fixed-point sums; 0: Voxel::double_sum, in point order
   };
   struct Voxel {
     int32_t kx, ky, kh;  // voxel index
@@ -44,10 +44,10 @@ struct DepthVoxelScratch {
   std::vector<Voxel> voxels;    // by voxel ordinal
   // One image row (sampled columns), reused row after row.
   BackprojectedRow row;
-  std::vector<int32_t> key, prev_key;              // compact keys, -1 for invalid depth, one guard each side
+  std::vector<int32_t> key, prev_key;                       // compact keys, -1 for invalid depth, one guard each side
   std::vector<int32_t> residual_x, residual_y, residual_h;  // (p - k v) * 2^28 for exact voxels, else 0
-  std::vector<uint8_t> is_start;                   // a run of equal keys starts at the column
-  std::vector<int32_t> run_start;                  // the columns where runs start, + the row end
+  std::vector<uint8_t> is_start;                            // a run of equal keys starts at the column
+  std::vector<int32_t> run_start;                           // the columns where runs start, + the row end
   std::vector<int32_t> ordinal_of_column, prev_ordinal_of_column;  // voxel of each column (-1: none)
   // Frames outside the fast path's range (kilometres from the origin, huge images): the reference kernels.
   std::vector<Point3f> cloud;
@@ -58,7 +58,7 @@ struct DepthVoxelScratch {
 // pixel (row-major over the sampled pixels); num_points [opt] the number of valid pixels. Errors:
 // kInvalidArgument when the frame fails CheckDepthFrame or voxel_m <= 0; kBufferTooSmall when voxels_out is
 // shorter than the number of voxels (the number of sampled pixels always suffices).
-KernelStatus DepthVoxelMeans(const DepthFrame& frame, float voxel_m, DepthVoxelScratch* scratch, Span<Point3f> voxels_out,
-                             std::size_t* num_voxels, std::size_t* num_points);
+KernelStatus DepthVoxelMeans(const DepthFrame& frame, float voxel_m, DepthVoxelScratch* scratch,
+                             Span<Point3f> voxels_out, std::size_t* num_voxels, std::size_t* num_points);
 
 }  // namespace bn::kernels

@@ -73,7 +73,8 @@ KernelStatus EuclideanDistanceTransform(ConstGridView<uint8_t> seeds, EdtScratch
     }
     if (k < 0) {
       for (int32_t x = 0; x < w; ++x) out[x] = kInfiniteDistance;
-      if (near) for (int32_t x = 0; x < w; ++x) near[x] = -1;
+      if (near)
+        for (int32_t x = 0; x < w; ++x) near[x] = -1;
       continue;
     }
     int32_t j = 0;

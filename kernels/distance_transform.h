@@ -20,11 +20,11 @@ namespace bn::kernels {
 constexpr float kInfiniteDistance = std::numeric_limits<float>::infinity();
 
 struct EdtScratch {
-  std::vector<float> column_d2;    // W x H squared distance along columns
-  std::vector<int32_t> column_arg; // W x H row of the nearest seed in the column (-1: none)
-  std::vector<int32_t> last;       // per column, during the column scans
-  std::vector<int32_t> v;          // lower-envelope parabola apexes
-  std::vector<double> z;           // lower-envelope breakpoints
+  std::vector<float> column_d2;     // W x H squared distance along columns
+  std::vector<int32_t> column_arg;  // W x H row of the nearest seed in the column (-1: none)
+  std::vector<int32_t> last;        // per column, during the column scans
+  std::vector<int32_t> v;           // lower-envelope parabola apexes
+  std::vector<double> z;            // lower-envelope breakpoints
 };
 
 // Exact squared Euclidean distance (in cells^2, between cell centres) from every cell to the nearest cell

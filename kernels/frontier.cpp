@@ -15,7 +15,8 @@ KernelStatus RasterizeCoarseLabels(const FineLayers& fine, const GridGeometry& c
   // Column -> coarse index per axis, computed once per row/column.
   for (int32_t fy = 0; fy < g.height; ++fy) {
     const int32_t cy = GridGeometry::Clamp(
-        static_cast<int32_t>(std::floor((g.CenterY(fy) - coarse.origin_y_m) / coarse.resolution_m + kSlack)), coarse.height);
+        static_cast<int32_t>(std::floor((g.CenterY(fy) - coarse.origin_y_m) / coarse.resolution_m + kSlack)),
+        coarse.height);
     const float* obst = fine.obstacle_min_h.row(fy);
     const float* nav = fine.nav_h.row(fy);
     const uint8_t* expl = fine.explored.row(fy);
@@ -26,11 +27,15 @@ KernelStatus RasterizeCoarseLabels(const FineLayers& fine, const GridGeometry& c
       const bool e = expl[fx] != 0;
       if (!o && !n && !e) continue;
       const int32_t cx = GridGeometry::Clamp(
-          static_cast<int32_t>(std::floor((g.CenterX(fx) - coarse.origin_x_m) / coarse.resolution_m + kSlack)), coarse.width);
+          static_cast<int32_t>(std::floor((g.CenterX(fx) - coarse.origin_x_m) / coarse.resolution_m + kSlack)),
+          coarse.width);
       uint8_t& l = out[cx];
-      if (o) l = kLabelObstacle;
-      else if (n) { if (l != kLabelObstacle) l = kLabelNavigable; }
-      else if (l == kLabelUnknown) l = kLabelSeen;
+      if (o)
+        l = kLabelObstacle;
+      else if (n) {
+        if (l != kLabelObstacle) l = kLabelNavigable;
+      } else if (l == kLabelUnknown)
+        l = kLabelSeen;
     }
   }
   return KernelStatus::kOk;
@@ -68,8 +73,8 @@ void FloodOuterBackground(ConstGridView<uint8_t> labels, FrontierScratch* s) {
 
 }  // namespace
 
-KernelStatus ExtractFrontiers(ConstGridView<uint8_t> labels, FrontierRule rule, FrontierScratch* s, Span<Cell> cells_out,
-                              std::size_t* count, GridView<uint8_t> mask) {
+KernelStatus ExtractFrontiers(ConstGridView<uint8_t> labels, FrontierRule rule, FrontierScratch* s,
+                              Span<Cell> cells_out, std::size_t* count, GridView<uint8_t> mask) {
   *count = 0;
   const bool want_mask = !mask.empty();
   if (want_mask && !SameShape(mask, labels)) return KernelStatus::kInvalidArgument;

@@ -23,7 +23,8 @@ GridGeometry BoundingBoxGeometry(double min_x_m, double min_y_m, double max_x_m,
 }
 
 GridGeometry BoundingBoxGeometryOfCells(const GridGeometry& fine, const CellBounds& bounds, double resolution_m) {
-  if (!bounds.valid) return BoundingBoxGeometry(fine.origin_x_m, fine.origin_y_m, fine.origin_x_m, fine.origin_y_m, resolution_m);
+  if (!bounds.valid)
+    return BoundingBoxGeometry(fine.origin_x_m, fine.origin_y_m, fine.origin_x_m, fine.origin_y_m, resolution_m);
   return BoundingBoxGeometry(fine.CenterX(bounds.min_x), fine.CenterY(bounds.min_y), fine.CenterX(bounds.max_x),
                              fine.CenterY(bounds.max_y), resolution_m);
 }

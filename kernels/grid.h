@@ -19,9 +19,9 @@ namespace bn::kernels {
 template <class T>
 struct GridView {
   T* data = nullptr;
-  int32_t width = 0;         // cells along x
-  int32_t height = 0;        // cells along y
-  std::ptrdiff_t stride = 0; // elements between the starts of consecutive rows (>= width)
+  int32_t width = 0;          // cells along x
+  int32_t height = 0;         // cells along y
+  std::ptrdiff_t stride = 0;  // elements between the starts of consecutive rows (>= width)
 
   constexpr GridView() = default;
   constexpr GridView(T* d, int32_t w, int32_t h, std::ptrdiff_t s) : data(d), width(w), height(h), stride(s) {}
@@ -76,11 +76,11 @@ struct Point3f {
 
 // Where a grid sits in the mapper frame.
 struct GridGeometry {
-  double origin_x_m = 0;     // x of the corner of cell (0, 0)
-  double origin_y_m = 0;     // y of the corner of cell (0, 0)
-  double resolution_m = 0;   // cell edge length
-  int32_t width = 0;         // cells along x
-  int32_t height = 0;        // cells along y
+  double origin_x_m = 0;    // x of the corner of cell (0, 0)
+  double origin_y_m = 0;    // y of the corner of cell (0, 0)
+  double resolution_m = 0;  // cell edge length
+  int32_t width = 0;        // cells along x
+  int32_t height = 0;       // cells along y
 
   // floor((v - origin) / res): the seed code's point -> cell rule (not clipped).
   int32_t CellX(double x_m) const { return static_cast<int32_t>(std::floor((x_m - origin_x_m) / resolution_m)); }

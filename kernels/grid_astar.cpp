@@ -17,9 +17,11 @@ KernelStatus BuildCostmap(const GridGeometry& fine, Span<const int32_t> nav_cell
   for (std::size_t i = 0; i < nav_cells.size(); ++i) {
     const int32_t fx = nav_cells[i] % fine.width, fy = nav_cells[i] / fine.width;
     const int32_t cx = GridGeometry::Clamp(
-        static_cast<int32_t>(std::floor((fine.CenterX(fx) - coarse.origin_x_m) / coarse.resolution_m + kSlack)), coarse.width);
+        static_cast<int32_t>(std::floor((fine.CenterX(fx) - coarse.origin_x_m) / coarse.resolution_m + kSlack)),
+        coarse.width);
     const int32_t cy = GridGeometry::Clamp(
-        static_cast<int32_t>(std::floor((fine.CenterY(fy) - coarse.origin_y_m) / coarse.resolution_m + kSlack)), coarse.height);
+        static_cast<int32_t>(std::floor((fine.CenterY(fy) - coarse.origin_y_m) / coarse.resolution_m + kSlack)),
+        coarse.height);
     float& m = cost(cx, cy);
     m = std::max(m, values[i]);  // np.zeros start: cells without points keep value 0
   }
@@ -37,10 +39,12 @@ KernelStatus CostmapToPathfindingWeights(ConstGridView<float> cost, bool transpo
     const float* r = cost.row(y);
     for (int32_t x = 0; x < cost.width; ++x) {
       float c = r[x];
-      if (c == 1.0f) c = 10.0f;  // planmap[planmap == 1] = 10
+      if (c == 1.0f) c = 10.0f;                                 // planmap[planmap == 1] = 10
       const int32_t weight = static_cast<int32_t>(c * 100.0f);  // (planmap * 100).astype(np.int32), float32
-      if (transpose) w(y, x) = weight;
-      else w(x, y) = weight;
+      if (transpose)
+        w(y, x) = weight;
+      else
+        w(x, y) = weight;
     }
   }
   return KernelStatus::kOk;

@@ -59,7 +59,7 @@ struct AStarScratch {
 struct AStarStats {
   int64_t expansions = 0;  // heap pops that expanded a node
   int64_t pushes = 0;
-  double path_cost = 0;    // g of the goal (sum of step costs), 0 when no path
+  double path_cost = 0;  // g of the goal (sum of step costs), 0 when no path
 };
 
 // python-pathfinding's AStarFinder(diagonal_movement=always) on `weights` (pathfinding layout: node (x, y)

@@ -7,10 +7,10 @@
 
 namespace bn::kernels {
 
-enum class [[nodiscard]] KernelStatus : int32_t {
-  kOk = 0,
-  kInvalidArgument,  // shapes disagree, a parameter is out of range, an index is outside the grid
-  kBufferTooSmall,   // a caller-provided output has too little capacity; the output is unspecified
+enum class [[nodiscard]] KernelStatus : int32_t{
+    kOk = 0,
+    kInvalidArgument,  // shapes disagree, a parameter is out of range, an index is outside the grid
+    kBufferTooSmall,   // a caller-provided output has too little capacity; the output is unspecified
 };
 
 inline const char* ToString(KernelStatus s) {

@@ -9,8 +9,11 @@ namespace bn::kernels {
 KernelStatus ValidateFineLayers(const FineLayers& l) {
   const GridGeometry& g = l.geometry;
   if (!(g.resolution_m > 0) || g.width <= 0 || g.height <= 0) return KernelStatus::kInvalidArgument;
-  auto ok = [&](auto v) { return v.data != nullptr && v.width == g.width && v.height == g.height && v.stride >= v.width; };
-  if (!ok(l.obstacle_min_h) || !ok(l.nav_h) || !ok(l.nav_count) || !ok(l.explored)) return KernelStatus::kInvalidArgument;
+  auto ok = [&](auto v) {
+    return v.data != nullptr && v.width == g.width && v.height == g.height && v.stride >= v.width;
+  };
+  if (!ok(l.obstacle_min_h) || !ok(l.nav_h) || !ok(l.nav_count) || !ok(l.explored))
+    return KernelStatus::kInvalidArgument;
   return KernelStatus::kOk;
 }
 
@@ -21,7 +24,8 @@ void ResetFineLayers(const FineLayers& l) {
   FillGrid(l.explored, 0);
 }
 
-void AccumulateScenePoints(Span<const Point3f> points, const HeightBands& b, const FineLayers& l, SceneUpdateStats* stats) {
+void AccumulateScenePoints(Span<const Point3f> points, const HeightBands& b, const FineLayers& l,
+                           SceneUpdateStats* stats) {
   SceneUpdateStats st;
   const GridGeometry& g = l.geometry;
   const double inv_res = 1.0 / g.resolution_m;
@@ -61,7 +65,8 @@ void AccumulateNavigableRays(Span<const Point3f> frame_points, double agent_x_m,
       max_y = std::max(max_y, p.y);
     }
   }
-  const double standing_h = st.seeds > 0 ? static_cast<double>(static_cast<float>(sum_h / st.seeds)) : b.default_standing_h;
+  const double standing_h =
+      st.seeds > 0 ? static_cast<double>(static_cast<float>(sum_h / st.seeds)) : b.default_standing_h;
   st.standing_h = static_cast<float>(standing_h);
   const int32_t n = std::max<int32_t>(params.samples_per_ray, 1);
   const float v = params.frame_voxel_m;
@@ -69,8 +74,10 @@ void AccumulateNavigableRays(Span<const Point3f> frame_points, double agent_x_m,
   // Every sample lies in the convex hull of the agent and the seeds, so the voxel indices lie in a box known
   // in advance (one voxel of margin for float rounding): a dense box of ordinals when it is small enough,
   // else the hash (VoxelIndex). Voxel sums are kept by ordinal, i.e. in first-touch order.
-  const int64_t bx0 = static_cast<int64_t>(std::floor(min_x / v)) - 1, bx1 = static_cast<int64_t>(std::floor(max_x / v)) + 1;
-  const int64_t by0 = static_cast<int64_t>(std::floor(min_y / v)) - 1, by1 = static_cast<int64_t>(std::floor(max_y / v)) + 1;
+  const int64_t bx0 = static_cast<int64_t>(std::floor(min_x / v)) - 1,
+                bx1 = static_cast<int64_t>(std::floor(max_x / v)) + 1;
+  const int64_t by0 = static_cast<int64_t>(std::floor(min_y / v)) - 1,
+                by1 = static_cast<int64_t>(std::floor(max_y / v)) + 1;
   const int64_t bh0 = static_cast<int64_t>(std::floor(static_cast<float>(b.nav_band_min_h) / v)) - 1;
   const int64_t bh1 = static_cast<int64_t>(std::floor(static_cast<float>(b.nav_band_max_h) / v)) + 1;
   const int64_t bw = bx1 - bx0 + 1, bhgt = by1 - by0 + 1, bl = bh1 - bh0 + 1;
@@ -155,9 +162,11 @@ void AccumulateNavigableRays(Span<const Point3f> frame_points, double agent_x_m,
             sums.resize(static_cast<std::size_t>(voxels));
             s->partials.resize(4 * static_cast<std::size_t>(voxels));
           }
-          for (int q = 0; q < 4; ++q) s->partials[static_cast<std::size_t>(4 * o + q)] = NavRayScratch::Partial{0, 0, 0, 0};
+          for (int q = 0; q < 4; ++q)
+            s->partials[static_cast<std::size_t>(4 * o + q)] = NavRayScratch::Partial{0, 0, 0, 0};
           const bool exact = exact_allowed && exact_range.Exact(static_cast<float>(kx[j])) &&
-                             exact_range.Exact(static_cast<float>(ky[j])) && exact_range.Exact(static_cast<float>(kh[j]));
+                             exact_range.Exact(static_cast<float>(ky[j])) &&
+                             exact_range.Exact(static_cast<float>(kh[j]));
           sums[static_cast<std::size_t>(o)] = NavRayScratch::Sum{0, 0, 0, 0, exact ? 1 : 0};
         }
         NavRayScratch::Sum& a = sums[static_cast<std::size_t>(o)];

@@ -33,13 +33,13 @@ namespace bn::kernels {
 // Height thresholds in the mapper frame (metres relative to the initial camera height). Defaults are the
 // final SCR mapper (floor_height = -0.8, ceiling_height = 0.8).
 struct HeightBands {
-  float scene_min_h = -1.0f;        // scene memory keeps h > floor - 0.2                     (mapper :92)
-  float ceiling_h = 0.8f;           // "useful" scene: h < ceiling                            (mapper :93)
-  float obstacle_min_h = -0.7f;     // obstacles: useful points with h > floor + 0.1          (mapper :130)
-  float nav_seed_max_h = -0.4f;     // ray seeds: frame points with h < floor + 0.4          (mapper :105)
-  float nav_band_min_h = -1.0f;     // ray samples kept when band_min < h < band_max          (mapper :112)
-  float nav_band_max_h = -0.5f;     //   band_max = floor + 0.3
-  float default_standing_h = -0.8f; // standing height when a frame has no seed (floor)        (mapper :107)
+  float scene_min_h = -1.0f;         // scene memory keeps h > floor - 0.2                     (mapper :92)
+  float ceiling_h = 0.8f;            // "useful" scene: h < ceiling                            (mapper :93)
+  float obstacle_min_h = -0.7f;      // obstacles: useful points with h > floor + 0.1          (mapper :130)
+  float nav_seed_max_h = -0.4f;      // ray seeds: frame points with h < floor + 0.4          (mapper :105)
+  float nav_band_min_h = -1.0f;      // ray samples kept when band_min < h < band_max          (mapper :112)
+  float nav_band_max_h = -0.5f;      //   band_max = floor + 0.3
+  float default_standing_h = -0.8f;  // standing height when a frame has no seed (floor)        (mapper :107)
 
   // The final SCR mapper (default).
   static HeightBands Scrutinized() { return HeightBands{}; }
@@ -100,12 +100,12 @@ struct NavRayScratch {
   std::vector<int32_t> dense_ordinal;  // box cell -> voxel ordinal, -1 (all -1 between calls)
   std::vector<int32_t> dense_cells;    // the cells set this call
   VoxelIndex index;
-  std::vector<Sum> sums;               // by voxel ordinal (first-touch order)
+  std::vector<Sum> sums;  // by voxel ordinal (first-touch order)
   struct Partial {
     double x, y, h;
     int64_t count;
   };
-  std::vector<Partial> partials;       // [4 * ordinal + lane]: exact voxels' sums, four lanes
+  std::vector<Partial> partials;  // [4 * ordinal + lane]: exact voxels' sums, four lanes
 };
 
 struct NavRayStats {
@@ -142,4 +142,3 @@ KernelStatus CollectNavigableCells(ConstGridView<float> nav_h, Span<int32_t> cel
 CellBounds NavigableBounds(ConstGridView<float> nav_h, ConstGridView<float> obstacle_min_h, bool include_obstacles);
 
 }  // namespace bn::kernels
-

@@ -127,13 +127,14 @@ KernelStatus NearestPointDistance3d(const PointTree& tree, Span<const Point3f> q
     std::fill(out.begin(), out.end(), kInfiniteDistance);
     return KernelStatus::kOk;
   }
-  const double limit2 = std::isfinite(max_distance_m) ? max_distance_m * max_distance_m
-                                                      : std::numeric_limits<double>::infinity();
+  const double limit2 =
+      std::isfinite(max_distance_m) ? max_distance_m * max_distance_m : std::numeric_limits<double>::infinity();
   std::vector<Pending> stack;
   stack.reserve(64);
   for (size_t i = 0; i < queries.size(); ++i) {
     double d2 = 0;
-    out[i] = NearestSquared(tree, queries[i], limit2, &stack, &d2) ? static_cast<float>(std::sqrt(d2)) : kInfiniteDistance;
+    out[i] =
+        NearestSquared(tree, queries[i], limit2, &stack, &d2) ? static_cast<float>(std::sqrt(d2)) : kInfiniteDistance;
   }
   return KernelStatus::kOk;
 }
@@ -158,9 +159,8 @@ float FarthestNearestPointDistance3d(const PointTree& tree, Span<const Point3f> 
     }
     order[i] = {d2, static_cast<int32_t>(i)};
   }
-  std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
-    return a.first != b.first ? a.first > b.first : a.second < b.second;
-  });
+  std::sort(order.begin(), order.end(),
+            [](const auto& a, const auto& b) { return a.first != b.first ? a.first > b.first : a.second < b.second; });
   std::vector<Pending> stack;
   stack.reserve(64);
   double best2 = -1.0;

@@ -20,10 +20,10 @@ namespace bn::kernels {
 // Caller-owned tree storage; BuildPointTree refills it (capacity is kept between builds).
 struct PointTree {
   struct Node {
-    float split = 0;         // inner: splitting coordinate
-    int32_t axis = -1;       // inner: 0 = x, 1 = y, 2 = h; -1 = leaf
-    int32_t begin = 0;       // leaf: range into points; inner: index of the left child (right = left + 1)
-    int32_t end = 0;         // leaf: end of the range
+    float split = 0;    // inner: splitting coordinate
+    int32_t axis = -1;  // inner: 0 = x, 1 = y, 2 = h; -1 = leaf
+    int32_t begin = 0;  // leaf: range into points; inner: index of the left child (right = left + 1)
+    int32_t end = 0;    // leaf: end of the range
   };
   std::vector<Point3f> points;  // the source points, reordered into leaf ranges
   std::vector<Node> nodes;      // nodes[0] is the root (empty tree: no nodes)

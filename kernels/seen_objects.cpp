@@ -171,8 +171,10 @@ KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_poin
     s->valid_points[id] = -1;
     any_paint = any_paint || (paint && (flags[id] & kObjectPaintTarget));
     if (!accepted_out.empty() || num_accepted) {
-      if (n_acc < accepted_out.size()) accepted_out[n_acc] = id;
-      else if (!accepted_out.empty()) too_small = true;
+      if (n_acc < accepted_out.size())
+        accepted_out[n_acc] = id;
+      else if (!accepted_out.empty())
+        too_small = true;
       ++n_acc;
     }
   }
@@ -180,7 +182,8 @@ KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_poin
   if (any_paint) {
     for_each_point([&](int32_t p, float x, float y, float) {
       const int32_t id = IdAt(ids, p);
-      if (static_cast<uint32_t>(id) >= n_obj || s->valid_points[id] != -1 || !(flags[id] & kObjectPaintTarget)) return true;
+      if (static_cast<uint32_t>(id) >= n_obj || s->valid_points[id] != -1 || !(flags[id] & kObjectPaintTarget))
+        return true;
       Cell c;
       if (PointToCell(fine, x, y, 0.0, &c) && target_cells.contains(c.x, c.y)) {
         target_cells(c.x, c.y) |= (flags[id] & kObjectFalseDetection) ? 2 : 1;
@@ -200,11 +203,11 @@ KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_poin
 
 }  // namespace
 
-KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, Span<const Point3f> points, Span<const int32_t> pixel_index,
-                                   Span<const uint8_t> flags, const SeenObjectRule& rule, const GridGeometry& fine,
-                                   GridView<uint8_t> target_cells, Span<SeenObject> objects, SeenObjectScratch* s,
-                                   Span<int32_t> accepted_out, std::size_t* num_accepted,
-                                   std::vector<uint64_t>* accepted_cells) {
+KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, Span<const Point3f> points,
+                                   Span<const int32_t> pixel_index, Span<const uint8_t> flags,
+                                   const SeenObjectRule& rule, const GridGeometry& fine, GridView<uint8_t> target_cells,
+                                   Span<SeenObject> objects, SeenObjectScratch* s, Span<int32_t> accepted_out,
+                                   std::size_t* num_accepted, std::vector<uint64_t>* accepted_cells) {
   if (num_accepted) *num_accepted = 0;
   if (accepted_cells) accepted_cells->clear();
   if (points.size() != pixel_index.size() || flags.size() != objects.size()) return KernelStatus::kInvalidArgument;

@@ -26,19 +26,19 @@ struct SeenObjectRule {
 
 // Per-instance flags supplied by the caller (from the scene's object table and the episode goal).
 enum SeenObjectFlags : uint8_t {
-  kObjectEligible = 1,     // not an ignored class (unknown, wall, ceiling, floor, stairs, beam, book) and,
-                           // with --track_target_only, a goal class
-  kObjectPaintTarget = 2,  // its points' fine cells are marked in target_cells (e.g. goal-class objects)
+  kObjectEligible = 1,        // not an ignored class (unknown, wall, ceiling, floor, stairs, beam, book) and,
+                              // with --track_target_only, a goal class
+  kObjectPaintTarget = 2,     // its points' fine cells are marked in target_cells (e.g. goal-class objects)
   kObjectFalseDetection = 4,  // a detector's false positive: it marks its target cells with bit 2, true
                               // instances with bit 1, so a plan can tell what its goal came from
-  kObjectCollectCells = 8,  // its points' fine cells are listed in accepted_cells (a memory of every instance)
+  kObjectCollectCells = 8,    // its points' fine cells are listed in accepted_cells (a memory of every instance)
 };
 
 // The accumulated memory of one instance. Centroid = sum / points (mapper frame).
 struct SeenObject {
   int32_t frames_accepted = 0;
-  int32_t last_pixels = 0;        // mask pixels in the last accepted frame
-  int64_t points = 0;             // valid-depth points accumulated over accepted frames
+  int32_t last_pixels = 0;  // mask pixels in the last accepted frame
+  int64_t points = 0;       // valid-depth points accumulated over accepted frames
   double sum_x = 0, sum_y = 0, sum_h = 0;
   bool seen() const { return frames_accepted > 0; }
 };
@@ -81,9 +81,9 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> instance_ids, Span<con
 // with BackprojectDepth's output. Errors: kInvalidArgument when the frame fails CheckDepthFrame, the id
 // image's shape differs from the frame's or flags and objects disagree in length; kBufferTooSmall as above.
 KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> instance_ids, const DepthFrame& frame,
-                                   Span<const uint8_t> instance_flags, const SeenObjectRule& rule, const GridGeometry& fine,
-                                   GridView<uint8_t> target_cells, Span<SeenObject> objects, SeenObjectScratch* scratch,
-                                   Span<int32_t> accepted_out, std::size_t* num_accepted,
+                                   Span<const uint8_t> instance_flags, const SeenObjectRule& rule,
+                                   const GridGeometry& fine, GridView<uint8_t> target_cells, Span<SeenObject> objects,
+                                   SeenObjectScratch* scratch, Span<int32_t> accepted_out, std::size_t* num_accepted,
                                    std::vector<uint64_t>* accepted_cells = nullptr);
 
 }  // namespace bn::kernels

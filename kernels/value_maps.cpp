@@ -63,12 +63,14 @@ void TrajectoryValueMap(Span<const float> d, Normalization mode, Span<float> out
   NormalizeDistances(d, mode, out);
 }
 
-void GatherPlanarDistances(ConstGridView<float> dist2, double resolution_m, Span<const int32_t> nav_cells, Span<float> out) {
+void GatherPlanarDistances(ConstGridView<float> dist2, double resolution_m, Span<const int32_t> nav_cells,
+                           Span<float> out) {
   const int32_t w = dist2.width;
   for (std::size_t i = 0; i < nav_cells.size(); ++i) {
     const int32_t c = nav_cells[i];
     const float d2 = dist2(c % w, c / w);
-    out[i] = std::isfinite(d2) ? static_cast<float>(std::sqrt(static_cast<double>(d2)) * resolution_m) : kInfiniteDistance;
+    out[i] =
+        std::isfinite(d2) ? static_cast<float>(std::sqrt(static_cast<double>(d2)) * resolution_m) : kInfiniteDistance;
   }
 }
 
@@ -144,9 +146,11 @@ bool WindowObstacleWithin(ConstGridView<float> obst, int32_t x, int32_t y, float
 
 }  // namespace
 
-KernelStatus ObstacleMask(ConstGridView<float> obst, ConstGridView<float> nav_h, double res, Span<const int32_t> nav_cells,
-                          const ObstacleMaskParams& params, ObstacleMaskScratch* s, Span<uint8_t> blocked) {
-  if (!SameShape(obst, nav_h) || blocked.size() != nav_cells.size() || !(res > 0)) return KernelStatus::kInvalidArgument;
+KernelStatus ObstacleMask(ConstGridView<float> obst, ConstGridView<float> nav_h, double res,
+                          Span<const int32_t> nav_cells, const ObstacleMaskParams& params, ObstacleMaskScratch* s,
+                          Span<uint8_t> blocked) {
+  if (!SameShape(obst, nav_h) || blocked.size() != nav_cells.size() || !(res > 0))
+    return KernelStatus::kInvalidArgument;
   const int32_t w = obst.width, h = obst.height;
   const std::size_t cells = static_cast<std::size_t>(w) * h;
   s->seeds.assign(cells, 0);
@@ -221,10 +225,12 @@ KernelStatus ObstacleMask(ConstGridView<float> obst, ConstGridView<float> nav_h,
 }
 
 KernelStatus FuseValueMaps(Span<const float> semantic, Span<const float> action, Span<const float> trajectory,
-                           Span<const float> intuition, Span<const uint8_t> blocked, const FusionParams& p, Span<float> out) {
+                           Span<const float> intuition, Span<const uint8_t> blocked, const FusionParams& p,
+                           Span<float> out) {
   const std::size_t n = out.size();
   auto ok = [n](auto s) { return s.empty() || s.size() == n; };
-  if (!ok(semantic) || !ok(action) || !ok(trajectory) || !ok(intuition) || (p.apply_obstacle_mask && blocked.size() != n)) {
+  if (!ok(semantic) || !ok(action) || !ok(trajectory) || !ok(intuition) ||
+      (p.apply_obstacle_mask && blocked.size() != n)) {
     return KernelStatus::kInvalidArgument;
   }
   for (std::size_t i = 0; i < n; ++i) {

@@ -36,7 +36,8 @@ void TrajectoryValueMap(Span<const float> distance_m, Normalization mode, Span<f
 
 // Distances from navigable cells to a seed set, read off an EDT (distance_transform.h):
 // out[i] = sqrt(dist2[cell_i]) * resolution_m.
-void GatherPlanarDistances(ConstGridView<float> dist2, double resolution_m, Span<const int32_t> nav_cells, Span<float> out);
+void GatherPlanarDistances(ConstGridView<float> dist2, double resolution_m, Span<const int32_t> nav_cells,
+                           Span<float> out);
 
 // The same with the height difference to the nearest seed (the seed's 3-D pointcloud_distance, e.g. the
 // trajectory map: camera positions at h ~ 0, navigable points at h ~ -0.88):
@@ -73,8 +74,8 @@ KernelStatus ObstacleMask(ConstGridView<float> obstacle_min_h, ConstGridView<flo
 
 // How the maps are fused (mapper :376-411). Missing maps are passed as empty spans (zeros).
 struct FusionParams {
-  float divisor = 3.0f;        // V = (S + A + H [+ I]) / divisor
-  bool clip = true;            // V = clip(V, clip_min, clip_max)
+  float divisor = 3.0f;  // V = (S + A + H [+ I]) / divisor
+  bool clip = true;      // V = clip(V, clip_min, clip_max)
   float clip_min = 0.1f;
   float clip_max = 1.0f;
   bool apply_obstacle_mask = true;  // V[blocked] = 0
@@ -82,13 +83,32 @@ struct FusionParams {
   // FPE / SHF normal plans: (S + A + H) / 3, clip [0.1, 1], obstacle mask (seed default).
   static FusionParams CodeMean3() { return FusionParams{}; }
   // InstructNav default mode with the intuition map: (S + A + I + H) / 4.
-  static FusionParams CodeMean4() { FusionParams p; p.divisor = 4.0f; return p; }
+  static FusionParams CodeMean4() {
+    FusionParams p;
+    p.divisor = 4.0f;
+    return p;
+  }
   // LFG (action_only): V = A, no clip, no mask.
-  static FusionParams ActionOnly() { FusionParams p; p.divisor = 1.0f; p.clip = false; p.apply_obstacle_mask = false; return p; }
+  static FusionParams ActionOnly() {
+    FusionParams p;
+    p.divisor = 1.0f;
+    p.clip = false;
+    p.apply_obstacle_mask = false;
+    return p;
+  }
   // Failure mode after a controller error: V = clip(A, 0.1, 1), masked (pass only A).
-  static FusionParams FailureMode() { FusionParams p; p.divisor = 1.0f; return p; }
+  static FusionParams FailureMode() {
+    FusionParams p;
+    p.divisor = 1.0f;
+    return p;
+  }
   // Paper text (§4.1): V_aff = V_act + V_traj (sum, no clip), obstacles masked.
-  static FusionParams PaperSum() { FusionParams p; p.divisor = 1.0f; p.clip = false; return p; }
+  static FusionParams PaperSum() {
+    FusionParams p;
+    p.divisor = 1.0f;
+    p.clip = false;
+    return p;
+  }
 };
 
 // out[i] = fused value. Non-empty inputs must all have out.size() entries; blocked may be empty when the
@@ -127,7 +147,8 @@ namespace bn::kernels {
 // frontier points rasterised into it (-1: none; RasterizePoints-style). The search is a window of
 // ceil(radius / res) cells around each navigable cell, measured between cell centres.
 // Errors: kInvalidArgument on a length/shape mismatch.
-KernelStatus ClusterScoreActionMap(ConstGridView<int32_t> cluster_cells, double resolution_m, Span<const int32_t> nav_cells,
-                                   Span<const float> cluster_scores, float radius_m, Span<float> out);
+KernelStatus ClusterScoreActionMap(ConstGridView<int32_t> cluster_cells, double resolution_m,
+                                   Span<const int32_t> nav_cells, Span<const float> cluster_scores, float radius_m,
+                                   Span<float> out);
 
 }  // namespace bn::kernels

@@ -4,7 +4,8 @@
 
 namespace bn::kernels {
 
-KernelStatus VoxelDownsample(Span<const Point3f> points, float voxel_m, VoxelScratch* s, Span<Point3f> out, std::size_t* n_out) {
+KernelStatus VoxelDownsample(Span<const Point3f> points, float voxel_m, VoxelScratch* s, Span<Point3f> out,
+                             std::size_t* n_out) {
   *n_out = 0;
   if (!(voxel_m > 0)) return KernelStatus::kInvalidArgument;
   ClearVoxelIndex(&s->index);
@@ -66,7 +67,8 @@ KernelStatus VoxelDownsample(Span<const Point3f> points, float voxel_m, VoxelScr
   if (out.size() < nv) return KernelStatus::kBufferTooSmall;
   for (std::size_t o = 0; o < nv; ++o) {
     const double c = s->count[o];
-    out[o] = Point3f{static_cast<float>(s->sum_x[o] / c), static_cast<float>(s->sum_y[o] / c), static_cast<float>(s->sum_h[o] / c)};
+    out[o] = Point3f{static_cast<float>(s->sum_x[o] / c), static_cast<float>(s->sum_y[o] / c),
+                     static_cast<float>(s->sum_h[o] / c)};
   }
   *n_out = nv;
   return KernelStatus::kOk;

@@ -27,9 +27,9 @@ struct VoxelIndexOf {
     Key key;          // kNoVoxelKey = empty
     int32_t ordinal;  // of the key, when used
   };
-  std::vector<Slot> table;    // size a power of two (one cache line access per probe)
-  std::vector<Key> keys;      // by ordinal: the voxel keys in first-insertion order
-  std::vector<int32_t> slots; // by ordinal: the table slot holding it (for clearing)
+  std::vector<Slot> table;     // size a power of two (one cache line access per probe)
+  std::vector<Key> keys;       // by ordinal: the voxel keys in first-insertion order
+  std::vector<int32_t> slots;  // by ordinal: the table slot holding it (for clearing)
 };
 using VoxelIndex = VoxelIndexOf<int64_t>;
 

@@ -17,14 +17,14 @@
 #include "src/cli/command.h"
 #include "src/core/cpu_clock.h"
 #include "src/core/parallel.h"
+#include "src/core/repo_paths.h"
 #include "src/eval/config.h"
 #include "src/eval/eval_setup.h"
 #include "src/eval/pipeline_bench.h"
-#include "src/core/repo_paths.h"
-#include "src/render/renderer.h"
-#include "src/render/test_scenes.h"
 #include "src/gen/house_config.h"
 #include "src/gen/house_generator.h"
+#include "src/render/renderer.h"
+#include "src/render/test_scenes.h"
 
 namespace bn::cli {
 namespace {
@@ -33,14 +33,14 @@ constexpr const char* kCommand = "bench";
 
 struct BenchOptions {
   std::string mode;
-  int threads = 0;          // 0 = all cores
-  double seconds = 1.0;     // timed duration of each repetition
-  int repeats = 3;          // repetitions per configuration; the median is reported
+  int threads = 0;       // 0 = all cores
+  double seconds = 1.0;  // timed duration of each repetition
+  int repeats = 3;       // repetitions per configuration; the median is reported
   int width = 640;
   int height = 480;
-  int slots = 32;           // images per Render call (episodes in flight)
+  int slots = 32;  // images per Render call (episodes in flight)
   bool rgb = false;
-  int packet_width = 0;     // 0 = auto (16 with AVX-512, else 8)
+  int packet_width = 0;  // 0 = auto (16 with AVX-512, else 8)
   std::string scene = "apartment";
   int subdivisions = 3;     // apartment: quads per box-face edge (3: 6.5k triangles, 8: 46k, 24: 415k)
   int house_index = 0;      // house: which procedural house of seed 1

@@ -1,4 +1,5 @@
-// batchnav compare RUN_A RUN_B [RUN_C ...] | STUDY_DIR [--baseline RUN] [--format md|csv|json] [--seed S] [--resamples R]
+// batchnav compare RUN_A RUN_B [RUN_C ...] | STUDY_DIR [--baseline RUN] [--format md|csv|json] [--seed S] [--resamples
+// R]
 //                  [--confidence C] [--permutations P]
 // Prints the runs side by side on their shared episodes, the paired differences vs the baseline with their
 // intervals and tests, per category, and the episodes whose outcome flips (src/eval/compare.h).
@@ -25,7 +26,8 @@ constexpr int kNothingShared = 3;
 int Run(const CompareArgs& args) {
   auto runs = LoadRunFolders(args.runs);
   if (!runs.ok()) return FatalInput("compare", runs.status().message());
-  if (runs->size() < 2) return FatalInput("compare", "give at least two run folders (or a study folder with two cells)");
+  if (runs->size() < 2)
+    return FatalInput("compare", "give at least two run folders (or a study folder with two cells)");
   auto comparison = CompareRuns(*runs, args.options);
   if (!comparison.ok()) return FatalInput("compare", comparison.status().message());
   const std::string text = args.format == "json"  ? ComparisonToJson(*comparison, *runs)
@@ -42,8 +44,12 @@ int Run(const CompareArgs& args) {
 
 RunFn Setup(CLI::App& sub) {
   auto args = std::make_shared<CompareArgs>();
-  sub.add_option("runs", args->runs, "run folders (each with episodes.jsonl and summary.json), or study folders (each stands for its cells)")->required();
-  sub.add_option("--baseline", args->options.baseline, "the run the others are compared with (default: a study's baseline cell, else the first)");
+  sub.add_option(
+         "runs", args->runs,
+         "run folders (each with episodes.jsonl and summary.json), or study folders (each stands for its cells)")
+      ->required();
+  sub.add_option("--baseline", args->options.baseline,
+                 "the run the others are compared with (default: a study's baseline cell, else the first)");
   sub.add_option("--format", args->format, "md (tables), csv (long format) or json")
       ->check(CLI::IsMember({"md", "csv", "json"}));
   sub.add_option("--seed", args->options.bootstrap.seed, "seed of the bootstrap resamples and random sign flips");
@@ -59,7 +65,8 @@ RunFn Setup(CLI::App& sub) {
   };
 }
 
-const bool kRegistered = RegisterCommand({"compare", "compare runs on their shared episodes (paired statistics)", &Setup});
+const bool kRegistered =
+    RegisterCommand({"compare", "compare runs on their shared episodes (paired statistics)", &Setup});
 
 }  // namespace
 }  // namespace bn::cli

@@ -64,7 +64,8 @@ RunFn Setup(CLI::App& sub) {
   return [args, keys] { return keys->parsed() ? RunKeys(*args) : RunShow(*args); };
 }
 
-const bool kRegistered = RegisterCommand({"config", "list the config keys, or show a config's resolved values", &Setup});
+const bool kRegistered =
+    RegisterCommand({"config", "list the config keys, or show a config's resolved values", &Setup});
 
 }  // namespace
 }  // namespace bn::cli

@@ -33,13 +33,15 @@ int RunEval(ConfigEvalOptions args, const std::string& shard, const SceneFlags& 
   auto result = EvaluateConfig(args);
   if (!result.ok()) return FatalInput("eval", result.status().message());
   if (result->already_complete) {
-    std::printf("every episode is already in %s: nothing to run (its summary is kept)\n", result->episodes_path.c_str());
+    std::printf("every episode is already in %s: nothing to run (its summary is kept)\n",
+                result->episodes_path.c_str());
   }
   std::printf("\n%s", result->table.c_str());
   std::printf("results: %s\nsummary: %s\n", result->episodes_path.c_str(), result->summary_path.c_str());
   if (!result->no_metric_reason.empty()) {
     std::fflush(stdout);
-    std::fprintf(stderr, "batchnav eval: %s: %s\n", allow_errors ? "warning" : "error", result->no_metric_reason.c_str());
+    std::fprintf(stderr, "batchnav eval: %s: %s\n", allow_errors ? "warning" : "error",
+                 result->no_metric_reason.c_str());
     if (!allow_errors) return kNoMetricExit;
   }
   return 0;
@@ -50,12 +52,16 @@ RunFn Setup(CLI::App& sub) {
   auto allow_errors = std::make_shared<bool>(false);
   auto shard = std::make_shared<std::string>();
   // Parsed as int64 and range-checked by EvaluateConfig, so a negative or huge value is an error, not ignored.
-  auto episodes = std::make_shared<int64_t>(0), threads = std::make_shared<int64_t>(0), batch = std::make_shared<int64_t>(0);
+  auto episodes = std::make_shared<int64_t>(0), threads = std::make_shared<int64_t>(0),
+       batch = std::make_shared<int64_t>(0);
   args->progress = true;
   sub.add_option("--config", args->config_path, "experiment config (YAML), e.g. configs/fpe.yaml")->required();
-  sub.add_option("--set", args->overrides, "override a config key: --set a.b=v (repeatable; the keys: batchnav config keys)");
-  CLI::Option* episodes_opt = sub.add_option("--episodes", *episodes, "evaluate the first N episodes in file order (N >= 1)");
-  CLI::Option* threads_opt = sub.add_option("--threads", *threads, "worker threads (0 = all cores; default eval.threads)");
+  sub.add_option("--set", args->overrides,
+                 "override a config key: --set a.b=v (repeatable; the keys: batchnav config keys)");
+  CLI::Option* episodes_opt =
+      sub.add_option("--episodes", *episodes, "evaluate the first N episodes in file order (N >= 1)");
+  CLI::Option* threads_opt =
+      sub.add_option("--threads", *threads, "worker threads (0 = all cores; default eval.threads)");
   CLI::Option* batch_opt = sub.add_option("--batch", *batch, "episodes in flight, 1..65536 (default eval.batch)");
   sub.add_option("--out", args->out_dir, "results directory (default results/<config name>)");
   sub.add_flag("--resume", args->resume, "continue the run in --out: skip episodes already in <out>/episodes.jsonl");

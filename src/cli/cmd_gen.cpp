@@ -9,9 +9,9 @@
 #include <memory>
 
 #include "src/cli/command.h"
+#include "src/core/repo_paths.h"
 #include "src/gen/house_dataset.h"
 #include "src/gen/scene_episodes.h"
-#include "src/core/repo_paths.h"
 #include "src/nav/navmesh_settings.h"
 
 namespace bn::cli {
@@ -111,7 +111,8 @@ int RunEpisodes(EpisodesArgs& args) {
   std::printf("%s", result.report.c_str());
   std::printf("wrote %s\nevaluate with:\n  %s\n", result.split_file.c_str(), EvalCommand(args.config, result).c_str());
   bool short_category = result.stats.ShortOfRequest();
-  for (const CategoryGenStats& c : result.stats.categories) short_category = short_category || (c.objects > 0 && c.goals == 0);
+  for (const CategoryGenStats& c : result.stats.categories)
+    short_category = short_category || (c.objects > 0 && c.goals == 0);
   if (args.strict && short_category) {
     return FatalInput("gen-episodes", "--strict: a category fell short of its share (see the lines above)");
   }
@@ -122,20 +123,24 @@ RunFn SetupEpisodes(CLI::App& sub) {
   auto args = std::make_shared<EpisodesArgs>();
   EpisodeGenConfig& e = args->config.episodes;
   sub.add_option("--scene", args->config.scene_path, "scene file (any format assimp reads)")->required();
-  sub.add_option("--semantics", args->config.load.semantics_path,
-                 "semantics file (HM3D .semantic.txt, MP3D .house, YAML node-name map); default: found beside the scene");
+  sub.add_option(
+      "--semantics", args->config.load.semantics_path,
+      "semantics file (HM3D .semantic.txt, MP3D .house, YAML node-name map); default: found beside the scene");
   sub.add_option("--out", args->config.out_dir, "dataset root to write (scenes/, episodes/<split>/)")->required();
   sub.add_option("--episodes", e.episodes, "number of episodes")->required();
   sub.add_option("--seed", e.seed, "generator seed")->required();
   sub.add_option("--split", args->config.split, "split name (default val)");
   sub.add_option("--categories", args->categories, "goal categories (default the 6 HM3D ones)")->delimiter(',');
   sub.add_option("--navmesh-settings", args->navmesh_settings, "navmesh settings file (YAML or habitat JSON)");
-  sub.add_option("--up", args->up, "up axis of the file: auto (Habitat's rule: a stage config, else z-up for .glb), y or z")
+  sub.add_option("--up", args->up,
+                 "up axis of the file: auto (Habitat's rule: a stage config, else z-up for .glb), y or z")
       ->check(CLI::IsMember({"auto", "y", "z"}));
-  sub.add_option("--scale", args->config.load.scale, "metres per file unit, e.g. 0.01 for centimetres (default: the stage config's, else 1)")
+  sub.add_option("--scale", args->config.load.scale,
+                 "metres per file unit, e.g. 0.01 for centimetres (default: the stage config's, else 1)")
       ->check(CLI::NonNegativeNumber);
-  sub.add_option("--remove", args->config.load.remove,
-                 "regex over node names and categories to remove from rendering and navmesh (repeatable), e.g. '^Door'");
+  sub.add_option(
+      "--remove", args->config.load.remove,
+      "regex over node names and categories to remove from rendering and navmesh (repeatable), e.g. '^Door'");
   sub.add_option("--non-walkable", args->config.load.non_walkable,
                  "regex over node names and categories kept but never walkable (repeatable): terrain, roofs, counters");
   sub.add_option("--cache-dir", args->config.cache_dir, "navmesh cache folder (default $XDG_CACHE_HOME/batchnav)");
@@ -148,11 +153,13 @@ RunFn SetupEpisodes(CLI::App& sub) {
   sub.add_option("--island-min-area", e.island_min_area_m2,
                  "indoor walkable area an island needs for starts and view points, m2 (5; Habitat has no such rule)");
   sub.add_option("--island-min-radius", e.island_radius_min_m, "island radius a view point needs, m (Habitat: 1.5)");
-  sub.add_option("--view-point-distance", e.view_point_max_distance_m, "view points within this of the object, m (1.0)");
+  sub.add_option("--view-point-distance", e.view_point_max_distance_m,
+                 "view points within this of the object, m (1.0)");
   return [args] { return RunEpisodes(*args); };
 }
 
-const bool kHouses = RegisterCommand({"gen-houses", "generate the synthetic house dataset (HM3D layout)", &SetupHouses});
+const bool kHouses =
+    RegisterCommand({"gen-houses", "generate the synthetic house dataset (HM3D layout)", &SetupHouses});
 const bool kEpisodes = RegisterCommand({"gen-episodes", "generate ObjectNav episodes for a scene", &SetupEpisodes});
 
 }  // namespace

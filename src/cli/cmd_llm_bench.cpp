@@ -23,7 +23,7 @@ namespace {
 constexpr const char* kCommand = "llm-bench";
 
 struct LlmBenchArgs {
-  int port = 0;              // 0: start an in-process server
+  int port = 0;  // 0: start an in-process server
   int requests = 5000;
   int in_flight = 64;
   int n = 1;

@@ -3,8 +3,8 @@
 // `python3 -m batchnav.report` with every argument as given, so the options live in one place
 // (bindings/batchnav/report.py; `batchnav report --help` prints them). The interpreter is the one the Python
 // module was built for, or $BATCHNAV_PYTHON.
-#include <CLI/CLI.hpp>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <cerrno>
 #include <cstdio>

@@ -113,8 +113,7 @@ int Run(SceneInfoOptions& o) {
       ++per_category[obj.category];
     }
   }
-  const size_t labeled = m.triangle_object.size() -
-                         std::count(m.triangle_object.begin(), m.triangle_object.end(), -1);
+  const size_t labeled = m.triangle_object.size() - std::count(m.triangle_object.begin(), m.triangle_object.end(), -1);
   const double labeled_pct = m.NumTriangles() ? 100.0 * labeled / m.NumTriangles() : 0.0;
   const SemanticSources src = sources.ok() ? *sources : SemanticSources{};
   // + 0.0f turns the -0 the z-up rotation produces into 0 for printing.
@@ -137,7 +136,9 @@ int Run(SceneInfoOptions& o) {
                {"suggested", report.better_up}};
     j["scale"] = {{"value", {s.x, s.y, s.z}}, {"source", report.scale_source}};
     j["textures"] = m.textures.size();
-    j["semantics"] = {{"format", SemanticsFormatName(src.format)}, {"table", src.table_path}, {"mesh", src.mesh_path},
+    j["semantics"] = {{"format", SemanticsFormatName(src.format)},
+                      {"table", src.table_path},
+                      {"mesh", src.mesh_path},
                       {"rules", MatchesJson(report.semantic_rules)}};
     j["nodes"] = report.nodes;
     j["node_names"] = report.node_names;
@@ -154,8 +155,13 @@ int Run(SceneInfoOptions& o) {
     if (nav) {
       nlohmann::json islands = nlohmann::json::array();
       for (const WalkableIsland& i : nav->areas.islands) {
-        islands.push_back({{"id", i.id}, {"area_m2", i.area_m2}, {"indoor_area_m2", i.indoor_area_m2},
-                           {"min_y", i.min_y}, {"max_y", i.max_y}, {"radius_m", i.radius_m}, {"levels", i.levels},
+        islands.push_back({{"id", i.id},
+                           {"area_m2", i.area_m2},
+                           {"indoor_area_m2", i.indoor_area_m2},
+                           {"min_y", i.min_y},
+                           {"max_y", i.max_y},
+                           {"radius_m", i.radius_m},
+                           {"levels", i.levels},
                            {"eligible", i.eligible}});
       }
       nlohmann::json storeys = nlohmann::json::array();
@@ -177,14 +183,16 @@ int Run(SceneInfoOptions& o) {
   std::printf("file:       %s\n", o.file.c_str());
   std::printf("triangles:  %zu\n", m.NumTriangles());
   std::printf("vertices:   %zu\n", m.vertices.size());
-  std::printf("bounds (m): min (%.3f, %.3f, %.3f)  max (%.3f, %.3f, %.3f)  size (%.3f x %.3f x %.3f)\n",
-              lo.x, lo.y, lo.z, hi.x, hi.y, hi.z, hi.x - lo.x, hi.y - lo.y, hi.z - lo.z);
+  std::printf("bounds (m): min (%.3f, %.3f, %.3f)  max (%.3f, %.3f, %.3f)  size (%.3f x %.3f x %.3f)\n", lo.x, lo.y,
+              lo.z, hi.x, hi.y, hi.z, hi.x - lo.x, hi.y - lo.y, hi.z - lo.z);
   std::printf("up axis:    %s (%s); %.1f m2 faces up", report.up_axis.c_str(), report.up_source.c_str(),
               report.up_facing_area_m2);
   if (!report.best_other_up.empty()) {
     std::printf(", %.1f m2 would with %s up", report.best_other_up_facing_area_m2, report.best_other_up.c_str());
   }
-  std::printf("%s\n", report.better_up.empty() ? "" : ("  -> probably " + report.better_up + "-up: --up " + report.better_up).c_str());
+  std::printf("%s\n", report.better_up.empty()
+                          ? ""
+                          : ("  -> probably " + report.better_up + "-up: --up " + report.better_up).c_str());
   if (s.x == s.y && s.y == s.z) {
     std::printf("unit scale: %g m per unit (%s)\n", s.x, report.scale_source.c_str());
   } else {
@@ -197,7 +205,8 @@ int Run(SceneInfoOptions& o) {
   if (!src.table_path.empty()) std::printf(")");
   std::printf("\n");
   std::printf("nodes:      %d", report.nodes);
-  for (size_t i = 0; i < report.node_names.size(); ++i) std::printf("%s'%s'", i ? ", " : " (with triangles: ", report.node_names[i].c_str());
+  for (size_t i = 0; i < report.node_names.size(); ++i)
+    std::printf("%s'%s'", i ? ", " : " (with triangles: ", report.node_names[i].c_str());
   std::printf("%s\n", report.node_names.empty() ? "" : ")");
   PrintMatches("semantic map patterns:", report.semantic_rules);
   PrintMatches("scene.remove patterns:", report.remove);
@@ -210,8 +219,8 @@ int Run(SceneInfoOptions& o) {
   for (const auto& [category, count] : sorted) std::printf("  %-30s %d\n", category.c_str(), count);
   std::printf("load time:  %.1f ms\n", load_ms);
   if (nav) {
-    std::printf("navmesh:    %.1f m2 navigable, %d islands (%s)\n", nav->stats.navigable_area_m2, nav->stats.num_islands,
-                nav->cache.path.empty() ? "built, not cached" : nav->cache.path.c_str());
+    std::printf("navmesh:    %.1f m2 navigable, %d islands (%s)\n", nav->stats.navigable_area_m2,
+                nav->stats.num_islands, nav->cache.path.empty() ? "built, not cached" : nav->cache.path.c_str());
     std::printf("%s", DescribeIslands(nav->areas).c_str());
     std::printf("storeys:    %s\n", DescribeStoreys(nav->areas).c_str());
   } else if (!nav_error.empty()) {
@@ -223,19 +232,23 @@ int Run(SceneInfoOptions& o) {
 
 RunFn Setup(CLI::App& sub) {
   auto opt = std::make_shared<SceneInfoOptions>();
-  sub.add_option("file", opt->file, "scene file (any format assimp reads; .glb is z-up unless a stage config says otherwise)")
+  sub.add_option("file", opt->file,
+                 "scene file (any format assimp reads; .glb is z-up unless a stage config says otherwise)")
       ->required();
-  sub.add_option("--semantics", opt->load.semantics_path,
-                 "semantics file: <id>.semantic.txt (HM3D), <id>.house or <id>_semantic.ply (MP3D), or a .yaml node-name "
-                 "map; default: auto-detect beside FILE");
+  sub.add_option(
+      "--semantics", opt->load.semantics_path,
+      "semantics file: <id>.semantic.txt (HM3D), <id>.house or <id>_semantic.ply (MP3D), or a .yaml node-name "
+      "map; default: auto-detect beside FILE");
   sub.add_option("--up", opt->up, "up axis of the file: auto (Habitat's rule), y or z")
       ->check(CLI::IsMember({"auto", "y", "z"}));
   sub.add_option("--scale", opt->load.scale, "metres per file unit (default: the stage config's, else 1)")
       ->check(CLI::NonNegativeNumber);
   sub.add_option("--remove", opt->load.remove, "regex over node names and categories to remove (repeatable)");
-  sub.add_option("--non-walkable", opt->load.non_walkable, "regex over node names and categories never walkable (repeatable)");
+  sub.add_option("--non-walkable", opt->load.non_walkable,
+                 "regex over node names and categories never walkable (repeatable)");
   sub.add_flag("--navmesh", opt->navmesh, "build (or load) the navmesh and list its islands and storeys");
-  sub.add_option("--navmesh-settings", opt->navmesh_settings, "navmesh settings file (YAML or habitat JSON) for --navmesh");
+  sub.add_option("--navmesh-settings", opt->navmesh_settings,
+                 "navmesh settings file (YAML or habitat JSON) for --navmesh");
   sub.add_option("--cache-dir", opt->cache_dir, "navmesh cache folder (default $XDG_CACHE_HOME/batchnav)");
   sub.add_flag("--json", opt->json, "print one JSON object instead of text");
   return [opt] { return Run(*opt); };

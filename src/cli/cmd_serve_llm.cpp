@@ -4,11 +4,11 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <pthread.h>
 #include <csignal>
 #include <cstdio>
 #include <ctime>
 #include <memory>
-#include <pthread.h>
 #include <string>
 #include <vector>
 
@@ -30,10 +30,14 @@ struct ServeArgs {
 
 int Run(const ServeArgs& args) {
   bn::llm::LlmServerOptions options = args.server;
-  if (args.n_mode == "supported") options.n_mode = bn::llm::ServerNMode::kSupported;
-  else if (args.n_mode == "reject") options.n_mode = bn::llm::ServerNMode::kReject;
-  else if (args.n_mode == "ignore") options.n_mode = bn::llm::ServerNMode::kIgnore;
-  else return FatalInput(kCommand, "--n-mode must be supported, reject or ignore");
+  if (args.n_mode == "supported")
+    options.n_mode = bn::llm::ServerNMode::kSupported;
+  else if (args.n_mode == "reject")
+    options.n_mode = bn::llm::ServerNMode::kReject;
+  else if (args.n_mode == "ignore")
+    options.n_mode = bn::llm::ServerNMode::kIgnore;
+  else
+    return FatalInput(kCommand, "--n-mode must be supported, reject or ignore");
   options.report_usage = !args.no_usage;
   options.cooccurrence_path = bn::FindRepoFile(options.cooccurrence_path);
 
@@ -46,8 +50,11 @@ int Run(const ServeArgs& args) {
 
   auto server = bn::llm::LlmServer::Start(options);
   if (!server.ok()) return FatalInput(kCommand, server.status().message());
-  nlohmann::json ready = {{"event", "listening"}, {"base_url", (*server)->base_url()}, {"port", (*server)->port()},
-                          {"backend", options.backend}, {"seed", options.seed}};
+  nlohmann::json ready = {{"event", "listening"},
+                          {"base_url", (*server)->base_url()},
+                          {"port", (*server)->port()},
+                          {"backend", options.backend},
+                          {"seed", options.seed}};
   std::printf("%s\n", ready.dump().c_str());
   std::fflush(stdout);
 
@@ -82,20 +89,26 @@ RunFn Setup(CLI::App& sub) {
   sub.add_option("--cooccurrence", o.cooccurrence_path, "object-room table (YAML)");
   sub.add_option("--model-name", o.model_name, "model id listed by /v1/models");
   sub.add_option("--latency-ms", o.latency_ms, "fixed latency per request")->check(CLI::NonNegativeNumber);
-  sub.add_option("--latency-jitter-ms", o.latency_jitter_ms, "plus uniform random [0, J) ms")->check(CLI::NonNegativeNumber);
-  sub.add_option("--error-rate", o.error_rate, "fraction of requests answered with HTTP 500")->check(CLI::Range(0.0, 1.0));
-  sub.add_option("--fault", o.faults, "fault for the next request, repeatable, in order: 429 quota 500 503 400 malformed hang noretry");
+  sub.add_option("--latency-jitter-ms", o.latency_jitter_ms, "plus uniform random [0, J) ms")
+      ->check(CLI::NonNegativeNumber);
+  sub.add_option("--error-rate", o.error_rate, "fraction of requests answered with HTTP 500")
+      ->check(CLI::Range(0.0, 1.0));
+  sub.add_option("--fault", o.faults,
+                 "fault for the next request, repeatable, in order: 429 quota 500 503 400 malformed hang noretry");
   sub.add_option("--retry-after-s", o.retry_after_s, "retry-after of injected 429/503 (<= 0: omitted)");
   sub.add_option("--retry-after-ms", o.retry_after_ms, "also send retry-after-ms (< 0: omitted)");
   sub.add_option("--seed", o.seed, "sampling seed: replies are a function of (seed, request, sample index)");
-  sub.add_option("--max-requests", o.max_requests, "stop after answering N chat requests (0: never)")->check(CLI::NonNegativeNumber);
+  sub.add_option("--max-requests", o.max_requests, "stop after answering N chat requests (0: never)")
+      ->check(CLI::NonNegativeNumber);
   sub.add_option("--threads", o.threads, "worker threads (each open connection holds one)")->check(CLI::Range(1, 4096));
   sub.add_option("--n-mode", args->n_mode, "n > 1: supported | reject (like llama.cpp) | ignore (like Ollama)");
   sub.add_option("--api-key-env", o.api_key_env, "require the key held by this environment variable");
-  sub.add_option("--markdown-rate", o.markdown_rate, "share of replies wrapped in markdown")->check(CLI::Range(0.0, 1.0));
+  sub.add_option("--markdown-rate", o.markdown_rate, "share of replies wrapped in markdown")
+      ->check(CLI::Range(0.0, 1.0));
   sub.add_flag("--no-usage", args->no_usage, "leave the usage object out of responses");
-  sub.add_option("--prompt-cache-min-tokens", o.prompt_cache_min_tokens,
-                 "emulated prompt caching: repeated prefixes of at least this many tokens are reported as cached (0: off)");
+  sub.add_option(
+      "--prompt-cache-min-tokens", o.prompt_cache_min_tokens,
+      "emulated prompt caching: repeated prefixes of at least this many tokens are reported as cached (0: off)");
   sub.add_option("--hang-max-ms", o.hang_max_ms, "how long a 'hang' fault holds the request");
   return [args] { return Run(*args); };
 }

@@ -49,7 +49,8 @@ std::string MergeLog(const std::string& logs, const SlurmSubmission& submission)
 int RunSlurmEval(const SlurmEvalArgs& args) {
   auto plan = PlanSlurmEval(args.options);
   if (!plan.ok()) return FatalInput("slurm eval", plan.status().message());
-  for (const std::string& warning : plan->warnings) std::fprintf(stderr, "batchnav slurm eval: warning: %s\n", warning.c_str());
+  for (const std::string& warning : plan->warnings)
+    std::fprintf(stderr, "batchnav slurm eval: warning: %s\n", warning.c_str());
   std::string todo;
   for (int s : plan->shards_to_run) todo += (todo.empty() ? "" : ",") + std::to_string(s);
   if (args.dry_run) {
@@ -81,7 +82,8 @@ int RunSlurmEval(const SlurmEvalArgs& args) {
   auto state = InspectShards({plan->out_dir});
   if (!state.ok()) return FatalInput("slurm eval", state.status().message());
   if (!state->complete) {
-    for (const std::string& problem : state->problems) std::fprintf(stderr, "batchnav slurm eval: %s\n", problem.c_str());
+    for (const std::string& problem : state->problems)
+      std::fprintf(stderr, "batchnav slurm eval: %s\n", problem.c_str());
     std::fprintf(stderr,
                  "batchnav slurm eval: the jobs ended with %lld of %lld episodes done; see the logs in %s and "
                  "resubmit with the same command (complete shards are skipped)\n",
@@ -115,21 +117,24 @@ int RunSlurmStudy(const SlurmStudyArgs& args) {
   auto submission = SubmitSlurmEval(*plan);
   if (!submission.ok()) return FatalInput("slurm study", submission.status().message());
   const std::string logs = plan->out_dir + "/slurm/logs";
-  std::printf("submitted array job %s (%zu of %zu cell x shard tasks) and merge job %s (merges every cell, then "
-              "the study's tables)\nwatch:   squeue --jobs=%s%s\nlogs:    %s\nresults: %s/study.md\n",
-              submission->array_job_id.empty() ? "(none: every shard is complete)" : submission->array_job_id.c_str(),
-              plan->shards_to_run.size(), plan->cells.size() * static_cast<size_t>(plan->shards),
-              submission->merge_job_id.c_str(),
-              submission->array_job_id.empty() ? "" : (submission->array_job_id + ",").c_str(),
-              submission->merge_job_id.c_str(), logs.c_str(), plan->out_dir.c_str());
+  std::printf(
+      "submitted array job %s (%zu of %zu cell x shard tasks) and merge job %s (merges every cell, then "
+      "the study's tables)\nwatch:   squeue --jobs=%s%s\nlogs:    %s\nresults: %s/study.md\n",
+      submission->array_job_id.empty() ? "(none: every shard is complete)" : submission->array_job_id.c_str(),
+      plan->shards_to_run.size(), plan->cells.size() * static_cast<size_t>(plan->shards),
+      submission->merge_job_id.c_str(),
+      submission->array_job_id.empty() ? "" : (submission->array_job_id + ",").c_str(),
+      submission->merge_job_id.c_str(), logs.c_str(), plan->out_dir.c_str());
   std::fflush(stdout);
   if (!args.wait) return 0;
   Status waited = WaitForSlurmJobs(*submission, args.poll_s);
   if (!waited.ok()) return FatalInput("slurm study", waited.message());
   const std::string text = MergeLog(logs, *submission);
   if (!std::filesystem::exists(plan->out_dir + "/study.md") || text.find("study: ") == std::string::npos) {
-    std::fprintf(stderr, "batchnav slurm study: the jobs ended without the study's tables; see the logs in %s and "
-                 "resubmit with the same command (complete shards are skipped)\n%s", logs.c_str(), text.c_str());
+    std::fprintf(stderr,
+                 "batchnav slurm study: the jobs ended without the study's tables; see the logs in %s and "
+                 "resubmit with the same command (complete shards are skipped)\n%s",
+                 logs.c_str(), text.c_str());
     return 1;
   }
   std::printf("%s", text.c_str());
@@ -149,16 +154,20 @@ void AddResources(CLI::App* cmd, SlurmResources& r, std::string& batchnav_path) 
 }
 
 void AddStudy(CLI::App& slurm, const std::shared_ptr<SlurmStudyArgs>& args) {
-  CLI::App* study = slurm.add_subcommand("study", "a study as one SLURM job array of (cell, shard) tasks, then the merges and tables");
+  CLI::App* study = slurm.add_subcommand(
+      "study", "a study as one SLURM job array of (cell, shard) tasks, then the merges and tables");
   SlurmStudyOptions& o = args->options;
   study->add_option("--spec", o.spec_path, "study spec (YAML), as for `batchnav study`")->required();
   study->add_option("--shards", o.shards, "shards per cell (array tasks = cells x shards)")->required();
   study->add_option("--out", o.out_dir, "study folder on the filesystem the nodes share")->required();
   study->add_option("--batch", o.batch, "episodes in flight per task (default each cell's eval.batch)");
   AddResources(study, o.resources, o.batchnav_path);
-  study->add_flag("--dry-run", args->dry_run, "print the cell files, the scripts and the sbatch commands; submit nothing");
-  study->add_flag("--wait", args->wait, "wait for the jobs to end, then print the study's tables (exit 1 if incomplete)");
-  study->add_option("--poll-seconds", args->poll_s, "with --wait: seconds between squeue polls")->check(CLI::PositiveNumber);
+  study->add_flag("--dry-run", args->dry_run,
+                  "print the cell files, the scripts and the sbatch commands; submit nothing");
+  study->add_flag("--wait", args->wait,
+                  "wait for the jobs to end, then print the study's tables (exit 1 if incomplete)");
+  study->add_option("--poll-seconds", args->poll_s, "with --wait: seconds between squeue polls")
+      ->check(CLI::PositiveNumber);
 }
 
 void AddEval(CLI::App& slurm, const std::shared_ptr<SlurmEvalArgs>& args) {
@@ -172,8 +181,10 @@ void AddEval(CLI::App& slurm, const std::shared_ptr<SlurmEvalArgs>& args) {
   eval->add_option("--batch", o.batch, "episodes in flight per task (default eval.batch)");
   AddResources(eval, o.resources, o.batchnav_path);
   eval->add_flag("--dry-run", args->dry_run, "print config.yaml, the scripts and the sbatch commands; submit nothing");
-  eval->add_flag("--wait", args->wait, "wait for the jobs to end, then report the merged result (exit 1 if incomplete)");
-  eval->add_option("--poll-seconds", args->poll_s, "with --wait: seconds between squeue polls")->check(CLI::PositiveNumber);
+  eval->add_flag("--wait", args->wait,
+                 "wait for the jobs to end, then report the merged result (exit 1 if incomplete)");
+  eval->add_option("--poll-seconds", args->poll_s, "with --wait: seconds between squeue polls")
+      ->check(CLI::PositiveNumber);
 }
 
 RunFn Setup(CLI::App& sub) {
@@ -190,7 +201,8 @@ RunFn Setup(CLI::App& sub) {
   };
 }
 
-const bool kRegistered = RegisterCommand({"slurm", "run an evaluation or a study on a SLURM cluster: shards as a job array, then the merges", &Setup});
+const bool kRegistered = RegisterCommand(
+    {"slurm", "run an evaluation or a study on a SLURM cluster: shards as a job array, then the merges", &Setup});
 
 }  // namespace
 }  // namespace bn::cli

@@ -86,7 +86,8 @@ std::string CheckConfigValue(const ConfigKey& key, const ConfigValue& v) {
     if (!key.range.Contains(*d)) return out_of_range(*d);
   } else if (auto* l = std::get_if<std::vector<double>>(&v)) {
     for (double x : *l) {
-      if (!key.range.Contains(x)) return "has an element " + ConfigNumberText(x) + " out of range: each must be in " + key.range.ToString();
+      if (!key.range.Contains(x))
+        return "has an element " + ConfigNumberText(x) + " out of range: each must be in " + key.range.ToString();
     }
   } else if (auto* s = std::get_if<std::string>(&v)) {
     if (!key.allowed.empty() && std::find(key.allowed.begin(), key.allowed.end(), *s) == key.allowed.end()) {

@@ -105,7 +105,7 @@ double FloatAsShortestDouble(float v);
 // A member inside a member: Nested(&FpePlanParams::obstacle, &kernels::ObstacleMaskParams::clearance_m).
 template <class A, class B>
 auto Nested(A outer, B inner) {
-  return [outer, inner](auto& s) -> auto& { return std::invoke(inner, std::invoke(outer, s)); };
+  return [ outer, inner ](auto& s) -> auto& { return std::invoke(inner, std::invoke(outer, s)); };
 }
 template <class A, class B, class C, class... Rest>
 auto Nested(A a, B b, C c, Rest... rest) {
@@ -117,9 +117,9 @@ class KeyTable {
  public:
   using RuleCheck = std::function<std::string(const ConfigValues&)>;
   struct Entry {
-    ConfigKey key;          // for a use (declares = false): path, type and allowed (Also with the declaring
-                            // table: its range and default too)
-    bool declares = true;   // false: Also, a member filled from a key another table declares
+    ConfigKey key;         // for a use (declares = false): path, type and allowed (Also with the declaring
+                           // table: its range and default too)
+    bool declares = true;  // false: Also, a member filled from a key another table declares
     std::function<void(const ConfigValue&, S&)> read;  // config value -> member
     std::function<ConfigValue(const S&)> value;        // member -> config value (how S{} gives the default)
     std::function<bool(const S&)> named;               // a choice: the member's value is one of the names
@@ -127,7 +127,7 @@ class KeyTable {
   struct Rule {
     std::string owner;  // the declaring table, so a table reached through two includes runs its rules once
     int index = 0;
-    RuleCheck check;    // "" when fine, else the message (name the keys; ConfigValues::Origin says where)
+    RuleCheck check;  // "" when fine, else the message (name the keys; ConfigValues::Origin says where)
   };
 
   // A member's type (what Choice's names stand for).
@@ -259,7 +259,8 @@ T ConfigValues::get(const std::string& path) const {
     ConfigKeyMisuse(path, "the key has another type (expected double)");
   } else if constexpr (std::is_integral_v<T>) {
     if (auto* i = std::get_if<int64_t>(v)) {
-      if (static_cast<int64_t>(static_cast<T>(*i)) != *i) ConfigKeyMisuse(path, "the value does not fit the integer type");
+      if (static_cast<int64_t>(static_cast<T>(*i)) != *i)
+        ConfigKeyMisuse(path, "the value does not fit the integer type");
       return static_cast<T>(*i);
     }
     ConfigKeyMisuse(path, "the key has another type (expected integer)");
@@ -281,13 +282,20 @@ template <class S>
 template <class F>
 constexpr ConfigType KeyTable<S>::TypeOf() {
   using M = MemberOf<F>;
-  if constexpr (std::is_same_v<M, bool>) return ConfigType::kBool;
-  else if constexpr (std::is_integral_v<M>) return ConfigType::kInt;
-  else if constexpr (std::is_floating_point_v<M>) return ConfigType::kDouble;
-  else if constexpr (std::is_same_v<M, std::string>) return ConfigType::kString;
-  else if constexpr (std::is_same_v<M, std::vector<std::string>>) return ConfigType::kStringList;
-  else if constexpr (std::is_same_v<M, std::vector<double>>) return ConfigType::kDoubleList;
-  else static_assert(sizeof(M) == 0, "KeyTable: no config type for this member (use Choice)");
+  if constexpr (std::is_same_v<M, bool>)
+    return ConfigType::kBool;
+  else if constexpr (std::is_integral_v<M>)
+    return ConfigType::kInt;
+  else if constexpr (std::is_floating_point_v<M>)
+    return ConfigType::kDouble;
+  else if constexpr (std::is_same_v<M, std::string>)
+    return ConfigType::kString;
+  else if constexpr (std::is_same_v<M, std::vector<std::string>>)
+    return ConfigType::kStringList;
+  else if constexpr (std::is_same_v<M, std::vector<double>>)
+    return ConfigType::kDoubleList;
+  else
+    static_assert(sizeof(M) == 0, "KeyTable: no config type for this member (use Choice)");
 }
 
 template <class S>
@@ -303,7 +311,7 @@ typename KeyTable<S>::Reader KeyTable<S>::ValueReader(F field) {
       m = static_cast<M>(std::get<int64_t>(v));
     } else {
       m = static_cast<M>(std::holds_alternative<double>(v) ? std::get<double>(v)
-                                                            : static_cast<double>(std::get<int64_t>(v)));
+                                                           : static_cast<double>(std::get<int64_t>(v)));
     }
   };
 }
@@ -529,7 +537,8 @@ template <class S>
 void KeyTable<S>::Read(const ConfigValues& values, S* out) const {
   for (const auto& e : entries_) {
     const ConfigValue* v = values.Find(e.key.path);
-    if (!v) ConfigKeyMisuse(e.key.path, ("is not in the schema: add the table " + name_ + " to DefaultSchema()").c_str());
+    if (!v)
+      ConfigKeyMisuse(e.key.path, ("is not in the schema: add the table " + name_ + " to DefaultSchema()").c_str());
     e.read(*v, *out);
   }
 }

@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <thread>
 
+#include <pmmintrin.h>
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 #include <xmmintrin.h>
-#include <pmmintrin.h>
 
 namespace bn {
 

@@ -25,7 +25,8 @@ class CounterRng {
   // seed: the run's seed; stream: the episode key; step: the step (or any second counter).
   CounterRng(uint64_t seed, uint64_t stream, uint64_t step)
       : key_{static_cast<uint32_t>(seed), static_cast<uint32_t>(seed >> 32)},
-        stream_(stream), step_(static_cast<uint32_t>(step)) {}
+        stream_(stream),
+        step_(static_cast<uint32_t>(step)) {}
 
   uint32_t NextU32();
   uint64_t NextU64() { return (static_cast<uint64_t>(NextU32()) << 32) | NextU32(); }
@@ -41,7 +42,7 @@ class CounterRng {
   uint32_t step_;
   uint32_t block_ = 0;  // which 4-word block of this (stream, step) comes next
   std::array<uint32_t, 4> buffer_{};
-  int used_ = 4;        // words of buffer_ already handed out
+  int used_ = 4;  // words of buffer_ already handed out
 };
 
 }  // namespace bn

@@ -47,8 +47,8 @@ inline Status Internal(std::string m) { return {StatusCode::kInternal, std::move
 template <class T>
 class Result {
  public:
-  Result(T value) : data_(std::move(value)) {}          // NOLINT: implicit by design
-  Result(Status status) : data_(std::move(status)) {}   // NOLINT: implicit by design
+  Result(T value) : data_(std::move(value)) {}         // NOLINT: implicit by design
+  Result(Status status) : data_(std::move(status)) {}  // NOLINT: implicit by design
 
   bool ok() const { return std::holds_alternative<T>(data_); }
   const Status& status() const {
@@ -73,10 +73,10 @@ class Result {
 #define BN_CONCAT(a, b) BN_CONCAT_INNER(a, b)
 
 // Returns the Status from the enclosing function when it is not ok.
-#define BN_RETURN_IF_ERROR(expr)              \
-  do {                                        \
-    ::bn::Status bn_status_ = (expr);         \
-    if (!bn_status_.ok()) return bn_status_;  \
+#define BN_RETURN_IF_ERROR(expr)             \
+  do {                                       \
+    ::bn::Status bn_status_ = (expr);        \
+    if (!bn_status_.ok()) return bn_status_; \
   } while (0)
 
 // BN_ASSIGN_OR_RETURN(auto x, MakeX()); returns the error Status when MakeX() failed.

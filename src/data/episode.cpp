@@ -103,8 +103,8 @@ std::string ValidateEpisode(const Dataset& dataset, size_t episode_index) {
   for (size_t g = 0; g < goals->size(); ++g) {
     const int64_t id = (*goals)[g].object_id;
     if (id < 0 || id > INT32_MAX) {
-      return fail("goals_by_category['" + GoalsKey(ep) + "'][" + std::to_string(g) + "].object_id = " +
-                  std::to_string(id) + " is outside [0, 2147483647]");
+      return fail("goals_by_category['" + GoalsKey(ep) + "'][" + std::to_string(g) +
+                  "].object_id = " + std::to_string(id) + " is outside [0, 2147483647]");
     }
   }
   size_t view_points = 0;

@@ -49,14 +49,14 @@ struct ViewPoint {
 };
 
 struct ObjectGoal {
-  Vec3d position{};                      // object centre, world
-  std::optional<double> radius;          // null in ObjectNav files
-  int64_t object_id = 0;                 // HM3D: instance id from *.semantic.txt; MP3D: .house object index
+  Vec3d position{};                        // object centre, world
+  std::optional<double> radius;            // null in ObjectNav files
+  int64_t object_id = 0;                   // HM3D: instance id from *.semantic.txt; MP3D: .house object index
   std::optional<std::string> object_name;  // HM3D "bed_16" (raw category + instance id)
-  RawJson object_name_id;                // null in the files seen
-  std::string object_category;           // task category, e.g. "bed"
-  RawJson room_id;                       // null in HM3D
-  RawJson room_name;                     // null in HM3D
+  RawJson object_name_id;                  // null in the files seen
+  std::string object_category;             // task category, e.g. "bed"
+  RawJson room_id;                         // null in HM3D
+  RawJson room_name;                       // null in HM3D
   std::vector<ViewPoint> view_points;
   JsonFields extra;
 };
@@ -105,10 +105,10 @@ struct DatasetFile {
   std::string path;          // where it was loaded from ("" for a dataset built in memory)
   size_t first_episode = 0;  // its episodes are Dataset::episodes[first_episode, first_episode + num_episodes)
   size_t num_episodes = 0;
-  bool has_goals_by_category = false;    // the file has a "goals_by_category" key
-  std::vector<std::string> goal_keys;    // the keys it holds, in file order
-  bool has_category_maps = true;         // the file repeats the two category maps
-  JsonFields extra;                      // unknown top-level keys
+  bool has_goals_by_category = false;  // the file has a "goals_by_category" key
+  std::vector<std::string> goal_keys;  // the keys it holds, in file order
+  bool has_category_maps = true;       // the file repeats the two category maps
+  JsonFields extra;                    // unknown top-level keys
 };
 
 struct Dataset {
@@ -124,7 +124,7 @@ struct Dataset {
   // were de-duplicated from inline goals (files without goals_by_category) are here too, but in no
   // DatasetFile::goal_keys, so the writer does not add them to the file.
   std::map<std::string, std::vector<ObjectGoal>> goals_by_category;
-  std::vector<Episode> episodes;  // split-file episodes first, then content files in sorted scene order
+  std::vector<Episode> episodes;   // split-file episodes first, then content files in sorted scene order
   std::vector<DatasetFile> files;  // layout; empty for a dataset built in memory (SaveDataset derives it)
 };
 
@@ -188,12 +188,12 @@ std::string LayoutSceneId(const std::string& scene_name);  // "<id>/<id>.glb"
 struct DatasetConfig {
   std::string path = "data/proc-val";  // our layout's root (LayoutPaths)
   std::string split = "val";
-  std::string scenes_dir;              // habitat's scenes folder; "" = <path>/scenes (or scene_id as is)
-  std::string episodes;                // a habitat split file ("{split}" -> split); "" = our layout under path
-  int64_t episodes_per_scene = 0;      // > 0: only the first N episodes of each scene, in file order
-  bool allow_outside_paths = false;    // scene/content paths may resolve outside the dataset's folders
-  std::string cache_dir;               // derived files (built navmeshes); "" = DefaultCacheDir() (navmesh_cache.h)
-  std::string preset;                  // "" or a configs/datasets/<preset>.yaml, applied by the config loader
+  std::string scenes_dir;            // habitat's scenes folder; "" = <path>/scenes (or scene_id as is)
+  std::string episodes;              // a habitat split file ("{split}" -> split); "" = our layout under path
+  int64_t episodes_per_scene = 0;    // > 0: only the first N episodes of each scene, in file order
+  bool allow_outside_paths = false;  // scene/content paths may resolve outside the dataset's folders
+  std::string cache_dir;             // derived files (built navmeshes); "" = DefaultCacheDir() (navmesh_cache.h)
+  std::string preset;                // "" or a configs/datasets/<preset>.yaml, applied by the config loader
 };
 const KeyTable<DatasetConfig>& DatasetConfigKeys();
 

@@ -223,9 +223,9 @@ Status ParseEpisode(const Json& j, const Ctx& c, Episode* ep) {
   if (const Json* v = Member(j, "start_room")) ep->start_room = ToRaw(*v);
   if (const Json* v = Member(j, "shortest_paths")) ep->shortest_paths = ToRaw(*v);
   BN_RETURN_IF_ERROR(GetRequiredString(j, "object_category", ec, &ep->object_category));
-  ep->extra = Extras(j, {"episode_id", "scene_id", "scene_dataset_config", "additional_obj_config_paths",
-                         "start_position", "start_rotation", "info", "goals", "start_room", "shortest_paths",
-                         "object_category"});
+  ep->extra =
+      Extras(j, {"episode_id", "scene_id", "scene_dataset_config", "additional_obj_config_paths", "start_position",
+                 "start_rotation", "info", "goals", "start_room", "shortest_paths", "object_category"});
   return Status::Ok();
 }
 
@@ -253,7 +253,8 @@ std::string DirName(const std::string& path) {
 
 // Python str.format for the two fields habitat uses.
 std::string FormatPattern(std::string pattern, const std::string& data_path, const std::string& scene) {
-  for (const auto& [field, value] : {std::pair<std::string, std::string>{"{data_path}", data_path}, {"{scene}", scene}}) {
+  for (const auto& [field, value] :
+       {std::pair<std::string, std::string>{"{data_path}", data_path}, {"{scene}", scene}}) {
     for (size_t pos = pattern.find(field); pos != std::string::npos; pos = pattern.find(field, pos + value.size())) {
       pattern.replace(pos, field.size(), value);
     }
@@ -408,7 +409,8 @@ Status CheckLayout(const Dataset& ds) {
   for (size_t i = 0; i < ds.files.size(); ++i) {
     const DatasetFile& f = ds.files[i];
     if (i > 0) {
-      if (f.content_name.empty()) return InvalidArgument("dataset layout: files[" + std::to_string(i) + "] has no content_name");
+      if (f.content_name.empty())
+        return InvalidArgument("dataset layout: files[" + std::to_string(i) + "] has no content_name");
       // LoadDataset reads content files in sorted order; any other order would not load back the same.
       if (i > 1 && !(ds.files[i - 1].content_name < f.content_name)) {
         return InvalidArgument("dataset layout: content files must be in strictly increasing name order ('" +
@@ -421,7 +423,8 @@ Status CheckLayout(const Dataset& ds) {
     }
     next += f.num_episodes;
     if (!f.has_goals_by_category && !f.goal_keys.empty()) {
-      return InvalidArgument("dataset layout: files[" + std::to_string(i) + "] lists goal keys but has_goals_by_category is false");
+      return InvalidArgument("dataset layout: files[" + std::to_string(i) +
+                             "] lists goal keys but has_goals_by_category is false");
     }
     for (const auto& k : f.goal_keys) {
       if (!ds.goals_by_category.count(k)) {
@@ -469,7 +472,9 @@ Status ParseDatasetFile(const std::string& json_text, const std::string& path, c
   if (annotation && mp3d) return c.Error(kMp3dKey, std::string("cannot appear together with ") + kSceneAnnotationKey);
   const Json* scene_map = annotation ? annotation : mp3d;
   if (task || scene_map) {
-    if (!task) return c.Error(kTaskKey, std::string("is missing while ") + (annotation ? kSceneAnnotationKey : kMp3dKey) + " is present");
+    if (!task)
+      return c.Error(kTaskKey,
+                     std::string("is missing while ") + (annotation ? kSceneAnnotationKey : kMp3dKey) + " is present");
     if (!scene_map) return c.Error(kSceneAnnotationKey, std::string("is missing while ") + kTaskKey + " is present");
     CategoryMap task_map, scene_ids;
     BN_RETURN_IF_ERROR(ParseCategoryMap(*task, kTaskKey, c, &task_map));
@@ -486,8 +491,8 @@ Status ParseDatasetFile(const std::string& json_text, const std::string& path, c
       }
     }
     if (first_with_maps) {
-      if (!(task_map == ds->category_to_task_category_id) || !(scene_ids == ds->category_to_scene_annotation_category_id) ||
-          (mp3d != nullptr) != ds->mp3d_category_key) {
+      if (!(task_map == ds->category_to_task_category_id) ||
+          !(scene_ids == ds->category_to_scene_annotation_category_id) || (mp3d != nullptr) != ds->mp3d_category_key) {
         return c.Error("", "category maps differ from those in " + first_with_maps->path);
       }
     } else {
@@ -572,13 +577,15 @@ Result<Dataset> LoadDataset(const std::string& split_file, const LoadOptions& op
   const std::string data_path = DirName(split_file);
   const std::string content_dir = FormatPattern(pattern.substr(0, brace), data_path, "");
   const std::string suffix = pattern.substr(brace + 7);
-  const std::string outside = OutsidePathProblem(split_file + ": the content folder of content_scenes_path '" + pattern + "'",
-                                                 content_dir, data_path, options.allow_outside_paths);
+  const std::string outside =
+      OutsidePathProblem(split_file + ": the content folder of content_scenes_path '" + pattern + "'", content_dir,
+                         data_path, options.allow_outside_paths);
   if (!outside.empty()) return InvalidArgument(outside);
   if (!fs::is_directory(content_dir, ec)) return ds;
 
   std::vector<std::string> scenes;
-  const bool all = std::find(options.content_scenes.begin(), options.content_scenes.end(), "*") != options.content_scenes.end();
+  const bool all =
+      std::find(options.content_scenes.begin(), options.content_scenes.end(), "*") != options.content_scenes.end();
   if (all) {
     for (const auto& entry : fs::directory_iterator(content_dir, ec)) {
       if (!entry.is_regular_file()) continue;
@@ -617,7 +624,8 @@ Result<std::string> DatasetFileJson(const Dataset& ds, size_t file_index) {
     w.BeginObject();
     for (const auto& key : f.goal_keys) {
       auto it = ds.goals_by_category.find(key);
-      if (it == ds.goals_by_category.end()) return InvalidArgument("goals key '" + key + "' is not in goals_by_category");
+      if (it == ds.goals_by_category.end())
+        return InvalidArgument("goals key '" + key + "' is not in goals_by_category");
       w.Key(key);
       WriteGoalList(w, it->second);
     }
@@ -647,12 +655,14 @@ Result<std::string> DatasetFileJson(const Dataset& ds, size_t file_index) {
 }
 
 Status AssignContentLayout(Dataset* ds) {
-  std::map<std::string, std::vector<size_t>> by_scene;    // content name -> episode indices, in order
-  std::map<std::string, std::string> basename_to_scene;   // basename(scene_id) -> content name
+  std::map<std::string, std::vector<size_t>> by_scene;   // content name -> episode indices, in order
+  std::map<std::string, std::string> basename_to_scene;  // basename(scene_id) -> content name
   for (size_t i = 0; i < ds->episodes.size(); ++i) {
     const Episode& ep = ds->episodes[i];
     const std::string name = SceneName(ep.scene_id);
-    if (name.empty()) return InvalidArgument("episode " + std::to_string(i) + " (episode_id \"" + ep.episode_id + "\") has an empty scene name in scene_id '" + ep.scene_id + "'");
+    if (name.empty())
+      return InvalidArgument("episode " + std::to_string(i) + " (episode_id \"" + ep.episode_id +
+                             "\") has an empty scene name in scene_id '" + ep.scene_id + "'");
     by_scene[name].push_back(i);
     const std::string key = GoalsKey(ep);
     basename_to_scene[key.substr(0, key.size() - ep.object_category.size() - 1)] = name;
@@ -661,13 +671,15 @@ Status AssignContentLayout(Dataset* ds) {
   for (const auto& [key, goals] : ds->goals_by_category) {
     std::string best_base, scene;
     for (const auto& [base, name] : basename_to_scene) {
-      if (key.size() > base.size() + 1 && key.compare(0, base.size() + 1, base + "_") == 0 && base.size() > best_base.size()) {
+      if (key.size() > base.size() + 1 && key.compare(0, base.size() + 1, base + "_") == 0 &&
+          base.size() > best_base.size()) {
         best_base = base;
         scene = name;
       }
     }
     if (scene.empty()) {
-      return InvalidArgument("goals_by_category key '" + key + "' matches no episode's scene (expected '<basename(scene_id)>_<category>')");
+      return InvalidArgument("goals_by_category key '" + key +
+                             "' matches no episode's scene (expected '<basename(scene_id)>_<category>')");
     }
     keys_by_scene[scene].push_back(key);
   }
@@ -709,7 +721,8 @@ Status SaveDataset(const Dataset& dataset, const std::string& split_file) {
 
   // A content file left over from another dataset would be loaded with this one.
   std::set<std::string> ours;
-  for (size_t i = 1; i < ds->files.size(); ++i) ours.insert(fs::path(ContentFilePath(*ds, split_file, ds->files[i].content_name)).filename().string());
+  for (size_t i = 1; i < ds->files.size(); ++i)
+    ours.insert(fs::path(ContentFilePath(*ds, split_file, ds->files[i].content_name)).filename().string());
   const std::string pattern = ds->content_scenes_path.value_or(kDefaultContentPattern);
   const std::string content_dir = FormatPattern(pattern.substr(0, pattern.find("{scene}")), DirName(split_file), "");
   const std::string suffix = pattern.substr(pattern.find("{scene}") + 7);
@@ -719,8 +732,9 @@ Status SaveDataset(const Dataset& dataset, const std::string& split_file) {
       const std::string name = entry.path().filename().string();
       if (entry.is_regular_file() && name.size() > suffix.size() &&
           name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0 && !ours.count(name)) {
-        return InvalidArgument(split_file + ": the content folder already holds " + entry.path().string() +
-                               ", which is not part of this dataset (it would be loaded with it); remove it or save elsewhere");
+        return InvalidArgument(
+            split_file + ": the content folder already holds " + entry.path().string() +
+            ", which is not part of this dataset (it would be loaded with it); remove it or save elsewhere");
       }
     }
   }

@@ -111,7 +111,8 @@ Result<std::string> ReadFileBytes(const std::string& path) {
 Result<std::string> ReadMaybeGzipFile(const std::string& path) {
   BN_ASSIGN_OR_RETURN(std::string bytes, ReadFileBytes(path));
   if (LooksGzipped(bytes)) return GunzipBytes(bytes, path);
-  if (EndsWith(path, ".gz")) return ParseError(path + ": not gzip data (bad magic bytes) although the name ends in .gz");
+  if (EndsWith(path, ".gz"))
+    return ParseError(path + ": not gzip data (bad magic bytes) although the name ends in .gz");
   return bytes;
 }
 

@@ -44,8 +44,8 @@ class JsonWriter {
   void Fail(const std::string& what);
 
   std::string out_;
-  std::vector<bool> first_;           // one per open container: nothing written in it yet
-  std::vector<std::string> keys_;     // key path, for error messages
+  std::vector<bool> first_;        // one per open container: nothing written in it yet
+  std::vector<std::string> keys_;  // key path, for error messages
   bool after_key_ = false;
   Status status_;
 };

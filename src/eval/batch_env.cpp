@@ -37,7 +37,8 @@ Result<std::unique_ptr<BatchEnv>> BatchEnv::Create(const BatchEnvOptions& option
     return InvalidArgument("num_envs must be in [0, " + std::to_string(kMaxEvalBatch) + "] (0 = eval.batch; got " +
                            std::to_string(options.num_envs) + ")");
   }
-  if (options.threads < -1) return InvalidArgument("threads must be >= 0 (got " + std::to_string(options.threads) + ")");
+  if (options.threads < -1)
+    return InvalidArgument("threads must be >= 0 (got " + std::to_string(options.threads) + ")");
   std::unique_ptr<BatchEnv> env(new BatchEnv());
   env->options_ = options;
   env->threads_ = options.threads >= 0 ? options.threads : eval.threads;
@@ -66,7 +67,8 @@ Result<std::unique_ptr<BatchEnv>> BatchEnv::Create(const BatchEnvOptions& option
   schedule.prefer_loaded_scenes = false;  // the documented file order
   schedule.cycle = options.cycle;
   schedule.list_name = eval.split_file;
-  env->scheduler_ = std::make_unique<SlotScheduler>(env->episodes_, std::move(order), env->pool_.get(), schedule, slots);
+  env->scheduler_ =
+      std::make_unique<SlotScheduler>(env->episodes_, std::move(order), env->pool_.get(), schedule, slots);
   env->config_ = std::make_unique<ConfigTree>(std::move(config));
 
   const size_t n = static_cast<size_t>(slots);
@@ -157,7 +159,8 @@ Status BatchEnv::ExpertAct(int32_t* actions) {
   auto limit = LimitThreads(threads_);
   std::vector<Action> out(static_cast<size_t>(num_envs()), Action::kStop);
   ActStage(*sim_, *expert_, out.data(), nullptr);
-  for (int s = 0; s < num_envs(); ++s) actions[s] = sim_->Running(s) ? static_cast<int32_t>(out[static_cast<size_t>(s)]) : 0;
+  for (int s = 0; s < num_envs(); ++s)
+    actions[s] = sim_->Running(s) ? static_cast<int32_t>(out[static_cast<size_t>(s)]) : 0;
   return Status::Ok();
 }
 
@@ -176,12 +179,15 @@ Result<EvalResult> EvaluateConfig(const ConfigEvalOptions& o) {
   BN_ASSIGN_OR_RETURN(ConfigTree config, LoadConfig(o.config_path, o.overrides));
   BN_ASSIGN_OR_RETURN(EvalOptions options, EvalOptionsFromConfig(config));
   // Range-checked like the config keys, before narrowing: --batch 2000000000 or --episodes 0 is an error.
-  if (o.episodes && *o.episodes < 1) return InvalidArgument("--episodes must be >= 1 (got " + std::to_string(*o.episodes) + ")");
+  if (o.episodes && *o.episodes < 1)
+    return InvalidArgument("--episodes must be >= 1 (got " + std::to_string(*o.episodes) + ")");
   if (o.threads && (*o.threads < 0 || *o.threads > kMaxEvalThreads)) {
-    return InvalidArgument("--threads must be in [0, " + std::to_string(kMaxEvalThreads) + "] (got " + std::to_string(*o.threads) + ")");
+    return InvalidArgument("--threads must be in [0, " + std::to_string(kMaxEvalThreads) + "] (got " +
+                           std::to_string(*o.threads) + ")");
   }
   if (o.batch && (*o.batch < 1 || *o.batch > kMaxEvalBatch)) {
-    return InvalidArgument("--batch must be in [1, " + std::to_string(kMaxEvalBatch) + "] (got " + std::to_string(*o.batch) + ")");
+    return InvalidArgument("--batch must be in [1, " + std::to_string(kMaxEvalBatch) + "] (got " +
+                           std::to_string(*o.batch) + ")");
   }
   if (o.episodes) options.max_episodes = *o.episodes;
   if (o.threads) options.threads = static_cast<int>(*o.threads);

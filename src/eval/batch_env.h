@@ -98,7 +98,7 @@ class BatchEnv {
   const std::string& scene_id(int slot) const;
   const std::string& object_category(int slot) const;
   size_t num_episodes() const { return episodes_.size(); }
-  int64_t agent_steps() const { return agent_steps_; }   // since creation
+  int64_t agent_steps() const { return agent_steps_; }  // since creation
   int64_t episodes_started() const { return scheduler_->started(); }
   const ConfigTree& config() const;
 
@@ -131,12 +131,12 @@ struct ConfigEvalOptions {
   std::optional<int64_t> episodes;  // --episodes (>= 1); unset = all
   std::optional<int64_t> threads;   // --threads (0 = all cores); unset = eval.threads
   std::optional<int64_t> batch;     // --batch; unset = eval.batch
-  std::string out_dir;    // --out; "" = results/<config name>
+  std::string out_dir;              // --out; "" = results/<config name>
   bool resume = false;
   bool overwrite = false;  // --overwrite: move the folder's earlier results aside
   bool profile = false;
-  bool progress = false;  // the live progress line on stdout
-  int64_t save_vis = 0;   // --save-vis N: PNGs of the first N episodes (EvalOptions::save_vis)
+  bool progress = false;           // the live progress line on stdout
+  int64_t save_vis = 0;            // --save-vis N: PNGs of the first N episodes (EvalOptions::save_vis)
   std::optional<ShardSpec> shard;  // --shard I/N: shard I of the selection, in <out>/shards/I-of-N/
 };
 Result<EvalResult> EvaluateConfig(const ConfigEvalOptions& options);

@@ -45,8 +45,9 @@ std::string FolderName(const std::string& path) {
 std::string MissingSummary(const std::string& path) {
   std::error_code ec;
   if (fs::is_regular_file(fs::path(path) / "episodes.jsonl", ec)) {
-    return NotARun(path, "it has episodes.jsonl but no summary.json (a run stopped before its end? `batchnav eval "
-                         "--resume` finishes it and writes summary.json)");
+    return NotARun(path,
+                   "it has episodes.jsonl but no summary.json (a run stopped before its end? `batchnav eval "
+                   "--resume` finishes it and writes summary.json)");
   }
   std::vector<std::string> shards;
   for (const auto& entry : fs::directory_iterator(fs::path(path) / "shards", ec)) {
@@ -84,7 +85,8 @@ Result<std::pair<std::vector<std::string>, size_t>> StudyCells(const std::string
     if (j.is_discarded() || !j.is_object() || !j.contains("cells") || !j["cells"].is_array()) {
       return ParseError(json_path.string() + " is not a study.json of `batchnav study` (no \"cells\" list)");
     }
-    const std::string baseline_arm = j.contains("baseline") && j["baseline"].is_string() ? j["baseline"].get<std::string>() : "";
+    const std::string baseline_arm =
+        j.contains("baseline") && j["baseline"].is_string() ? j["baseline"].get<std::string>() : "";
     for (const ordered_json& cell : j["cells"]) {
       if (!cell.is_object() || !cell.contains("cell") || !cell["cell"].is_string()) {
         return ParseError(json_path.string() + ": a cells entry has no \"cell\" name");
@@ -151,8 +153,8 @@ Result<RunFolder> LoadRunFolder(const std::string& path) {
     auto [it, inserted] = seen.emplace(file.rows[i].Key(), i);
     if (!inserted) {
       return InvalidArgument(episodes_path + ": episode " + file.rows[i].episode_id + " of scene " +
-                             file.rows[i].scene_id + " appears twice (rows " + std::to_string(it->second + 1) + " and " +
-                             std::to_string(i + 1) + ")");
+                             file.rows[i].scene_id + " appears twice (rows " + std::to_string(it->second + 1) +
+                             " and " + std::to_string(i + 1) + ")");
     }
   }
   run.rows = std::move(file.rows);
@@ -315,7 +317,8 @@ Result<Comparison> CompareRuns(const std::vector<RunFolder>& runs, const Compare
 
   c.all = CompareGroup("", shared, c.baseline, options);
   std::map<std::string, std::vector<size_t>> by_category;  // the baseline's category of each shared episode
-  for (size_t i = 0; i < shared[c.baseline].size(); ++i) by_category[shared[c.baseline][i]->object_category].push_back(i);
+  for (size_t i = 0; i < shared[c.baseline].size(); ++i)
+    by_category[shared[c.baseline][i]->object_category].push_back(i);
   for (const auto& [category, members] : by_category) {
     std::vector<std::vector<const EpisodeRow*>> group(runs.size());
     for (size_t r = 0; r < runs.size(); ++r) {
@@ -333,8 +336,10 @@ Result<Comparison> CompareRuns(const std::vector<RunFolder>& runs, const Compare
       const EpisodeRow& b = *base[i];
       const EpisodeRow& x = *shared[r][i];
       const bool base_success = b.success > 0.5, run_success = x.success > 0.5;
-      if (base_success && !run_success) c.lost[r].push_back({x.scene_id, x.episode_id, x.object_category, x.failure_cause});
-      if (!base_success && run_success) c.gained[r].push_back({b.scene_id, b.episode_id, b.object_category, b.failure_cause});
+      if (base_success && !run_success)
+        c.lost[r].push_back({x.scene_id, x.episode_id, x.object_category, x.failure_cause});
+      if (!base_success && run_success)
+        c.gained[r].push_back({b.scene_id, b.episode_id, b.object_category, b.failure_cause});
     }
   }
   return c;
@@ -351,7 +356,8 @@ std::string Format(const char* format, double a) {
 // "45.0 [41.2, 48.9]" in percent (points for differences), "-" without episodes.
 std::string PercentInterval(const stats::Interval& ci) {
   if (std::isnan(ci.estimate)) return "-";
-  return Format("%.1f", 100 * ci.estimate) + " [" + Format("%.1f", 100 * ci.lo) + ", " + Format("%.1f", 100 * ci.hi) + "]";
+  return Format("%.1f", 100 * ci.estimate) + " [" + Format("%.1f", 100 * ci.lo) + ", " + Format("%.1f", 100 * ci.hi) +
+         "]";
 }
 
 std::string PValue(double p) { return std::isnan(p) ? "-" : Format("%.3g", p); }
@@ -390,9 +396,9 @@ void DifferencesTable(std::ostringstream& out, const Comparison& c, const GroupC
   for (size_t r = 0; r < c.names.size(); ++r) {
     if (r == c.baseline) continue;
     const RunDifferences& d = g.vs_baseline[r];
-    out << "| " << c.names[r] << " | " << PercentInterval(d.success_rate.diff) << " | " << PValue(d.success_rate.p_value)
-        << " | " << PercentInterval(d.spl.diff) << " | " << PValue(d.spl.p_value) << " | "
-        << PercentInterval(d.soft_spl.diff) << " | " << PValue(d.soft_spl.p_value) << " | "
+    out << "| " << c.names[r] << " | " << PercentInterval(d.success_rate.diff) << " | "
+        << PValue(d.success_rate.p_value) << " | " << PercentInterval(d.spl.diff) << " | " << PValue(d.spl.p_value)
+        << " | " << PercentInterval(d.soft_spl.diff) << " | " << PValue(d.soft_spl.p_value) << " | "
         << PercentInterval(d.aspl.diff) << " | " << PValue(d.aspl.p_value) << " | " << d.only_run << " / "
         << d.only_baseline << " |\n";
   }
@@ -457,8 +463,8 @@ void CsvRow(std::ostringstream& out, const std::string& section, const std::stri
     return q + "\"";
   };
   out << section << ',' << field(category) << ',' << field(run) << ',' << field(baseline) << ',' << metric << ','
-      << episodes << ',' << number(ci.estimate) << ',' << number(ci.lo) << ',' << number(ci.hi) << ',' << number(p) << ','
-      << test << '\n';
+      << episodes << ',' << number(ci.estimate) << ',' << number(ci.lo) << ',' << number(ci.hi) << ',' << number(p)
+      << ',' << test << '\n';
 }
 
 void CsvGroup(std::ostringstream& out, const Comparison& c, const GroupComparison& g, const std::string& category) {
@@ -483,9 +489,7 @@ void CsvGroup(std::ostringstream& out, const Comparison& c, const GroupCompariso
   }
 }
 
-ordered_json IntervalJson(const stats::Interval& ci) {
-  return {{"mean", ci.estimate}, {"lo", ci.lo}, {"hi", ci.hi}};
-}
+ordered_json IntervalJson(const stats::Interval& ci) { return {{"mean", ci.estimate}, {"lo", ci.lo}, {"hi", ci.hi}}; }
 
 ordered_json DifferenceJson(const PairedDifference& d, const char* test) {
   return {{"diff", d.diff.estimate}, {"lo", d.diff.lo}, {"hi", d.diff.hi}, {"p_value", d.p_value}, {"test", test}};
@@ -527,8 +531,10 @@ ordered_json FlipsJson(const std::vector<OutcomeFlip>& flips) {
   for (const auto& [cause, n] : CountByCause(flips)) j["by_cause"][cause] = n;
   j["episodes"] = ordered_json::array();
   for (const OutcomeFlip& f : flips) {
-    j["episodes"].push_back(
-        {{"scene_id", f.scene_id}, {"episode_id", f.episode_id}, {"object_category", f.object_category}, {"cause", f.cause}});
+    j["episodes"].push_back({{"scene_id", f.scene_id},
+                             {"episode_id", f.episode_id},
+                             {"object_category", f.object_category},
+                             {"cause", f.cause}});
   }
   return j;
 }
@@ -560,7 +566,8 @@ std::string ComparisonToJson(const Comparison& c, const std::vector<RunFolder>& 
       RunRecord info;
       info.method = runs[r].method;
       info.privileged_controller = runs[r].privileged_controller;
-      ordered_json all = ordered_json::parse(SummaryJson(Summarize(runs[r].rows, runs[r].wall_s, c.options.bootstrap), info));
+      ordered_json all =
+          ordered_json::parse(SummaryJson(Summarize(runs[r].rows, runs[r].wall_s, c.options.bootstrap), info));
       all.erase("config");
       all.erase("git_revision");
       all.erase("config_hash");

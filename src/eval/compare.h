@@ -26,16 +26,16 @@
 namespace bn {
 
 struct RunFolder {
-  std::string path;           // as given
-  std::string name;           // label in tables: the folder's name, or `path` when two runs share a name
-  std::string method;         // summary.json "method" ("" when absent)
+  std::string path;    // as given
+  std::string name;    // label in tables: the folder's name, or `path` when two runs share a name
+  std::string method;  // summary.json "method" ("" when absent)
   // The policy used privileged information (the ground-truth navmesh follower; summary.json
   // "privileged_controller"): its numbers are an upper bound, not a method's result.
   bool privileged_controller = false;
-  double wall_s = 0;          // summary.json "wall_s"
-  std::string study;          // the study folder this run is a cell of, "" when given as a run
-  bool study_baseline = false;  // the study's baseline cell
-  std::string summary_json;   // summary.json as read
+  double wall_s = 0;             // summary.json "wall_s"
+  std::string study;             // the study folder this run is a cell of, "" when given as a run
+  bool study_baseline = false;   // the study's baseline cell
+  std::string summary_json;      // summary.json as read
   std::vector<EpisodeRow> rows;  // episodes.jsonl in file order
 };
 
@@ -74,19 +74,19 @@ struct OutcomeFlip {
 };
 
 struct GroupComparison {
-  std::string category;                 // "" for all shared episodes
-  int64_t episodes = 0;                 // shared episodes in the group
-  std::vector<MetricSet> runs;          // per run, in the order given
+  std::string category;                     // "" for all shared episodes
+  int64_t episodes = 0;                     // shared episodes in the group
+  std::vector<MetricSet> runs;              // per run, in the order given
   std::vector<RunDifferences> vs_baseline;  // per run (the baseline's own entry is all zeros)
 };
 
 struct Comparison {
   std::vector<std::string> names, paths, methods;
-  std::vector<bool> privileged;    // per run: RunFolder::privileged_controller
+  std::vector<bool> privileged;  // per run: RunFolder::privileged_controller
   size_t baseline = 0;
   std::vector<int64_t> rows, errors, not_shared;  // per run: rows, error rows, rows outside the shared set
-  int64_t shared = 0;              // episodes in every run, an error row in none
-  int64_t shared_with_errors = 0;  // episodes in every run but an error row in at least one
+  int64_t shared = 0;                             // episodes in every run, an error row in none
+  int64_t shared_with_errors = 0;                 // episodes in every run but an error row in at least one
   GroupComparison all;
   std::vector<GroupComparison> categories;  // by name
   // Per run vs the baseline: lost = baseline succeeded, run failed (cause: the run's); gained = the reverse

@@ -86,7 +86,8 @@ void ConfigSchema::AddTableKey(const ConfigKey& key) {
   Add(key);
 }
 
-void ConfigSchema::AddTableRule(const std::string& owner, int index, std::function<std::string(const ConfigTree&)> check) {
+void ConfigSchema::AddTableRule(const std::string& owner, int index,
+                                std::function<std::string(const ConfigTree&)> check) {
   const std::pair<std::string, int> id{owner, index};
   if (std::find(rule_ids_.begin(), rule_ids_.end(), id) != rule_ids_.end()) return;
   rule_ids_.push_back(id);
@@ -101,7 +102,8 @@ Status ConfigSchema::status() const {
     if (key->type != use.type || key->allowed != use.allowed) {
       return Internal("config schema: " + use.owner + " reads key '" + use.path + "' as " + ConfigTypeName(use.type) +
                       (use.allowed.empty() ? "" : " with other names") + ", but " +
-                      (key->owner.empty() ? "the schema" : key->owner) + " declares it as " + ConfigTypeName(key->type));
+                      (key->owner.empty() ? "the schema" : key->owner) + " declares it as " +
+                      ConfigTypeName(key->type));
     }
   }
   return Status::Ok();
@@ -146,7 +148,8 @@ ConfigSchema& ConfigSchema::Add(ConfigKey key) {
 ConfigSchema& ConfigSchema::Bool(const std::string& path, bool default_value, const std::string& doc) {
   return Add({path, ConfigType::kBool, default_value, doc, {}, {}, {}});
 }
-ConfigSchema& ConfigSchema::Int(const std::string& path, int64_t default_value, ConfigRange range, const std::string& doc) {
+ConfigSchema& ConfigSchema::Int(const std::string& path, int64_t default_value, ConfigRange range,
+                                const std::string& doc) {
   return Add({path, ConfigType::kInt, default_value, doc, range, {}, {}});
 }
 ConfigSchema& ConfigSchema::Double(const std::string& path, double default_value, ConfigRange range,
@@ -215,12 +218,12 @@ std::vector<ConfigSchema::KeyRow> ConfigSchema::KeyRows() const {
     } else if (k.type == ConfigType::kInt || k.type == ConfigType::kDouble || k.type == ConfigType::kDoubleList) {
       if (k.range.min || k.range.max) allowed = k.range.ToString();
     }
-    const char* type = k.type == ConfigType::kBool     ? "bool"
-                       : k.type == ConfigType::kInt    ? "int"
-                       : k.type == ConfigType::kDouble ? "double"
-                       : k.type == ConfigType::kString ? (k.allowed.empty() ? "string" : "enum")
+    const char* type = k.type == ConfigType::kBool         ? "bool"
+                       : k.type == ConfigType::kInt        ? "int"
+                       : k.type == ConfigType::kDouble     ? "double"
+                       : k.type == ConfigType::kString     ? (k.allowed.empty() ? "string" : "enum")
                        : k.type == ConfigType::kStringList ? "string list"
-                                                            : "number list";
+                                                           : "number list";
     rows.push_back({k.path, type, ConfigValueText(k.default_value), allowed, k.doc});
   }
   return rows;
@@ -229,7 +232,8 @@ std::vector<ConfigSchema::KeyRow> ConfigSchema::KeyRows() const {
 std::string ConfigSchema::MarkdownTable() const {
   std::string s = "| key | type | default | allowed | description |\n|---|---|---|---|---|\n";
   for (const KeyRow& r : KeyRows()) {
-    s += "| `" + r.key + "` | " + r.type + " | `" + r.default_value + "` | " + r.allowed + " | " + r.description + " |\n";
+    s += "| `" + r.key + "` | " + r.type + " | `" + r.default_value + "` | " + r.allowed + " | " + r.description +
+         " |\n";
   }
   return s;
 }
@@ -331,7 +335,8 @@ std::string NotARegularFile(const std::string& path) {
     case fs::file_type::regular: return "";
     case fs::file_type::not_found: return "config file " + path + " not found";
     case fs::file_type::directory: return "config file " + path + " is a folder, not a file";
-    case fs::file_type::character: return "config file " + path + " is a character device (such as /dev/null), not a file";
+    case fs::file_type::character:
+      return "config file " + path + " is a character device (such as /dev/null), not a file";
     case fs::file_type::block: return "config file " + path + " is a block device, not a file";
     case fs::file_type::fifo:
       return "config file " + path + " is a pipe (such as <(...)), not a file: write the config to a file (its " +
@@ -420,7 +425,8 @@ Status CheckUtf8(const std::string& text, const ConfigKey& key, const std::strin
 // Converts a YAML node to the key's type and checks its range. `where` is "<file>:<line>" or "--set <arg>".
 Result<ConfigValue> ConvertNode(const YAML::Node& node, const ConfigKey& key, const std::string& where) {
   auto wrong = [&](const std::string& got) {
-    return InvalidArgument(where + ": " + key.path + " = " + got + " has the wrong type: expected " + ConfigTypeName(key.type));
+    return InvalidArgument(where + ": " + key.path + " = " + got + " has the wrong type: expected " +
+                           ConfigTypeName(key.type));
   };
   if (node.IsNull()) {
     return InvalidArgument(where + ": " + key.path + " has no value" +
@@ -474,7 +480,8 @@ Result<ConfigValue> ConvertNode(const YAML::Node& node, const ConfigKey& key, co
       break;
     }
   }
-  if (std::string why = CheckConfigValue(key, value); !why.empty()) return InvalidArgument(where + ": " + key.path + " " + why);
+  if (std::string why = CheckConfigValue(key, value); !why.empty())
+    return InvalidArgument(where + ": " + key.path + " " + why);
   return value;
 }
 
@@ -490,7 +497,8 @@ std::string SectionKeys(const ConfigSchema& schema, const std::string& section) 
   std::string list;
   int n = 0;
   for (const auto& k : schema.keys()) {
-    if (k.path.compare(0, section.size() + 1, section + ".") == 0 && n++ < 3) list += (list.empty() ? "" : ", ") + k.path;
+    if (k.path.compare(0, section.size() + 1, section + ".") == 0 && n++ < 3)
+      list += (list.empty() ? "" : ", ") + k.path;
   }
   return list + (n > 3 ? ", ..." : "");
 }
@@ -498,8 +506,8 @@ std::string SectionKeys(const ConfigSchema& schema, const std::string& section) 
 struct Loader {
   const ConfigSchema& schema;
   ConfigTree tree;
-  std::vector<std::string> files;   // applied, in order
-  std::vector<std::string> chain;   // canonical paths of the includes being read (cycle check)
+  std::vector<std::string> files;  // applied, in order
+  std::vector<std::string> chain;  // canonical paths of the includes being read (cycle check)
   std::vector<std::string> chain_names;
   std::map<std::string, std::string> set_in_file;  // key -> "<file>:<line>" for the file being walked
 
@@ -611,13 +619,15 @@ struct Loader {
     const ConfigKey* key = schema.Find(path);
     if (!key) {
       if (schema.IsSection(path)) {
-        return InvalidArgument(where + ": '" + path + "' is a section; set one of its keys (" + SectionKeys(schema, path) + ")");
+        return InvalidArgument(where + ": '" + path + "' is a section; set one of its keys (" +
+                               SectionKeys(schema, path) + ")");
       }
       return InvalidArgument(where + ": " + UnknownKeyMessage(schema, path));
     }
     YAML::Node node;
     const std::string value = Trim(text);
-    const bool quoted = value.size() >= 2 && (value.front() == '"' || value.front() == '\'') && value.back() == value.front();
+    const bool quoted =
+        value.size() >= 2 && (value.front() == '"' || value.front() == '\'') && value.back() == value.front();
     if (key->type == ConfigType::kString && !quoted) {
       node = YAML::Node(value);  // verbatim: "data/{split}.json.gz" or "a: b" are strings here
     } else {

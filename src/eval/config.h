@@ -83,7 +83,7 @@ class ConfigSchema {
   void AddTableRule(const std::string& owner, int index, std::function<std::string(const ConfigTree&)> check);
 
   std::vector<ConfigKey> keys_;
-  std::vector<ConfigKey> uses_;  // Also-entries: keys a table reads but another declares
+  std::vector<ConfigKey> uses_;                        // Also-entries: keys a table reads but another declares
   std::vector<std::pair<std::string, int>> rule_ids_;  // (owner, index) of the table rules added
   std::map<std::string, size_t> index_;
   std::vector<std::function<std::string(const ConfigTree&)>> checks_;
@@ -147,8 +147,10 @@ template <class S>
 ConfigSchema& ConfigSchema::Add(const KeyTable<S>& table) {
   if (!table.error().empty()) Fail(table.error());
   for (const auto& e : table.entries()) {
-    if (e.declares) AddTableKey(e.key);
-    else uses_.push_back(e.key);
+    if (e.declares)
+      AddTableKey(e.key);
+    else
+      uses_.push_back(e.key);
   }
   for (const auto& r : table.rules()) {
     AddTableRule(r.owner, r.index, [check = r.check](const ConfigTree& c) { return check(c); });

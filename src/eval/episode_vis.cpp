@@ -21,8 +21,8 @@ namespace fs = std::filesystem;
 std::string Sanitize(const std::string& s) {
   std::string out = s;
   for (char& c : out) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
-                    c == '_' || c == '-';
+    const bool ok =
+        (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '_' || c == '-';
     if (!ok) c = '_';
   }
   return out;
@@ -36,7 +36,8 @@ std::string VisFolderName(const std::string& scene_id, const std::string& episod
 
 void VisSink::Fail(const std::string& message) {
   if (failures_.fetch_add(1) == 0) {
-    LogWarning("--save-vis: " + message + " (the run goes on without this episode's remaining images; later "
+    LogWarning("--save-vis: " + message +
+               " (the run goes on without this episode's remaining images; later "
                "vis errors are counted, not printed)");
   }
 }

@@ -29,13 +29,13 @@ struct Rgb {
 constexpr Rgb kWhite{255, 255, 255};
 constexpr Rgb kBlack{0, 0, 0};
 constexpr Rgb kText{20, 20, 20};
-constexpr Rgb kFloor{236, 232, 222};        // floor plan: floor
-constexpr Rgb kWall{165, 160, 155};         // floor plan: walls and furniture
-constexpr Rgb kExploredTint{120, 180, 235}; // blended over the floor plan where the map explored
-constexpr Rgb kObstacle{60, 60, 60};        // map obstacle cells
-constexpr Rgb kUnknown{215, 215, 215};      // plan images: not explored
-constexpr Rgb kUnknownWall{192, 192, 192};  // plan images: not explored, a wall in the floor plan
-constexpr Rgb kExploredPlain{244, 244, 244};// plan images: explored, neither navigable nor obstacle
+constexpr Rgb kFloor{236, 232, 222};          // floor plan: floor
+constexpr Rgb kWall{165, 160, 155};           // floor plan: walls and furniture
+constexpr Rgb kExploredTint{120, 180, 235};   // blended over the floor plan where the map explored
+constexpr Rgb kObstacle{60, 60, 60};          // map obstacle cells
+constexpr Rgb kUnknown{215, 215, 215};        // plan images: not explored
+constexpr Rgb kUnknownWall{192, 192, 192};    // plan images: not explored, a wall in the floor plan
+constexpr Rgb kExploredPlain{244, 244, 244};  // plan images: explored, neither navigable nor obstacle
 constexpr Rgb kFrontier{255, 0, 255};
 constexpr Rgb kTrajectory{240, 120, 0};
 constexpr Rgb kStart{0, 170, 0};
@@ -70,9 +70,7 @@ void FillCell(cv::Mat& img, const VisFrame& f, int32_t ix, int32_t iy, const Rgb
 }
 
 Rgb Blend(const Rgb& a, const Rgb& b, double alpha) {
-  auto mix = [alpha](uint8_t u, uint8_t v) {
-    return static_cast<uint8_t>(std::lround((1 - alpha) * u + alpha * v));
-  };
+  auto mix = [alpha](uint8_t u, uint8_t v) { return static_cast<uint8_t>(std::lround((1 - alpha) * u + alpha * v)); };
   return {mix(a.r, b.r), mix(a.g, b.g), mix(a.b, b.b)};
 }
 
@@ -115,15 +113,9 @@ void DrawSwatch(cv::Mat& img, const LegendItem& item, cv::Point at) {
       cv::rectangle(img, {at.x, at.y - 6}, {at.x + 13, at.y + 6}, item.color.S(), cv::FILLED);
       cv::rectangle(img, {at.x, at.y - 6}, {at.x + 13, at.y + 6}, kBlack.S(), 1);
       break;
-    case Swatch::kDot:
-      cv::circle(img, c, 4, item.color.S(), cv::FILLED, cv::LINE_AA);
-      break;
-    case Swatch::kLine:
-      cv::line(img, {at.x, at.y}, {at.x + 14, at.y}, item.color.S(), 3, cv::LINE_AA);
-      break;
-    case Swatch::kHollowCircle:
-      cv::circle(img, c, 5, item.color.S(), 2);
-      break;
+    case Swatch::kDot: cv::circle(img, c, 4, item.color.S(), cv::FILLED, cv::LINE_AA); break;
+    case Swatch::kLine: cv::line(img, {at.x, at.y}, {at.x + 14, at.y}, item.color.S(), 3, cv::LINE_AA); break;
+    case Swatch::kHollowCircle: cv::circle(img, c, 5, item.color.S(), 2); break;
     case Swatch::kOutlinedLine:
       cv::line(img, {at.x, at.y}, {at.x + 14, at.y}, kBlack.S(), 4, cv::LINE_AA);
       cv::line(img, {at.x, at.y}, {at.x + 14, at.y}, item.color.S(), 2, cv::LINE_AA);
@@ -132,16 +124,12 @@ void DrawSwatch(cv::Mat& img, const LegendItem& item, cv::Point at) {
       cv::circle(img, c, 5, item.color.S(), cv::FILLED, cv::LINE_AA);
       cv::circle(img, c, 5, kBlack.S(), 1, cv::LINE_AA);
       break;
-    case Swatch::kCross:
-      DrawCross(img, c, 5);
-      break;
+    case Swatch::kCross: DrawCross(img, c, 5); break;
     case Swatch::kSquare:
       cv::rectangle(img, {c.x - 5, c.y - 5}, {c.x + 5, c.y + 5}, item.color.S(), cv::FILLED);
       cv::rectangle(img, {c.x - 5, c.y - 5}, {c.x + 5, c.y + 5}, kBlack.S(), 1);
       break;
-    case Swatch::kHollowSquare:
-      cv::rectangle(img, {c.x - 5, c.y - 5}, {c.x + 5, c.y + 5}, item.color.S(), 2);
-      break;
+    case Swatch::kHollowSquare: cv::rectangle(img, {c.x - 5, c.y - 5}, {c.x + 5, c.y + 5}, item.color.S(), 2); break;
   }
 }
 
@@ -677,8 +665,8 @@ VisImage RenderPlanImage(const VisPlanDrawing& d, const PlanSnapshotView& plan) 
                       (result ? KindName(result->kind) : "?");
   if (result && result->fell_back) line1 += " (max V = 0: fell back to explore)";
   if (result && result->has_target) {
-    line1 += "   p* (" + Fixed(result->target.x, 2) + ", " + Fixed(result->target.y, 2) + ") V=" +
-             Fixed(result->target_value, 3);
+    line1 += "   p* (" + Fixed(result->target.x, 2) + ", " + Fixed(result->target.y, 2) +
+             ") V=" + Fixed(result->target_value, 3);
   }
   line1 += "   frontier pts " + std::to_string(plan.frontier_points.size()) + "   nav cells " + std::to_string(nav_n);
   Text(img, line1, 6, 17);

@@ -94,7 +94,7 @@ struct VisEpisodeDrawing {
   const std::vector<uint8_t>* floor_plan = nullptr;
   const FpeEpisodeMap* map = nullptr;
   const VisGoals* goals = nullptr;
-  const std::vector<Vec3f>* trajectory = nullptr;          // world base positions, start first
+  const std::vector<Vec3f>* trajectory = nullptr;                  // world base positions, start first
   const std::vector<kernels::Point2d>* frontier_points = nullptr;  // mapper frame (the last plan's)
   VisOutcome outcome;
 };

@@ -88,7 +88,8 @@ Result<ShfConfig> ShfConfigFromConfig(const ConfigTree& c, const FpeConfig& fpe)
 }
 
 Result<InstructNavConfig> InstructNavConfigFromConfig(const ConfigTree& c, const FpeConfig& fpe) {
-  return LlmPolicyConfigFromConfig(c, fpe, InstructNavConfigKeys(), ValidateInstructNavConfig, [](InstructNavConfig&) {});
+  return LlmPolicyConfigFromConfig(c, fpe, InstructNavConfigKeys(), ValidateInstructNavConfig,
+                                   [](InstructNavConfig&) {});
 }
 
 Result<std::unique_ptr<Policy>> MakePolicyFromConfig(const ConfigTree& c, const SimConfig& sim, int num_slots) {
@@ -111,8 +112,8 @@ Result<std::unique_ptr<Policy>> MakePolicyFromConfig(const ConfigTree& c, const 
     BN_ASSIGN_OR_RETURN(std::unique_ptr<InstructNavPolicy> policy, InstructNavPolicy::Create(num_slots, inav));
     return std::unique_ptr<Policy>(std::move(policy));
   }
-  return InvalidArgument("policy.name: '" + name + "' is not available in this build yet (" +
-                         c.Origin("policy.name") + ")");
+  return InvalidArgument("policy.name: '" + name + "' is not available in this build yet (" + c.Origin("policy.name") +
+                         ")");
 }
 
 Result<EvalOptions> EvalOptionsFromConfig(const ConfigTree& c) {

@@ -1,7 +1,7 @@
 #include "src/eval/evaluator.h"
 
-#include <nlohmann/json.hpp>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -83,7 +83,8 @@ class Progress {
 // On --resume with nothing left to run: the run as its summary.json recorded it, when that summary is of this
 // config and covers every episode (else the run goes on and writes a new one).
 std::optional<EvalResult> CompletedRun(const EvalOptions& options, const std::string& config_hash,
-                                       const std::vector<EpisodeRow>& rows, size_t count, const std::string& summary_path) {
+                                       const std::vector<EpisodeRow>& rows, size_t count,
+                                       const std::string& summary_path) {
   std::ifstream in(summary_path);
   if (!in) return std::nullopt;
   const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
@@ -121,7 +122,8 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   const auto run_start = Clock::now();
   const double cpu_start = ProcessCpuSeconds();
   if (options.batch < 1 || options.batch > kMaxEvalBatch) {
-    return InvalidArgument("--batch must be in [1, " + std::to_string(kMaxEvalBatch) + "] (got " + std::to_string(options.batch) + ")");
+    return InvalidArgument("--batch must be in [1, " + std::to_string(kMaxEvalBatch) + "] (got " +
+                           std::to_string(options.batch) + ")");
   }
   if (options.threads < 0 || options.threads > kMaxEvalThreads) {
     return InvalidArgument("--threads must be in [0, " + std::to_string(kMaxEvalThreads) + "] (got " +
@@ -130,7 +132,8 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   if (options.max_episodes == 0 || options.max_episodes < -1) {
     return InvalidArgument("--episodes must be >= 1 (got " + std::to_string(options.max_episodes) + ")");
   }
-  if (options.save_vis < 0) return InvalidArgument("--save-vis must be >= 0 (got " + std::to_string(options.save_vis) + ")");
+  if (options.save_vis < 0)
+    return InvalidArgument("--save-vis must be >= 0 (got " + std::to_string(options.save_vis) + ")");
   if (options.resume && options.overwrite) return InvalidArgument("--resume and --overwrite exclude each other");
   if (options.out_dir.empty()) return InvalidArgument("no results folder given (--out)");
   if (!options.make_policy) return InvalidArgument("no policy given");
@@ -172,11 +175,12 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   if (options.resume) {
     BN_ASSIGN_OR_RETURN(std::optional<RunManifest> recorded, ReadRunManifest(out_dir));
     if (recorded) {
-      BN_RETURN_IF_ERROR(CheckRunContinues(*recorded, options.resolved_config_json, episodes, out_dir,
-                                           DefaultSchema()));
+      BN_RETURN_IF_ERROR(
+          CheckRunContinues(*recorded, options.resolved_config_json, episodes, out_dir, DefaultSchema()));
       manifest.created_utc = recorded->created_utc;
       if (recorded->git_revision != manifest.git_revision) {
-        LogInfo("eval: resuming a run started by batchnav " + recorded->git_revision + " with " + manifest.git_revision);
+        LogInfo("eval: resuming a run started by batchnav " + recorded->git_revision + " with " +
+                manifest.git_revision);
       }
     } else if (folder.had_results) {
       return InvalidArgument("--resume: " + out_dir + " holds results but no " + kRunManifestFile +
@@ -222,7 +226,7 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
 
   std::vector<Action> actions(static_cast<size_t>(options.batch), Action::kStop);
   StageTimes times;
-  double io_s = 0;  // appending rows
+  double io_s = 0;                                        // appending rows
   EvalVis vis(out_dir, options.save_vis, options.batch);  // --save-vis; does nothing when off
   Progress progress(options.progress, options.progress_interval_s, static_cast<int64_t>(count));
   progress.SetResumed(resumed);
@@ -285,10 +289,12 @@ Result<EvalResult> RunEvaluation(const EvalOptions& options) {
   if (options.profile) {
     nlohmann::ordered_json p;
     const std::pair<const char*, double> seconds[] = {
-        {"scene_load_s", scene_load_s}, {"reset_s", times.reset}, {"act_s", times.act}, {"move_s", times.move},
-        {"sense_s", times.sense}, {"detect_s", times.detect}, {"map_s", times.map}, {"plan_s", times.plan},
-        {"score_s", times.score}, {"io_s", io_s}, {"llm_wait_s", times.llm_wait},
-        {"compute_s", wall_s - times.llm_wait}};
+        {"scene_load_s", scene_load_s}, {"reset_s", times.reset},
+        {"act_s", times.act},           {"move_s", times.move},
+        {"sense_s", times.sense},       {"detect_s", times.detect},
+        {"map_s", times.map},           {"plan_s", times.plan},
+        {"score_s", times.score},       {"io_s", io_s},
+        {"llm_wait_s", times.llm_wait}, {"compute_s", wall_s - times.llm_wait}};
     for (const auto& [key, value] : seconds) p[key] = value;
     // Rates without scene loading, over wall time and over the process's CPU time (every thread): the CPU rate
     // stays comparable when other jobs share the cores.

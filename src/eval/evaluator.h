@@ -10,10 +10,10 @@
 #include "src/core/status.h"
 #include "src/data/episode.h"
 #include "src/eval/results.h"
-#include "src/sim/episode_source.h"
 #include "src/eval/shard.h"
 #include "src/nav/navmesh_settings.h"
 #include "src/sim/batch_simulator.h"
+#include "src/sim/episode_source.h"
 #include "src/sim/policy.h"
 
 namespace bn {
@@ -36,13 +36,13 @@ struct EvalOptions {
   bool progress = true;              // live progress line (periodic lines when stdout is not a terminal)
   double progress_interval_s = 10;   // for non-terminal output
   double time_limit_s = 0;           // > 0: stop stepping after this long (benchmarks); unfinished episodes are dropped
-  int64_t save_vis = 0;              // --save-vis N: PNGs of the first N episodes in file order under <out>/vis (episode_vis.h)
+  int64_t save_vis = 0;  // --save-vis N: PNGs of the first N episodes in file order under <out>/vis (episode_vis.h)
   // --shard I/N: run only shard I of the selection (shard.h), in <out_dir>/shards/I-of-N/.
   std::optional<ShardSpec> shard;
-  DatasetConfig dataset;             // dataset.* as configured (split_file and scenes_dir are resolved from it)
+  DatasetConfig dataset;  // dataset.* as configured (split_file and scenes_dir are resolved from it)
   SimConfig sim;
   NavMeshSettings navmesh;
-  SceneSetup scenes;                 // scene edits and the navmesh cache; the dataset's scene record is added at run
+  SceneSetup scenes;  // scene edits and the navmesh cache; the dataset's scene record is added at run
   std::string resolved_config_json = "{}";  // recorded in summary.json
   // Loaded scenes shared with other runs in this process (a study's cells: a pool that keeps its scenes,
   // ScenePool::set_keep_loaded); nullptr = the run's own pool, which releases each scene after its last
@@ -56,13 +56,13 @@ struct EvalOptions {
 struct EvalResult {
   RunSummary summary;
   bool privileged_controller = false;
-  std::string table;   // the printed results table
+  std::string table;                        // the printed results table
   std::string summary_path, episodes_path;  // in the shard's folder for a sharded run
   bool already_complete = false;  // --resume found every episode done and its summary.json in place: nothing ran
-  double scene_load_s = 0;      // of wall_s, time spent loading scenes and navmeshes
-  double cpu_s = 0;             // process CPU seconds of the run (every thread)
-  double scene_load_cpu_s = 0;  // of cpu_s, spent loading scenes and navmeshes
-  std::string profile_json;     // per-stage seconds (and the policy's per-kernel times) when options.profile
+  double scene_load_s = 0;        // of wall_s, time spent loading scenes and navmeshes
+  double cpu_s = 0;               // process CPU seconds of the run (every thread)
+  double scene_load_cpu_s = 0;    // of cpu_s, spent loading scenes and navmeshes
+  std::string profile_json;       // per-stage seconds (and the policy's per-kernel times) when options.profile
   // Why no episode produced a metric (no episode selected or finished, every one an error row), "" when some
   // did. `batchnav eval` then exits non-zero unless --allow-errors.
   std::string no_metric_reason;

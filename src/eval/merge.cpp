@@ -40,7 +40,8 @@ std::string Label(const ShardFolder& f) { return "shard " + f.spec.Name() + " ("
 
 // The folders named by the inputs: shard folders themselves, or every shards/I-of-N of a run folder.
 Result<std::vector<ShardFolder>> FindShardFolders(const std::vector<std::string>& inputs) {
-  if (inputs.empty()) return InvalidArgument("no folder given: merge <run folder> or merge <shard folder>... --out DIR");
+  if (inputs.empty())
+    return InvalidArgument("no folder given: merge <run folder> or merge <shard folder>... --out DIR");
   std::vector<ShardFolder> folders;
   for (const std::string& input : inputs) {
     if (!fs::is_directory(input)) return NotFound(input + ": no such folder");
@@ -53,7 +54,8 @@ Result<std::vector<ShardFolder>> FindShardFolders(const std::vector<std::string>
     const fs::path shards = fs::path(input) / "shards";
     if (!fs::is_directory(shards)) {
       return InvalidArgument(input + ": neither a shard folder (no " + kShardManifestFile +
-                             ") nor a run folder with shards/ (made by `batchnav eval --shard I/N --out " + input + "`)");
+                             ") nor a run folder with shards/ (made by `batchnav eval --shard I/N --out " + input +
+                             "`)");
     }
     std::vector<std::string> names;
     for (const auto& entry : fs::directory_iterator(shards)) {
@@ -130,7 +132,8 @@ Status CheckSameRun(const std::vector<ShardFolder>& folders) {
   std::map<int, const ShardFolder*> by_index;
   for (const ShardFolder& f : folders) {
     auto [it, inserted] = by_index.emplace(f.spec.index, &f);
-    if (!inserted) return InvalidArgument("shard " + f.spec.Name() + " is given twice: " + it->second->dir + " and " + f.dir);
+    if (!inserted)
+      return InvalidArgument("shard " + f.spec.Name() + " is given twice: " + it->second->dir + " and " + f.dir);
   }
   const ShardFolder* reference = nullptr;
   for (const ShardFolder& f : folders) {
@@ -145,7 +148,8 @@ Status CheckSameRun(const std::vector<ShardFolder>& folders) {
     if (a.config_hash != b.config_hash) {
       const std::string keys = DescribeConfigDifferences(a.config_json, b.config_json);
       return InvalidArgument(pair + " were run with different configs (config hash " + a.config_hash.substr(0, 12) +
-                             " vs " + b.config_hash.substr(0, 12) + (keys.empty() ? "" : "; differing keys: " + keys) + ")");
+                             " vs " + b.config_hash.substr(0, 12) + (keys.empty() ? "" : "; differing keys: " + keys) +
+                             ")");
     }
     if (a.git_revision != b.git_revision) {
       return InvalidArgument(pair + " were run by different batchnav builds (git revision " + a.git_revision + " vs " +
@@ -195,11 +199,13 @@ void AddNumbers(ordered_json& into, const ordered_json& add) {
 
 struct Inspection {
   MergeResult result;
-  std::vector<ShardFolder> folders;            // by index
+  std::vector<ShardFolder> folders;                     // by index
   std::map<int64_t, std::pair<size_t, size_t>> merged;  // selection position -> (folder, line)
-  int reference = -1;                          // a started shard's folder (its manifest describes the run)
+  int reference = -1;                                   // a started shard's folder (its manifest describes the run)
 
-  const ShardManifest* manifest() const { return reference < 0 ? nullptr : &*folders[static_cast<size_t>(reference)].manifest; }
+  const ShardManifest* manifest() const {
+    return reference < 0 ? nullptr : &*folders[static_cast<size_t>(reference)].manifest;
+  }
 };
 
 Result<Inspection> Inspect(const std::vector<std::string>& inputs) {
@@ -207,7 +213,8 @@ Result<Inspection> Inspect(const std::vector<std::string>& inputs) {
   BN_ASSIGN_OR_RETURN(in.folders, FindShardFolders(inputs));
   for (ShardFolder& f : in.folders) BN_RETURN_IF_ERROR(LoadShardFolder(&f));
   BN_RETURN_IF_ERROR(CheckSameRun(in.folders));
-  std::sort(in.folders.begin(), in.folders.end(), [](const ShardFolder& a, const ShardFolder& b) { return a.spec.index < b.spec.index; });
+  std::sort(in.folders.begin(), in.folders.end(),
+            [](const ShardFolder& a, const ShardFolder& b) { return a.spec.index < b.spec.index; });
   MergeResult& r = in.result;
   r.shard_count = in.folders.front().spec.count;
   std::map<int, size_t> by_index;
@@ -235,7 +242,8 @@ Result<Inspection> Inspect(const std::vector<std::string>& inputs) {
                                         : "";
       r.problems.push_back("shard " + spec.Name() + ": not started (" +
                            (status.dir.empty() ? std::string("no folder for it among the inputs")
-                                               : "no " + (fs::path(status.dir) / kShardManifestFile).string()) + ")");
+                                               : "no " + (fs::path(status.dir) / kShardManifestFile).string()) +
+                           ")");
       r.shards.push_back(status);
       continue;
     }
@@ -269,8 +277,9 @@ Result<Inspection> Inspect(const std::vector<std::string>& inputs) {
     }
     status.done = static_cast<int64_t>(seen.size());
     if (!unexpected.empty()) {
-      r.problems.push_back(Label(f) + ": " + std::to_string(unexpected.size()) +
-                           " rows of episodes not assigned to it (its episodes.jsonl mixes runs): " + NameSome(unexpected));
+      r.problems.push_back(
+          Label(f) + ": " + std::to_string(unexpected.size()) +
+          " rows of episodes not assigned to it (its episodes.jsonl mixes runs): " + NameSome(unexpected));
       r.duplicate_rows += static_cast<int64_t>(unexpected.size());
     }
     std::vector<Key> missing;
@@ -282,7 +291,8 @@ Result<Inspection> Inspect(const std::vector<std::string>& inputs) {
                            " episodes missing (still running, or interrupted: `batchnav eval ... --shard " +
                            spec.Text() + " --resume` continues it): " + NameSome(missing));
     } else if (!SummaryIsFinal(f)) {
-      r.problems.push_back(Label(f) + ": every episode is done but its summary.json is not written yet (still finishing, "
+      r.problems.push_back(Label(f) +
+                           ": every episode is done but its summary.json is not written yet (still finishing, "
                            "or killed at the end: `--resume` writes it)");
     } else {
       status.complete = true;
@@ -309,7 +319,8 @@ std::string MergedSummaryJson(const Inspection& in, const std::vector<EpisodeRow
   for (const ShardFolder& f : in.folders) {
     ordered_json s;
     s["index"] = f.spec.index;
-    s["dir"] = fs::absolute(f.dir).lexically_normal().lexically_relative(fs::absolute(out_dir).lexically_normal()).string();
+    s["dir"] =
+        fs::absolute(f.dir).lexically_normal().lexically_relative(fs::absolute(out_dir).lexically_normal()).string();
     s["episodes"] = f.manifest ? ordered_json(f.manifest->episodes.size()) : ordered_json(nullptr);
     s["complete"] = SummaryIsFinal(f);
     if (f.summary) {

@@ -26,19 +26,19 @@ struct MergeOptions {
 struct ShardStatus {
   int index = 0;
   std::string dir;
-  bool started = false;        // its shard.json exists
-  bool complete = false;       // every episode of the shard once, and its summary.json written
-  int64_t episodes = 0;        // assigned to it (0 when not started: unknown)
-  int64_t done = 0;            // of those, with a row
+  bool started = false;   // its shard.json exists
+  bool complete = false;  // every episode of the shard once, and its summary.json written
+  int64_t episodes = 0;   // assigned to it (0 when not started: unknown)
+  int64_t done = 0;       // of those, with a row
 };
 
 struct MergeResult {
   bool complete = false;              // every selected episode exactly once, every shard finished
   std::vector<std::string> problems;  // one line each: missing shards and episodes, duplicates
   int shard_count = 0;
-  std::vector<ShardStatus> shards;    // by index, every one of the N (also those not started)
+  std::vector<ShardStatus> shards;  // by index, every one of the N (also those not started)
   int64_t selected_episodes = 0, merged_episodes = 0, missing_episodes = 0, duplicate_rows = 0;
-  std::string selection_hash;         // of the selection the shards split ("" when none has started)
+  std::string selection_hash;  // of the selection the shards split ("" when none has started)
   // What was written (only when complete or allow_partial).
   bool written = false;
   RunSummary summary;

@@ -16,7 +16,7 @@ class KeyTable;
 // The perception.* keys as configured: the detector choice and the noisy model's parameters, with the category
 // curves and the confusion rows still as text (DetectorModelFromConfig parses and validates them).
 struct PerceptionConfig {
-  std::string detector = "gt";  // gt | noisy
+  std::string detector = "gt";    // gt | noisy
   perception::RecallCurve curve;  // the default recall curve
   std::vector<std::string> category_recall;
   double miss_persistence = 0, frame_dropout = 0;

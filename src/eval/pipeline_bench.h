@@ -12,10 +12,10 @@
 namespace bn {
 
 struct PipelineBenchLine {
-  std::string mode;        // "full" or "sensor_only"
+  std::string mode;  // "full" or "sensor_only"
   std::string policy;
   int threads = 0, batch = 0, width = 0, height = 0;
-  double seconds = 0;      // stepping time (scene loading excluded)
+  double seconds = 0;  // stepping time (scene loading excluded)
   long long agent_steps = 0;
   double agent_steps_per_s = 0;
   double cpu_seconds = 0;  // process CPU seconds of the same (every thread; scene loading excluded)

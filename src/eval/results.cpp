@@ -1,10 +1,10 @@
 #include "src/eval/results.h"
 
 #include <fcntl.h>
-#include <nlohmann/json.hpp>
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cerrno>
@@ -142,8 +142,9 @@ Result<EpisodeLog> EpisodeLog::Open(const std::string& dir, bool resume) {
   }
   if (exists) {
     BN_ASSIGN_OR_RETURN(std::string text, ReadFileBytes(log.path_));
-    BN_ASSIGN_OR_RETURN(EpisodeFile file, ParseEpisodeFile(log.path_, text));  // a torn last line: that episode runs again
-    std::string kept;  // the complete, distinct lines
+    BN_ASSIGN_OR_RETURN(EpisodeFile file,
+                        ParseEpisodeFile(log.path_, text));  // a torn last line: that episode runs again
+    std::string kept;                                        // the complete, distinct lines
     for (size_t i = 0; i < file.rows.size(); ++i) {
       if (log.done_.insert(file.rows[i].Key()).second) {
         log.rows_.push_back(std::move(file.rows[i]));
@@ -209,7 +210,8 @@ Result<OutputLock> OutputLock::Acquire(const std::string& dir) {
       }
       return IoError("cannot lock " + path + ": " + std::strerror(err));
     }
-    struct stat held {}, named {};
+    struct stat held {
+    }, named{};
     if (::fstat(fd, &held) == 0 && ::stat(path.c_str(), &named) == 0 && held.st_ino == named.st_ino &&
         held.st_dev == named.st_dev) {
       return OutputLock(fd, path);
@@ -232,7 +234,8 @@ const std::vector<std::string>& KnownFailureCauses() {
 }
 
 std::vector<EpisodeRow> CanonicalOrder(std::vector<EpisodeRow> rows) {
-  std::stable_sort(rows.begin(), rows.end(), [](const EpisodeRow& a, const EpisodeRow& b) { return a.Key() < b.Key(); });
+  std::stable_sort(rows.begin(), rows.end(),
+                   [](const EpisodeRow& a, const EpisodeRow& b) { return a.Key() < b.Key(); });
   return rows;
 }
 
@@ -272,7 +275,8 @@ RunSummary Summarize(const std::vector<EpisodeRow>& rows, double wall_s, const s
   // order).
   std::vector<const EpisodeRow*> sorted(rows.size());
   for (size_t i = 0; i < rows.size(); ++i) sorted[i] = &rows[i];
-  std::stable_sort(sorted.begin(), sorted.end(), [](const EpisodeRow* a, const EpisodeRow* b) { return a->Key() < b->Key(); });
+  std::stable_sort(sorted.begin(), sorted.end(),
+                   [](const EpisodeRow* a, const EpisodeRow* b) { return a->Key() < b->Key(); });
   RunSummary s;
   s.wall_s = wall_s;
   s.ci_options = ci;
@@ -441,9 +445,9 @@ std::string FormatResultsTable(const std::string& method, const RunSummary& s, b
   out << "| Method | Episodes | Errors | SR (%) | SPL (%) | SoftSPL (%) | ASPL (%) |\n";
   out << "|---|---|---|---|---|---|---|\n";
   if (s.has_metrics()) {
-    out << Printf("| %s | %lld | %lld | ", name.c_str(), episodes, errors) << PercentCell(s.success_rate, &s.success_rate_ci)
-        << " | " << PercentCell(s.spl, &s.spl_ci) << " | " << PercentCell(s.soft_spl, &s.soft_spl_ci) << " | "
-        << PercentCell(s.aspl, &s.aspl_ci) << " |\n";
+    out << Printf("| %s | %lld | %lld | ", name.c_str(), episodes, errors)
+        << PercentCell(s.success_rate, &s.success_rate_ci) << " | " << PercentCell(s.spl, &s.spl_ci) << " | "
+        << PercentCell(s.soft_spl, &s.soft_spl_ci) << " | " << PercentCell(s.aspl, &s.aspl_ci) << " |\n";
   } else {
     out << Printf("| %s | 0 | %lld | no episodes | - | - | - |\n", name.c_str(), errors);
   }
@@ -454,8 +458,9 @@ std::string FormatResultsTable(const std::string& method, const RunSummary& s, b
   out << "|---|---|---|---|---|---|---|---|---|---|\n";
   out << Printf("| %s | %lld | %lld | %lld | %.2f | %.4f | %.3f | %.2f | %lld | %lld |\n", name.c_str(),
                 static_cast<long long>(s.api_calls), static_cast<long long>(s.prompt_tokens),
-                static_cast<long long>(s.completion_tokens), s.cost_usd, all > 0 ? s.cost_usd / all : 0.0, s.wall_s / 3600.0,
-                all > 0 ? s.wall_s / all : 0.0, static_cast<long long>(s.llm_fallbacks), static_cast<long long>(s.llm_retries));
+                static_cast<long long>(s.completion_tokens), s.cost_usd, all > 0 ? s.cost_usd / all : 0.0,
+                s.wall_s / 3600.0, all > 0 ? s.wall_s / all : 0.0, static_cast<long long>(s.llm_fallbacks),
+                static_cast<long long>(s.llm_retries));
 
   out << "\nEmpty action value maps (paper Table 5)\n";
   out << "| Method | Plans | Empty AVMs | Empty AVM (%) |\n";
@@ -501,8 +506,9 @@ std::string FormatProgressLine(const ProgressState& p) {
   } else {
     line += "SR -  SPL -  ";
   }
-  line += Printf("%.0f agent-steps/s  elapsed %s  ETA ",
-                 p.elapsed_s > 0 ? static_cast<double>(p.agent_steps) / p.elapsed_s : 0.0, Duration(p.elapsed_s).c_str());
+  line +=
+      Printf("%.0f agent-steps/s  elapsed %s  ETA ",
+             p.elapsed_s > 0 ? static_cast<double>(p.agent_steps) / p.elapsed_s : 0.0, Duration(p.elapsed_s).c_str());
   // Only this invocation's finished episodes say how fast the rest will go.
   const int64_t finished_here = p.done - p.resumed;
   if (finished_here > 0 && p.elapsed_s > 0) {

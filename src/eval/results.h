@@ -22,11 +22,11 @@ struct EpisodeRow {
   double success = 0, spl = 0, soft_spl = 0, aspl = 0;
   int64_t steps = 0;
   double path_length_m = 0;
-  double geodesic_m = 0;           // d0 recomputed at reset
-  int64_t optimal_actions = -1;    // greedy-follower actions incl. STOP, -1 unknown
-  double distance_to_goal_m = 0;   // at the end of the episode
-  std::string failure_cause;       // success | timeout | bad_stop | false_detection_stop | never_saw_target |
-                                   // saw_target_not_reached | error
+  double geodesic_m = 0;          // d0 recomputed at reset
+  int64_t optimal_actions = -1;   // greedy-follower actions incl. STOP, -1 unknown
+  double distance_to_goal_m = 0;  // at the end of the episode
+  std::string failure_cause;      // success | timeout | bad_stop | false_detection_stop | never_saw_target |
+                                  // saw_target_not_reached | error
   int64_t plans = 0, empty_avm_plans = 0;
   // Goals the policy registered from a false detection; only in rows of a run with a detector model
   // (perception.detector: noisy), so GT rows stay as they were.
@@ -35,7 +35,7 @@ struct EpisodeRow {
   double cost_usd = 0;
   int64_t llm_fallbacks = 0, llm_retries = 0;
   double llm_wait_s = 0;
-  double wall_s = 0;               // timing: the only field allowed to differ between identical runs
+  double wall_s = 0;                 // timing: the only field allowed to differ between identical runs
   std::optional<std::string> error;  // null unless the episode failed
 
   // Key identifying the episode across runs (for --resume).
@@ -116,13 +116,13 @@ struct RunSummary : GroupMetrics {
   stats::BootstrapOptions ci_options;
   int64_t api_calls = 0, prompt_tokens = 0, completion_tokens = 0;
   double cost_usd = 0;
-  double wall_s = 0;                // wall time of the run (this invocation plus resumed parts)
+  double wall_s = 0;  // wall time of the run (this invocation plus resumed parts)
   int64_t agent_steps = 0;
   double steps_per_s = 0;
   int64_t plans = 0, empty_avm_plans = 0;
-  double empty_avm_rate = 0;        // empty_avm_plans / plans over all episodes
+  double empty_avm_rate = 0;  // empty_avm_plans / plans over all episodes
   int64_t llm_fallbacks = 0, llm_retries = 0;
-  double llm_wait_s = 0;            // summed over episodes (each episode's time frozen waiting for replies)
+  double llm_wait_s = 0;  // summed over episodes (each episode's time frozen waiting for replies)
   // Episodes per failure cause: the known causes (KnownFailureCauses) always, with zeros, then any other
   // cause found in the rows, by name. Error rows count as "error".
   std::vector<std::pair<std::string, int64_t>> failure_causes;
@@ -152,10 +152,10 @@ struct RunRecord {
   int64_t resumed_episodes = 0;
   std::optional<int> threads, batch;  // null in a merge of shards that used different values
   std::string git_revision;
-  std::string config_hash;            // ConfigHash of the resolved config (run_manifest.h)
-  std::string config_json = "{}";     // the resolved config
-  std::string profile_json;           // per-stage seconds (--profile); "" = none
-  std::string shard_json;             // the shard of a sharded run ({"index", "count", ...}); "" = none
+  std::string config_hash;         // ConfigHash of the resolved config (run_manifest.h)
+  std::string config_json = "{}";  // the resolved config
+  std::string profile_json;        // per-stage seconds (--profile); "" = none
+  std::string shard_json;          // the shard of a sharded run ({"index", "count", ...}); "" = none
 };
 
 // The text of summary.json (ARCHITECTURE §3): every run, sharded or merged, writes it with this function.
@@ -172,8 +172,8 @@ struct ProgressState {
   int64_t done = 0, total = 0, resumed = 0;  // rows written (resumed ones included), selected, resumed
   int64_t with_metrics = 0;                  // rows without error, for SR/SPL
   double success_sum = 0, spl_sum = 0;
-  int64_t agent_steps = 0;                   // this invocation's
-  double elapsed_s = 0;                      // this invocation's
+  int64_t agent_steps = 0;  // this invocation's
+  double elapsed_s = 0;     // this invocation's
 };
 std::string FormatProgressLine(const ProgressState& state);
 

@@ -14,8 +14,8 @@ namespace fs = std::filesystem;
 
 const std::vector<std::string>& ResultEntryNames() {
   // report.html and report_figures/ are what `batchnav report RUN` writes by default: made from these results.
-  static const std::vector<std::string> kNames = {"episodes.jsonl", "summary.json", kRunManifestFile, "vis",
-                                                  kShardManifestFile, "report.html", "report_figures"};
+  static const std::vector<std::string> kNames = {"episodes.jsonl",   "summary.json", kRunManifestFile, "vis",
+                                                  kShardManifestFile, "report.html",  "report_figures"};
   return kNames;
 }
 

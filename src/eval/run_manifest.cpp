@@ -71,12 +71,11 @@ const std::vector<std::string>& ResultNeutralConfigKeys() {
       "dataset.episodes",  // where the split file is; its episodes are hashed instead
       "dataset.path",      // where our layout is
       "dataset.scenes_dir",
-      "eval.batch",        // rows do not depend on batch size or threads (the determinism contract)
+      "eval.batch",  // rows do not depend on batch size or threads (the determinism contract)
       "eval.threads",
-      "llm.api_key_env",   // the name of the variable, not the key
-      "llm.base_url",      // where the server listens; the model and sampling keys stay in the hash
-      "llm.cache_path",
-      "llm.max_in_flight",
+      "llm.api_key_env",  // the name of the variable, not the key
+      "llm.base_url",     // where the server listens; the model and sampling keys stay in the hash
+      "llm.cache_path",     "llm.max_in_flight",
   };
   return kKeys;
 }
@@ -289,7 +288,8 @@ Status CheckRunContinues(const RunManifest& recorded, const std::string& config_
       }
       return InvalidArgument("--resume: " + folder + " holds a run with another config (" + manifest + "); " +
                              std::to_string(keys.size()) + " key" + (keys.size() == 1 ? " differs" : "s differ") + ":" +
-                             list + "\nresume with the same config, or start a new run with --overwrite or another --out");
+                             list +
+                             "\nresume with the same config, or start a new run with --overwrite or another --out");
     }
   }
   const size_t count = static_cast<size_t>(recorded.episode_count);
@@ -299,9 +299,10 @@ Status CheckRunContinues(const RunManifest& recorded, const std::string& config_
                            " (--episodes may grow on resume, not shrink)");
   }
   if (EpisodeListHash(episodes, count) != recorded.episode_hash) {
-    return InvalidArgument("--resume: " + folder + " holds a run over other episodes (another dataset, split or "
-                           "episode file: the first " + std::to_string(count) + " episodes differ from " +
-                           recorded.split_file + "'s)");
+    return InvalidArgument("--resume: " + folder +
+                           " holds a run over other episodes (another dataset, split or "
+                           "episode file: the first " +
+                           std::to_string(count) + " episodes differ from " + recorded.split_file + "'s)");
   }
   return Status::Ok();
 }

@@ -30,12 +30,12 @@ class ConfigSchema;
 inline constexpr char kRunManifestFile[] = "run.json";
 
 struct RunManifest {
-  std::string config_hash;            // ConfigHash(config_json)
-  std::string config_json = "{}";     // the resolved config (ConfigTree::ToJson), compact
-  int64_t episode_count = 0;          // the run's episodes, in file order ...
-  std::string episode_hash;           // ... and EpisodeListHash over them
-  int64_t episodes_in_split = 0;      // before --episodes
-  std::string split_file, scenes_dir; // where they were read from (recorded, not compared)
+  std::string config_hash;             // ConfigHash(config_json)
+  std::string config_json = "{}";      // the resolved config (ConfigTree::ToJson), compact
+  int64_t episode_count = 0;           // the run's episodes, in file order ...
+  std::string episode_hash;            // ... and EpisodeListHash over them
+  int64_t episodes_in_split = 0;       // before --episodes
+  std::string split_file, scenes_dir;  // where they were read from (recorded, not compared)
   std::string git_revision, batchnav_version;
   std::string created_utc, updated_utc;
 };

@@ -20,9 +20,7 @@ namespace {
 // "<I><sep><N>" with decimal I, N and 0 <= I < N < 100000.
 Result<ShardSpec> ParseIndexCount(const std::string& text, const std::string& sep, const std::string& what) {
   const size_t at = text.find(sep);
-  auto bad = [&](const std::string& why) {
-    return InvalidArgument(what + " '" + text + "': " + why);
-  };
+  auto bad = [&](const std::string& why) { return InvalidArgument(what + " '" + text + "': " + why); };
   if (at == std::string::npos || at == 0 || at + sep.size() >= text.size()) {
     return bad("expected I" + sep + "N (0-based shard I of N)");
   }
@@ -127,7 +125,9 @@ Result<ShardManifest> ReadShardManifest(const std::string& path) {
   BN_ASSIGN_OR_RETURN(std::string text, ReadFileBytes(path));
   const nlohmann::json j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded() || !j.is_object()) return ParseError(path + ": not a JSON object");
-  auto bad = [&](const std::string& field) { return ParseError(path + ": field '" + field + "' is missing or malformed"); };
+  auto bad = [&](const std::string& field) {
+    return ParseError(path + ": field '" + field + "' is missing or malformed");
+  };
   ShardManifest m;
   const auto shard = j.find("shard");
   if (shard == j.end() || !shard->is_object() || !shard->contains("index") || !shard->contains("count") ||
@@ -144,7 +144,8 @@ Result<ShardManifest> ReadShardManifest(const std::string& path) {
   m.git_revision = j["git_revision"];
   m.config_hash = j["config_hash"];
   m.selection_hash = j["selection_hash"];
-  if (!j.contains("privileged_controller") || !j["privileged_controller"].is_boolean()) return bad("privileged_controller");
+  if (!j.contains("privileged_controller") || !j["privileged_controller"].is_boolean())
+    return bad("privileged_controller");
   m.privileged_controller = j["privileged_controller"];
   if (!j.contains("selected_episodes") || !j["selected_episodes"].is_number_integer()) return bad("selected_episodes");
   m.selected_episodes = j["selected_episodes"];
@@ -207,7 +208,8 @@ std::string ShardSummaryJson(const ShardManifest& m) {
 }
 
 std::string DescribeConfigDifferences(const std::string& a_json, const std::string& b_json) {
-  const nlohmann::json a = nlohmann::json::parse(a_json, nullptr, false), b = nlohmann::json::parse(b_json, nullptr, false);
+  const nlohmann::json a = nlohmann::json::parse(a_json, nullptr, false),
+                       b = nlohmann::json::parse(b_json, nullptr, false);
   auto value = [](const nlohmann::json& j, const std::string& key) -> std::string {
     std::string pointer = "/" + key;
     std::replace(pointer.begin(), pointer.end(), '.', '/');

@@ -58,10 +58,10 @@ struct ShardManifest {
   int64_t selected_episodes = 0;   // in the whole selection (all shards)
   std::string selection_hash;      // EpisodeListHash (run_manifest.h) of the whole selection
   struct Episode {
-    int64_t position = 0;          // in the whole selection
+    int64_t position = 0;  // in the whole selection
     std::string scene_id, episode_id;
   };
-  std::vector<Episode> episodes;   // this shard's, in selection order
+  std::vector<Episode> episodes;  // this shard's, in selection order
 };
 
 inline constexpr const char* kShardManifestFile = "shard.json";

@@ -1,11 +1,11 @@
 #include "src/eval/slurm_submit.h"
 
 #include <fcntl.h>
-#include <nlohmann/json.hpp>
 #include <poll.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cerrno>
@@ -22,12 +22,12 @@
 #include "src/data/episode_io.h"
 #include "src/data/gzip.h"
 #include "src/eval/config.h"
-#include "src/sim/episode_source.h"
 #include "src/eval/eval_setup.h"
 #include "src/eval/results.h"
 #include "src/eval/run_manifest.h"
 #include "src/eval/shard.h"
 #include "src/eval/study.h"
+#include "src/sim/episode_source.h"
 
 extern char** environ;
 
@@ -192,7 +192,8 @@ std::string ResourceLines(const SlurmResources& r, bool with_cpus) {
 
 Status CheckResources(const SlurmResources& r) {
   for (const std::string* v : {&r.partition, &r.account, &r.time, &r.mem}) {
-    if (v->find_first_of(" \t\n'\"\\") != std::string::npos) return InvalidArgument("'" + *v + "': no spaces or quotes allowed");
+    if (v->find_first_of(" \t\n'\"\\") != std::string::npos)
+      return InvalidArgument("'" + *v + "': no spaces or quotes allowed");
   }
   for (const std::string& arg : r.sbatch_args) {
     if (arg.rfind("-", 0) != 0 || arg.find('\n') != std::string::npos) {
@@ -238,7 +239,8 @@ Result<std::vector<std::string>> PreviousJobIds(const std::string& jobs_path) {
   }
   const nlohmann::json j = nlohmann::json::parse(last, nullptr, false);
   for (const char* key : {"array_job", "merge_job"}) {
-    if (j.is_object() && j.contains(key) && j[key].is_string() && !j[key].get<std::string>().empty()) ids.push_back(j[key]);
+    if (j.is_object() && j.contains(key) && j[key].is_string() && !j[key].get<std::string>().empty())
+      ids.push_back(j[key]);
   }
   return ids;
 }
@@ -255,7 +257,8 @@ Result<std::vector<int>> IncompleteShards(const std::string& out, int shards, co
   BN_ASSIGN_OR_RETURN(MergeResult state, InspectShards({out}));
   if (state.shard_count != shards) {
     return InvalidArgument(out + " holds a run split into " + std::to_string(state.shard_count) +
-                           " shards: resubmit it with --shards " + std::to_string(state.shard_count) + ", or use another --out");
+                           " shards: resubmit it with --shards " + std::to_string(state.shard_count) +
+                           ", or use another --out");
   }
   if (!state.selection_hash.empty() && state.selection_hash != selection_hash) {
     return InvalidArgument(out + " holds shards of other episodes (" + std::to_string(state.selected_episodes) +
@@ -276,9 +279,9 @@ Result<std::pair<int64_t, std::string>> SelectionOf(const EvalOptions& eval, int
   LoadOptions load;
   load.allow_outside_paths = eval.allow_outside_paths;
   BN_ASSIGN_OR_RETURN(Dataset dataset, LoadDataset(eval.split_file, load));
-  BN_ASSIGN_OR_RETURN(std::vector<RunEpisode> selection,
-                      BuildRunEpisodes(dataset, eval.scenes_dir, episodes, eval.allow_outside_paths,
-                                       eval.episodes_per_scene));
+  BN_ASSIGN_OR_RETURN(
+      std::vector<RunEpisode> selection,
+      BuildRunEpisodes(dataset, eval.scenes_dir, episodes, eval.allow_outside_paths, eval.episodes_per_scene));
   return std::make_pair(static_cast<int64_t>(selection.size()), EpisodeListHash(selection, selection.size()));
 }
 
@@ -304,7 +307,8 @@ std::string ShellJoin(const std::vector<std::string>& argv) {
 
 Result<SlurmEvalPlan> PlanSlurmEval(const SlurmEvalOptions& o) {
   if (o.shards < 1) return InvalidArgument("--shards must be at least 1 (got " + std::to_string(o.shards) + ")");
-  if (o.out_dir.empty()) return InvalidArgument("--out is required: the folder, shared by the nodes, that holds the run");
+  if (o.out_dir.empty())
+    return InvalidArgument("--out is required: the folder, shared by the nodes, that holds the run");
   BN_RETURN_IF_ERROR(CheckResources(o.resources));
   const ConfigSchema schema = DefaultSchema();
   BN_ASSIGN_OR_RETURN(ConfigTree loaded, LoadConfig(o.config_path, o.overrides, schema));
@@ -325,8 +329,10 @@ Result<SlurmEvalPlan> PlanSlurmEval(const SlurmEvalOptions& o) {
   plan.out_dir = AbsoluteOut(o.out_dir);
   const fs::path out(plan.out_dir), slurm = out / "slurm";
   plan.config_path = (out / "config.yaml").string();
-  plan.config_text = std::string(kConfigHeader) + "\n# From " + (o.config_path.empty() ? "the defaults" : o.config_path) +
-                     " (JSON is YAML; the keys it sets, every other key is its\n# default): `batchnav eval --config` reads it as it is.\n" + SetKeysJson(config, schema) + "\n";
+  plan.config_text =
+      std::string(kConfigHeader) + "\n# From " + (o.config_path.empty() ? "the defaults" : o.config_path) +
+      " (JSON is YAML; the keys it sets, every other key is its\n# default): `batchnav eval --config` reads it as it is.\n" +
+      SetKeysJson(config, schema) + "\n";
   plan.eval_script_path = (slurm / "eval.sbatch").string();
   plan.merge_script_path = (slurm / "merge.sbatch").string();
   plan.jobs_path = (slurm / "jobs.jsonl").string();
@@ -335,12 +341,13 @@ Result<SlurmEvalPlan> PlanSlurmEval(const SlurmEvalOptions& o) {
   if (fs::exists(plan.config_path)) {
     BN_ASSIGN_OR_RETURN(const std::string old_text, ReadFileBytes(plan.config_path));
     if (old_text.rfind(kConfigHeader, 0) != 0) {
-      return InvalidArgument(plan.config_path + " was not written by `batchnav slurm eval`: not replacing it (use another --out)");
+      return InvalidArgument(plan.config_path +
+                             " was not written by `batchnav slurm eval`: not replacing it (use another --out)");
     }
     BN_ASSIGN_OR_RETURN(ConfigTree old, LoadConfig(plan.config_path, {}, schema));
     if (ConfigHash(old.ToJson(-1)) != ConfigHash(config.ToJson(-1))) {
-      return InvalidArgument(plan.out_dir + " holds a run of another config (" + plan.config_path + " vs this one: " +
-                             DescribeConfigDifferences(old.ToJson(-1), config.ToJson(-1)) +
+      return InvalidArgument(plan.out_dir + " holds a run of another config (" + plan.config_path +
+                             " vs this one: " + DescribeConfigDifferences(old.ToJson(-1), config.ToJson(-1)) +
                              "); use another --out, or the config it was made with");
     }
   }
@@ -348,7 +355,8 @@ Result<SlurmEvalPlan> PlanSlurmEval(const SlurmEvalOptions& o) {
   BN_ASSIGN_OR_RETURN(plan.previous_job_ids, PreviousJobIds(plan.jobs_path));
   BN_ASSIGN_OR_RETURN(const std::string exe, JobExecutable(o.batchnav_path));
   // The job name (squeue shows it): the config's name, or the run folder's for a config.yaml of an earlier submission.
-  const std::string name = JobName(config.name() == "config" ? fs::path(plan.out_dir).filename().string() : config.name());
+  const std::string name =
+      JobName(config.name() == "config" ? fs::path(plan.out_dir).filename().string() : config.name());
   const std::string logs = (slurm / "logs").string();
   std::string eval_args = " --config " + ShellQuote(plan.config_path) + " --out " + ShellQuote(plan.out_dir) +
                           " --shard \"${SLURM_ARRAY_TASK_ID}/" + std::to_string(o.shards) +
@@ -360,10 +368,11 @@ Result<SlurmEvalPlan> PlanSlurmEval(const SlurmEvalOptions& o) {
                      "#SBATCH --job-name=bn-eval-" + name + "\n#SBATCH --array=0-" + std::to_string(o.shards - 1) +
                      "\n#SBATCH --output=" + logs + "/eval-%A_%a.out\n#SBATCH --chdir=" + plan.out_dir + "\n" +
                      ResourceLines(o.resources, true) + "set -eu\nexec " + ShellQuote(exe) + " eval" + eval_args + "\n";
-  plan.merge_script = "#!/bin/bash\n# Merges the shards of " + plan.out_dir + " once every array task has succeeded.\n" +
-                      preamble + "#SBATCH --job-name=bn-merge-" + name + "\n#SBATCH --output=" + logs +
-                      "/merge-%j.out\n#SBATCH --chdir=" + plan.out_dir + "\n" + ResourceLines(o.resources, false) +
-                      "set -eu\nexec " + ShellQuote(exe) + " merge " + ShellQuote(plan.out_dir) + "\n";
+  plan.merge_script = "#!/bin/bash\n# Merges the shards of " + plan.out_dir +
+                      " once every array task has succeeded.\n" + preamble + "#SBATCH --job-name=bn-merge-" + name +
+                      "\n#SBATCH --output=" + logs + "/merge-%j.out\n#SBATCH --chdir=" + plan.out_dir + "\n" +
+                      ResourceLines(o.resources, false) + "set -eu\nexec " + ShellQuote(exe) + " merge " +
+                      ShellQuote(plan.out_dir) + "\n";
   plan.eval_submit = {"sbatch", "--parsable"};
   if (plan.shards_to_run.size() != static_cast<size_t>(o.shards)) {
     plan.eval_submit.push_back("--array=" + ArrayRanges(plan.shards_to_run));
@@ -375,7 +384,8 @@ Result<SlurmEvalPlan> PlanSlurmEval(const SlurmEvalOptions& o) {
 
 Result<SlurmEvalPlan> PlanSlurmStudy(const SlurmStudyOptions& o) {
   if (o.shards < 1) return InvalidArgument("--shards must be at least 1 (got " + std::to_string(o.shards) + ")");
-  if (o.out_dir.empty()) return InvalidArgument("--out is required: the folder, shared by the nodes, that holds the study");
+  if (o.out_dir.empty())
+    return InvalidArgument("--out is required: the folder, shared by the nodes, that holds the study");
   BN_RETURN_IF_ERROR(CheckResources(o.resources));
   BN_ASSIGN_OR_RETURN(StudySpec spec, LoadStudySpec(o.spec_path));
   BN_ASSIGN_OR_RETURN(std::vector<StudyCell> cells, BuildStudyCells(spec));
@@ -404,8 +414,10 @@ Result<SlurmEvalPlan> PlanSlurmStudy(const SlurmStudyOptions& o) {
     if (fs::exists(manifest_path, ec)) {
       BN_ASSIGN_OR_RETURN(const std::string before, ReadFileBytes(manifest_path));
       if (before != manifest) {
-        return InvalidArgument(spec.path + ": cell '" + cell.name + "' in " + dir.string() + " was made with another "
-                               "config than the spec now gives (" + manifest_path + "); use another --out");
+        return InvalidArgument(spec.path + ": cell '" + cell.name + "' in " + dir.string() +
+                               " was made with another "
+                               "config than the spec now gives (" +
+                               manifest_path + "); use another --out");
       }
     } else if (fs::exists(dir, ec) && !fs::is_empty(dir, ec)) {
       return InvalidArgument(dir.string() + " holds files the study did not write: use another --out");
@@ -418,7 +430,8 @@ Result<SlurmEvalPlan> PlanSlurmStudy(const SlurmStudyOptions& o) {
     plan.cells.push_back(cell.name);
     cell_list += " " + ShellQuote(cell.name);
     if (fs::exists(dir / "summary.json", ec) && !fs::is_directory(dir / "shards", ec)) continue;  // ran unsharded
-    BN_ASSIGN_OR_RETURN(std::vector<int> todo, IncompleteShards(dir.string(), o.shards, selection.second, selection.first));
+    BN_ASSIGN_OR_RETURN(std::vector<int> todo,
+                        IncompleteShards(dir.string(), o.shards, selection.second, selection.first));
     for (int shard : todo) plan.shards_to_run.push_back(static_cast<int>(c) * o.shards + shard);
   }
   BN_ASSIGN_OR_RETURN(plan.previous_job_ids, PreviousJobIds(plan.jobs_path));
@@ -435,8 +448,9 @@ Result<SlurmEvalPlan> PlanSlurmStudy(const SlurmStudyOptions& o) {
                      " in " + plan.out_dir + ".\n" + preamble + "#SBATCH --job-name=bn-study-" + name +
                      "\n#SBATCH --array=0-" + std::to_string(cells.size() * static_cast<size_t>(o.shards) - 1) +
                      "\n#SBATCH --output=" + logs + "/eval-%A_%a.out\n#SBATCH --chdir=" + plan.out_dir + "\n" +
-                     ResourceLines(o.resources, true) + "set -eu\ncells=(" + cell_list + " )\ncell=${cells[$((SLURM_ARRAY_TASK_ID / " +
-                     n + "))]}\nshard=$((SLURM_ARRAY_TASK_ID % " + n + "))\nexec " + ShellQuote(exe) + " eval" + eval_args + "\n";
+                     ResourceLines(o.resources, true) + "set -eu\ncells=(" + cell_list +
+                     " )\ncell=${cells[$((SLURM_ARRAY_TASK_ID / " + n + "))]}\nshard=$((SLURM_ARRAY_TASK_ID % " + n +
+                     "))\nexec " + ShellQuote(exe) + " eval" + eval_args + "\n";
   // The spec's relative paths (arm configs, dataset.path in set:) resolve as they did at submission.
   plan.merge_script = "#!/bin/bash\n# Merges every cell of the study " + spec.name + " in " + plan.out_dir +
                       " once every array task has succeeded, then writes its tables.\n" + preamble +
@@ -462,7 +476,8 @@ Result<std::string> Submit(const std::vector<std::string>& argv) {
   BN_ASSIGN_OR_RETURN(CommandOutput r, RunCommand(argv));
   const std::string id = Trimmed(r.out.substr(0, r.out.find(';')));
   if (r.exit_code != 0 || id.empty() || !std::all_of(id.begin(), id.end(), ::isdigit)) {
-    return Unavailable(ShellJoin(argv) + " failed (exit " + std::to_string(r.exit_code) + "): " + Trimmed(r.err + r.out));
+    return Unavailable(ShellJoin(argv) + " failed (exit " + std::to_string(r.exit_code) +
+                       "): " + Trimmed(r.err + r.out));
   }
   return id;
 }
@@ -501,8 +516,9 @@ Result<SlurmSubmission> SubmitSlurmEval(const SlurmEvalPlan& plan) {
     if (!queued.empty()) {
       std::string jobs;
       for (const auto& q : queued) jobs += "\n  " + q;
-      return InvalidArgument("jobs of the previous submission into " + plan.out_dir + " are still queued or running:" +
-                             jobs + "\nwait for them to end (squeue --jobs=...) or cancel them (scancel) before resubmitting");
+      return InvalidArgument("jobs of the previous submission into " + plan.out_dir +
+                             " are still queued or running:" + jobs +
+                             "\nwait for them to end (squeue --jobs=...) or cancel them (scancel) before resubmitting");
     }
   }
   std::error_code ec;
@@ -513,7 +529,8 @@ Result<SlurmSubmission> SubmitSlurmEval(const SlurmEvalPlan& plan) {
   BN_RETURN_IF_ERROR(WriteFileBytes(plan.eval_script_path, plan.eval_script));
   BN_RETURN_IF_ERROR(WriteFileBytes(plan.merge_script_path, plan.merge_script));
   for (const std::string* script : {&plan.eval_script_path, &plan.merge_script_path}) {
-    fs::permissions(*script, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec, fs::perm_options::add, ec);
+    fs::permissions(*script, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
+                    fs::perm_options::add, ec);
   }
 
   SlurmSubmission submission;
@@ -524,8 +541,10 @@ Result<SlurmSubmission> SubmitSlurmEval(const SlurmEvalPlan& plan) {
   }
   auto merge_id = Submit(merge);
   if (!merge_id.ok()) {
-    return merge_id.status().With("array job " + submission.array_job_id + " was submitted, the merge job was not; "
-                                  "run `batchnav merge " + plan.out_dir + "` when it has ended");
+    return merge_id.status().With("array job " + submission.array_job_id +
+                                  " was submitted, the merge job was not; "
+                                  "run `batchnav merge " +
+                                  plan.out_dir + "` when it has ended");
   }
   submission.merge_job_id = *merge_id;
 

@@ -22,8 +22,8 @@ namespace bn {
 
 struct SlurmResources {
   std::string partition, account, time, mem;  // "" = the site's default
-  int cpus_per_task = 0;                       // 0 = the site's default (one CPU); passed to eval as --threads
-  std::vector<std::string> sbatch_args;        // further `#SBATCH` options for both jobs, e.g. --qos=short
+  int cpus_per_task = 0;                      // 0 = the site's default (one CPU); passed to eval as --threads
+  std::vector<std::string> sbatch_args;       // further `#SBATCH` options for both jobs, e.g. --qos=short
 };
 
 struct SlurmEvalOptions {
@@ -31,27 +31,27 @@ struct SlurmEvalOptions {
   std::vector<std::string> overrides;  // --set
   int shards = 0;
   std::string out_dir;
-  int64_t episodes = -1;               // --episodes for every task; -1 = all
-  int batch = -1;                      // --batch for every task; -1 = eval.batch
+  int64_t episodes = -1;  // --episodes for every task; -1 = all
+  int batch = -1;         // --batch for every task; -1 = eval.batch
   SlurmResources resources;
-  std::string batchnav_path;           // the executable the jobs run; "" = this process's own
+  std::string batchnav_path;  // the executable the jobs run; "" = this process's own
 };
 
 // What a submission writes and runs, computed without side effects (--dry-run prints it).
 struct SlurmEvalPlan {
-  std::string out_dir;                       // absolute
-  std::string config_path, config_text;      // <out>/config.yaml
+  std::string out_dir;                   // absolute
+  std::string config_path, config_text;  // <out>/config.yaml
   std::string eval_script_path, eval_script;
   std::string merge_script_path, merge_script;
-  std::string jobs_path;                     // <out>/slurm/jobs.jsonl
+  std::string jobs_path;  // <out>/slurm/jobs.jsonl
   int shards = 0;
-  std::vector<int> shards_to_run;            // the shards that are not complete yet (all, the first time)
-  std::vector<std::string> previous_job_ids; // of the last submission into <out>, if any
+  std::vector<int> shards_to_run;             // the shards that are not complete yet (all, the first time)
+  std::vector<std::string> previous_job_ids;  // of the last submission into <out>, if any
   // The sbatch command lines; the merge's dependency is added when the array job's id is known.
   std::vector<std::string> eval_submit, merge_submit;
-  std::vector<std::string> warnings;         // things that work on one machine and may not across nodes
+  std::vector<std::string> warnings;                       // things that work on one machine and may not across nodes
   std::vector<std::pair<std::string, std::string>> files;  // further (path, text) to write: a study's cell files
-  std::vector<std::string> cells;            // a study's cells, in task order (task = cell * shards + shard)
+  std::vector<std::string> cells;  // a study's cells, in task order (task = cell * shards + shard)
 };
 
 // Loads and checks the config (the same errors as `eval`), resolves the paths and reads what <out> already

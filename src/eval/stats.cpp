@@ -27,7 +27,8 @@ bool ValidOptions(const BootstrapOptions& o) { return o.resamples >= 1 && o.conf
 
 }  // namespace
 
-std::vector<Interval> BootstrapMeanCis(const std::vector<Span<const double>>& columns, const BootstrapOptions& options) {
+std::vector<Interval> BootstrapMeanCis(const std::vector<Span<const double>>& columns,
+                                       const BootstrapOptions& options) {
   std::vector<Interval> out(columns.size(), Interval{kNaN, kNaN, kNaN});
   if (columns.empty()) return out;
   const size_t n = columns[0].size();

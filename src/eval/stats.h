@@ -22,8 +22,8 @@ namespace bn::stats {
 using kernels::Span;
 
 struct BootstrapOptions {
-  int64_t resamples = 2000;   // bootstrap replicates
-  double confidence = 0.95;   // two-sided coverage of the interval, in (0, 1)
+  int64_t resamples = 2000;  // bootstrap replicates
+  double confidence = 0.95;  // two-sided coverage of the interval, in (0, 1)
   uint64_t seed = 0;
 };
 
@@ -54,9 +54,10 @@ Interval PairedBootstrapDiffCi(Span<const double> a, Span<const double> b, const
 std::vector<double> Contrast(const std::vector<Span<const double>>& cells, Span<const double> weights);
 
 struct McNemarResult {
-  int64_t only_a = 0;   // pairs where a succeeded and b did not
-  int64_t only_b = 0;   // pairs where b succeeded and a did not
-  double p_value = 1;   // exact two-sided: 2 * P(X <= min(only_a, only_b)), X ~ Binomial(only_a + only_b, 1/2), at most 1
+  int64_t only_a = 0;  // pairs where a succeeded and b did not
+  int64_t only_b = 0;  // pairs where b succeeded and a did not
+  double p_value =
+      1;  // exact two-sided: 2 * P(X <= min(only_a, only_b)), X ~ Binomial(only_a + only_b, 1/2), at most 1
 };
 
 // Exact McNemar test of paired binary outcomes (a value > 0.5 is a success), e.g. SR of two runs over the
@@ -70,10 +71,10 @@ struct PermutationOptions {
 };
 
 struct PermutationResult {
-  double mean = 0;          // mean of the differences (0 zeros included); NaN for an empty sample
-  double p_value = 1;       // two-sided
-  int64_t permutations = 0; // sign vectors evaluated
-  bool exact = false;       // all 2^m sign vectors of the m non-zero differences were enumerated
+  double mean = 0;           // mean of the differences (0 zeros included); NaN for an empty sample
+  double p_value = 1;        // two-sided
+  int64_t permutations = 0;  // sign vectors evaluated
+  bool exact = false;        // all 2^m sign vectors of the m non-zero differences were enumerated
 };
 
 // Sign-flip permutation test of H0 "the paired differences are symmetric about 0", statistic |sum d|.

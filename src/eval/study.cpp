@@ -65,7 +65,9 @@ class SpecReader {
     } catch (const YAML::Exception&) {
       return Error(n, key, "expected an integer");
     }
-    if (v < lo || v > hi) return Error(n, key, std::to_string(v) + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    if (v < lo || v > hi)
+      return Error(n, key,
+                   std::to_string(v) + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     return v;
   }
 
@@ -76,7 +78,8 @@ class SpecReader {
     } catch (const YAML::Exception&) {
       return Error(n, key, "expected a number");
     }
-    if (!(v > lo && v < hi)) return Error(n, key, "must be in (" + std::to_string(lo) + ", " + std::to_string(hi) + ")");
+    if (!(v > lo && v < hi))
+      return Error(n, key, "must be in (" + std::to_string(lo) + ", " + std::to_string(hi) + ")");
     return v;
   }
 
@@ -99,11 +102,12 @@ class SpecReader {
   Result<std::string> Name(const YAML::Node& n, const std::string& key) const {
     BN_ASSIGN_OR_RETURN(std::string name, Scalar(n, key));
     for (char c : name) {
-      const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' ||
-                      c == '.';
+      const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+                      c == '-' || c == '.';
       if (!ok) return Error(n, key, "'" + name + "' may only hold letters, digits, '_', '-' and '.'");
     }
-    if (name.find("__") != std::string::npos) return Error(n, key, "'" + name + "' must not contain '__' (it separates cell name parts)");
+    if (name.find("__") != std::string::npos)
+      return Error(n, key, "'" + name + "' must not contain '__' (it separates cell name parts)");
     if (name.front() == '.') return Error(n, key, "'" + name + "' must not start with '.'");
     return name;
   }
@@ -113,7 +117,8 @@ class SpecReader {
     BN_ASSIGN_OR_RETURN(std::string rel, Scalar(n, key));
     const fs::path p = fs::path(rel).is_absolute() ? fs::path(rel) : dir_ / rel;
     std::error_code ec;
-    if (!fs::is_regular_file(p, ec)) return Error(n, key, "config file " + p.lexically_normal().string() + " not found");
+    if (!fs::is_regular_file(p, ec))
+      return Error(n, key, "config file " + p.lexically_normal().string() + " not found");
     return fs::weakly_canonical(p, ec).string();
   }
 
@@ -124,7 +129,8 @@ class SpecReader {
   fs::path dir_;
 };
 
-Result<StudyLevel> ReadLevel(const SpecReader& r, const std::string& factor, const YAML::Node& n, const std::string& key) {
+Result<StudyLevel> ReadLevel(const SpecReader& r, const std::string& factor, const YAML::Node& n,
+                             const std::string& key) {
   StudyLevel level;
   if (n.IsScalar()) {
     BN_ASSIGN_OR_RETURN(level.name, r.Name(n, key));
@@ -132,8 +138,9 @@ Result<StudyLevel> ReadLevel(const SpecReader& r, const std::string& factor, con
     const std::string found = FindRepoFile(rel);
     std::error_code ec;
     if (!fs::is_regular_file(found, ec)) {
-      return r.Error(n, key, "level '" + level.name + "' names no preset (" + rel +
-                                 " not found); give {name: ..., config: FILE} and/or set: [...]");
+      return r.Error(n, key,
+                     "level '" + level.name + "' names no preset (" + rel +
+                         " not found); give {name: ..., config: FILE} and/or set: [...]");
     }
     level.config = fs::weakly_canonical(fs::absolute(found), ec).string();
     return level;
@@ -165,8 +172,10 @@ Result<StudySpec> LoadStudySpec(const std::string& path) {
     return ParseError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML does not parse: " + e.msg);
   }
   const SpecReader r(path);
-  if (!root.IsMap()) return InvalidArgument(path + ": a study spec is a map (name, dataset, set, arms, factors, baseline, ...)");
-  BN_RETURN_IF_ERROR(r.Keys(root, "", {"name", "description", "dataset", "set", "arms", "factors", "baseline", "statistics"}));
+  if (!root.IsMap())
+    return InvalidArgument(path + ": a study spec is a map (name, dataset, set, arms, factors, baseline, ...)");
+  BN_RETURN_IF_ERROR(
+      r.Keys(root, "", {"name", "description", "dataset", "set", "arms", "factors", "baseline", "statistics"}));
   StudySpec spec;
   spec.path = path;
   spec.name = fs::path(path).stem().string();
@@ -180,7 +189,8 @@ Result<StudySpec> LoadStudySpec(const std::string& path) {
     if (!d.IsMap()) return r.Error(d, "dataset", "expected a map {episodes_per_scene, episodes}");
     BN_RETURN_IF_ERROR(r.Keys(d, "dataset.", {"episodes_per_scene", "episodes"}));
     if (d["episodes_per_scene"]) {
-      BN_ASSIGN_OR_RETURN(spec.episodes_per_scene, r.Integer(d["episodes_per_scene"], "dataset.episodes_per_scene", 1, 1000000000));
+      BN_ASSIGN_OR_RETURN(spec.episodes_per_scene,
+                          r.Integer(d["episodes_per_scene"], "dataset.episodes_per_scene", 1, 1000000000));
     }
     if (d["episodes"]) {
       BN_ASSIGN_OR_RETURN(spec.episodes, r.Integer(d["episodes"], "dataset.episodes", 1, 1000000000));
@@ -192,7 +202,8 @@ Result<StudySpec> LoadStudySpec(const std::string& path) {
 
   const YAML::Node arms = root["arms"];
   if (!arms) return InvalidArgument(path + ": arms: missing (a list of {name, config, set})");
-  if (!arms.IsSequence() || arms.size() == 0) return r.Error(arms, "arms", "expected a non-empty list of {name, config, set}");
+  if (!arms.IsSequence() || arms.size() == 0)
+    return r.Error(arms, "arms", "expected a non-empty list of {name, config, set}");
   for (size_t i = 0; i < arms.size(); ++i) {
     const std::string key = "arms[" + std::to_string(i) + "]";
     const YAML::Node a = arms[i];
@@ -220,9 +231,11 @@ Result<StudySpec> LoadStudySpec(const std::string& path) {
       const std::string key = "factors." + factor.name;
       if (factor.name == "arm") return r.Error(it->first, key, "'arm' is reserved for the arms");
       const YAML::Node levels = it->second;
-      if (!levels.IsSequence() || levels.size() == 0) return r.Error(it->first, key, "expected a non-empty list of levels");
+      if (!levels.IsSequence() || levels.size() == 0)
+        return r.Error(it->first, key, "expected a non-empty list of levels");
       for (size_t i = 0; i < levels.size(); ++i) {
-        BN_ASSIGN_OR_RETURN(StudyLevel level, ReadLevel(r, factor.name, levels[i], key + "[" + std::to_string(i) + "]"));
+        BN_ASSIGN_OR_RETURN(StudyLevel level,
+                            ReadLevel(r, factor.name, levels[i], key + "[" + std::to_string(i) + "]"));
         for (const StudyLevel& other : factor.levels) {
           if (other.name == level.name) return r.Error(levels[i], key, "level '" + level.name + "' is listed twice");
         }
@@ -258,7 +271,8 @@ Result<StudySpec> LoadStudySpec(const std::string& path) {
       spec.bootstrap.seed = spec.permutation.seed = static_cast<uint64_t>(seed);
     }
     if (s["permutations"]) {
-      BN_ASSIGN_OR_RETURN(spec.permutation.permutations, r.Integer(s["permutations"], "statistics.permutations", 100, 100000000));
+      BN_ASSIGN_OR_RETURN(spec.permutation.permutations,
+                          r.Integer(s["permutations"], "statistics.permutations", 100, 100000000));
     }
   }
   return spec;
@@ -296,7 +310,8 @@ Result<std::vector<StudyCell>> BuildStudyCells(const StudySpec& spec) {
         if (!level.config.empty()) bases += ", \"" + level.config + "\"";
         overrides.insert(overrides.end(), level.set.begin(), level.set.end());
       }
-      if (spec.episodes_per_scene > 0) overrides.push_back("dataset.episodes_per_scene=" + std::to_string(spec.episodes_per_scene));
+      if (spec.episodes_per_scene > 0)
+        overrides.push_back("dataset.episodes_per_scene=" + std::to_string(spec.episodes_per_scene));
       overrides.insert(overrides.end(), spec.command_line_set.begin(), spec.command_line_set.end());
       auto config = LoadConfigFromString("base: [" + bases + "]\n", (dir / (cell.name + ".yaml")).string(), overrides);
       if (!config.ok()) return config.status().With(spec.path + ": cell '" + cell.name + "' (" + what + ")");
@@ -316,7 +331,8 @@ ordered_json CellManifest(const StudySpec& spec, const StudyCell& cell) {
   j["cell"] = cell.name;
   j["arm"] = spec.arms[cell.arm].name;
   ordered_json levels = ordered_json::object();
-  for (size_t f = 0; f < spec.factors.size(); ++f) levels[spec.factors[f].name] = spec.factors[f].levels[cell.levels[f]].name;
+  for (size_t f = 0; f < spec.factors.size(); ++f)
+    levels[spec.factors[f].name] = spec.factors[f].levels[cell.levels[f]].name;
   j["levels"] = levels;
   j["max_episodes"] = spec.episodes;
   j["config"] = ordered_json::parse(cell.config.ToJson(-1));
@@ -394,7 +410,8 @@ Result<StudyResult> RunStudy(const StudyOptions& options) {
   // A study folder is only ever continued, never started over: its cells may hold hours of results.
   const bool existing = fs::exists(out / "cells", ec) || fs::exists(out / "study.json", ec);
   if (existing && !options.resume && !options.analyze_only) {
-    return InvalidArgument(result.out_dir + " already holds a study: pass --resume to continue it (finished cells are "
+    return InvalidArgument(result.out_dir +
+                           " already holds a study: pass --resume to continue it (finished cells are "
                            "kept), or choose another --out");
   }
   if (!existing && fs::exists(out, ec) && !fs::is_empty(out, ec)) {
@@ -411,7 +428,8 @@ Result<StudyResult> RunStudy(const StudyOptions& options) {
     if (!fs::exists(dir, ec)) continue;
     const fs::path manifest = dir / "cell.json";
     if (!fs::exists(manifest, ec)) {
-      if (!fs::is_empty(dir, ec)) refused += "\n  cell '" + cell.name + "': " + dir.string() + " holds files the study did not write";
+      if (!fs::is_empty(dir, ec))
+        refused += "\n  cell '" + cell.name + "': " + dir.string() + " holds files the study did not write";
       continue;
     }
     auto text = ReadFileBytes(manifest.string());
@@ -424,8 +442,9 @@ Result<StudyResult> RunStudy(const StudyOptions& options) {
     if (!diff.empty()) refused += "\n  cell '" + cell.name + "' ran with another config: " + diff;
   }
   if (!refused.empty()) {
-    return InvalidArgument(spec.path + ": the study in " + result.out_dir + " does not match the spec:" + refused +
-                           "\n  (delete those cell folders to run them again with the new config, or use another --out)");
+    return InvalidArgument(
+        spec.path + ": the study in " + result.out_dir + " does not match the spec:" + refused +
+        "\n  (delete those cell folders to run them again with the new config, or use another --out)");
   }
 
   fs::create_directories(out / "cells", ec);
@@ -441,7 +460,8 @@ Result<StudyResult> RunStudy(const StudyOptions& options) {
       result.cells.push_back(run);
       continue;
     }
-    if (options.analyze_only) return InvalidArgument("study " + spec.name + ": cell '" + cell.name + "' in " + run.dir + " is not complete");
+    if (options.analyze_only)
+      return InvalidArgument("study " + spec.name + ": cell '" + cell.name + "' in " + run.dir + " is not complete");
     fs::create_directories(run.dir, ec);
     if (!fs::exists(fs::path(run.dir) / "cell.json", ec)) {
       BN_RETURN_IF_ERROR(WriteFileAtomically(fs::path(run.dir) / "cell.json", StudyCellManifestText(spec, cell)));

@@ -37,7 +37,7 @@ namespace bn {
 
 struct StudyLevel {
   std::string name;
-  std::string config;             // absolute path, or "" (overrides only)
+  std::string config;  // absolute path, or "" (overrides only)
   std::vector<std::string> set;
 };
 
@@ -48,22 +48,22 @@ struct StudyFactor {
 
 struct StudyArm {
   std::string name;
-  std::string config;             // absolute path
+  std::string config;  // absolute path
   std::vector<std::string> set;
 };
 
 struct StudySpec {
-  std::string path;               // the spec file as given
+  std::string path;  // the spec file as given
   std::string name, description;
-  int64_t episodes = -1;          // cap on the selection, -1 = all
-  int64_t episodes_per_scene = 0; // 0 = all
+  int64_t episodes = -1;           // cap on the selection, -1 = all
+  int64_t episodes_per_scene = 0;  // 0 = all
   std::vector<std::string> set;
   // The command line's --set ("a.b=v"): applied to every cell after everything the file says (RunStudy
   // copies StudyOptions::set here), e.g. a smaller dataset.episodes_per_scene.
   std::vector<std::string> command_line_set;
   std::vector<StudyArm> arms;
   std::vector<StudyFactor> factors;
-  size_t baseline = 0;            // index into arms
+  size_t baseline = 0;  // index into arms
   stats::BootstrapOptions bootstrap;
   stats::PermutationOptions permutation;
 };
@@ -75,8 +75,8 @@ Result<StudySpec> LoadStudySpec(const std::string& path);
 struct StudyCell {
   std::string name;
   size_t arm = 0;
-  std::vector<size_t> levels;     // per factor, index into its levels
-  ConfigTree config;              // resolved
+  std::vector<size_t> levels;  // per factor, index into its levels
+  ConfigTree config;           // resolved
 };
 
 // The cells in grid order (arms outer, factors in spec order, the last fastest), each config loaded and
@@ -92,12 +92,12 @@ size_t StudyCellIndex(const StudySpec& spec, size_t arm, const std::vector<size_
 
 struct StudyOptions {
   std::string spec_path;
-  std::string out_dir;            // default results/studies/<name>
-  bool resume = false;            // continue a study in out_dir (finished cells are skipped)
-  int threads = -1;               // -1: each cell's eval.threads
-  int batch = -1;                 // -1: each cell's eval.batch
+  std::string out_dir;  // default results/studies/<name>
+  bool resume = false;  // continue a study in out_dir (finished cells are skipped)
+  int threads = -1;     // -1: each cell's eval.threads
+  int batch = -1;       // -1: each cell's eval.batch
   bool progress = true;
-  std::vector<std::string> set;   // --set a.b=v for every cell, after the spec's own (recorded in cell.json)
+  std::vector<std::string> set;  // --set a.b=v for every cell, after the spec's own (recorded in cell.json)
   // Runs only the analysis of cells that are already complete (no evaluation); for a report of a study
   // that ran elsewhere.
   bool analyze_only = false;
@@ -105,17 +105,17 @@ struct StudyOptions {
 
 struct StudyCellRun {
   std::string name, dir;
-  bool skipped = false;           // complete before this invocation
-  double wall_s = 0;              // of this invocation (0 when skipped)
+  bool skipped = false;  // complete before this invocation
+  double wall_s = 0;     // of this invocation (0 when skipped)
 };
 
 struct StudyResult {
   std::string out_dir;
   std::vector<StudyCellRun> cells;
-  double wall_s = 0;              // the whole invocation
-  double scene_load_s = 0;        // of it, loading scenes and navmeshes (shared by the cells)
+  double wall_s = 0;        // the whole invocation
+  double scene_load_s = 0;  // of it, loading scenes and navmeshes (shared by the cells)
   std::string markdown_path, csv_path, json_path;
-  std::string table;              // study.md's text
+  std::string table;  // study.md's text
 };
 
 // Runs every cell that is not complete, then writes <out>/study.{md,csv,json}. Refuses (an error naming the

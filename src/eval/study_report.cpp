@@ -50,8 +50,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Failure causes in table order; other causes found in rows follow by name.
 const std::vector<std::string>& CauseOrder() {
-  static const std::vector<std::string> order = {"success", "bad_stop", "false_detection_stop", "never_saw_target",
-                                                 "saw_target_not_reached", "timeout", "error"};
+  static const std::vector<std::string> order = {
+      "success", "bad_stop", "false_detection_stop", "never_saw_target", "saw_target_not_reached", "timeout", "error"};
   return order;
 }
 
@@ -91,7 +91,8 @@ std::vector<stats::Interval> MetricCis(const std::vector<const EpisodeRow*>& row
   return stats::BootstrapMeanCis(columns, o);
 }
 
-StudyCellSummary SummarizeCell(const StudySpec& spec, const StudyCell& cell, const std::string& dir, const CellRows& data) {
+StudyCellSummary SummarizeCell(const StudySpec& spec, const StudyCell& cell, const std::string& dir,
+                               const CellRows& data) {
   StudyCellSummary s;
   s.name = cell.name;
   s.arm = spec.arms[cell.arm].name;
@@ -108,7 +109,8 @@ StudyCellSummary SummarizeCell(const StudySpec& spec, const StudyCell& cell, con
   }
   for (const std::string& c : CauseOrder()) s.failure_causes.push_back({c, causes.count(c) ? causes[c] : 0});
   for (const auto& [c, n] : causes) {
-    if (std::find(CauseOrder().begin(), CauseOrder().end(), c) == CauseOrder().end()) s.failure_causes.push_back({c, n});
+    if (std::find(CauseOrder().begin(), CauseOrder().end(), c) == CauseOrder().end())
+      s.failure_causes.push_back({c, n});
   }
   std::map<std::string, std::vector<const EpisodeRow*>> by_category;
   for (const EpisodeRow* r : ordered) by_category[r->object_category].push_back(r);
@@ -305,7 +307,9 @@ std::string PValue(double p) {
 }
 
 // " *" when the test rejects at alpha = 1 - confidence (two-sided): the difference is distinguishable.
-std::string Star(const StudyTest& t, double alpha) { return !std::isnan(t.diff.estimate) && t.p_value < alpha ? " *" : ""; }
+std::string Star(const StudyTest& t, double alpha) {
+  return !std::isnan(t.diff.estimate) && t.p_value < alpha ? " *" : "";
+}
 
 ordered_json IntervalJson(const stats::Interval& i) {
   auto num = [](double v) { return std::isnan(v) ? ordered_json(nullptr) : ordered_json(v); };
@@ -388,9 +392,12 @@ std::string StudyToMarkdown(const StudyAnalysis& a) {
   out << "# Study " << a.name << "\n\n";
   if (!a.description.empty()) out << a.description << "\n\n";
   out << "Spec: `" << a.spec_path << "`. Episodes: ";
-  if (a.episodes_per_scene > 0) out << "the first " << a.episodes_per_scene << " of each scene";
-  else if (a.episodes_per_scene < 0) out << "per cell (see each cell.json)";
-  else out << "every episode";
+  if (a.episodes_per_scene > 0)
+    out << "the first " << a.episodes_per_scene << " of each scene";
+  else if (a.episodes_per_scene < 0)
+    out << "per cell (see each cell.json)";
+  else
+    out << "every episode";
   if (a.max_episodes >= 0) out << ", at most " << a.max_episodes;
   if (!a.command_line_set.empty()) {
     out << ". Command line:";
@@ -406,12 +413,13 @@ std::string StudyToMarkdown(const StudyAnalysis& a) {
                 static_cast<long long>(a.permutation.permutations), alpha);
   out << buf;
 
-  std::snprintf(buf, sizeof(buf), "## Success (paper Table 1; %%, with %.0f %% intervals)\n\n", 100 * a.bootstrap.confidence);
+  std::snprintf(buf, sizeof(buf), "## Success (paper Table 1; %%, with %.0f %% intervals)\n\n",
+                100 * a.bootstrap.confidence);
   out << buf;
   out << "| Cell | Episodes | Errors | SR | SPL | SoftSPL | ASPL |\n|---|---|---|---|---|---|---|\n";
   for (const StudyCellSummary& c : a.cells) {
-    out << "| " << c.name << " | " << c.summary.episodes << " | " << c.summary.errors << " | " << PctCi(c.ci[0]) << " | "
-        << PctCi(c.ci[1]) << " | " << PctCi(c.ci[2]) << " | " << PctCi(c.ci[3]) << " |\n";
+    out << "| " << c.name << " | " << c.summary.episodes << " | " << c.summary.errors << " | " << PctCi(c.ci[0])
+        << " | " << PctCi(c.ci[1]) << " | " << PctCi(c.ci[2]) << " | " << PctCi(c.ci[3]) << " |\n";
   }
   out << "\n## Cost and runtime (paper Table 2)\n\n";
   out << "| Cell | API calls | Prompt tokens | Completion tokens | Cost (USD) | Runtime (s) | Agent steps | Steps/s |\n"
@@ -420,7 +428,8 @@ std::string StudyToMarkdown(const StudyAnalysis& a) {
     const RunSummary& s = c.summary;
     std::snprintf(buf, sizeof(buf), "| %s | %lld | %lld | %lld | %.2f | %.1f | %lld | %.0f |\n", c.name.c_str(),
                   static_cast<long long>(s.api_calls), static_cast<long long>(s.prompt_tokens),
-                  static_cast<long long>(s.completion_tokens), s.cost_usd, s.wall_s, static_cast<long long>(s.agent_steps),
+                  static_cast<long long>(s.completion_tokens), s.cost_usd, s.wall_s,
+                  static_cast<long long>(s.agent_steps),
                   s.wall_s > 0 ? static_cast<double>(s.agent_steps) / s.wall_s : 0.0);
     out << buf;
   }
@@ -458,7 +467,8 @@ std::string StudyToMarkdown(const StudyAnalysis& a) {
       }
       out << " |\n";
     }
-    out << "\n`*`: distinguishable (p < " << Num(alpha) << "). McNemar counts the discordant episodes (successes of "
+    out << "\n`*`: distinguishable (p < " << Num(alpha)
+        << "). McNemar counts the discordant episodes (successes of "
            "the cell only vs of the baseline only).\n";
   }
   if (!a.effects.empty()) {
@@ -494,7 +504,8 @@ std::string StudyToMarkdown(const StudyAnalysis& a) {
   for (const std::string& k : categories) {
     out << "| " << k << " |";
     for (const StudyCellSummary& c : a.cells) {
-      auto it = std::find_if(c.categories.begin(), c.categories.end(), [&](const StudyCategory& x) { return x.category == k; });
+      auto it = std::find_if(c.categories.begin(), c.categories.end(),
+                             [&](const StudyCategory& x) { return x.category == k; });
       if (it == c.categories.end()) {
         out << " – |";
         continue;
@@ -503,8 +514,8 @@ std::string StudyToMarkdown(const StudyAnalysis& a) {
     }
     out << "\n";
   }
-  std::snprintf(buf, sizeof(buf), "\nStudy wall time (this invocation): %.1f s, of which loading scenes %.1f s.\n", a.wall_s,
-                a.scene_load_s);
+  std::snprintf(buf, sizeof(buf), "\nStudy wall time (this invocation): %.1f s, of which loading scenes %.1f s.\n",
+                a.wall_s, a.scene_load_s);
   out << buf;
   return out.str();
 }
@@ -540,8 +551,8 @@ std::string StudyToCsv(const StudyAnalysis& a) {
     out << "," << s.episodes << "," << s.errors;
     for (const stats::Interval& i : c.ci) out << "," << Num(i.estimate) << "," << Num(i.lo) << "," << Num(i.hi);
     out << "," << Num(s.mean_steps) << "," << s.api_calls << "," << s.prompt_tokens << "," << s.completion_tokens << ","
-        << Num(s.cost_usd) << "," << Num(s.wall_s) << "," << s.agent_steps << "," << s.plans << "," << s.empty_avm_plans << ","
-        << Num(s.empty_avm_rate) << "," << c.false_goal_registrations;
+        << Num(s.cost_usd) << "," << Num(s.wall_s) << "," << s.agent_steps << "," << s.plans << "," << s.empty_avm_plans
+        << "," << Num(s.empty_avm_rate) << "," << c.false_goal_registrations;
     for (const std::string& name : causes) {
       int64_t v = 0;
       for (const auto& [n, count] : c.failure_causes) {
@@ -549,7 +560,8 @@ std::string StudyToCsv(const StudyAnalysis& a) {
       }
       out << "," << v;
     }
-    const auto p = std::find_if(a.paired.begin(), a.paired.end(), [&](const StudyPaired& x) { return x.cell == c.name; });
+    const auto p =
+        std::find_if(a.paired.begin(), a.paired.end(), [&](const StudyPaired& x) { return x.cell == c.name; });
     if (p == a.paired.end()) {
       out << ",,";
       for (size_t m = 0; m < StudyMetrics().size(); ++m) out << ",,,,";
@@ -579,7 +591,8 @@ std::string StudyToJson(const StudyAnalysis& a) {
                      {"seed", a.bootstrap.seed},
                      {"permutations", a.permutation.permutations}};
   ordered_json factors = ordered_json::array();
-  for (size_t f = 0; f < a.factor_names.size(); ++f) factors.push_back({{"name", a.factor_names[f]}, {"levels", a.factor_levels[f]}});
+  for (size_t f = 0; f < a.factor_names.size(); ++f)
+    factors.push_back({{"name", a.factor_names[f]}, {"levels", a.factor_levels[f]}});
   j["factors"] = factors;
   ordered_json cells = ordered_json::array();
   for (const StudyCellSummary& c : a.cells) {
@@ -588,7 +601,8 @@ std::string StudyToJson(const StudyAnalysis& a) {
     cj["cell"] = c.name;
     cj["arm"] = c.arm;
     ordered_json levels = ordered_json::object();
-    for (size_t f = 0; f < c.levels.size(); ++f) levels[a.factor_names.empty() ? std::to_string(f) : a.factor_names[f + 1]] = c.levels[f];
+    for (size_t f = 0; f < c.levels.size(); ++f)
+      levels[a.factor_names.empty() ? std::to_string(f) : a.factor_names[f + 1]] = c.levels[f];
     cj["levels"] = levels;
     cj["dir"] = c.dir;
     cj["episodes"] = s.episodes;
@@ -618,12 +632,14 @@ std::string StudyToJson(const StudyAnalysis& a) {
                             {"spl", IntervalJson(k.spl)}});
     }
     cj["categories"] = categories;
-    const auto p = std::find_if(a.paired.begin(), a.paired.end(), [&](const StudyPaired& x) { return x.cell == c.name; });
+    const auto p =
+        std::find_if(a.paired.begin(), a.paired.end(), [&](const StudyPaired& x) { return x.cell == c.name; });
     if (p != a.paired.end()) {
       ordered_json pj;
       pj["baseline"] = p->baseline;
       pj["episodes"] = p->episodes;
-      for (size_t m = 0; m < StudyMetrics().size(); ++m) pj[StudyMetricName(StudyMetrics()[m])] = TestJson(p->metrics[m]);
+      for (size_t m = 0; m < StudyMetrics().size(); ++m)
+        pj[StudyMetricName(StudyMetrics()[m])] = TestJson(p->metrics[m]);
       pj["success_rate"]["only_cell"] = p->only_cell;
       pj["success_rate"]["only_baseline"] = p->only_baseline;
       cj["vs_baseline"] = pj;
@@ -652,8 +668,8 @@ std::string StudyToJson(const StudyAnalysis& a) {
   return j.dump(2) + "\n";
 }
 
-Status WriteStudyReport(const StudySpec& spec, const std::vector<StudyCell>& cells, const std::vector<std::string>& dirs,
-                        const std::string& out_dir, StudyResult* result) {
+Status WriteStudyReport(const StudySpec& spec, const std::vector<StudyCell>& cells,
+                        const std::vector<std::string>& dirs, const std::string& out_dir, StudyResult* result) {
   BN_ASSIGN_OR_RETURN(StudyAnalysis analysis, AnalyzeStudy(spec, cells, dirs));
   analysis.wall_s = result->wall_s;
   analysis.scene_load_s = result->scene_load_s;
@@ -662,9 +678,10 @@ Status WriteStudyReport(const StudySpec& spec, const std::vector<StudyCell>& cel
   result->markdown_path = (out / "study.md").string();
   result->csv_path = (out / "study.csv").string();
   result->json_path = (out / "study.json").string();
-  for (const auto& [path, text] : std::vector<std::pair<std::string, std::string>>{
-           {result->markdown_path, result->table}, {result->csv_path, StudyToCsv(analysis)},
-           {result->json_path, StudyToJson(analysis)}}) {
+  for (const auto& [path, text] :
+       std::vector<std::pair<std::string, std::string>>{{result->markdown_path, result->table},
+                                                        {result->csv_path, StudyToCsv(analysis)},
+                                                        {result->json_path, StudyToJson(analysis)}}) {
     const std::string tmp = path + ".tmp";
     {
       std::ofstream f(tmp, std::ios::binary | std::ios::trunc);

@@ -31,33 +31,33 @@ struct StudyCategory {
 
 struct StudyCellSummary {
   std::string name, arm, dir;
-  std::vector<std::string> levels;    // per factor
-  RunSummary summary;                 // Summarize of the cell's rows (wall_s: the cell's summary.json)
-  std::vector<stats::Interval> ci;    // per StudyMetrics(), over the cell's episodes in canonical order
+  std::vector<std::string> levels;  // per factor
+  RunSummary summary;               // Summarize of the cell's rows (wall_s: the cell's summary.json)
+  std::vector<stats::Interval> ci;  // per StudyMetrics(), over the cell's episodes in canonical order
   std::vector<std::pair<std::string, int64_t>> failure_causes;  // the known causes first, then any other
   int64_t false_goal_registrations = 0;
   std::vector<StudyCategory> categories;  // by name
 };
 
 struct StudyTest {
-  stats::Interval diff;               // the mean difference / contrast and its bootstrap interval
+  stats::Interval diff;  // the mean difference / contrast and its bootstrap interval
   double p_value = 1;
-  std::string test;                   // "mcnemar_exact" or "sign_flip"
+  std::string test;  // "mcnemar_exact" or "sign_flip"
 };
 
 struct StudyPaired {
   std::string cell, baseline;
-  int64_t episodes = 0;               // shared episodes without an error row in either
-  std::vector<StudyTest> metrics;     // per StudyMetrics()
+  int64_t episodes = 0;                      // shared episodes without an error row in either
+  std::vector<StudyTest> metrics;            // per StudyMetrics()
   int64_t only_cell = 0, only_baseline = 0;  // McNemar's discordant pairs (successes of one side only)
 };
 
 struct StudyEffect {
-  std::string kind;                   // "main" or "interaction"
+  std::string kind;                                      // "main" or "interaction"
   std::vector<std::string> factors, levels, references;  // one entry (main) or two (interaction)
-  int64_t cells = 0;                  // cells with a non-zero weight in the contrast
-  int64_t episodes = 0;               // episodes shared by those cells
-  std::vector<StudyTest> metrics;     // per StudyMetrics(), all sign-flip tests
+  int64_t cells = 0;                                     // cells with a non-zero weight in the contrast
+  int64_t episodes = 0;                                  // episodes shared by those cells
+  std::vector<StudyTest> metrics;                        // per StudyMetrics(), all sign-flip tests
 };
 
 struct StudyAnalysis {
@@ -70,8 +70,8 @@ struct StudyAnalysis {
   stats::BootstrapOptions bootstrap;
   stats::PermutationOptions permutation;
   std::vector<StudyCellSummary> cells;
-  std::vector<StudyPaired> paired;    // per non-baseline cell
-  std::vector<StudyEffect> effects;   // factorial studies only
+  std::vector<StudyPaired> paired;      // per non-baseline cell
+  std::vector<StudyEffect> effects;     // factorial studies only
   double wall_s = 0, scene_load_s = 0;  // the last invocation of the study
 };
 
@@ -86,7 +86,7 @@ std::string StudyToCsv(const StudyAnalysis& analysis);
 std::string StudyToJson(const StudyAnalysis& analysis);
 
 // AnalyzeStudy, then <out>/study.md, study.csv and study.json; fills result's paths and table.
-Status WriteStudyReport(const StudySpec& spec, const std::vector<StudyCell>& cells, const std::vector<std::string>& dirs,
-                        const std::string& out_dir, StudyResult* result);
+Status WriteStudyReport(const StudySpec& spec, const std::vector<StudyCell>& cells,
+                        const std::vector<std::string>& dirs, const std::string& out_dir, StudyResult* result);
 
 }  // namespace bn

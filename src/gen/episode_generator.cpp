@@ -40,9 +40,9 @@ std::vector<Vec3f> ObjectSamplePoints(const SceneMesh& mesh, const std::vector<u
   CounterRng rng(seed, HashString("view-samples") ^ static_cast<uint64_t>(object_id), 0);
   for (int i = 0; i < count; ++i) {
     const double pick = rng.Uniform() * total;
-    const size_t k = std::min(static_cast<size_t>(std::lower_bound(cumulative.begin(), cumulative.end(), pick) -
-                                                  cumulative.begin()),
-                              triangles.size() - 1);
+    const size_t k =
+        std::min(static_cast<size_t>(std::lower_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin()),
+                 triangles.size() - 1);
     const uint32_t t = triangles[k];
     float u = static_cast<float>(rng.Uniform()), v = static_cast<float>(rng.Uniform());
     if (u + v > 1) {
@@ -177,7 +177,7 @@ Status GenerateEpisodes(const SceneMesh& mesh, const RenderScene& render, const 
     std::string category;
     size_t stats_index = 0;
     std::vector<ObjectGoal> goals;
-    std::vector<Vec3f> view_points;      // all view points of the category
+    std::vector<Vec3f> view_points;       // all view points of the category
     std::vector<size_t> view_point_goal;  // goal index of each view point
   };
   std::vector<CategoryGoals> categories;
@@ -333,10 +333,10 @@ Status GenerateEpisodes(const SceneMesh& mesh, const RenderScene& render, const 
       ++cs.attempts;
       CounterRng rng(config.seed, s.key + static_cast<uint64_t>(k), static_cast<uint64_t>(attempt));
       const double pick = rng.Uniform() * s.cumulative_area.back();
-      const size_t which = std::min(
-          static_cast<size_t>(std::upper_bound(s.cumulative_area.begin(), s.cumulative_area.end(), pick) -
-                              s.cumulative_area.begin()),
-          s.islands.size() - 1);
+      const size_t which =
+          std::min(static_cast<size_t>(std::upper_bound(s.cumulative_area.begin(), s.cumulative_area.end(), pick) -
+                                       s.cumulative_area.begin()),
+                   s.islands.size() - 1);
       auto start = nav.RandomNavigablePoint(rng, s.islands[which]);
       if (!start) continue;
       const int island = nav.IslandId(*start);
@@ -431,8 +431,9 @@ Status GenerateEpisodes(const SceneMesh& mesh, const RenderScene& render, const 
   std::vector<size_t> order(order_key.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return order_key[a] < order_key[b]; });
-  std::vector<Episode> drawn(std::make_move_iterator(dataset->episodes.begin() + static_cast<std::ptrdiff_t>(first_new)),
-                             std::make_move_iterator(dataset->episodes.end()));
+  std::vector<Episode> drawn(
+      std::make_move_iterator(dataset->episodes.begin() + static_cast<std::ptrdiff_t>(first_new)),
+      std::make_move_iterator(dataset->episodes.end()));
   dataset->episodes.resize(first_new);
   for (size_t i : order) {
     drawn[i].episode_id = std::to_string(next_id++);

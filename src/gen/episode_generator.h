@@ -40,18 +40,18 @@ class RenderScene;
 class NavMesh;
 
 struct EpisodeGenConfig {
-  int episodes = 100;                       // episodes for this scene
+  int episodes = 100;  // episodes for this scene
   uint64_t seed = 0;
   std::vector<std::string> categories = {"chair", "bed", "plant", "toilet", "tv_monitor", "sofa"};
   float view_point_max_distance_m = 1.0f;
   float view_point_spacing_m = 0.09f;
-  float island_radius_min_m = 1.5f;         // view points (Habitat's ISLAND_RADIUS_LIMIT)
-  float island_min_area_m2 = 5.0f;          // islands that count (walkable_areas.h)
+  float island_radius_min_m = 1.5f;  // view points (Habitat's ISLAND_RADIUS_LIMIT)
+  float island_min_area_m2 = 5.0f;   // islands that count (walkable_areas.h)
   int visibility_rays = 48;
   float camera_height_m = 0.88f;
   float min_geodesic_m = 1.0f;
   float max_geodesic_m = 30.0f;
-  float easy_ratio = 1.05f;                 // r below this is kept with probability min(1, 20 (r - 0.98)^2)
+  float easy_ratio = 1.05f;  // r below this is kept with probability min(1, 20 (r - 0.98)^2)
   // r below this is rejected outright. 0 = Habitat's rule. gen-houses sets 0.98: the rule its datasets have been
   // made with, so that a generator version and seed keep reproducing the same files (house_dataset.h).
   float reject_ratio_below = 0.0f;
@@ -63,10 +63,10 @@ double EasyEpisodeKeepProbability(double r, double easy_ratio);
 
 // Why start draws were rejected (one count per rule).
 struct DrawRejections {
-  int island = 0;        // the point's island does not count (not a storey floor, too small)
-  int outdoor = 0;       // nothing above it (terrain, roof)
-  int not_floor = 0;     // not on one of its island's floor levels (stairs, a step)
-  int unreachable = 0;   // no path to a view point
+  int island = 0;       // the point's island does not count (not a storey floor, too small)
+  int outdoor = 0;      // nothing above it (terrain, roof)
+  int not_floor = 0;    // not on one of its island's floor levels (stairs, a step)
+  int unreachable = 0;  // no path to a view point
   int too_near = 0, too_far = 0;
   int easy = 0;          // the easy-episode filter
   int other_storey = 0;  // landed on another storey than the one being filled (sampling, not a rule)
@@ -79,12 +79,12 @@ struct DrawRejections {
 
 struct CategoryGenStats {
   std::string category;
-  int objects = 0;       // instances in the scene
-  int goals = 0;         // instances with view points
+  int objects = 0;  // instances in the scene
+  int goals = 0;    // instances with view points
   int view_points = 0;
   std::vector<int> storeys;  // storeys holding its view points
-  int requested = 0;     // its even share of the budget
-  int episodes = 0;      // made (may exceed `requested` when it took over another's share)
+  int requested = 0;         // its even share of the budget
+  int episodes = 0;          // made (may exceed `requested` when it took over another's share)
   int attempts = 0;
   DrawRejections rejected;
 };

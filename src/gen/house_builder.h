@@ -34,13 +34,13 @@ inline SideGeom SideOf(const HouseRect& r, int s) {
 }
 
 struct Placed {
-  int item = -1;               // index into house.items
+  int item = -1;  // index into house.items
   int32_t id = -1, parent_id = -1;
   std::string category;
   const ModelInfo* model = nullptr;
   ModelSize size;
-  HouseRect f;                 // footprint
-  HouseRect zone;              // keep-free zone (empty when has_zone is false)
+  HouseRect f;     // footprint
+  HouseRect zone;  // keep-free zone (empty when has_zone is false)
   bool has_zone = false;
   int quarter_turns = 0;
   Vec3f origin;
@@ -84,9 +84,9 @@ class RoomPlacer {
   std::vector<Placed> placed_;
   std::vector<HangSpan> spans_;
   int beside_first_ = 0;
-  float area_scale_ = 1;                // room area / its type's largest area, clamped to [1, 3]
-  std::vector<Vec3f> seeds_;            // points just inside each door of the room
-  std::vector<HouseRect> door_zones_;   // clearance zones overlapping the room
+  float area_scale_ = 1;               // room area / its type's largest area, clamped to [1, 3]
+  std::vector<Vec3f> seeds_;           // points just inside each door of the room
+  std::vector<HouseRect> door_zones_;  // clearance zones overlapping the room
   std::vector<std::pair<int, std::pair<float, float>>> openings_;  // side, along range (+margin)
 };
 
@@ -125,7 +125,8 @@ class HouseBuilder {
   bool IsExterior(const HouseRect& rect, int side) const {
     const SideGeom g = SideOf(rect, side);
     const float half_x = h_.size_x_m / 2, half_z = h_.size_z_m / 2;
-    return SideAlongX(side) ? std::fabs(std::fabs(g.face) - half_z) < kEps : std::fabs(std::fabs(g.face) - half_x) < kEps;
+    return SideAlongX(side) ? std::fabs(std::fabs(g.face) - half_z) < kEps
+                            : std::fabs(std::fabs(g.face) - half_x) < kEps;
   }
 
  private:

@@ -82,9 +82,9 @@ class Reader {
 
 Result<PlaceMode> ParsePlace(const std::string& s) {
   static const std::pair<const char*, PlaceMode> kModes[] = {
-      {"wall", PlaceMode::kWall},     {"corner", PlaceMode::kCorner}, {"center", PlaceMode::kCenter},
-      {"on", PlaceMode::kOn},         {"beside", PlaceMode::kBeside}, {"front", PlaceMode::kFront},
-      {"around", PlaceMode::kAround}, {"hang", PlaceMode::kHang},     {"window", PlaceMode::kWindow},
+      {"wall", PlaceMode::kWall},      {"corner", PlaceMode::kCorner}, {"center", PlaceMode::kCenter},
+      {"on", PlaceMode::kOn},          {"beside", PlaceMode::kBeside}, {"front", PlaceMode::kFront},
+      {"around", PlaceMode::kAround},  {"hang", PlaceMode::kHang},     {"window", PlaceMode::kWindow},
       {"ceiling", PlaceMode::kCeiling}};
   for (const auto& [name, mode] : kModes) {
     if (s == name) return mode;
@@ -100,8 +100,8 @@ bool NeedsParent(PlaceMode m) {
 bool PlaceFitsKind(PlaceMode m, ModelKind k) {
   switch (k) {
     case ModelKind::kFloor:
-      return m == PlaceMode::kWall || m == PlaceMode::kCorner || m == PlaceMode::kCenter ||
-             m == PlaceMode::kBeside || m == PlaceMode::kFront || m == PlaceMode::kAround;
+      return m == PlaceMode::kWall || m == PlaceMode::kCorner || m == PlaceMode::kCenter || m == PlaceMode::kBeside ||
+             m == PlaceMode::kFront || m == PlaceMode::kAround;
     case ModelKind::kSurface: return m == PlaceMode::kOn;
     case ModelKind::kWall: return m == PlaceMode::kHang || m == PlaceMode::kWindow;
     case ModelKind::kCeiling: return m == PlaceMode::kCeiling;
@@ -121,13 +121,15 @@ Status ParseObject(Reader& r, const YAML::Node& node, const std::string& field, 
   }
   if (node["count"]) {
     BN_RETURN_IF_ERROR((r.Range<RangeI, int>(node["count"], field + ".count", &rule->count)));
-    if (rule->count.lo < 1) return InvalidArgument(Where(r.source(), node["count"], field + ".count") + ": must be >= 1");
+    if (rule->count.lo < 1)
+      return InvalidArgument(Where(r.source(), node["count"], field + ".count") + ": must be >= 1");
   }
   if (!node["place"]) return ParseError(Where(r.source(), node, field) + ": missing 'place'");
   std::string place;
   BN_RETURN_IF_ERROR(r.Scalar(node["place"], field + ".place", &place));
   Result<PlaceMode> mode = ParsePlace(place);
-  if (!mode.ok()) return InvalidArgument(Where(r.source(), node["place"], field + ".place") + ": " + mode.status().message());
+  if (!mode.ok())
+    return InvalidArgument(Where(r.source(), node["place"], field + ".place") + ": " + mode.status().message());
   rule->place = *mode;
   if (node["on"]) {
     const YAML::Node on = node["on"];
@@ -145,12 +147,14 @@ Status ParseObject(Reader& r, const YAML::Node& node, const std::string& field, 
   }
   if (node["clearance_m"]) {
     BN_RETURN_IF_ERROR(r.Scalar(node["clearance_m"], field + ".clearance_m", &rule->clearance_m));
-    if (rule->clearance_m < 0) return InvalidArgument(Where(r.source(), node["clearance_m"], field + ".clearance_m") + ": must be >= 0");
+    if (rule->clearance_m < 0)
+      return InvalidArgument(Where(r.source(), node["clearance_m"], field + ".clearance_m") + ": must be >= 0");
   }
   const house::ModelInfo* model = FindModel(rule->model);
   if (!model) {
     return InvalidArgument(Where(r.source(), node["model"] ? node["model"] : node["category"], field + ".model") +
-                           ": unknown model '" + rule->model + "' (set 'model' for categories without a model of the same name)");
+                           ": unknown model '" + rule->model +
+                           "' (set 'model' for categories without a model of the same name)");
   }
   if (!PlaceFitsKind(rule->place, model->kind)) {
     return InvalidArgument(Where(r.source(), node["place"], field + ".place") + ": model '" + rule->model +
@@ -166,17 +170,22 @@ Status ParseObject(Reader& r, const YAML::Node& node, const std::string& field, 
 }
 
 Status ParseRoomType(Reader& r, const YAML::Node& node, const std::string& field, RoomTypeSpec* spec) {
-  BN_RETURN_IF_ERROR(r.KnownKeys(node, field, {"name", "zone", "area_m2", "min_side_m", "count", "weight", "leaf", "objects"}));
+  BN_RETURN_IF_ERROR(
+      r.KnownKeys(node, field, {"name", "zone", "area_m2", "min_side_m", "count", "weight", "leaf", "objects"}));
   if (!node["name"]) return ParseError(Where(r.source(), node, field) + ": missing 'name'");
   BN_RETURN_IF_ERROR(r.Scalar(node["name"], field + ".name", &spec->name));
   const std::string f = "room_types." + spec->name;
   if (node["zone"]) {
     std::string zone;
     BN_RETURN_IF_ERROR(r.Scalar(node["zone"], f + ".zone", &zone));
-    if (zone == "public") spec->zone = RoomZone::kPublic;
-    else if (zone == "private") spec->zone = RoomZone::kPrivate;
-    else if (zone == "hall") spec->zone = RoomZone::kHall;
-    else return InvalidArgument(Where(r.source(), node["zone"], f + ".zone") + ": expected public, private or hall");
+    if (zone == "public")
+      spec->zone = RoomZone::kPublic;
+    else if (zone == "private")
+      spec->zone = RoomZone::kPrivate;
+    else if (zone == "hall")
+      spec->zone = RoomZone::kHall;
+    else
+      return InvalidArgument(Where(r.source(), node["zone"], f + ".zone") + ": expected public, private or hall");
   }
   if (node["area_m2"]) BN_RETURN_IF_ERROR((r.Range<RangeF, float>(node["area_m2"], f + ".area_m2", &spec->area_m2)));
   if (node["min_side_m"]) BN_RETURN_IF_ERROR(r.Scalar(node["min_side_m"], f + ".min_side_m", &spec->min_side_m));
@@ -211,11 +220,11 @@ Status ParseRoomType(Reader& r, const YAML::Node& node, const std::string& field
 }
 
 Status ParseHouse(Reader& r, const YAML::Node& node, HouseConfig* c) {
-  BN_RETURN_IF_ERROR(r.KnownKeys(node, "house",
-                                 {"rooms", "footprint_min_m", "footprint_max_m", "fixed_footprint_m", "wall_thickness_m",
-                                  "wall_height_m", "door_width_m", "door_height_m", "open_passage_width_m",
-                                  "open_plan_probability", "extra_door_probability", "max_extra_doors",
-                                  "hallway_probability", "agent_radius_m", "door_clearance_m"}));
+  BN_RETURN_IF_ERROR(r.KnownKeys(
+      node, "house",
+      {"rooms", "footprint_min_m", "footprint_max_m", "fixed_footprint_m", "wall_thickness_m", "wall_height_m",
+       "door_width_m", "door_height_m", "open_passage_width_m", "open_plan_probability", "extra_door_probability",
+       "max_extra_doors", "hallway_probability", "agent_radius_m", "door_clearance_m"}));
   auto range_f = [&](const char* key, RangeF* out, bool ordered = true) -> Status {
     if (!node[key]) return Status::Ok();
     BN_RETURN_IF_ERROR((r.Range<RangeF, float>(node[key], std::string("house.") + key, out, ordered)));
@@ -240,7 +249,8 @@ Status ParseHouse(Reader& r, const YAML::Node& node, HouseConfig* c) {
   if (node["fixed_footprint_m"]) {
     RangeF fixed;
     const YAML::Node n = node["fixed_footprint_m"];
-    if (!n.IsSequence() || n.size() != 2) return ParseError(Where(r.source(), n, "house.fixed_footprint_m") + ": expected [x, z]");
+    if (!n.IsSequence() || n.size() != 2)
+      return ParseError(Where(r.source(), n, "house.fixed_footprint_m") + ": expected [x, z]");
     BN_RETURN_IF_ERROR(r.Scalar(n[0], "house.fixed_footprint_m", &fixed.lo));
     BN_RETURN_IF_ERROR(r.Scalar(n[1], "house.fixed_footprint_m", &fixed.hi));
     c->fixed_footprint_x_m = fixed.lo;
@@ -253,7 +263,8 @@ Status ParseHouse(Reader& r, const YAML::Node& node, HouseConfig* c) {
   BN_RETURN_IF_ERROR(range_f("open_passage_width_m", &c->open_passage_width_m));
   BN_RETURN_IF_ERROR(scalar_p("open_plan_probability", &c->open_plan_probability));
   BN_RETURN_IF_ERROR(scalar_p("extra_door_probability", &c->extra_door_probability));
-  if (node["max_extra_doors"]) BN_RETURN_IF_ERROR(r.Scalar(node["max_extra_doors"], "house.max_extra_doors", &c->max_extra_doors));
+  if (node["max_extra_doors"])
+    BN_RETURN_IF_ERROR(r.Scalar(node["max_extra_doors"], "house.max_extra_doors", &c->max_extra_doors));
   BN_RETURN_IF_ERROR(scalar_p("hallway_probability", &c->hallway_probability));
   BN_RETURN_IF_ERROR(scalar_f("agent_radius_m", &c->agent_radius_m));
   BN_RETURN_IF_ERROR(scalar_f("door_clearance_m", &c->door_clearance_m));
@@ -313,7 +324,8 @@ Status ValidateHouseConfig(const HouseConfig& c) {
   if (c.door_width_m.lo < 2 * c.agent_radius_m + 0.05f) {
     return bad("house.door_width_m", "narrower than the agent diameter + 0.05 m");
   }
-  if (c.door_clearance_m < 2 * c.agent_radius_m) return bad("house.door_clearance_m", "shorter than the agent diameter");
+  if (c.door_clearance_m < 2 * c.agent_radius_m)
+    return bad("house.door_clearance_m", "shorter than the agent diameter");
   if (c.max_extra_doors < 0) return bad("house.max_extra_doors", "must be >= 0");
   std::set<std::string> names;
   int min_rooms = 0, max_rooms = 0, halls = 0, non_leaf_min = 0;
@@ -326,7 +338,8 @@ Status ValidateHouseConfig(const HouseConfig& c) {
       if (t.count.hi > 1) return bad(f + ".count", "at most one hallway per house");
     } else {
       if (!(t.area_m2.lo > 0) || t.area_m2.lo > t.area_m2.hi) return bad(f + ".area_m2", "need 0 < lo <= hi");
-      if (t.min_side_m * t.min_side_m > t.area_m2.hi * 1.01f) return bad(f + ".min_side_m", "min_side_m^2 exceeds the largest area");
+      if (t.min_side_m * t.min_side_m > t.area_m2.hi * 1.01f)
+        return bad(f + ".min_side_m", "min_side_m^2 exceeds the largest area");
       min_rooms += t.count.lo;
       max_rooms += t.count.hi;
       if (!t.leaf) non_leaf_min += t.count.lo;
@@ -336,10 +349,12 @@ Status ValidateHouseConfig(const HouseConfig& c) {
       const std::string of = f + ".objects[" + std::to_string(i) + "]";
       const house::ModelInfo* m = FindModel(o.model);
       if (!m) return bad(of + ".model", "unknown model '" + o.model + "'");
-      if (!PlaceFitsKind(o.place, m->kind)) return bad(of + ".place", "model '" + o.model + "' cannot be placed that way");
+      if (!PlaceFitsKind(o.place, m->kind))
+        return bad(of + ".place", "model '" + o.model + "' cannot be placed that way");
       if (o.probability < 0 || o.probability > 1) return bad(of + ".prob", "must be in [0, 1]");
       if (o.count.lo < 1 || o.count.lo > o.count.hi) return bad(of + ".count", "need 1 <= lo <= hi");
-      if (NeedsParent(o.place) != !o.parents.empty()) return bad(of + ".on", "parents needed exactly for on/beside/front/around");
+      if (NeedsParent(o.place) != !o.parents.empty())
+        return bad(of + ".on", "parents needed exactly for on/beside/front/around");
       for (const std::string& p : o.parents) {
         bool earlier = false;
         for (size_t j = 0; j < i; ++j) earlier |= t.objects[j].category == p;

@@ -34,33 +34,33 @@ const char* PlaceModeName(PlaceMode mode);
 
 // One row of a room type's object list.
 struct ObjectRule {
-  std::string category;        // semantic category written to semantic.txt (e.g. "chair")
-  std::string model;           // geometry builder (e.g. "armchair", "coffee_table"); defaults to category
-  double probability = 1.0;    // per room (or per parent instance for beside/front/around)
-  RangeI count{1, 1};          // instances when the rule fires
+  std::string category;      // semantic category written to semantic.txt (e.g. "chair")
+  std::string model;         // geometry builder (e.g. "armchair", "coffee_table"); defaults to category
+  double probability = 1.0;  // per room (or per parent instance for beside/front/around)
+  RangeI count{1, 1};        // instances when the rule fires
   PlaceMode place = PlaceMode::kWall;
   std::vector<std::string> parents;  // parent categories for on/beside/front/around
-  float clearance_m = -1;      // keep-free depth in front (wall) or all round (center); < 0: model default
+  float clearance_m = -1;            // keep-free depth in front (wall) or all round (center); < 0: model default
 };
 
 enum class RoomZone { kPublic, kPrivate, kHall };
 
 struct RoomTypeSpec {
-  std::string name;            // "living_room", "kitchen", "bedroom", "bathroom", "dining_room", "office", "hallway"
+  std::string name;  // "living_room", "kitchen", "bedroom", "bathroom", "dining_room", "office", "hallway"
   RoomZone zone = RoomZone::kPublic;
-  RangeF area_m2{9, 16};       // target floor area
-  float min_side_m = 2.0f;     // a layout with a shorter side for this room is rejected
-  RangeI count{0, 1};          // rooms of this type per house
-  double weight = 1.0;         // likelihood when filling a house beyond the minimum counts
-  bool leaf = false;           // reached through exactly one door (bathrooms), never a pass-through room
+  RangeF area_m2{9, 16};            // target floor area
+  float min_side_m = 2.0f;          // a layout with a shorter side for this room is rejected
+  RangeI count{0, 1};               // rooms of this type per house
+  double weight = 1.0;              // likelihood when filling a house beyond the minimum counts
+  bool leaf = false;                // reached through exactly one door (bathrooms), never a pass-through room
   std::vector<ObjectRule> objects;  // placed in this order
 };
 
 struct HouseConfig {
-  std::string source;                  // file the config came from ("<built-in>" otherwise)
-  RangeI rooms{4, 10};                 // rooms per house, hallway included
-  RangeF footprint_min_m{6, 6};        // smallest footprint: lo = x extent, hi = z extent (metres)
-  RangeF footprint_max_m{20, 15};      // largest footprint: lo = x extent, hi = z extent (metres)
+  std::string source;              // file the config came from ("<built-in>" otherwise)
+  RangeI rooms{4, 10};             // rooms per house, hallway included
+  RangeF footprint_min_m{6, 6};    // smallest footprint: lo = x extent, hi = z extent (metres)
+  RangeF footprint_max_m{20, 15};  // largest footprint: lo = x extent, hi = z extent (metres)
   // When both are > 0, every house gets exactly this footprint (x by z, metres) and rooms are scaled to
   // fill it; used by benchmarks and memory tests that want a large house.
   float fixed_footprint_x_m = 0, fixed_footprint_z_m = 0;
@@ -73,12 +73,12 @@ struct HouseConfig {
   RangeF door_width_m{0.8f, 1.0f};
   float door_height_m = 2.05f;
   RangeF open_passage_width_m{1.2f, 2.4f};  // open-plan passages between public rooms
-  double open_plan_probability = 0.6;        // a public-public door becomes a wide opening
-  double extra_door_probability = 0.3;       // each eligible non-tree adjacency becomes a loop door
+  double open_plan_probability = 0.6;       // a public-public door becomes a wide opening
+  double extra_door_probability = 0.3;      // each eligible non-tree adjacency becomes a loop door
   int max_extra_doors = 2;
-  double hallway_probability = 0.8;          // houses with >= 6 rooms get a hallway with this chance
-  float agent_radius_m = 0.18f;              // navigability is checked for this agent
-  float door_clearance_m = 0.75f;            // furniture-free depth on each side of a door
+  double hallway_probability = 0.8;  // houses with >= 6 rooms get a hallway with this chance
+  float agent_radius_m = 0.18f;      // navigability is checked for this agent
+  float door_clearance_m = 0.75f;    // furniture-free depth on each side of a door
   std::vector<RoomTypeSpec> room_types;
 
   const RoomTypeSpec* FindRoomType(const std::string& name) const;

@@ -6,12 +6,12 @@
 
 #include "src/core/parallel.h"
 #include "src/data/episode_io.h"
-#include "src/nav/navmesh.h"
-#include "src/nav/navmesh_cache.h"
-#include "src/render/renderer.h"
 #include "src/gen/house_config.h"
 #include "src/gen/house_generator.h"
 #include "src/gen/house_writer.h"
+#include "src/nav/navmesh.h"
+#include "src/nav/navmesh_cache.h"
+#include "src/render/renderer.h"
 #include "src/scene/scene_loader.h"
 
 namespace bn {
@@ -89,9 +89,11 @@ HouseOutput MakeHouse(const HouseDatasetConfig& config, const HouseConfig& house
 
 Status GenerateHouseDataset(const HouseDatasetConfig& config,
                             const std::function<void(int, int, const std::string&)>& progress) {
-  if (config.scenes <= 0) return InvalidArgument("--scenes must be positive (got " + std::to_string(config.scenes) + ")");
+  if (config.scenes <= 0)
+    return InvalidArgument("--scenes must be positive (got " + std::to_string(config.scenes) + ")");
   if (config.episodes_per_scene <= 0) {
-    return InvalidArgument("--episodes-per-scene must be positive (got " + std::to_string(config.episodes_per_scene) + ")");
+    return InvalidArgument("--episodes-per-scene must be positive (got " + std::to_string(config.episodes_per_scene) +
+                           ")");
   }
   BN_RETURN_IF_ERROR(ValidateNavMeshSettings(config.navmesh, "navmesh settings"));
   BN_ASSIGN_OR_RETURN(HouseConfig house_config, LoadHouseConfig(config.house_config_path));

@@ -33,9 +33,23 @@ const std::vector<ModelInfo> kModels = {
     {"desk", "desk", ModelKind::kFloor, {1.10f, 1.50f}, {0.60f, 0.75f}, {0.73f, 0.76f}, 0.70f, true},
     {"bookshelf", "bookshelf", ModelKind::kFloor, {0.80f, 1.20f}, {0.30f, 0.38f}, {1.80f, 2.00f}, 0.50f, false},
     {"wardrobe", "wardrobe", ModelKind::kFloor, {1.00f, 2.00f}, {0.55f, 0.62f}, {1.90f, 2.20f}, 0.60f, false},
-    {"washing_machine", "washing_machine", ModelKind::kFloor, {0.60f, 0.69f}, {0.60f, 0.68f}, {0.85f, 0.95f}, 0.60f, false},
+    {"washing_machine",
+     "washing_machine",
+     ModelKind::kFloor,
+     {0.60f, 0.69f},
+     {0.60f, 0.68f},
+     {0.85f, 0.95f},
+     0.60f,
+     false},
     {"nightstand", "nightstand", ModelKind::kFloor, {0.40f, 0.55f}, {0.35f, 0.45f}, {0.50f, 0.65f}, 0.0f, true},
-    {"chest_of_drawers", "chest_of_drawers", ModelKind::kFloor, {0.80f, 1.40f}, {0.45f, 0.50f}, {0.80f, 1.00f}, 0.50f, true},
+    {"chest_of_drawers",
+     "chest_of_drawers",
+     ModelKind::kFloor,
+     {0.80f, 1.40f},
+     {0.45f, 0.50f},
+     {0.80f, 1.00f},
+     0.50f,
+     true},
     {"stool", "stool", ModelKind::kFloor, {0.34f, 0.40f}, {0.34f, 0.40f}, {0.45f, 0.75f}, 0.30f, false},
     {"floor_lamp", "lamp", ModelKind::kFloor, {0.30f, 0.40f}, {0.30f, 0.40f}, {1.50f, 1.80f}, 0.0f, false},
     {"ceiling_lamp", "lamp", ModelKind::kCeiling, {0.30f, 0.50f}, {0.30f, 0.50f}, {0.30f, 0.60f}, 0.0f, false},
@@ -48,13 +62,13 @@ const std::vector<ModelInfo> kModels = {
 };
 
 const Rgb kWoods[] = {{150, 111, 51}, {120, 81, 45}, {193, 154, 107}, {222, 184, 135}, {92, 64, 51}, {236, 226, 206}};
-const Rgb kFabrics[] = {{110, 120, 135}, {150, 62, 60}, {72, 92, 72}, {182, 172, 150}, {62, 62, 72},
-                        {204, 194, 172}, {88, 108, 150}, {140, 110, 90}};
+const Rgb kFabrics[] = {{110, 120, 135}, {150, 62, 60},   {72, 92, 72},   {182, 172, 150},
+                        {62, 62, 72},    {204, 194, 172}, {88, 108, 150}, {140, 110, 90}};
 const Rgb kBedding[] = {{236, 236, 230}, {200, 214, 230}, {222, 206, 190}, {170, 190, 170}, {214, 180, 180}};
 const Rgb kGreens[] = {{60, 120, 50}, {42, 100, 44}, {86, 140, 62}, {50, 110, 80}};
 const Rgb kPots[] = {{176, 92, 62}, {230, 230, 226}, {60, 60, 64}, {150, 140, 120}};
-const Rgb kBooks[] = {{160, 40, 40}, {40, 70, 140}, {40, 110, 60}, {220, 200, 120}, {90, 50, 100}, {230, 230, 220},
-                      {30, 30, 30}, {200, 110, 40}};
+const Rgb kBooks[] = {{160, 40, 40}, {40, 70, 140},   {40, 110, 60}, {220, 200, 120},
+                      {90, 50, 100}, {230, 230, 220}, {30, 30, 30},  {200, 110, 40}};
 const Rgb kPorcelain{242, 242, 238};
 const Rgb kSteel{186, 188, 192};
 const Rgb kDark{38, 38, 42};
@@ -179,10 +193,10 @@ void BuildToilet(const ModelSize& s, CounterRng& rng, B& b) {
   const float cz = -s.d / 2 + tank_d + rz - 0.02f;
   b.Box({-s.w / 2, 0.40f, -s.d / 2}, {s.w / 2, s.h, -s.d / 2 + tank_d}, white);
   b.Box({-0.04f, s.h, -s.d / 2 + 0.07f}, {0.04f, s.h + 0.005f, -s.d / 2 + 0.13f}, kSteel, B::kNegY);  // flush button
-  b.Cylinder({0, 0, cz}, Axis::kY, 0.2f, rx * 0.6f, rz * 0.6f, 12, white);     // pedestal
-  b.Cylinder({0, 0.2f, cz}, Axis::kY, 0.19f, rx, rz, 14, white);                // bowl
+  b.Cylinder({0, 0, cz}, Axis::kY, 0.2f, rx * 0.6f, rz * 0.6f, 12, white);                            // pedestal
+  b.Cylinder({0, 0.2f, cz}, Axis::kY, 0.19f, rx, rz, 14, white);                                      // bowl
   const Rgb seat = rng.Uniform() < 0.7 ? Shade(white, 0.97f) : Jitter(Pick(kWoods, rng), rng, 0.05f);
-  b.Cylinder({0, 0.39f, cz}, Axis::kY, 0.03f, rx, rz, 14, seat);                // seat and lid
+  b.Cylinder({0, 0.39f, cz}, Axis::kY, 0.03f, rx, rz, 14, seat);                        // seat and lid
   b.Box({-rx * 0.5f, 0.2f, -s.d / 2 + tank_d - 0.03f}, {rx * 0.5f, 0.40f, cz}, white);  // neck to the tank
 }
 
@@ -198,8 +212,8 @@ void BuildTv(const ModelSize& s, CounterRng& rng, B& b, bool stand) {
   const float z0 = stand ? -0.03f : -s.d / 2, z1 = stand ? 0.02f : s.d / 2 - 0.002f;
   b.Box({-s.w / 2, y0, z0}, {s.w / 2, y0 + screen_h, z1}, bezel);
   b.Quad({-s.w / 2 + 0.015f, y0 + 0.015f, z1 + 0.001f}, {s.w / 2 - 0.015f, y0 + 0.015f, z1 + 0.001f},
-         {s.w / 2 - 0.015f, y0 + screen_h - 0.015f, z1 + 0.001f}, {-s.w / 2 + 0.015f, y0 + screen_h - 0.015f, z1 + 0.001f},
-         {0, 0, 1}, Jitter(kScreen, rng, 0.2f));
+         {s.w / 2 - 0.015f, y0 + screen_h - 0.015f, z1 + 0.001f},
+         {-s.w / 2 + 0.015f, y0 + screen_h - 0.015f, z1 + 0.001f}, {0, 0, 1}, Jitter(kScreen, rng, 0.2f));
 }
 
 void BuildPlant(const ModelSize& s, CounterRng& rng, B& b) {
@@ -226,7 +240,8 @@ void BuildTable(const ModelSize& s, CounterRng& rng, B& b, bool shelf) {
   const float top = 0.04f, leg = s.w > 1 ? 0.06f : 0.045f;
   Legs(b, s.w, s.d, leg, 0.04f, 0, s.h - top, Shade(wood, 0.85f));
   b.Box({-s.w / 2, s.h - top, -s.d / 2}, {s.w / 2, s.h, s.d / 2}, wood);
-  if (shelf) b.Box({-s.w / 2 + 0.06f, 0.1f, -s.d / 2 + 0.06f}, {s.w / 2 - 0.06f, 0.12f, s.d / 2 - 0.06f}, Shade(wood, 0.9f));
+  if (shelf)
+    b.Box({-s.w / 2 + 0.06f, 0.1f, -s.d / 2 + 0.06f}, {s.w / 2 - 0.06f, 0.12f, s.d / 2 - 0.06f}, Shade(wood, 0.9f));
 }
 
 // Cabinet-like body with fronts: cabinets, tv stands, nightstands, dressers, wardrobes, counters.
@@ -288,11 +303,11 @@ void BuildShower(const ModelSize& s, CounterRng& rng, B& b) {
   const Rgb tray = Jitter(kPorcelain, rng, 0.02f), glass = Jitter(kGlass, rng, 0.03f);
   const float g = 0.01f;
   b.Box({-s.w / 2, 0, -s.d / 2}, {s.w / 2, 0.08f, s.d / 2}, tray, B::kNegY);
-  b.Box({-s.w / 2, 0.08f, s.d / 2 - g}, {s.w * 0.1f, s.h, s.d / 2}, glass);             // front panel
-  b.Box({-s.w / 2, 0.08f, -s.d / 2}, {-s.w / 2 + g, s.h, s.d / 2 - g}, glass);          // side panels
+  b.Box({-s.w / 2, 0.08f, s.d / 2 - g}, {s.w * 0.1f, s.h, s.d / 2}, glass);     // front panel
+  b.Box({-s.w / 2, 0.08f, -s.d / 2}, {-s.w / 2 + g, s.h, s.d / 2 - g}, glass);  // side panels
   b.Box({s.w / 2 - g, 0.08f, -s.d / 2}, {s.w / 2, s.h, s.d / 2 - g}, glass);
-  b.Box({-0.015f, s.h - 0.15f, -s.d / 2}, {0.015f, s.h - 0.12f, -s.d / 2 + 0.25f}, kSteel);  // arm
-  b.Cylinder({0, s.h - 0.17f, -s.d / 2 + 0.25f}, Axis::kY, 0.03f, 0.08f, 0.08f, 10, kSteel);   // head
+  b.Box({-0.015f, s.h - 0.15f, -s.d / 2}, {0.015f, s.h - 0.12f, -s.d / 2 + 0.25f}, kSteel);   // arm
+  b.Cylinder({0, s.h - 0.17f, -s.d / 2 + 0.25f}, Axis::kY, 0.03f, 0.08f, 0.08f, 10, kSteel);  // head
 }
 
 void BuildCounter(const ModelSize& s, CounterRng& rng, B& b) {
@@ -415,7 +430,8 @@ void BuildMicrowave(const ModelSize& s, CounterRng& rng, B& b) {
   const Rgb shell = rng.Uniform() < 0.5 ? Jitter(kSteel, rng, 0.04f) : Jitter({30, 30, 34}, rng, 0.05f);
   b.Box({-s.w / 2, 0, -s.d / 2}, {s.w / 2, s.h, s.d / 2 - 0.005f}, shell, B::kNegY);
   b.Quad({-s.w / 2 + 0.03f, 0.04f, s.d / 2 - 0.004f}, {s.w * 0.2f, 0.04f, s.d / 2 - 0.004f},
-         {s.w * 0.2f, s.h - 0.04f, s.d / 2 - 0.004f}, {-s.w / 2 + 0.03f, s.h - 0.04f, s.d / 2 - 0.004f}, {0, 0, 1}, kScreen);
+         {s.w * 0.2f, s.h - 0.04f, s.d / 2 - 0.004f}, {-s.w / 2 + 0.03f, s.h - 0.04f, s.d / 2 - 0.004f}, {0, 0, 1},
+         kScreen);
 }
 
 // Wall-mounted flat things: the back lies on the wall (local z = -d/2), y from 0 (bottom edge) to h.
@@ -445,8 +461,8 @@ void BuildWindow(const ModelSize& s, CounterRng& rng, B& b) {
   const Rgb frame = rng.Uniform() < 0.7 ? Jitter({240, 240, 238}, rng, 0.02f) : Jitter(Pick(kWoods, rng), rng, 0.05f);
   const Rgb sky = Jitter({168, 200, 228}, rng, 0.05f);
   const float f = 0.05f, z0 = -s.d / 2, z1 = s.d / 2;
-  b.Quad({-s.w / 2, 0, z0 + 0.002f}, {s.w / 2, 0, z0 + 0.002f}, {s.w / 2, s.h, z0 + 0.002f}, {-s.w / 2, s.h, z0 + 0.002f},
-         {0, 0, 1}, sky);
+  b.Quad({-s.w / 2, 0, z0 + 0.002f}, {s.w / 2, 0, z0 + 0.002f}, {s.w / 2, s.h, z0 + 0.002f},
+         {-s.w / 2, s.h, z0 + 0.002f}, {0, 0, 1}, sky);
   b.Box({-s.w / 2, 0, z0}, {s.w / 2, f, z1}, frame, B::kNegZ);  // sill
   b.Box({-s.w / 2, s.h - f, z0}, {s.w / 2, s.h, z1}, frame, B::kNegZ);
   b.Box({-s.w / 2, f, z0}, {-s.w / 2 + f, s.h - f, z1}, frame, B::kNegZ);
@@ -460,7 +476,8 @@ void BuildDoor(const ModelSize& s, CounterRng& rng, B& b) {
   for (int i = 0; i < 2; ++i) {  // two recessed-looking panels
     const float y0 = 0.15f + i * (s.h * 0.45f), y1 = y0 + s.h * 0.38f;
     b.Quad({-s.w / 2 + 0.12f, y0, s.d / 2 + 0.001f}, {s.w / 2 - 0.12f, y0, s.d / 2 + 0.001f},
-           {s.w / 2 - 0.12f, y1, s.d / 2 + 0.001f}, {-s.w / 2 + 0.12f, y1, s.d / 2 + 0.001f}, {0, 0, 1}, Shade(wood, 0.9f));
+           {s.w / 2 - 0.12f, y1, s.d / 2 + 0.001f}, {-s.w / 2 + 0.12f, y1, s.d / 2 + 0.001f}, {0, 0, 1},
+           Shade(wood, 0.9f));
   }
   b.Box({s.w / 2 - 0.12f, 1.0f, s.d / 2}, {s.w / 2 - 0.06f, 1.03f, s.d / 2 + 0.05f}, kSteel, B::kNegZ);
 }

@@ -22,11 +22,11 @@ struct ModelInfo {
   const char* name;      // model key used by the config
   const char* category;  // default semantic category
   ModelKind kind;
-  RangeF width_m;        // along the wall it backs onto (local x)
-  RangeF depth_m;        // away from the wall (local z)
+  RangeF width_m;  // along the wall it backs onto (local x)
+  RangeF depth_m;  // away from the wall (local z)
   RangeF height_m;
-  float clearance_m;     // default keep-free depth in front (or all round for center placement)
-  bool surface;          // has a flat top other objects may stand on
+  float clearance_m;  // default keep-free depth in front (or all round for center placement)
+  bool surface;       // has a flat top other objects may stand on
 };
 
 const std::vector<ModelInfo>& Models();

@@ -38,7 +38,8 @@ Rgb FloorColor(const std::string& type, CounterRng& rng) {
   if (type.find("bath") != std::string::npos || type.find("kitchen") != std::string::npos) {
     return house::Jitter(Pick(kTileFloors, rng), rng, 0.04f);
   }
-  if (type.find("bed") != std::string::npos && rng.Uniform() < 0.5) return house::Jitter(Pick(kCarpets, rng), rng, 0.05f);
+  if (type.find("bed") != std::string::npos && rng.Uniform() < 0.5)
+    return house::Jitter(Pick(kCarpets, rng), rng, 0.05f);
   return house::Jitter(Pick(kWoodFloors, rng), rng, 0.05f);
 }
 
@@ -99,7 +100,8 @@ void HouseBuilder::BuildStructure() {
       WallBox(mb_, along_x, cursor, a1, c0, c1, 0, H, paint);
     }
     mb_.SetObject(room.floor_object_id);
-    mb_.Quad({R.min_x, 0, R.min_z}, {R.max_x, 0, R.min_z}, {R.max_x, 0, R.max_z}, {R.min_x, 0, R.max_z}, {0, 1, 0}, floor);
+    mb_.Quad({R.min_x, 0, R.min_z}, {R.max_x, 0, R.min_z}, {R.max_x, 0, R.max_z}, {R.min_x, 0, R.max_z}, {0, 1, 0},
+             floor);
     mb_.SetObject(room.ceiling_object_id);
     mb_.Quad({R.min_x, H, R.min_z}, {R.max_x, H, R.min_z}, {R.max_x, H, R.max_z}, {R.min_x, H, R.max_z}, {0, -1, 0},
              house::Jitter(kCeiling, rng, 0.01f));
@@ -127,7 +129,8 @@ void HouseBuilder::PlaceFrontDoor(CounterRng& rng) {
     std::vector<int> sides;
     for (int s = 0; s < 4; ++s) {
       const SideGeom g = SideOf(room.interior, s);
-      if (IsExterior(room.rect, s) && g.hi - g.lo >= door->width_m.hi + 2 * (kCornerMargin + kZoneSide)) sides.push_back(s);
+      if (IsExterior(room.rect, s) && g.hi - g.lo >= door->width_m.hi + 2 * (kCornerMargin + kZoneSide))
+        sides.push_back(s);
     }
     if (sides.empty()) continue;
     const int s = sides[rng.UniformInt(static_cast<uint32_t>(sides.size()))];
@@ -162,7 +165,11 @@ void HouseBuilder::EnsureGoals(std::vector<RoomPlacer>& placers) {
     };
     if (present()) continue;
     // Rules of the table that could place it, most likely first.
-    struct Candidate { double p; int room; const ObjectRule* rule; };
+    struct Candidate {
+      double p;
+      int room;
+      const ObjectRule* rule;
+    };
     std::vector<Candidate> cands;
     for (size_t ri = 0; ri < h_.rooms.size(); ++ri) {
       const RoomTypeSpec* spec = c_.FindRoomType(h_.rooms[ri].type);
@@ -203,8 +210,9 @@ void HouseBuilder::Furnish() {
     for (const ObjectRule& rule : spec->objects) {
       const int placed = placers[ri].Apply(rule, false, 1);
       // Required: a certain free-standing rule (the bed of a bedroom, the toilet of a bathroom).
-      const bool required = rule.probability >= 1.0 && (rule.place == PlaceMode::kWall ||
-                                                         rule.place == PlaceMode::kCorner || rule.place == PlaceMode::kCenter);
+      const bool required =
+          rule.probability >= 1.0 &&
+          (rule.place == PlaceMode::kWall || rule.place == PlaceMode::kCorner || rule.place == PlaceMode::kCenter);
       if (required && placed == 0 && placers[ri].Apply(rule, true, 4) == 0) ++required_failures_;
     }
   }
@@ -241,8 +249,10 @@ void HouseBuilder::Assemble(const std::vector<PlannedRoom>& rooms, const std::ve
   const float across = half_t + c_.door_clearance_m;
   for (const HouseDoor& d : h_.doors) {
     HouseRect z;
-    if (d.wall_along_x) z = {d.start - kZoneSide, d.wall_coord - across, d.end + kZoneSide, d.wall_coord + across};
-    else z = {d.wall_coord - across, d.start - kZoneSide, d.wall_coord + across, d.end + kZoneSide};
+    if (d.wall_along_x)
+      z = {d.start - kZoneSide, d.wall_coord - across, d.end + kZoneSide, d.wall_coord + across};
+    else
+      z = {d.wall_coord - across, d.start - kZoneSide, d.wall_coord + across, d.end + kZoneSide};
     h_.door_clearance.push_back(z);
   }
   BuildStructure();
@@ -323,7 +333,8 @@ Result<GeneratedHouse> HouseBuilder::Build() {
 }  // namespace house
 
 std::string HouseSceneId(uint64_t seed, int house_index) {
-  const std::string key = std::string(kHouseGeneratorVersion) + "/" + std::to_string(seed) + "/" + std::to_string(house_index);
+  const std::string key =
+      std::string(kHouseGeneratorVersion) + "/" + std::to_string(seed) + "/" + std::to_string(house_index);
   // FNV-1a of strings that differ in the last digit differ in few bits; a splitmix64 finaliser spreads them.
   uint64_t h = HashString(key);
   h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;

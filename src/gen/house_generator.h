@@ -41,44 +41,44 @@ struct HouseRect {
 // An opening in the wall between two rooms, or the (closed) front door in an exterior wall.
 struct HouseDoor {
   int room_a = -1;
-  int room_b = -1;           // -1: front door (a closed door leaf in room_a's exterior wall)
-  bool open_passage = false; // wide open-plan opening without a lintel
-  bool wall_along_x = true;  // the wall runs along x (the door is crossed along z), else along z
-  float wall_coord = 0;      // z of that wall's centre line if wall_along_x, else its x
-  float start = 0, end = 0;  // the opening along the wall (x or z), metres
+  int room_b = -1;            // -1: front door (a closed door leaf in room_a's exterior wall)
+  bool open_passage = false;  // wide open-plan opening without a lintel
+  bool wall_along_x = true;   // the wall runs along x (the door is crossed along z), else along z
+  float wall_coord = 0;       // z of that wall's centre line if wall_along_x, else its x
+  float start = 0, end = 0;   // the opening along the wall (x or z), metres
   float height_m = 0;
   float Width() const { return end - start; }
 };
 
 struct HouseRoom {
-  std::string type;          // room type name from the config
-  HouseRect rect;            // at the walls' centre lines
-  HouseRect interior;        // inside the wall faces (rect shrunk by half the wall thickness)
-  std::vector<int> doors;    // indices into GeneratedHouse::doors
+  std::string type;        // room type name from the config
+  HouseRect rect;          // at the walls' centre lines
+  HouseRect interior;      // inside the wall faces (rect shrunk by half the wall thickness)
+  std::vector<int> doors;  // indices into GeneratedHouse::doors
   int32_t wall_object_id = -1, floor_object_id = -1, ceiling_object_id = -1;
 };
 
 // One placed object that is not structure (furniture, plants, pictures, windows, the front door).
 struct HouseItem {
   int32_t object_id = -1;
-  std::string category;      // semantic category
-  std::string model;         // geometry model
+  std::string category;  // semantic category
+  std::string model;     // geometry model
   int room = -1;
   PlaceMode place = PlaceMode::kWall;
-  int32_t parent_id = -1;    // the object it stands on or belongs to (table for its chairs), -1 none
-  HouseRect footprint;       // floor-plane extent, metres
+  int32_t parent_id = -1;  // the object it stands on or belongs to (table for its chairs), -1 none
+  HouseRect footprint;     // floor-plane extent, metres
   float base_y = 0, top_y = 0;
   bool floor_obstacle = false;  // stands on the floor (blocks the agent)
 };
 
 struct GeneratedHouse {
-  std::string id;                  // scene id, see HouseSceneId
+  std::string id;  // scene id, see HouseSceneId
   uint64_t seed = 0;
   int house_index = 0;
   std::string generator_version;
-  float size_x_m = 0, size_z_m = 0;   // footprint at the exterior walls' centre lines
+  float size_x_m = 0, size_z_m = 0;  // footprint at the exterior walls' centre lines
   float wall_height_m = 0, wall_thickness_m = 0;
-  std::vector<HouseRoom> rooms;       // region id = index
+  std::vector<HouseRoom> rooms;  // region id = index
   std::vector<HouseDoor> doors;
   // Furniture-free zones on both sides of every interior opening and inside the front door:
   // along the wall the opening +-0.1 m, across it the wall thickness plus door_clearance_m per side.
@@ -86,7 +86,7 @@ struct GeneratedHouse {
   std::vector<HouseItem> items;
   // Goal categories (GoalCategories()) this house could not hold; normally empty.
   std::vector<std::string> missing_goal_categories;
-  int layout_attempts = 0;            // layouts tried before one passed every check
+  int layout_attempts = 0;  // layouts tried before one passed every check
   // Render geometry and semantics. Object ids are 1..N in creation order (HM3D style; id 0 is unused).
   // Each room contributes a "wall", a "floor" and a "ceiling" object with region id = room index; every
   // item is one object (all its parts). Triangle colours are sRGB material colours.

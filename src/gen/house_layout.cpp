@@ -33,8 +33,8 @@ std::vector<PlannedRoom> Compose(const HouseConfig& c, CounterRng& rng) {
     if (c.room_types[t].zone == RoomZone::kHall) hall = static_cast<int>(t);
   }
   const bool draw_hall = rng.Uniform() < c.hallway_probability;
-  const bool with_hall = hall >= 0 && c.room_types[hall].count.hi >= 1 &&
-                         (c.room_types[hall].count.lo >= 1 || (n >= 6 && draw_hall));
+  const bool with_hall =
+      hall >= 0 && c.room_types[hall].count.hi >= 1 && (c.room_types[hall].count.lo >= 1 || (n >= 6 && draw_hall));
   std::vector<int> counts(c.room_types.size(), 0);
   int total = 0;
   for (size_t t = 0; t < c.room_types.size(); ++t) {
@@ -104,8 +104,10 @@ float Treemap(const HouseConfig& c, const HouseRect& r, const int* ids, size_t n
   const float total = prefix[n];
   auto split = [&](size_t k, bool along_x) {
     HouseRect a = r, b = r;
-    if (along_x) a.max_x = b.min_x = r.min_x + r.SizeX() * prefix[k] / total;
-    else a.max_z = b.min_z = r.min_z + r.SizeZ() * prefix[k] / total;
+    if (along_x)
+      a.max_x = b.min_x = r.min_x + r.SizeX() * prefix[k] / total;
+    else
+      a.max_z = b.min_z = r.min_z + r.SizeZ() * prefix[k] / total;
     return std::make_pair(a, b);
   };
   std::vector<size_t> ks;
@@ -163,13 +165,13 @@ enum class Variant { kCorridor, kDouble, kZones };
 struct LayoutPlan {
   Variant variant = Variant::kZones;
   int hall = -1;
-  float hw = 1.1f;              // hallway width
+  float hw = 1.1f;                // hallway width
   float depth[2] = {3.5f, 3.5f};  // private row depths (kCorridor uses depth[0])
-  int living = -1;              // kCorridor: public room spanning the full depth, or -1
+  int living = -1;                // kCorridor: public room spanning the full depth, or -1
   float living_w = 0;
-  float block_w = 0;            // kDouble: width of the public block
+  float block_w = 0;  // kDouble: width of the public block
   std::vector<int> pub, priv, row[2];
-  float W = 0, D = 0;           // wanted footprint
+  float W = 0, D = 0;  // wanted footprint
 };
 
 float RowWidth(const HouseConfig& c, const std::vector<PlannedRoom>& rooms, const std::vector<int>& row, float depth) {
@@ -190,8 +192,10 @@ LayoutPlan PlanLayout(const HouseConfig& c, const std::vector<PlannedRoom>& room
   for (size_t i = 0; i < rooms.size(); ++i) {
     const RoomZone z = c.room_types[rooms[i].type].zone;
     area += rooms[i].area;
-    if (z == RoomZone::kHall) p.hall = static_cast<int>(i);
-    else (z == RoomZone::kPublic ? p.pub : p.priv).push_back(static_cast<int>(i));
+    if (z == RoomZone::kHall)
+      p.hall = static_cast<int>(i);
+    else
+      (z == RoomZone::kPublic ? p.pub : p.priv).push_back(static_cast<int>(i));
   }
   Shuffle(p.pub, rng);
   Shuffle(p.priv, rng);
@@ -208,7 +212,8 @@ LayoutPlan PlanLayout(const HouseConfig& c, const std::vector<PlannedRoom>& room
     const float L = RowWidth(c, rooms, p.row[0], p.depth[0]);
     std::vector<int> band = p.pub;
     if (p.pub.size() >= 2 && rng.Uniform() < 0.5) {
-      p.living = *std::max_element(p.pub.begin(), p.pub.end(), [&](int a, int b) { return rooms[a].area < rooms[b].area; });
+      p.living =
+          *std::max_element(p.pub.begin(), p.pub.end(), [&](int a, int b) { return rooms[a].area < rooms[b].area; });
       band.erase(std::find(band.begin(), band.end(), p.living));
     }
     float a_band = 0;
@@ -362,9 +367,9 @@ namespace {
 
 struct Adjacency {
   int a = -1, b = -1;
-  bool along_x = true;  // shared wall runs along x
-  float coord = 0;      // the wall line
-  float lo = 0, hi = 0; // usable interval for an opening (corner margins removed)
+  bool along_x = true;   // shared wall runs along x
+  float coord = 0;       // the wall line
+  float lo = 0, hi = 0;  // usable interval for an opening (corner margins removed)
   float weight = 0;
 };
 
@@ -430,8 +435,7 @@ int Find(std::vector<int>& parent, int x) {
   return x;
 }
 
-HouseDoor MakeOpening(const HouseConfig& c, const Adjacency& adj, bool open, bool leaf, float wall_h,
-                      CounterRng& rng) {
+HouseDoor MakeOpening(const HouseConfig& c, const Adjacency& adj, bool open, bool leaf, float wall_h, CounterRng& rng) {
   HouseDoor d;
   d.room_a = adj.a;
   d.room_b = adj.b;
@@ -457,8 +461,8 @@ HouseDoor MakeOpening(const HouseConfig& c, const Adjacency& adj, bool open, boo
 
 // Spanning tree over the non-leaf rooms (randomised maximum-weight), each leaf room hung on its best
 // non-leaf neighbour, then a few loops between public rooms and the hallway.
-bool ConnectRooms(const HouseConfig& c, const std::vector<PlannedRoom>& rooms, float t, float wall_h,
-                  CounterRng& rng, std::vector<HouseDoor>* doors) {
+bool ConnectRooms(const HouseConfig& c, const std::vector<PlannedRoom>& rooms, float t, float wall_h, CounterRng& rng,
+                  std::vector<HouseDoor>* doors) {
   const std::vector<Adjacency> adj = FindAdjacencies(c, rooms, t, c.door_width_m.lo);
   auto spec = [&](int i) -> const RoomTypeSpec& { return c.room_types[rooms[i].type]; };
   std::vector<float> key(adj.size());

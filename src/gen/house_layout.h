@@ -38,7 +38,7 @@ bool LayoutRooms(const HouseConfig& c, CounterRng& rng, std::vector<PlannedRoom>
 
 // Appends the openings between the rooms (walls `t` thick, `wall_h` high). False when the rooms cannot all be
 // connected.
-bool ConnectRooms(const HouseConfig& c, const std::vector<PlannedRoom>& rooms, float t, float wall_h,
-                  CounterRng& rng, std::vector<HouseDoor>* doors);
+bool ConnectRooms(const HouseConfig& c, const std::vector<PlannedRoom>& rooms, float t, float wall_h, CounterRng& rng,
+                  std::vector<HouseDoor>* doors);
 
 }  // namespace bn::house

@@ -59,13 +59,14 @@ void MeshBuilder::Quad(const Vec3f& a, const Vec3f& b, const Vec3f& c, const Vec
   for (int j = 0; j <= nv; ++j) {
     const float v = static_cast<float>(j) / static_cast<float>(nv);
     const Vec3f left = wa + (wd - wa) * v, right = wb + (wc - wb) * v;
-    for (int i = 0; i <= nu; ++i) mesh_->vertices.push_back(left + (right - left) * (static_cast<float>(i) / static_cast<float>(nu)));
+    for (int i = 0; i <= nu; ++i)
+      mesh_->vertices.push_back(left + (right - left) * (static_cast<float>(i) / static_cast<float>(nu)));
   }
   const uint32_t row = static_cast<uint32_t>(nu + 1);
   for (int j = 0; j < nv; ++j) {
     for (int i = 0; i < nu; ++i) {
-      const uint32_t p00 = base + static_cast<uint32_t>(j) * row + static_cast<uint32_t>(i), p10 = p00 + 1, p11 = p10 + row,
-                     p01 = p00 + row;
+      const uint32_t p00 = base + static_cast<uint32_t>(j) * row + static_cast<uint32_t>(i), p10 = p00 + 1,
+                     p11 = p10 + row, p01 = p00 + row;
       mesh_->indices.insert(mesh_->indices.end(), {p00, p10, p11, p00, p11, p01});
     }
   }
@@ -96,9 +97,21 @@ void MeshBuilder::Cylinder(const Vec3f& base, Axis axis, float length, float r0,
   sides = Segments(sides, std::max(r0, r1));
   Vec3f u, v, w;
   switch (axis) {
-    case Axis::kX: u = {0, 1, 0}; v = {0, 0, 1}; w = {1, 0, 0}; break;
-    case Axis::kY: u = {1, 0, 0}; v = {0, 0, 1}; w = {0, 1, 0}; break;
-    case Axis::kZ: u = {1, 0, 0}; v = {0, 1, 0}; w = {0, 0, 1}; break;
+    case Axis::kX:
+      u = {0, 1, 0};
+      v = {0, 0, 1};
+      w = {1, 0, 0};
+      break;
+    case Axis::kY:
+      u = {1, 0, 0};
+      v = {0, 0, 1};
+      w = {0, 1, 0};
+      break;
+    case Axis::kZ:
+      u = {1, 0, 0};
+      v = {0, 1, 0};
+      w = {0, 0, 1};
+      break;
   }
   std::vector<Vec3f> ring(sides);
   for (int i = 0; i < sides; ++i) {
@@ -123,8 +136,7 @@ void MeshBuilder::Cylinder(const Vec3f& base, Axis axis, float length, float r0,
   }
 }
 
-void MeshBuilder::Cone(const Vec3f& base, float height, float r_bottom, float r_top, int sides,
-                       const Rgb& color) {
+void MeshBuilder::Cone(const Vec3f& base, float height, float r_bottom, float r_top, int sides, const Rgb& color) {
   sides = Segments(sides, std::max(r_bottom, r_top));
   const Vec3f top = base + Vec3f{0, height, 0};
   for (int i = 0; i < sides; ++i) {
@@ -152,8 +164,7 @@ void MeshBuilder::Cone(const Vec3f& base, float height, float r_bottom, float r_
   }
 }
 
-void MeshBuilder::Ellipsoid(const Vec3f& center, const Vec3f& radii, int slices, int stacks,
-                            const Rgb& color) {
+void MeshBuilder::Ellipsoid(const Vec3f& center, const Vec3f& radii, int slices, int stacks, const Rgb& color) {
   const float radius = std::max({radii.x, radii.y, radii.z});
   slices = Segments(slices, radius);
   stacks = std::max(stacks, Segments(stacks, radius) / 2);

@@ -43,12 +43,10 @@ class MeshBuilder {
   // Axis-aligned box in the local frame.
   void Box(const Vec3f& lo, const Vec3f& hi, const Rgb& color, int skip = 0);
   // Four corners of a planar quad in the local frame; winding is fixed so the front faces `normal`.
-  void Quad(const Vec3f& a, const Vec3f& b, const Vec3f& c, const Vec3f& d, const Vec3f& normal,
-            const Rgb& color);
+  void Quad(const Vec3f& a, const Vec3f& b, const Vec3f& c, const Vec3f& d, const Vec3f& normal, const Rgb& color);
   // Elliptic cylinder along `axis`: `base` is the centre of the low end, `length` its extent along the
   // axis, r0/r1 the radii along the two other axes (in x,y,z order). With caps on both ends.
-  void Cylinder(const Vec3f& base, Axis axis, float length, float r0, float r1, int sides,
-                const Rgb& color);
+  void Cylinder(const Vec3f& base, Axis axis, float length, float r0, float r1, int sides, const Rgb& color);
   // Truncated cone along +y: radius r_bottom at base, r_top at base + height.
   void Cone(const Vec3f& base, float height, float r_bottom, float r_top, int sides, const Rgb& color);
   // Ellipsoid as a UV sphere.

@@ -8,10 +8,10 @@ namespace bn::house {
 
 namespace {
 
-constexpr float kWallGap = 0.02f;     // furniture back to the wall face
-constexpr float kItemGap = 0.03f;     // between two pieces of furniture
-constexpr float kCell = 0.05f;        // reachability grid
-constexpr float kReach = 0.5f;        // every floor item must have free space this close to it
+constexpr float kWallGap = 0.02f;  // furniture back to the wall face
+constexpr float kItemGap = 0.03f;  // between two pieces of furniture
+constexpr float kCell = 0.05f;     // reachability grid
+constexpr float kReach = 0.5f;     // every floor item must have free space this close to it
 // Reachability is checked for a slightly fatter agent, so every passage between furniture is at least
 // 2 * (radius + margin) wide and survives a navmesh's voxel rounding (Recast erodes in whole cells).
 constexpr float kReachMargin = 0.07f;
@@ -96,7 +96,8 @@ bool RoomPlacer::Reachable(const std::vector<const HouseRect*>& obstacles) const
   for (int k = 0; k < nz; ++k) {
     for (int i = 0; i < nx; ++i) {
       const float x = cx(i), z = cz(k);
-      state[static_cast<size_t>(k) * nx + i] = (x > I.min_x + r && x < I.max_x - r && z > I.min_z + r && z < I.max_z - r);
+      state[static_cast<size_t>(k) * nx + i] =
+          (x > I.min_x + r && x < I.max_x - r && z > I.min_z + r && z < I.max_z - r);
     }
   }
   // Door seeds sit r + 0.06 inside the wall face, so the wall mask leaves them free; only an obstacle
@@ -204,10 +205,22 @@ bool RoomPlacer::TryFloor(const ObjectRule& rule, const ModelInfo& m, const Mode
   } else if (clearance > 0 && zone_front) {
     const Vec3f dir = Frame{{}, q}.DirToWorld({0, 0, 1});
     zone = f;
-    if (dir.z > 0.5f) { zone.min_z = f.max_z; zone.max_z = f.max_z + clearance; }
-    if (dir.z < -0.5f) { zone.max_z = f.min_z; zone.min_z = f.min_z - clearance; }
-    if (dir.x > 0.5f) { zone.min_x = f.max_x; zone.max_x = f.max_x + clearance; }
-    if (dir.x < -0.5f) { zone.max_x = f.min_x; zone.min_x = f.min_x - clearance; }
+    if (dir.z > 0.5f) {
+      zone.min_z = f.max_z;
+      zone.max_z = f.max_z + clearance;
+    }
+    if (dir.z < -0.5f) {
+      zone.max_z = f.min_z;
+      zone.min_z = f.min_z - clearance;
+    }
+    if (dir.x > 0.5f) {
+      zone.min_x = f.max_x;
+      zone.max_x = f.max_x + clearance;
+    }
+    if (dir.x < -0.5f) {
+      zone.max_x = f.min_x;
+      zone.min_x = f.min_x - clearance;
+    }
     has_zone = true;
   }
   const int32_t parent_id = parent ? parent->id : -1;
@@ -263,8 +276,7 @@ bool RoomPlacer::TryOn(const ObjectRule& rule, const ModelInfo& m, ModelSize s, 
   return true;
 }
 
-bool RoomPlacer::TryHang(const ObjectRule& rule, const ModelInfo& m, const ModelSize& s, int side, float a,
-                         float y0) {
+bool RoomPlacer::TryHang(const ObjectRule& rule, const ModelInfo& m, const ModelSize& s, int side, float a, float y0) {
   const SideGeom g = SideOf(interior_, side);
   const float a0 = a - s.w / 2, a1 = a + s.w / 2;
   if (a0 < g.lo + kHangMargin || a1 > g.hi - kHangMargin) return false;
@@ -346,7 +358,8 @@ int RoomPlacer::PlaceOne(const ObjectRule& rule, const ModelInfo& m, int tries, 
         const int side = parent->quarter_turns;
         if (!TouchesSide(parent->f, side)) return 0;
         const bool along_x = SideAlongX(side);
-        const float pc = along_x ? 0.5f * (parent->f.min_x + parent->f.max_x) : 0.5f * (parent->f.min_z + parent->f.max_z);
+        const float pc =
+            along_x ? 0.5f * (parent->f.min_x + parent->f.max_x) : 0.5f * (parent->f.min_z + parent->f.max_z);
         const float pw = parent->size.w;
         if (t == 0) beside_first_ = rng_.Uniform() < 0.5 ? 1 : 0;
         const float dir = (t + beside_first_) % 2 == 0 ? 1.0f : -1.0f;  // alternate sides of the parent
@@ -405,8 +418,7 @@ int RoomPlacer::PlaceOne(const ObjectRule& rule, const ModelInfo& m, int tries, 
         if (TryCeiling(rule, m, s, cx, cz)) return 1;
         break;
       }
-      case PlaceMode::kAround:
-        return 0;  // handled by Apply
+      case PlaceMode::kAround: return 0;  // handled by Apply
     }
   }
   return 0;
@@ -416,13 +428,14 @@ int RoomPlacer::Apply(const ObjectRule& rule, bool force, int tries_scale) {
   const ModelInfo* m = house::FindModel(rule.model);
   if (!m) return 0;
   auto count = [&]() {
-    const int n = rule.count.lo + static_cast<int>(rng_.UniformInt(static_cast<uint32_t>(rule.count.hi - rule.count.lo + 1)));
+    const int n =
+        rule.count.lo + static_cast<int>(rng_.UniformInt(static_cast<uint32_t>(rule.count.hi - rule.count.lo + 1)));
     // Rules that allow several instances get proportionally more in rooms larger than their type's range
     // (big fixed-footprint houses); single-instance rules (one bed, one fridge) stay single.
     return rule.count.hi >= 2 ? static_cast<int>(std::lround(n * area_scale_)) : n;
   };
-  const bool per_parent = rule.place == PlaceMode::kBeside || rule.place == PlaceMode::kFront ||
-                          rule.place == PlaceMode::kAround;
+  const bool per_parent =
+      rule.place == PlaceMode::kBeside || rule.place == PlaceMode::kFront || rule.place == PlaceMode::kAround;
   int placed = 0;
   if (!per_parent && rule.place != PlaceMode::kOn) {
     if (!force && rng_.Uniform() >= rule.probability) return 0;
@@ -462,7 +475,10 @@ int RoomPlacer::Apply(const ObjectRule& rule, bool force, int tries_scale) {
       const Placed parent = placed_[pi];
       const float pw = parent.size.w, pd = parent.size.d;
       const int per_side = std::max(1, static_cast<int>((pw + 0.1f) / 0.62f));
-      struct Slot { float x, z; int q_rel; };
+      struct Slot {
+        float x, z;
+        int q_rel;
+      };
       std::vector<Slot> slots;
       for (int k = 0; k < per_side; ++k) {
         const float x = -pw / 2 + pw * (k + 0.5f) / per_side;
@@ -478,8 +494,10 @@ int RoomPlacer::Apply(const ObjectRule& rule, bool force, int tries_scale) {
           const ModelSize s = house::SampleModelSize(*m, rng_, area_);
           const float gap = 0.05f;
           Vec3f local;
-          if (sl.q_rel == 2 || sl.q_rel == 0) local = {sl.x, 0, sl.z * (pd / 2 + gap + s.d / 2)};
-          else local = {sl.x * (pw / 2 + gap + s.d / 2), 0, 0};
+          if (sl.q_rel == 2 || sl.q_rel == 0)
+            local = {sl.x, 0, sl.z * (pd / 2 + gap + s.d / 2)};
+          else
+            local = {sl.x * (pw / 2 + gap + s.d / 2), 0, 0};
           const Frame pf{parent.origin, parent.quarter_turns};
           const Vec3f c = pf.ToWorld(local);
           const int q = (parent.quarter_turns + sl.q_rel) & 3;

@@ -69,7 +69,9 @@ std::string HouseRoomsJson(const GeneratedHouse& h) {
   j["size_m"] = {Mm(h.size_x_m), Mm(h.size_z_m)};
   j["wall_height_m"] = Mm(h.wall_height_m);
   j["wall_thickness_m"] = Mm(h.wall_thickness_m);
-  auto rect = [](const HouseRect& r) { return nlohmann::ordered_json{Mm(r.min_x), Mm(r.min_z), Mm(r.max_x), Mm(r.max_z)}; };
+  auto rect = [](const HouseRect& r) {
+    return nlohmann::ordered_json{Mm(r.min_x), Mm(r.min_z), Mm(r.max_x), Mm(r.max_z)};
+  };
   nlohmann::ordered_json rooms = nlohmann::ordered_json::array();
   for (size_t i = 0; i < h.rooms.size(); ++i) {
     const HouseRoom& r = h.rooms[i];
@@ -86,7 +88,9 @@ std::string HouseRoomsJson(const GeneratedHouse& h) {
   nlohmann::ordered_json doors = nlohmann::ordered_json::array();
   for (const HouseDoor& d : h.doors) {
     doors.push_back({{"rooms", {d.room_a, d.room_b}},
-                     {"kind", d.room_b < 0 ? "front_door" : d.open_passage ? "open_passage" : "doorway"},
+                     {"kind", d.room_b < 0     ? "front_door"
+                              : d.open_passage ? "open_passage"
+                                               : "doorway"},
                      {"wall_along", d.wall_along_x ? "x" : "z"},
                      {"wall_coord", Mm(d.wall_coord)},
                      {"span", {Mm(d.start), Mm(d.end)}},

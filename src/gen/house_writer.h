@@ -33,11 +33,11 @@ Status WriteHouseFiles(const GeneratedHouse& house, const std::string& scene_dir
 
 struct SyntheticDatasetInfo {
   uint64_t seed = 0;
-  std::string config_path;              // the house config used
+  std::string config_path;  // the house config used
   std::vector<std::string> scene_ids;
   std::string split = "val";
-  int episodes_per_scene = 0;           // 0: not stated
-  float detail_edge_m = 0;              // gen-houses --detail-edge-m (0: plain meshes)
+  int episodes_per_scene = 0;  // 0: not stated
+  float detail_edge_m = 0;     // gen-houses --detail-edge-m (0: plain meshes)
 };
 
 // Writes <dataset_dir>/README.md stating that the data is synthetic: generator version, seed, config,

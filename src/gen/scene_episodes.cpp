@@ -142,10 +142,12 @@ Status CheckTarget(const fs::path& root, const Planned& f, const std::set<std::s
   if (fs::is_regular_file(st)) {
     if (f.kind == Planned::kWrite && ReadAll(target) == f.bytes) return Status::Ok();
     if (f.kind == Planned::kLink && SameFile(target, f.source)) {
-      return InvalidArgument(target.string() + " is the scene's own file: choose an --out outside the scene's folder tree");
+      return InvalidArgument(target.string() +
+                             " is the scene's own file: choose an --out outside the scene's folder tree");
     }
   }
-  return InvalidArgument(target.string() + " exists and was not written by batchnav gen-episodes; it is left as it "
+  return InvalidArgument(target.string() +
+                         " exists and was not written by batchnav gen-episodes; it is left as it "
                          "is: choose another --out");
 }
 
@@ -190,18 +192,19 @@ std::string Join(const std::vector<std::string>& items, const std::string& sep) 
 }
 
 // "no object of the goal categories" -> what to try.
-std::string NoGoalHint(const SceneEpisodesConfig& config, const SceneLoadReport& report,
-                       const SemanticSources& sources, const EpisodeGenStats& stats) {
+std::string NoGoalHint(const SceneEpisodesConfig& config, const SceneLoadReport& report, const SemanticSources& sources,
+                       const EpisodeGenStats& stats) {
   int objects = 0;
   for (const CategoryGenStats& c : stats.categories) objects += c.objects;
   std::vector<std::string> names;
   for (const std::string& n : report.node_names) names.push_back("'" + n + "'");
   std::string hint;
   if (objects == 0) {
-    hint = "no object of the goal categories (" + Join(config.episodes.categories, ", ") + ") in the scene; semantics: " +
-           (sources.format == SemanticsFormat::kNone ? std::string("none found beside the scene")
-                                                     : std::string(SemanticsFormatName(sources.format)) + " from " +
-                                                           sources.table_path) +
+    hint = "no object of the goal categories (" + Join(config.episodes.categories, ", ") +
+           ") in the scene; semantics: " +
+           (sources.format == SemanticsFormat::kNone
+                ? std::string("none found beside the scene")
+                : std::string(SemanticsFormatName(sources.format)) + " from " + sources.table_path) +
            ". The file has " + std::to_string(report.nodes) + " nodes" +
            (names.empty() ? std::string("") : " (e.g. " + Join(names, ", ") + ")") +
            ": pass --semantics FILE (an HM3D <id>.semantic.txt, an MP3D .house, or a YAML map from node-name "
@@ -257,7 +260,8 @@ Status GenerateSceneEpisodes(const SceneEpisodesConfig& config, SceneEpisodesRes
   out.category_lines = out.stats.CategoryLines(config.episodes);
   if (!generated.ok()) {
     std::string message = source + ": " + generated.message();
-    if (out.stats.goals - out.stats.dropped_goals == 0) message += "\n" + NoGoalHint(config, out.load, sources, out.stats);
+    if (out.stats.goals - out.stats.dropped_goals == 0)
+      message += "\n" + NoGoalHint(config, out.load, sources, out.stats);
     return Status(generated.code(), message);
   }
   out.episodes = static_cast<int>(dataset.episodes.size());
@@ -281,9 +285,7 @@ Status GenerateSceneEpisodes(const SceneEpisodesConfig& config, SceneEpisodesRes
 
   std::vector<Planned> plan;
   std::vector<std::string> notes;
-  auto link = [&](const std::string& rel, const std::string& from) {
-    plan.push_back({Planned::kLink, rel, from, ""});
-  };
+  auto link = [&](const std::string& rel, const std::string& from) { plan.push_back({Planned::kLink, rel, from, ""}); };
   link(scene_dir + "/" + file, source);
   std::vector<std::string> outside;
   const fs::path source_dir = fs::path(source).parent_path();
@@ -327,10 +329,13 @@ Status GenerateSceneEpisodes(const SceneEpisodesConfig& config, SceneEpisodesRes
   // The report, for the folder and for the caller.
   std::string report = "batchnav gen-episodes: " + std::to_string(out.episodes) + " episodes for " + source + "\n";
   report += "scene_id: " + out.scene_id + " (relative to " + (root / "scenes").string() + ")\n";
-  report += "up axis: " + out.load.up_axis + " (" + out.load.up_source + "); scale " + std::to_string(out.load.file_scale.x) +
-            " (" + out.load.scale_source + ")\n";
-  report += "semantics: " + record.semantics + (record.semantics_source.empty() ? "" : " (" + record.semantics_source + ")") + "\n";
-  if (!config.load.remove.empty()) report += "scene.remove: " + Join(config.load.remove, ", ") + " (" + std::to_string(out.load.removed_triangles) + " triangles)\n";
+  report += "up axis: " + out.load.up_axis + " (" + out.load.up_source + "); scale " +
+            std::to_string(out.load.file_scale.x) + " (" + out.load.scale_source + ")\n";
+  report += "semantics: " + record.semantics +
+            (record.semantics_source.empty() ? "" : " (" + record.semantics_source + ")") + "\n";
+  if (!config.load.remove.empty())
+    report += "scene.remove: " + Join(config.load.remove, ", ") + " (" + std::to_string(out.load.removed_triangles) +
+              " triangles)\n";
   if (!config.load.non_walkable.empty()) {
     report += "navmesh.non_walkable: " + Join(config.load.non_walkable, ", ") + " (" +
               std::to_string(out.load.non_walkable_triangles) + " triangles)\n";

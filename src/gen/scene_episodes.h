@@ -40,7 +40,7 @@ struct SceneEpisodesConfig {
 };
 
 struct SceneEpisodesResult {
-  std::string scene_id;    // "<name>/<file>", relative to <out>/scenes
+  std::string scene_id;  // "<name>/<file>", relative to <out>/scenes
   std::string split_file;
   int episodes = 0;
   EpisodeGenStats stats;

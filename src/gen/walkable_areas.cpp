@@ -185,8 +185,9 @@ std::string DescribeStoreys(const WalkableAreas& areas) {
   }
   for (size_t i = 0; i < areas.connected.size(); ++i) {
     s += "; storeys " + std::to_string(i) + "-" + std::to_string(i + 1) +
-         (areas.connected[i] ? " connected by the navmesh (stairs or a ramp)"
-                             : " not connected by the navmesh (no stairs the agent can climb): geodesics stay on a storey");
+         (areas.connected[i]
+              ? " connected by the navmesh (stairs or a ramp)"
+              : " not connected by the navmesh (no stairs the agent can climb): geodesics stay on a storey");
   }
   return s;
 }

@@ -30,8 +30,8 @@ struct WalkableAreaOptions {
 
 struct WalkableIsland {
   int id = -1;
-  double area_m2 = 0;         // all of it
-  double indoor_area_m2 = 0;  // under a roof or ceiling
+  double area_m2 = 0;          // all of it
+  double indoor_area_m2 = 0;   // under a roof or ceiling
   float min_y = 0, max_y = 0;  // of its surface
   float radius_m = 0;          // NavMesh::IslandRadius (Habitat's island radius)
   std::vector<float> levels;   // floor heights found on it (indoor), ascending
@@ -39,13 +39,13 @@ struct WalkableIsland {
 };
 
 struct Storey {
-  float floor_y = 0;            // area-weighted height of its levels
-  double area_m2 = 0;           // indoor walkable area of its levels
-  std::vector<int> islands;     // islands with a level on this storey
+  float floor_y = 0;         // area-weighted height of its levels
+  double area_m2 = 0;        // indoor walkable area of its levels
+  std::vector<int> islands;  // islands with a level on this storey
 };
 
 struct WalkableAreas {
-  bool roofed = false;  // some indoor area was found (else every area counts as indoor)
+  bool roofed = false;                  // some indoor area was found (else every area counts as indoor)
   std::vector<WalkableIsland> islands;  // by island id
   std::vector<Storey> storeys;          // ascending floor height
   // connected[i]: storey i and i + 1 share an island (stairs or a ramp join them on the navmesh).

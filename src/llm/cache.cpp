@@ -108,8 +108,7 @@ Result<std::unique_ptr<ResponseCache>> ResponseCache::Open(const std::string& pa
     return SqlError(impl->db, path, "prepare (is this a batchnav response cache?)");
   }
   if (!read_only &&
-      sqlite3_prepare_v2(impl->db,
-                         "INSERT OR REPLACE INTO responses VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)", -1,
+      sqlite3_prepare_v2(impl->db, "INSERT OR REPLACE INTO responses VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)", -1,
                          &impl->put, nullptr) != SQLITE_OK) {
     return SqlError(impl->db, path, "prepare insert");
   }

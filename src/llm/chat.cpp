@@ -51,9 +51,8 @@ std::string ChatMessage::JoinedText() const {
 }
 
 int ChatMessage::ImageCount() const {
-  return static_cast<int>(std::count_if(parts.begin(), parts.end(), [](const ContentPart& p) {
-    return p.kind == ContentPart::Kind::kImageUrl;
-  }));
+  return static_cast<int>(std::count_if(parts.begin(), parts.end(),
+                                        [](const ContentPart& p) { return p.kind == ContentPart::Kind::kImageUrl; }));
 }
 
 const char* ChatStatusName(ChatStatus status) {
@@ -73,9 +72,7 @@ const char* ChatStatusName(ChatStatus status) {
   return "unknown";
 }
 
-int64_t EstimateCompletionTokens(std::string_view text) {
-  return static_cast<int64_t>((text.size() + 3) / 4);
-}
+int64_t EstimateCompletionTokens(std::string_view text) { return static_cast<int64_t>((text.size() + 3) / 4); }
 
 int64_t EstimatePromptTokens(const std::vector<ChatMessage>& messages) {
   int64_t tokens = 0;
@@ -91,8 +88,8 @@ std::string Base64Encode(std::string_view bytes) {
   out.reserve((bytes.size() + 2) / 3 * 4);
   size_t i = 0;
   for (; i + 2 < bytes.size(); i += 3) {
-    uint32_t v = (uint32_t(uint8_t(bytes[i])) << 16) | (uint32_t(uint8_t(bytes[i + 1])) << 8) |
-                 uint32_t(uint8_t(bytes[i + 2]));
+    uint32_t v =
+        (uint32_t(uint8_t(bytes[i])) << 16) | (uint32_t(uint8_t(bytes[i + 1])) << 8) | uint32_t(uint8_t(bytes[i + 2]));
     out.push_back(kAlphabet[(v >> 18) & 63]);
     out.push_back(kAlphabet[(v >> 12) & 63]);
     out.push_back(kAlphabet[(v >> 6) & 63]);
@@ -113,9 +110,7 @@ std::string Base64Encode(std::string_view bytes) {
   return out;
 }
 
-std::string JpegDataUrl(std::string_view jpeg_bytes) {
-  return "data:image/jpeg;base64," + Base64Encode(jpeg_bytes);
-}
+std::string JpegDataUrl(std::string_view jpeg_bytes) { return "data:image/jpeg;base64," + Base64Encode(jpeg_bytes); }
 
 namespace {
 
@@ -160,14 +155,13 @@ std::string BuildChatCompletionBody(const std::vector<ChatMessage>& messages, co
   json body = {{"model", params.model}, {"messages", MessagesJson(messages)}};
   if (params.n != 1) body["n"] = params.n;
   if (params.temperature) body["temperature"] = *params.temperature;
-  if (params.max_tokens) body[params.use_max_completion_tokens ? "max_completion_tokens" : "max_tokens"] = *params.max_tokens;
+  if (params.max_tokens)
+    body[params.use_max_completion_tokens ? "max_completion_tokens" : "max_tokens"] = *params.max_tokens;
   if (params.seed) body["seed"] = *params.seed;
   return body.dump();
 }
 
-std::string CanonicalMessagesJson(const std::vector<ChatMessage>& messages) {
-  return MessagesJson(messages).dump();
-}
+std::string CanonicalMessagesJson(const std::vector<ChatMessage>& messages) { return MessagesJson(messages).dump(); }
 
 Result<ParsedCompletion> ParseChatCompletionBody(std::string_view body) {
   BN_RETURN_IF_ERROR(CheckJsonNesting(body, "response body"));

@@ -46,7 +46,7 @@ struct ChatRequest {
   std::optional<uint64_t> seed;       // unset: the client config's value; fan-out sends seed + i
   // Extra HTTP headers for this request only (e.g. the local server's X-Batchnav-Fault test header).
   std::vector<std::pair<std::string, std::string>> headers;
-  std::string tag;                    // free label carried into the response (e.g. "shf_pos")
+  std::string tag;  // free label carried into the response (e.g. "shf_pos")
 };
 
 struct Usage {
@@ -87,18 +87,18 @@ struct ChatChoice {
 
 struct ChatResponse {
   ChatStatus status = ChatStatus::kOk;
-  std::string error;     // human-readable; never contains the API key
-  int http_status = 0;   // of the last HTTP attempt (0 when none was made)
-  std::string tag;       // ChatRequest::tag
-  std::string model;     // as reported by the server (or from the cache)
+  std::string error;    // human-readable; never contains the API key
+  int http_status = 0;  // of the last HTTP attempt (0 when none was made)
+  std::string tag;      // ChatRequest::tag
+  std::string model;    // as reported by the server (or from the cache)
   // One per sample, in sample order. On failure: only the samples that did arrive.
   std::vector<ChatChoice> choices;
-  Usage usage;           // all samples, cached ones with their original usage (for reference)
-  Usage billed_usage;    // the samples fetched now; cost_usd is computed from this
-  double cost_usd = 0;   // 0 for cached samples
-  bool cached = false;   // every sample came from the cache
+  Usage usage;          // all samples, cached ones with their original usage (for reference)
+  Usage billed_usage;   // the samples fetched now; cost_usd is computed from this
+  double cost_usd = 0;  // 0 for cached samples
+  bool cached = false;  // every sample came from the cache
   int cached_samples = 0;
-  int http_requests = 0;     // HTTP attempts made, including retries
+  int http_requests = 0;  // HTTP attempts made, including retries
   int retries = 0;
   double retry_wait_ms = 0;  // time spent waiting between a failed attempt and its retry
   double latency_ms = 0;     // from Submit() to completion (includes queueing behind max_in_flight)

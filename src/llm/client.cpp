@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -109,9 +109,12 @@ Status SetLlmClientOption(LlmClientConfig* c, std::string_view key_view, std::st
   };
   auto as_bool = [&](bool* out) -> Status {
     const std::string l = Lower(value);
-    if (l == "true" || l == "1" || l == "yes") *out = true;
-    else if (l == "false" || l == "0" || l == "no") *out = false;
-    else return bad("is not a boolean");
+    if (l == "true" || l == "1" || l == "yes")
+      *out = true;
+    else if (l == "false" || l == "0" || l == "no")
+      *out = false;
+    else
+      return bad("is not a boolean");
     return Status::Ok();
   };
   auto as_u64 = [&](uint64_t* out) -> Status {
@@ -122,22 +125,31 @@ Status SetLlmClientOption(LlmClientConfig* c, std::string_view key_view, std::st
     return Status::Ok();
   };
   const bool none = Lower(value) == "none" || Lower(value) == "null" || value == "~";
-  if (key == "base_url") c->base_url = value;
-  else if (key == "url_query") c->url_query = value;
-  else if (key == "model") c->model = value;
-  else if (key == "api_key_env") c->api_key_env = value;
+  if (key == "base_url")
+    c->base_url = value;
+  else if (key == "url_query")
+    c->url_query = value;
+  else if (key == "model")
+    c->model = value;
+  else if (key == "api_key_env")
+    c->api_key_env = value;
   else if (key == "auth") {
     const std::string l = Lower(value);
-    if (l == "auto") c->auth = AuthStyle::kAuto;
-    else if (l == "bearer") c->auth = AuthStyle::kBearer;
-    else if (l == "api-key") c->auth = AuthStyle::kApiKeyHeader;
-    else if (l == "none") c->auth = AuthStyle::kNone;
-    else return bad("is not one of auto, bearer, api-key, none");
+    if (l == "auto")
+      c->auth = AuthStyle::kAuto;
+    else if (l == "bearer")
+      c->auth = AuthStyle::kBearer;
+    else if (l == "api-key")
+      c->auth = AuthStyle::kApiKeyHeader;
+    else if (l == "none")
+      c->auth = AuthStyle::kNone;
+    else
+      return bad("is not one of auto, bearer, api-key, none");
   } else if (key == "server_kind") {
     const std::string l = Lower(value);
     static const std::pair<const char*, ServerKind> kKinds[] = {
-        {"auto", ServerKind::kAuto},     {"openai", ServerKind::kOpenAi},     {"azure", ServerKind::kAzure},
-        {"vllm", ServerKind::kVllm},     {"ollama", ServerKind::kOllama},     {"llamacpp", ServerKind::kLlamaCpp},
+        {"auto", ServerKind::kAuto},         {"openai", ServerKind::kOpenAi},  {"azure", ServerKind::kAzure},
+        {"vllm", ServerKind::kVllm},         {"ollama", ServerKind::kOllama},  {"llamacpp", ServerKind::kLlamaCpp},
         {"batchnav", ServerKind::kBatchnav}, {"generic", ServerKind::kGeneric}};
     bool found = false;
     for (const auto& [name, kind] : kKinds) {
@@ -149,37 +161,57 @@ Status SetLlmClientOption(LlmClientConfig* c, std::string_view key_view, std::st
     if (!found) return bad("is not one of auto, openai, azure, vllm, ollama, llamacpp, batchnav, generic");
   } else if (key == "supports_n") {
     const std::string l = Lower(value);
-    if (l == "auto") c->supports_n = NSupport::kAuto;
-    else if (l == "true" || l == "yes") c->supports_n = NSupport::kYes;
-    else if (l == "false" || l == "no") c->supports_n = NSupport::kNo;
-    else return bad("is not one of auto, true, false");
-  } else if (key == "max_in_flight") return as_int(&c->max_in_flight);
-  else if (key == "timeout_ms") return as_int(&c->timeout_ms);
-  else if (key == "connect_timeout_ms") return as_int(&c->connect_timeout_ms);
-  else if (key == "max_retries") return as_int(&c->max_retries);
+    if (l == "auto")
+      c->supports_n = NSupport::kAuto;
+    else if (l == "true" || l == "yes")
+      c->supports_n = NSupport::kYes;
+    else if (l == "false" || l == "no")
+      c->supports_n = NSupport::kNo;
+    else
+      return bad("is not one of auto, true, false");
+  } else if (key == "max_in_flight")
+    return as_int(&c->max_in_flight);
+  else if (key == "timeout_ms")
+    return as_int(&c->timeout_ms);
+  else if (key == "connect_timeout_ms")
+    return as_int(&c->connect_timeout_ms);
+  else if (key == "max_retries")
+    return as_int(&c->max_retries);
   else if (key == "max_response_bytes") {
     char* end = nullptr;
     errno = 0;
     const long long v = std::strtoll(value.c_str(), &end, 10);
     if (value.empty() || !end || *end || errno == ERANGE) return bad("is not an integer");
     c->max_response_bytes = v;
-  }
-  else if (key == "backoff_base_ms") return as_double(&c->backoff_base_ms);
-  else if (key == "backoff_max_ms") return as_double(&c->backoff_max_ms);
-  else if (key == "max_retry_after_ms") return as_double(&c->max_retry_after_ms);
+  } else if (key == "backoff_base_ms")
+    return as_double(&c->backoff_base_ms);
+  else if (key == "backoff_max_ms")
+    return as_double(&c->backoff_max_ms);
+  else if (key == "max_retry_after_ms")
+    return as_double(&c->max_retry_after_ms);
   else if (key == "temperature") {
-    if (none) { c->temperature.reset(); return Status::Ok(); }
+    if (none) {
+      c->temperature.reset();
+      return Status::Ok();
+    }
     double t = 0;
     BN_RETURN_IF_ERROR(as_double(&t));
     c->temperature = t;
   } else if (key == "max_tokens") {
-    if (none) { c->max_tokens.reset(); return Status::Ok(); }
+    if (none) {
+      c->max_tokens.reset();
+      return Status::Ok();
+    }
     int m = 0;
     BN_RETURN_IF_ERROR(as_int(&m));
     c->max_tokens = m;
-  } else if (key == "use_max_completion_tokens") return as_bool(&c->use_max_completion_tokens);
+  } else if (key == "use_max_completion_tokens")
+    return as_bool(&c->use_max_completion_tokens);
   else if (key == "seed") {
-    if (none) { c->seed.reset(); return Status::Ok(); }
+    if (none) {
+      c->seed.reset();
+      return Status::Ok();
+    }
     uint64_t s = 0;
     BN_RETURN_IF_ERROR(as_u64(&s));
     c->seed = s;
@@ -187,11 +219,16 @@ Status SetLlmClientOption(LlmClientConfig* c, std::string_view key_view, std::st
     Result<CacheMode> mode = ParseCacheMode(value);
     if (!mode.ok()) return InvalidArgument("llm." + key + ": " + mode.status().message());
     c->cache_mode = *mode;
-  } else if (key == "cache_path") c->cache_path = value;
-  else if (key == "cache_endpoint_key") c->cache_endpoint_key = value;
-  else if (key == "prices_path") c->prices_path = value;
-  else if (key == "jitter_seed") return as_u64(&c->jitter_seed);
-  else return InvalidArgument("llm." + key + ": unknown key");
+  } else if (key == "cache_path")
+    c->cache_path = value;
+  else if (key == "cache_endpoint_key")
+    c->cache_endpoint_key = value;
+  else if (key == "prices_path")
+    c->prices_path = value;
+  else if (key == "jitter_seed")
+    return as_u64(&c->jitter_seed);
+  else
+    return InvalidArgument("llm." + key + ": unknown key");
   return Status::Ok();
 }
 
@@ -202,7 +239,8 @@ const KeyTable<LlmClientConfig>& LlmClientConfigKeys() {
           .Text("llm.base_url", &LlmClientConfig::base_url,
                 "OpenAI-compatible endpoint (default: `batchnav serve-llm`)")
           .Default(std::string("http://127.0.0.1:8000/v1"))
-          .Text("llm.model", &LlmClientConfig::model, "model name sent with every request; prices come from llm.prices_path")
+          .Text("llm.model", &LlmClientConfig::model,
+                "model name sent with every request; prices come from llm.prices_path")
           .Text("llm.api_key_env", &LlmClientConfig::api_key_env,
                 "NAME of the environment variable holding the API key (\"\" = none)")
           .Number("llm.max_in_flight", &LlmClientConfig::max_in_flight, ConfigRange::Closed(1, 4096),
@@ -231,7 +269,8 @@ Status ValidateLlmClientConfig(const LlmClientConfig& c) {
   // Members no key sets (the `batchnav llm` flags and code set them).
   if (c.connect_timeout_ms < 1) return InvalidArgument("llm.connect_timeout_ms: must be >= 1");
   if (!(c.backoff_base_ms >= 0)) return InvalidArgument("llm.backoff_base_ms: must be >= 0");
-  if (!(c.backoff_max_ms >= c.backoff_base_ms)) return InvalidArgument("llm.backoff_max_ms: must be >= backoff_base_ms");
+  if (!(c.backoff_max_ms >= c.backoff_base_ms))
+    return InvalidArgument("llm.backoff_max_ms: must be >= backoff_base_ms");
   if (!(c.max_retry_after_ms >= 0)) return InvalidArgument("llm.max_retry_after_ms: must be >= 0");
   if (c.temperature && !(*c.temperature >= 0 && *c.temperature <= 2)) {
     return InvalidArgument("llm.temperature: must be in [0, 2]");
@@ -253,7 +292,7 @@ struct LlmClient::Impl {
     std::vector<int> samples;  // sample indices answered by this transfer's choices, in order
     bool n_request = false;    // samples.size() > 1 in one request
     std::string body;
-    int attempt = 0;           // attempts made so far
+    int attempt = 0;  // attempts made so far
     Clock::time_point not_before;
     Clock::time_point failed_at;
     bool waiting_retry = false;
@@ -261,7 +300,7 @@ struct LlmClient::Impl {
     curl_slist* headers = nullptr;
     std::string response;
     int64_t max_response_bytes = 0;
-    bool too_large = false;    // the body passed max_response_bytes: the write callback ended the transfer
+    bool too_large = false;  // the body passed max_response_bytes: the write callback ended the transfer
     std::string retry_after, retry_after_ms, should_retry;
     char errbuf[CURL_ERROR_SIZE] = {0};
   };
@@ -273,14 +312,14 @@ struct LlmClient::Impl {
     std::optional<double> temperature;
     std::optional<int> max_tokens;
     std::optional<uint64_t> base_seed;
-    bool send_seed = false;    // fan-out and partial re-fetches need distinct seeds
-    std::string digest;        // cache request digest ("" when the cache is off)
+    bool send_seed = false;  // fan-out and partial re-fetches need distinct seeds
+    std::string digest;      // cache request digest ("" when the cache is off)
     std::vector<std::optional<ChatChoice>> samples;
     std::vector<Usage> sample_usage;
     std::vector<bool> fetched;  // fetched now (not from the cache)
     std::vector<std::unique_ptr<Transfer>> transfers;
     int open_transfers = 0;
-    ChatResponse response;     // counters accumulate here; status holds the first failure
+    ChatResponse response;  // counters accumulate here; status holds the first failure
     std::string model_seen;
   };
 
@@ -288,7 +327,7 @@ struct LlmClient::Impl {
   ModelPrice price;
   ServerKind kind = ServerKind::kGeneric;
   std::atomic<bool> supports_n{true};  // read by any thread, flipped by the pump
-  std::string api_key;  // never logged
+  std::string api_key;                 // never logged
   // Every credential this client has sent: the key and the values of Authorization / api-key headers given
   // with requests. No string leaves the client (errors, logs, replies, cache rows) with one of them in it.
   std::vector<std::string> secrets;
@@ -345,14 +384,16 @@ struct LlmClient::Impl {
     if (v.size() < 4 || std::find(secrets.begin(), secrets.end(), v) != secrets.end()) return;
     secrets.push_back(v);
     // Longest first, so a key that contains another secret is replaced whole.
-    std::stable_sort(secrets.begin(), secrets.end(), [](const std::string& a, const std::string& b) { return a.size() > b.size(); });
+    std::stable_sort(secrets.begin(), secrets.end(),
+                     [](const std::string& a, const std::string& b) { return a.size() > b.size(); });
   }
 
   // The credentials among a request's extra headers.
   void AddHeaderSecrets(const ChatRequest& r) {
     for (const auto& [name, value] : r.headers) {
       const std::string lower = Lower(name);
-      if (lower != "authorization" && lower != "api-key" && lower != "x-api-key" && lower != "proxy-authorization") continue;
+      if (lower != "authorization" && lower != "api-key" && lower != "x-api-key" && lower != "proxy-authorization")
+        continue;
       AddSecret(value);
       const size_t space = value.find(' ');  // "Bearer <token>": the token alone too
       if (space != std::string::npos) AddSecret(std::string_view(value).substr(space + 1));
@@ -484,9 +525,12 @@ struct LlmClient::Impl {
     if (colon != std::string_view::npos) {
       const std::string name = Lower(line.substr(0, colon));
       const std::string value = TrimCopy(line.substr(colon + 1));
-      if (name == "retry-after") t->retry_after = value;
-      else if (name == "retry-after-ms") t->retry_after_ms = value;
-      else if (name == "x-should-retry") t->should_retry = Lower(value);
+      if (name == "retry-after")
+        t->retry_after = value;
+      else if (name == "retry-after-ms")
+        t->retry_after_ms = value;
+      else if (name == "x-should-retry")
+        t->should_retry = Lower(value);
     }
     return size * count;
   }
@@ -512,10 +556,12 @@ struct LlmClient::Impl {
     t->headers = curl_slist_append(t->headers, "Expect:");  // no 100-continue round trip
     if (!api_key.empty()) {
       const AuthStyle style = config.auth != AuthStyle::kAuto ? config.auth
-                              : kind == ServerKind::kAzure   ? AuthStyle::kApiKeyHeader
-                                                             : AuthStyle::kBearer;
-      if (style == AuthStyle::kBearer) t->headers = curl_slist_append(t->headers, ("Authorization: Bearer " + api_key).c_str());
-      else if (style == AuthStyle::kApiKeyHeader) t->headers = curl_slist_append(t->headers, ("api-key: " + api_key).c_str());
+                              : kind == ServerKind::kAzure    ? AuthStyle::kApiKeyHeader
+                                                              : AuthStyle::kBearer;
+      if (style == AuthStyle::kBearer)
+        t->headers = curl_slist_append(t->headers, ("Authorization: Bearer " + api_key).c_str());
+      else if (style == AuthStyle::kApiKeyHeader)
+        t->headers = curl_slist_append(t->headers, ("api-key: " + api_key).c_str());
     }
     for (const auto& [name, value] : t->owner->request.headers) {
       t->headers = curl_slist_append(t->headers, (name + ": " + value).c_str());
@@ -590,8 +636,9 @@ struct LlmClient::Impl {
 
     if (t->too_large) {
       status = ChatStatus::kResponseTooLarge;
-      message = where + ": the response body exceeds llm.max_response_bytes = " +
-                std::to_string(config.max_response_bytes) + " bytes (HTTP " + std::to_string(http) + ")";
+      message = where +
+                ": the response body exceeds llm.max_response_bytes = " + std::to_string(config.max_response_bytes) +
+                " bytes (HTTP " + std::to_string(http) + ")";
     } else if (code != CURLE_OK) {
       const std::string detail = t->errbuf[0] ? std::string(t->errbuf) : std::string(curl_easy_strerror(code));
       if (code == CURLE_OPERATION_TIMEDOUT) {
@@ -652,7 +699,8 @@ struct LlmClient::Impl {
 
     if (retryable && t->attempt <= config.max_retries) {
       const double delay = RetryDelayMs(*t);
-      Log(LogLevel::kDebug, "llm: " + Scrub(message) + "; retry " + std::to_string(t->attempt) + " in " + std::to_string(delay) + " ms");
+      Log(LogLevel::kDebug,
+          "llm: " + Scrub(message) + "; retry " + std::to_string(t->attempt) + " in " + std::to_string(delay) + " ms");
       ++l->response.retries;
       t->failed_at = Clock::now();
       t->waiting_retry = true;
@@ -696,15 +744,16 @@ struct LlmClient::Impl {
         share.prompt_tokens = total.prompt_tokens;
         share.cached_prompt_tokens = total.cached_prompt_tokens;
       }
-      share.completion_tokens = j + 1 == got ? total.completion_tokens - given
-                                             : static_cast<int64_t>(static_cast<double>(total.completion_tokens) *
-                                                                    (parsed.choices[j].content.size() + 1) /
-                                                                    static_cast<double>(chars));
+      share.completion_tokens =
+          j + 1 == got ? total.completion_tokens - given
+                       : static_cast<int64_t>(static_cast<double>(total.completion_tokens) *
+                                              (parsed.choices[j].content.size() + 1) / static_cast<double>(chars));
       given += share.completion_tokens;
       l->sample_usage[static_cast<size_t>(s)] = share;
       if (cache && config.cache_mode == CacheMode::kReadWrite) {
         const ChatChoice& stored = *l->samples[static_cast<size_t>(s)];
-        cache_rows.emplace_back(CacheKey(l->digest, s), CachedSample{Scrub(parsed.model), stored.content, stored.finish_reason, share});
+        cache_rows.emplace_back(CacheKey(l->digest, s),
+                                CachedSample{Scrub(parsed.model), stored.content, stored.finish_reason, share});
       }
     }
     if (got < k) {
@@ -728,8 +777,10 @@ struct LlmClient::Impl {
       if (!l->samples[i]) continue;
       r.choices.push_back(*l->samples[i]);
       r.usage += l->sample_usage[i];
-      if (l->fetched[i]) r.billed_usage += l->sample_usage[i];
-      else ++r.cached_samples;
+      if (l->fetched[i])
+        r.billed_usage += l->sample_usage[i];
+      else
+        ++r.cached_samples;
     }
     r.cached = r.cached_samples > 0 && r.cached_samples == static_cast<int>(l->samples.size());
     r.cost_usd = CostUsd(price, r.billed_usage);
@@ -839,9 +890,9 @@ Result<std::unique_ptr<LlmClient>> LlmClient::Create(const LlmClientConfig& conf
   impl->config = config;
   BN_ASSIGN_OR_RETURN(impl->price, prices.Find(config.model));
   impl->kind = ResolveServerKind(config);
-  impl->supports_n = config.supports_n == NSupport::kYes ||
-                     (config.supports_n == NSupport::kAuto && impl->kind != ServerKind::kOllama &&
-                      impl->kind != ServerKind::kLlamaCpp);
+  impl->supports_n =
+      config.supports_n == NSupport::kYes || (config.supports_n == NSupport::kAuto &&
+                                              impl->kind != ServerKind::kOllama && impl->kind != ServerKind::kLlamaCpp);
   if (!config.api_key_env.empty()) {
     const char* key = std::getenv(config.api_key_env.c_str());
     if (key && *key) {

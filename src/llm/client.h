@@ -32,7 +32,7 @@ enum class NSupport { kAuto, kYes, kNo };
 
 struct LlmClientConfig {
   std::string base_url = "https://api.openai.com/v1";  // POST {base_url}/chat/completions
-  std::string url_query;                // appended as ?<query>, e.g. "api-version=2024-06-01" (Azure)
+  std::string url_query;                               // appended as ?<query>, e.g. "api-version=2024-06-01" (Azure)
   std::string model = "gpt-4.1";
   std::string api_key_env = "OPENAI_API_KEY";  // the NAME of the variable holding the key ("" = none)
   AuthStyle auth = AuthStyle::kAuto;
@@ -40,25 +40,25 @@ struct LlmClientConfig {
   // auto: yes for OpenAI/Azure/vLLM/batchnav/generic, no for Ollama/llama.cpp; in auto mode a server
   // that rejects n > 1 or answers with fewer choices switches the client to fan-out for good.
   NSupport supports_n = NSupport::kAuto;
-  int max_in_flight = 64;         // concurrent HTTP requests (a batch of 32 slots, two prompts each)
-  int timeout_ms = 60000;         // per attempt
+  int max_in_flight = 64;  // concurrent HTTP requests (a batch of 32 slots, two prompts each)
+  int timeout_ms = 60000;  // per attempt
   int connect_timeout_ms = 5000;
-  int max_retries = 5;            // retries after the first attempt
+  int max_retries = 5;  // retries after the first attempt
   // A response body (or error body) longer than this ends the transfer as a kResponseTooLarge failure, not
   // retried: an endless or absurd body must not grow the client without bound.
   int64_t max_response_bytes = int64_t{8} << 20;
-  double backoff_base_ms = 500;   // delay before retry k: min(base * 2^k, max) * (1 - 0.25 u)
+  double backoff_base_ms = 500;  // delay before retry k: min(base * 2^k, max) * (1 - 0.25 u)
   double backoff_max_ms = 8000;
-  double max_retry_after_ms = 60000;  // a longer server-requested delay falls back to the backoff
-  std::optional<double> temperature;  // default for requests that do not set one (unset: omitted)
-  std::optional<int> max_tokens;      // default for requests that do not set one (unset: omitted)
+  double max_retry_after_ms = 60000;       // a longer server-requested delay falls back to the backoff
+  std::optional<double> temperature;       // default for requests that do not set one (unset: omitted)
+  std::optional<int> max_tokens;           // default for requests that do not set one (unset: omitted)
   bool use_max_completion_tokens = false;  // send max_completion_tokens instead of max_tokens
   std::optional<uint64_t> seed;            // default seed (fan-out always sends seed + sample index)
   CacheMode cache_mode = CacheMode::kOff;
-  std::string cache_path;                  // SQLite file (required unless cache_mode is off)
-  std::string cache_endpoint_key;          // used instead of base_url in cache keys when non-empty
+  std::string cache_path;          // SQLite file (required unless cache_mode is off)
+  std::string cache_endpoint_key;  // used instead of base_url in cache keys when non-empty
   std::string prices_path = "configs/prices.yaml";
-  uint64_t jitter_seed = 0;                // backoff jitter is CounterRng(jitter_seed, request, attempt)
+  uint64_t jitter_seed = 0;  // backoff jitter is CounterRng(jitter_seed, request, attempt)
 };
 
 // Sets one option from text ("max_in_flight", "64"); errors name the key. Keys are the field names
@@ -86,13 +86,13 @@ using RequestId = uint64_t;
 
 struct LlmClientStats {
   int64_t submitted = 0;
-  int64_t completed = 0;       // results produced (ok or not)
-  int64_t failed = 0;          // results with a non-ok status
-  int64_t http_requests = 0;   // attempts, including retries
+  int64_t completed = 0;      // results produced (ok or not)
+  int64_t failed = 0;         // results with a non-ok status
+  int64_t http_requests = 0;  // attempts, including retries
   int64_t retries = 0;
   int64_t samples_from_cache = 0;
   int64_t samples_fetched = 0;
-  Usage billed_usage;          // fetched samples only
+  Usage billed_usage;  // fetched samples only
   double cost_usd = 0;
   double retry_wait_ms = 0;
 };

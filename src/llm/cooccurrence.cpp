@@ -126,7 +126,8 @@ Result<CooccurrenceTable> CooccurrenceTable::Parse(const std::string& yaml_text,
     for (const auto& kv : root) {
       const std::string key = kv.first.as<std::string>();
       if (key != "rooms" && key != "objects" && key != "aliases" && key != "room_words") {
-        return ParseError(source + ": line " + std::to_string(kv.first.Mark().line + 1) + ": unknown key '" + key + "'");
+        return ParseError(source + ": line " + std::to_string(kv.first.Mark().line + 1) + ": unknown key '" + key +
+                          "'");
       }
     }
     if (!root["rooms"] || !root["rooms"].IsSequence() || root["rooms"].size() == 0) {
@@ -141,7 +142,8 @@ Result<CooccurrenceTable> CooccurrenceTable::Parse(const std::string& yaml_text,
     for (const auto& kv : root["objects"]) {
       Object o;
       o.name = Normalize(kv.first.as<std::string>());
-      const std::string where = source + ": line " + std::to_string(kv.first.Mark().line + 1) + ": object '" + o.name + "'";
+      const std::string where =
+          source + ": line " + std::to_string(kv.first.Mark().line + 1) + ": object '" + o.name + "'";
       if (!kv.second.IsMap()) return ParseError(where + ": expected {room: weight, ...}");
       o.weights.assign(t.rooms_.size(), 0.0);
       for (const auto& rw : kv.second) {
@@ -216,7 +218,8 @@ std::string CooccurrenceTable::Canonical(std::string_view raw) const {
   auto with_plural = [&](const std::string& n) -> std::string {
     std::string r = resolve(n);
     if (!r.empty()) return r;
-    if (n.size() > 3 && n.compare(n.size() - 2, 2, "es") == 0 && !(r = resolve(n.substr(0, n.size() - 2))).empty()) return r;
+    if (n.size() > 3 && n.compare(n.size() - 2, 2, "es") == 0 && !(r = resolve(n.substr(0, n.size() - 2))).empty())
+      return r;
     if (n.size() > 2 && n.back() == 's' && !(r = resolve(n.substr(0, n.size() - 1))).empty()) return r;
     return {};
   };
@@ -507,7 +510,9 @@ std::string CooccurrenceBackend::AnswerDcon(const std::string& user, double temp
   } else {
     std::vector<std::string> candidates;
     for (const std::string& o : observed) {
-      if (std::any_of(candidates.begin(), candidates.end(), [&](const std::string& c) { return Normalize(c) == Normalize(o); })) continue;
+      if (std::any_of(candidates.begin(), candidates.end(),
+                      [&](const std::string& c) { return Normalize(c) == Normalize(o); }))
+        continue;
       if (std::any_of(recent.begin(), recent.end(), [&](const std::string& r) { return same(r, o); })) continue;
       candidates.push_back(o);
     }
@@ -551,7 +556,8 @@ std::string CooccurrenceBackend::AnswerIntuition(const std::string& user, double
   const std::string thinking = "The sub-instruction is " + Sanitize(sub.empty() ? std::string("to explore") : sub) +
                                ". Direction " + std::to_string(direction) +
                                " shows the most open space towards unexplored areas that fit it.";
-  if (markdown) return "**Thinking Process:** " + thinking + "\n\n**Judgement:** Direction " + std::to_string(direction);
+  if (markdown)
+    return "**Thinking Process:** " + thinking + "\n\n**Judgement:** Direction " + std::to_string(direction);
   return "Thinking Process: " + thinking + "\nJudgement: Direction " + std::to_string(direction);
 }
 

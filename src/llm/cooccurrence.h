@@ -30,8 +30,8 @@ class CooccurrenceTable {
   double Affinity(std::string_view object, std::string_view goal) const;
 
   struct ClusterScore {
-    double score = 0;        // in [0, 1]
-    int likely_room = -1;    // argmax_r P(r | cluster), -1 when no object is known
+    double score = 0;      // in [0, 1]
+    int likely_room = -1;  // argmax_r P(r | cluster), -1 when no object is known
     bool contains_goal = false;
   };
   ClusterScore ScoreCluster(const std::vector<std::string>& objects, std::string_view goal) const;

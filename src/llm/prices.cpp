@@ -51,8 +51,8 @@ Result<PriceTable> PriceTable::Parse(const std::string& yaml_text, const std::st
     for (const auto& kv : models) {
       ModelPrice price;
       price.pattern = kv.first.as<std::string>();
-      const std::string where = source_name + ": line " + std::to_string(kv.first.Mark().line + 1) +
-                                ": model '" + price.pattern + "'";
+      const std::string where =
+          source_name + ": line " + std::to_string(kv.first.Mark().line + 1) + ": model '" + price.pattern + "'";
       if (!kv.second.IsMap()) return ParseError(where + ": expected {input, cached_input, output}");
       bool has_input = false, has_output = false, has_cached = false;
       for (const auto& field : kv.second) {
@@ -106,7 +106,8 @@ double CostUsd(const ModelPrice& price, const Usage& usage) {
   const double cached = static_cast<double>(std::min(usage.cached_prompt_tokens, usage.prompt_tokens));
   const double uncached = static_cast<double>(usage.prompt_tokens) - cached;
   return (uncached * price.input_per_mtok + cached * price.cached_input_per_mtok +
-          static_cast<double>(usage.completion_tokens) * price.output_per_mtok) * 1e-6;
+          static_cast<double>(usage.completion_tokens) * price.output_per_mtok) *
+         1e-6;
 }
 
 }  // namespace bn::llm

@@ -203,12 +203,19 @@ std::string PyStrRepr(const std::string& s) {
   const char q = (has_single && !has_double) ? '"' : '\'';
   std::string out(1, q);
   for (char c : s) {
-    if (c == '\\') out += "\\\\";
-    else if (c == q) { out += '\\'; out += c; }
-    else if (c == '\n') out += "\\n";
-    else if (c == '\r') out += "\\r";
-    else if (c == '\t') out += "\\t";
-    else out += c;
+    if (c == '\\')
+      out += "\\\\";
+    else if (c == q) {
+      out += '\\';
+      out += c;
+    } else if (c == '\n')
+      out += "\\n";
+    else if (c == '\r')
+      out += "\\r";
+    else if (c == '\t')
+      out += "\\t";
+    else
+      out += c;
   }
   out += q;
   return out;
@@ -320,13 +327,35 @@ class PyLiteralParser {
     if (c == '[') return Sequence(out, ']', PyValue::Kind::kList, depth);
     if (c == '(') return Sequence(out, ')', PyValue::Kind::kTuple, depth);
     if (c == '{') return Braces(out, depth);
-    if (Word("True")) { out->kind = PyValue::Kind::kBool; out->b = true; return Status::Ok(); }
-    if (Word("False")) { out->kind = PyValue::Kind::kBool; out->b = false; return Status::Ok(); }
-    if (Word("None")) { out->kind = PyValue::Kind::kNone; return Status::Ok(); }
+    if (Word("True")) {
+      out->kind = PyValue::Kind::kBool;
+      out->b = true;
+      return Status::Ok();
+    }
+    if (Word("False")) {
+      out->kind = PyValue::Kind::kBool;
+      out->b = false;
+      return Status::Ok();
+    }
+    if (Word("None")) {
+      out->kind = PyValue::Kind::kNone;
+      return Status::Ok();
+    }
     if (json_words_) {
-      if (Word("true")) { out->kind = PyValue::Kind::kBool; out->b = true; return Status::Ok(); }
-      if (Word("false")) { out->kind = PyValue::Kind::kBool; out->b = false; return Status::Ok(); }
-      if (Word("null")) { out->kind = PyValue::Kind::kNone; return Status::Ok(); }
+      if (Word("true")) {
+        out->kind = PyValue::Kind::kBool;
+        out->b = true;
+        return Status::Ok();
+      }
+      if (Word("false")) {
+        out->kind = PyValue::Kind::kBool;
+        out->b = false;
+        return Status::Ok();
+      }
+      if (Word("null")) {
+        out->kind = PyValue::Kind::kNone;
+        return Status::Ok();
+      }
     }
     if (c == '-' || c == '+' || c == '.' || std::isdigit(static_cast<unsigned char>(c))) return Number(out);
     return Error(std::string("unexpected character '") + c + "'");
@@ -459,11 +488,17 @@ class PyLiteralParser {
       out->entries.emplace_back(std::move(first), std::move(value));
       while (true) {
         SkipSpace();
-        if (p_ < t_.size() && t_[p_] == '}') { ++p_; return Status::Ok(); }
+        if (p_ < t_.size() && t_[p_] == '}') {
+          ++p_;
+          return Status::Ok();
+        }
         if (p_ >= t_.size() || t_[p_] != ',') return Error("expected ',' or '}' in a dict");
         ++p_;
         SkipSpace();
-        if (p_ < t_.size() && t_[p_] == '}') { ++p_; return Status::Ok(); }
+        if (p_ < t_.size() && t_[p_] == '}') {
+          ++p_;
+          return Status::Ok();
+        }
         PyValue key, val;
         BN_RETURN_IF_ERROR(Value(&key, depth + 1));
         SkipSpace();
@@ -471,22 +506,29 @@ class PyLiteralParser {
         ++p_;
         BN_RETURN_IF_ERROR(Value(&val, depth + 1));
         // Later duplicate keys win, as in Python.
-        auto same = std::find_if(out->entries.begin(), out->entries.end(), [&](auto& e) {
-          return PyRepr(e.first) == PyRepr(key);
-        });
-        if (same != out->entries.end()) same->second = std::move(val);
-        else out->entries.emplace_back(std::move(key), std::move(val));
+        auto same = std::find_if(out->entries.begin(), out->entries.end(),
+                                 [&](auto& e) { return PyRepr(e.first) == PyRepr(key); });
+        if (same != out->entries.end())
+          same->second = std::move(val);
+        else
+          out->entries.emplace_back(std::move(key), std::move(val));
       }
     }
     out->kind = PyValue::Kind::kSet;
     out->items.push_back(std::move(first));
     while (true) {
       SkipSpace();
-      if (p_ < t_.size() && t_[p_] == '}') { ++p_; return Status::Ok(); }
+      if (p_ < t_.size() && t_[p_] == '}') {
+        ++p_;
+        return Status::Ok();
+      }
       if (p_ >= t_.size() || t_[p_] != ',') return Error("expected ',' or '}' in a set");
       ++p_;
       SkipSpace();
-      if (p_ < t_.size() && t_[p_] == '}') { ++p_; return Status::Ok(); }
+      if (p_ < t_.size() && t_[p_] == '}') {
+        ++p_;
+        return Status::Ok();
+      }
       PyValue item;
       BN_RETURN_IF_ERROR(Value(&item, depth + 1));
       out->items.push_back(std::move(item));
@@ -505,13 +547,18 @@ std::string_view BalancedBraces(std::string_view s, size_t open) {
   for (size_t i = open; i < s.size(); ++i) {
     char c = s[i];
     if (quote) {
-      if (c == '\\') ++i;
-      else if (c == quote) quote = 0;
+      if (c == '\\')
+        ++i;
+      else if (c == quote)
+        quote = 0;
       continue;
     }
-    if (c == '\'' || c == '"') quote = c;
-    else if (c == '{') ++depth;
-    else if (c == '}' && --depth == 0) return s.substr(open, i - open + 1);
+    if (c == '\'' || c == '"')
+      quote = c;
+    else if (c == '{')
+      ++depth;
+    else if (c == '}' && --depth == 0)
+      return s.substr(open, i - open + 1);
   }
   return {};
 }
@@ -610,7 +657,8 @@ std::vector<int> ParseShfAnswer(std::string_view completion, const ShfParseOptio
     while (true) {
       size_t comma = line.find(',', pos);
       long long v = 0;
-      if (!ParsePythonInt(line.substr(pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos), &v)) {
+      if (!ParsePythonInt(line.substr(pos, comma == std::string_view::npos ? std::string_view::npos : comma - pos),
+                          &v)) {
         return {};
       }
       out.push_back(static_cast<int>(std::clamp<long long>(v, -1000000, 1000000)));
@@ -627,11 +675,11 @@ std::vector<int> ParseShfAnswer(std::string_view completion, const ShfParseOptio
     if (k < r.size() && r[k] == ':') {
       size_t start = k + 1;
       size_t end = r.find('\n', start);
-      std::string_view rest = std::string_view(r).substr(start, end == std::string::npos ? std::string::npos : end - start);
+      std::string_view rest =
+          std::string_view(r).substr(start, end == std::string::npos ? std::string::npos : end - start);
       std::vector<int> ints = AllIntegers(rest);
       // "Answer:" alone on its line: the numbers are on the next non-empty line.
-      while (ints.empty() && end != std::string::npos &&
-             rest.find_first_not_of(" \t\r") == std::string_view::npos) {
+      while (ints.empty() && end != std::string::npos && rest.find_first_not_of(" \t\r") == std::string_view::npos) {
         start = end + 1;
         end = r.find('\n', start);
         rest = std::string_view(r).substr(start, end == std::string::npos ? std::string::npos : end - start);
@@ -680,8 +728,8 @@ std::string PythonStringListRepr(const std::vector<std::string>& items) {
 std::string DconUserPrompt(std::string_view instruct_goal, std::string_view trajectory_summary,
                            const std::vector<std::string>& observed_objects) {
   return "<Navigation Instruction>:" + std::string(instruct_goal) + ", <Previous Plan>:{" +
-         std::string(trajectory_summary) + "}, <Semantic Clue>:{'observed object': " +
-         PythonStringListRepr(observed_objects) + "}";
+         std::string(trajectory_summary) +
+         "}, <Semantic Clue>:{'observed object': " + PythonStringListRepr(observed_objects) + "}";
 }
 
 std::vector<ChatMessage> DconMessages(std::string_view instruct_goal, std::string_view trajectory_summary,
@@ -753,7 +801,8 @@ std::string IntuitionUserPrompt(std::string_view instruct_goal, std::string_view
   size_t pos = 0;
   while (true) {
     size_t dash = trajectory_summary.find('-', pos);
-    pieces.push_back(trajectory_summary.substr(pos, dash == std::string_view::npos ? std::string_view::npos : dash - pos));
+    pieces.push_back(
+        trajectory_summary.substr(pos, dash == std::string_view::npos ? std::string_view::npos : dash - pos));
     if (dash == std::string_view::npos) break;
     pos = dash + 1;
   }

@@ -23,8 +23,8 @@ std::string ShfClusterOptions(const std::vector<std::vector<std::string>>& clust
 std::string ShfUserPrompt(const std::vector<std::vector<std::string>>& clusters, std::string_view goal,
                           VotePolarity polarity, std::string_view environment = "a house");
 // [system, user] with plain string contents.
-std::vector<ChatMessage> ShfMessages(const std::vector<std::vector<std::string>>& clusters,
-                                     std::string_view goal, VotePolarity polarity);
+std::vector<ChatMessage> ShfMessages(const std::vector<std::vector<std::string>>& clusters, std::string_view goal,
+                                     VotePolarity polarity);
 
 struct ShfParseOptions {
   // false (the code): lower-case; the completion is dropped unless it contains "reasoning: "; the

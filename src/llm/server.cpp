@@ -25,8 +25,8 @@ namespace bn::llm {
 using nlohmann::json;
 
 bool IsKnownFault(std::string_view kind) {
-  return kind == "429" || kind == "quota" || kind == "500" || kind == "503" || kind == "400" ||
-         kind == "malformed" || kind == "hang" || kind == "noretry";
+  return kind == "429" || kind == "quota" || kind == "500" || kind == "503" || kind == "400" || kind == "malformed" ||
+         kind == "hang" || kind == "noretry";
 }
 
 int64_t LocalTokenCount(std::string_view text) {
@@ -110,7 +110,8 @@ Result<std::vector<ChatMessage>> ReadMessages(const json& body) {
   for (size_t i = 0; i < it->size(); ++i) {
     const json& m = (*it)[i];
     const std::string where = "messages[" + std::to_string(i) + "]";
-    if (!m.is_object() || !m.contains("role") || !m["role"].is_string()) return ParseError(where + " needs a string 'role'");
+    if (!m.is_object() || !m.contains("role") || !m["role"].is_string())
+      return ParseError(where + " needs a string 'role'");
     ChatMessage msg;
     msg.role = m["role"].get<std::string>();
     const json content = m.value("content", json(nullptr));
@@ -127,9 +128,12 @@ Result<std::vector<ChatMessage>> ReadMessages(const json& body) {
         } else if (type == "image_url") {
           part.kind = ContentPart::Kind::kImageUrl;
           const json& url = p.value("image_url", json(nullptr));
-          if (url.is_object() && url.contains("url") && url["url"].is_string()) part.image_url = url["url"].get<std::string>();
-          else if (url.is_string()) part.image_url = url.get<std::string>();
-          else return ParseError(where + ": image_url part needs 'image_url.url'");
+          if (url.is_object() && url.contains("url") && url["url"].is_string())
+            part.image_url = url["url"].get<std::string>();
+          else if (url.is_string())
+            part.image_url = url.get<std::string>();
+          else
+            return ParseError(where + ": image_url part needs 'image_url.url'");
         } else {
           return ParseError(where + ": unsupported content part type '" + type + "'");
         }
@@ -159,8 +163,8 @@ struct ChatCompletionsHandler::Impl {
   mutable std::mutex mu;
   std::condition_variable cv;
   bool stop_requested = false;
-  std::unordered_map<uint64_t, int> attempts;       // per (body, fault header): attempts seen
-  std::unordered_set<uint64_t> seen_prefixes;       // emulated prompt cache
+  std::unordered_map<uint64_t, int> attempts;  // per (body, fault header): attempts seen
+  std::unordered_set<uint64_t> seen_prefixes;  // emulated prompt cache
 
   // Sleeps for ms unless Stop() comes first; returns false when stopping.
   bool SleepMs(double ms) {
@@ -218,7 +222,8 @@ struct ChatCompletionsHandler::Impl {
     double after_s = options.retry_after_s;
     double after_ms = options.retry_after_ms;
     if (req.HasHeader("X-Batchnav-Retry-After")) after_s = std::atof(req.Header("X-Batchnav-Retry-After").c_str());
-    if (req.HasHeader("X-Batchnav-Retry-After-Ms")) after_ms = std::atof(req.Header("X-Batchnav-Retry-After-Ms").c_str());
+    if (req.HasHeader("X-Batchnav-Retry-After-Ms"))
+      after_ms = std::atof(req.Header("X-Batchnav-Retry-After-Ms").c_str());
     if (after_s > 0) res.headers.emplace_back("retry-after", FormatSeconds(after_s));
     if (after_ms >= 0) res.headers.emplace_back("retry-after-ms", FormatSeconds(after_ms));
   }
@@ -235,15 +240,15 @@ struct ChatCompletionsHandler::Impl {
       res.body = Dump(ErrorJson("Rate limit reached for " + options.model_name +
                                     " in organization org-batchnav on requests per min (RPM): Limit 60, Used 60, "
                                     "Requested 1. Please try again in 1s.",
-                                    "requests", "rate_limit_exceeded"));
+                                "requests", "rate_limit_exceeded"));
     } else if (fault == "quota") {
       res.status = 429;
       res.body = Dump(ErrorJson("You exceeded your current quota, please check your plan and billing details.",
                                 "insufficient_quota", "insufficient_quota"));
     } else if (fault == "500") {
       res.status = 500;
-      res.body = Dump(ErrorJson("The server had an error while processing your request. Sorry about that!",
-                                "server_error", ""));
+      res.body = Dump(
+          ErrorJson("The server had an error while processing your request. Sorry about that!", "server_error", ""));
     } else if (fault == "noretry") {
       res.status = 500;
       res.headers.emplace_back("x-should-retry", "false");
@@ -257,8 +262,9 @@ struct ChatCompletionsHandler::Impl {
       res.body = Dump(ErrorJson("Invalid request (injected by X-Batchnav-Fault).", "invalid_request_error", ""));
     } else if (fault == "malformed") {
       res.status = 200;
-      res.body = Dump("{\"id\":\"chatcmpl-broken\",\"object\":\"chat.completion\",\"choices\":[{\"index\":0,"
-                      "\"message\":{\"role\":\"assistant\",\"content\":\"Reasoning: the answer is");
+      res.body = Dump(
+          "{\"id\":\"chatcmpl-broken\",\"object\":\"chat.completion\",\"choices\":[{\"index\":0,"
+          "\"message\":{\"role\":\"assistant\",\"content\":\"Reasoning: the answer is");
     } else if (fault == "hang") {
       SleepMs(options.hang_max_ms);
       res.status = 504;
@@ -273,8 +279,10 @@ struct ChatCompletionsHandler::Impl {
     if (api_key.empty()) return true;
     std::string given;
     const std::string auth = req.Header("Authorization");
-    if (auth.rfind("Bearer ", 0) == 0) given = auth.substr(7);
-    else given = req.Header("api-key");
+    if (auth.rfind("Bearer ", 0) == 0)
+      given = auth.substr(7);
+    else
+      given = req.Header("api-key");
     if (given == api_key) return true;
     ++auth_failures;
     res.status = 401;
@@ -305,7 +313,8 @@ struct ChatCompletionsHandler::Impl {
       CounterRng rng(options.seed, HashString("batchnav-latency"), static_cast<uint64_t>(arrival));
       latency += rng.Uniform(0, options.latency_jitter_ms);
     }
-    if (req.HasHeader("X-Batchnav-Latency-Ms")) latency += HeaderMs(req.Header("X-Batchnav-Latency-Ms"), options.hang_max_ms);
+    if (req.HasHeader("X-Batchnav-Latency-Ms"))
+      latency += HeaderMs(req.Header("X-Batchnav-Latency-Ms"), options.hang_max_ms);
     if (latency > 0 && !SleepMs(latency)) {
       res.status = 503;
       res.body = Dump(ErrorJson("server is stopping", "server_error", ""));
@@ -349,7 +358,8 @@ struct ChatCompletionsHandler::Impl {
     int64_t max_tokens = -1;
     for (const char* key : {"max_tokens", "max_completion_tokens"}) {
       if (body.contains(key) && !body[key].is_null()) {
-        if (!body[key].is_number_integer() || body[key].get<int64_t>() < 1) return bad(std::string("'") + key + "' must be a positive integer");
+        if (!body[key].is_number_integer() || body[key].get<int64_t>() < 1)
+          return bad(std::string("'") + key + "' must be a positive integer");
         max_tokens = body[key].get<int64_t>();
       }
     }
@@ -364,8 +374,8 @@ struct ChatCompletionsHandler::Impl {
 
     // The sample stream depends on the content only (not on n or the seed), so the n-th choice of
     // an n-request equals a single request sent with seed + n.
-    const std::string content_key = model + "\n" + Dump(body["messages"]) + "\n" + FormatSeconds(temperature) +
-                                    "\n" + std::to_string(max_tokens);
+    const std::string content_key =
+        model + "\n" + Dump(body["messages"]) + "\n" + FormatSeconds(temperature) + "\n" + std::to_string(max_tokens);
     const uint64_t stream = HashString(content_key);
     json choices = json::array();
     int64_t completion_tokens = 0;
@@ -433,7 +443,6 @@ struct ChatCompletionsHandler::Impl {
   }
 };
 
-
 ChatCompletionsHandler::ChatCompletionsHandler(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 ChatCompletionsHandler::~ChatCompletionsHandler() { impl_->RequestStop(); }
 
@@ -441,12 +450,16 @@ Result<std::unique_ptr<ChatCompletionsHandler>> ChatCompletionsHandler::Create(c
   if (options.backend != "cooccurrence") {
     return InvalidArgument("serve-llm: unknown backend '" + options.backend + "' (available: cooccurrence)");
   }
-  if (options.error_rate < 0 || options.error_rate > 1) return InvalidArgument("serve-llm: error rate must be in [0, 1]");
-  if (options.markdown_rate < 0 || options.markdown_rate > 1) return InvalidArgument("serve-llm: markdown rate must be in [0, 1]");
-  if (options.latency_ms < 0 || options.latency_jitter_ms < 0) return InvalidArgument("serve-llm: latencies must be >= 0");
+  if (options.error_rate < 0 || options.error_rate > 1)
+    return InvalidArgument("serve-llm: error rate must be in [0, 1]");
+  if (options.markdown_rate < 0 || options.markdown_rate > 1)
+    return InvalidArgument("serve-llm: markdown rate must be in [0, 1]");
+  if (options.latency_ms < 0 || options.latency_jitter_ms < 0)
+    return InvalidArgument("serve-llm: latencies must be >= 0");
   for (const std::string& f : options.faults) {
     if (!IsKnownFault(f)) {
-      return InvalidArgument("serve-llm: unknown fault '" + f + "' (429, quota, 500, 503, 400, malformed, hang, noretry)");
+      return InvalidArgument("serve-llm: unknown fault '" + f +
+                             "' (429, quota, 500, 503, 400, malformed, hang, noretry)");
     }
   }
   auto impl = std::make_unique<Impl>();
@@ -556,9 +569,10 @@ Result<std::unique_ptr<LlmServer>> LlmServer::Start(const LlmServerOptions& opti
   impl->http.Post("/v1/chat/completions", chat);
   impl->http.Post("/chat/completions", chat);
   auto models = [self](const httplib::Request&, httplib::Response& res) {
-    json list = {{"object", "list"},
-                 {"data", json::array({{{"id", self->model_name}, {"object", "model"}, {"created", 0},
-                                        {"owned_by", "batchnav"}}})}};
+    json list = {
+        {"object", "list"},
+        {"data",
+         json::array({{{"id", self->model_name}, {"object", "model"}, {"created", 0}, {"owned_by", "batchnav"}}})}};
     res.set_content(Dump(list), kJsonType);
   };
   impl->http.Get("/v1/models", models);

@@ -30,9 +30,9 @@ enum class ServerNMode {
 };
 
 struct LlmServerOptions {
-  int port = 0;                     // 0 picks a free port
+  int port = 0;  // 0 picks a free port
   std::string backend = "cooccurrence";
-  std::string cooccurrence_path;    // configs/cooccurrence.yaml
+  std::string cooccurrence_path;  // configs/cooccurrence.yaml
   std::string model_name = "batchnav-cooccurrence";
   double latency_ms = 0;            // fixed latency per request
   double latency_jitter_ms = 0;     // plus uniform [0, jitter)
@@ -41,14 +41,14 @@ struct LlmServerOptions {
   double retry_after_s = 1;         // retry-after of injected 429/503 (<= 0: header omitted)
   double retry_after_ms = -1;       // >= 0: also send retry-after-ms
   uint64_t seed = 0;
-  int64_t max_requests = 0;         // > 0: stop after answering this many chat requests
-  int threads = 96;                 // worker threads (each keep-alive connection holds one)
+  int64_t max_requests = 0;  // > 0: stop after answering this many chat requests
+  int threads = 96;          // worker threads (each keep-alive connection holds one)
   ServerNMode n_mode = ServerNMode::kSupported;
-  std::string api_key_env;          // non-empty: require "Authorization: Bearer $<env>"
-  double markdown_rate = 0;         // share of replies wrapped in markdown
+  std::string api_key_env;   // non-empty: require "Authorization: Bearer $<env>"
+  double markdown_rate = 0;  // share of replies wrapped in markdown
   bool report_usage = true;
   int64_t prompt_cache_min_tokens = 1024;  // emulated prompt caching: prefixes >= this are "cached"
-  double hang_max_ms = 120000;      // a hang fault ends after this long (or at Stop)
+  double hang_max_ms = 120000;             // a hang fault ends after this long (or at Stop)
 };
 
 struct LlmServerStats {
@@ -69,7 +69,7 @@ int64_t LocalTokenCount(std::string_view text);
 struct ChatHttpRequest {
   std::string body;
   std::vector<std::pair<std::string, std::string>> headers;  // names compared case-insensitively
-  std::string Header(std::string_view name) const;          // "" when absent
+  std::string Header(std::string_view name) const;           // "" when absent
   bool HasHeader(std::string_view name) const;
 };
 struct ChatHttpResponse {

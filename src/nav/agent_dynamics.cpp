@@ -37,10 +37,10 @@ AgentPose StepAgent(const NavMesh& navmesh, const AgentPose& pose, Action action
   AgentPose next = pose;
   bool hit = false;
   switch (action) {
-    case Action::kStop:
-      break;
+    case Action::kStop: break;
     case Action::kMoveForward: {
-      const StepResult r = navmesh.TryStep(pose.position, pose.position + ForwardOf(pose.yaw_rad) * config.forward_step_m);
+      const StepResult r =
+          navmesh.TryStep(pose.position, pose.position + ForwardOf(pose.yaw_rad) * config.forward_step_m);
       next.position = r.position;
       hit = r.collided;
       break;

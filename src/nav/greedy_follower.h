@@ -23,16 +23,16 @@ enum class FollowerStatus {
 const char* FollowerStatusName(FollowerStatus status);
 
 struct GreedyFollowerConfig {
-  float goal_radius_m = 0.25f;   // STOP once the geodesic distance is < this
-  DynamicsConfig dynamics;       // the actions it plans with (must match the agent's)
-  bool fix_thrashing = true;     // after `thrashing_threshold` alternating L/R, play out a whole primitive
+  float goal_radius_m = 0.25f;  // STOP once the geodesic distance is < this
+  DynamicsConfig dynamics;      // the actions it plans with (must match the agent's)
+  bool fix_thrashing = true;    // after `thrashing_threshold` alternating L/R, play out a whole primitive
   int thrashing_threshold = 16;
 };
 
 struct FollowerDecision {
   Action action = Action::kStop;  // STOP as well when status != kOk
   FollowerStatus status = FollowerStatus::kOk;
-  float geodesic_m = 0;           // geodesic distance from the pose to the nearest goal
+  float geodesic_m = 0;  // geodesic distance from the pose to the nearest goal
 };
 
 // Per-episode follower state (the thrashing history and the goals' navmesh projection).

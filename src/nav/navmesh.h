@@ -37,14 +37,14 @@ struct NavGoals {
 
 // The navmesh surface as triangles (the detail mesh of every walkable polygon), e.g. for top-down maps.
 struct NavMeshTriangles {
-  std::vector<Vec3f> vertices;          // [3T] three corners per triangle, metres
-  std::vector<int32_t> triangle_island; // [T]
+  std::vector<Vec3f> vertices;           // [3T] three corners per triangle, metres
+  std::vector<int32_t> triangle_island;  // [T]
 };
 
 struct NavMeshStats {
   int num_tiles = 0;
-  int num_polys = 0;      // all polygons, including disabled zero-area ones
-  int num_vertices = 0;   // polygon vertices
+  int num_polys = 0;     // all polygons, including disabled zero-area ones
+  int num_vertices = 0;  // polygon vertices
   int num_detail_triangles = 0;
   int num_islands = 0;
   float navigable_area_m2 = 0;

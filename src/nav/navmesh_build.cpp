@@ -54,7 +54,8 @@ Result<std::shared_ptr<NavMesh>> NavMesh::Build(const SceneMesh& mesh, const Nav
                            " exceeds Detour's limit of " + std::to_string(DT_VERTS_PER_POLYGON));
   }
   const size_t num_verts = mesh.vertices.size();
-  if (mesh.indices.empty() || num_verts == 0) return InvalidArgument(name + ": cannot build a navmesh from an empty mesh");
+  if (mesh.indices.empty() || num_verts == 0)
+    return InvalidArgument(name + ": cannot build a navmesh from an empty mesh");
   if (mesh.indices.size() % 3 != 0) return InvalidArgument(name + ": index count is not a multiple of 3");
   if (num_verts > static_cast<size_t>(std::numeric_limits<int>::max() / 3) ||
       mesh.indices.size() > static_cast<size_t>(std::numeric_limits<int>::max()))
@@ -98,8 +99,8 @@ Result<std::shared_ptr<NavMesh>> NavMesh::Build(const SceneMesh& mesh, const Nav
   rcCalcGridSize(cfg.bmin, cfg.bmax, cfg.cs, &cfg.width, &cfg.height);
   // The heightfield keeps one span pointer per column; refuse grids that would take gigabytes.
   if (static_cast<double>(cfg.width) * cfg.height > 64e6) {
-    return InvalidArgument(name + ": navmesh grid of " + std::to_string(cfg.width) + " x " + std::to_string(cfg.height) +
-                           " cells is too large (scene extent / cell_size_m)");
+    return InvalidArgument(name + ": navmesh grid of " + std::to_string(cfg.width) + " x " +
+                           std::to_string(cfg.height) + " cells is too large (scene extent / cell_size_m)");
   }
 
   BuildContext ctx;
@@ -144,8 +145,8 @@ Result<std::shared_ptr<NavMesh>> NavMesh::Build(const SceneMesh& mesh, const Nav
                            std::to_string(s.agent_max_slope_deg) + " deg");
   }
   ws.dmesh = rcAllocPolyMeshDetail();
-  if (!ws.dmesh || !rcBuildPolyMeshDetail(&ctx, *ws.pmesh, *ws.chf, cfg.detailSampleDist, cfg.detailSampleMaxError,
-                                          *ws.dmesh))
+  if (!ws.dmesh ||
+      !rcBuildPolyMeshDetail(&ctx, *ws.pmesh, *ws.chf, cfg.detailSampleDist, cfg.detailSampleMaxError, *ws.dmesh))
     return fail("detail mesh");
 
   for (int i = 0; i < ws.pmesh->npolys; ++i) {
@@ -191,7 +192,8 @@ Result<std::shared_ptr<NavMesh>> NavMesh::Build(const SceneMesh& mesh, const Nav
     return Internal(name + ": Detour could not initialise the navmesh");
   }
   BN_RETURN_IF_ERROR(impl->Finalize());
-  if (!(impl->total_area > 0)) return InvalidArgument(name + ": navmesh has no navigable area (all polygons degenerate)");
+  if (!(impl->total_area > 0))
+    return InvalidArgument(name + ": navmesh has no navigable area (all polygons degenerate)");
   return std::shared_ptr<NavMesh>(new NavMesh(std::move(impl)));
 }
 

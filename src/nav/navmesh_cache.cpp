@@ -111,7 +111,7 @@ std::string NavMeshCacheKey(const SceneMesh& scene, const NavMeshSettings& setti
 }
 
 Result<std::shared_ptr<NavMesh>> LoadOrBuildNavMesh(const SceneMesh& scene, const NavMeshSettings& settings,
-                                                   const NavMeshCacheOptions& options, NavMeshCacheInfo* info) {
+                                                    const NavMeshCacheOptions& options, NavMeshCacheInfo* info) {
   NavMeshCacheInfo local;
   NavMeshCacheInfo& out = info ? *info : local;
   out = NavMeshCacheInfo();

@@ -48,7 +48,7 @@ struct NavMeshCacheInfo {
 // be written is not an error: the build is returned and `info->reason` says why it was not saved. Each build
 // logs one line naming the scene, the time and why it was built.
 Result<std::shared_ptr<NavMesh>> LoadOrBuildNavMesh(const SceneMesh& scene, const NavMeshSettings& settings,
-                                                   const NavMeshCacheOptions& options,
-                                                   NavMeshCacheInfo* info = nullptr);
+                                                    const NavMeshCacheOptions& options,
+                                                    NavMeshCacheInfo* info = nullptr);
 
 }  // namespace bn

@@ -64,8 +64,8 @@ struct NavMesh::Impl {
 
   // Area-weighted sampling: walkable polygons grouped by island, with a running sum of xz area.
   std::vector<dtPolyRef> sample_ref;
-  std::vector<double> sample_cdf;          // [k] sum of xz areas of sample_ref[0..k]
-  std::vector<size_t> island_sample_begin; // [islands + 1]
+  std::vector<double> sample_cdf;           // [k] sum of xz areas of sample_ref[0..k]
+  std::vector<size_t> island_sample_begin;  // [islands + 1]
 
   // One Detour query per worker thread (ThreadIndex), created on first use. The busy flag makes a slot
   // exclusive even if two threads report the same index (e.g. a non-TBB thread and the main thread both

@@ -16,7 +16,7 @@ constexpr int32_t kNavMeshSetMagic = 'M' << 24 | 'S' << 16 | 'E' << 8 | 'T';
 constexpr int32_t kNavMeshSetVersion = 2;
 constexpr size_t kSetHeaderBytes = 12 + 28;  // magic, version, numTiles + dtNavMeshParams
 constexpr size_t kSettingsBytes = 13 * 4 + 4;
-constexpr size_t kTileHeaderBytes = 8;        // uint32 tileRef, int32 dataSize
+constexpr size_t kTileHeaderBytes = 8;  // uint32 tileRef, int32 dataSize
 
 static_assert(sizeof(dtNavMeshParams) == 28, "dtNavMeshParams layout differs from habitat's files");
 static_assert(sizeof(dtPolyRef) == 4, "habitat files need 32-bit poly refs (DT_POLYREF64 off)");
@@ -54,8 +54,8 @@ Status ValidateTileBlob(const uint8_t* data, size_t size, const std::string& whe
     return ParseError(where + ": tile data version " + std::to_string(h.version) + ", Detour reads version " +
                       std::to_string(DT_NAVMESH_VERSION));
   }
-  const int counts[] = {h.polyCount,      h.vertCount,   h.maxLinkCount,    h.detailMeshCount,
-                        h.detailVertCount, h.detailTriCount, h.bvNodeCount, h.offMeshConCount};
+  const int counts[] = {h.polyCount,       h.vertCount,      h.maxLinkCount, h.detailMeshCount,
+                        h.detailVertCount, h.detailTriCount, h.bvNodeCount,  h.offMeshConCount};
   for (int c : counts) {
     if (c < 0 || c > (1 << 24)) return ParseError(where + ": tile data has an invalid element count");
   }
@@ -106,9 +106,10 @@ Status ValidateTileBlob(const uint8_t* data, size_t size, const std::string& whe
         size_t(pd.triBase) + pd.triCount > size_t(h.detailTriCount))
       return ParseError(where + ": detail mesh range out of bounds");
     dtPoly poly;
-    std::memcpy(&poly, data + Align4(sizeof(dtMeshHeader)) + Align4(sizeof(float) * 3 * size_t(h.vertCount)) +
-                           sizeof(dtPoly) * i,
-                sizeof(poly));
+    std::memcpy(
+        &poly,
+        data + Align4(sizeof(dtMeshHeader)) + Align4(sizeof(float) * 3 * size_t(h.vertCount)) + sizeof(dtPoly) * i,
+        sizeof(poly));
     const uint8_t* tris = data + Align4(sizeof(dtMeshHeader)) + Align4(sizeof(float) * 3 * size_t(h.vertCount)) +
                           Align4(sizeof(dtPoly) * size_t(h.polyCount)) +
                           Align4(sizeof(dtLink) * size_t(h.maxLinkCount)) +
@@ -170,10 +171,10 @@ struct Reader {
 };
 
 void PutSettings(std::vector<uint8_t>* out, const NavMeshSettings& s) {
-  const float floats[13] = {s.cell_size_m,      s.cell_height_m,      s.agent_height_m,   s.agent_radius_m,
-                            s.agent_max_climb_m, s.agent_max_slope_deg, s.region_min_size, s.region_merge_size,
-                            s.edge_max_len,      s.edge_max_error,      s.verts_per_poly,  s.detail_sample_dist,
-                            s.detail_sample_max_error};
+  const float floats[13] = {
+      s.cell_size_m,         s.cell_height_m,      s.agent_height_m,         s.agent_radius_m, s.agent_max_climb_m,
+      s.agent_max_slope_deg, s.region_min_size,    s.region_merge_size,      s.edge_max_len,   s.edge_max_error,
+      s.verts_per_poly,      s.detail_sample_dist, s.detail_sample_max_error};
   for (float f : floats) Append(out, f);
   const uint8_t bools[4] = {s.filter_low_hanging_obstacles, s.filter_ledge_spans, s.filter_walkable_low_height_spans,
                             s.include_static_objects};
@@ -181,9 +182,18 @@ void PutSettings(std::vector<uint8_t>* out, const NavMeshSettings& s) {
 }
 
 bool GetSettings(Reader* r, NavMeshSettings* s) {
-  float* floats[13] = {&s->cell_size_m,      &s->cell_height_m,      &s->agent_height_m,   &s->agent_radius_m,
-                       &s->agent_max_climb_m, &s->agent_max_slope_deg, &s->region_min_size, &s->region_merge_size,
-                       &s->edge_max_len,      &s->edge_max_error,      &s->verts_per_poly,  &s->detail_sample_dist,
+  float* floats[13] = {&s->cell_size_m,
+                       &s->cell_height_m,
+                       &s->agent_height_m,
+                       &s->agent_radius_m,
+                       &s->agent_max_climb_m,
+                       &s->agent_max_slope_deg,
+                       &s->region_min_size,
+                       &s->region_merge_size,
+                       &s->edge_max_len,
+                       &s->edge_max_error,
+                       &s->verts_per_poly,
+                       &s->detail_sample_dist,
                        &s->detail_sample_max_error};
   for (float* f : floats) {
     if (!r->Read(f)) return false;

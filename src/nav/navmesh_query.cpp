@@ -359,8 +359,8 @@ float NavMesh::DistanceToObstacle(const Vec3f& p, float max_search_radius_m) con
   dtPolyRef ref = 0;
   if (!impl_->Project(q.get(), in, &ref, proj)) return kInf;
   float dist = kInf, hit_pos[3], hit_normal[3];
-  if (dtStatusFailed(q.get()->findDistanceToWall(ref, proj, max_search_radius_m, &impl_->filter, &dist, hit_pos,
-                                                 hit_normal)))
+  if (dtStatusFailed(
+          q.get()->findDistanceToWall(ref, proj, max_search_radius_m, &impl_->filter, &dist, hit_pos, hit_normal)))
     return kInf;
   return dist;
 }

@@ -72,8 +72,8 @@ std::string FormatFloat(float v) {
 }
 
 Status RangeError(const std::string& source, const char* key, float v, const char* rule) {
-  return InvalidArgument(source + ": navmesh setting '" + key + "' = " + FormatFloat(v) + " is out of range (" +
-                         rule + ")");
+  return InvalidArgument(source + ": navmesh setting '" + key + "' = " + FormatFloat(v) + " is out of range (" + rule +
+                         ")");
 }
 
 }  // namespace
@@ -173,8 +173,7 @@ Result<NavMeshSettings> ParseNavMeshSettingsJson(const std::string& text, const 
   for (auto it = root.begin(); it != root.end(); ++it) {
     const FieldInfo* f = FindField(it.key(), /*camel=*/true);
     if (!f) {
-      return InvalidArgument(source + ": unknown navmesh setting '" + it.key() + "' (known: " + KnownKeys(true) +
-                             ")");
+      return InvalidArgument(source + ": unknown navmesh setting '" + it.key() + "' (known: " + KnownKeys(true) + ")");
     }
     if (f->f) {
       if (!it.value().is_number())

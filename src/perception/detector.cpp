@@ -14,9 +14,9 @@ namespace {
 // Philox key tags: the detector's draws are independent of every other stream keyed by the same
 // (seed, episode, step), e.g. the random policy's.
 constexpr uint32_t kKeyTag0 = 0x64657465u, kKeyTag1 = 0x63746f72u;  // "detector"
-constexpr uint32_t kFrameCounter = 0xFFFFFFFFu;   // instance slot of the per-frame (dropout) draw
-constexpr uint32_t kEpisodeCounter = 0xFFFFFFFFu; // step slot of the per-episode (confusion) draws
-constexpr int32_t kDepthRowStride = 4;             // rows sampled for an instance's mean depth
+constexpr uint32_t kFrameCounter = 0xFFFFFFFFu;                     // instance slot of the per-frame (dropout) draw
+constexpr uint32_t kEpisodeCounter = 0xFFFFFFFFu;                   // step slot of the per-episode (confusion) draws
+constexpr int32_t kDepthRowStride = 4;                              // rows sampled for an instance's mean depth
 
 std::array<uint32_t, 4> Draw(uint64_t seed, uint64_t episode_key, uint32_t step, uint32_t instance) {
   return Philox4x32({instance, step, static_cast<uint32_t>(episode_key), static_cast<uint32_t>(episode_key >> 32)},
@@ -196,7 +196,8 @@ Status ValidateDetectorModel(DetectorModel* m) {
   if (m->curve_categories.size() + 1 != m->curves.size()) {
     return InvalidArgument("detector model: curves and curve categories disagree in length");
   }
-  if (m->curves.size() > std::numeric_limits<uint16_t>::max()) return InvalidArgument("detector model: too many curves");
+  if (m->curves.size() > std::numeric_limits<uint16_t>::max())
+    return InvalidArgument("detector model: too many curves");
   m->need_depth = false;
   for (size_t i = 0; i < m->curves.size(); ++i) {
     const std::string why = CheckCurve(m->curves[i]);
@@ -205,8 +206,10 @@ Status ValidateDetectorModel(DetectorModel* m) {
     m->need_depth = m->need_depth || m->curves[i].distance_slope_per_m > 0;
   }
   auto prob = [](double p) { return p >= 0 && p <= 1; };
-  if (!(m->miss_persistence >= 0 && m->miss_persistence < 1)) return InvalidArgument("detector model: miss_persistence must be in [0, 1)");
-  if (!(m->fp_persistence >= 0 && m->fp_persistence < 1)) return InvalidArgument("detector model: fp_persistence must be in [0, 1)");
+  if (!(m->miss_persistence >= 0 && m->miss_persistence < 1))
+    return InvalidArgument("detector model: miss_persistence must be in [0, 1)");
+  if (!(m->fp_persistence >= 0 && m->fp_persistence < 1))
+    return InvalidArgument("detector model: fp_persistence must be in [0, 1)");
   if (!prob(m->frame_dropout)) return InvalidArgument("detector model: frame_dropout must be in [0, 1]");
   if (!prob(m->fp_object_rate)) return InvalidArgument("detector model: fp_object_rate must be in [0, 1]");
   if (!prob(m->fp_surface_rate)) return InvalidArgument("detector model: fp_surface_rate must be in [0, 1]");
@@ -217,7 +220,8 @@ Status ValidateDetectorModel(DetectorModel* m) {
     }
     double total = 0;
     for (double w : r.weights) {
-      if (!(w >= 0) || !std::isfinite(w)) return InvalidArgument("detector model: confusion row '" + r.source + "': weights must be >= 0");
+      if (!(w >= 0) || !std::isfinite(w))
+        return InvalidArgument("detector model: confusion row '" + r.source + "': weights must be >= 0");
       total += w;
     }
     if (!(total > 0)) return InvalidArgument("detector model: confusion row '" + r.source + "': weights sum to 0");
@@ -238,12 +242,19 @@ Status ParseCategoryRecall(const std::vector<std::string>& rows, DetectorModel* 
     for (const auto& [key, text] : pairs) {
       double v = 0;
       if (!ParseNumber(text, &v)) return InvalidArgument(where + "'" + text + "' is not a number");
-      if (key == "max_recall") c.max_recall = v;
-      else if (key == "area50_px") c.area50_px = v;
-      else if (key == "area_slope") c.area_slope = v;
-      else if (key == "distance_slope_per_m") c.distance_slope_per_m = v;
-      else if (key == "distance_ref_m") c.distance_ref_m = v;
-      else return InvalidArgument(where + "unknown key '" + key + "' (max_recall, area50_px, area_slope, distance_slope_per_m, distance_ref_m)");
+      if (key == "max_recall")
+        c.max_recall = v;
+      else if (key == "area50_px")
+        c.area50_px = v;
+      else if (key == "area_slope")
+        c.area_slope = v;
+      else if (key == "distance_slope_per_m")
+        c.distance_slope_per_m = v;
+      else if (key == "distance_ref_m")
+        c.distance_ref_m = v;
+      else
+        return InvalidArgument(where + "unknown key '" + key +
+                               "' (max_recall, area50_px, area_slope, distance_slope_per_m, distance_ref_m)");
     }
     if (std::string bad = CheckCurve(c); !bad.empty()) return InvalidArgument(where + bad);
     m->curve_categories.push_back(name);
@@ -404,8 +415,8 @@ void DetectFrame(const DetectorModel& m, const DetectorFrame& f, int32_t step, D
 
   // Per visible instance: advance its chains with this frame's draws and pick its label.
   DetectFrameStats st;
-  const bool dropout =
-      m.frame_dropout > 0 && Unit(Draw(e->seed, e->episode_key, static_cast<uint32_t>(step), kFrameCounter)[0]) < m.frame_dropout;
+  const bool dropout = m.frame_dropout > 0 && Unit(Draw(e->seed, e->episode_key, static_cast<uint32_t>(step),
+                                                        kFrameCounter)[0]) < m.frame_dropout;
   bool any_fp = false, any_change = false;
   for (int32_t id : s->visible) {
     const size_t i = static_cast<size_t>(id);
@@ -419,7 +430,8 @@ void DetectFrame(const DetectorModel& m, const DetectorFrame& f, int32_t step, D
     const double recall = Recall(curve, area, mean_depth);
     const bool missed = ChainStep(fresh, t.missed, 1.0 - recall, m.miss_persistence, Unit(words[0]));
     double fp_rate = 0;
-    if (e->fp_class[i] != 0 && area >= m.fp_min_area_px) fp_rate = e->fp_class[i] == 2 ? m.fp_surface_rate : m.fp_object_rate;
+    if (e->fp_class[i] != 0 && area >= m.fp_min_area_px)
+      fp_rate = e->fp_class[i] == 2 ? m.fp_surface_rate : m.fp_object_rate;
     const bool fp = ChainStep(fresh, t.false_positive, fp_rate, m.fp_persistence, Unit(words[1]));
     t.last_step = step;
     t.missed = missed ? 1 : 0;
@@ -467,7 +479,8 @@ void DetectFrame(const DetectorModel& m, const DetectorFrame& f, int32_t step, D
       s->fg_lut.resize(n + 1);
       fg_lut = s->fg_lut.data();
       fg_lut[n] = -1;
-      for (int32_t id : s->visible) fg_lut[id] = lut[id] >= 0 && e->foreground[static_cast<size_t>(lut[id])] ? lut[id] : -1;
+      for (int32_t id : s->visible)
+        fg_lut[id] = lut[id] >= 0 && e->foreground[static_cast<size_t>(lut[id])] ? lut[id] : -1;
     }
     if (morph) s->row_fg.assign(static_cast<size_t>(f.height), 0);
     size_t pos = 0;

@@ -57,16 +57,16 @@ struct ConfusionRow {
 struct DetectorModel {
   std::vector<RecallCurve> curves{RecallCurve{}};  // [0] every category without an override
   std::vector<std::string> curve_categories;       // curves[i + 1] applies to curve_categories[i]
-  double miss_persistence = 0;     // lag-1 autocorrelation of an instance's misses, [0, 1) (0 = independent frames)
-  double frame_dropout = 0;        // probability that a frame has no detections at all
-  double fp_object_rate = 0;       // stationary probability that a visible object's region is a false positive
-  double fp_surface_rate = 0;      // the same for surface categories (near-image-wide false positives)
-  double fp_persistence = 0;       // lag-1 autocorrelation of an instance's false positives, [0, 1)
-  int32_t fp_min_area_px = 0;      // regions smaller than this are never relabelled
+  double miss_persistence = 0;  // lag-1 autocorrelation of an instance's misses, [0, 1) (0 = independent frames)
+  double frame_dropout = 0;     // probability that a frame has no detections at all
+  double fp_object_rate = 0;    // stationary probability that a visible object's region is a false positive
+  double fp_surface_rate = 0;   // the same for surface categories (near-image-wide false positives)
+  double fp_persistence = 0;    // lag-1 autocorrelation of an instance's false positives, [0, 1)
+  int32_t fp_min_area_px = 0;   // regions smaller than this are never relabelled
   std::vector<std::string> surface_categories = {"wall", "floor", "ceiling"};
   std::vector<ConfusionRow> confusion;  // empty: no false positives whatever the rates
-  int32_t mask_radius_px = 0;      // > 0 dilates every detected mask, < 0 erodes it (square neighbourhood)
-  bool need_depth = false;         // set by Validate: some curve uses the distance term
+  int32_t mask_radius_px = 0;           // > 0 dilates every detected mask, < 0 erodes it (square neighbourhood)
+  bool need_depth = false;              // set by Validate: some curve uses the distance term
 
   // True when the model can never change a frame: the detected frame equals the GT one (ids outside the
   // object table become -1).
@@ -85,25 +85,25 @@ Result<std::vector<ConfusionRow>> ParseConfusionRows(const std::vector<std::stri
 
 // Per-instance Markov state; last_step = -1 until the instance is first visible.
 struct DetectorTrack {
-  int32_t last_step = -1;  // the last step the instance was visible (had GT pixels)
-  uint8_t missed = 0;      // the miss chain's state at last_step
+  int32_t last_step = -1;      // the last step the instance was visible (had GT pixels)
+  uint8_t missed = 0;          // the miss chain's state at last_step
   uint8_t false_positive = 0;  // the false-positive chain's state at last_step
 };
 
 // What the detector knows of one episode, built by BeginDetectorEpisode at reset and owned by the caller.
 struct DetectorEpisode {
   uint64_t seed = 0, episode_key = 0;
-  int32_t num_instances = 0;               // n: the scene's object table size
-  std::vector<uint16_t> curve;             // [n] index into DetectorModel::curves
-  std::vector<uint8_t> fp_class;           // [n] 0 never a false positive, 1 object rate, 2 surface rate
-  std::vector<int32_t> label_category;     // [2n] label -> index into category_names, -1 none
-  std::vector<uint8_t> foreground;         // [2n] 1 for labels the mask morphology grows or shrinks (every
-                                           // false positive, every true label except surface categories)
-  std::vector<std::string> category_names; // the scene's names, then confusion targets the scene lacks
-  std::vector<DetectorTrack> track;        // [n]
-  int64_t false_positive_frames = 0;       // frames with at least one false-positive label
+  int32_t num_instances = 0;                // n: the scene's object table size
+  std::vector<uint16_t> curve;              // [n] index into DetectorModel::curves
+  std::vector<uint8_t> fp_class;            // [n] 0 never a false positive, 1 object rate, 2 surface rate
+  std::vector<int32_t> label_category;      // [2n] label -> index into category_names, -1 none
+  std::vector<uint8_t> foreground;          // [2n] 1 for labels the mask morphology grows or shrinks (every
+                                            // false positive, every true label except surface categories)
+  std::vector<std::string> category_names;  // the scene's names, then confusion targets the scene lacks
+  std::vector<DetectorTrack> track;         // [n]
+  int64_t false_positive_frames = 0;        // frames with at least one false-positive label
   int64_t dropout_frames = 0;
-  int64_t missed_instance_frames = 0;      // (instance, frame) pairs visible but not detected
+  int64_t missed_instance_frames = 0;  // (instance, frame) pairs visible but not detected
 
   bool IsFalseLabel(int32_t label) const { return label >= num_instances && label < 2 * num_instances; }
 };
@@ -129,18 +129,18 @@ struct DetectFrameStats {
 
 // Per-thread scratch (grows on first use).
 struct DetectorScratch {
-  std::vector<int32_t> area_px;    // [n] this frame's GT pixels per instance
-  std::vector<double> depth_sum;   // [n] valid depth sum per instance on the sampled rows (need_depth only)
-  std::vector<int32_t> depth_px;   // [n] valid depth pixels per instance on the sampled rows
-  std::vector<int32_t> lut;        // [n + 1] GT id -> detected label ([n] = -1 for ids outside the table)
-  std::vector<int32_t> fg_lut;     // [n + 1] GT id -> detected label where it is foreground, else -1
-  std::vector<int32_t> visible;    // ids with area > 0
+  std::vector<int32_t> area_px;   // [n] this frame's GT pixels per instance
+  std::vector<double> depth_sum;  // [n] valid depth sum per instance on the sampled rows (need_depth only)
+  std::vector<int32_t> depth_px;  // [n] valid depth pixels per instance on the sampled rows
+  std::vector<int32_t> lut;       // [n + 1] GT id -> detected label ([n] = -1 for ids outside the table)
+  std::vector<int32_t> fg_lut;    // [n + 1] GT id -> detected label where it is foreground, else -1
+  std::vector<int32_t> visible;   // ids with area > 0
   struct Run {
-    int32_t id, length;            // a row's run of equal GT ids, in image order
+    int32_t id, length;  // a row's run of equal GT ids, in image order
   };
   std::vector<Run> runs;
-  std::vector<int32_t> morph;      // [2][H][W] foreground and row-pass images of the mask morphology
-  std::vector<uint8_t> row_fg;     // [H] rows with a foreground pixel
+  std::vector<int32_t> morph;   // [2][H][W] foreground and row-pass images of the mask morphology
+  std::vector<uint8_t> row_fg;  // [H] rows with a foreground pixel
 };
 
 // One frame at `step` (the episode's step count when the frame was rendered; 0 after reset): writes the

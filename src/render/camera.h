@@ -10,12 +10,12 @@
 namespace bn {
 
 struct CameraSpec {
-  int width = 640;            // pixels
-  int height = 480;           // pixels
-  float hfov_deg = 79.f;      // horizontal field of view; square pixels, so the vertical one follows
-  float height_m = 0.88f;     // camera above the agent base
-  float min_depth_m = 0.5f;   // hits nearer than this read min_depth_m
-  float max_depth_m = 5.0f;   // hits farther than this read max_depth_m; misses read 0
+  int width = 640;           // pixels
+  int height = 480;          // pixels
+  float hfov_deg = 79.f;     // horizontal field of view; square pixels, so the vertical one follows
+  float height_m = 0.88f;    // camera above the agent base
+  float min_depth_m = 0.5f;  // hits nearer than this read min_depth_m
+  float max_depth_m = 5.0f;  // hits farther than this read max_depth_m; misses read 0
 };
 
 // The camera.* keys' ranges and rule (CameraSpecKeys().Check): InvalidArgument naming the key, e.g.

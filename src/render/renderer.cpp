@@ -87,8 +87,7 @@ Status ValidateMesh(const SceneMesh& mesh) {
   const std::string name = MeshName(mesh);
   const size_t num_vertices = mesh.vertices.size();
   if (mesh.indices.size() % 3 != 0) {
-    return InvalidArgument(name + ": index count " + std::to_string(mesh.indices.size()) +
-                           " is not a multiple of 3");
+    return InvalidArgument(name + ": index count " + std::to_string(mesh.indices.size()) + " is not a multiple of 3");
   }
   const size_t num_triangles = mesh.NumTriangles();
   if (num_triangles == 0) return InvalidArgument(name + ": mesh has no triangles");
@@ -101,8 +100,8 @@ Status ValidateMesh(const SceneMesh& mesh) {
   for (size_t i = 0; i < mesh.indices.size(); ++i) {
     if (mesh.indices[i] >= num_vertices) {
       return InvalidArgument(name + ": triangle " + std::to_string(i / 3) + " references vertex " +
-                             std::to_string(mesh.indices[i]) + " but the mesh has " +
-                             std::to_string(num_vertices) + " vertices");
+                             std::to_string(mesh.indices[i]) + " but the mesh has " + std::to_string(num_vertices) +
+                             " vertices");
     }
   }
   if (mesh.triangle_object.size() != num_triangles) {
@@ -122,8 +121,7 @@ Status ValidateMesh(const SceneMesh& mesh) {
     if (tex.width <= 0 || tex.height <= 0 ||
         tex.rgb.size() != static_cast<size_t>(tex.width) * static_cast<size_t>(tex.height) * 3) {
       return InvalidArgument(name + ": texture " + std::to_string(t) + " is " + std::to_string(tex.width) + "x" +
-                             std::to_string(tex.height) + " with " + std::to_string(tex.rgb.size()) +
-                             " bytes of RGB");
+                             std::to_string(tex.height) + " with " + std::to_string(tex.rgb.size()) + " bytes of RGB");
     }
   }
   if (!mesh.triangle_texture.empty()) {
@@ -155,9 +153,9 @@ struct SlotFrame {
   const Vec3f* unit_normals;  // [T]
   float org_x, org_y, org_z;
   float cos_yaw, sin_yaw;
-  float* depth;        // [H][W]
-  int32_t* semantic;   // [H][W]
-  uint8_t* rgb;        // [H][W][3] or nullptr
+  float* depth;       // [H][W]
+  int32_t* semantic;  // [H][W]
+  uint8_t* rgb;       // [H][W][3] or nullptr
 };
 
 struct FrameConstants {
@@ -214,8 +212,8 @@ inline float ClampDepth(float t, float min_depth_m, float max_depth_m) {
   return std::min(std::max(t, min_depth_m), max_depth_m);
 }
 
-inline void StorePixel(const FrameConstants& fc, const SlotFrame& s, size_t pixel, unsigned geom_id,
-                       unsigned prim, float tfar, float u, float v, float dir_x, float dir_y, float dir_z) {
+inline void StorePixel(const FrameConstants& fc, const SlotFrame& s, size_t pixel, unsigned geom_id, unsigned prim,
+                       float tfar, float u, float v, float dir_x, float dir_y, float dir_z) {
   if (geom_id == RTC_INVALID_GEOMETRY_ID) {
     s.depth[pixel] = 0.f;
     s.semantic[pixel] = -1;
@@ -325,8 +323,8 @@ void TraceSingleBand(const FrameConstants& fc, const SlotFrame& s, int band, int
       rh.ray.flags = 0;
       rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
       rtcIntersect1(s.scene, &context, &rh);
-      StorePixel(fc, s, static_cast<size_t>(py) * fc.width + px, rh.hit.geomID, rh.hit.primID, rh.ray.tfar,
-                 rh.hit.u, rh.hit.v, rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z);
+      StorePixel(fc, s, static_cast<size_t>(py) * fc.width + px, rh.hit.geomID, rh.hit.primID, rh.ray.tfar, rh.hit.u,
+                 rh.hit.v, rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z);
     }
   }
 }
@@ -414,15 +412,16 @@ Result<std::shared_ptr<const RenderScene>> RenderScene::Build(std::shared_ptr<co
   impl.unit_normals.resize(mesh->NumTriangles());
   for (size_t t = 0; t < mesh->NumTriangles(); ++t) {
     const Vec3f& p0 = mesh->vertices[mesh->indices[3 * t]];
-    const Vec3f n = (mesh->vertices[mesh->indices[3 * t + 1]] - p0).Cross(mesh->vertices[mesh->indices[3 * t + 2]] - p0);
+    const Vec3f n =
+        (mesh->vertices[mesh->indices[3 * t + 1]] - p0).Cross(mesh->vertices[mesh->indices[3 * t + 2]] - p0);
     const float length = n.Norm();
     impl.unit_normals[t] = length > 0.f ? n * (1.f / length) : Vec3f{};
   }
   const RTCError error = rtcGetDeviceError(device->handle);
   if (error != RTC_ERROR_NONE) {
     const std::string message = LastEmbreeError();
-    return Internal(name + ": embree scene build failed: " +
-                    (message.empty() ? "error " + std::to_string(error) : message));
+    return Internal(name +
+                    ": embree scene build failed: " + (message.empty() ? "error " + std::to_string(error) : message));
   }
   return std::shared_ptr<const RenderScene>(std::move(result));
 }
@@ -563,15 +562,18 @@ Status BatchRenderer::Render(const RenderScene* const* scenes, const AgentPose* 
       const float sin_yaw = std::sin(poses[slot].yaw_rad);
       const Vec3f origin = CameraPositionOf(camera_, poses[slot]);
       const RenderScene::Impl& scene = *scenes[slot]->impl_;
-      const SlotFrame s{scene.scene,
-                        scene.mesh.get(),
-                        scene.unit_normals.data(),
-                        origin.x, origin.y, origin.z,
-                        cos_yaw, sin_yaw,
-                        depth_.data() + slot * pixels_per_slot,
-                        semantic_.data() + slot * pixels_per_slot,
-                        rgb_enabled_ && (!rgb_wanted || rgb_wanted[slot]) ? rgb_.data() + 3 * slot * pixels_per_slot
-                                                                          : nullptr};
+      const SlotFrame s{
+          scene.scene,
+          scene.mesh.get(),
+          scene.unit_normals.data(),
+          origin.x,
+          origin.y,
+          origin.z,
+          cos_yaw,
+          sin_yaw,
+          depth_.data() + slot * pixels_per_slot,
+          semantic_.data() + slot * pixels_per_slot,
+          rgb_enabled_ && (!rgb_wanted || rgb_wanted[slot]) ? rgb_.data() + 3 * slot * pixels_per_slot : nullptr};
       if (mode == SensorMode::kSingle) {
         TraceSingleBand(fc, s, band, band_rows);
       } else if (packet_width == 16) {

@@ -29,10 +29,10 @@ class RenderScene {
 
   struct Hit {
     bool hit = false;
-    float t = 0;              // ray parameter of the hit, in units of |dir|
-    int32_t triangle = -1;    // triangle index into the mesh, -1 on a miss
-    int32_t object_id = -1;   // mesh.triangle_object[triangle], -1 on a miss or an unlabeled triangle
-    Vec3f point;              // origin + t * dir
+    float t = 0;             // ray parameter of the hit, in units of |dir|
+    int32_t triangle = -1;   // triangle index into the mesh, -1 on a miss
+    int32_t object_id = -1;  // mesh.triangle_object[triangle], -1 on a miss or an unlabeled triangle
+    Vec3f point;             // origin + t * dir
   };
   // Nearest hit with t in [0, t_max]; dir need not be unit length. Thread-safe.
   Hit CastRay(const Vec3f& origin, const Vec3f& dir, float t_max = INFINITY) const;

@@ -58,12 +58,12 @@ void AppendBox(const Aabb& box, int32_t object_id, std::array<uint8_t, 3> color,
   const Vec3f lo = box.min;
   const Vec3f s = box.max - box.min;
   const Face faces[6] = {
-      {{lo.x, lo.y, lo.z}, {0, 0, s.z}, {0, s.y, 0}},         // -x
-      {{box.max.x, lo.y, lo.z}, {0, s.y, 0}, {0, 0, s.z}},    // +x
-      {{lo.x, lo.y, lo.z}, {s.x, 0, 0}, {0, 0, s.z}},         // -y
-      {{lo.x, box.max.y, lo.z}, {0, 0, s.z}, {s.x, 0, 0}},    // +y
-      {{lo.x, lo.y, lo.z}, {0, s.y, 0}, {s.x, 0, 0}},         // -z
-      {{lo.x, lo.y, box.max.z}, {s.x, 0, 0}, {0, s.y, 0}},    // +z
+      {{lo.x, lo.y, lo.z}, {0, 0, s.z}, {0, s.y, 0}},       // -x
+      {{box.max.x, lo.y, lo.z}, {0, s.y, 0}, {0, 0, s.z}},  // +x
+      {{lo.x, lo.y, lo.z}, {s.x, 0, 0}, {0, 0, s.z}},       // -y
+      {{lo.x, box.max.y, lo.z}, {0, 0, s.z}, {s.x, 0, 0}},  // +y
+      {{lo.x, lo.y, lo.z}, {0, s.y, 0}, {s.x, 0, 0}},       // -z
+      {{lo.x, lo.y, box.max.z}, {s.x, 0, 0}, {0, s.y, 0}},  // +z
   };
   const int n = std::max(1, subdivisions);
   for (const Face& f : faces) {
@@ -148,16 +148,16 @@ SceneMesh MakeSyntheticApartment(const ApartmentOptions& options) {
   constexpr float kCeilingM = 2.6f;
   SceneMesh mesh;
   mesh.source_path = "<synthetic apartment seed " + std::to_string(options.seed) + ">";
-  AppendRoomSlabs(Box(0, 0, 0, kSizeM, kCeilingM, kSizeM), 0.2f, options.subdivisions, options.jitter_m,
-                  options.seed, &mesh);
+  AppendRoomSlabs(Box(0, 0, 0, kSizeM, kCeilingM, kSizeM), 0.2f, options.subdivisions, options.jitter_m, options.seed,
+                  &mesh);
 
   // Interior walls, 0.1 m thick, with 1 m door gaps: x = 4 (three segments), z = 5 west of it (two),
   // z = 6 east of it (two) and a short wall piece at x = 7 in the south-east room.
   const std::vector<Aabb> walls = {
-      Box(3.95f, 0, 0, 4.05f, kCeilingM, 2), Box(3.95f, 0, 3, 4.05f, kCeilingM, 7),
-      Box(3.95f, 0, 8, 4.05f, kCeilingM, 10), Box(0, 0, 4.95f, 1.5f, kCeilingM, 5.05f),
+      Box(3.95f, 0, 0, 4.05f, kCeilingM, 2),        Box(3.95f, 0, 3, 4.05f, kCeilingM, 7),
+      Box(3.95f, 0, 8, 4.05f, kCeilingM, 10),       Box(0, 0, 4.95f, 1.5f, kCeilingM, 5.05f),
       Box(2.5f, 0, 4.95f, 3.95f, kCeilingM, 5.05f), Box(4.05f, 0, 5.95f, 6, kCeilingM, 6.05f),
-      Box(7, 0, 5.95f, kSizeM, kCeilingM, 6.05f), Box(6.95f, 0, 0, 7.05f, kCeilingM, 3),
+      Box(7, 0, 5.95f, kSizeM, kCeilingM, 6.05f),   Box(6.95f, 0, 0, 7.05f, kCeilingM, 3),
   };
   int32_t id = 7;
   for (const Aabb& wall : walls) {

@@ -17,8 +17,8 @@ namespace bn {
 // Appends the 12+ triangles of an axis-aligned box with outward faces, each face split into
 // subdivisions x subdivisions quads. With jitter_m > 0 the interior grid vertices of each face move along
 // its normal by a uniform offset in [-jitter_m, jitter_m] (keyed by jitter_seed), so the box stays crack-free.
-void AppendBox(const Aabb& box, int32_t object_id, std::array<uint8_t, 3> color, SceneMesh* mesh,
-               int subdivisions = 1, float jitter_m = 0.f, uint64_t jitter_seed = 0);
+void AppendBox(const Aabb& box, int32_t object_id, std::array<uint8_t, 3> color, SceneMesh* mesh, int subdivisions = 1,
+               float jitter_m = 0.f, uint64_t jitter_seed = 0);
 
 // Registers object `id` in mesh->objects (bounds and centroid are filled in by FinishObjects).
 void AddObject(int32_t id, const std::string& category, SceneMesh* mesh);
@@ -33,7 +33,7 @@ SceneMesh MakeBoxRoom(const Aabb& interior, float wall_m = 0.1f);
 
 struct ApartmentOptions {
   uint64_t seed = 1;
-  int subdivisions = 3;    // per box face; 3 gives 6,696 triangles
+  int subdivisions = 3;  // per box face; 3 gives 6,696 triangles
   float jitter_m = 0.005f;
   int furniture = 48;
 };

@@ -10,9 +10,9 @@
 namespace bn {
 namespace {
 
-constexpr uint32_t kGlbMagic = 0x46546C67;  // "glTF"
-constexpr uint32_t kChunkJson = 0x4E4F534A; // "JSON"
-constexpr uint32_t kChunkBin = 0x004E4942;  // "BIN\0"
+constexpr uint32_t kGlbMagic = 0x46546C67;   // "glTF"
+constexpr uint32_t kChunkJson = 0x4E4F534A;  // "JSON"
+constexpr uint32_t kChunkBin = 0x004E4942;   // "BIN\0"
 constexpr int kFloat = 5126, kUnsignedByte = 5121, kUnsignedInt = 5125;
 constexpr int kArrayBuffer = 34962, kElementArrayBuffer = 34963;
 
@@ -129,8 +129,12 @@ Result<std::string> EncodeGlb(const SceneMesh& mesh, const std::vector<std::arra
   nlohmann::ordered_json attributes;
   {
     const int view = add_view(positions.data(), positions.size() * sizeof(float), kArrayBuffer);
-    accessors.push_back({{"bufferView", view}, {"componentType", kFloat}, {"count", vn}, {"type", "VEC3"},
-                         {"min", {mn[0], mn[1], mn[2]}}, {"max", {mx[0], mx[1], mx[2]}}});
+    accessors.push_back({{"bufferView", view},
+                         {"componentType", kFloat},
+                         {"count", vn},
+                         {"type", "VEC3"},
+                         {"min", {mn[0], mn[1], mn[2]}},
+                         {"max", {mx[0], mx[1], mx[2]}}});
     attributes["POSITION"] = accessors.size() - 1;
   }
   if (options.write_normals) {
@@ -140,8 +144,11 @@ Result<std::string> EncodeGlb(const SceneMesh& mesh, const std::vector<std::arra
   }
   if (options.color_encoding == GlbWriteOptions::ColorEncoding::kRawBytes) {
     const int view = add_view(colors.data(), colors.size(), kArrayBuffer);
-    accessors.push_back({{"bufferView", view}, {"componentType", kUnsignedByte}, {"normalized", true},
-                         {"count", vn}, {"type", "VEC4"}});
+    accessors.push_back({{"bufferView", view},
+                         {"componentType", kUnsignedByte},
+                         {"normalized", true},
+                         {"count", vn},
+                         {"type", "VEC4"}});
     attributes["COLOR_0"] = accessors.size() - 1;
   } else {
     float lut[256];
@@ -175,8 +182,8 @@ Result<std::string> EncodeGlb(const SceneMesh& mesh, const std::vector<std::arra
       auto name = options.object_node_names.find(id);
       Group g;
       g.name = name != options.object_node_names.end() ? name->second
-               : id < 0                                  ? std::string("unlabeled")
-                                                         : "object_" + std::to_string(id);
+               : id < 0                                ? std::string("unlabeled")
+                                                       : "object_" + std::to_string(id);
       g.first = grouped.size() / 3;
       g.count = of[id].size();
       for (size_t t : of[id]) grouped.insert(grouped.end(), indices.begin() + 3 * t, indices.begin() + 3 * t + 3);
@@ -210,7 +217,8 @@ Result<std::string> EncodeGlb(const SceneMesh& mesh, const std::vector<std::arra
   doc["meshes"] = meshes;
   doc["materials"] = nlohmann::ordered_json::array(
       {{{"name", "vertex_color"},
-        {"pbrMetallicRoughness", {{"baseColorFactor", {1.0, 1.0, 1.0, 1.0}}, {"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}}}});
+        {"pbrMetallicRoughness",
+         {{"baseColorFactor", {1.0, 1.0, 1.0, 1.0}}, {"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}}}});
   doc["buffers"] = nlohmann::ordered_json::array({{{"byteLength", bin.size()}}});
   doc["bufferViews"] = views;
   doc["accessors"] = accessors;

@@ -16,23 +16,36 @@ namespace {
 enum class PlyType { kInt8, kUInt8, kInt16, kUInt16, kInt32, kUInt32, kFloat32, kFloat64 };
 
 bool ParseType(const std::string& s, PlyType* t) {
-  if (s == "char" || s == "int8") *t = PlyType::kInt8;
-  else if (s == "uchar" || s == "uint8") *t = PlyType::kUInt8;
-  else if (s == "short" || s == "int16") *t = PlyType::kInt16;
-  else if (s == "ushort" || s == "uint16") *t = PlyType::kUInt16;
-  else if (s == "int" || s == "int32") *t = PlyType::kInt32;
-  else if (s == "uint" || s == "uint32") *t = PlyType::kUInt32;
-  else if (s == "float" || s == "float32") *t = PlyType::kFloat32;
-  else if (s == "double" || s == "float64") *t = PlyType::kFloat64;
-  else return false;
+  if (s == "char" || s == "int8")
+    *t = PlyType::kInt8;
+  else if (s == "uchar" || s == "uint8")
+    *t = PlyType::kUInt8;
+  else if (s == "short" || s == "int16")
+    *t = PlyType::kInt16;
+  else if (s == "ushort" || s == "uint16")
+    *t = PlyType::kUInt16;
+  else if (s == "int" || s == "int32")
+    *t = PlyType::kInt32;
+  else if (s == "uint" || s == "uint32")
+    *t = PlyType::kUInt32;
+  else if (s == "float" || s == "float32")
+    *t = PlyType::kFloat32;
+  else if (s == "double" || s == "float64")
+    *t = PlyType::kFloat64;
+  else
+    return false;
   return true;
 }
 
 size_t SizeOf(PlyType t) {
   switch (t) {
-    case PlyType::kInt8: case PlyType::kUInt8: return 1;
-    case PlyType::kInt16: case PlyType::kUInt16: return 2;
-    case PlyType::kInt32: case PlyType::kUInt32: case PlyType::kFloat32: return 4;
+    case PlyType::kInt8:
+    case PlyType::kUInt8: return 1;
+    case PlyType::kInt16:
+    case PlyType::kUInt16: return 2;
+    case PlyType::kInt32:
+    case PlyType::kUInt32:
+    case PlyType::kFloat32: return 4;
     case PlyType::kFloat64: return 8;
   }
   return 0;
@@ -117,7 +130,6 @@ Result<PlyMesh> ReadPly(const std::string& path) {
 }
 
 Result<PlyMesh> ParsePly(const std::string& data, const std::string& path) {
-
   // Header: "ply", "format ...", "element ...", "property ...", "comment ...", "end_header".
   size_t pos = 0;
   int line_no = 0;
@@ -143,8 +155,10 @@ Result<PlyMesh> ParsePly(const std::string& data, const std::string& path) {
     if (word == "format") {
       std::string fmt, version;
       ss >> fmt >> version;
-      if (fmt == "ascii") ascii = true;
-      else if (fmt != "binary_little_endian") return ParseError(where + "unsupported PLY format '" + fmt + "'");
+      if (fmt == "ascii")
+        ascii = true;
+      else if (fmt != "binary_little_endian")
+        return ParseError(where + "unsupported PLY format '" + fmt + "'");
       have_format = true;
     } else if (word == "element") {
       Element e;
@@ -181,8 +195,8 @@ Result<PlyMesh> ParsePly(const std::string& data, const std::string& path) {
   // that must not size an allocation or a loop.
   for (const Element& e : elements) {
     if (e.count > data.size() - pos) {
-      return ParseError(path + ": element " + e.name + " declares " + std::to_string(e.count) + " entries, more than the " +
-                        std::to_string(data.size() - pos) + " bytes of data");
+      return ParseError(path + ": element " + e.name + " declares " + std::to_string(e.count) +
+                        " entries, more than the " + std::to_string(data.size() - pos) + " bytes of data");
     }
   }
   PlyMesh mesh;
@@ -255,12 +269,18 @@ Result<PlyMesh> ParsePly(const std::string& data, const std::string& path) {
                             std::to_string(e.count));
         }
         if (is_vertex) {
-          if (ki == ix) xyz[0] = static_cast<float>(v);
-          else if (ki == iy) xyz[1] = static_cast<float>(v);
-          else if (ki == iz) xyz[2] = static_cast<float>(v);
-          else if (ki == ir) rgb[0] = ColorByte(v);
-          else if (ki == ig) rgb[1] = ColorByte(v);
-          else if (ki == ib) rgb[2] = ColorByte(v);
+          if (ki == ix)
+            xyz[0] = static_cast<float>(v);
+          else if (ki == iy)
+            xyz[1] = static_cast<float>(v);
+          else if (ki == iz)
+            xyz[2] = static_cast<float>(v);
+          else if (ki == ir)
+            rgb[0] = ColorByte(v);
+          else if (ki == ig)
+            rgb[1] = ColorByte(v);
+          else if (ki == ib)
+            rgb[2] = ColorByte(v);
         } else if (is_face && ki == iobj) {
           if (!(v >= -1 && v <= kMaxObjectId) || v != std::floor(v)) {
             return ParseError(path + ": face " + std::to_string(r) + ": object_id " + std::to_string(v) +

@@ -13,7 +13,7 @@
 namespace bn {
 
 struct PlyMesh {
-  std::vector<Vec3f> vertices;                       // [V] as stored (file frame)
+  std::vector<Vec3f> vertices;                        // [V] as stored (file frame)
   std::vector<std::array<uint8_t, 3>> vertex_colors;  // [V], empty when the file has no red/green/blue
   std::vector<uint32_t> indices;                      // [3T]; polygons are fan-triangulated
   std::vector<int32_t> triangle_object;               // [T] face object_id (-1 none), empty when absent

@@ -1,9 +1,9 @@
 #include "src/scene/scene_loader.h"
 
-#include <assimp/Importer.hpp>
 #include <assimp/material.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <assimp/Importer.hpp>
 
 #include <nlohmann/json.hpp>
 
@@ -258,7 +258,8 @@ Status CheckGltfFile(const std::string& path) {
 // assimp's messages repeat the file name ('... of file "/x/y.glb".'); ours already start with it.
 std::string WithoutPath(std::string message, const std::string& path) {
   for (const std::string& quoted : {" \"" + path + "\"", "\"" + path + "\"", " " + path, path}) {
-    for (size_t at = message.find(quoted); at != std::string::npos; at = message.find(quoted, at)) message.erase(at, quoted.size());
+    for (size_t at = message.find(quoted); at != std::string::npos; at = message.find(quoted, at))
+      message.erase(at, quoted.size());
   }
   return message;
 }
@@ -270,7 +271,8 @@ Result<RawScene> ImportWithAssimp(const std::string& path, const Frame& frame, b
   // Triangulate only: other post-steps (FindInstances, JoinVertices, OptimizeMeshes) would reorder or merge
   // triangles, and HM3D id transfer relies on the file's triangle order.
   const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate);
-  if (scene == nullptr) return ParseError(path + ": cannot import mesh: " + WithoutPath(importer.GetErrorString(), path));
+  if (scene == nullptr)
+    return ParseError(path + ": cannot import mesh: " + WithoutPath(importer.GetErrorString(), path));
   if ((scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) || scene->mRootNode == nullptr) {
     return ParseError(path + ": mesh file is incomplete (no scene graph)");
   }
@@ -330,7 +332,8 @@ Result<RawScene> ImportWithAssimp(const std::string& path, const Frame& frame, b
       instance_node.push_back(index);
       for (unsigned k = 0; k < it.node->mNumMeshes; ++k) {
         const unsigned mi = it.node->mMeshes[k];
-        if (mi >= scene->mNumMeshes) return ParseError(path + ": node '" + it.node->mName.C_Str() + "' refers to a missing mesh");
+        if (mi >= scene->mNumMeshes)
+          return ParseError(path + ": node '" + it.node->mName.C_Str() + "' refers to a missing mesh");
         max_vertices += scene->mMeshes[mi]->mNumVertices;
         max_triangles += scene->mMeshes[mi]->mNumFaces;
       }
@@ -449,7 +452,8 @@ Result<RawScene> ImportPly(const std::string& path, const Frame& frame, PlyMesh*
       const auto& c0 = ply.vertex_colors[ply.indices[3 * t]];
       const auto& c1 = ply.vertex_colors[ply.indices[3 * t + 1]];
       const auto& c2 = ply.vertex_colors[ply.indices[3 * t + 2]];
-      for (int ch = 0; ch < 3; ++ch) mesh.triangle_color[t][ch] = static_cast<uint8_t>((c0[ch] + c1[ch] + c2[ch] + 1) / 3);
+      for (int ch = 0; ch < 3; ++ch)
+        mesh.triangle_color[t][ch] = static_cast<uint8_t>((c0[ch] + c1[ch] + c2[ch] + 1) / 3);
     }
   }
   raw.node_names = {fs::path(path).stem().string()};
@@ -758,13 +762,13 @@ void CheckUpAxis(const SceneMesh& mesh, const FrameSpec& spec, SceneLoadReport* 
       report->up_facing_area_m2 < 0.25 * report->best_other_up_facing_area_m2) {
     report->better_up = report->best_other_up;
     report->up_hint = report->better_up == "x"
-                                 ? "write a " + fs::path(mesh.source_path).stem().string() +
-                                       ".stage_config.json with \"up\": [1, 0, 0] beside it"
-                                 : "set --up " + report->better_up + " (scene.up: " + report->better_up + ")";
+                          ? "write a " + fs::path(mesh.source_path).stem().string() +
+                                ".stage_config.json with \"up\": [1, 0, 0] beside it"
+                          : "set --up " + report->better_up + " (scene.up: " + report->better_up + ")";
     Warn(report, mesh.source_path + ": with up axis " + report->up_axis + " (" + report->up_source + ") only " +
                      Area(report->up_facing_area_m2) + " of surface faces up, with " + report->better_up + " up " +
-                     Area(report->best_other_up_facing_area_m2) + " would; the model is probably " +
-                     report->better_up + "-up (glTF exporters write y-up): " + report->up_hint);
+                     Area(report->best_other_up_facing_area_m2) + " would; the model is probably " + report->better_up +
+                     "-up (glTF exporters write y-up): " + report->up_hint);
   }
 }
 
@@ -798,16 +802,15 @@ Result<SceneMesh> LoadSceneImpl(const std::string& path, const SceneLoadOptions&
     std::vector<uint8_t> listed(raw.node_names.size(), 0);
     for (int32_t node : raw.triangle_node) {
       if (report->node_names.size() >= 12) break;
-      if (listed[static_cast<size_t>(node)]++ == 0) report->node_names.push_back(raw.node_names[static_cast<size_t>(node)]);
+      if (listed[static_cast<size_t>(node)]++ == 0)
+        report->node_names.push_back(raw.node_names[static_cast<size_t>(node)]);
     }
   }
   SceneMesh mesh = std::move(raw.mesh);
   mesh.source_path = path;
   mesh.triangle_object.assign(mesh.NumTriangles(), -1);
   switch (sources.format) {
-    case SemanticsFormat::kHm3d:
-      BN_RETURN_IF_ERROR(AttachHm3d(&mesh, sources, frame));
-      break;
+    case SemanticsFormat::kHm3d: BN_RETURN_IF_ERROR(AttachHm3d(&mesh, sources, frame)); break;
     case SemanticsFormat::kMp3d: {
       const bool same = fs::equivalent(sources.mesh_path, path, ec);
       BN_RETURN_IF_ERROR(AttachMp3d(&mesh, sources, frame, same ? &scene_ply : nullptr));
@@ -816,23 +819,25 @@ Result<SceneMesh> LoadSceneImpl(const std::string& path, const SceneLoadOptions&
     case SemanticsFormat::kYaml:
       BN_RETURN_IF_ERROR(AttachYaml(&mesh, raw, sources.table_path, &report->semantic_rules));
       break;
-    default:
-      break;
+    default: break;
   }
   if (sources.format == SemanticsFormat::kYaml) {
     size_t labelled = 0;
     for (const ScenePatternMatch& m : report->semantic_rules) labelled += m.objects;
     std::string names;
-    for (size_t i = 0; i < report->node_names.size() && i < 6; ++i) names += (i ? ", " : "") + ("'" + report->node_names[i] + "'");
+    for (size_t i = 0; i < report->node_names.size() && i < 6; ++i)
+      names += (i ? ", " : "") + ("'" + report->node_names[i] + "'");
     if (labelled == 0) {
       Warn(report, sources.table_path + " labels no object of " + path + ": none of its " +
-                       std::to_string(report->semantic_rules.size()) + " patterns matches a node with triangles (the file has " +
-                       std::to_string(report->nodes) + " nodes" + (names.empty() ? "" : ", e.g. " + names) +
+                       std::to_string(report->semantic_rules.size()) +
+                       " patterns matches a node with triangles (the file has " + std::to_string(report->nodes) +
+                       " nodes" + (names.empty() ? "" : ", e.g. " + names) +
                        "; an export that drops node names, e.g. OBJ without groups, cannot carry this map)");
     } else {
       for (const ScenePatternMatch& m : report->semantic_rules) {
         if (m.objects == 0) {
-          Warn(report, sources.table_path + ": pattern '" + m.pattern + "' (" + m.category + ") matches no node of " + path);
+          Warn(report,
+               sources.table_path + ": pattern '" + m.pattern + "' (" + m.category + ") matches no node of " + path);
         }
       }
     }
@@ -861,7 +866,8 @@ Result<SceneMesh> LoadSceneImpl(const std::string& path, const SceneLoadOptions&
   if (!(spec.up == habitat.up) || !(spec.front == habitat.front)) add("up axis " + report->up_axis);
   if (!(spec.scale == habitat.scale)) add("scale " + std::to_string(spec.scale.x));
   if (report->removed_triangles > 0) add(std::to_string(report->removed_triangles) + " triangles removed");
-  if (report->non_walkable_triangles > 0) add(std::to_string(report->non_walkable_triangles) + " triangles non-walkable");
+  if (report->non_walkable_triangles > 0)
+    add(std::to_string(report->non_walkable_triangles) + " triangles non-walkable");
   mesh.geometry_edits = edits;
 
   mesh.bounds = Aabb{};
@@ -873,8 +879,9 @@ Result<SceneMesh> LoadSceneImpl(const std::string& path, const SceneLoadOptions&
   if (extent > 500.f && options.scale <= 0) {
     char buf[64];
     std::snprintf(buf, sizeof(buf), "%.0f m", extent);
-    Warn(report, path + ": the scene is " + buf + " across; if its units are centimetres or millimetres, set "
-                 "--scale 0.01 or 0.001 (scene.scale)");
+    Warn(report, path + ": the scene is " + buf +
+                     " across; if its units are centimetres or millimetres, set "
+                     "--scale 0.01 or 0.001 (scene.scale)");
   }
   return mesh;
 }
@@ -915,7 +922,8 @@ Result<SemanticSources> ResolveSemantics(const std::string& scene_path, const Sc
   const std::string& explicit_path = options.semantics_path;
 
   if (!explicit_path.empty()) {
-    SemanticsFormat fmt = options.semantics != SemanticsFormat::kAuto ? options.semantics : FormatFromName(explicit_path);
+    SemanticsFormat fmt =
+        options.semantics != SemanticsFormat::kAuto ? options.semantics : FormatFromName(explicit_path);
     const std::string lower = AsciiLower(explicit_path);
     s.format = fmt;
     switch (fmt) {
@@ -933,9 +941,7 @@ Result<SemanticSources> ResolveSemantics(const std::string& scene_path, const Sc
           s.mesh_path = (EndsWith(lower, ".house") ? StripSuffix(explicit_path, 6) : explicit_path) + "_semantic.ply";
         }
         break;
-      case SemanticsFormat::kYaml:
-        s.table_path = explicit_path;
-        break;
+      case SemanticsFormat::kYaml: s.table_path = explicit_path; break;
       default:
         return InvalidArgument(explicit_path +
                                ": cannot tell the semantics format from the name (expected <id>.semantic.txt, "
@@ -993,7 +999,8 @@ Status CheckGltfBytes(std::string_view bytes, uint64_t file_size, bool text_gltf
   }
   const uint32_t chunk = ReadU32(bytes, 12);
   if (chunk > length - std::min<uint32_t>(length, 20) || bytes.size() < 20 + static_cast<size_t>(chunk)) {
-    return ParseError(path + ": binary glTF JSON chunk of " + std::to_string(chunk) + " bytes runs past the end of the file");
+    return ParseError(path + ": binary glTF JSON chunk of " + std::to_string(chunk) +
+                      " bytes runs past the end of the file");
   }
   // assimp parses the chunk with a recursive parser: deep nesting would overflow the stack inside it.
   return CheckJsonNesting(bytes.substr(20, chunk), path + ": glTF JSON chunk");
@@ -1012,11 +1019,8 @@ SemanticSources DetectedSemanticsNames(const std::string& scene_path, SemanticsF
       s.table_path = Join(n.dir, n.id + ".house");
       s.mesh_path = Join(n.dir, n.id + "_semantic.ply");
       break;
-    case SemanticsFormat::kYaml:
-      s.table_path = Join(n.dir, n.stem + ".semantics.yaml");
-      break;
-    default:
-      break;
+    case SemanticsFormat::kYaml: s.table_path = Join(n.dir, n.stem + ".semantics.yaml"); break;
+    default: break;
   }
   return s;
 }

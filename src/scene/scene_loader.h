@@ -47,10 +47,10 @@ struct SceneLoadOptions {
 // How one pattern (a semantic map rule, a scene.remove or navmesh.non_walkable entry) matched.
 struct ScenePatternMatch {
   std::string pattern;
-  std::string category;   // semantic map rules: the rule's category
-  int nodes = 0;          // nodes whose own name matches
-  int objects = 0;        // objects it labelled (semantic map) or whose category matches (edits)
-  size_t triangles = 0;   // triangles it labelled, removed or marked
+  std::string category;  // semantic map rules: the rule's category
+  int nodes = 0;         // nodes whose own name matches
+  int objects = 0;       // objects it labelled (semantic map) or whose category matches (edits)
+  size_t triangles = 0;  // triangles it labelled, removed or marked
 };
 
 // What LoadScene did, for scene-info, the generators' messages and the dataset record.

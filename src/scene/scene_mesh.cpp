@@ -5,8 +5,8 @@
 namespace bn {
 
 const SceneObject* SceneMesh::FindObject(int32_t id) const {
-  auto it = std::lower_bound(objects.begin(), objects.end(), id,
-                             [](const SceneObject& o, int32_t v) { return o.id < v; });
+  auto it =
+      std::lower_bound(objects.begin(), objects.end(), id, [](const SceneObject& o, int32_t v) { return o.id < v; });
   return (it != objects.end() && it->id == id) ? &*it : nullptr;
 }
 

@@ -16,11 +16,11 @@ constexpr int32_t kMaxObjectId = 65535;
 
 // One object instance with ground-truth semantics.
 struct SceneObject {
-  int32_t id = -1;          // instance id: HM3D semantic.txt id, MP3D .house object index, or generated
-  std::string category;     // category name as the source spells it (raw HM3D name, mpcat40 name, YAML category)
-  int32_t region_id = -1;   // room/region index, -1 when unknown
-  Aabb bounds;              // world-frame bounding box of the object's triangles (metres)
-  Vec3f centroid;           // area-weighted centroid of the object's triangles (metres)
+  int32_t id = -1;         // instance id: HM3D semantic.txt id, MP3D .house object index, or generated
+  std::string category;    // category name as the source spells it (raw HM3D name, mpcat40 name, YAML category)
+  int32_t region_id = -1;  // room/region index, -1 when unknown
+  Aabb bounds;             // world-frame bounding box of the object's triangles (metres)
+  Vec3f centroid;          // area-weighted centroid of the object's triangles (metres)
 };
 
 // An RGB8 image used as a base-colour texture.
@@ -30,16 +30,16 @@ struct Texture {
 };
 
 struct SceneMesh {
-  std::string source_path;                        // the file it was loaded from
-  std::vector<Vec3f> vertices;                    // [V] world-frame positions, metres
-  std::vector<uint32_t> indices;                  // [3T] vertex indices, counter-clockwise front faces
-  std::vector<int32_t> triangle_object;           // [T] object id of each triangle, -1 = unlabeled
+  std::string source_path;                             // the file it was loaded from
+  std::vector<Vec3f> vertices;                         // [V] world-frame positions, metres
+  std::vector<uint32_t> indices;                       // [3T] vertex indices, counter-clockwise front faces
+  std::vector<int32_t> triangle_object;                // [T] object id of each triangle, -1 = unlabeled
   std::vector<std::array<uint8_t, 3>> triangle_color;  // [T] material base colour (sRGB)
-  std::vector<std::array<float, 2>> uvs;          // [V] texture coordinates, empty when none
-  std::vector<int32_t> triangle_texture;          // [T] index into textures, -1 = none; empty when no textures
+  std::vector<std::array<float, 2>> uvs;               // [V] texture coordinates, empty when none
+  std::vector<int32_t> triangle_texture;               // [T] index into textures, -1 = none; empty when no textures
   std::vector<Texture> textures;
-  std::vector<SceneObject> objects;               // sorted by id; ids are unique
-  Aabb bounds;                                    // of all vertices
+  std::vector<SceneObject> objects;  // sorted by id; ids are unique
+  Aabb bounds;                       // of all vertices
   // [T] 1 = rendered and collided with but never walkable (navmesh.non_walkable: terrain, roofs, furniture
   // tops); empty when no triangle is marked.
   std::vector<uint8_t> triangle_non_walkable;

@@ -119,8 +119,9 @@ Result<std::vector<SceneRecord>> ReadSceneRecords(const std::string& path) {
         }
         if (!v.IsScalar()) return InvalidArgument(at + ": '" + key + "' must be a single value");
         const std::pair<const char*, std::string*> texts[] = {
-            {"scene_id", &r.scene_id},         {"source", &r.source},       {"semantics", &r.semantics},
-            {"semantics_source", &r.semantics_source}, {"up_source", &r.up_source}, {"scale_source", &r.scale_source}};
+            {"scene_id", &r.scene_id},   {"source", &r.source},
+            {"semantics", &r.semantics}, {"semantics_source", &r.semantics_source},
+            {"up_source", &r.up_source}, {"scale_source", &r.scale_source}};
         std::string* text = nullptr;
         for (const auto& [name, field] : texts) {
           if (key == name) text = field;
@@ -142,7 +143,8 @@ Result<std::vector<SceneRecord>> ReadSceneRecords(const std::string& path) {
       return InvalidArgument(where + ": " + e.msg);
     }
     if (r.scene_id.empty()) return InvalidArgument(where + ": a scene needs 'scene_id'");
-    if (!seen.insert(r.scene_id).second) return InvalidArgument(where + ": scene_id '" + r.scene_id + "' is listed twice");
+    if (!seen.insert(r.scene_id).second)
+      return InvalidArgument(where + ": scene_id '" + r.scene_id + "' is listed twice");
     records.push_back(std::move(r));
   }
   return records;

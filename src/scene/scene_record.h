@@ -13,10 +13,10 @@
 namespace bn {
 
 struct SceneRecord {
-  std::string scene_id;          // as stored in the episodes
-  std::string source;            // the scene file the episodes were made from (informational)
-  std::string semantics;         // SemanticsFormatName of what was loaded
-  std::string semantics_source;  // the semantics file(s) given or detected (informational)
+  std::string scene_id;                 // as stored in the episodes
+  std::string source;                   // the scene file the episodes were made from (informational)
+  std::string semantics;                // SemanticsFormatName of what was loaded
+  std::string semantics_source;         // the semantics file(s) given or detected (informational)
   std::string up_source, scale_source;  // SceneLoadReport's (informational)
   // What gen-episodes wrote or linked for this scene, relative to the dataset root: a later run may replace these.
   std::vector<std::string> files;

@@ -42,10 +42,14 @@ bool ParseHexColor(const std::string& text, uint32_t* out) {
   uint32_t v = 0;
   for (char c : s) {
     int d;
-    if (c >= '0' && c <= '9') d = c - '0';
-    else if (c >= 'a' && c <= 'f') d = c - 'a' + 10;
-    else if (c >= 'A' && c <= 'F') d = c - 'A' + 10;
-    else return false;
+    if (c >= '0' && c <= '9')
+      d = c - '0';
+    else if (c >= 'a' && c <= 'f')
+      d = c - 'a' + 10;
+    else if (c >= 'A' && c <= 'F')
+      d = c - 'A' + 10;
+    else
+      return false;
     v = v << 4 | static_cast<uint32_t>(d);
   }
   *out = v;
@@ -56,7 +60,8 @@ Result<std::string> ReadText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in.is_open()) {
     std::error_code ec;
-    return std::filesystem::exists(path, ec) ? IoError(path + ": cannot read file") : NotFound(path + ": file not found");
+    return std::filesystem::exists(path, ec) ? IoError(path + ": cannot read file")
+                                             : NotFound(path + ": file not found");
   }
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) return IoError(path + ": read failed");
@@ -118,8 +123,8 @@ Result<std::vector<Hm3dSemanticEntry>> ParseHm3dSemanticText(const std::string& 
     }
     auto [color_it, color_new] = line_of_color.emplace(e.color, line_no);
     if (!color_new) {
-      return ParseError(where + "colour " + Trim(head.substr(c0 + 1, c1 - c0 - 1)) +
-                        " already used on line " + std::to_string(color_it->second));
+      return ParseError(where + "colour " + Trim(head.substr(c0 + 1, c1 - c0 - 1)) + " already used on line " +
+                        std::to_string(color_it->second));
     }
     entries.push_back(std::move(e));
   }
@@ -255,7 +260,8 @@ Result<std::vector<SemanticMapRule>> ParseSemanticMapYamlText(const std::string&
 
 int FirstMatchingRule(const std::vector<SemanticMapRule>& rules, const std::string& node_name) {
   // A node name comes from the scene file: only its first kMaxMatchedNameLength characters are matched.
-  const std::string name = node_name.size() > kMaxMatchedNameLength ? node_name.substr(0, kMaxMatchedNameLength) : node_name;
+  const std::string name =
+      node_name.size() > kMaxMatchedNameLength ? node_name.substr(0, kMaxMatchedNameLength) : node_name;
   for (size_t i = 0; i < rules.size(); ++i) {
     if (std::regex_search(name, rules[i].regex)) return static_cast<int>(i);
   }

@@ -28,7 +28,7 @@ Result<std::vector<Hm3dSemanticEntry>> ParseHm3dSemanticText(const std::string& 
 struct Mp3dHouse {
   struct Category {
     int32_t index = -1;
-    std::string raw_name;       // '#' replaced by ' '
+    std::string raw_name;  // '#' replaced by ' '
     int32_t mpcat40_index = -1;
     std::string mpcat40_name;
   };

@@ -13,7 +13,9 @@ uint32_t BigEndian32(std::string_view b, size_t at) {
   return (uint32_t(uint8_t(b[at])) << 24) | (uint32_t(uint8_t(b[at + 1])) << 16) | (uint32_t(uint8_t(b[at + 2])) << 8) |
          uint32_t(uint8_t(b[at + 3]));
 }
-uint32_t BigEndian16(std::string_view b, size_t at) { return (uint32_t(uint8_t(b[at])) << 8) | uint32_t(uint8_t(b[at + 1])); }
+uint32_t BigEndian16(std::string_view b, size_t at) {
+  return (uint32_t(uint8_t(b[at])) << 8) | uint32_t(uint8_t(b[at + 1]));
+}
 
 std::optional<ImageSize> SniffPng(std::string_view b) {
   // Signature, then the IHDR chunk: length 13, "IHDR", width, height (big endian).
@@ -73,7 +75,8 @@ bool DecodeTextureBytes(std::string_view bytes, Texture* out, int64_t max_pixels
     out->height = rgb.rows;
     out->rgb.resize(static_cast<size_t>(rgb.cols) * rgb.rows * 3);
     for (int y = 0; y < rgb.rows; ++y) {
-      std::memcpy(out->rgb.data() + static_cast<size_t>(y) * rgb.cols * 3, rgb.ptr(y), static_cast<size_t>(rgb.cols) * 3);
+      std::memcpy(out->rgb.data() + static_cast<size_t>(y) * rgb.cols * 3, rgb.ptr(y),
+                  static_cast<size_t>(rgb.cols) * 3);
     }
     return true;
   } catch (const cv::Exception&) {

@@ -117,10 +117,10 @@ Status BatchSimulator::ResetOne(int slot, const EpisodeSpec& episode, const Scen
     return InvalidArgument(label + ": no goal view point is reachable from the start (island " +
                            std::to_string(nav.IslandId(start.position)) + ")");
   }
-  b.optimal_actions[slot] = config_.optimal_actions
-                                ? OptimalActionCount(nav, follower_config_, start, episode.view_points.data(),
-                                                     episode.view_points.size())
-                                : -1;
+  b.optimal_actions[slot] =
+      config_.optimal_actions
+          ? OptimalActionCount(nav, follower_config_, start, episode.view_points.data(), episode.view_points.size())
+          : -1;
   b.goals[slot] = std::move(goals);
   b.scene[slot] = &scene;
   b.episode[slot] = &episode;
@@ -191,25 +191,28 @@ void BatchSimulator::Release(int slot) {
 
 void BatchSimulator::Move(const Action* actions, const std::function<bool(int)>& frozen) {
   EpisodeBatch& b = batch_;
-  ParallelFor(static_cast<size_t>(b.num_slots), [&](size_t begin, size_t end) {
-    for (size_t s = begin; s < end; ++s) {
-      render_mask_[s] = 0;
-      if (!b.active[s] || b.done[s] || (frozen && frozen(static_cast<int>(s)))) continue;
-      const Action action = actions[s];
-      bool collided = false;
-      const AgentPose before = b.Pose(static_cast<int>(s));
-      const AgentPose after = StepAgent(*b.scene[s]->navmesh, before, action, config_.dynamics, &collided);
-      b.path_length_m[s] += Distance(before.position, after.position);
-      b.position[s] = after.position;
-      b.yaw_rad[s] = after.yaw_rad;
-      b.collided[s] = collided ? 1 : 0;
-      b.last_action[s] = static_cast<int32_t>(action);
-      b.steps[s] += 1;
-      if (action == Action::kStop) b.stop_called[s] = 1;
-      // STOP ends the episode without a new observation; every other action needs one.
-      render_mask_[s] = action == Action::kStop ? 0 : 1;
-    }
-  }, 4);
+  ParallelFor(
+      static_cast<size_t>(b.num_slots),
+      [&](size_t begin, size_t end) {
+        for (size_t s = begin; s < end; ++s) {
+          render_mask_[s] = 0;
+          if (!b.active[s] || b.done[s] || (frozen && frozen(static_cast<int>(s)))) continue;
+          const Action action = actions[s];
+          bool collided = false;
+          const AgentPose before = b.Pose(static_cast<int>(s));
+          const AgentPose after = StepAgent(*b.scene[s]->navmesh, before, action, config_.dynamics, &collided);
+          b.path_length_m[s] += Distance(before.position, after.position);
+          b.position[s] = after.position;
+          b.yaw_rad[s] = after.yaw_rad;
+          b.collided[s] = collided ? 1 : 0;
+          b.last_action[s] = static_cast<int32_t>(action);
+          b.steps[s] += 1;
+          if (action == Action::kStop) b.stop_called[s] = 1;
+          // STOP ends the episode without a new observation; every other action needs one.
+          render_mask_[s] = action == Action::kStop ? 0 : 1;
+        }
+      },
+      4);
 }
 
 void BatchSimulator::Sense(const std::function<bool(int)>& rgb_wanted) {
@@ -221,7 +224,8 @@ void BatchSimulator::Sense(const std::function<bool(int)>& rgb_wanted) {
     return;
   }
   rgb_mask_.resize(render_mask_.size());
-  for (size_t s = 0; s < render_mask_.size(); ++s) rgb_mask_[s] = render_mask_[s] && rgb_wanted(static_cast<int>(s)) ? 1 : 0;
+  for (size_t s = 0; s < render_mask_.size(); ++s)
+    rgb_mask_[s] = render_mask_[s] && rgb_wanted(static_cast<int>(s)) ? 1 : 0;
   RenderSlots(render_mask_, rgb_mask_.data());
 }
 
@@ -259,7 +263,8 @@ void BatchSimulator::Detect(const std::vector<uint8_t>& frames) {
   while (detector_scratch_.size() < bound) detector_scratch_.push_back(std::make_unique<perception::DetectorScratch>());
   const int32_t w = config_.camera.width, h = config_.camera.height;
   ParallelFor(static_cast<size_t>(batch_.num_slots), [&](size_t begin, size_t end) {
-    perception::DetectorScratch& scratch = *detector_scratch_[static_cast<size_t>(ThreadIndex()) % detector_scratch_.size()];
+    perception::DetectorScratch& scratch =
+        *detector_scratch_[static_cast<size_t>(ThreadIndex()) % detector_scratch_.size()];
     for (size_t s = begin; s < end; ++s) {
       if (!frames[s]) continue;
       const int slot = static_cast<int>(s);
@@ -271,7 +276,8 @@ void BatchSimulator::Detect(const std::vector<uint8_t>& frames) {
 
 const int32_t* BatchSimulator::perceived_ids(int slot) const {
   if (!config_.detector) return semantic(slot);
-  return detected_.data() + static_cast<size_t>(slot) * static_cast<size_t>(config_.camera.width * config_.camera.height);
+  return detected_.data() +
+         static_cast<size_t>(slot) * static_cast<size_t>(config_.camera.width * config_.camera.height);
 }
 
 PerceivedObjects BatchSimulator::perceived_objects(int slot) const {
@@ -286,19 +292,22 @@ PerceivedObjects BatchSimulator::perceived_objects(int slot) const {
 void BatchSimulator::Score() {
   EpisodeBatch& b = batch_;
   std::fill(just_finished_.begin(), just_finished_.end(), 0);
-  ParallelFor(static_cast<size_t>(b.num_slots), [&](size_t begin, size_t end) {
-    for (size_t s = begin; s < end; ++s) {
-      if (!b.active[s] || b.done[s]) continue;
-      const int slot = static_cast<int>(s);
-      if (render_mask_[s]) CheckTargetSeen(slot);
-      if (b.stop_called[s] || b.steps[s] >= config_.max_steps) {
-        b.distance_to_goal_m[s] = b.scene[s]->navmesh->GeodesicDistance(b.position[s], b.goals[s]);
-        b.metrics[s] = ComputeMetrics(Outcome(slot), config_.success_distance_m);
-        b.done[s] = 1;
-        just_finished_[s] = 1;
-      }
-    }
-  }, 2);
+  ParallelFor(
+      static_cast<size_t>(b.num_slots),
+      [&](size_t begin, size_t end) {
+        for (size_t s = begin; s < end; ++s) {
+          if (!b.active[s] || b.done[s]) continue;
+          const int slot = static_cast<int>(s);
+          if (render_mask_[s]) CheckTargetSeen(slot);
+          if (b.stop_called[s] || b.steps[s] >= config_.max_steps) {
+            b.distance_to_goal_m[s] = b.scene[s]->navmesh->GeodesicDistance(b.position[s], b.goals[s]);
+            b.metrics[s] = ComputeMetrics(Outcome(slot), config_.success_distance_m);
+            b.done[s] = 1;
+            just_finished_[s] = 1;
+          }
+        }
+      },
+      2);
   finished_.clear();
   for (int s = 0; s < b.num_slots; ++s) {
     if (just_finished_[s]) finished_.push_back(s);

@@ -26,16 +26,17 @@ class BatchRenderer;
 struct SimConfig {
   CameraSpec camera;
   DynamicsConfig dynamics;
-  int max_steps = 500;                // actions per episode, STOP included (habitat max_episode_steps)
-  float success_distance_m = 0.25f;   // the code's value; Habitat's ObjectNav default is 0.1
-  float start_snap_max_m = 0.5f;      // a start farther than this (xz) from the navmesh is an error
-  bool rgb = false;                   // render RGB as well (InstructNav's panorama)
-  bool optimal_actions = true;        // run the greedy follower at reset for ASPL's a*
+  int max_steps = 500;                  // actions per episode, STOP included (habitat max_episode_steps)
+  float success_distance_m = 0.25f;     // the code's value; Habitat's ObjectNav default is 0.1
+  float start_snap_max_m = 0.5f;        // a start farther than this (xz) from the navmesh is an error
+  bool rgb = false;                     // render RGB as well (InstructNav's panorama)
+  bool optimal_actions = true;          // run the greedy follower at reset for ASPL's a*
   float target_seen_fraction = 0.001f;  // a goal instance counts as seen at >= 0.1 % of the image
   // What the policies see (src/perception): none = the GT semantic frame; a validated model = its detected
   // frame (perception.detector: noisy). Metrics and target_seen always use the ground truth.
   std::optional<perception::DetectorModel> detector;
-  uint64_t seed = 0;                  // sim.seed: keys the detector's draws (with episode, step, instance) and the policies' CounterRng streams
+  uint64_t seed =
+      0;  // sim.seed: keys the detector's draws (with episode, step, instance) and the policies' CounterRng streams
 };
 
 // What the policies know of a slot's objects: label -> category index into `names` (the scene's GT table,
@@ -68,16 +69,16 @@ struct EpisodeBatch {
   std::vector<int32_t> last_action;          // the action applied at the last step (-1 after reset)
   std::vector<uint8_t> collided;             // the last move was blocked (habitat's collision rule)
   std::vector<uint8_t> stop_called;
-  std::vector<float> path_length_m;          // sum of Euclidean distances between consecutive positions
-  std::vector<float> start_distance_m;       // d0: geodesic start -> nearest view point, at reset
-  std::vector<int32_t> closest_view_point;   // index into episode->view_points of that nearest view point
-  std::vector<float> distance_to_goal_m;     // geodesic distance when the episode ended
-  std::vector<int32_t> optimal_actions;      // greedy-follower actions to the goal incl. STOP, -1 unknown
-  std::vector<int32_t> object_goal;          // task category id
+  std::vector<float> path_length_m;                    // sum of Euclidean distances between consecutive positions
+  std::vector<float> start_distance_m;                 // d0: geodesic start -> nearest view point, at reset
+  std::vector<int32_t> closest_view_point;             // index into episode->view_points of that nearest view point
+  std::vector<float> distance_to_goal_m;               // geodesic distance when the episode ended
+  std::vector<int32_t> optimal_actions;                // greedy-follower actions to the goal incl. STOP, -1 unknown
+  std::vector<int32_t> object_goal;                    // task category id
   std::vector<std::vector<uint8_t>> goal_object_mask;  // [N][max object id + 1] 1 for goal instances
-  std::vector<uint8_t> target_seen;          // a goal instance filled >= target_seen_fraction of an image
-  std::vector<NavGoals> goals;               // view points projected onto the navmesh once per episode
-  std::vector<EpisodeMetrics> metrics;       // filled when done
+  std::vector<uint8_t> target_seen;                    // a goal instance filled >= target_seen_fraction of an image
+  std::vector<NavGoals> goals;                         // view points projected onto the navmesh once per episode
+  std::vector<EpisodeMetrics> metrics;                 // filled when done
 
   void Resize(int n);
   AgentPose Pose(int slot) const { return {position[slot], yaw_rad[slot]}; }
@@ -106,7 +107,7 @@ class BatchSimulator {
   // The detect stage (after sense, before the policies map): the detector model's frame for the slots with
   // frames[s] != 0. Nothing to do under the GT detector.
   void Detect(const std::vector<uint8_t>& frames);
-  void Score();                      // target visibility; metrics and done flags of finished slots
+  void Score();  // target visibility; metrics and done flags of finished slots
 
   const SimConfig& config() const { return config_; }
   const EpisodeBatch& batch() const { return batch_; }
@@ -125,7 +126,7 @@ class BatchSimulator {
   bool detector_enabled() const { return config_.detector.has_value(); }
   const int32_t* perceived_ids(int slot) const;
   PerceivedObjects perceived_objects(int slot) const;
-  const uint8_t* rgb(int slot) const;       // [H][W][3] or nullptr
+  const uint8_t* rgb(int slot) const;  // [H][W][3] or nullptr
   CameraIntrinsics intrinsics() const;
   EpisodeOutcome Outcome(int slot) const;
 
@@ -139,11 +140,11 @@ class BatchSimulator {
   GreedyFollowerConfig follower_config_;
   EpisodeBatch batch_;
   std::unique_ptr<BatchRenderer> renderer_;
-  std::vector<AgentPose> poses_;              // scratch: poses for the renderer
-  std::vector<const RenderScene*> scenes_;    // scratch: scenes for the renderer
-  std::vector<uint8_t> render_mask_;          // scratch: slots to render
-  std::vector<uint8_t> rgb_mask_;             // scratch: rendered slots that also want RGB
-  std::vector<uint8_t> just_finished_;        // scratch: slots the current Score finished
+  std::vector<AgentPose> poses_;            // scratch: poses for the renderer
+  std::vector<const RenderScene*> scenes_;  // scratch: scenes for the renderer
+  std::vector<uint8_t> render_mask_;        // scratch: slots to render
+  std::vector<uint8_t> rgb_mask_;           // scratch: rendered slots that also want RGB
+  std::vector<uint8_t> just_finished_;      // scratch: slots the current Score finished
   std::vector<uint8_t> new_frames_;
   std::vector<int> finished_;
   // The detector (config_.detector): per slot its episode state and the detected frame [N][H][W]; scratch per

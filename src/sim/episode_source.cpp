@@ -142,19 +142,19 @@ Result<const SceneResources*> ScenePool::Acquire(const std::string& scene_id, co
   const auto start = std::chrono::steady_clock::now();
   std::error_code ec;
   Result<std::unique_ptr<SceneResources>> loaded =
-      std::filesystem::exists(path, ec)
-          ? LoadSceneResources(scene_id, path, settings_, setup_)
-          : Result<std::unique_ptr<SceneResources>>(NotFound(
-                "scene file " + path + " not found (scene_id '" + scene_id + "' " +
-                (scenes_dir_.empty() ? std::string("taken as is: no scenes folder is set")
-                                     : "joined onto the scenes folder " + scenes_dir_) +
-                "; set dataset.scenes_dir to the folder that holds the scenes)"));
+      std::filesystem::exists(path, ec) ? LoadSceneResources(scene_id, path, settings_, setup_)
+                                        : Result<std::unique_ptr<SceneResources>>(NotFound(
+                                              "scene file " + path + " not found (scene_id '" + scene_id + "' " +
+                                              (scenes_dir_.empty() ? std::string("taken as is: no scenes folder is set")
+                                                                   : "joined onto the scenes folder " + scenes_dir_) +
+                                              "; set dataset.scenes_dir to the folder that holds the scenes)"));
   load_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!loaded.ok()) {
     const Status& why = loaded.status();
     // LoadScene's messages start with the path already.
-    Status error(why.code(), why.code() == StatusCode::kNotFound ? why.message()
-                                                                 : "scene '" + scene_id + "' does not load: " + why.message());
+    Status error(why.code(), why.code() == StatusCode::kNotFound
+                                 ? why.message()
+                                 : "scene '" + scene_id + "' does not load: " + why.message());
     LogWarning(error.message() + "; its episodes become error rows");
     failed_.emplace(scene_id, error);
     return error;

@@ -32,7 +32,7 @@ struct SceneSetup {
   SceneLoadOptions load;  // scene.up, scene.scale, scene.remove, navmesh.non_walkable (semantics: auto-detect)
   // Which of those keys the config set itself (not defaults): they replace what a dataset's record says.
   std::vector<std::string> explicit_keys;
-  std::string cache_dir;  // dataset.cache_dir ("" = DefaultCacheDir())
+  std::string cache_dir;                             // dataset.cache_dir ("" = DefaultCacheDir())
   std::map<std::string, SceneLoadOptions> recorded;  // by scene_id: the dataset's <split>.scenes.yaml
 };
 // scene.up, scene.scale, scene.remove, navmesh.non_walkable into `load`; dataset.cache_dir (DatasetConfigKeys) into

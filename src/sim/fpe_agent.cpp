@@ -32,8 +32,8 @@ const KeyTable<FpeConfig>& FpeConfigKeys() {
                   "own map")
           .Number("policy.heading_tolerance_deg", &FpeConfig::heading_tolerance_deg, ConfigRange::Open(0, 180),
                   "map controller: move forward within this heading error")
-          .Number("policy.max_collisions_per_plan", &FpeConfig::max_collisions_per_plan, ConfigRange::Closed(0, 1000000),
-                  "map controller: more collisions since a plan = failure")
+          .Number("policy.max_collisions_per_plan", &FpeConfig::max_collisions_per_plan,
+                  ConfigRange::Closed(0, 1000000), "map controller: more collisions since a plan = failure")
           .Number("policy.bump_radius_m", &FpeConfig::bump_radius_m, ConfigRange::Closed(0, 5),
                   "map controller: obstacle disc marked at a collision");
   return keys;
@@ -173,7 +173,8 @@ void ApplyFpePlan(const FpeConfig& config, const PlanValuesView& maps, FpeAgentS
   }
 }
 
-Action DecideFpeAgent(const FpeConfig& config, const BatchSimulator& sim, int s, FpeAgentSlot* st, FpeAgentScratch* ts) {
+Action DecideFpeAgent(const FpeConfig& config, const BatchSimulator& sim, int s, FpeAgentSlot* st,
+                      FpeAgentScratch* ts) {
   if (st->rotation_mode) {
     st->rotation_count += 1;
     return Action::kTurnRight;
@@ -205,7 +206,8 @@ Action DecideFpeAgent(const FpeConfig& config, const BatchSimulator& sim, int s,
     action = d.action;
   }
 
-  const double mx = cam.x_m - st->plan_position.x, my = cam.y_m - st->plan_position.y, mh = cam.h_m - st->plan_position.h;
+  const double mx = cam.x_m - st->plan_position.x, my = cam.y_m - st->plan_position.y,
+               mh = cam.h_m - st->plan_position.h;
   const double moved = std::sqrt(mx * mx + my * my + mh * mh);
   if (error) {
     st->failed_mode = true;

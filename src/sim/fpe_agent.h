@@ -44,14 +44,14 @@ struct FpeConfig {
   FpeMapParams map;
   FpePlanParams plan;
   FpeController controller = FpeController::kGtFollower;
-  int scan_turns = 12;               // right turns before the first plan; a replan costs scan_turns + 1
-  double replan_distance_m = 3.0;    // replan once this far (3-D camera distance) from the last plan's pose
-  double waypoint_advance_m = 0.6;   // waypoint advance radius (skip 5, look ahead 2)
+  int scan_turns = 12;                  // right turns before the first plan; a replan costs scan_turns + 1
+  double replan_distance_m = 3.0;       // replan once this far (3-D camera distance) from the last plan's pose
+  double waypoint_advance_m = 0.6;      // waypoint advance radius (skip 5, look ahead 2)
   float follower_goal_radius_m = 0.5f;  // ShortestPathFollower(goal_radius=0.5): STOP inside it
   // Map controller.
-  double heading_tolerance_deg = 15;   // move forward when the heading error is within this
-  int max_collisions_per_plan = 8;     // more collisions since the last plan count as a controller error
-  double bump_radius_m = 0.1;          // fine cells marked as obstacles around a collision point
+  double heading_tolerance_deg = 15;  // move forward when the heading error is within this
+  int max_collisions_per_plan = 8;    // more collisions since the last plan count as a controller error
+  double bump_radius_m = 0.1;         // fine cells marked as obstacles around a collision point
 };
 
 // FpeConfigKeys().Check: every map.* / policy.* range and name, map.grid_resolution_m >= map.resolution_m, and
@@ -116,7 +116,8 @@ kernels::MapCameraPose AgentCameraPose(const FpeAgentSlot& agent, const BatchSim
 // instance, as the seed's goals set), a fresh map, the seed's reset() state, a follower for the GT controller.
 void ResetFpeAgent(const FpeConfig& config, const BatchSimulator& sim, int s, FpeAgentSlot* agent);
 // mapper.update for slot s's current frame.
-void MapAgentFrame(const FpeConfig& config, const BatchSimulator& sim, int s, FpeAgentSlot* agent, FpeAgentScratch* scratch);
+void MapAgentFrame(const FpeConfig& config, const BatchSimulator& sim, int s, FpeAgentSlot* agent,
+                   FpeAgentScratch* scratch);
 // The scan of slot s ended: rotation_mode off, counter reset (the start of make_plan); the plan's camera pose
 // and step.
 void BeginFpePlan(const BatchSimulator& sim, int s, FpeAgentSlot* agent);
@@ -135,7 +136,8 @@ void ApplyFpePlan(const FpeConfig& config, const PlanValuesView& maps, FpeAgentS
 // The rest of the seed's act(): TURN_RIGHT while scanning (counting the turn), else advance the waypoint, ask
 // the controller, and start a scan on a controller error (failure mode), on STOP or after moving
 // replan_distance_m unless approaching the goal. STOP returned here ends the episode.
-Action DecideFpeAgent(const FpeConfig& config, const BatchSimulator& sim, int s, FpeAgentSlot* agent, FpeAgentScratch* scratch);
+Action DecideFpeAgent(const FpeConfig& config, const BatchSimulator& sim, int s, FpeAgentSlot* agent,
+                      FpeAgentScratch* scratch);
 // Bytes of the slot's per-episode state (map layers, object memory, path, controller grid).
 size_t FpeAgentBytes(const FpeAgentSlot& agent);
 

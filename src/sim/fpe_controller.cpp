@@ -30,14 +30,16 @@ void BumpDisc(const k::Point2d& p, double radius_m, MapControllerState* s) {
     for (int32_t x = cx - r; x <= cx + r; ++x) {
       if (!g.Contains(x, y)) continue;
       const double dx = g.CenterX(x) - p.x, dy = g.CenterY(y) - p.y;
-      if (dx * dx + dy * dy <= radius_m * radius_m) s->flags[static_cast<size_t>(y) * g.width + x] |= MapControllerState::kBumped;
+      if (dx * dx + dy * dy <= radius_m * radius_m)
+        s->flags[static_cast<size_t>(y) * g.width + x] |= MapControllerState::kBumped;
     }
   }
 }
 
 // A* weights for one blocking radius: blocked (0) when bumped or (not visited and) closer than blocked_m to an
 // obstacle; known free space is cheap, unknown space passable but dearer; both cost more near obstacles.
-void BuildWeights(const MapControllerParams& p, const MapControllerState& s, double blocked_m, std::vector<int32_t>* out) {
+void BuildWeights(const MapControllerParams& p, const MapControllerState& s, double blocked_m,
+                  std::vector<int32_t>* out) {
   out->resize(s.flags.size());
   const double span = std::max(1e-6, p.clearance_m - p.blocked_radius_m);
   for (size_t i = 0; i < s.flags.size(); ++i) {
@@ -110,7 +112,8 @@ void MapControllerOnCollision(const MapControllerParams& p, const k::MapCameraPo
                               MapControllerState* s, FpeEpisodeMap* map) {
   ++s->collisions_since_plan;
   ++s->collisions;
-  const k::Point2d bump{cam.x_m - std::sin(cam.yaw_rad) * p.bump_ahead_m, cam.y_m - std::cos(cam.yaw_rad) * p.bump_ahead_m};
+  const k::Point2d bump{cam.x_m - std::sin(cam.yaw_rad) * p.bump_ahead_m,
+                        cam.y_m - std::cos(cam.yaw_rad) * p.bump_ahead_m};
   BumpDisc(bump, p.bump_radius_m, s);
   // The fine map gets an obstacle column at the obstacle band's floor, so the obstacle mask and the frontier
   // labels of later plans (and the next controller grid) see it like a low obstacle point.

@@ -22,15 +22,15 @@
 namespace bn {
 
 struct MapControllerParams {
-  float goal_radius_m = 0.5f;        // STOP inside this 2-D distance of the waypoint
-  double heading_tolerance_deg = 15; // forward when |heading error| <= this
+  float goal_radius_m = 0.5f;         // STOP inside this 2-D distance of the waypoint
+  double heading_tolerance_deg = 15;  // forward when |heading error| <= this
   int max_collisions_per_plan = 8;
-  double bump_ahead_m = 0.3;         // the blocked point: this far ahead of the camera
-  double bump_radius_m = 0.1;        // fine cells within this of the blocked point become obstacles
-  int cell_factor = 2;               // controller cell = this many fine cells a side (0.1 m)
-  double blocked_radius_m = 0.15;    // a cell closer than this to an obstacle column is blocked
-  double clearance_m = 0.4;          // cells closer than this to an obstacle cost more
-  int lookahead_cells = 4;           // steer at this path cell
+  double bump_ahead_m = 0.3;       // the blocked point: this far ahead of the camera
+  double bump_radius_m = 0.1;      // fine cells within this of the blocked point become obstacles
+  int cell_factor = 2;             // controller cell = this many fine cells a side (0.1 m)
+  double blocked_radius_m = 0.15;  // a cell closer than this to an obstacle column is blocked
+  double clearance_m = 0.4;        // cells closer than this to an obstacle cost more
+  int lookahead_cells = 4;         // steer at this path cell
   kernels::AStarParams astar;
 };
 

@@ -31,7 +31,8 @@ const KeyTable<FpeMapParams>& FpeMapParamsKeys() {
           .Number("map.object_min_area_fraction",
                   Nested(&FpeMapParams::object_rule, &kernels::SeenObjectRule::min_area_fraction),
                   ConfigRange::Closed(0, 1), "a GT instance counts in a frame above this fraction of the image ...")
-          .Number("map.object_min_points", Nested(&FpeMapParams::object_rule, &kernels::SeenObjectRule::min_valid_points),
+          .Number("map.object_min_points",
+                  Nested(&FpeMapParams::object_rule, &kernels::SeenObjectRule::min_valid_points),
                   ConfigRange::Closed(1, 100000000), "... and with at least this many valid-depth pixels")
           .Flag("map.track_target_only", &FpeMapParams::track_target_only,
                 "only goal-class instances enter the object memory (the seed's --track_target_only; FPE acts the "
@@ -49,8 +50,7 @@ const KeyTable<FpeMapParams>& FpeMapParamsKeys() {
 namespace k = bn::kernels;
 
 k::FineLayers FpeEpisodeMap::Layers() {
-  return k::FineLayers{fine,
-                       k::GridView<float>(obstacle_min_h.data(), fine.width, fine.height),
+  return k::FineLayers{fine, k::GridView<float>(obstacle_min_h.data(), fine.width, fine.height),
                        k::GridView<float>(nav_h.data(), fine.width, fine.height),
                        k::GridView<uint16_t>(nav_count.data(), fine.width, fine.height),
                        k::GridView<uint8_t>(explored.data(), fine.width, fine.height)};
@@ -121,7 +121,8 @@ void ResetEpisodeMap(const FpeMapParams& p, const FpeMapEpisodeInfo& info, FpeEp
     const std::string& name = (*info.category_names)[static_cast<size_t>(c)];
     const bool ignored =
         std::find(p.ignored_categories.begin(), p.ignored_categories.end(), name) != p.ignored_categories.end();
-    const bool goal = std::find(info.goal_categories.begin(), info.goal_categories.end(), name) != info.goal_categories.end();
+    const bool goal =
+        std::find(info.goal_categories.begin(), info.goal_categories.end(), name) != info.goal_categories.end();
     const bool false_detection = info.true_instances >= 0 && id >= static_cast<size_t>(info.true_instances);
     if (!ignored && (goal || !p.track_target_only)) {
       m->object_flags[id] = k::kObjectEligible | (goal ? k::kObjectPaintTarget : 0) |
@@ -188,11 +189,10 @@ void MapFrame(const FpeMapParams& p, const FpeFrame& f, FpeEpisodeMap* m, FpeMap
     FpeTimer t(profile, FpeKernel::kSeenObjects);
     if (s->accepted.size() < m->objects.size()) s->accepted.resize(m->objects.size());
     size_t accepted = 0;
-    BN_KERNEL_CHECK(k::AccumulateSeenObjects(k::ConstGridView<int32_t>(f.instance_ids, w, h), depth, m->object_flags,
-                                             p.object_rule, m->fine,
-                                             k::GridView<uint8_t>(m->target.data(), m->fine.width, m->fine.height),
-                                             m->objects, &s->seen, s->accepted, &accepted,
-                                             p.collect_object_cells ? &s->accepted_cells : nullptr));
+    BN_KERNEL_CHECK(k::AccumulateSeenObjects(
+        k::ConstGridView<int32_t>(f.instance_ids, w, h), depth, m->object_flags, p.object_rule, m->fine,
+        k::GridView<uint8_t>(m->target.data(), m->fine.width, m->fine.height), m->objects, &s->seen, s->accepted,
+        &accepted, p.collect_object_cells ? &s->accepted_cells : nullptr));
   }
 }
 

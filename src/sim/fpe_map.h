@@ -24,11 +24,11 @@
 namespace bn {
 
 struct FpeMapParams {
-  double resolution_m = 0.05;       // fine cells and the per-frame voxel (the seed's pcd_resolution)
-  double grid_resolution_m = 0.2;   // the seed's grid_resolution: per-frame navigable voxels, frontier/plan grids
-  double margin_m = 0.5;            // added around the scene bounds
-  double max_extent_m = 50.0;       // a larger scene gets a window of this size centred on the start
-  int pixel_stride = 1;             // back-projection stride (1 = every pixel, the seed)
+  double resolution_m = 0.05;      // fine cells and the per-frame voxel (the seed's pcd_resolution)
+  double grid_resolution_m = 0.2;  // the seed's grid_resolution: per-frame navigable voxels, frontier/plan grids
+  double margin_m = 0.5;           // added around the scene bounds
+  double max_extent_m = 50.0;      // a larger scene gets a window of this size centred on the start
+  int pixel_stride = 1;            // back-projection stride (1 = every pixel, the seed)
   kernels::HeightBands bands = kernels::HeightBands::Scrutinized();
   kernels::DepthValidRange depth_valid;
   kernels::SeenObjectRule object_rule;
@@ -54,14 +54,14 @@ struct FpeEpisodeMap {
   std::vector<float> obstacle_min_h, nav_h, traj_h;
   std::vector<uint16_t> nav_count;
   std::vector<uint8_t> explored;
-  std::vector<uint8_t> target;                // under points of accepted goal-class instances: bit 1 true
-                                              // instances, bit 2 a detector's false positives
-  std::vector<kernels::SeenObject> objects;   // by instance id
-  std::vector<uint8_t> object_flags;          // kernels::SeenObjectFlags by instance id
-  std::vector<uint8_t> goal_object;           // 1 for instances of a goal class (by id)
-  int64_t frames = 0;                         // frames mapped
+  std::vector<uint8_t> target;               // under points of accepted goal-class instances: bit 1 true
+                                             // instances, bit 2 a detector's false positives
+  std::vector<kernels::SeenObject> objects;  // by instance id
+  std::vector<uint8_t> object_flags;         // kernels::SeenObjectFlags by instance id
+  std::vector<uint8_t> goal_object;          // 1 for instances of a goal class (by id)
+  int64_t frames = 0;                        // frames mapped
   int64_t frames_without_depth = 0;
-  int64_t points_outside_grid = 0;            // scene-band points that fell outside the grid (should stay 0)
+  int64_t points_outside_grid = 0;  // scene-band points that fell outside the grid (should stay 0)
 
   kernels::FineLayers Layers();
   // The same views for read-only kernels (FineLayers has mutable views; nothing writes through these).
@@ -82,17 +82,18 @@ struct FpeEpisodeMap {
 
 // What the map needs to know about the scene and the episode.
 struct FpeMapEpisodeInfo {
-  Aabb scene_bounds;                                // world frame
-  Vec3f initial_camera_world;                       // start base position + camera height
+  Aabb scene_bounds;                                         // world frame
+  Vec3f initial_camera_world;                                // start base position + camera height
   const std::vector<int32_t>* object_category = nullptr;     // instance id -> category index, -1 none
   const std::vector<std::string>* category_names = nullptr;  // category index -> name
-  std::vector<std::string> goal_categories;         // names that count as the goal
-  int32_t true_instances = -1;                      // ids >= this are a detector's false positives (-1: none)
+  std::vector<std::string> goal_categories;                  // names that count as the goal
+  int32_t true_instances = -1;                               // ids >= this are a detector's false positives (-1: none)
 };
 
 // The fine grid of an episode: the scene's xz bounds in the mapper frame grown by margin_m, origin snapped
 // down onto the resolution lattice, each side capped at max_extent_m around the start.
-kernels::GridGeometry FpeFineGeometry(const FpeMapParams& params, const Aabb& scene_bounds, const Vec3f& initial_camera_world);
+kernels::GridGeometry FpeFineGeometry(const FpeMapParams& params, const Aabb& scene_bounds,
+                                      const Vec3f& initial_camera_world);
 
 // Resets `map` for a new episode (keeps the buffers' capacity).
 void ResetEpisodeMap(const FpeMapParams& params, const FpeMapEpisodeInfo& info, FpeEpisodeMap* map);
@@ -113,10 +114,10 @@ struct FpeMapScratch {
 };
 
 struct FpeFrame {
-  const float* depth_m = nullptr;     // [H][W]
+  const float* depth_m = nullptr;         // [H][W]
   const int32_t* instance_ids = nullptr;  // [H][W] what the policy sees (BatchSimulator::perceived_ids)
   kernels::PinholeIntrinsics intrinsics;
-  kernels::MapCameraPose camera;      // mapper frame
+  kernels::MapCameraPose camera;  // mapper frame
 };
 
 // The frame as the kernels back-project it (params' depth range and pixel stride).

@@ -36,8 +36,10 @@ const KeyTable<FpePlanParams>& FpePlanParamsKeys() {
                 "InstructNav-GT's normal plans fuse the intuition map I")
           .Flag("policy.value_maps.obstacle_mask", Nested(&FpePlanParams::maps, &ValueMapSwitches::obstacle_mask),
                 "normal plans zero V where the obstacle mask is set")
-          .Flag("policy.value_maps.clip", Nested(&FpePlanParams::maps, &ValueMapSwitches::clip), "normal plans clip V to [0.1, 1] (policy.fusion: code)")
-          .Choice("policy.value_maps.divisor", Nested(&FpePlanParams::maps, &ValueMapSwitches::active_divisor), {{"code", false}, {"active", true}},
+          .Flag("policy.value_maps.clip", Nested(&FpePlanParams::maps, &ValueMapSwitches::clip),
+                "normal plans clip V to [0.1, 1] (policy.fusion: code)")
+          .Choice("policy.value_maps.divisor", Nested(&FpePlanParams::maps, &ValueMapSwitches::active_divisor),
+                  {{"code", false}, {"active", true}},
                   "V = sum / 3 (4 with the intuition map), as the code, or / the number of maps switched on")
           .Number("policy.r_fpe_m", &FpePlanParams::r_fpe_m, ConfigRange::OpenClosed(0, 100),
                   "FPE action map radius r_FPE")
@@ -82,7 +84,8 @@ void FpePlanMaps::Frontiers() {
   size_t nf = 0;
   BN_KERNEL_CHECK(k::ExtractFrontiers(labels, p_.frontier, &s_->frontier, s_->frontier_cells, &nf, {}));
   s_->frontier_points.resize(nf);
-  k::CellsToPoints(k::Span<const k::Cell>(s_->frontier_cells.data(), nf), fgrid, k::CellPointMode::kCorner, s_->frontier_points);
+  k::CellsToPoints(k::Span<const k::Cell>(s_->frontier_cells.data(), nf), fgrid, k::CellPointMode::kCorner,
+                   s_->frontier_points);
 }
 
 void FpePlanMaps::UseFrontiers(k::Span<const k::Point2d> points) {
@@ -102,7 +105,8 @@ void FpePlanMaps::ExploreAction() {
     // The bounding grid's origin is a fine cell centre, so every frontier corner is a fine cell centre and
     // the EDT gives the seed's exact 2-D cdist.
     s_->seeds.assign(fine.cell_count(), 0);
-    k::RasterizePoints(s_->frontier_points, fine, 1e-6, 1, k::GridView<uint8_t>(s_->seeds.data(), fine.width, fine.height));
+    k::RasterizePoints(s_->frontier_points, fine, 1e-6, 1,
+                       k::GridView<uint8_t>(s_->seeds.data(), fine.width, fine.height));
     PlanarDistances(s_->seeds, &s_->d_frontier);
   }
   s_->action.resize(nav_.size());
@@ -124,8 +128,8 @@ void FpePlanMaps::Trajectory() {
                                                 k::GridView<int32_t>(s_->nearest.data(), w, h)));
   s_->d_traj.resize(nav_.size());
   k::GatherDistancesWithHeight(k::ConstGridView<float>(s_->dist2.data(), w, h),
-                               k::ConstGridView<int32_t>(s_->nearest.data(), w, h), map_.TrajectoryView(), map_.NavView(),
-                               fine.resolution_m, nav_, s_->d_traj);
+                               k::ConstGridView<int32_t>(s_->nearest.data(), w, h), map_.TrajectoryView(),
+                               map_.NavView(), fine.resolution_m, nav_, s_->d_traj);
   s_->trajectory.resize(nav_.size());
   k::TrajectoryValueMap(s_->d_traj, p_.normalization, s_->trajectory);
 }
@@ -158,9 +162,9 @@ void FpePlanMaps::SemanticOf(k::Span<const uint8_t> seeds, float radius_m) {
   k::ProximityValueMap(d, radius_m, p_.normalization, s_->semantic);
 }
 
-void FinishFpePlanPath(const FpePlanParams& p, const FpeEpisodeMap& map, k::Span<const int32_t> nav, k::Span<const float> values,
-                       const k::ValueArgmax& best, double camera_x_m, double camera_y_m, FpePlanScratch* s,
-                       FpeProfile* profile, FpePlanResult* r) {
+void FinishFpePlanPath(const FpePlanParams& p, const FpeEpisodeMap& map, k::Span<const int32_t> nav,
+                       k::Span<const float> values, const k::ValueArgmax& best, double camera_x_m, double camera_y_m,
+                       FpePlanScratch* s, FpeProfile* profile, FpePlanResult* r) {
   const k::GridGeometry& fine = map.fine;
   const int32_t cell = nav[static_cast<size_t>(best.index)];
   r->has_target = true;

@@ -33,7 +33,7 @@ struct ValueMapSwitches {
 };
 
 struct FpePlanParams {
-  double grid_resolution_m = 0.2;        // frontier and planning grids
+  double grid_resolution_m = 0.2;  // frontier and planning grids
   kernels::FrontierRule frontier = kernels::FrontierRule::kCodeOuterContour;
   kernels::Normalization normalization = kernels::Normalization::kCodeMinMax;
   FpeFusion fusion = FpeFusion::kCodeMean3;
@@ -54,22 +54,22 @@ const KeyTable<FpePlanParams>& FpePlanParamsKeys();
 enum class FpePlanKind { kNormal, kApproach, kFailure, kNoNavigable };
 
 struct FpePlanRequest {
-  bool found_goal = false;  // Flag: a goal-class object is in the memory (complete_flag)
-  bool failed_mode = false; // the last controller call failed
+  bool found_goal = false;                // Flag: a goal-class object is in the memory (complete_flag)
+  bool failed_mode = false;               // the last controller call failed
   double camera_x_m = 0, camera_y_m = 0;  // mapper frame
 };
 
 struct FpePlanResult {
   FpePlanKind kind = FpePlanKind::kNormal;
-  bool fell_back = false;          // max V == 0: recomputed with complete_flag = false
-  bool found_goal = false;         // after the fallback (the seed resets it when it falls back)
+  bool fell_back = false;             // max V == 0: recomputed with complete_flag = false
+  bool found_goal = false;            // after the fallback (the seed resets it when it falls back)
   bool non_empty_action_map = false;  // what the seed appends to its action-affordance trajectory (§8)
-  bool has_target = false;         // false only without navigable cells
-  bool false_goal = false;         // an approach whose goal cells near p* are all a detector's false positives
-  kernels::Point2d target;         // p*: centre of the best navigable fine cell (mapper frame)
+  bool has_target = false;            // false only without navigable cells
+  bool false_goal = false;            // an approach whose goal cells near p* are all a detector's false positives
+  kernels::Point2d target;            // p*: centre of the best navigable fine cell (mapper frame)
   float target_value = 0;
   std::vector<kernels::Point2d> path;  // A* path points (cell corners, the seed's), start first
-  kernels::Point2d waypoint;       // path[4] / path[-1] / p*
+  kernels::Point2d waypoint;           // path[4] / path[-1] / p*
   size_t frontier_points = 0;
   size_t navigable_cells = 0;
   int64_t astar_expansions = 0;
@@ -95,7 +95,7 @@ struct FpePlanScratch {
   kernels::ObstacleMaskScratch obstacle;
   std::vector<float> cost;
   std::vector<float> cost_values;  // policy.fusion = paper: V / max V for the costmap
-  std::vector<int32_t> weights;  // seed layout (transposed)
+  std::vector<int32_t> weights;    // seed layout (transposed)
   kernels::AStarScratch astar;
   std::vector<kernels::Cell> path_nodes;
 };

@@ -55,7 +55,8 @@ std::string FpeProfileJson(const FpeProfile& profile) {
       char buf[200];
       const size_t i = static_cast<size_t>(k);
       std::snprintf(buf, sizeof(buf), "%s\"%s\": {\"s\": %.6f, \"cpu_s\": %.6f, \"calls\": %lld}", first ? "" : ", ",
-                    FpeKernelName(kernel), profile.seconds[i], profile.cpu_seconds[i], static_cast<long long>(profile.calls[i]));
+                    FpeKernelName(kernel), profile.seconds[i], profile.cpu_seconds[i],
+                    static_cast<long long>(profile.calls[i]));
       out += buf;
       first = false;
     }

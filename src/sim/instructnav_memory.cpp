@@ -12,7 +12,8 @@ namespace bn {
 namespace k = bn::kernels;
 
 size_t InstructNavMemory::Bytes() const {
-  size_t b = entities.size() * sizeof(int32_t) + frames_accepted.size() * sizeof(int32_t) + cells.size() * sizeof(uint64_t);
+  size_t b =
+      entities.size() * sizeof(int32_t) + frames_accepted.size() * sizeof(int32_t) + cells.size() * sizeof(uint64_t);
   for (const auto& c : view_clouds) b += c.size() * sizeof(k::Point3f);
   for (const auto& v : view_rgb) b += v.size();
   return b;
@@ -82,7 +83,8 @@ void ObserveFrame(const FpeMapParams& p, const FpeFrame& f, const FpeEpisodeMap&
     const size_t v = static_cast<size_t>(view);
     if (mapped) {
       // MapFrame's voxel means of this very frame.
-      m->view_clouds[v].assign(mapped->voxels.begin(), mapped->voxels.begin() + static_cast<std::ptrdiff_t>(mapped->frame_voxels));
+      m->view_clouds[v].assign(mapped->voxels.begin(),
+                               mapped->voxels.begin() + static_cast<std::ptrdiff_t>(mapped->frame_voxels));
     } else {
       s->voxels.resize(static_cast<size_t>(depth.SampledColumns()) * static_cast<size_t>(depth.SampledRows()));
       size_t nv = 0, n = 0;
@@ -111,9 +113,9 @@ std::vector<std::string> ObservedObjectNames(const InstructNavMemory& m, const s
   return out;
 }
 
-size_t EntityClassSeeds(const InstructNavMemory& m, const FpeEpisodeMap& map, const std::vector<int32_t>& object_category,
-                        const std::vector<std::string>& category_names, const std::vector<std::string>& classes,
-                        std::vector<uint8_t>* seeds, int32_t true_instances) {
+size_t EntityClassSeeds(const InstructNavMemory& m, const FpeEpisodeMap& map,
+                        const std::vector<int32_t>& object_category, const std::vector<std::string>& category_names,
+                        const std::vector<std::string>& classes, std::vector<uint8_t>* seeds, int32_t true_instances) {
   seeds->assign(map.fine.cell_count(), 0);
   if (classes.empty() || m.cells.empty()) return 0;
   // Which instances match, decided once per instance id.

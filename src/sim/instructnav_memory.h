@@ -16,9 +16,9 @@
 #include <string>
 #include <vector>
 
-#include "kernels/grid.h"
 #include "kernels/depth_projection.h"
 #include "kernels/depth_voxels.h"
+#include "kernels/grid.h"
 #include "src/sim/fpe_map.h"
 #include "src/sim/instructnav_panorama.h"
 
@@ -64,14 +64,16 @@ void ObserveFrame(const FpeMapParams& params, const FpeFrame& frame, const FpeEp
                   const FpeMapScratch* mapped = nullptr);
 
 // The DCoN's 'observed object' list: the class name of every entity, in `entities` order.
-std::vector<std::string> ObservedObjectNames(const InstructNavMemory& memory, const std::vector<int32_t>& object_category,
+std::vector<std::string> ObservedObjectNames(const InstructNavMemory& memory,
+                                             const std::vector<int32_t>& object_category,
                                              const std::vector<std::string>& category_names);
 
 // seeds (fine grid, map.fine.cell_count()) != 0 under the cells of every entity whose class name is one of
 // `classes` (exact string equality, as `entity['class'] in target_class`): bit 1 for true instances, bit 2 for
 // ids >= true_instances (a detector's false positives; -1: every id is true). Returns how many cells were set.
-size_t EntityClassSeeds(const InstructNavMemory& memory, const FpeEpisodeMap& map, const std::vector<int32_t>& object_category,
-                        const std::vector<std::string>& category_names, const std::vector<std::string>& classes,
-                        std::vector<uint8_t>* seeds, int32_t true_instances = -1);
+size_t EntityClassSeeds(const InstructNavMemory& memory, const FpeEpisodeMap& map,
+                        const std::vector<int32_t>& object_category, const std::vector<std::string>& category_names,
+                        const std::vector<std::string>& classes, std::vector<uint8_t>* seeds,
+                        int32_t true_instances = -1);
 
 }  // namespace bn

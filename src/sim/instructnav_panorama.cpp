@@ -68,8 +68,8 @@ Result<std::string> EncodeJpeg(const std::vector<uint8_t>& rgb, int width, int h
   return EncodeBgr(bgr, quality);
 }
 
-Result<std::string> PanoramaDataUrl(const PanoramaLayout& layout, const std::array<const uint8_t*, kPanoramaViews>& views,
-                                    int jpeg_quality) {
+Result<std::string> PanoramaDataUrl(const PanoramaLayout& layout,
+                                    const std::array<const uint8_t*, kPanoramaViews>& views, int jpeg_quality) {
   cv::Mat bgr;
   BN_RETURN_IF_ERROR(RenderBgr(layout, views, &bgr));
   BN_ASSIGN_OR_RETURN(std::string jpeg, EncodeBgr(bgr, jpeg_quality));

@@ -41,7 +41,7 @@ Status RenderPanorama(const PanoramaLayout& layout, const std::array<const uint8
 Result<std::string> EncodeJpeg(const std::vector<uint8_t>& rgb, int width, int height, int quality);
 
 // RenderPanorama + EncodeJpeg + data URL: "data:image/jpeg;base64,...".
-Result<std::string> PanoramaDataUrl(const PanoramaLayout& layout, const std::array<const uint8_t*, kPanoramaViews>& views,
-                                    int jpeg_quality);
+Result<std::string> PanoramaDataUrl(const PanoramaLayout& layout,
+                                    const std::array<const uint8_t*, kPanoramaViews>& views, int jpeg_quality);
 
 }  // namespace bn

@@ -8,15 +8,15 @@
 #include "kernels/map_layers.h"
 #include "kernels/value_maps.h"
 #include "kernels/view_maps.h"
-#include "src/core/cpu_clock.h"
 #include "src/core/config_keys.h"
+#include "src/core/cpu_clock.h"
 #include "src/core/rng.h"
 #include "src/llm/prompts.h"
 #include "src/sim/batch_simulator.h"
 #include "src/sim/instructnav_memory.h"
 #include "src/sim/instructnav_panorama.h"
-#include "src/sim/shf_policy.h"
 #include "src/sim/kernel_check.h"
+#include "src/sim/shf_policy.h"
 
 namespace bn {
 
@@ -52,7 +52,8 @@ Status ValidateInstructNavConfig(const InstructNavConfig& c) {
   BN_RETURN_IF_ERROR(InstructNavConfigKeys().Validate(c));
   if (c.intuition && c.fpe.scan_turns != kPanoramaViews) {
     // The panorama's "Direction i" means view i of a 12 x 30 deg scan.
-    return InvalidArgument("policy.intuition needs policy.scan_turns = 12 (got " + std::to_string(c.fpe.scan_turns) + ")");
+    return InvalidArgument("policy.intuition needs policy.scan_turns = 12 (got " + std::to_string(c.fpe.scan_turns) +
+                           ")");
   }
   if (!(c.view_action_radius_m > 0) || !(c.intuition_radius_m > 0) || !(c.door_radius_m > 0)) {
     return InvalidArgument("InstructNav map radii must be positive");
@@ -125,7 +126,7 @@ class InavTimer {
 struct InstructNavSlot {
   FpeAgentSlot agent;  // map, state machine, controller, last plan, counters
   InstructNavMemory memory;
-  PerceivedObjects objects;  // the slot's objects as perceived (detector labels or GT ids)
+  PerceivedObjects objects;        // the slot's objects as perceived (detector labels or GT ids)
   std::string instruct_goal;       // "Find the <X>." (translate_objnav)
   std::string trajectory_summary;  // "A1-L1-A2-L2..."
   LlmSeedStream seeds;             // one seed per request (each attempt gets its own)
@@ -137,7 +138,7 @@ struct InstructNavSlot {
   std::vector<std::string> observed;  // the prompt's 'observed object' list
   std::string panorama_url;           // "" without the intuition call
   llm::DconAnswer answer;
-  InstructNavPlanInfo info;           // the plan in progress, then the last finished one
+  InstructNavPlanInfo info;  // the plan in progress, then the last finished one
 };
 
 struct InstructNavScratch {
@@ -162,7 +163,8 @@ InstructNavConfig WithCollectedCells(InstructNavConfig c) {
 
 }  // namespace
 
-InstructNavPolicy::InstructNavPolicy(int num_slots, const InstructNavConfig& config, std::unique_ptr<llm::LlmClient> client)
+InstructNavPolicy::InstructNavPolicy(int num_slots, const InstructNavConfig& config,
+                                     std::unique_ptr<llm::LlmClient> client)
     : MapPolicy(num_slots, WithCollectedCells(config).fpe, std::move(client)), config_(WithCollectedCells(config)) {}
 
 InstructNavPolicy::~InstructNavPolicy() = default;
@@ -290,7 +292,8 @@ void InstructNavPolicy::MapSlot(int s, const BatchSimulator& sim, InstructNavSlo
   frame.camera = AgentCameraPose(st.agent, sim, s);
   // The next Act turns right at scan step rotation_count, storing this frame as that view first.
   int view = -1;
-  if (st.agent.rotation_mode && st.agent.rotation_count < config_.fpe.scan_turns && st.agent.rotation_count < kPanoramaViews) {
+  if (st.agent.rotation_mode && st.agent.rotation_count < config_.fpe.scan_turns &&
+      st.agent.rotation_count < kPanoramaViews) {
     view = st.agent.rotation_count;
     if (view == 0) ClearScanViews(&st.memory);
   }
@@ -326,8 +329,8 @@ void InstructNavPolicy::StartPlan(int s, const BatchSimulator& sim, InstructNavS
       if (st.memory.view_captured[static_cast<size_t>(i)] && !rgb.empty()) views[static_cast<size_t>(i)] = rgb.data();
     }
     // Encoded here, in the parallel plan stage, so Pump only sends it.
-    Result<std::string> url =
-        PanoramaDataUrl(PanoramaLayout{sim.config().camera.width, sim.config().camera.height}, views, config_.jpeg_quality);
+    Result<std::string> url = PanoramaDataUrl(PanoramaLayout{sim.config().camera.width, sim.config().camera.height},
+                                              views, config_.jpeg_quality);
     if (url.ok()) st.panorama_url = std::move(*url);
   }
   st.question = Question::kDcon;
@@ -356,7 +359,8 @@ void InstructNavPolicy::FinishPlan(int, InstructNavSlot& st, InstructNavScratch&
   };
   auto class_seeds = [&](const std::vector<std::string>& classes) {
     InavTimer t(&ts.profile, InavKernel::kLandmarkSeeds);
-    EntityClassSeeds(st.memory, map, *st.objects.category, *st.objects.names, classes, &ts.seeds, st.objects.true_labels);
+    EntityClassSeeds(st.memory, map, *st.objects.category, *st.objects.names, classes, &ts.seeds,
+                     st.objects.true_labels);
   };
   const std::vector<std::string> landmark = {st.answer.landmark};
 
@@ -383,9 +387,7 @@ void InstructNavPolicy::FinishPlan(int, InstructNavSlot& st, InstructNavScratch&
     // A (the DCoN's Action). The door map goes through the semantic scratch, so it comes before S.
     const ActionMap which = ActionMapOf(st.answer.action, config_.strip_spaces);
     switch (which) {
-      case ActionMap::kExplore:
-        maps.ExploreAction();
-        break;
+      case ActionMap::kExplore: maps.ExploreAction(); break;
       case ActionMap::kForward:
       case ActionMap::kLeft:
       case ActionMap::kRight:
@@ -408,9 +410,7 @@ void InstructNavPolicy::FinishPlan(int, InstructNavSlot& st, InstructNavScratch&
         maps.SemanticOf(ts.seeds, config_.door_radius_m);
         ps->action.assign(ps->semantic.begin(), ps->semantic.end());
         break;
-      case ActionMap::kNone:
-        ps->action.assign(n, 0.f);
-        break;
+      case ActionMap::kNone: ps->action.assign(n, 0.f); break;
     }
     // S: the Landmark's entities within 1.5 m (2-D).
     class_seeds(landmark);
@@ -471,8 +471,9 @@ std::string InstructNavPolicy::ExtraProfileJson() const {
   std::string j = "\"instructnav\": {";
   for (size_t k = 0; k < inav.seconds.size(); ++k) {
     if (k) j += ", ";
-    j += "\"" + std::string(InavKernelName(static_cast<InavKernel>(k))) + "\": {\"s\": " + std::to_string(inav.seconds[k]) +
-         ", \"cpu_s\": " + std::to_string(inav.cpu_seconds[k]) + ", \"calls\": " + std::to_string(inav.calls[k]) + "}";
+    j += "\"" + std::string(InavKernelName(static_cast<InavKernel>(k))) +
+         "\": {\"s\": " + std::to_string(inav.seconds[k]) + ", \"cpu_s\": " + std::to_string(inav.cpu_seconds[k]) +
+         ", \"calls\": " + std::to_string(inav.calls[k]) + "}";
   }
   return j + "}";
 }

@@ -53,10 +53,10 @@ struct InstructNavConfig {
   std::string image_detail;           // image_url.detail: "" (omitted, the code), "low", "high" or "auto"
   float view_action_radius_m = 0.1f;  // Move/Turn action maps: zero beyond this 3-D distance to F
   double view_min_depth_m = 1.5, view_max_depth_m = 2.5;  // F: depth in (1.5, 2.5) m
-  float intuition_radius_m = 0.1f;    // I: zero beyond this 3-D distance to the chosen view's cloud
-  float door_radius_m = 0.1f;         // Enter / Exit: semantic map of the door classes
+  float intuition_radius_m = 0.1f;                        // I: zero beyond this 3-D distance to the chosen view's cloud
+  float door_radius_m = 0.1f;                             // Enter / Exit: semantic map of the door classes
   std::vector<std::string> door_classes = {"doorway", "door", "entrance", "exit"};
-  uint64_t sample_seed = 0;           // request seeds and the intuition fallback (the run's sim.seed)
+  uint64_t sample_seed = 0;  // request seeds and the intuition fallback (the run's sim.seed)
   llm::LlmClientConfig llm;
 };
 
@@ -73,14 +73,14 @@ const KeyTable<InstructNavConfig>& InstructNavConfigKeys();
 
 // What the last plan of a slot was made from (tests and tools).
 struct InstructNavPlanInfo {
-  std::string action, landmark;   // the DCoN answer used ("None" after the fallback)
+  std::string action, landmark;  // the DCoN answer used ("None" after the fallback)
   bool flag = false;
-  bool dcon_fallback = false;     // no reply parsed within max_parse_attempts
-  int dcon_requests = 0;          // requests this plan's DCoN question took
-  int view = -1;                  // the intuition view used, -1 without the intuition call
+  bool dcon_fallback = false;  // no reply parsed within max_parse_attempts
+  int dcon_requests = 0;       // requests this plan's DCoN question took
+  int view = -1;               // the intuition view used, -1 without the intuition call
   bool intuition_fallback = false;
   int intuition_requests = 0;
-  std::string trajectory_summary; // after this plan
+  std::string trajectory_summary;  // after this plan
 };
 
 struct InstructNavSlot;
@@ -98,7 +98,8 @@ class InstructNavPolicy final : public MapPolicy<InstructNavSlot, InstructNavScr
   static Result<std::unique_ptr<InstructNavPolicy>> Create(int num_slots, const InstructNavConfig& config) {
     return MakeLlmMapPolicy<InstructNavPolicy>(num_slots, config, ValidateInstructNavConfig(config));
   }
-  InstructNavPolicy(int num_slots, const InstructNavConfig& config, std::unique_ptr<llm::LlmClient> client);  // (use Create)
+  InstructNavPolicy(int num_slots, const InstructNavConfig& config,
+                    std::unique_ptr<llm::LlmClient> client);  // (use Create)
   ~InstructNavPolicy() override;
 
  private:
@@ -110,7 +111,8 @@ class InstructNavPolicy final : public MapPolicy<InstructNavSlot, InstructNavScr
   // The DCoN or the intuition request of the plan's current phase.
   std::vector<llm::ChatRequest> Requests(int s, InstructNavSlot& slot) override;
   // Parses the reply: ask again, move on to the intuition, or ready.
-  LlmWait OnReplies(int s, InstructNavSlot& slot, const std::vector<std::optional<llm::ChatResponse>>& replies) override;
+  LlmWait OnReplies(int s, InstructNavSlot& slot,
+                    const std::vector<std::optional<llm::ChatResponse>>& replies) override;
   // get_objnav_affordance_map from the answers, p*, A*.
   void FinishPlan(int s, InstructNavSlot& slot, InstructNavScratch& scratch) override;
   std::string ExtraProfileJson() const override;

@@ -12,12 +12,12 @@ namespace bn {
 }  // namespace bn
 
 #if !defined(NDEBUG) || defined(BN_KERNEL_CHECKS)
-#define BN_KERNEL_CHECK(call)                                                                   \
-  do {                                                                                          \
-    const ::bn::kernels::KernelStatus bn_kernel_status_ = (call);                               \
-    if (bn_kernel_status_ != ::bn::kernels::KernelStatus::kOk) {                                \
-      ::bn::KernelCheckFailed(#call, __FILE__, __LINE__, bn_kernel_status_);                    \
-    }                                                                                           \
+#define BN_KERNEL_CHECK(call)                                                \
+  do {                                                                       \
+    const ::bn::kernels::KernelStatus bn_kernel_status_ = (call);            \
+    if (bn_kernel_status_ != ::bn::kernels::KernelStatus::kOk) {             \
+      ::bn::KernelCheckFailed(#call, __FILE__, __LINE__, bn_kernel_status_); \
+    }                                                                        \
   } while (0)
 #else
 #define BN_KERNEL_CHECK(call) static_cast<void>(call)

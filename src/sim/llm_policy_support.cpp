@@ -9,9 +9,9 @@ namespace bn {
 
 std::string LlmClientProfileJson(const llm::LlmClient& client) {
   const llm::LlmClientStats c = client.Stats();
-  return "\"llm\": {\"submitted\": " + std::to_string(c.submitted) + ", \"http_requests\": " +
-         std::to_string(c.http_requests) + ", \"retries\": " + std::to_string(c.retries) + ", \"failed\": " +
-         std::to_string(c.failed) + "}";
+  return "\"llm\": {\"submitted\": " + std::to_string(c.submitted) +
+         ", \"http_requests\": " + std::to_string(c.http_requests) + ", \"retries\": " + std::to_string(c.retries) +
+         ", \"failed\": " + std::to_string(c.failed) + "}";
 }
 
 void LlmSeedStream::Reset(const EpisodeSpec& episode) {

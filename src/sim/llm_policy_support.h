@@ -24,8 +24,8 @@ std::string LlmClientProfileJson(const llm::LlmClient& client);
 // request; a seed per submission gives a seeded server the same behaviour (a repeated prompt gets new
 // samples) while replies stay reproducible and cacheable.
 struct LlmSeedStream {
-  uint64_t episode_key = 0;   // HashString(scene_id/episode_id); also keys a policy's own fallback draws
-  uint64_t submissions = 0;   // seeds handed out this episode
+  uint64_t episode_key = 0;  // HashString(scene_id/episode_id); also keys a policy's own fallback draws
+  uint64_t submissions = 0;  // seeds handed out this episode
 
   void Reset(const EpisodeSpec& episode);
   // The next submission's seed, 53 bits so it (and a fan-out's seed + i) stays an exact JSON number.

@@ -126,12 +126,15 @@ class MapPolicy : public Policy, public PlanObservable {
   template <class Take, class Body>
   void ForSlots(const BatchSimulator& sim, const Take& take, const Body& body) {
     scratch_.Ensure();
-    ParallelFor(static_cast<size_t>(sim.num_slots()), [&](size_t begin, size_t end) {
-      for (size_t i = begin; i < end; ++i) {
-        const int s = static_cast<int>(i);
-        if (take(s)) body(s, *slots_[i], scratch_.Local());
-      }
-    }, 1);
+    ParallelFor(
+        static_cast<size_t>(sim.num_slots()),
+        [&](size_t begin, size_t end) {
+          for (size_t i = begin; i < end; ++i) {
+            const int s = static_cast<int>(i);
+            if (take(s)) body(s, *slots_[i], scratch_.Local());
+          }
+        },
+        1);
   }
 
   std::vector<std::unique_ptr<Slot>> slots_;
@@ -166,7 +169,8 @@ void MapPolicy<Slot, Scratch>::Pump() {
   for (int s = 0; s < n; ++s) {
     Wait& w = waits_[static_cast<size_t>(s)];
     if (w.state != LlmWait::kSent) continue;
-    const bool all_in = std::all_of(w.requests.begin(), w.requests.end(), [&](llm::RequestId id) { return client_->IsDone(id); });
+    const bool all_in =
+        std::all_of(w.requests.begin(), w.requests.end(), [&](llm::RequestId id) { return client_->IsDone(id); });
     if (!all_in) continue;
     std::vector<std::optional<llm::ChatResponse>> replies;
     for (llm::RequestId id : w.requests) replies.push_back(client_->TakeResult(id));
@@ -181,21 +185,24 @@ void MapPolicy<Slot, Scratch>::Pump() {
 
 template <class Slot, class Scratch>
 void MapPolicy<Slot, Scratch>::Act(const BatchSimulator& sim, Action* actions) {
-  ForSlots(sim, [&](int s) { return sim.Running(s); }, [&](int s, Slot& st, Scratch& ts) {
-    Wait& w = waits_[static_cast<size_t>(s)];
-    actions[s] = Action::kStop;  // ignored while frozen
-    if (w.state == LlmWait::kReady) {
-      w.state = LlmWait::kNone;
-      FinishPlan(s, st, ts);
-    }
-    if (!Frozen(s)) actions[s] = DecideFpeAgent(fpe_, sim, s, &st.agent, &ts.agent);
-  });
+  ForSlots(
+      sim, [&](int s) { return sim.Running(s); },
+      [&](int s, Slot& st, Scratch& ts) {
+        Wait& w = waits_[static_cast<size_t>(s)];
+        actions[s] = Action::kStop;  // ignored while frozen
+        if (w.state == LlmWait::kReady) {
+          w.state = LlmWait::kNone;
+          FinishPlan(s, st, ts);
+        }
+        if (!Frozen(s)) actions[s] = DecideFpeAgent(fpe_, sim, s, &st.agent, &ts.agent);
+      });
 }
 
 template <class Slot, class Scratch>
 void MapPolicy<Slot, Scratch>::Map(const BatchSimulator& sim, const std::vector<uint8_t>& frames) {
-  ForSlots(sim, [&](int s) { return frames[static_cast<size_t>(s)] != 0; },
-           [&](int s, Slot& st, Scratch& ts) { MapSlot(s, sim, st, ts); });
+  ForSlots(
+      sim, [&](int s) { return frames[static_cast<size_t>(s)] != 0; },
+      [&](int s, Slot& st, Scratch& ts) { MapSlot(s, sim, st, ts); });
 }
 
 template <class Slot, class Scratch>

@@ -5,10 +5,10 @@
 namespace bn {
 
 struct EpisodeMetrics {
-  float success = 0;      // 1 if STOP was called with distance_to_goal_m < success_distance_m
-  float spl = 0;          // success * d0 / max(d0, path length)
-  float soft_spl = 0;     // max(0, 1 - d_T / d0) * d0 / max(d0, path length); independent of STOP
-  float aspl = 0;         // success * min(a*, a) / a, a = actions taken incl. STOP, a* = optimal action count
+  float success = 0;   // 1 if STOP was called with distance_to_goal_m < success_distance_m
+  float spl = 0;       // success * d0 / max(d0, path length)
+  float soft_spl = 0;  // max(0, 1 - d_T / d0) * d0 / max(d0, path length); independent of STOP
+  float aspl = 0;      // success * min(a*, a) / a, a = actions taken incl. STOP, a* = optimal action count
 };
 
 struct EpisodeOutcome {

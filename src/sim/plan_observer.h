@@ -1,8 +1,8 @@
 #pragma once
 // An optional per-slot hook that the map-based policies (FPE, SHF, LFG, InstructNav-GT) call after every
-// plan, for `batchnav eval --save-vis`, and the interface through which it is attached. A slot without an observer (the default) pays nothing. The hook
-// runs on the worker thread that plans the slot; one observer belongs to one slot, so it needs no lock.
-// Everything in the view is valid only during the call: copy what you keep.
+// plan, for `batchnav eval --save-vis`, and the interface through which it is attached. A slot without an observer (the
+// default) pays nothing. The hook runs on the worker thread that plans the slot; one observer belongs to one slot, so
+// it needs no lock. Everything in the view is valid only during the call: copy what you keep.
 #include <cstdint>
 
 #include "kernels/depth_projection.h"
@@ -15,14 +15,14 @@ struct FpeEpisodeMap;
 struct FpePlanResult;
 
 struct PlanSnapshotView {
-  int64_t step = 0;                                     // the episode's step count when the plan was made
-  const FpeEpisodeMap* map = nullptr;                   // the episode map the plan read
-  kernels::Span<const int32_t> nav_cells;               // fine-cell indices (iy * width + ix) of navigable cells
-  kernels::Span<const float> values;                    // fused value V per nav cell (what A* and p* used)
-  kernels::Span<const float> action;                    // action value map A per nav cell
+  int64_t step = 0;                                       // the episode's step count when the plan was made
+  const FpeEpisodeMap* map = nullptr;                     // the episode map the plan read
+  kernels::Span<const int32_t> nav_cells;                 // fine-cell indices (iy * width + ix) of navigable cells
+  kernels::Span<const float> values;                      // fused value V per nav cell (what A* and p* used)
+  kernels::Span<const float> action;                      // action value map A per nav cell
   kernels::Span<const kernels::Point2d> frontier_points;  // mapper frame, metres
-  const FpePlanResult* plan = nullptr;                  // kind, target p*, A* path, waypoint
-  kernels::MapCameraPose camera;                        // mapper frame, at the plan
+  const FpePlanResult* plan = nullptr;                    // kind, target p*, A* path, waypoint
+  kernels::MapCameraPose camera;                          // mapper frame, at the plan
 };
 
 class PlanObserver {

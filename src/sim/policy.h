@@ -18,10 +18,10 @@ class BatchSimulator;
 // Per-episode counters that end up in the episode's result row.
 struct PolicyEpisodeStats {
   int64_t plans = 0;
-  int64_t empty_avm_plans = 0;     // plans whose action value map was empty, counted as the code counts them
-  bool target_detected = false;    // the policy registered the goal (e.g. FPE switched to approach)
+  int64_t empty_avm_plans = 0;           // plans whose action value map was empty, counted as the code counts them
+  bool target_detected = false;          // the policy registered the goal (e.g. FPE switched to approach)
   int64_t false_goal_registrations = 0;  // approaches that headed for a detector's false positive only
-  bool last_goal_false = false;    // the last registered goal was a false detection (-> false_detection_stop)
+  bool last_goal_false = false;          // the last registered goal was a false detection (-> false_detection_stop)
   int64_t api_calls = 0, prompt_tokens = 0, completion_tokens = 0;
   double cost_usd = 0;
   int64_t llm_fallbacks = 0, llm_retries = 0;

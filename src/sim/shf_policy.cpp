@@ -20,7 +20,8 @@ const KeyTable<ShfConfig>& ShfConfigKeys() {
       KeyTable<ShfConfig>("ShfConfig")
           .Number("policy.k", &ShfConfig::k, ConfigRange::Closed(1, 128),
                   "SHF/LFG: samples per polarity (positive and negative prompt)")
-          .Number("policy.temperature", &ShfConfig::temperature, ConfigRange::Closed(0, 2), "SHF/LFG: sampling temperature")
+          .Number("policy.temperature", &ShfConfig::temperature, ConfigRange::Closed(0, 2),
+                  "SHF/LFG: sampling temperature")
           .Number("policy.r_shf_m", &ShfConfig::r_shf_m, ConfigRange::OpenClosed(0, 100),
                   "SHF/LFG 'LLM' action map radius r_SHF")
           .Number("policy.cluster_eps_m", &ShfConfig::cluster_eps_m, ConfigRange::OpenClosed(0, 100),
@@ -43,22 +44,22 @@ Status ValidateShfConfig(const ShfConfig& c) {
 }
 
 struct ShfSlot {
-  FpeAgentSlot agent;  // map, state machine, controller, last plan, counters
+  FpeAgentSlot agent;        // map, state machine, controller, last plan, counters
   PerceivedObjects objects;  // the slot's objects as perceived (detector labels or GT ids)
-  std::string goal;  // the raw episode category, as the code puts it into the prompt
-  LlmSeedStream seeds;  // one seed per request pair (both polarities share it)
+  std::string goal;          // the raw episode category, as the code puts it into the prompt
+  LlmSeedStream seeds;       // one seed per request pair (both polarities share it)
 
   // The normal plan in progress (kept while the slot waits; the map does not change meanwhile).
   std::vector<k::Point2d> frontier_points;
-  std::vector<int32_t> labels;                       // DBSCAN cluster per frontier point
+  std::vector<int32_t> labels;  // DBSCAN cluster per frontier point
   int32_t clusters = 0;
-  std::vector<std::vector<std::string>> options;     // the prompt's unique non-empty object sets
-  std::vector<int32_t> cluster_option;               // per cluster: index into options, -1 for an empty set
-  bool llm_plan = false;                             // the action is 'LLM' (entities and clusters exist)
-  bool llm_ok = false;                               // scores came back; false: the FPE map stands in
-  bool retry_used = false;                           // max V == 0 already recomputed once
-  bool full_fusion = false;                          // LFG's fallback: the full (S + A + H) / 3 stack
-  bool landmark = false;                             // after an empty approach map: S (1.5 m) joins the fusion
+  std::vector<std::vector<std::string>> options;  // the prompt's unique non-empty object sets
+  std::vector<int32_t> cluster_option;            // per cluster: index into options, -1 for an empty set
+  bool llm_plan = false;                          // the action is 'LLM' (entities and clusters exist)
+  bool llm_ok = false;                            // scores came back; false: the FPE map stands in
+  bool retry_used = false;                        // max V == 0 already recomputed once
+  bool full_fusion = false;                       // LFG's fallback: the full (S + A + H) / 3 stack
+  bool landmark = false;                          // after an empty approach map: S (1.5 m) joins the fusion
   std::vector<float> cluster_scores;
 };
 
@@ -121,8 +122,9 @@ LlmWait ShfPolicy::OnReplies(int, ShfSlot& st, const std::vector<std::optional<l
     const int32_t o = st.cluster_option[static_cast<size_t>(c)];
     const int h = o < 0 ? 0 : vp[static_cast<size_t>(o)] - vn[static_cast<size_t>(o)];
     // code: p = count / k (the denominator is the completions asked for); paper: alpha = (H + k) / 2k.
-    st.cluster_scores[static_cast<size_t>(c)] =
-        config_.rescale == ShfRescale::kPaperAlpha ? static_cast<float>((h + kk) / (2 * kk)) : static_cast<float>(h / kk);
+    st.cluster_scores[static_cast<size_t>(c)] = config_.rescale == ShfRescale::kPaperAlpha
+                                                    ? static_cast<float>((h + kk) / (2 * kk))
+                                                    : static_cast<float>(h / kk);
   }
   if (config_.rescale == ShfRescale::kCodeMinMax) {
     const auto [lo, hi] = std::minmax_element(st.cluster_scores.begin(), st.cluster_scores.end());
@@ -271,8 +273,8 @@ void ShfPolicy::FinishPlan(int s, ShfSlot& st, ShfScratch& ts) {
       const bool with_s = st.landmark && p.maps.semantic;
       if (with_s) maps.Semantic(p.semantic_radius_m);
       FpeTimer t(profile, FpeKernel::kFusion);
-      FuseNormalPlan(p, with_s ? k::Span<const float>(ps->semantic) : k::Span<const float>(), ps->action, ps->trajectory,
-                     {}, ps->blocked, false, ps->values);
+      FuseNormalPlan(p, with_s ? k::Span<const float>(ps->semantic) : k::Span<const float>(), ps->action,
+                     ps->trajectory, {}, ps->blocked, false, ps->values);
     }
     best = k::ArgmaxFirst(ps->values);
     if (best.value == 0 && !st.retry_used) {

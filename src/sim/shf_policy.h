@@ -28,15 +28,15 @@ enum class ShfRescale {
 };
 
 struct ShfConfig {
-  FpeConfig fpe;                    // map, plan (trajectory map, obstacle mask, A*), state machine, controller
-  bool action_only = false;         // LFG: V = the action map alone (no clip, mask or trajectory map)
-  int k = 5;                        // samples per polarity
+  FpeConfig fpe;             // map, plan (trajectory map, obstacle mask, A*), state machine, controller
+  bool action_only = false;  // LFG: V = the action map alone (no clip, mask or trajectory map)
+  int k = 5;                 // samples per polarity
   double temperature = 1.0;
-  float r_shf_m = 0.1f;             // the 'LLM' action map radius
-  double cluster_eps_m = 1.0;       // DBSCAN eps of the frontier clustering (min_samples 1)
+  float r_shf_m = 0.1f;        // the 'LLM' action map radius
+  double cluster_eps_m = 1.0;  // DBSCAN eps of the frontier clustering (min_samples 1)
   ShfRescale rescale = ShfRescale::kCodeMinMax;
-  bool tolerant_parse = false;      // false: the code's strict parser (prompts.h ParseShfAnswer)
-  uint64_t sample_seed = 0;         // request seeds = CounterRng(sample_seed, episode, plan) (the run's sim.seed)
+  bool tolerant_parse = false;  // false: the code's strict parser (prompts.h ParseShfAnswer)
+  uint64_t sample_seed = 0;     // request seeds = CounterRng(sample_seed, episode, plan) (the run's sim.seed)
   llm::LlmClientConfig llm;
 };
 

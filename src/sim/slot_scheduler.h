@@ -10,9 +10,9 @@
 //     StepBatch(sim, policy, actions, ActionSource::kPolicy, &times);
 //     for (int s : sim.finished()) { /* read the row */ scheduler.Release(sim, s); }
 //   }
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
-#include <chrono>
 #include <map>
 #include <string>
 #include <vector>
@@ -57,9 +57,9 @@ struct SlotSchedulerOptions {
 // An episode that could not start: invalid, its scene did not load, or the simulator's reset failed (start off
 // the navmesh, no reachable view point).
 struct EpisodeStartError {
-  size_t episode = 0;        // index into the episode list
-  std::string message;       // the error row's `error`
-  bool scene_failed = false; // the scene did not load
+  size_t episode = 0;         // index into the episode list
+  std::string message;        // the error row's `error`
+  bool scene_failed = false;  // the scene did not load
 };
 
 class SlotScheduler {
@@ -103,14 +103,14 @@ class SlotScheduler {
   std::vector<size_t> order_;
   SceneSource* scenes_;
   SlotSchedulerOptions options_;
-  std::vector<int64_t> slot_episode_;                          // [N] index into episodes_, -1 free
+  std::vector<int64_t> slot_episode_;                              // [N] index into episodes_, -1 free
   std::vector<std::chrono::steady_clock::time_point> slot_start_;  // [N]
-  std::vector<uint8_t> picked_;        // [order] started in this pass
-  size_t next_ = 0;                    // order_[next_..] hold the first episode not started in this pass
-  size_t remaining_ = 0;               // episodes not started in this pass
+  std::vector<uint8_t> picked_;                                    // [order] started in this pass
+  size_t next_ = 0;                             // order_[next_..] hold the first episode not started in this pass
+  size_t remaining_ = 0;                        // episodes not started in this pass
   std::map<std::string, int64_t> scene_users_;  // running slots + episodes still to start in this pass
   std::vector<std::string> release_candidates_;
-  size_t failures_in_a_row_ = 0;       // episodes that could not start since the last one that did
+  size_t failures_in_a_row_ = 0;  // episodes that could not start since the last one that did
   std::string first_error_;
   int64_t started_ = 0;
   double scene_load_cpu_s_ = 0;

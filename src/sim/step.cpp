@@ -78,8 +78,8 @@ void ObserveStage(BatchSimulator& sim, Policy* policy, const std::vector<uint8_t
   clock.Lap(&StageTimes::plan, &StageTimes::Cpu::plan);
 }
 
-void ResetStage(BatchSimulator& sim, Policy* policy, const std::vector<int>& slots,
-                const std::vector<size_t>& episodes, EpisodeObserver* observer, StageTimes* times) {
+void ResetStage(BatchSimulator& sim, Policy* policy, const std::vector<int>& slots, const std::vector<size_t>& episodes,
+                EpisodeObserver* observer, StageTimes* times) {
   if (slots.empty()) return;
   StageClock clock(times);
   std::vector<uint8_t> first_frames(static_cast<size_t>(sim.num_slots()), 0);

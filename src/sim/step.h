@@ -20,7 +20,7 @@ class Policy;
 
 // Seconds per stage, summed over a run (--profile).
 struct StageTimes {
-  double reset = 0;     // starting episodes: picking them, scene loads, the simulator's and the policy's Reset
+  double reset = 0;  // starting episodes: picking them, scene loads, the simulator's and the policy's Reset
   double act = 0, move = 0, sense = 0, detect = 0, map = 0, plan = 0, score = 0;
   double llm_wait = 0;  // steps in which every running slot was frozen on an LLM reply (nothing to compute)
   // The same stages in CPU seconds of the whole process (all threads, TBB workers' waiting included): on a
@@ -60,8 +60,8 @@ void ObserveStage(BatchSimulator& sim, Policy* policy, const std::vector<uint8_t
 // `observer` (may be nullptr; episodes[i] is the index of the episode slots[i] starts), then ObserveStage on
 // their first frames — the seed's first act(obs) maps the reset observation (and plans when no scan is
 // configured) before deciding. `policy` may be nullptr.
-void ResetStage(BatchSimulator& sim, Policy* policy, const std::vector<int>& slots,
-                const std::vector<size_t>& episodes, EpisodeObserver* observer, StageTimes* times);
+void ResetStage(BatchSimulator& sim, Policy* policy, const std::vector<int>& slots, const std::vector<size_t>& episodes,
+                EpisodeObserver* observer, StageTimes* times);
 
 // One lockstep step of every running slot: act (with ActionSource::kPolicy), move, sense, observe, score. A
 // frozen slot (policy->Frozen) takes no step. `policy` may be nullptr with kCaller (the simulator alone).

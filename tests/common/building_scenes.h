@@ -24,8 +24,8 @@
 namespace bn::testing {
 
 struct Building {
-  SceneMesh mesh;                          // world frame (y up), triangle_object = part id
-  std::map<int32_t, std::string> names;    // part id -> node name
+  SceneMesh mesh;                             // world frame (y up), triangle_object = part id
+  std::map<int32_t, std::string> names;       // part id -> node name
   std::map<int32_t, std::string> categories;  // part id -> category (for the YAML map)
 
   // Adds a named box part; returns its id.
@@ -107,7 +107,8 @@ inline Building TwoStoreyHouse(bool with_stair) {
   if (with_stair) {
     for (int i = 0; i < 18; ++i) {
       const float x0 = 1.0f + 0.3f * static_cast<float>(i);
-      b.Part("Stair_Tread_" + std::to_string(i), "stairs", {x0, 0, 3}, {x0 + 0.3f, up * static_cast<float>(i + 1) / 18.f, 4});
+      b.Part("Stair_Tread_" + std::to_string(i), "stairs", {x0, 0, 3},
+             {x0 + 0.3f, up * static_cast<float>(i + 1) / 18.f, 4});
     }
   }
   b.Part("Chair_Ground", "chair", {2, 0, 1}, {2.5f, 0.9f, 1.5f});

@@ -48,11 +48,12 @@ inline llm::LlmServer& SharedCooccurrenceServer() {
 inline Result<EvalResult> RunLlmConfig(const std::string& config_name, const std::string& out_dir, int threads,
                                        int batch, const std::string& base_url,
                                        std::vector<std::string> overrides = {}) {
-  overrides.insert(overrides.begin(), {"dataset.path=" + LlmTestDataset(), "camera.width=" + std::to_string(kLlmTestWidth),
-                                       "camera.height=" + std::to_string(kLlmTestHeight), "llm.base_url=" + base_url,
-                                       "sim.max_steps=300"});
-  return RunEvalConfig(LoadConfig(std::string(BN_SOURCE_DIR) + "/configs/" + config_name + ".yaml", overrides),
-                       out_dir, threads, batch);
+  overrides.insert(
+      overrides.begin(),
+      {"dataset.path=" + LlmTestDataset(), "camera.width=" + std::to_string(kLlmTestWidth),
+       "camera.height=" + std::to_string(kLlmTestHeight), "llm.base_url=" + base_url, "sim.max_steps=300"});
+  return RunEvalConfig(LoadConfig(std::string(BN_SOURCE_DIR) + "/configs/" + config_name + ".yaml", overrides), out_dir,
+                       threads, batch);
 }
 
 }  // namespace bn::testing

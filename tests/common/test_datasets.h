@@ -1,7 +1,7 @@
 #pragma once
-// Per-process scratch folders and small generated house datasets shared by the test binaries. ctest runs tests as separate processes in
-// parallel, so a dataset is generated into a private folder and renamed into place: whoever renames first
-// wins and everyone else uses that copy (never a half-written one).
+// Per-process scratch folders and small generated house datasets shared by the test binaries. ctest runs tests as
+// separate processes in parallel, so a dataset is generated into a private folder and renamed into place: whoever
+// renames first wins and everyone else uses that copy (never a half-written one).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -59,8 +59,8 @@ inline void PublishDataset(const std::filesystem::path& staging, const std::file
 // <BN_TEST_TMP>/datasets/houses-<scenes>x<episodes>-seed<seed>, generated on first use by each build.
 inline std::string CachedHouseDataset(int scenes, int episodes_per_scene, uint64_t seed) {
   namespace fs = std::filesystem;
-  const std::string name = "houses-" + std::to_string(scenes) + "x" + std::to_string(episodes_per_scene) + "-seed" +
-                           std::to_string(seed);
+  const std::string name =
+      "houses-" + std::to_string(scenes) + "x" + std::to_string(episodes_per_scene) + "-seed" + std::to_string(seed);
   const fs::path dir = fs::path(BN_TEST_TMP) / "datasets" / name;
   if (FreshDataset(dir)) return dir.string();
   const fs::path staging = fs::path(BN_TEST_TMP) / "datasets" / (name + ".tmp" + std::to_string(getpid()));

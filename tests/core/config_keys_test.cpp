@@ -39,11 +39,11 @@ struct Settings {
 };
 
 const KeyTable<Inner>& InnerKeys() {
-  static const KeyTable<Inner> keys = KeyTable<Inner>("Inner")
-                                          .Number("t.inner.r_m", &Inner::r_m, ConfigRange::Positive(), "radius")
-                                          .Number("t.inner.n", Nested(&Inner::deep, &Inner::Deep::n),
-                                                  ConfigRange::Closed(0, 10), "count inside")
-                                          .Require([](const ConfigValues&) { return std::string(); });
+  static const KeyTable<Inner> keys =
+      KeyTable<Inner>("Inner")
+          .Number("t.inner.r_m", &Inner::r_m, ConfigRange::Positive(), "radius")
+          .Number("t.inner.n", Nested(&Inner::deep, &Inner::Deep::n), ConfigRange::Closed(0, 10), "count inside")
+          .Require([](const ConfigValues&) { return std::string(); });
   return keys;
 }
 
@@ -168,7 +168,8 @@ TEST(KeyTable, AChoiceWhoseDefaultHasNoNameIsAnError) {
   struct WithMode {
     Mode mode = Mode::kB;
   };
-  const std::string error = KeyTable<WithMode>("WithMode").Choice("w.mode", &WithMode::mode, {{"a", Mode::kA}}, "").error();
+  const std::string error =
+      KeyTable<WithMode>("WithMode").Choice("w.mode", &WithMode::mode, {{"a", Mode::kA}}, "").error();
   EXPECT_NE(error.find("WithMode"), std::string::npos) << error;
   EXPECT_NE(error.find("w.mode"), std::string::npos) << error;
 }
@@ -205,24 +206,24 @@ struct Checked {
 };
 
 const KeyTable<Checked>& CheckedKeys() {
-  static const KeyTable<Checked> keys =
-      KeyTable<Checked>("Checked")
-          .Number("c.steps", &Checked::steps, ConfigRange::Closed(1, 1000), "")
-          .Number("c.ratio", &Checked::ratio, ConfigRange::OpenClosed(0, 1), "")
-          .Number("c.lo_m", &Checked::lo_m, ConfigRange::AtLeast(0), "")
-          .Number("c.hi_m", &Checked::hi_m, ConfigRange::AtLeast(0), "")
-          .NumberList("c.weights", &Checked::weights, ConfigRange::Closed(0, 1), "")
-          .Choice("c.mode", &Checked::mode, {{"a", Mode::kA}, {"b", Mode::kB}}, "")
-          .Choice("c.detail", &Checked::detail, {{"none", ""}, {"low", "low"}}, "")
-          .OneOf("c.method", &Checked::method, {"fpe", "shf"}, "")
-          .Include(&Checked::inner, InnerKeys())
-          .Number("c.shared_m", &Checked::shared_m, ConfigRange::Positive(), "")
-          .Also("c.shared_m", &Checked::shared_copy_m)
-          .Require([](const ConfigValues& c) -> std::string {
-            if (c.get<double>("c.lo_m") < c.get<double>("c.hi_m")) return "";
-            return "c.lo_m (" + c.ValueText("c.lo_m") + ", " + c.Origin("c.lo_m") + ") must be below c.hi_m (" +
-                   c.ValueText("c.hi_m") + ", " + c.Origin("c.hi_m") + ")";
-          });
+  static const KeyTable<Checked> keys = KeyTable<Checked>("Checked")
+                                            .Number("c.steps", &Checked::steps, ConfigRange::Closed(1, 1000), "")
+                                            .Number("c.ratio", &Checked::ratio, ConfigRange::OpenClosed(0, 1), "")
+                                            .Number("c.lo_m", &Checked::lo_m, ConfigRange::AtLeast(0), "")
+                                            .Number("c.hi_m", &Checked::hi_m, ConfigRange::AtLeast(0), "")
+                                            .NumberList("c.weights", &Checked::weights, ConfigRange::Closed(0, 1), "")
+                                            .Choice("c.mode", &Checked::mode, {{"a", Mode::kA}, {"b", Mode::kB}}, "")
+                                            .Choice("c.detail", &Checked::detail, {{"none", ""}, {"low", "low"}}, "")
+                                            .OneOf("c.method", &Checked::method, {"fpe", "shf"}, "")
+                                            .Include(&Checked::inner, InnerKeys())
+                                            .Number("c.shared_m", &Checked::shared_m, ConfigRange::Positive(), "")
+                                            .Also("c.shared_m", &Checked::shared_copy_m)
+                                            .Require([](const ConfigValues& c) -> std::string {
+                                              if (c.get<double>("c.lo_m") < c.get<double>("c.hi_m")) return "";
+                                              return "c.lo_m (" + c.ValueText("c.lo_m") + ", " + c.Origin("c.lo_m") +
+                                                     ") must be below c.hi_m (" + c.ValueText("c.hi_m") + ", " +
+                                                     c.Origin("c.hi_m") + ")";
+                                            });
   return keys;
 }
 
@@ -242,7 +243,9 @@ TEST(KeyTableCheck, EachKindOfBadValueNamesItsKey) {
   EXPECT_EQ(CheckOf([](Checked& c) { c.steps = 0; }), "c.steps = 0 is out of range: must be in [1, 1000]");
   EXPECT_EQ(CheckOf([](Checked& c) { c.ratio = 0.f; }), "c.ratio = 0 is out of range: must be in (0, 1]");
   EXPECT_EQ(CheckOf([](Checked& c) { c.ratio = NAN; }), "c.ratio = nan is out of range: must be in (0, 1]");
-  EXPECT_EQ(CheckOf([](Checked& c) { c.weights = {0.5, 1.5}; }),
+  EXPECT_EQ(CheckOf([](Checked& c) {
+              c.weights = {0.5, 1.5};
+            }),
             "c.weights has an element 1.5 out of range: each must be in [0, 1]");
   EXPECT_EQ(CheckOf([](Checked& c) { c.mode = static_cast<Mode>(7); }),
             "c.mode holds a value none of its names stands for: expected one of a, b");
@@ -262,9 +265,18 @@ TEST(KeyTableCheck, RulesRunOverTheStructsValues) {
   // Origin says "default" for a value equal to the key's default, "set in code" otherwise.
   EXPECT_EQ(CheckOf([](Checked& c) { c.lo_m = 3; }), "c.lo_m (3.0, set in code) must be below c.hi_m (2.0, default)");
   // Ranges come first: a struct the rule would also reject reports the range.
-  EXPECT_EQ(CheckOf([](Checked& c) { c.lo_m = -1; c.hi_m = -2; }),
+  EXPECT_EQ(CheckOf([](Checked& c) {
+              c.lo_m = -1;
+              c.hi_m = -2;
+            }),
             "c.lo_m = -1 is out of range: must be in [0, inf)");
-  const Status s = CheckedKeys().Validate([] { Checked c; c.steps = 0; return c; }(), "bench sensor");
+  const Status s = CheckedKeys().Validate(
+      [] {
+        Checked c;
+        c.steps = 0;
+        return c;
+      }(),
+      "bench sensor");
   EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(s.message(), "bench sensor: c.steps = 0 is out of range: must be in [1, 1000]");
 }

@@ -62,7 +62,7 @@ TEST_P(RealDataset, LoadsThirtyEpisodesInSortedSceneOrder) {
 TEST_P(RealDataset, CategoryMapsAreTheSixHm3dCategories) {
   auto ds = LoadDataset(RealSplit(GetParam()));
   ASSERT_TRUE(ds.ok()) << ds.status().ToString();
-  const std::vector<std::pair<std::string, int64_t>> expected = {{"chair", 0}, {"bed", 1},        {"plant", 2},
+  const std::vector<std::pair<std::string, int64_t>> expected = {{"chair", 0},  {"bed", 1},        {"plant", 2},
                                                                  {"toilet", 3}, {"tv_monitor", 4}, {"sofa", 5}};
   EXPECT_EQ(ds->category_to_task_category_id.entries, expected);
   EXPECT_EQ(ds->category_to_scene_annotation_category_id.entries, expected);
@@ -346,25 +346,26 @@ TEST(SavedDataset, TextIsPythonJsonDumpsStyle) {
   ASSERT_TRUE(AssignContentLayout(&ds).ok());
   auto text = DatasetFileJson(ds, 0);
   ASSERT_TRUE(text.ok());
-  EXPECT_EQ(*text,
-            R"({"episodes": [], "category_to_task_category_id": {"chair": 0, "bed": 1}, )"
-            R"("category_to_scene_annotation_category_id": {"chair": 3, "bed": 11}})");
+  EXPECT_EQ(*text, R"({"episodes": [], "category_to_task_category_id": {"chair": 0, "bed": 1}, )"
+                   R"("category_to_scene_annotation_category_id": {"chair": 3, "bed": 11}})");
   auto content = DatasetFileJson(ds, 2);  // house_b
   ASSERT_TRUE(content.ok());
-  EXPECT_EQ(content->rfind(R"({"goals_by_category": {"house_b.glb_bed": [{"position": [5.0, 1.0, -2.0], "radius": null, )"
-                           R"("object_id": 7, "object_name": "bed_7", "object_name_id": null, "object_category": "bed", )"
-                           R"("room_id": null, "room_name": null, "view_points": [{"agent_state": {"position": [5.0, 0.0, -1.0], )"
-                           R"("rotation": [0.0, 0.0, 0.0, 1.0]}, "iou": 0.5}, )",
-                           0),
+  EXPECT_EQ(content->rfind(
+                R"({"goals_by_category": {"house_b.glb_bed": [{"position": [5.0, 1.0, -2.0], "radius": null, )"
+                R"("object_id": 7, "object_name": "bed_7", "object_name_id": null, "object_category": "bed", )"
+                R"("room_id": null, "room_name": null, "view_points": [{"agent_state": {"position": [5.0, 0.0, -1.0], )"
+                R"("rotation": [0.0, 0.0, 0.0, 1.0]}, "iou": 0.5}, )",
+                0),
             0u)
       << content->substr(0, 400);
   EXPECT_NE(content->find(R"("episodes": [{"episode_id": "0", "scene_id": "house_b/house_b.glb", )"
                           R"("scene_dataset_config": "default", "additional_obj_config_paths": [], )"
                           R"("start_position": [0.5, 0.0, 0.3333333333333333], )"),
             std::string::npos);
-  EXPECT_NE(content->find(R"("info": {"geodesic_distance": 4.25, "euclidean_distance": 3.5, "closest_goal_object_id": 7}, )"
-                          R"("goals": [], "start_room": null, "shortest_paths": null, "object_category": "bed"}])"),
-            std::string::npos);
+  EXPECT_NE(
+      content->find(R"("info": {"geodesic_distance": 4.25, "euclidean_distance": 3.5, "closest_goal_object_id": 7}, )"
+                    R"("goals": [], "start_room": null, "shortest_paths": null, "object_category": "bed"}])"),
+      std::string::npos);
 }
 
 TEST(SavedDataset, UnknownKeysSurviveARoundTrip) {
@@ -557,8 +558,9 @@ TEST(BadInput, MissingEpisodesKey) {
 
 TEST(BadInput, MissingRequiredEpisodeFieldNamesFileIndexAndField) {
   const std::string dir = WriteWithContent(
-      "missing_field", std::string("{\"episodes\": [") + kGoodEpisode +
-                           R"(, {"episode_id": "e1", "scene_id": "s/s.glb", "start_rotation": [0, 0, 0, 1], "object_category": "bed"}]})");
+      "missing_field",
+      std::string("{\"episodes\": [") + kGoodEpisode +
+          R"(, {"episode_id": "e1", "scene_id": "s/s.glb", "start_rotation": [0, 0, 0, 1], "object_category": "bed"}]})");
   auto ds = LoadDataset(dir + "/val.json.gz");
   ASSERT_FALSE(ds.ok());
   const std::string& m = ds.status().message();
@@ -571,7 +573,8 @@ TEST(BadInput, MissingRequiredEpisodeFieldNamesFileIndexAndField) {
 
 TEST(BadInput, MissingEpisodeIdNamesTheIndex) {
   const std::string dir = WriteWithContent(
-      "missing_id", R"({"episodes": [{"scene_id": "s/s.glb", "start_position": [0, 0, 0], "start_rotation": [0, 0, 0, 1], "object_category": "bed"}]})");
+      "missing_id",
+      R"({"episodes": [{"scene_id": "s/s.glb", "start_position": [0, 0, 0], "start_rotation": [0, 0, 0, 1], "object_category": "bed"}]})");
   auto ds = LoadDataset(dir + "/val.json.gz");
   ASSERT_FALSE(ds.ok());
   EXPECT_NE(ds.status().message().find("episodes[0]: field 'episode_id' is missing"), std::string::npos)
@@ -580,7 +583,8 @@ TEST(BadInput, MissingEpisodeIdNamesTheIndex) {
 
 TEST(BadInput, WrongTypeStartRotation) {
   const std::string dir = WriteWithContent(
-      "wrong_type", R"({"episodes": [{"episode_id": "e0", "scene_id": "s/s.glb", "start_position": [0, 0, 0], "start_rotation": [0, 0, 1], "object_category": "bed"}]})");
+      "wrong_type",
+      R"({"episodes": [{"episode_id": "e0", "scene_id": "s/s.glb", "start_position": [0, 0, 0], "start_rotation": [0, 0, 1], "object_category": "bed"}]})");
   auto ds = LoadDataset(dir + "/val.json.gz");
   ASSERT_FALSE(ds.ok());
   EXPECT_NE(ds.status().message().find("'start_rotation' must be an array of 4 numbers"), std::string::npos)
@@ -589,18 +593,23 @@ TEST(BadInput, WrongTypeStartRotation) {
 
 TEST(BadInput, GoalMissingObjectIdNamesTheGoal) {
   const std::string dir = WriteWithContent(
-      "goal_no_id", std::string(R"({"goals_by_category": {"s.glb_bed": [{"position": [1, 0, 0], "object_category": "bed", "view_points": []}]}, "episodes": [)") +
-                        kGoodEpisode + "]}");
+      "goal_no_id",
+      std::string(
+          R"({"goals_by_category": {"s.glb_bed": [{"position": [1, 0, 0], "object_category": "bed", "view_points": []}]}, "episodes": [)") +
+          kGoodEpisode + "]}");
   auto ds = LoadDataset(dir + "/val.json.gz");
   ASSERT_FALSE(ds.ok());
-  EXPECT_NE(ds.status().message().find("goals_by_category['s.glb_bed'][0]: field 'object_id' is missing"), std::string::npos)
+  EXPECT_NE(ds.status().message().find("goals_by_category['s.glb_bed'][0]: field 'object_id' is missing"),
+            std::string::npos)
       << ds.status().message();
 }
 
 TEST(BadInput, ViewPointWithoutAgentStateNamesTheViewPoint) {
   const std::string dir = WriteWithContent(
-      "vp_no_state", std::string(R"({"goals_by_category": {"s.glb_bed": [{"position": [1, 0, 0], "object_id": 2, "object_category": "bed", "view_points": [{"iou": 1}]}]}, "episodes": [)") +
-                         kGoodEpisode + "]}");
+      "vp_no_state",
+      std::string(
+          R"({"goals_by_category": {"s.glb_bed": [{"position": [1, 0, 0], "object_id": 2, "object_category": "bed", "view_points": [{"iou": 1}]}]}, "episodes": [)") +
+          kGoodEpisode + "]}");
   auto ds = LoadDataset(dir + "/val.json.gz");
   ASSERT_FALSE(ds.ok());
   EXPECT_NE(ds.status().message().find("view_points[0]: field 'agent_state' is missing"), std::string::npos)
@@ -609,8 +618,9 @@ TEST(BadInput, ViewPointWithoutAgentStateNamesTheViewPoint) {
 
 TEST(BadInput, CategoryMapsThatDifferBetweenFiles) {
   const std::string dir = WriteWithContent(
-      "maps_differ", std::string("{") + kGoals + ", \"episodes\": [" + kGoodEpisode +
-                         R"(], "category_to_task_category_id": {"bed": 5}, "category_to_scene_annotation_category_id": {"bed": 1}})");
+      "maps_differ",
+      std::string("{") + kGoals + ", \"episodes\": [" + kGoodEpisode +
+          R"(], "category_to_task_category_id": {"bed": 5}, "category_to_scene_annotation_category_id": {"bed": 1}})");
   auto ds = LoadDataset(dir + "/val.json.gz");
   ASSERT_FALSE(ds.ok());
   EXPECT_NE(ds.status().message().find("content/s.json.gz"), std::string::npos);
@@ -629,7 +639,8 @@ TEST(BadInput, CategoryMapsWithDifferentNames) {
 }
 
 TEST(BadInput, GoalsKeyInTwoFiles) {
-  const std::string dir = WriteWithContent("dup_key", std::string("{") + kGoals + ", \"episodes\": [" + kGoodEpisode + "]}");
+  const std::string dir =
+      WriteWithContent("dup_key", std::string("{") + kGoals + ", \"episodes\": [" + kGoodEpisode + "]}");
   ASSERT_TRUE(WriteMaybeGzipFile(dir + "/content/t.json.gz", std::string("{") + kGoals + ", \"episodes\": []}").ok());
   auto ds = LoadDataset(dir + "/val.json.gz");
   ASSERT_FALSE(ds.ok());
@@ -641,8 +652,9 @@ TEST(BadInput, GoalsKeyInTwoFiles) {
 
 TEST(EpisodeValidation, CategoryWithoutGoalsNamesTheEpisode) {
   const std::string dir = WriteWithContent(
-      "no_goals", std::string("{") + kGoals + ", \"episodes\": [" + kGoodEpisode +
-                      R"(, {"episode_id": "e1", "scene_id": "other/other.glb", "start_position": [0, 0, 0], "start_rotation": [0, 0, 0, 1], "object_category": "bed"}]})");
+      "no_goals",
+      std::string("{") + kGoals + ", \"episodes\": [" + kGoodEpisode +
+          R"(, {"episode_id": "e1", "scene_id": "other/other.glb", "start_position": [0, 0, 0], "start_rotation": [0, 0, 0, 1], "object_category": "bed"}]})");
   auto ds = LoadDataset(dir + "/val.json.gz");
   ASSERT_TRUE(ds.ok()) << ds.status().ToString();
   const auto errors = ValidateEpisodes(*ds);
@@ -691,7 +703,8 @@ TEST(EpisodeValidation, TiltedRotation) {
 // Scene paths and rotations.
 
 TEST(ScenePaths, HabitatRuleStripsTheDefaultPrefix) {
-  EXPECT_EQ(ResolveScenePath("data/scene_datasets/hm3d/val/a/a.basis.glb", "/d/scenes"), "/d/scenes/hm3d/val/a/a.basis.glb");
+  EXPECT_EQ(ResolveScenePath("data/scene_datasets/hm3d/val/a/a.basis.glb", "/d/scenes"),
+            "/d/scenes/hm3d/val/a/a.basis.glb");
   EXPECT_EQ(ResolveScenePath("hm3d/val/a/a.basis.glb", "/d/scenes/"), "/d/scenes/hm3d/val/a/a.basis.glb");
   EXPECT_EQ(ResolveScenePath("other/data/scene_datasets/x.glb", "s"), "s/other/data/scene_datasets/x.glb");
   EXPECT_EQ(ResolveScenePath("/abs/x.glb", "/d/scenes"), "/abs/x.glb");

@@ -12,7 +12,9 @@
 namespace bn {
 namespace {
 
-std::string Nested(int depth) { return std::string(static_cast<size_t>(depth), '[') + std::string(static_cast<size_t>(depth), ']'); }
+std::string Nested(int depth) {
+  return std::string(static_cast<size_t>(depth), '[') + std::string(static_cast<size_t>(depth), ']');
+}
 
 const char kEpisodeHead[] =
     R"({"episode_id": "e0", "scene_id": "s/s.glb", "start_position": [0, 0, 0], "start_rotation": [0, 0, 0, 1], "object_category": "bed")";
@@ -49,7 +51,8 @@ TEST(HostileEpisodeFile, ModeratelyNestedUnknownKeysStillRoundTrip) {
 std::string WithGoalId(const std::string& id, const std::string& category_id = "0") {
   return R"({"category_to_task_category_id": {"bed": )" + category_id +
          R"(}, "category_to_scene_annotation_category_id": {"bed": 1}, "goals_by_category": {"s.glb_bed": [{"position": [1, 0, 0], "object_id": )" +
-         id + R"(, "object_category": "bed", "view_points": [{"agent_state": {"position": [1, 0, 1], "rotation": [0, 0, 0, 1]}}]}]}, "episodes": [)" +
+         id +
+         R"(, "object_category": "bed", "view_points": [{"agent_state": {"position": [1, 0, 1], "rotation": [0, 0, 0, 1]}}]}]}, "episodes": [)" +
          kEpisodeHead + "}]}";
 }
 
@@ -74,7 +77,8 @@ TEST(HostileEpisodeFile, IdsBeyondInt32AreEpisodeErrors) {
       << ValidateEpisode(ds, 0);
   Dataset category;
   ASSERT_TRUE(ParseDatasetFile(WithGoalId("3", "4294967296"), "s.json", "s", &category).ok());
-  EXPECT_NE(ValidateEpisode(category, 0).find("= 4294967296 is outside"), std::string::npos) << ValidateEpisode(category, 0);
+  EXPECT_NE(ValidateEpisode(category, 0).find("= 4294967296 is outside"), std::string::npos)
+      << ValidateEpisode(category, 0);
   Dataset fine;
   ASSERT_TRUE(ParseDatasetFile(WithGoalId("3"), "s.json", "s", &fine).ok());
   EXPECT_EQ(ValidateEpisode(fine, 0), "");

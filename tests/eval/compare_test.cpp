@@ -43,7 +43,8 @@ std::string WriteRun(const std::string& dir, const std::vector<EpisodeRow>& rows
 std::vector<std::string> TwoRuns(const std::string& root) {
   std::vector<EpisodeRow> a, b;
   for (int i = 0; i < 12; ++i) a.push_back(Row("s", i, i <= 5 ? 1 : 0, "bad_stop"));
-  for (int i = 0; i < 10; ++i) b.push_back(Row("s", i, (i == 0 || i == 6) ? 1 : 0, i % 2 ? "timeout" : "never_saw_target"));
+  for (int i = 0; i < 10; ++i)
+    b.push_back(Row("s", i, (i == 0 || i == 6) ? 1 : 0, i % 2 ? "timeout" : "never_saw_target"));
   b[9].error = "episode 9: start is off the navmesh";
   b[9].failure_cause = "error";
   b.push_back(Row("t", 0, 1, ""));
@@ -139,24 +140,28 @@ TEST(Compare, FoldersThatAreNotRunsAreNamed) {
   std::filesystem::create_directories(root + "/empty");
   auto missing = LoadRunFolder(root + "/empty");
   ASSERT_FALSE(missing.ok());
-  EXPECT_EQ(missing.status().message(), root + "/empty is not a batchnav run: no summary.json (a run folder holds the "
-                                                "summary.json and episodes.jsonl that `batchnav eval` writes)");
+  EXPECT_EQ(missing.status().message(), root +
+                                            "/empty is not a batchnav run: no summary.json (a run folder holds the "
+                                            "summary.json and episodes.jsonl that `batchnav eval` writes)");
   std::ofstream(root + "/empty/episodes.jsonl") << "";
   EXPECT_NE(LoadRunFolder(root + "/empty").status().message().find("has episodes.jsonl but no summary.json"),
             std::string::npos);
   std::filesystem::create_directories(root + "/nojsonl");
   std::ofstream(root + "/nojsonl/summary.json") << "{\"episodes\": 3}";
-  EXPECT_NE(LoadRunFolder(root + "/nojsonl").status().message().find("nojsonl is not a batchnav run: no episodes.jsonl"),
-            std::string::npos);
+  EXPECT_NE(
+      LoadRunFolder(root + "/nojsonl").status().message().find("nojsonl is not a batchnav run: no episodes.jsonl"),
+      std::string::npos);
   std::filesystem::create_directories(root + "/other");
   std::ofstream(root + "/other/summary.json") << "{\"loss\": 0.1}";
   std::ofstream(root + "/other/episodes.jsonl") << "";
-  EXPECT_NE(LoadRunFolder(root + "/other").status().message().find("has no numeric \"episodes\" field"), std::string::npos);
+  EXPECT_NE(LoadRunFolder(root + "/other").status().message().find("has no numeric \"episodes\" field"),
+            std::string::npos);
   EXPECT_EQ(LoadRunFolder(root + "/nowhere").status().message(), root + "/nowhere: no such folder");
   EXPECT_NE(LoadRunFolder(root + "/other/summary.json").status().message().find("not a folder"), std::string::npos);
   // The same episode twice.
   const std::string dup = WriteRun(root + "/dup", {Row("s", 1, 1, ""), Row("s", 2, 0, "x"), Row("s", 1, 0, "x")}, "");
-  EXPECT_EQ(LoadRunFolder(dup).status().message(), dup + "/episodes.jsonl: episode 1 of scene s appears twice (rows 1 and 3)");
+  EXPECT_EQ(LoadRunFolder(dup).status().message(),
+            dup + "/episodes.jsonl: episode 1 of scene s appears twice (rows 1 and 3)");
   // A bad middle line names file:line; a torn last line is skipped.
   const std::string torn = WriteRun(root + "/torn", {Row("s", 1, 1, "")}, "");
   std::ofstream(torn + "/episodes.jsonl", std::ios::app) << "{\"scene_id\": \"s\", \"episo";
@@ -182,7 +187,8 @@ TEST(Compare, RunsWithTheSameFolderNameAreNamedByPath) {
 
 TEST(Compare, NothingSharedHasNoDifferences) {
   const std::string root = TmpDir("cmp-none");
-  auto runs = LoadRunFolders({WriteRun(root + "/a", {Row("s", 1, 1, "")}, ""), WriteRun(root + "/b", {Row("u", 1, 1, "")}, "")});
+  auto runs = LoadRunFolders(
+      {WriteRun(root + "/a", {Row("s", 1, 1, "")}, ""), WriteRun(root + "/b", {Row("u", 1, 1, "")}, "")});
   ASSERT_TRUE(runs.ok());
   auto c = CompareRuns(*runs, {});
   ASSERT_TRUE(c.ok());
@@ -259,10 +265,12 @@ TEST(Compare, ShardsNotMergedYetSuggestMerge) {
   WriteRun(root + "/shards/1-of-2", {Row("s", 2, 1, "")}, "fpe");
   auto run = LoadRunFolder(root);
   ASSERT_FALSE(run.ok());
-  EXPECT_EQ(run.status().message(), root + " is not a batchnav run: it holds the shards of a sharded run (shards/0-of-2, "
-                                           "...) but not their merge; `batchnav merge " + root +
-                                           "` merges them into one run there (a run folder holds the summary.json and "
-                                           "episodes.jsonl that `batchnav eval` writes)");
+  EXPECT_EQ(run.status().message(), root +
+                                        " is not a batchnav run: it holds the shards of a sharded run (shards/0-of-2, "
+                                        "...) but not their merge; `batchnav merge " +
+                                        root +
+                                        "` merges them into one run there (a run folder holds the summary.json and "
+                                        "episodes.jsonl that `batchnav eval` writes)");
   // Once merged (summary.json and episodes.jsonl beside shards/) it is a run.
   WriteRun(root, {Row("s", 1, 1, ""), Row("s", 2, 1, "")}, "fpe");
   EXPECT_TRUE(LoadRunFolder(root).ok());
@@ -301,7 +309,8 @@ TEST(Compare, CommandLine) {
   std::string out, err;
   EXPECT_EQ(RunCli("compare " + dirs[0] + " " + dirs[1], &out, &err), 0) << err;
   EXPECT_NE(out.find("Paired differences vs the baseline a"), std::string::npos) << out;
-  EXPECT_EQ(RunCli("compare " + dirs[0] + " " + dirs[1] + " --baseline b --format json --seed 3", &out, &err), 0) << err;
+  EXPECT_EQ(RunCli("compare " + dirs[0] + " " + dirs[1] + " --baseline b --format json --seed 3", &out, &err), 0)
+      << err;
   const auto j = nlohmann::json::parse(out);
   EXPECT_EQ(j["baseline"], "b");
   EXPECT_EQ(j["statistics"]["seed"], 3);
@@ -312,7 +321,8 @@ TEST(Compare, CommandLine) {
   EXPECT_EQ(RunCli("compare " + dirs[0] + " " + dirs[1] + " --baseline zzz", &out, &err), 2);
   EXPECT_NE(err.find("--baseline zzz is not one of the runs"), std::string::npos) << err;
   const std::string root = TmpDir("cmp-cli-none");
-  const std::string a = WriteRun(root + "/a", {Row("s", 1, 1, "")}, ""), b = WriteRun(root + "/b", {Row("u", 1, 1, "")}, "");
+  const std::string a = WriteRun(root + "/a", {Row("s", 1, 1, "")}, ""),
+                    b = WriteRun(root + "/b", {Row("u", 1, 1, "")}, "");
   EXPECT_EQ(RunCli("compare " + a + " " + b, &out, &err), 3);
   EXPECT_NE(err.find("share no episode"), std::string::npos) << err;
 }

@@ -41,9 +41,9 @@ TEST(ConfigCli, KeysOfOneSection) {
 
 TEST(ConfigCli, ShowNamesWhereEachValueCameFrom) {
   int status = -1;
-  const std::string out = Shell(std::string(BN_BATCHNAV_BIN) + " config show --config " + BN_SOURCE_DIR +
-                                  "/configs/shf.yaml --set sim.seed=3",
-                              &status);
+  const std::string out = Shell(
+      std::string(BN_BATCHNAV_BIN) + " config show --config " + BN_SOURCE_DIR + "/configs/shf.yaml --set sim.seed=3",
+      &status);
   EXPECT_EQ(status, 0);
   EXPECT_NE(out.find("3  (--set sim.seed=3)"), std::string::npos) << out;
   EXPECT_NE(out.find("shf  (" + std::string(BN_SOURCE_DIR) + "/configs/shf.yaml:"), std::string::npos) << out;

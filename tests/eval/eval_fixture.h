@@ -11,13 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "src/core/repo_paths.h"
 #include "src/eval/config.h"
 #include "src/eval/eval_setup.h"
 #include "src/eval/evaluator.h"
 #include "src/gen/house_dataset.h"
 #include "tests/common/eval_run.h"
 #include "tests/common/test_datasets.h"
-#include "src/core/repo_paths.h"
 
 namespace bn::testing {
 

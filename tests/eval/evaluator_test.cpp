@@ -88,11 +88,15 @@ TEST(Evaluator, ResumeRunsEveryEpisodeExactlyOnce) {
 TEST(Evaluator, KilledCliRunResumes) {
   const std::string out = TmpDir("kill");
   const std::string bin = BN_BATCHNAV_BIN;
-  const std::string common = " eval --config " + std::string(BN_SOURCE_DIR) + "/configs/oracle.yaml --set dataset.path=" +
-                             SmallDataset() + " --set camera.width=160 --set camera.height=120 --batch 2 --threads 1 --quiet --out " + out;
+  const std::string common =
+      " eval --config " + std::string(BN_SOURCE_DIR) + "/configs/oracle.yaml --set dataset.path=" + SmallDataset() +
+      " --set camera.width=160 --set camera.height=120 --batch 2 --threads 1 --quiet --out " + out;
   // Kill the run as soon as the first few episodes are written (or after 60 s at the latest).
-  const std::string killer = "( " + bin + common + " > /dev/null 2>&1 & pid=$!; for i in $(seq 600); do "
-                             "n=$(cat " + out + "/episodes.jsonl 2>/dev/null | wc -l); [ \"$n\" -ge 3 ] && break; sleep 0.1; done; "
+  const std::string killer = "( " + bin + common +
+                             " > /dev/null 2>&1 & pid=$!; for i in $(seq 600); do "
+                             "n=$(cat " +
+                             out +
+                             "/episodes.jsonl 2>/dev/null | wc -l); [ \"$n\" -ge 3 ] && break; sleep 0.1; done; "
                              "kill -9 $pid; wait $pid 2>/dev/null ) ";
   ASSERT_EQ(std::system(("bash -c '" + killer + "'").c_str()) >= 0, true);
   const size_t partial = ReadLines(out + "/episodes.jsonl").size();
@@ -137,7 +141,8 @@ TEST(Evaluator, EpisodesPerSceneSelectsTheFirstOfEachScene) {
   auto result = RunSmall("configs/oracle.yaml", TmpDir("per-scene"), 2, 4, {"dataset.episodes_per_scene=2"});
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   std::vector<std::string> rows;
-  for (const EpisodeRow& r : testing::EpisodeRows(result->episodes_path)) rows.push_back(r.scene_id + "/" + r.episode_id);
+  for (const EpisodeRow& r : testing::EpisodeRows(result->episodes_path))
+    rows.push_back(r.scene_id + "/" + r.episode_id);
   std::vector<std::string> want;
   seen.clear();
   for (const Episode& e : dataset->episodes) {
@@ -227,7 +232,8 @@ TEST(Evaluator, NoEpisodeWithMetricsIsNullAndExitsNonZero) {
   const std::string empty_split = TmpDir("empty-split") + "/val.json";
   std::ofstream(empty_split) << "{\"episodes\": []}\n";
   EXPECT_EQ(RunCli(SmallEvalArgs(TmpDir("zero")) + " --set dataset.episodes=" + empty_split + " --quiet", &stdout_text,
-                   &stderr_text), 3);
+                   &stderr_text),
+            3);
   EXPECT_NE(stderr_text.find("the split file " + empty_split + " holds no episodes"), std::string::npos) << stderr_text;
   EXPECT_NE(stdout_text.find("| oracle (GT follower) | 0 | 0 | no episodes |"), std::string::npos) << stdout_text;
 }

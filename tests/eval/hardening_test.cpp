@@ -114,7 +114,6 @@ TEST(ScenePoolErrors, AFailedSceneIsRememberedNotRetried) {
   EXPECT_EQ(Count(log, path), 1u) << log;
 }
 
-
 // Regression: a semantic .txt with instance id 2147483647 aborted the whole eval; now that scene's episodes are
 // error rows naming the file and line, and the other scene's episodes run.
 TEST(ScenePoolErrors, HugeSemanticIdFailsOnlyItsScene) {
@@ -201,13 +200,16 @@ TEST(PathConfinement, ContentScenesPathOutsideTheSplitFolderIsALoadError) {
   std::ofstream(dir + "/val/val.json") << R"({"episodes": [], "content_scenes_path": "/etc/{scene}"})";
   auto ds = LoadDataset(dir + "/val/val.json");
   ASSERT_FALSE(ds.ok());
-  EXPECT_NE(ds.status().message().find("content_scenes_path '/etc/{scene}'"), std::string::npos) << ds.status().message();
+  EXPECT_NE(ds.status().message().find("content_scenes_path '/etc/{scene}'"), std::string::npos)
+      << ds.status().message();
   EXPECT_NE(ds.status().message().find("outside " + dir + "/val"), std::string::npos) << ds.status().message();
-  std::ofstream(dir + "/val/val.json") << R"({"episodes": [], "content_scenes_path": "{data_path}/../../{scene}.json"})";
+  std::ofstream(dir + "/val/val.json")
+      << R"({"episodes": [], "content_scenes_path": "{data_path}/../../{scene}.json"})";
   EXPECT_FALSE(LoadDataset(dir + "/val/val.json").ok());
   LoadOptions allow;
   allow.allow_outside_paths = true;
-  std::ofstream(dir + "/val/val.json") << R"({"episodes": [], "content_scenes_path": "{data_path}/../elsewhere/{scene}.json"})";
+  std::ofstream(dir + "/val/val.json")
+      << R"({"episodes": [], "content_scenes_path": "{data_path}/../elsewhere/{scene}.json"})";
   EXPECT_TRUE(LoadDataset(dir + "/val/val.json", allow).ok());
 }
 
@@ -294,7 +296,8 @@ TEST(RunManifestCheck, ResumeRefusesAnotherConfigNamingTheKeys) {
   const std::string rows = FileBytes(out + "/episodes.jsonl");
   auto other_policy = RunConfig("configs/random.yaml", out, {}, true, false, 5);
   ASSERT_FALSE(other_policy.ok());
-  EXPECT_NE(other_policy.status().message().find("policy.name: \"oracle\" in the folder, \"random\" now"), std::string::npos)
+  EXPECT_NE(other_policy.status().message().find("policy.name: \"oracle\" in the folder, \"random\" now"),
+            std::string::npos)
       << other_policy.status().message();
   auto other_key = RunConfig("configs/oracle.yaml", out, {"sim.max_steps=100", "sim.seed=3"}, true, false, 5);
   ASSERT_FALSE(other_key.ok());
@@ -314,7 +317,8 @@ TEST(RunManifestCheck, ResumeRefusesOtherEpisodesAndAShrinkingSelection) {
   ASSERT_TRUE(RunConfig("configs/oracle.yaml", out, {}, false, false, 4).ok());
   auto fewer = RunConfig("configs/oracle.yaml", out, {}, true, false, 2);
   ASSERT_FALSE(fewer.ok());
-  EXPECT_NE(fewer.status().message().find("over 4 episodes; this run selects 2"), std::string::npos) << fewer.status().message();
+  EXPECT_NE(fewer.status().message().find("over 4 episodes; this run selects 2"), std::string::npos)
+      << fewer.status().message();
   // Another dataset with the same scene and episode ids is told apart by the episodes' content.
   const std::string other = testing::CachedHouseDataset(2, 10, 8);
   auto config = LoadConfig(std::string(BN_SOURCE_DIR) + "/configs/oracle.yaml",
@@ -360,7 +364,8 @@ TEST(RunManifestCheck, ManifestRecordsHashSelectionAndRevision) {
 
 TEST(RunManifestUnit, HashAndDiffSkipResultNeutralKeys) {
   const std::string a = R"({"eval": {"threads": 1, "batch": 8}, "sim": {"max_steps": 500}, "dataset": {"path": "/a"}})";
-  const std::string b = R"({"eval": {"threads": 2, "batch": 32}, "sim": {"max_steps": 500}, "dataset": {"path": "/b"}})";
+  const std::string b =
+      R"({"eval": {"threads": 2, "batch": 32}, "sim": {"max_steps": 500}, "dataset": {"path": "/b"}})";
   const std::string c = R"({"eval": {"threads": 1, "batch": 8}, "sim": {"max_steps": 499}, "dataset": {"path": "/a"}})";
   EXPECT_EQ(ConfigHash(a), ConfigHash(b));
   EXPECT_NE(ConfigHash(a), ConfigHash(c));
@@ -382,7 +387,8 @@ TEST(RunManifestUnit, HashAndDiffSkipResultNeutralKeys) {
 TEST(CliRanges, OutOfRangeFlagsAreErrors) {
   const std::string out = TmpDir("cli-ranges");
   const std::string base = std::string(BN_BATCHNAV_BIN) + " eval --config " + BN_SOURCE_DIR +
-                           "/configs/oracle.yaml --set dataset.path=" + SmallDataset() + " --quiet --out " + out + "/o ";
+                           "/configs/oracle.yaml --set dataset.path=" + SmallDataset() + " --quiet --out " + out +
+                           "/o ";
   for (const std::string flags : {"--batch 2000000000", "--batch -1", "--batch 0", "--threads -2", "--threads 100000",
                                   "--episodes 0", "--episodes -5"}) {
     const std::string log = out + "/stderr.txt";

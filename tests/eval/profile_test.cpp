@@ -35,9 +35,9 @@ TEST(Profile, EvalProfileHasStagesAndCpuRates) {
   auto r = RunEvaluation(*options);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   const auto p = nlohmann::json::parse(r->profile_json);
-  for (const char* key : {"scene_load_s", "reset_s", "act_s", "move_s", "sense_s", "map_s", "plan_s", "score_s", "io_s",
-                          "llm_wait_s", "compute_s", "cpu_s", "scene_load_cpu_s", "agent_steps_per_s",
-                          "agent_steps_per_cpu_s"}) {
+  for (const char* key :
+       {"scene_load_s", "reset_s", "act_s", "move_s", "sense_s", "map_s", "plan_s", "score_s", "io_s", "llm_wait_s",
+        "compute_s", "cpu_s", "scene_load_cpu_s", "agent_steps_per_s", "agent_steps_per_cpu_s"}) {
     ASSERT_TRUE(p.contains(key)) << key << " in " << r->profile_json;
   }
   EXPECT_GT(p["sense_s"].get<double>(), 0.0);

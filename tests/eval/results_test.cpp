@@ -79,14 +79,17 @@ EpisodeRow Row(const std::string& scene, int id, const std::string& category, do
 }
 
 TEST(Results, SummaryCountsFailureCausesAndCategories) {
-  std::vector<EpisodeRow> rows{Row("a", 0, "bed", 1, "success"), Row("a", 1, "bed", 0, "bad_stop"),
-                               Row("a", 2, "chair", 0, "never_saw_target"), Row("b", 0, "chair", 1, "success"),
-                               Row("b", 1, "toilet", 0, "false_detection_stop"), Row("b", 2, "sofa", 0, "error")};
+  std::vector<EpisodeRow> rows{Row("a", 0, "bed", 1, "success"),
+                               Row("a", 1, "bed", 0, "bad_stop"),
+                               Row("a", 2, "chair", 0, "never_saw_target"),
+                               Row("b", 0, "chair", 1, "success"),
+                               Row("b", 1, "toilet", 0, "false_detection_stop"),
+                               Row("b", 2, "sofa", 0, "error")};
   rows[5].error = "scene b.glb: not found";
   const RunSummary s = Summarize(rows, 1.0);
   const std::vector<std::pair<std::string, int64_t>> causes{
-      {"success", 2}, {"bad_stop", 1}, {"never_saw_target", 1}, {"saw_target_not_reached", 0},
-      {"timeout", 0}, {"error", 1}, {"false_detection_stop", 1}};
+      {"success", 2}, {"bad_stop", 1}, {"never_saw_target", 1},    {"saw_target_not_reached", 0},
+      {"timeout", 0}, {"error", 1},    {"false_detection_stop", 1}};
   EXPECT_EQ(s.failure_causes, causes);
   ASSERT_EQ(s.categories.size(), 4u);
   EXPECT_EQ(s.categories[0].category, "bed");
@@ -137,14 +140,16 @@ TEST(Results, NoEpisodeWithMetricsIsNullAndSaysSo) {
   EXPECT_FALSE(s.has_metrics());
   EXPECT_TRUE(std::isnan(s.success_rate) && std::isnan(s.mean_steps) && std::isnan(s.spl_ci.lo));
   const auto j = nlohmann::json::parse(SummaryJson(s, RunRecord{}));
-  for (const char* key : {"success_rate", "spl", "soft_spl", "aspl", "mean_steps"}) EXPECT_TRUE(j[key].is_null()) << key;
+  for (const char* key : {"success_rate", "spl", "soft_spl", "aspl", "mean_steps"})
+    EXPECT_TRUE(j[key].is_null()) << key;
   EXPECT_TRUE(j["spl_ci"][0].is_null());
   EXPECT_EQ(j["errors"], 3);
   const std::string table = FormatResultsTable("fpe", s, false);
   EXPECT_NE(table.find("| fpe | 0 | 3 | no episodes | - | - | - |"), std::string::npos) << table;
   EXPECT_EQ(table.find("nan"), std::string::npos) << table;
-  EXPECT_EQ(NoMetricReason(rows), "all 3 episodes failed: 2 x scene /d/a.glb: cannot open file; 1 x episode 2: start "
-                                  "is off the navmesh");
+  EXPECT_EQ(NoMetricReason(rows),
+            "all 3 episodes failed: 2 x scene /d/a.glb: cannot open file; 1 x episode 2: start "
+            "is off the navmesh");
   rows.pop_back();
   EXPECT_EQ(NoMetricReason(rows), "all 2 episodes failed: scene /d/a.glb: cannot open file");
   EXPECT_EQ(NoMetricReason({}), "no episode finished");

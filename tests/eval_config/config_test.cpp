@@ -37,7 +37,9 @@ std::string ErrorOf(const Result<ConfigTree>& r) {
   return r.ok() ? "" : r.status().message();
 }
 
-bool Contains(const std::string& haystack, const std::string& needle) { return haystack.find(needle) != std::string::npos; }
+bool Contains(const std::string& haystack, const std::string& needle) {
+  return haystack.find(needle) != std::string::npos;
+}
 
 TEST(Config, DefaultsWithoutAFile) {
   auto cfg = LoadConfig("");
@@ -153,7 +155,8 @@ TEST(Config, NonUtf8StringIsRejectedNamingTheKey) {
   m = ErrorOf(LoadConfigFromString("scene:\n  remove: [ok, bad\x92]\n", "l.yaml"));
   EXPECT_TRUE(Contains(m, "scene.remove is not valid UTF-8 text")) << m;
   m = ErrorOf(LoadConfigFromString("", "o.yaml", {"llm.cache_path=a\xc3"}));
-  EXPECT_TRUE(Contains(m, "--set llm.cache_path=a\xc3: llm.cache_path is not valid UTF-8 text (byte 0xc3 at offset 1)")) << m;
+  EXPECT_TRUE(Contains(m, "--set llm.cache_path=a\xc3: llm.cache_path is not valid UTF-8 text (byte 0xc3 at offset 1)"))
+      << m;
   // Multi-byte text is fine, and the resolved config still writes as JSON.
   auto ok = LoadConfigFromString("llm:\n  cache_path: caf\xc3\xa9-\xe2\x82\xac.db\n", "v.yaml");
   ASSERT_TRUE(ok.ok()) << ok.status().ToString();
@@ -177,7 +180,8 @@ TEST(Config, KeySetTwiceInOneFile) {
 
 TEST(Config, EnumValueNotAllowed) {
   const std::string m = ErrorOf(LoadConfigFromString("policy:\n  name: fpx\n", "p.yaml"));
-  EXPECT_TRUE(Contains(m, "policy.name = 'fpx' is not allowed: expected one of fpe, shf, lfg, instructnav_gt, oracle, random"))
+  EXPECT_TRUE(
+      Contains(m, "policy.name = 'fpx' is not allowed: expected one of fpe, shf, lfg, instructnav_gt, oracle, random"))
       << m;
 }
 
@@ -280,7 +284,7 @@ TEST(ConfigInclude, ChainAppliesBasesFirst) {
   auto cfg = LoadConfig(shf, {"camera.width=400"});
   ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
   EXPECT_EQ(cfg->get<int>("sim.max_steps"), 100);  // only the deepest base sets it
-  EXPECT_EQ(cfg->get<int>("sim.seed"), 2);          // fpe.yaml beats its base
+  EXPECT_EQ(cfg->get<int>("sim.seed"), 2);         // fpe.yaml beats its base
   EXPECT_EQ(cfg->get<std::string>("policy.name"), "shf");
   EXPECT_EQ(cfg->get<int>("camera.width"), 400);  // --set beats every file
   EXPECT_EQ(cfg->Origin("sim.seed"), dir + "/fpe.yaml:2");
@@ -326,7 +330,8 @@ TEST(ConfigInclude, MissingBaseNamesTheIncludingLine) {
   auto r = LoadConfig(top);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), StatusCode::kNotFound);
-  EXPECT_TRUE(Contains(r.status().message(), top + ":2: config file " + dir + "/nope.yaml not found")) << r.status().message();
+  EXPECT_TRUE(Contains(r.status().message(), top + ":2: config file " + dir + "/nope.yaml not found"))
+      << r.status().message();
 }
 
 TEST(ConfigInclude, ErrorsInsideABaseNameTheBaseFile) {
@@ -345,7 +350,8 @@ TEST(ConfigInclude, DefaultsKeyGetsAHint) {
 
 TEST(Config, CrossKeyCheckNamesBothKeysAndOrigins) {
   const std::string m = ErrorOf(LoadConfigFromString("camera:\n  min_depth_m: 6.0\n", "c.yaml"));
-  EXPECT_TRUE(Contains(m, "camera.min_depth_m (6.0, c.yaml:2) must be less than camera.max_depth_m (5.0, default)")) << m;
+  EXPECT_TRUE(Contains(m, "camera.min_depth_m (6.0, c.yaml:2) must be less than camera.max_depth_m (5.0, default)"))
+      << m;
 }
 
 TEST(Config, ToJsonIsNestedInSchemaOrder) {
@@ -441,13 +447,15 @@ TEST(ConfigPresets, HabitatBenchmarkValuesBelowTheFileAndOverrides) {
   EXPECT_TRUE(Contains(preset->Origin("sim.success_distance_m"), "configs/datasets/hm3d_v2.yaml:"));
   EXPECT_TRUE(Contains(preset->Origin("sim.success_distance_m"), "(dataset.preset)"));
   // The config file and --set still win over the preset.
-  auto mine = LoadConfigFromString("dataset.preset: mp3d\nsim.success_distance_m: 0.3\n", "p.yaml", {"camera.width=320"});
+  auto mine =
+      LoadConfigFromString("dataset.preset: mp3d\nsim.success_distance_m: 0.3\n", "p.yaml", {"camera.width=320"});
   ASSERT_TRUE(mine.ok()) << mine.status().ToString();
   EXPECT_DOUBLE_EQ(mine->get<double>("sim.success_distance_m"), 0.3);
   EXPECT_EQ(mine->get<int>("camera.width"), 320);
   EXPECT_EQ(mine->get<int>("camera.height"), 480);
   // The same file as an include.
-  auto included = LoadConfigFromString("base: " + std::string(BN_SOURCE_DIR) + "/configs/datasets/hm3d_v1.yaml\n", "i.yaml");
+  auto included =
+      LoadConfigFromString("base: " + std::string(BN_SOURCE_DIR) + "/configs/datasets/hm3d_v1.yaml\n", "i.yaml");
   ASSERT_TRUE(included.ok()) << included.status().ToString();
   EXPECT_DOUBLE_EQ(included->get<double>("sim.success_distance_m"), 0.1);
   const std::string bad = ErrorOf(LoadConfig("", {"dataset.preset=hm3d_v3"}));
@@ -493,8 +501,8 @@ TEST(ConfigDatasetPaths, OwnLayoutAndHabitatInstall) {
 TEST(ConfigDatasetPaths, RealSplitFileFromAConfigLoads) {
   // The real habitat-challenge files, addressed the way a habitat install is.
   const std::string root = std::string(BN_SHARED_DIR) + "/data/third_party/habitat-challenge";
-  auto cfg = LoadConfig("", {"dataset.episodes=" + root + "/objectnav_hm3d_v2_val_mini/{split}.json.gz",
-                             "dataset.split=val_mini"});
+  auto cfg = LoadConfig(
+      "", {"dataset.episodes=" + root + "/objectnav_hm3d_v2_val_mini/{split}.json.gz", "dataset.split=val_mini"});
   ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
   EXPECT_TRUE(fs::exists(ResolveDatasetPaths(*cfg).split_file)) << ResolveDatasetPaths(*cfg).split_file;
 }

@@ -40,7 +40,8 @@ TEST(ConfigFiles, ANonFileSaysWhatItIs) {
   std::ofstream(dir + "/main.yaml") << "base: /dev/null\n";
   auto included = LoadConfig(dir + "/main.yaml");
   ASSERT_FALSE(included.ok());
-  EXPECT_NE(included.status().message().find("main.yaml:1: config file /dev/null is a character device"), std::string::npos)
+  EXPECT_NE(included.status().message().find("main.yaml:1: config file /dev/null is a character device"),
+            std::string::npos)
       << included.status().message();
 }
 

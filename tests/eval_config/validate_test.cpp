@@ -62,7 +62,8 @@ TEST(ValidateConfig, StructsBuiltInCodeNameTheKey) {
   EXPECT_EQ(MessageOf(ValidateFpeConfig(fpe)), "map.pixel_stride = 0 is out of range: must be in [1, 64]");
   fpe = FpeConfig{};
   fpe.map.resolution_m = 0.5;  // coarser than the grid: the table's rule
-  EXPECT_NE(MessageOf(ValidateFpeConfig(fpe)).find("map.grid_resolution_m (0.2, default) must be >= map.resolution_m (0.5, set in code)"),
+  EXPECT_NE(MessageOf(ValidateFpeConfig(fpe))
+                .find("map.grid_resolution_m (0.2, default) must be >= map.resolution_m (0.5, set in code)"),
             std::string::npos)
       << MessageOf(ValidateFpeConfig(fpe));
   fpe = FpeConfig{};
@@ -87,11 +88,11 @@ TEST(ValidateConfig, StructsBuiltInCodeNameTheKey) {
             "policy.image_detail holds a value none of its names stands for: expected one of none, low, high, auto");
   inav = InstructNavConfig{};
   inav.temperature = 3;  // declared by ShfConfig: [0, 2]
-  EXPECT_EQ(MessageOf(ValidateInstructNavConfig(inav)),
-            "policy.temperature = 3 is out of range: must be in [0, 2]");
+  EXPECT_EQ(MessageOf(ValidateInstructNavConfig(inav)), "policy.temperature = 3 is out of range: must be in [0, 2]");
   inav = InstructNavConfig{};
   inav.jpeg_quality = 101;
-  EXPECT_EQ(MessageOf(ValidateInstructNavConfig(inav)), "policy.jpeg_quality = 101 is out of range: must be in [1, 100]");
+  EXPECT_EQ(MessageOf(ValidateInstructNavConfig(inav)),
+            "policy.jpeg_quality = 101 is out of range: must be in [1, 100]");
 
   llm::LlmClientConfig client;
   client.max_response_bytes = 10;
@@ -130,8 +131,10 @@ std::vector<ConfigValue> Probes(const ConfigKey& key) {
   std::vector<double> numbers;
   if (r.min) {
     numbers.insert(numbers.end(), {*r.min, *r.min - 1});
-    if (r.max) numbers.push_back((*r.min + *r.max) / 2);
-    else numbers.push_back(*r.min + 1);
+    if (r.max)
+      numbers.push_back((*r.min + *r.max) / 2);
+    else
+      numbers.push_back(*r.min + 1);
   }
   if (r.max) numbers.insert(numbers.end(), {*r.max, *r.max + 1});
   if (!r.min && !r.max) numbers.insert(numbers.end(), {-1e6, 0, 1e6});
@@ -178,9 +181,9 @@ void ExpectTableAgreesWithLoader(const KeyTable<S>& table, std::set<std::string>
       overrides.push_back(e.key.path + "=" + SetText(v));
       const Result<ConfigTree> loaded = LoadConfigFromString("", "", overrides);
       ++*compared;
-      ASSERT_EQ(loaded.ok(), why.empty()) << overrides.back() << ": loader says '"
-                                          << (loaded.ok() ? "ok" : loaded.status().message()) << "', the table '"
-                                          << why << "'";
+      ASSERT_EQ(loaded.ok(), why.empty())
+          << overrides.back() << ": loader says '" << (loaded.ok() ? "ok" : loaded.status().message())
+          << "', the table '" << why << "'";
       // A value out of range reads the same after the loader's "--set <arg>: " as from the table.
       if (!CheckConfigValue(e.key, v).empty()) {
         const std::string& m = loaded.status().message();

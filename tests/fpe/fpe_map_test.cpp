@@ -61,11 +61,11 @@ TEST(FpeMap, ResetFlagsObjectsByCategoryAndGoal) {
   FpeEpisodeMap m;
   ResetEpisodeMap(FpeMapParams{}, info, &m);
   ASSERT_EQ(m.objects.size(), category.size());
-  EXPECT_EQ(m.object_flags[0], 0);                                          // no category
-  EXPECT_EQ(m.object_flags[1], 0);                                          // wall: ignored
+  EXPECT_EQ(m.object_flags[0], 0);                                           // no category
+  EXPECT_EQ(m.object_flags[1], 0);                                           // wall: ignored
   EXPECT_EQ(m.object_flags[2], k::kObjectEligible | k::kObjectPaintTarget);  // chair: the goal
   EXPECT_EQ(m.object_flags[3], k::kObjectEligible);                          // bed
-  EXPECT_EQ(m.object_flags[4], 0);                                          // book: ignored
+  EXPECT_EQ(m.object_flags[4], 0);                                           // book: ignored
   EXPECT_EQ(m.object_flags[6], k::kObjectEligible);                          // names match exactly
   EXPECT_EQ(m.goal_object[5], 1);
   EXPECT_FALSE(m.GoalSeen());

@@ -247,7 +247,8 @@ TEST(FpeValueMapSwitches, EachSwitchDropsItsPart) {
   const std::vector<uint8_t> blocked = {0, 0, 0, 1};
   auto fuse = [&](const FpePlanParams& p, bool with_i, bool* non_empty) {
     std::vector<float> v(4);
-    *non_empty = FuseNormalPlan(p, S, A, H, with_i ? k::Span<const float>(I) : k::Span<const float>(), blocked, with_i, v);
+    *non_empty =
+        FuseNormalPlan(p, S, A, H, with_i ? k::Span<const float>(I) : k::Span<const float>(), blocked, with_i, v);
     return v;
   };
   auto clip = [](float x) { return std::min(std::max(x, 0.1f), 1.0f); };
@@ -303,7 +304,7 @@ TEST(FpeValueMapSwitches, FpePlanWithoutTrajectoryOrAction) {
   p.maps.trajectory = false;
   MakeFpePlan(p, m, At(0, -1.5), &s, nullptr, &no_h);
   EXPECT_TRUE(no_h.non_empty_action_map);
-  EXPECT_GT(no_h.target.y, 1.6);  // still the doorway frontier
+  EXPECT_GT(no_h.target.y, 1.6);                    // still the doorway frontier
   EXPECT_FLOAT_EQ(no_h.target_value, 1.0f / 3.0f);  // max A = 1 at a frontier point, / 3
   p = FpePlanParams{};
   p.maps.action = false;

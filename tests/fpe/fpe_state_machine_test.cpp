@@ -64,7 +64,8 @@ int64_t CheckRhythm(const std::vector<StepRecord>& steps, int n, const std::stri
   }
   // Empty-AVM bookkeeping: an approach plan that did not fall back always counts as empty.
   for (size_t t = 0; t < steps.size(); ++t) {
-    const int64_t prev_plans = t ? steps[t - 1].stats.plans : 0, prev_empty = t ? steps[t - 1].stats.empty_avm_plans : 0;
+    const int64_t prev_plans = t ? steps[t - 1].stats.plans : 0,
+                  prev_empty = t ? steps[t - 1].stats.empty_avm_plans : 0;
     if (steps[t].stats.plans == prev_plans) {
       EXPECT_EQ(steps[t].stats.empty_avm_plans, prev_empty);
       continue;

@@ -5,8 +5,8 @@
 #include "src/data/episode.h"
 #include "src/data/episode_io.h"
 #include "src/data/gzip.h"
-#include "src/sim/episode_source.h"
 #include "src/eval/run_manifest.h"
+#include "src/sim/episode_source.h"
 #include "tests/fuzz/fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -10,10 +10,10 @@
 #include <string>
 
 #include "src/eval/config.h"
-#include "src/sim/episode_source.h"
 #include "src/gen/scene_episodes.h"
 #include "src/nav/navmesh.h"
 #include "src/scene/scene_loader.h"
+#include "src/sim/episode_source.h"
 #include "tests/common/eval_run.h"
 #include "tests/common/test_datasets.h"
 
@@ -63,7 +63,8 @@ TEST(RealScenes, AYUpGlbWithoutItsStageConfigIsFlaggedNamingTheUpFlag) {
   c.episodes.episodes = 2;
   const Status gen = GenerateSceneEpisodes(c, nullptr);
   ASSERT_FALSE(gen.ok());
-  EXPECT_NE(gen.message().find("the up axis looks wrong: set --up y (scene.up: y)"), std::string::npos) << gen.message();
+  EXPECT_NE(gen.message().find("the up axis looks wrong: set --up y (scene.up: y)"), std::string::npos)
+      << gen.message();
   ScenePool pool(NavMeshSettings{});
   auto acquired = pool.Acquire("stage_floor1.glb", c.scene_path);
   ASSERT_FALSE(acquired.ok());
@@ -115,7 +116,8 @@ TEST(RealScenes, ASemanticMapPatternThatMatchesNoNodeIsNamed) {
   EXPECT_EQ(report.semantic_rules[0].objects, 1);
   EXPECT_EQ(report.semantic_rules[1].nodes, 0);
   bool named = false;
-  for (const std::string& w : report.warnings) named = named || w.find("pattern '^Sofa' (sofa) matches no node") != std::string::npos;
+  for (const std::string& w : report.warnings)
+    named = named || w.find("pattern '^Sofa' (sofa) matches no node") != std::string::npos;
   EXPECT_TRUE(named) << ::testing::PrintToString(report.warnings);
 }
 

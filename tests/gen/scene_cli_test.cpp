@@ -1,8 +1,8 @@
 // The command line of the bring-your-own-building path: gen-episodes' per-category report, exit codes and the
 // eval command it prints (run from another folder), and scene-info's orientation, patterns, islands, storeys.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <sys/wait.h>
+#include <nlohmann/json.hpp>
 
 #include <array>
 #include <cstdio>
@@ -83,15 +83,16 @@ TEST(GenEpisodesCli, ReportsEachCategoryAndPrintsAnEvalCommandThatWorksAnywhere)
   std::string command = r.out.substr(at + marker.size());
   command = command.substr(0, command.find('\n'));
   const std::string results = testing::ScratchDir("scene_cli", "eval-out");
-  CliRun e = Shell(Exe() + " " + command + " --set policy.name=oracle --set camera.width=64 --set camera.height=48 --quiet --out '" +
-                    results + "'",
-                "/");
+  CliRun e = Shell(Exe() + " " + command +
+                       " --set policy.name=oracle --set camera.width=64 --set camera.height=48 --quiet --out '" +
+                       results + "'",
+                   "/");
   ASSERT_EQ(e.exit_code, 0) << command << "\n" << e.out << e.err;
   EXPECT_EQ(testing::ReadLines(results + "/episodes.jsonl").size(), 6u);
 
   // --strict: the sofa category fell short.
-  CliRun strict = Shell(Exe() + GenArgs(h, testing::ScratchDir("scene_cli", "gen-strict")) + " --categories chair,sofa --strict",
-                     h.dir);
+  CliRun strict = Shell(
+      Exe() + GenArgs(h, testing::ScratchDir("scene_cli", "gen-strict")) + " --categories chair,sofa --strict", h.dir);
   EXPECT_NE(strict.exit_code, 0);
   EXPECT_NE(strict.err.find("--strict"), std::string::npos) << strict.err;
 }
@@ -105,7 +106,8 @@ TEST(EvalCli, UpAndScaleFlagsOverrideTheScenesOrientation) {
   ASSERT_EQ(gen.exit_code, 0) << gen.out << gen.err;
   fs::remove(out + "/episodes/val/val.scenes.yaml");
   fs::remove(out + "/scenes/house/house.stage_config.json");
-  const std::string eval = Exe() + " eval --config '" + BN_SOURCE_DIR + "/configs/oracle.yaml' --set dataset.path='" + out +
+  const std::string eval = Exe() + " eval --config '" + BN_SOURCE_DIR + "/configs/oracle.yaml' --set dataset.path='" +
+                           out +
                            "' --set scene.remove=[^Door] --set camera.width=64 --set camera.height=48 --quiet --out ";
   const std::string wrong_dir = testing::ScratchDir("scene_cli", "eval-up-z");
   CliRun wrong = Shell(eval + "'" + wrong_dir + "'", "/");
@@ -154,8 +156,9 @@ TEST(GenEpisodesCli, OneLogLinePerNavmeshBuildSayingWhy) {
 
 TEST(GenEpisodesCli, NoEpisodeAtAllIsAnErrorNamingTheRule) {
   const House h = WriteHouse("none");
-  CliRun r = Shell(Exe() + GenArgs(h, testing::ScratchDir("scene_cli", "none-out")) + " --categories chair --min-geodesic 40",
-                h.dir);
+  CliRun r =
+      Shell(Exe() + GenArgs(h, testing::ScratchDir("scene_cli", "none-out")) + " --categories chair --min-geodesic 40",
+            h.dir);
   EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
   EXPECT_NE(r.err.find("nearer than 40 m"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("--min-geodesic"), std::string::npos) << r.err;
@@ -164,8 +167,8 @@ TEST(GenEpisodesCli, NoEpisodeAtAllIsAnErrorNamingTheRule) {
 TEST(SceneInfoCli, UpAxisScalePatternsIslandsAndStoreys) {
   const House h = WriteHouse("info");
   CliRun r = Shell(Exe() + " scene-info '" + h.scene + "' --semantics '" + h.map +
-                    "' --up y --remove '^Door' --remove '^Nothing' --non-walkable Terrain --navmesh",
-                h.dir);
+                       "' --up y --remove '^Door' --remove '^Nothing' --non-walkable Terrain --navmesh",
+                   h.dir);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("up axis:    y (override (--up / scene.up))"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("unit scale: 1 m per unit (default)"), std::string::npos) << r.out;

@@ -14,11 +14,11 @@
 #include <set>
 
 #include "src/data/episode_io.h"
-#include "src/sim/episode_source.h"
 #include "src/gen/scene_episodes.h"
 #include "src/nav/navmesh.h"
 #include "src/scene/scene_loader.h"
 #include "src/scene/scene_record.h"
+#include "src/sim/episode_source.h"
 #include "tests/common/building_scenes.h"
 #include "tests/common/eval_run.h"
 #include "tests/common/test_datasets.h"
@@ -113,8 +113,8 @@ TEST(SceneEpisodes, NoStartOrViewPointOnTerrainRoofOrCounter) {
   };
   std::set<std::string> categories;
   for (const Episode& e : d.episodes) {
-    EXPECT_TRUE(inside_on_floor(Start(e))) << e.object_category << " start " << Start(e).x << " " << Start(e).y << " "
-                                           << Start(e).z;
+    EXPECT_TRUE(inside_on_floor(Start(e)))
+        << e.object_category << " start " << Start(e).x << " " << Start(e).y << " " << Start(e).z;
     categories.insert(e.object_category);
   }
   EXPECT_EQ(categories, (std::set<std::string>{"chair", "plant"}));
@@ -126,7 +126,8 @@ TEST(SceneEpisodes, NoStartOrViewPointOnTerrainRoofOrCounter) {
       ++goals;
       EXPECT_LT(g.position[1], 2.0) << g.object_name.value_or("");  // not the roof chair
       EXPECT_LT(g.position[0], 9.0) << g.object_name.value_or("");  // not the garden plant
-      for (const ViewPoint& vp : g.view_points) EXPECT_TRUE(inside_on_floor(ToVec3f(vp.position))) << g.object_name.value_or("");
+      for (const ViewPoint& vp : g.view_points)
+        EXPECT_TRUE(inside_on_floor(ToVec3f(vp.position))) << g.object_name.value_or("");
     }
   }
   EXPECT_EQ(goals, 2);

@@ -154,13 +154,17 @@ const std::string& GoldenDataset() {
 }
 
 std::vector<std::string> Overrides() {
-  return {"dataset.path=" + GoldenDataset(), "dataset.scenes_dir=" + bn::testing::LlmTestDataset() + "/scenes",
+  return {"dataset.path=" + GoldenDataset(),
+          "dataset.scenes_dir=" + bn::testing::LlmTestDataset() + "/scenes",
           "camera.width=" + std::to_string(bn::testing::kLlmTestWidth),
           "camera.height=" + std::to_string(bn::testing::kLlmTestHeight),
-          "llm.base_url=" + bn::testing::SharedCooccurrenceServer().base_url(), "sim.max_steps=300"};
+          "llm.base_url=" + bn::testing::SharedCooccurrenceServer().base_url(),
+          "sim.max_steps=300"};
 }
 
-std::string ConfigPath(const std::string& policy) { return std::string(BN_SOURCE_DIR) + "/configs/" + policy + ".yaml"; }
+std::string ConfigPath(const std::string& policy) {
+  return std::string(BN_SOURCE_DIR) + "/configs/" + policy + ".yaml";
+}
 
 // episodes.jsonl of one RunEvaluation, canonical.
 std::string EvalRows(const std::string& policy, int threads, int batch) {
@@ -244,7 +248,8 @@ TEST(GoldenRows, Random) { ExpectGoldenRows("random"); }
 TEST(GoldenRows, CanonicalFormDropsOnlyTiming) {
   const std::string a = R"({"scene_id":"s","episode_id":"1","spl":0.5,"llm_wait_s":0.25,"wall_s":1.5,"error":null})";
   const std::string b = R"({"scene_id":"s","episode_id":"1","spl":0.5,"llm_wait_s":9,"wall_s":2e-05,"error":null})";
-  const std::string c = R"({"scene_id":"s","episode_id":"1","spl":0.50000001,"llm_wait_s":0.25,"wall_s":1.5,"error":null})";
+  const std::string c =
+      R"({"scene_id":"s","episode_id":"1","spl":0.50000001,"llm_wait_s":0.25,"wall_s":1.5,"error":null})";
   EXPECT_EQ(WithoutTiming(a), R"({"scene_id":"s","episode_id":"1","spl":0.5,"error":null})");
   EXPECT_EQ(Canonical({a}), Canonical({b}));
   EXPECT_NE(Canonical({a}), Canonical({c}));

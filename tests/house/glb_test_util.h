@@ -27,10 +27,10 @@ struct ParsedGlb {
   bool ok = false;
   nlohmann::json json;
   std::string bin;
-  std::vector<float> positions;   // 3 per vertex, file frame
-  std::vector<float> normals;     // empty when absent
-  std::vector<uint8_t> colors;    // 4 per vertex, sRGB bytes
-  bool colors_linear = false;     // stored as linear floats (converted back for `colors`)
+  std::vector<float> positions;  // 3 per vertex, file frame
+  std::vector<float> normals;    // empty when absent
+  std::vector<uint8_t> colors;   // 4 per vertex, sRGB bytes
+  bool colors_linear = false;    // stored as linear floats (converted back for `colors`)
   std::vector<uint32_t> indices;
 };
 

@@ -3,8 +3,8 @@
 
 #include <set>
 
-#include "src/scene/glb_writer.h"
 #include "src/gen/house_writer.h"
+#include "src/scene/glb_writer.h"
 #include "tests/house/glb_test_util.h"
 
 namespace bn {

@@ -17,8 +17,8 @@ const std::string kConfigPath = std::string(BN_SOURCE_DIR) + "/configs/house_roo
 std::string Valid(const std::string& extra_object = "", const std::string& house_extra = "",
                   const std::string& rooms = "[3, 4]") {
   return "house:\n"
-         "  rooms: " + rooms + "\n" +
-         house_extra +
+         "  rooms: " +
+         rooms + "\n" + house_extra +
          "room_types:\n"
          "  - name: living_room\n"
          "    zone: public\n"
@@ -105,9 +105,7 @@ TEST(HouseConfig, MissingFileIsNotFound) {
   EXPECT_NE(c.status().message().find("/nonexistent/house_rooms.yaml"), std::string::npos);
 }
 
-TEST(HouseConfig, YamlSyntaxErrorNamesLine) {
-  ExpectError("house:\n  rooms: [4, 10\nroom_types: []\n", "test.yaml:");
-}
+TEST(HouseConfig, YamlSyntaxErrorNamesLine) { ExpectError("house:\n  rooms: [4, 10\nroom_types: []\n", "test.yaml:"); }
 
 TEST(HouseConfig, UnknownHouseKey) { ExpectError(Valid("", "  room_count: 5\n"), "house.room_count: unknown key"); }
 
@@ -128,7 +126,8 @@ TEST(HouseConfig, PlaceDoesNotFitModel) {
 }
 
 TEST(HouseConfig, ParentNotPlacedEarlier) {
-  ExpectError(Valid("      - {category: chair, place: around, on: table}\n"), "parent 'table' is not placed by an earlier rule");
+  ExpectError(Valid("      - {category: chair, place: around, on: table}\n"),
+              "parent 'table' is not placed by an earlier rule");
 }
 
 TEST(HouseConfig, ParentMissingForOn) {
@@ -152,13 +151,9 @@ TEST(HouseConfig, LineNumberInError) {
   EXPECT_NE(c.status().message().find("test.yaml:11:"), std::string::npos) << c.status().message();
 }
 
-TEST(HouseConfig, DoorNarrowerThanAgent) {
-  ExpectError(Valid("", "  door_width_m: [0.3, 0.5]\n"), "door_width_m");
-}
+TEST(HouseConfig, DoorNarrowerThanAgent) { ExpectError(Valid("", "  door_width_m: [0.3, 0.5]\n"), "door_width_m"); }
 
-TEST(HouseConfig, MinimumRoomsExceedMaximum) {
-  ExpectError(Valid("", "", "[2, 2]"), "house.rooms");
-}
+TEST(HouseConfig, MinimumRoomsExceedMaximum) { ExpectError(Valid("", "", "[2, 2]"), "house.rooms"); }
 
 TEST(HouseConfig, NonLeafRoomRequired) {
   const std::string yaml =

@@ -256,7 +256,8 @@ TEST(HouseGenerator, EveryGoalCategoryPresent) {
     EXPECT_EQ(count["toilet"], bathrooms);
     int distractor_categories = 0;
     for (const auto& [cat, n] : count) {
-      if (!IsStructure(cat) && std::find(GoalCategories().begin(), GoalCategories().end(), cat) == GoalCategories().end()) {
+      if (!IsStructure(cat) &&
+          std::find(GoalCategories().begin(), GoalCategories().end(), cat) == GoalCategories().end()) {
         ++distractor_categories;
       }
     }
@@ -305,13 +306,14 @@ TEST(HouseGenerator, NoFurnitureInDoorClearance) {
     SCOPED_TRACE(h.id);
     const float depth = h.wall_thickness_m / 2 + 2 * kAgentRadius + 0.1f;
     for (const HouseDoor& d : h.doors) {
-      HouseRect z = d.wall_along_x ? HouseRect{d.start - 0.05f, d.wall_coord - depth, d.end + 0.05f, d.wall_coord + depth}
-                                   : HouseRect{d.wall_coord - depth, d.start - 0.05f, d.wall_coord + depth, d.end + 0.05f};
+      HouseRect z = d.wall_along_x
+                        ? HouseRect{d.start - 0.05f, d.wall_coord - depth, d.end + 0.05f, d.wall_coord + depth}
+                        : HouseRect{d.wall_coord - depth, d.start - 0.05f, d.wall_coord + depth, d.end + 0.05f};
       for (const SceneObject& o : h.mesh.objects) {
         if (!OnFloor(o) || o.category == "door") continue;
         const HouseRect f{o.bounds.min.x, o.bounds.min.z, o.bounds.max.x, o.bounds.max.z};
-        EXPECT_FALSE(f.Overlaps(z, 1e-4f)) << Describe(h, o) << " blocks the door between rooms " << d.room_a << " and "
-                                           << d.room_b;
+        EXPECT_FALSE(f.Overlaps(z, 1e-4f))
+            << Describe(h, o) << " blocks the door between rooms " << d.room_a << " and " << d.room_b;
       }
     }
   }
@@ -351,7 +353,8 @@ Reach FloodFill(const GeneratedHouse& h) {
     }
   };
   for (const SceneObject& o : m.objects) {
-    if (!IsStructure(o.category) && o.bounds.min.y < kAgentHeight) block(o.bounds.min.x, o.bounds.min.z, o.bounds.max.x, o.bounds.max.z);
+    if (!IsStructure(o.category) && o.bounds.min.y < kAgentHeight)
+      block(o.bounds.min.x, o.bounds.min.z, o.bounds.max.x, o.bounds.max.z);
   }
   for (size_t t = 0; t < m.NumTriangles(); ++t) {
     if (m.FindObject(m.triangle_object[t])->category != "wall") continue;
@@ -374,7 +377,8 @@ Reach FloodFill(const GeneratedHouse& h) {
       stack.pop_back();
       ++size;
       const int i = c % g.nx, k = c / g.nx;
-      const int nb[4] = {i > 0 ? c - 1 : -1, i + 1 < g.nx ? c + 1 : -1, k > 0 ? c - g.nx : -1, k + 1 < g.nz ? c + g.nx : -1};
+      const int nb[4] = {i > 0 ? c - 1 : -1, i + 1 < g.nx ? c + 1 : -1, k > 0 ? c - g.nx : -1,
+                         k + 1 < g.nz ? c + g.nx : -1};
       for (int n : nb) {
         if (n >= 0 && g.state[n] == 1 && label[n] < 0) {
           label[n] = id;
@@ -429,7 +433,8 @@ TEST(HouseGenerator, EveryRoomAndObjectReachable) {
     // Every goal object can be approached within 1 m (Habitat's view-point radius); every floor object too.
     for (const SceneObject& o : h.mesh.objects) {
       if (IsStructure(o.category) || o.category == "window" || o.category == "door") continue;
-      const bool goal = std::find(GoalCategories().begin(), GoalCategories().end(), o.category) != GoalCategories().end();
+      const bool goal =
+          std::find(GoalCategories().begin(), GoalCategories().end(), o.category) != GoalCategories().end();
       if (!goal && !OnFloor(o)) continue;
       EXPECT_TRUE(ReachedNear(g, o.bounds, 1.0f)) << Describe(h, o) << " cannot be approached";
     }

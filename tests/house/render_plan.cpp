@@ -56,15 +56,17 @@ cv::Mat RenderPlan(const bn::GeneratedHouse& h, float px_per_m) {
   }
   // Door clearance zones as thin outlines.
   for (const bn::HouseRect& r : h.door_clearance) {
-    cv::rectangle(img, cv::Point(static_cast<int>((r.min_x - x0) * px_per_m), static_cast<int>((r.min_z - z0) * px_per_m)),
+    cv::rectangle(img,
+                  cv::Point(static_cast<int>((r.min_x - x0) * px_per_m), static_cast<int>((r.min_z - z0) * px_per_m)),
                   cv::Point(static_cast<int>((r.max_x - x0) * px_per_m), static_cast<int>((r.max_z - z0) * px_per_m)),
                   cv::Scalar(60, 200, 60), 1);
   }
   for (size_t i = 0; i < h.rooms.size(); ++i) {
     const bn::HouseRect& r = h.rooms[i].rect;
-    const cv::Point p(static_cast<int>((r.min_x - x0 + 0.25f) * px_per_m), static_cast<int>((r.min_z - z0 + 0.45f) * px_per_m));
-    cv::putText(img, std::to_string(i) + " " + h.rooms[i].type, p, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 200), 1,
-                cv::LINE_AA);
+    const cv::Point p(static_cast<int>((r.min_x - x0 + 0.25f) * px_per_m),
+                      static_cast<int>((r.min_z - z0 + 0.45f) * px_per_m));
+    cv::putText(img, std::to_string(i) + " " + h.rooms[i].type, p, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 200),
+                1, cv::LINE_AA);
   }
   return img;
 }
@@ -80,13 +82,23 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
-    if (a == "--seed") seed = std::stoull(next());
-    else if (a == "--index") index = std::stoi(next());
-    else if (a == "--count") count = std::stoi(next());
-    else if (a == "--config") config_path = next();
-    else if (a == "--out") out = next();
-    else if (a == "--fixed") { fixed_x = std::stof(next()); fixed_z = std::stof(next()); }
-    else { std::fprintf(stderr, "unknown argument %s\n", a.c_str()); return 2; }
+    if (a == "--seed")
+      seed = std::stoull(next());
+    else if (a == "--index")
+      index = std::stoi(next());
+    else if (a == "--count")
+      count = std::stoi(next());
+    else if (a == "--config")
+      config_path = next();
+    else if (a == "--out")
+      out = next();
+    else if (a == "--fixed") {
+      fixed_x = std::stof(next());
+      fixed_z = std::stof(next());
+    } else {
+      std::fprintf(stderr, "unknown argument %s\n", a.c_str());
+      return 2;
+    }
   }
   bn::Result<bn::HouseConfig> config = bn::LoadHouseConfig(config_path);
   if (!config.ok()) {
@@ -106,9 +118,9 @@ int main(int argc, char** argv) {
     }
     const std::string path = out + "/plan_" + h->id + ".png";
     cv::imwrite(path, RenderPlan(*h, 60.0f));
-    std::printf("%s  %.1f x %.1f m  rooms %zu  objects %zu  triangles %zu  attempts %d  %.1f ms  -> %s\n", h->id.c_str(),
-                h->size_x_m, h->size_z_m, h->rooms.size(), h->mesh.objects.size(), h->mesh.NumTriangles(),
-                h->layout_attempts, ms, path.c_str());
+    std::printf("%s  %.1f x %.1f m  rooms %zu  objects %zu  triangles %zu  attempts %d  %.1f ms  -> %s\n",
+                h->id.c_str(), h->size_x_m, h->size_z_m, h->rooms.size(), h->mesh.objects.size(),
+                h->mesh.NumTriangles(), h->layout_attempts, ms, path.c_str());
     for (const std::string& g : h->missing_goal_categories) std::printf("  missing goal: %s\n", g.c_str());
   }
   return 0;

@@ -56,8 +56,8 @@ TEST(InstructNavConfig, TheConfigFileIsTheCode) {
 }
 
 TEST(InstructNavConfig, SwitchesReachTheConfig) {
-  auto r = Load({"policy.intuition=false", "policy.strip_spaces=false", "policy.parse=tolerant", "policy.max_parse_attempts=3",
-                 "policy.image_detail=low", "policy.jpeg_quality=80", "sim.seed=9"});
+  auto r = Load({"policy.intuition=false", "policy.strip_spaces=false", "policy.parse=tolerant",
+                 "policy.max_parse_attempts=3", "policy.image_detail=low", "policy.jpeg_quality=80", "sim.seed=9"});
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_FALSE(r->intuition);
   EXPECT_FALSE(r->strip_spaces);

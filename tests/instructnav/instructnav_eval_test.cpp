@@ -87,7 +87,9 @@ const char* kExplore = "Answer={'Reason':'the bed is near', 'Action':'Explore', 
 const char* kDirection3 = "Thinking Process: open space on the right.\nJudgement: Direction 3";
 
 TEST(InstructNavEval, PanoramaGoesOutAsAJpegDataUrlAfterEachDcon) {
-  bn::testing::ScriptedLlmServer server([](const bn::testing::ScriptedLlmServer::Request& q, int) { return std::string(q.intuition ? kDirection3 : kExplore); });
+  bn::testing::ScriptedLlmServer server([](const bn::testing::ScriptedLlmServer::Request& q, int) {
+    return std::string(q.intuition ? kDirection3 : kExplore);
+  });
   auto r = RunInav(TmpDir("panorama"), 2, 4, server.base_url(), {"sim.max_steps=100"});
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   const auto requests = server.requests();
@@ -121,8 +123,11 @@ TEST(InstructNavEval, PanoramaGoesOutAsAJpegDataUrlAfterEachDcon) {
   EXPECT_LT(t.empty_avm_plans, t.plans);
 
   // Without the intuition call (the scrutinized code): one DCoN request per plan, no image.
-  bn::testing::ScriptedLlmServer text_only([](const bn::testing::ScriptedLlmServer::Request& q, int) { return std::string(q.intuition ? kDirection3 : kExplore); });
-  auto off = RunInav(TmpDir("no-intuition"), 2, 4, text_only.base_url(), {"sim.max_steps=100", "policy.intuition=false"});
+  bn::testing::ScriptedLlmServer text_only([](const bn::testing::ScriptedLlmServer::Request& q, int) {
+    return std::string(q.intuition ? kDirection3 : kExplore);
+  });
+  auto off =
+      RunInav(TmpDir("no-intuition"), 2, 4, text_only.base_url(), {"sim.max_steps=100", "policy.intuition=false"});
   ASSERT_TRUE(off.ok()) << off.status().ToString();
   for (const auto& q : text_only.requests()) {
     EXPECT_FALSE(q.intuition);
@@ -137,7 +142,9 @@ TEST(InstructNavEval, PanoramaGoesOutAsAJpegDataUrlAfterEachDcon) {
 
 TEST(InstructNavEval, SpaceStrippingDecidesWhetherMoveForwardHasAMap) {
   const char* move = "Answer={'Reason':'go on', 'Action':'Move Forward', 'Landmark':'bed', 'Flag':False}";
-  auto reply = [move](const bn::testing::ScriptedLlmServer::Request& q, int) { return std::string(q.intuition ? kDirection3 : move); };
+  auto reply = [move](const bn::testing::ScriptedLlmServer::Request& q, int) {
+    return std::string(q.intuition ? kDirection3 : move);
+  };
   // The code: 'MoveForward' names no action map, so every normal plan's AVM is empty (a failure plan after a
   // controller error uses the 'Explore' map and may not be).
   bn::testing::ScriptedLlmServer a(reply);
@@ -183,16 +190,21 @@ TEST(InstructNavEval, UnparsableRepliesAreAskedAgainThenFallBack) {
   }
   // The tolerant parser does not rescue prose without a dict either, but a markdown-fenced dict it does.
   bn::testing::ScriptedLlmServer fenced([](const bn::testing::ScriptedLlmServer::Request& q, int) {
-    return std::string(q.intuition ? "**Judgement:** Direction 11"
-                                 : "```json\nAnswer={\"Reason\": \"x\", \"Action\": \"Explore\", \"Landmark\": \"bed\", \"Flag\": false}\n```");
+    return std::string(
+        q.intuition
+            ? "**Judgement:** Direction 11"
+            : "```json\nAnswer={\"Reason\": \"x\", \"Action\": \"Explore\", \"Landmark\": \"bed\", \"Flag\": false}\n```");
   });
-  auto strict = RunInav(TmpDir("fenced-strict"), 2, 4, fenced.base_url(), {"sim.max_steps=60", "policy.max_parse_attempts=2"});
+  auto strict =
+      RunInav(TmpDir("fenced-strict"), 2, 4, fenced.base_url(), {"sim.max_steps=60", "policy.max_parse_attempts=2"});
   ASSERT_TRUE(strict.ok());
   // JSON false is not a Python literal; no 'Judgement: Direction'.
   EXPECT_GT(SummarizeRows(EpisodeRows(strict->episodes_path)).llm_fallbacks, 0);
   bn::testing::ScriptedLlmServer fenced2([](const bn::testing::ScriptedLlmServer::Request& q, int) {
-    return std::string(q.intuition ? "**Judgement:** Direction 11"
-                                 : "```json\nAnswer={\"Reason\": \"x\", \"Action\": \"Explore\", \"Landmark\": \"bed\", \"Flag\": false}\n```");
+    return std::string(
+        q.intuition
+            ? "**Judgement:** Direction 11"
+            : "```json\nAnswer={\"Reason\": \"x\", \"Action\": \"Explore\", \"Landmark\": \"bed\", \"Flag\": false}\n```");
   });
   auto tolerant = RunInav(TmpDir("fenced-tolerant"), 2, 4, fenced2.base_url(),
                           {"sim.max_steps=60", "policy.max_parse_attempts=2", "policy.parse=tolerant"});
@@ -214,8 +226,9 @@ TEST(InstructNavEval, FlagApproachesTheLandmarkAndFallsBackWhenItMatchesNothing)
   // Flag True with a Landmark no entity has: every approach map is empty, the plan falls back to a normal
   // one and forgets the goal, so the agent never stops.
   bn::testing::ScriptedLlmServer unicorn([](const bn::testing::ScriptedLlmServer::Request& q, int) {
-    return std::string(q.intuition ? kDirection3
-                                 : "Answer={'Reason':'found it', 'Action':'Explore', 'Landmark':'unicorn', 'Flag':True}");
+    return std::string(q.intuition
+                           ? kDirection3
+                           : "Answer={'Reason':'found it', 'Action':'Explore', 'Landmark':'unicorn', 'Flag':True}");
   });
   auto never = RunInav(TmpDir("unicorn"), 2, 4, unicorn.base_url(), {"sim.max_steps=150"});
   ASSERT_TRUE(never.ok()) << never.status().ToString();

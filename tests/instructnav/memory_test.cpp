@@ -63,7 +63,8 @@ struct Fixture {
   void Observe(int view = -1, double yaw = 0, bool reuse = false) {
     const FpeFrame f = Frame(yaw);
     MapFrame(params, f, &map, &map_scratch, nullptr);
-    ObserveFrame(params, f, map, view >= 0 ? rgb.data() : nullptr, view, &scratch, &memory, reuse ? &map_scratch : nullptr);
+    ObserveFrame(params, f, map, view >= 0 ? rgb.data() : nullptr, view, &scratch, &memory,
+                 reuse ? &map_scratch : nullptr);
   }
 };
 
@@ -79,7 +80,8 @@ TEST(InstructNavMemory, EntitiesInFirstSeenOrderWithTheirClasses) {
   fx.Paint(20, 40, 3);
   fx.Observe(-1, 0.5);
   EXPECT_EQ(fx.memory.entities, (std::vector<int32_t>{2, 3, 5, 4}));
-  EXPECT_EQ(ObservedObjectNames(fx.memory, kCategory, kNames), (std::vector<std::string>{"chair", "bed", "sofa", "chair"}));
+  EXPECT_EQ(ObservedObjectNames(fx.memory, kCategory, kNames),
+            (std::vector<std::string>{"chair", "bed", "sofa", "chair"}));
 }
 
 TEST(InstructNavMemory, GoalClassCellsEqualFpesTargetLayer) {

@@ -25,7 +25,8 @@ class ScriptedLlmServer {
   using Reply = std::function<std::string(const Request& request, int index)>;
 
   explicit ScriptedLlmServer(Reply reply) : reply_(std::move(reply)) {
-    http_.Post("/v1/chat/completions", [this](const httplib::Request& req, httplib::Response& res) { Handle(req, res); });
+    http_.Post("/v1/chat/completions",
+               [this](const httplib::Request& req, httplib::Response& res) { Handle(req, res); });
     port_ = http_.bind_to_any_port("127.0.0.1");
     thread_ = std::thread([this] { http_.listen_after_bind(); });
   }
@@ -64,14 +65,14 @@ class ScriptedLlmServer {
       requests_.push_back(r);
     }
     const std::string content = reply_(r, index);
-    nlohmann::json out = {{"id", "scripted"},
-                          {"object", "chat.completion"},
-                          {"created", 0},
-                          {"model", body.value("model", "")},
-                          {"choices", {{{"index", 0},
-                                        {"message", {{"role", "assistant"}, {"content", content}}},
-                                        {"finish_reason", "stop"}}}},
-                          {"usage", {{"prompt_tokens", 100}, {"completion_tokens", 20}, {"total_tokens", 120}}}};
+    nlohmann::json out = {
+        {"id", "scripted"},
+        {"object", "chat.completion"},
+        {"created", 0},
+        {"model", body.value("model", "")},
+        {"choices",
+         {{{"index", 0}, {"message", {{"role", "assistant"}, {"content", content}}}, {"finish_reason", "stop"}}}},
+        {"usage", {{"prompt_tokens", 100}, {"completion_tokens", 20}, {"total_tokens", 120}}}};
     res.set_content(out.dump(), "application/json");
   }
 

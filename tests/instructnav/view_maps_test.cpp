@@ -104,7 +104,8 @@ TEST(FarthestNearestPointDistance3d, IsTheMaximumOfAllNearestDistances) {
 
 // project_to_camera + the filter of get_action_affordance, written the code's way: a rotation matrix for
 // the camera (Habitat camera frame: x right, y up, looking along -z) and its inverse extrinsic.
-std::vector<uint8_t> BruteInView(const std::vector<Point3f>& pts, const PinholeIntrinsics& k, const MapCameraPose& cam) {
+std::vector<uint8_t> BruteInView(const std::vector<Point3f>& pts, const PinholeIntrinsics& k,
+                                 const MapCameraPose& cam) {
   // Camera axes in the mapper frame (x, y, h) for a Habitat yaw: right, up and backward (+z_cam).
   const double c = std::cos(cam.yaw_rad), s = std::sin(cam.yaw_rad);
   const double right[3] = {c, -s, 0}, up[3] = {0, 0, 1}, back[3] = {s, c, 0};
@@ -141,11 +142,11 @@ TEST(PointsInView, ForwardIsAlongMinusZAndTheBandIsOpen) {
   // Yaw 0 looks along Habitat -Z, i.e. mapper -y. Floor points 0.88 m below the camera.
   const PinholeIntrinsics k = HabitatPinhole(640, 480, 79);
   const MapCameraPose cam{0, 0, 0, 0};
-  std::vector<Point3f> pts = {{0, -2.0f, -0.88f},   // ahead, depth 2: in
-                              {0, 2.0f, -0.88f},    // behind
-                              {-2.0f, 0, -0.88f},   // left
-                              {0, -1.5f, -0.88f},   // depth exactly 1.5: out (strict)
-                              {0, -2.5f, -0.88f},   // depth 2.5: out
+  std::vector<Point3f> pts = {{0, -2.0f, -0.88f},      // ahead, depth 2: in
+                              {0, 2.0f, -0.88f},       // behind
+                              {-2.0f, 0, -0.88f},      // left
+                              {0, -1.5f, -0.88f},      // depth exactly 1.5: out (strict)
+                              {0, -2.5f, -0.88f},      // depth 2.5: out
                               {1.9f, -2.0f, -0.88f}};  // outside the horizontal field of view
   std::vector<uint8_t> mask(pts.size());
   size_t n = 0;
@@ -173,7 +174,9 @@ TEST(PointsInView, TruncationKeepsTheFirstColumnAndDropsTheLast) {
   const PinholeIntrinsics k = HabitatPinhole(640, 480, 79);
   const MapCameraPose cam{0, 0, 0, 0};
   const double d = 2.0;
-  auto at_u = [&](double u) { return Point3f{static_cast<float>((u - k.cx_px) * d / k.focal_px), static_cast<float>(-d), -0.88f}; };
+  auto at_u = [&](double u) {
+    return Point3f{static_cast<float>((u - k.cx_px) * d / k.focal_px), static_cast<float>(-d), -0.88f};
+  };
   std::vector<Point3f> pts = {at_u(-0.5), at_u(-1.5), at_u(638.5), at_u(639.2)};
   std::vector<uint8_t> mask(pts.size());
   size_t n = 0;
@@ -298,7 +301,8 @@ TEST(NavigablePoints3d, CellCentresAtTheNavigableHeight) {
   EXPECT_FLOAT_EQ(out[1].x, -1.0f + 0.5f * 0.05f);
   EXPECT_EQ(out[1].h, -0.9f);
   std::vector<Point3f> wrong(1);
-  EXPECT_EQ(NavigablePoints3d(g, ConstGridView<float>(nav_h.data(), 4, 3), cells, wrong), KernelStatus::kInvalidArgument);
+  EXPECT_EQ(NavigablePoints3d(g, ConstGridView<float>(nav_h.data(), 4, 3), cells, wrong),
+            KernelStatus::kInvalidArgument);
 }
 
 }  // namespace

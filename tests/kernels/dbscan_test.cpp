@@ -84,8 +84,8 @@ TEST(Dbscan2d, ChainsTransitivelyWithMinSamplesOne) {
 TEST(Dbscan2d, BorderPointsJoinTheLowestNumberedClusterAndIsolatedPointsAreNoise) {
   // Two groups of 4 (cores with min_samples 4) and a point 0.95 m from a core of each but with only 3
   // neighbours itself: a border point of both, given to cluster 0 (group B, listed first).
-  std::vector<Point2d> p = {{2.2, 0}, {2.3, 0}, {2.4, 0}, {2.5, 0},  // B -> 0
-                            {0.0, 0}, {0.1, 0}, {0.2, 0}, {0.3, 0},  // A -> 1
+  std::vector<Point2d> p = {{2.2, 0},  {2.3, 0}, {2.4, 0}, {2.5, 0},  // B -> 0
+                            {0.0, 0},  {0.1, 0}, {0.2, 0}, {0.3, 0},  // A -> 1
                             {1.25, 0}, {9, 9}};
   const std::vector<int32_t> l = Cluster(p, 1.0, 4);
   EXPECT_EQ(l, (std::vector<int32_t>{0, 0, 0, 0, 1, 1, 1, 1, 0, -1}));

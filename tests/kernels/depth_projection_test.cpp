@@ -49,13 +49,13 @@ TEST(BackprojectDepth, OpticalAxisPointLiesAheadOfTheCamera) {
 
 TEST(BackprojectDepth, YawTurnsLeftAndImageRowsGoDown) {
   Frame f = MakeFrame(3, 3, 90.0f, 0.0f);  // f = 1.5 px, c = (1, 1)
-  f.depth[0 * 3 + 2] = 3.0f;                // top-right pixel: right of and above the axis
+  f.depth[0 * 3 + 2] = 3.0f;               // top-right pixel: right of and above the axis
   std::vector<Point3f> pts(9);
   std::size_t n = 0;
   const double yaw = M_PI / 2;  // facing Habitat -X = mapper -x
   ASSERT_EQ(BackprojectDepth(f.view(), f.k, MapCameraPose{0, 0, 0.5, yaw}, {}, pts, {}, &n), KernelStatus::kOk);
   ASSERT_EQ(n, 1u);
-  const float xc = (2 - 1) * 3.0f / 1.5f;  // 2 m to the right
+  const float xc = (2 - 1) * 3.0f / 1.5f;            // 2 m to the right
   const float yc = ((3 - 1 - 0) - 1) * 3.0f / 1.5f;  // 2 m up
   // A camera facing Habitat -X has its right along Habitat -Z = mapper -y: x = -d, y = -xc.
   EXPECT_NEAR(pts[0].x, -3.0f, 1e-5);
@@ -88,8 +88,8 @@ TEST(BackprojectDepth, InverseProjectionRecoversThePixel) {
     // Back into the camera: undo translation and yaw, then the seed's geometry.py:40-53 projection.
     const double dx = pts[i].x - pose.x_m, dy = pts[i].y - pose.y_m;
     const double c = std::cos(pose.yaw_rad), s = std::sin(pose.yaw_rad);
-    const double xc = c * dx - s * dy;     // camera right
-    const double zc = s * dx + c * dy;     // camera z (= -depth)
+    const double xc = c * dx - s * dy;  // camera right
+    const double zc = s * dx + c * dy;  // camera z (= -depth)
     const double yc = pts[i].h - pose.h_m;
     const double depth = -zc;
     const double u = xc * f.k.focal_px / depth + f.k.cx_px;

@@ -68,8 +68,9 @@ TEST(DepthVoxelMeans, EqualsBackprojectThenVoxelDownsampleBitForBitOnRandomFrame
     const std::vector<float> depth = RandomDepth(rng, w, h);
     std::vector<Point3f> out(depth.size());
     std::size_t nv = 0, np = 0;
-    ASSERT_EQ(DepthVoxelMeans(DepthFrame{ConstGridView<float>(depth.data(), w, h), k, pose, bp}, voxel_m, &s, out, &nv, &np),
-              KernelStatus::kOk);
+    ASSERT_EQ(
+        DepthVoxelMeans(DepthFrame{ConstGridView<float>(depth.data(), w, h), k, pose, bp}, voxel_m, &s, out, &nv, &np),
+        KernelStatus::kOk);
     out.resize(nv);
     const std::vector<Point3f> ref = Reference(depth, k, pose, bp, voxel_m);
     ASSERT_TRUE(SameBits(out, ref)) << "trial " << trial << ": " << nv << " vs " << ref.size() << " voxels";
@@ -86,7 +87,8 @@ TEST(DepthVoxelMeans, FarFromTheOriginTheMeansStillMatch) {
   DepthVoxelScratch s;
   std::vector<Point3f> out(depth.size());
   std::size_t nv = 0;
-  ASSERT_EQ(DepthVoxelMeans(DepthFrame{ConstGridView<float>(depth.data(), 64, 48), k, pose, {}}, 0.05f, &s, out, &nv, nullptr),
+  ASSERT_EQ(DepthVoxelMeans(DepthFrame{ConstGridView<float>(depth.data(), 64, 48), k, pose, {}}, 0.05f, &s, out, &nv,
+                            nullptr),
             KernelStatus::kOk);
   out.resize(nv);
   EXPECT_TRUE(SameBits(out, Reference(depth, k, pose, BackprojectParams{}, 0.05f)));

@@ -36,8 +36,8 @@ TEST(EuclideanDistanceTransform, EqualsBruteForceOnRandomGrids) {
     for (auto& s : seeds) s = u(rng) < density;
     std::vector<float> d2(w * h);
     std::vector<int32_t> nearest(w * h);
-    ASSERT_EQ(EuclideanDistanceTransform(ConstGridView<uint8_t>(seeds.data(), w, h), &scratch, GridView<float>(d2.data(), w, h),
-                                         GridView<int32_t>(nearest.data(), w, h)),
+    ASSERT_EQ(EuclideanDistanceTransform(ConstGridView<uint8_t>(seeds.data(), w, h), &scratch,
+                                         GridView<float>(d2.data(), w, h), GridView<int32_t>(nearest.data(), w, h)),
               KernelStatus::kOk);
     const std::vector<float> ref = BruteForceEdt(seeds, w, h);
     ASSERT_EQ(d2, ref) << "trial " << trial << " " << w << "x" << h;
@@ -58,7 +58,8 @@ TEST(EuclideanDistanceTransform, NoSeedsGivesInfinity) {
   std::vector<uint8_t> seeds(12, 0);
   std::vector<float> d2(12, 0);
   EdtScratch scratch;
-  ASSERT_EQ(EuclideanDistanceTransform(ConstGridView<uint8_t>(seeds.data(), 4, 3), &scratch, GridView<float>(d2.data(), 4, 3), {}),
+  ASSERT_EQ(EuclideanDistanceTransform(ConstGridView<uint8_t>(seeds.data(), 4, 3), &scratch,
+                                       GridView<float>(d2.data(), 4, 3), {}),
             KernelStatus::kOk);
   for (float v : d2) EXPECT_TRUE(std::isinf(v));
 }
@@ -67,7 +68,8 @@ TEST(EuclideanDistanceTransform, RejectsAnOutputOfAnotherShape) {
   std::vector<uint8_t> seeds(12, 0);
   std::vector<float> d2(12, 0);
   EdtScratch scratch;
-  EXPECT_EQ(EuclideanDistanceTransform(ConstGridView<uint8_t>(seeds.data(), 4, 3), &scratch, GridView<float>(d2.data(), 3, 4), {}),
+  EXPECT_EQ(EuclideanDistanceTransform(ConstGridView<uint8_t>(seeds.data(), 4, 3), &scratch,
+                                       GridView<float>(d2.data(), 3, 4), {}),
             KernelStatus::kInvalidArgument);
 }
 

@@ -32,7 +32,7 @@ const std::vector<Wall>& Scene() {
   static const std::vector<Wall> walls = {
       {0, -2.0, -3.0, 3.0}, {0, 2.0, -3.0, 3.0}, {1, -3.0, -2.0, 2.0},  // room
       {1, 3.0, -2.0, -0.5}, {1, 3.0, 0.5, 2.0},                         // wall with a 1 m doorway
-      {0, -0.5, 3.0, 12.0}, {0, 0.5, 3.0, 12.0},                         // corridor
+      {0, -0.5, 3.0, 12.0}, {0, 0.5, 3.0, 12.0},                        // corridor
   };
   return walls;
 }
@@ -77,7 +77,8 @@ struct Episode {
     count.resize(n);
     expl.resize(n);
     traj.assign(n, NAN);
-    layers = FineLayers{fine, GridView<float>(obst.data(), fine.width, fine.height), GridView<float>(nav.data(), fine.width, fine.height),
+    layers = FineLayers{fine, GridView<float>(obst.data(), fine.width, fine.height),
+                        GridView<float>(nav.data(), fine.width, fine.height),
                         GridView<uint16_t>(count.data(), fine.width, fine.height),
                         GridView<uint8_t>(expl.data(), fine.width, fine.height)};
     ResetFineLayers(layers);
@@ -97,10 +98,12 @@ TEST(FpePipeline, RotationThenPlanTargetsTheCorridorFrontier) {
     const MapCameraPose pose{0.0, 0.0, 0.0, -i * M_PI / 6};
     const std::vector<float> depth = RenderDepth(k, pose);
     std::size_t n = 0;
-    ASSERT_EQ(BackprojectDepth(ConstGridView<float>(depth.data(), 160, 120), k, pose, {}, points, pixel, &n), KernelStatus::kOk);
+    ASSERT_EQ(BackprojectDepth(ConstGridView<float>(depth.data(), 160, 120), k, pose, {}, points, pixel, &n),
+              KernelStatus::kOk);
     // The seed voxelises the frame at 0.05 m before using it.
     std::size_t nv = 0;
-    ASSERT_EQ(VoxelDownsample(Span<const Point3f>(points.data(), n), 0.05f, &vox_scratch, voxels, &nv), KernelStatus::kOk);
+    ASSERT_EQ(VoxelDownsample(Span<const Point3f>(points.data(), n), 0.05f, &vox_scratch, voxels, &nv),
+              KernelStatus::kOk);
     const Span<const Point3f> frame(voxels.data(), nv);
     SceneUpdateStats ss;
     AccumulateScenePoints(frame, HeightBands{}, ep.layers, &ss);
@@ -124,12 +127,13 @@ TEST(FpePipeline, RotationThenPlanTargetsTheCorridorFrontier) {
   const GridGeometry fgrid =
       BoundingBoxGeometryOfCells(ep.fine, NavigableBounds(ep.layers.nav_h, ep.layers.obstacle_min_h, true), 0.2);
   std::vector<uint8_t> labels(fgrid.cell_count());
-  ASSERT_EQ(RasterizeCoarseLabels(ep.layers, fgrid, GridView<uint8_t>(labels.data(), fgrid.width, fgrid.height)), KernelStatus::kOk);
+  ASSERT_EQ(RasterizeCoarseLabels(ep.layers, fgrid, GridView<uint8_t>(labels.data(), fgrid.width, fgrid.height)),
+            KernelStatus::kOk);
   std::vector<Cell> fcells(fgrid.cell_count());
   std::size_t n_front = 0;
   FrontierScratch fs;
-  ASSERT_EQ(ExtractFrontiers(ConstGridView<uint8_t>(labels.data(), fgrid.width, fgrid.height), FrontierRule::kCodeOuterContour, &fs,
-                             fcells, &n_front, {}),
+  ASSERT_EQ(ExtractFrontiers(ConstGridView<uint8_t>(labels.data(), fgrid.width, fgrid.height),
+                             FrontierRule::kCodeOuterContour, &fs, fcells, &n_front, {}),
             KernelStatus::kOk);
   ASSERT_GT(n_front, 0u);
   fcells.resize(n_front);
@@ -148,17 +152,20 @@ TEST(FpePipeline, RotationThenPlanTargetsTheCorridorFrontier) {
 
   // A: frontier corners of the bounding grid are fine-cell centres, so the EDT is the seed's cdist.
   std::vector<uint8_t> fseeds(ep.fine.cell_count(), 0);
-  ASSERT_EQ(RasterizePoints(fpts, ep.fine, 1e-6, 1, GridView<uint8_t>(fseeds.data(), ep.fine.width, ep.fine.height)), n_front);
+  ASSERT_EQ(RasterizePoints(fpts, ep.fine, 1e-6, 1, GridView<uint8_t>(fseeds.data(), ep.fine.width, ep.fine.height)),
+            n_front);
   std::vector<float> d2(ep.fine.cell_count());
   EdtScratch es;
   ASSERT_EQ(EuclideanDistanceTransform(ConstGridView<uint8_t>(fseeds.data(), ep.fine.width, ep.fine.height), &es,
                                        GridView<float>(d2.data(), ep.fine.width, ep.fine.height), {}),
             KernelStatus::kOk);
   std::vector<float> d_front(n_nav);
-  GatherPlanarDistances(ConstGridView<float>(d2.data(), ep.fine.width, ep.fine.height), ep.fine.resolution_m, nav_cells, d_front);
+  GatherPlanarDistances(ConstGridView<float>(d2.data(), ep.fine.width, ep.fine.height), ep.fine.resolution_m, nav_cells,
+                        d_front);
   {
     std::vector<Point2d> q(n_nav);
-    for (std::size_t i = 0; i < n_nav; ++i) q[i] = {ep.fine.CenterX(nav_cells[i] % ep.fine.width), ep.fine.CenterY(nav_cells[i] / ep.fine.width)};
+    for (std::size_t i = 0; i < n_nav; ++i)
+      q[i] = {ep.fine.CenterX(nav_cells[i] % ep.fine.width), ep.fine.CenterY(nav_cells[i] / ep.fine.width)};
     std::vector<float> exact(n_nav);
     PointSetScratch ps;
     ASSERT_EQ(NearestPointDistance2d(q, fpts, INFINITY, &ps, exact), KernelStatus::kOk);
@@ -179,15 +186,16 @@ TEST(FpePipeline, RotationThenPlanTargetsTheCorridorFrontier) {
   std::vector<float> d_traj(n_nav), H(n_nav);
   GatherDistancesWithHeight(ConstGridView<float>(d2.data(), ep.fine.width, ep.fine.height),
                             ConstGridView<int32_t>(tnear.data(), ep.fine.width, ep.fine.height),
-                            ConstGridView<float>(ep.traj.data(), ep.fine.width, ep.fine.height), ep.layers.nav_h, ep.fine.resolution_m,
-                            nav_cells, d_traj);
+                            ConstGridView<float>(ep.traj.data(), ep.fine.width, ep.fine.height), ep.layers.nav_h,
+                            ep.fine.resolution_m, nav_cells, d_traj);
   for (float d : d_traj) ASSERT_GE(d, 0.5f);  // navigable points sit below -0.5, the camera at 0
   TrajectoryValueMap(d_traj, Normalization::kCodeMinMax, H);
 
   // Obstacle mask and fusion.
   std::vector<uint8_t> blocked(n_nav);
   ObstacleMaskScratch os;
-  ASSERT_EQ(ObstacleMask(ep.layers.obstacle_min_h, ep.layers.nav_h, ep.fine.resolution_m, nav_cells, {}, &os, blocked), KernelStatus::kOk);
+  ASSERT_EQ(ObstacleMask(ep.layers.obstacle_min_h, ep.layers.nav_h, ep.fine.resolution_m, nav_cells, {}, &os, blocked),
+            KernelStatus::kOk);
   std::vector<float> V(n_nav);
   ASSERT_EQ(FuseValueMaps({}, A, H, {}, blocked, FusionParams::CodeMean3(), V), KernelStatus::kOk);
   const ValueArgmax best = ArgmaxFirst(V);
@@ -195,13 +203,15 @@ TEST(FpePipeline, RotationThenPlanTargetsTheCorridorFrontier) {
   EXPECT_LE(best.value, 2.0f / 3.0f + 1e-6f);  // FPE's max is at most 2/3
   EXPECT_FALSE(blocked[best.index]);
   EXPECT_LE(d_front[best.index], 0.2f);
-  const double tx = ep.fine.CenterX(nav_cells[best.index] % ep.fine.width), ty = ep.fine.CenterY(nav_cells[best.index] / ep.fine.width);
+  const double tx = ep.fine.CenterX(nav_cells[best.index] % ep.fine.width),
+               ty = ep.fine.CenterY(nav_cells[best.index] / ep.fine.width);
   EXPECT_GT(ty, 3.0);  // the corridor frontier is the far one
 
   // Costmap on the navigable bounding grid, pathfinding weights in the seed layout, A*.
   const GridGeometry pgrid = BoundingBoxGeometryOfCells(ep.fine, NavigableBounds(ep.layers.nav_h, {}, false), 0.2);
   std::vector<float> cost(pgrid.cell_count());
-  ASSERT_EQ(BuildCostmap(ep.fine, nav_cells, V, pgrid, GridView<float>(cost.data(), pgrid.width, pgrid.height)), KernelStatus::kOk);
+  ASSERT_EQ(BuildCostmap(ep.fine, nav_cells, V, pgrid, GridView<float>(cost.data(), pgrid.width, pgrid.height)),
+            KernelStatus::kOk);
   std::vector<int32_t> weights(pgrid.cell_count());
   ASSERT_EQ(CostmapToPathfindingWeights(ConstGridView<float>(cost.data(), pgrid.width, pgrid.height), true,
                                         GridView<int32_t>(weights.data(), pgrid.height, pgrid.width)),
@@ -212,7 +222,8 @@ TEST(FpePipeline, RotationThenPlanTargetsTheCorridorFrontier) {
   std::size_t plen = 0;
   AStarScratch as;
   AStarStats st;
-  ASSERT_EQ(AStarPathfinding(ConstGridView<int32_t>(weights.data(), pgrid.height, pgrid.width), start, goal, {}, &as, path, &plen, &st),
+  ASSERT_EQ(AStarPathfinding(ConstGridView<int32_t>(weights.data(), pgrid.height, pgrid.width), start, goal, {}, &as,
+                             path, &plen, &st),
             KernelStatus::kOk);
   ASSERT_GT(plen, 5u);
   EXPECT_EQ(path[0], start);

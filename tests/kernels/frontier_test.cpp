@@ -21,7 +21,10 @@ struct Labels {
     for (int y = 0; y < h; ++y) {
       for (int x = 0; x < w; ++x) {
         const char c = rows[y][x];
-        data[y * w + x] = c == '#' ? kLabelObstacle : c == '.' ? kLabelNavigable : c == 's' ? kLabelSeen : kLabelUnknown;
+        data[y * w + x] = c == '#'   ? kLabelObstacle
+                          : c == '.' ? kLabelNavigable
+                          : c == 's' ? kLabelSeen
+                                     : kLabelUnknown;
       }
     }
   }
@@ -45,29 +48,15 @@ std::vector<Cell> Frontiers(const Labels& l, FrontierRule rule) {
 }
 
 TEST(ExtractFrontiersCode, OuterRimOfABlobWithoutObstacles) {
-  Labels l({"       ",
-            " ..... ",
-            " ..... ",
-            " ..... ",
-            "       "});
-  const std::vector<std::string> expect = {"-------",
-                                           "-FFFFF-",
-                                           "-F---F-",
-                                           "-FFFFF-",
-                                           "-------"};
+  Labels l({"       ", " ..... ", " ..... ", " ..... ", "       "});
+  const std::vector<std::string> expect = {"-------", "-FFFFF-", "-F---F-", "-FFFFF-", "-------"};
   EXPECT_EQ(Draw(l, Frontiers(l, FrontierRule::kCodeOuterContour)), expect);
 }
 
 TEST(ExtractFrontiersCode, HoleBordersAndIslandsInHolesAreNotFrontiers) {
   // A navigable ring around an unknown hole that holds a navigable island: RETR_EXTERNAL keeps only the
   // ring's outer contour.
-  Labels l({".........",
-            ".       .",
-            ". ..... .",
-            ". .   . .",
-            ". ..... .",
-            ".       .",
-            "........."});
+  Labels l({".........", ".       .", ". ..... .", ". .   . .", ". ..... .", ".       .", "........."});
   std::vector<std::string> expect(7, std::string(9, '-'));
   for (int x = 0; x < 9; ++x) expect[0][x] = expect[6][x] = 'F';
   for (int y = 0; y < 7; ++y) expect[y][0] = expect[y][8] = 'F';
@@ -75,13 +64,7 @@ TEST(ExtractFrontiersCode, HoleBordersAndIslandsInHolesAreNotFrontiers) {
 }
 
 TEST(ExtractFrontiersCode, CellsNextToObstaclesAreRemoved) {
-  Labels l({"#########",
-            "#.......#",
-            "#........",
-            "#........",
-            "#........",
-            "#.......#",
-            "#########"});
+  Labels l({"#########", "#.......#", "#........", "#........", "#........", "#.......#", "#########"});
   // The rim cells touch obstacles everywhere except in the middle of the opening on the right.
   std::vector<std::string> expect(7, std::string(9, '-'));
   expect[3][8] = 'F';
@@ -90,19 +73,13 @@ TEST(ExtractFrontiersCode, CellsNextToObstaclesAreRemoved) {
 
 TEST(ExtractFrontiersCode, DiagonalGapsDoNotConnectTheInsideToTheOutside) {
   // Navigable blobs are 8-connected, the background 4-connected: the inner cell is enclosed.
-  Labels l({" . ",
-            ". .",
-            " . "});
+  Labels l({" . ", ". .", " . "});
   const std::vector<std::string> expect = {"-F-", "F-F", "-F-"};
   EXPECT_EQ(Draw(l, Frontiers(l, FrontierRule::kCodeOuterContour)), expect);
 }
 
 TEST(ExtractFrontiersPaper, NavigableCellsNextToUnknown) {
-  Labels l({"sssss",
-            "s...s",
-            "s... ",
-            "s...s",
-            "sssss"});
+  Labels l({"sssss", "s...s", "s... ", "s...s", "sssss"});
   const std::vector<std::string> expect = {"-----", "---F-", "---F-", "---F-", "-----"};
   EXPECT_EQ(Draw(l, Frontiers(l, FrontierRule::kPaperExploredUnknown)), expect);
 }
@@ -127,7 +104,8 @@ TEST(ExtractFrontiers, ReportsATooSmallOutput) {
   std::vector<Cell> cells(3);
   std::size_t n = 0;
   FrontierScratch scratch;
-  EXPECT_EQ(ExtractFrontiers(l.view(), FrontierRule::kCodeOuterContour, &scratch, cells, &n, {}), KernelStatus::kBufferTooSmall);
+  EXPECT_EQ(ExtractFrontiers(l.view(), FrontierRule::kCodeOuterContour, &scratch, cells, &n, {}),
+            KernelStatus::kBufferTooSmall);
 }
 
 TEST(ExtractFrontiers, RejectsAMaskOfAnotherShape) {
@@ -200,9 +178,11 @@ struct Fine {
   std::vector<uint16_t> count;
   std::vector<uint8_t> expl;
   FineLayers layers;
-  explicit Fine(GridGeometry g) : obst(g.cell_count()), nav(g.cell_count()), count(g.cell_count()), expl(g.cell_count()) {
-    layers = FineLayers{g, GridView<float>(obst.data(), g.width, g.height), GridView<float>(nav.data(), g.width, g.height),
-                        GridView<uint16_t>(count.data(), g.width, g.height), GridView<uint8_t>(expl.data(), g.width, g.height)};
+  explicit Fine(GridGeometry g)
+      : obst(g.cell_count()), nav(g.cell_count()), count(g.cell_count()), expl(g.cell_count()) {
+    layers = FineLayers{
+        g, GridView<float>(obst.data(), g.width, g.height), GridView<float>(nav.data(), g.width, g.height),
+        GridView<uint16_t>(count.data(), g.width, g.height), GridView<uint8_t>(expl.data(), g.width, g.height)};
     ResetFineLayers(layers);
   }
 };

@@ -209,19 +209,20 @@ TEST(CostmapToPathfindingWeights, SeedWeightsIncludingFloat32Truncation) {
   std::vector<float> cost(6);
   for (int i = 0; i < 6; ++i) cost[i] = 1.0f - v[i];
   std::vector<int32_t> w(6);
-  ASSERT_EQ(CostmapToPathfindingWeights(ConstGridView<float>(cost.data(), 6, 1), false, GridView<int32_t>(w.data(), 6, 1)),
-            KernelStatus::kOk);
+  ASSERT_EQ(
+      CostmapToPathfindingWeights(ConstGridView<float>(cost.data(), 6, 1), false, GridView<int32_t>(w.data(), 6, 1)),
+      KernelStatus::kOk);
   // float32: 1 - 0.1f = 0.89999998f, * 100 rounds to 90.0f, so 90 (float64 arithmetic would give 89).
   EXPECT_EQ(w, (std::vector<int32_t>{1000, 0, 50, 0, 75, 90}));
 }
 
 TEST(CostmapToPathfindingWeights, TransposesIntoTheSeedLayout) {
   // cost(ix, iy) on a 3 x 2 map; the seed's matrix is [ix][iy] -> pathfinding node (x = iy, y = ix).
-  std::vector<float> cost = {1.0f, 0.5f, 0.2f,
-                             0.3f, 0.4f, 0.9f};
+  std::vector<float> cost = {1.0f, 0.5f, 0.2f, 0.3f, 0.4f, 0.9f};
   std::vector<int32_t> w(6);
-  ASSERT_EQ(CostmapToPathfindingWeights(ConstGridView<float>(cost.data(), 3, 2), true, GridView<int32_t>(w.data(), 2, 3)),
-            KernelStatus::kOk);
+  ASSERT_EQ(
+      CostmapToPathfindingWeights(ConstGridView<float>(cost.data(), 3, 2), true, GridView<int32_t>(w.data(), 2, 3)),
+      KernelStatus::kOk);
   GridView<int32_t> wv(w.data(), 2, 3);
   EXPECT_EQ(wv(0, 0), 1000);
   EXPECT_EQ(wv(1, 0), 30);  // map (ix 0, iy 1)
@@ -234,8 +235,9 @@ TEST(CostmapToPathfindingWeights, TransposesIntoTheSeedLayout) {
 TEST(CostmapToPathfindingWeights, RejectsAWrongTransposedShape) {
   std::vector<float> cost(6, 1.0f);
   std::vector<int32_t> w(6);
-  EXPECT_EQ(CostmapToPathfindingWeights(ConstGridView<float>(cost.data(), 3, 2), true, GridView<int32_t>(w.data(), 3, 2)),
-            KernelStatus::kInvalidArgument);
+  EXPECT_EQ(
+      CostmapToPathfindingWeights(ConstGridView<float>(cost.data(), 3, 2), true, GridView<int32_t>(w.data(), 3, 2)),
+      KernelStatus::kInvalidArgument);
 }
 
 TEST(MinWalkableWeight, IgnoresBlockedCells) {

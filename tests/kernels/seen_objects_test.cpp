@@ -38,8 +38,8 @@ TEST(AccumulateSeenObjects, AppliesTheAreaAndValidPointRule) {
   std::vector<int32_t> accepted(5);
   std::size_t n_acc = 0;
   SeenObjectScratch scratch;
-  ASSERT_EQ(AccumulateSeenObjects(s.view(), s.points, s.pixel, flags, SeenObjectRule{}, GridGeometry{0, 0, 0.05, 10, 10}, {},
-                                  objects, &scratch, accepted, &n_acc),
+  ASSERT_EQ(AccumulateSeenObjects(s.view(), s.points, s.pixel, flags, SeenObjectRule{},
+                                  GridGeometry{0, 0, 0.05, 10, 10}, {}, objects, &scratch, accepted, &n_acc),
             KernelStatus::kOk);
   ASSERT_EQ(n_acc, 1u);
   EXPECT_EQ(accepted[0], 3);
@@ -57,8 +57,8 @@ TEST(AccumulateSeenObjects, SeedThresholdAt640x480Is308Pixels) {
   std::vector<int32_t> ids(W * H, 0);
   std::vector<Point3f> pts;
   std::vector<int32_t> pix;
-  for (int i = 0; i < 307; ++i) ids[i] = 1;          // 307 <= 307.2: rejected
-  for (int i = 1000; i < 1308; ++i) ids[i] = 2;      // 308 > 307.2: accepted
+  for (int i = 0; i < 307; ++i) ids[i] = 1;      // 307 <= 307.2: rejected
+  for (int i = 1000; i < 1308; ++i) ids[i] = 2;  // 308 > 307.2: accepted
   for (int i = 0; i < 20; ++i) {
     pts.push_back({1.0f, 1.0f, 0.0f});
     pix.push_back(i);
@@ -132,8 +132,8 @@ TEST(AccumulateSeenObjects, IgnoresIdsOutsideTheObjectTable) {
   std::vector<SeenObject> objects(2);
   SeenObjectScratch scratch;
   std::size_t n = 0;
-  ASSERT_EQ(AccumulateSeenObjects(s.view(), s.points, s.pixel, flags, SeenObjectRule{}, GridGeometry{0, 0, 0.05, 4, 4}, {},
-                                  objects, &scratch, {}, &n),
+  ASSERT_EQ(AccumulateSeenObjects(s.view(), s.points, s.pixel, flags, SeenObjectRule{}, GridGeometry{0, 0, 0.05, 4, 4},
+                                  {}, objects, &scratch, {}, &n),
             KernelStatus::kOk);
   EXPECT_EQ(n, 0u);
 }
@@ -145,8 +145,8 @@ TEST(AccumulateSeenObjects, RejectsMismatchedSpans) {
   std::vector<SeenObject> objects(2);
   SeenObjectScratch scratch;
   std::size_t n = 0;
-  EXPECT_EQ(AccumulateSeenObjects(s.view(), s.points, s.pixel, flags, SeenObjectRule{}, GridGeometry{0, 0, 0.05, 4, 4}, {},
-                                  objects, &scratch, {}, &n),
+  EXPECT_EQ(AccumulateSeenObjects(s.view(), s.points, s.pixel, flags, SeenObjectRule{}, GridGeometry{0, 0, 0.05, 4, 4},
+                                  {}, objects, &scratch, {}, &n),
             KernelStatus::kInvalidArgument);
 }
 
@@ -158,8 +158,8 @@ TEST(AccumulateSeenObjects, RejectsAPixelIndexOutsideTheImage) {
   std::vector<SeenObject> objects(2);
   SeenObjectScratch scratch;
   std::size_t n = 0;
-  EXPECT_EQ(AccumulateSeenObjects(s.view(), s.points, s.pixel, flags, SeenObjectRule{}, GridGeometry{0, 0, 0.05, 4, 4}, {},
-                                  objects, &scratch, {}, &n),
+  EXPECT_EQ(AccumulateSeenObjects(s.view(), s.points, s.pixel, flags, SeenObjectRule{}, GridGeometry{0, 0, 0.05, 4, 4},
+                                  {}, objects, &scratch, {}, &n),
             KernelStatus::kInvalidArgument);
 }
 
@@ -172,8 +172,8 @@ TEST(AccumulateSeenObjects, ReportsATooSmallAcceptedList) {
   std::vector<int32_t> accepted(1);
   SeenObjectScratch scratch;
   std::size_t n = 0;
-  EXPECT_EQ(AccumulateSeenObjects(s.view(), s.points, s.pixel, flags, SeenObjectRule{}, GridGeometry{0, 0, 0.05, 4, 4}, {},
-                                  objects, &scratch, accepted, &n),
+  EXPECT_EQ(AccumulateSeenObjects(s.view(), s.points, s.pixel, flags, SeenObjectRule{}, GridGeometry{0, 0, 0.05, 4, 4},
+                                  {}, objects, &scratch, accepted, &n),
             KernelStatus::kBufferTooSmall);
   EXPECT_EQ(accepted[0], 1);
 }
@@ -216,8 +216,8 @@ struct Reference {
       o.sum_y += points[i].y;
       o.sum_h += points[i].h;
       Cell c;
-      if ((flags[id] & kObjectPaintTarget) && PointToCell(fine, points[i].x, points[i].y, 0.0, &c) &&
-          c.x >= 0 && c.x < fine.width && c.y >= 0 && c.y < fine.height) {
+      if ((flags[id] & kObjectPaintTarget) && PointToCell(fine, points[i].x, points[i].y, 0.0, &c) && c.x >= 0 &&
+          c.x < fine.width && c.y >= 0 && c.y < fine.height) {
         target[static_cast<std::size_t>(c.y) * fine.width + c.x] = 1;
       }
       if ((flags[id] & kObjectCollectCells) && PointToCell(fine, points[i].x, points[i].y, 0.0, &c)) {
@@ -272,8 +272,8 @@ TEST(AccumulateSeenObjects, MatchesThePerPixelRuleOnRandomBlockyFrames) {
     for (int p = 0; p < W * H; ++p) {
       if (rng() % 4 == 0) continue;  // no valid depth
       pixel.push_back(p);
-      points.push_back({static_cast<float>(rng() % 2000) / 1000.0f - 1.0f, static_cast<float>(rng() % 2000) / 1000.0f - 1.0f,
-                        static_cast<float>(rng() % 1000) / 1000.0f});
+      points.push_back({static_cast<float>(rng() % 2000) / 1000.0f - 1.0f,
+                        static_cast<float>(rng() % 2000) / 1000.0f - 1.0f, static_cast<float>(rng() % 1000) / 1000.0f});
     }
     ref.Frame(ids, W, H, kStride, points, pixel, flags, fine);
     std::vector<int32_t> accepted(kObjects);
@@ -285,7 +285,8 @@ TEST(AccumulateSeenObjects, MatchesThePerPixelRuleOnRandomBlockyFrames) {
               KernelStatus::kOk);
     ASSERT_EQ(SortedUnique(cells), ref.cells) << "frame " << frame;
     collected += ref.cells.size();
-    ASSERT_EQ(std::vector<int32_t>(accepted.begin(), accepted.begin() + static_cast<std::ptrdiff_t>(n_acc)), ref.accepted)
+    ASSERT_EQ(std::vector<int32_t>(accepted.begin(), accepted.begin() + static_cast<std::ptrdiff_t>(n_acc)),
+              ref.accepted)
         << "frame " << frame;
     for (int i = 0; i < kObjects; ++i) {
       EXPECT_EQ(objects[i].frames_accepted, ref.objects[i].frames_accepted) << "frame " << frame << " id " << i;
@@ -345,20 +346,22 @@ TEST(AccumulateSeenObjects, OnTheDepthFrameEqualsTheCloudOverload) {
       std::vector<Point3f> points(W * H);
       std::vector<int32_t> pixel(W * H);
       std::size_t n = 0;
-      ASSERT_EQ(BackprojectDepth(ConstGridView<float>(depth.data(), W, H), k, pose, bp, points, pixel, &n), KernelStatus::kOk);
+      ASSERT_EQ(BackprojectDepth(ConstGridView<float>(depth.data(), W, H), k, pose, bp, points, pixel, &n),
+                KernelStatus::kOk);
       points.resize(n);
       pixel.resize(n);
       std::vector<int32_t> acc1(kObjects), acc2(kObjects);
       std::size_t n1 = 0, n2 = 0;
       std::vector<uint64_t> cells1, cells2;
       const ConstGridView<int32_t> view(ids.data(), W, H);
-      ASSERT_EQ(AccumulateSeenObjects(view, DepthFrame{ConstGridView<float>(depth.data(), W, H), k, pose, bp}, flags,
-                                      SeenObjectRule{}, fine, GridView<uint8_t>(target_depth.data(), fine.width, fine.height),
-                                      by_depth, &s1, acc1, &n1, &cells1),
-                KernelStatus::kOk);
+      ASSERT_EQ(
+          AccumulateSeenObjects(view, DepthFrame{ConstGridView<float>(depth.data(), W, H), k, pose, bp}, flags,
+                                SeenObjectRule{}, fine, GridView<uint8_t>(target_depth.data(), fine.width, fine.height),
+                                by_depth, &s1, acc1, &n1, &cells1),
+          KernelStatus::kOk);
       ASSERT_EQ(AccumulateSeenObjects(view, points, pixel, flags, SeenObjectRule{}, fine,
-                                      GridView<uint8_t>(target_cloud.data(), fine.width, fine.height), by_cloud, &s2, acc2, &n2,
-                                      &cells2),
+                                      GridView<uint8_t>(target_cloud.data(), fine.width, fine.height), by_cloud, &s2,
+                                      acc2, &n2, &cells2),
                 KernelStatus::kOk);
       ASSERT_EQ(cells1, cells2);
       collected += cells1.size();

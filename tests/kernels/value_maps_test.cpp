@@ -135,7 +135,8 @@ TEST(GatherDistancesWithHeight, AddsTheHeightToTheNearestSeed) {
   std::vector<int32_t> cells = {4 * w + 3};
   std::vector<float> out(1);
   GatherDistancesWithHeight(ConstGridView<float>(d2.data(), w, h), ConstGridView<int32_t>(nearest.data(), w, h),
-                            ConstGridView<float>(seed_h.data(), w, h), ConstGridView<float>(nav_h.data(), w, h), 0.05, cells, out);
+                            ConstGridView<float>(seed_h.data(), w, h), ConstGridView<float>(nav_h.data(), w, h), 0.05,
+                            cells, out);
   EXPECT_NEAR(out[0], std::sqrt(0.25 * 0.25 + 0.88 * 0.88), 1e-6);
   GatherPlanarDistances(ConstGridView<float>(d2.data(), w, h), 0.05, cells, out);
   EXPECT_NEAR(out[0], 0.25f, 1e-7);
@@ -153,8 +154,8 @@ struct Strip {
   std::vector<uint8_t> Mask(ObstacleMaskParams p = {}) {
     std::vector<uint8_t> blocked(cells.size(), 9);
     ObstacleMaskScratch s;
-    EXPECT_EQ(ObstacleMask(ConstGridView<float>(obst.data(), w, 1), ConstGridView<float>(nav.data(), w, 1), 0.05, cells, p, &s,
-                           blocked),
+    EXPECT_EQ(ObstacleMask(ConstGridView<float>(obst.data(), w, 1), ConstGridView<float>(nav.data(), w, 1), 0.05, cells,
+                           p, &s, blocked),
               KernelStatus::kOk);
     return blocked;
   }
@@ -205,15 +206,16 @@ TEST(ObstacleMask, EqualsBruteForceOnRandomGrids) {
     const float p_obst = trial % 4 == 0 ? 0.002f : 0.05f * u(rng);
     for (int i = 0; i < w * h; ++i) {
       const float r = u(rng);
-      if (r < p_obst) obst[i] = -0.7f + 1.4f * u(rng);
+      if (r < p_obst)
+        obst[i] = -0.7f + 1.4f * u(rng);
       else if (r < 0.7f) {
         nav[i] = -0.95f + 0.4f * u(rng);
         cells.push_back(i);
       }
     }
     std::vector<uint8_t> got(cells.size());
-    ASSERT_EQ(ObstacleMask(ConstGridView<float>(obst.data(), w, h), ConstGridView<float>(nav.data(), w, h), 0.05, cells, {}, &scratch,
-                           got),
+    ASSERT_EQ(ObstacleMask(ConstGridView<float>(obst.data(), w, h), ConstGridView<float>(nav.data(), w, h), 0.05, cells,
+                           {}, &scratch, got),
               KernelStatus::kOk);
     // Brute force over every obstacle column.
     std::vector<float> d3(cells.size(), kInf);
@@ -243,8 +245,8 @@ TEST(ObstacleMask, RejectsAMaskOfAnotherLength) {
   st.Nav(1);
   std::vector<uint8_t> blocked(2);
   ObstacleMaskScratch s;
-  EXPECT_EQ(ObstacleMask(ConstGridView<float>(st.obst.data(), 20, 1), ConstGridView<float>(st.nav.data(), 20, 1), 0.05, st.cells, {},
-                         &s, blocked),
+  EXPECT_EQ(ObstacleMask(ConstGridView<float>(st.obst.data(), 20, 1), ConstGridView<float>(st.nav.data(), 20, 1), 0.05,
+                         st.cells, {}, &s, blocked),
             KernelStatus::kInvalidArgument);
 }
 
@@ -256,7 +258,8 @@ TEST(ClusterScoreActionMap, LaterClustersOverwriteWithinTheRadius) {
   std::vector<float> scores = {0.3f, 0.9f};
   std::vector<int32_t> cells = {2 * w + 3, 2 * w + 0, 2 * w + 6, 2 * w + 7};
   std::vector<float> out(4);
-  ASSERT_EQ(ClusterScoreActionMap(ConstGridView<int32_t>(clusters.data(), w, h), 0.05, cells, scores, 0.1f, out), KernelStatus::kOk);
+  ASSERT_EQ(ClusterScoreActionMap(ConstGridView<int32_t>(clusters.data(), w, h), 0.05, cells, scores, 0.1f, out),
+            KernelStatus::kOk);
   EXPECT_EQ(out, (std::vector<float>{0.9f, 0.3f, 0.9f, 0.0f}));
 }
 

@@ -166,7 +166,8 @@ TEST(ClientServer, RetryAfterMsTakesPrecedence) {
   ASSERT_TRUE(server);
   auto client = MakeClient(ClientConfig(*server));
   ChatRequest req = ShfRequest();
-  req.headers = {{"X-Batchnav-Fault", "429,503"}, {"X-Batchnav-Retry-After", "5"}, {"X-Batchnav-Retry-After-Ms", "300"}};
+  req.headers = {
+      {"X-Batchnav-Fault", "429,503"}, {"X-Batchnav-Retry-After", "5"}, {"X-Batchnav-Retry-After-Ms", "300"}};
   const auto t0 = Clock::now();
   ChatResponse r = RunOne(*client, req);
   const double wall = MsSince(t0);
@@ -337,7 +338,8 @@ TEST(ClientServer, EmulatedPromptCacheIsBilledAtTheCachedRate) {
   EXPECT_GT(second.usage.cached_prompt_tokens, 0);
   EXPECT_EQ(second.usage.cached_prompt_tokens % 128, 0);
   const double expected = ((second.usage.prompt_tokens - second.usage.cached_prompt_tokens) * 2.0 +
-                           second.usage.cached_prompt_tokens * 0.5 + second.usage.completion_tokens * 8.0) * 1e-6;
+                           second.usage.cached_prompt_tokens * 0.5 + second.usage.completion_tokens * 8.0) *
+                          1e-6;
   EXPECT_NEAR(second.cost_usd, expected, 1e-12);
 }
 

@@ -106,11 +106,11 @@ TEST(PromptReading, BothClusterFormats) {
   EXPECT_EQ(code->goal, "knife");
   EXPECT_FALSE(code->negative);
   // The paper's example writes "1. sofa, tv, speaker" and asks about "a knife".
-  std::vector<ChatMessage> paper = {ChatMessage::Text(
-      "user",
-      "I observe the following clusters of objects while exploring a house:\n\n1. sofa, tv, speaker\n"
-      "2. desk, chair, computer\n3. sink, microwave, refrigerator\n\n"
-      "Where should I avoid spending time searching if I am looking for a knife?")};
+  std::vector<ChatMessage> paper = {
+      ChatMessage::Text("user",
+                        "I observe the following clusters of objects while exploring a house:\n\n1. sofa, tv, speaker\n"
+                        "2. desk, chair, computer\n3. sink, microwave, refrigerator\n\n"
+                        "Where should I avoid spending time searching if I am looking for a knife?")};
   auto p = ReadShfPrompt(paper);
   ASSERT_TRUE(p.ok());
   EXPECT_EQ(p->clusters, kPaperClusters);
@@ -154,8 +154,8 @@ TEST(Backend, SamplingIsSeededAndConcentrated) {
     samples.push_back(x);
   }
   const std::vector<int> votes = CountShfVotes(samples, 3);
-  EXPECT_GT(votes[2], 30);              // the kitchen wins most samples at T = 1
-  EXPECT_GT(votes[0] + votes[1], 0);    // but not all: it is a sample
+  EXPECT_GT(votes[2], 30);            // the kitchen wins most samples at T = 1
+  EXPECT_GT(votes[0] + votes[1], 0);  // but not all: it is a sample
 }
 
 TEST(Backend, MarkdownRepliesAreDroppedByTheStrictParser) {
@@ -185,9 +185,8 @@ TEST(Backend, DconPicksARelatedLandmarkNotRecentlyUsed) {
   ASSERT_TRUE(a.ok());
   EXPECT_FALSE(a->flag);
   EXPECT_EQ(a->landmark, "nightstand");
-  auto b = ParseDconAnswer(
-      backend.Complete(DconMessages(InstructNavGoal("bed"), "Approach-nightstand", {"stove", "nightstand", "toilet"}),
-                       0.0, rng));
+  auto b = ParseDconAnswer(backend.Complete(
+      DconMessages(InstructNavGoal("bed"), "Approach-nightstand", {"stove", "nightstand", "toilet"}), 0.0, rng));
   ASSERT_TRUE(b.ok());
   EXPECT_NE(b->landmark, "nightstand");
   auto empty = ParseDconAnswer(backend.Complete(DconMessages(InstructNavGoal("bed"), "", {}), 0.0, rng));

@@ -22,7 +22,9 @@
 namespace bn::llm {
 namespace {
 
-std::string Nested(int depth) { return std::string(static_cast<size_t>(depth), '[') + std::string(static_cast<size_t>(depth), ']'); }
+std::string Nested(int depth) {
+  return std::string(static_cast<size_t>(depth), '[') + std::string(static_cast<size_t>(depth), ']');
+}
 
 LlmServerOptions HandlerOptions() {
   LlmServerOptions o;
@@ -59,7 +61,8 @@ long Post(const LlmServer& server, const std::string& body, std::string* respons
 TEST(ServeLlm, DeeplyNestedMessagesAreABadRequestNotACrash) {
   auto server = LlmServer::Start(HandlerOptions());
   ASSERT_TRUE(server.ok()) << server.status().ToString();
-  const std::string body = R"({"model": "m", "messages": [{"role": "user", "content": "hi", "x": )" + Nested(200000) + "}]}";
+  const std::string body =
+      R"({"model": "m", "messages": [{"role": "user", "content": "hi", "x": )" + Nested(200000) + "}]}";
   std::string response;
   EXPECT_EQ(Post(**server, body, &response), 400);
   EXPECT_NE(response.find("nested deeper than"), std::string::npos) << response.substr(0, 300);
@@ -71,9 +74,10 @@ TEST(ServeLlm, DeeplyNestedMessagesAreABadRequestNotACrash) {
 TEST(ServeLlm, HandlerRejectsWhatItCannotReadWithoutThrowing) {
   auto handler = ChatCompletionsHandler::Create(HandlerOptions());
   ASSERT_TRUE(handler.ok()) << handler.status().ToString();
-  for (const std::string& body : {std::string(R"({"model": 5, "messages": [{"role": "user", "content": "hi"}]})"),
-                                 std::string(R"({"messages": [{"role": "user", "content": [{"type": 1}]}]})"),
-                                 std::string("\xff\xfe"), std::string(R"({"n": 18446744073709551615, "messages": []})")}) {
+  for (const std::string& body :
+       {std::string(R"({"model": 5, "messages": [{"role": "user", "content": "hi"}]})"),
+        std::string(R"({"messages": [{"role": "user", "content": [{"type": 1}]}]})"), std::string("\xff\xfe"),
+        std::string(R"({"n": 18446744073709551615, "messages": []})")}) {
     const ChatHttpResponse r = (*handler)->Handle({body, {}});
     EXPECT_EQ(r.status, 400) << body << " -> " << r.body;
   }
@@ -102,8 +106,8 @@ TEST(ServeLlm, RepliesCutInsideAMultiByteCharacterAreStillJson) {
 
 // Regression: a reply nested deeper than any completion must be an error the client counts, not parsed on.
 TEST(LlmReplies, DeeplyNestedReplyIsMalformed) {
-  const std::string body = R"({"choices": [{"index": 0, "message": {"role": "assistant", "content": "ok"}}], "x": )" +
-                           Nested(100000) + "}";
+  const std::string body =
+      R"({"choices": [{"index": 0, "message": {"role": "assistant", "content": "ok"}}], "x": )" + Nested(100000) + "}";
   auto parsed = ParseChatCompletionBody(body);
   ASSERT_FALSE(parsed.ok());
   EXPECT_NE(parsed.status().message().find("nested deeper than"), std::string::npos) << parsed.status().message();
@@ -124,11 +128,12 @@ class EchoServer {
       const std::string mode = req.get_header_value("X-Echo-Mode");
       res.set_header("X-Echo", creds);
       if (mode == "ok") {
-        const nlohmann::json out = {
-            {"model", creds},
-            {"choices", {{{"index", 0}, {"message", {{"role", "assistant"}, {"content", "Answer: 1 " + creds}}},
-                          {"finish_reason", creds}}}},
-            {"usage", {{"prompt_tokens", 10}, {"completion_tokens", 5}}}};
+        const nlohmann::json out = {{"model", creds},
+                                    {"choices",
+                                     {{{"index", 0},
+                                       {"message", {{"role", "assistant"}, {"content", "Answer: 1 " + creds}}},
+                                       {"finish_reason", creds}}}},
+                                    {"usage", {{"prompt_tokens", 10}, {"completion_tokens", 5}}}};
         res.set_content(out.dump(), "application/json");
       } else if (mode == "json-error") {
         res.status = 401;
@@ -220,7 +225,8 @@ TEST(ApiKeySecrecy, AServerEchoingTheKeyEverywhereLeaksItNowhere) {
   const std::string logs = ::testing::internal::GetCapturedStderr();
   SetLogLevel(LogLevel::kInfo);
   ASSERT_TRUE(responses[0].ok()) << responses[0].error;
-  EXPECT_NE(responses[0].choices.at(0).content.find("[redacted]"), std::string::npos) << responses[0].choices[0].content;
+  EXPECT_NE(responses[0].choices.at(0).content.find("[redacted]"), std::string::npos)
+      << responses[0].choices[0].content;
   EXPECT_FALSE(responses[2].ok());
   EXPECT_FALSE(responses[4].ok());
   std::string everything = logs + FileBytes(cache);

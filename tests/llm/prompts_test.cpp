@@ -32,8 +32,15 @@ std::vector<std::string> PaperPrompts() {
       block = block.substr(1, block.size() - 2);  // the surrounding quotes
       std::string s;
       for (size_t i = 0; i < block.size(); ++i) {
-        if (block[i] == '\\' && i + 1 < block.size() && block[i + 1] == '\n') { ++i; continue; }
-        if (block[i] == '\\' && i + 1 < block.size() && block[i + 1] == '"') { s += '"'; ++i; continue; }
+        if (block[i] == '\\' && i + 1 < block.size() && block[i + 1] == '\n') {
+          ++i;
+          continue;
+        }
+        if (block[i] == '\\' && i + 1 < block.size() && block[i + 1] == '"') {
+          s += '"';
+          ++i;
+          continue;
+        }
         s += block[i];
       }
       out.push_back(s);
@@ -126,8 +133,9 @@ TEST(Dcon, UserPromptAndGoalTranslation) {
   auto messages = DconMessages("Find the <chair>.", "", {});
   ASSERT_EQ(messages.size(), 2u);
   ASSERT_EQ(messages[1].parts.size(), 1u);  // user content is a one-part array, as gpt_response sends it
-  EXPECT_EQ(messages[1].parts[0].text, "<Navigation Instruction>:Find the <chair>., <Previous Plan>:{}, "
-                                       "<Semantic Clue>:{'observed object': []}");
+  EXPECT_EQ(messages[1].parts[0].text,
+            "<Navigation Instruction>:Find the <chair>., <Previous Plan>:{}, "
+            "<Semantic Clue>:{'observed object': []}");
 }
 
 TEST(Dcon, StripsSpacesLikeTheCode) {
@@ -203,7 +211,7 @@ TEST(Dcon, RejectsGarbage) {
   EXPECT_FALSE(ParseDconAnswer("Answer={'Action':'Explore','Landmark':'bed'}").ok());  // no Flag
   EXPECT_FALSE(ParseDconAnswer("} Answer={'Action':'Explore','Landmark':'bed','Flag':True}").ok());
   EXPECT_FALSE(ParseDconAnswer("Answer={'Action':Explore,'Landmark':'bed','Flag':True}").ok());  // bare name
-  EXPECT_FALSE(ParseDconAnswer("Answer={'Explore','bed'}").ok());  // a set, not a dict
+  EXPECT_FALSE(ParseDconAnswer("Answer={'Explore','bed'}").ok());                                // a set, not a dict
   EXPECT_FALSE(ParseDconAnswer("Answer={'Action':'Expl\nore','Landmark':'bed','Flag':True}").ok());
 }
 

@@ -182,7 +182,7 @@ TEST(GreedyFollower, OptimalActionCountSkipsGoalsThatFail) {
   auto built = NavMesh::Build(test::TwoFloorScene(), NavMeshSettings());
   ASSERT_TRUE(built.ok());
   const NavMesh& nav = **built;
-  const AgentPose start{*nav.Snap({1, 0, 2}), -kPi / 2};  // faces +x
+  const AgentPose start{*nav.Snap({1, 0, 2}), -kPi / 2};                  // faces +x
   const Vec3f goals[] = {*nav.Snap({7, 0, 2}), *nav.Snap({3.1f, 0, 2})};  // the first is on the other floor
   int used = -1;
   const int count = OptimalActionCount(nav, GreedyFollowerConfig(), start, goals, 2, &used);

@@ -111,7 +111,7 @@ TEST(NavMeshQuery, SnapAndIsNavigable) {
   EXPECT_NEAR(snapped->z, 5.f, 1e-5f);
   EXPECT_NEAR(snapped->y, 0.f, 0.21f);  // within one cell height of the floor
   EXPECT_TRUE(nav->IsNavigable({5, 0, 5}));
-  EXPECT_FALSE(nav->IsNavigable({5, snapped->y + 0.6f, 5}));      // more than 0.5 m above the surface
+  EXPECT_FALSE(nav->IsNavigable({5, snapped->y + 0.6f, 5}));       // more than 0.5 m above the surface
   EXPECT_TRUE(nav->IsNavigable({5, snapped->y + 0.6f, 5}, 1.0f));  // allowed with a larger y tolerance
   EXPECT_FALSE(nav->IsNavigable({0.05f, 0, 5}));                   // in the eroded border: projects 15 cm away
   auto border = nav->Snap({0.05f, 0, 5});
@@ -203,7 +203,7 @@ TEST(NavMeshQuery, MultiGoalDistanceIsTheMinimumOfSingleGoalDistances) {
     const Vec3f start = *nav->RandomNavigablePoint(rng);
     std::vector<Vec3f> goals(1 + rng.UniformInt(25));
     for (Vec3f& g : goals) g = *nav->RandomNavigablePoint(rng);  // any island, so some are unreachable
-    if (k % 5 == 0) goals.push_back({50, 0, 50});                 // does not project: skipped
+    if (k % 5 == 0) goals.push_back({50, 0, 50});                // does not project: skipped
     float best = INFINITY;
     for (const Vec3f& g : goals) best = std::min(best, nav->GeodesicDistance(start, g));
     int closest = -2;

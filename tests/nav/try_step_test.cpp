@@ -124,7 +124,7 @@ TEST(TryStep, RandomMovesStayOnTheNavmeshAndOnTheSegment) {
       p = r.position;
     }
   }
-  EXPECT_GT(collisions, 0);                    // the house has walls to hit
+  EXPECT_GT(collisions, 0);  // the house has walls to hit
   EXPECT_LT(collisions, kWalkers * kSteps / 2);
 }
 

@@ -61,7 +61,7 @@ TEST(DetectStage, OracleAndRandomIgnoreTheDetector) {
   for (const std::string& policy : {std::string("oracle"), std::string("random")}) {
     auto gt = RunPolicy(policy, Tmp(policy + "-gt"), 2, 4);
     auto noisy = RunPolicy(policy, Tmp(policy + "-glee"), 2, 4,
-                     {"perception.detector=noisy", "perception.max_recall=0.2", "perception.frame_dropout=0.5"});
+                           {"perception.detector=noisy", "perception.max_recall=0.2", "perception.frame_dropout=0.5"});
     ASSERT_TRUE(gt.ok() && noisy.ok()) << policy;
     EXPECT_EQ(ComparableRows(noisy->episodes_path), ComparableRows(gt->episodes_path)) << policy;
   }
@@ -78,7 +78,8 @@ std::vector<std::string> GleeLike() {
     if (key.path.rfind("perception.", 0) != 0 || c->Origin(key.path) == "default") continue;
     if (key.type == ConfigType::kStringList) {
       std::string list = "[";
-      for (const std::string& e : c->get<std::vector<std::string>>(key.path)) list += (list.size() > 1 ? ", \"" : "\"") + e + "\"";
+      for (const std::string& e : c->get<std::vector<std::string>>(key.path))
+        list += (list.size() > 1 ? ", \"" : "\"") + e + "\"";
       out.push_back(key.path + "=" + list + "]");
     } else {
       out.push_back(key.path + "=" + c->ValueText(key.path));
@@ -106,9 +107,9 @@ TEST(DetectStage, NoisyPresetIsDeterministicAcrossThreadsAndBatch) {
 // Walls and floors labelled as the goal category in most frames: FPE registers false goals, and stops at them.
 TEST(DetectStage, FalsePositivesOnTheGoalAreCounted) {
   auto noisy = RunPolicy("fpe", Tmp("fpe-fp"), 2, 4,
-                   {"perception.detector=noisy", "perception.fp_surface_rate=0.6", "perception.fp_persistence=0.5",
-                    "perception.fp_min_area_px=200",
-                    "perception.confusion=[\"*: bed=1, chair=1, plant=1, sofa=1, toilet=1, tv_monitor=1\"]"});
+                         {"perception.detector=noisy", "perception.fp_surface_rate=0.6",
+                          "perception.fp_persistence=0.5", "perception.fp_min_area_px=200",
+                          "perception.confusion=[\"*: bed=1, chair=1, plant=1, sofa=1, toilet=1, tv_monitor=1\"]"});
   ASSERT_TRUE(noisy.ok()) << noisy.status().ToString();
   int64_t registrations = 0, false_stops = 0, episodes = 0;
   for (const EpisodeRow& r : EpisodeRows(noisy->episodes_path)) {

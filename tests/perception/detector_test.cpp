@@ -14,8 +14,11 @@ struct Frame {
   int32_t w = 0, h = 0;
   std::vector<int32_t> ids;
   std::vector<float> depth;
-  Frame(int32_t width, int32_t height) : w(width), h(height), ids(static_cast<size_t>(width * height), -1),
-                                         depth(static_cast<size_t>(width * height), 2.0f) {}
+  Frame(int32_t width, int32_t height)
+      : w(width),
+        h(height),
+        ids(static_cast<size_t>(width * height), -1),
+        depth(static_cast<size_t>(width * height), 2.0f) {}
   void Rect(int32_t id, int32_t x0, int32_t y0, int32_t rw, int32_t rh, float d = 2.0f) {
     for (int32_t y = y0; y < y0 + rh; ++y) {
       for (int32_t x = x0; x < x0 + rw; ++x) {
@@ -149,8 +152,8 @@ TEST(Detector, DistanceLowersRecall) {
   m = Validated(m);
   EXPECT_TRUE(m.need_depth);
   Frame f(64, 32);
-  f.Rect(0, 0, 0, 32, 32, 1.0f);  // near: recall sigmoid(2) = 0.88
-  f.Rect(1, 32, 0, 32, 32, 4.0f); // far: sigmoid(-4) = 0.018
+  f.Rect(0, 0, 0, 32, 32, 1.0f);   // near: recall sigmoid(2) = 0.88
+  f.Rect(1, 32, 0, 32, 32, 4.0f);  // far: sigmoid(-4) = 0.018
   DetectorScratch s;
   std::vector<int32_t> out(f.ids.size());
   int near = 0, far = 0;

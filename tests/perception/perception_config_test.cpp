@@ -10,7 +10,9 @@
 namespace bn {
 namespace {
 
-std::string Preset(const std::string& name) { return std::string(BN_SOURCE_DIR) + "/configs/perception/" + name + ".yaml"; }
+std::string Preset(const std::string& name) {
+  return std::string(BN_SOURCE_DIR) + "/configs/perception/" + name + ".yaml";
+}
 
 TEST(PerceptionConfig, PresetsLoadAsModels) {
   auto gt = LoadConfig(Preset("gt"));

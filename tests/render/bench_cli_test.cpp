@@ -14,12 +14,12 @@ namespace {
 using RunResult = testing::CommandResult;
 
 RunResult RunBench(const std::string& args, bool with_stderr) {
-  return testing::RunCommand(std::string(BN_BATCHNAV_EXE) + " bench " + args + (with_stderr ? " 2>&1" : " 2>/dev/null"));
+  return testing::RunCommand(std::string(BN_BATCHNAV_EXE) + " bench " + args +
+                             (with_stderr ? " 2>&1" : " 2>/dev/null"));
 }
 
 TEST(BenchSensorCli, PrintsOneJsonLinePerMode) {
-  const RunResult r =
-      RunBench("sensor --threads 1 --seconds 0.05 --repeats 1 --width 30 --height 17 --slots 2", false);
+  const RunResult r = RunBench("sensor --threads 1 --seconds 0.05 --repeats 1 --width 30 --height 17 --slots 2", false);
   ASSERT_EQ(r.exit_code, 0) << r.out;
   std::istringstream lines(r.out);
   std::string line;

@@ -216,8 +216,7 @@ TEST(BatchRenderer, YawAndImageOrientationFollowHabitat) {
       }
     }
     EXPECT_GT(count, 20) << "slot " << slot;
-    EXPECT_EQ(std::count(renderer->semantic(slot), renderer->semantic(slot) + camera.width * camera.height,
-                         15 - id),
+    EXPECT_EQ(std::count(renderer->semantic(slot), renderer->semantic(slot) + camera.width * camera.height, 15 - id),
               0);
   }
 }
@@ -395,15 +394,15 @@ TEST(BatchRenderer, TexturedWallShowsNearestTexelWithHeadlightShading) {
   const float y0 = 0.88f - 1.f, y1 = 0.88f + 1.f;
   mesh.vertices = {{-1.f, y1, -2.f}, {1.f, y1, -2.f}, {1.f, y0, -2.f}, {-1.f, y0, -2.f}};
   mesh.uvs = {{0.f, 0.f}, {1.f, 0.f}, {1.f, 1.f}, {0.f, 1.f}};  // v = 0 at the top edge
-  mesh.indices = {0, 3, 2, 0, 2, 1};                           // counter-clockwise seen from +z
+  mesh.indices = {0, 3, 2, 0, 2, 1};                            // counter-clockwise seen from +z
   mesh.triangle_object = {3, 3};
   mesh.triangle_color = {{1, 1, 1}, {1, 1, 1}};
   mesh.triangle_texture = {0, 0};
   Texture tex;
   tex.width = 2;
   tex.height = 2;
-  tex.rgb = {250, 0, 0, 0, 250, 0,   // top row: red, green
-             0, 0, 250, 250, 250, 0};  // bottom row: blue, yellow
+  tex.rgb = {250, 0, 0,   0,   250, 0,   // top row: red, green
+             0,   0, 250, 250, 250, 0};  // bottom row: blue, yellow
   mesh.textures.push_back(tex);
   AddObject(3, "painting", &mesh);
   FinishObjects(&mesh);

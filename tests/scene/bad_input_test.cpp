@@ -18,14 +18,14 @@ using testing::TmpDir;
 
 const std::string kScenes = std::string(BN_SHARED_DIR) + "/data/third_party/habitat-sim/scenes/";
 
-#define EXPECT_ERROR(result, want_code, ...)                                                   \
-  do {                                                                                    \
-    ASSERT_FALSE((result).ok());                                                          \
-    EXPECT_EQ((result).status().code(), want_code) << (result).status().ToString();            \
-    for (const std::string& part : std::vector<std::string>{__VA_ARGS__}) {               \
-      EXPECT_NE((result).status().message().find(part), std::string::npos)               \
-          << "'" << part << "' not in: " << (result).status().message();                  \
-    }                                                                                     \
+#define EXPECT_ERROR(result, want_code, ...)                                        \
+  do {                                                                              \
+    ASSERT_FALSE((result).ok());                                                    \
+    EXPECT_EQ((result).status().code(), want_code) << (result).status().ToString(); \
+    for (const std::string& part : std::vector<std::string>{__VA_ARGS__}) {         \
+      EXPECT_NE((result).status().message().find(part), std::string::npos)          \
+          << "'" << part << "' not in: " << (result).status().message();            \
+    }                                                                               \
   } while (0)
 
 // A two-box room whose semantic twin is painted with the given colours.
@@ -68,8 +68,7 @@ TEST(SceneBadInputTest, GarbageBytes) {
 
 TEST(SceneBadInputTest, SemanticTxtLineDoesNotParse) {
   const std::string dir = TmpDir("bad_txt_line");
-  WriteHm3dRoom(dir, {255, 0, 0}, {0, 255, 0},
-                "HM3D Semantic Annotations\n1,FF0000,\"chair\",0\n2,00FF00,sofa,0\n");
+  WriteHm3dRoom(dir, {255, 0, 0}, {0, 255, 0}, "HM3D Semantic Annotations\n1,FF0000,\"chair\",0\n2,00FF00,sofa,0\n");
   auto r = LoadScene(dir + "/room.glb");
   EXPECT_ERROR(r, StatusCode::kParseError, dir + "/room.semantic.txt:3:", "quoted");
 }
@@ -167,7 +166,8 @@ TEST(SceneBadInputTest, HouseObjectWithUnknownCategory) {
 
 TEST(SceneBadInputTest, YamlMapInvalidRegex) {
   const std::string dir = TmpDir("bad_regex");
-  std::ofstream(dir + "/map.yaml") << "- pattern: '^Chair'\n  category: chair\n- pattern: 'Table[('\n  category: table\n";
+  std::ofstream(dir + "/map.yaml")
+      << "- pattern: '^Chair'\n  category: chair\n- pattern: 'Table[('\n  category: table\n";
   SceneLoadOptions opt;
   opt.semantics_path = dir + "/map.yaml";
   auto r = LoadScene(kScenes + "simple_room.glb", opt);

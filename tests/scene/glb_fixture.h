@@ -16,8 +16,8 @@ namespace bn::testing {
 struct GlbPrimitive {
   std::vector<float> positions;  // xyz per vertex
   std::vector<uint32_t> indices;
-  std::vector<uint8_t> colors;   // rgb per vertex, empty: no COLOR_0
-  std::vector<float> uvs;        // uv per vertex (glTF convention, v = 0 at the image top), empty: none
+  std::vector<uint8_t> colors;  // rgb per vertex, empty: no COLOR_0
+  std::vector<float> uvs;       // uv per vertex (glTF convention, v = 0 at the image top), empty: none
   int material = -1;
 };
 
@@ -89,7 +89,8 @@ inline void WriteGlb(const std::string& path, const GlbScene& s) {
           attrs["COLOR_0"] = add_accessor(add_view(c.data(), c.size() * 4, 34962), 5126, nv, "VEC3", false);
         } else {
           std::vector<uint8_t> c;
-          for (size_t i = 0; i < nv; ++i) c.insert(c.end(), {p.colors[3 * i], p.colors[3 * i + 1], p.colors[3 * i + 2], 255});
+          for (size_t i = 0; i < nv; ++i)
+            c.insert(c.end(), {p.colors[3 * i], p.colors[3 * i + 1], p.colors[3 * i + 2], 255});
           attrs["COLOR_0"] = add_accessor(add_view(c.data(), c.size(), 34962), 5121, nv, "VEC4", true);
         }
       }

@@ -18,7 +18,9 @@ namespace {
 
 using testing::TmpDir;
 
-std::string Nested(int depth) { return std::string(static_cast<size_t>(depth), '[') + std::string(static_cast<size_t>(depth), ']'); }
+std::string Nested(int depth) {
+  return std::string(static_cast<size_t>(depth), '[') + std::string(static_cast<size_t>(depth), ']');
+}
 
 // A binary glTF holding only the JSON chunk `json` (padded with spaces to 4 bytes, as the format wants).
 std::string GlbWithJson(std::string json) {
@@ -28,9 +30,7 @@ std::string GlbWithJson(std::string json) {
   return "glTF" + u32(2) + u32(total) + u32(static_cast<uint32_t>(json.size())) + "JSON" + json;
 }
 
-void WriteBytes(const std::string& path, const std::string& bytes) {
-  std::ofstream(path, std::ios::binary) << bytes;
-}
+void WriteBytes(const std::string& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
 
 // Regression: the JSON chunk of a .glb nested a million levels deep crashed inside assimp (stack overflow).
 TEST(HostileScene, DeeplyNestedGlbJsonChunkIsAParseError) {
@@ -91,27 +91,33 @@ TEST(HostileScene, HugeSemanticIdsAreALoadErrorNamingTheLine) {
 // A PLY header may claim any count and a face any object_id or colour; none may size an allocation, wrap or
 // hit undefined float-to-int conversions.
 TEST(HostileScene, PlyCountsAndIdsAreCheckedBeforeUse) {
-  const std::string header = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-                             "property float z\nproperty float red\nproperty float green\nproperty float blue\n";
+  const std::string header =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nproperty float red\nproperty float green\nproperty float blue\n";
   const std::string verts = "0 0 0 300 -5 nan\n1 0 0 1 2 3\n0 1 0 4 5 6\n";
-  auto huge = ParsePly("ply\nformat ascii 1.0\nelement vertex 999999999999\nproperty float x\nproperty float y\n"
-                       "property float z\nend_header\n0 0 0\n", "big.ply");
+  auto huge = ParsePly(
+      "ply\nformat ascii 1.0\nelement vertex 999999999999\nproperty float x\nproperty float y\n"
+      "property float z\nend_header\n0 0 0\n",
+      "big.ply");
   ASSERT_FALSE(huge.ok());
-  EXPECT_NE(huge.status().message().find("declares 999999999999 entries"), std::string::npos) << huge.status().message();
-  auto id = ParsePly(header + "element face 1\nproperty list uchar int vertex_indices\nproperty int object_id\nend_header\n" +
-                         verts + "3 0 1 2 2147483647\n",
-                     "id.ply");
+  EXPECT_NE(huge.status().message().find("declares 999999999999 entries"), std::string::npos)
+      << huge.status().message();
+  auto id =
+      ParsePly(header + "element face 1\nproperty list uchar int vertex_indices\nproperty int object_id\nend_header\n" +
+                   verts + "3 0 1 2 2147483647\n",
+               "id.ply");
   ASSERT_FALSE(id.ok());
   EXPECT_NE(id.status().message().find("object_id"), std::string::npos) << id.status().message();
-  auto ok = ParsePly(header + "element face 1\nproperty list uchar int vertex_indices\nproperty int object_id\nend_header\n" +
-                         verts + "3 0 1 2 7\n",
-                     "ok.ply");
+  auto ok =
+      ParsePly(header + "element face 1\nproperty list uchar int vertex_indices\nproperty int object_id\nend_header\n" +
+                   verts + "3 0 1 2 7\n",
+               "ok.ply");
   ASSERT_TRUE(ok.ok()) << ok.status().ToString();
   EXPECT_EQ(ok->vertex_colors[0], (std::array<uint8_t, 3>{255, 0, 0}));  // 300 -> 255, -5 -> 0, nan -> 0
   EXPECT_EQ(ok->triangle_object, std::vector<int32_t>{7});
-  auto list = ParsePly(header + "element face 1\nproperty list float int vertex_indices\nend_header\n" + verts +
-                           "1e300 0 1 2\n",
-                       "list.ply");
+  auto list = ParsePly(
+      header + "element face 1\nproperty list float int vertex_indices\nend_header\n" + verts + "1e300 0 1 2\n",
+      "list.ply");
   EXPECT_FALSE(list.ok());
 }
 
@@ -134,7 +140,7 @@ TEST(HostileScene, TextureSizeIsReadFromTheHeaderBeforeDecoding) {
   EXPECT_EQ(t.rgb.size(), 8u * 6 * 3);
   ASSERT_TRUE(DecodeTextureBytes(jpeg, &t));
   EXPECT_EQ(t.height, 8);
-  std::string huge = png;  // IHDR width and height at bytes 16..23, big endian
+  std::string huge = png;                                  // IHDR width and height at bytes 16..23, big endian
   const unsigned char side[4] = {0x00, 0x00, 0x75, 0x30};  // 30000
   std::memcpy(huge.data() + 16, side, 4);
   std::memcpy(huge.data() + 20, side, 4);

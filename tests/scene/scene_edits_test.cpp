@@ -33,7 +33,8 @@ struct Fixture {
         nodes.triangle_node.push_back(n);
       }
     }
-    mesh.objects = {{1, "door", -1, {}, {}}, {2, "rug", -1, {}, {}}, {3, "terrain", -1, {}, {}}, {4, "lamp", -1, {}, {}}};
+    mesh.objects = {
+        {1, "door", -1, {}, {}}, {2, "rug", -1, {}, {}}, {3, "terrain", -1, {}, {}}, {4, "lamp", -1, {}, {}}};
   }
 };
 

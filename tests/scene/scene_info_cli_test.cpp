@@ -1,7 +1,7 @@
 // `batchnav scene-info` end to end: output on real scenes, and a non-zero exit naming the file on bad input.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "tests/common/run_command.h"
 #include "tests/scene/glb_fixture.h"

@@ -22,7 +22,9 @@ void ExpectVec(const Vec3f& v, float x, float y, float z, float tol = 1e-5f) {
   EXPECT_NEAR(v.z, z, tol);
 }
 
-size_t CountId(const SceneMesh& m, int32_t id) { return std::count(m.triangle_object.begin(), m.triangle_object.end(), id); }
+size_t CountId(const SceneMesh& m, int32_t id) {
+  return std::count(m.triangle_object.begin(), m.triangle_object.end(), id);
+}
 
 // A z-up room: a floor slab, a chair box and a sofa box, one node each; triangles 0-11, 12-23, 24-35.
 GlbScene Room(bool semantic, bool float_colors) {
@@ -272,19 +274,14 @@ TEST(Mp3dSemanticsTest, HouseParserReadsCategoriesAndObjects) {
 // YAML node-name map.
 GlbScene Furniture() {
   GlbScene s;
-  s.meshes = {{Box({0, 0, 0}, {1, 1, 1})},         // 0 chair 1 frame
-              {Box({0, 0, 1}, {1, 1, 1.2f})},      // 1 cushion
-              {Box({3, 0, 0}, {4, 1, 1})},         // 2 chair 2
-              {Box({5, 0, 0}, {7, 1, 0.8f})},      // 3 table
+  s.meshes = {{Box({0, 0, 0}, {1, 1, 1})},                    // 0 chair 1 frame
+              {Box({0, 0, 1}, {1, 1, 1.2f})},                 // 1 cushion
+              {Box({3, 0, 0}, {4, 1, 1})},                    // 2 chair 2
+              {Box({5, 0, 0}, {7, 1, 0.8f})},                 // 3 table
               {Box({5.5f, 0.2f, 0.8f}, {5.7f, 0.4f, 1.2f})},  // 4 lamp on the table
-              {Box({-1, -1, -0.1f}, {8, 2, 0})}};  // 5 wall/floor
-  s.nodes = {{"Chair_01", 0, {1}},
-             {"Chair_01_cushion", 1},
-             {"Chair_02", 2},
-             {"Table", 3, {4, 5}},
-             {"Lamp_on_table", 4},
-             {"Lamp_light", -1},
-             {"Floor", 5}};
+              {Box({-1, -1, -0.1f}, {8, 2, 0})}};             // 5 wall/floor
+  s.nodes = {{"Chair_01", 0, {1}}, {"Chair_01_cushion", 1}, {"Chair_02", 2}, {"Table", 3, {4, 5}},
+             {"Lamp_on_table", 4}, {"Lamp_light", -1},      {"Floor", 5}};
   s.roots = {0, 2, 3, 6};
   return s;
 }

@@ -2,8 +2,8 @@
 // Shared helpers for the scene tests: scratch directories and PNG encoding for fixtures.
 #include <opencv2/imgcodecs.hpp>
 
-#include <filesystem>
 #include <unistd.h>
+#include <filesystem>
 #include <string>
 #include <vector>
 

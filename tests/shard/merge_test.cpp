@@ -108,11 +108,14 @@ TEST(Merge, MissingAndDuplicatedEpisodesAreNamed) {
   EXPECT_FALSE(r->written);
   const std::string problems = AllProblems(*r);
   EXPECT_NE(problems.find("2 of 7 episodes missing"), std::string::npos) << problems;
-  EXPECT_NE(problems.find("episode " + dropped_a->episode_id + " of " + dropped_a->scene_id), std::string::npos) << problems;
-  EXPECT_NE(problems.find("episode " + dropped_b->episode_id + " of " + dropped_b->scene_id), std::string::npos) << problems;
+  EXPECT_NE(problems.find("episode " + dropped_a->episode_id + " of " + dropped_a->scene_id), std::string::npos)
+      << problems;
+  EXPECT_NE(problems.find("episode " + dropped_b->episode_id + " of " + dropped_b->scene_id), std::string::npos)
+      << problems;
   EXPECT_NE(problems.find("--shard 1/3 --resume"), std::string::npos) << problems;
   EXPECT_NE(problems.find("episode " + duplicated->episode_id + " of " + duplicated->scene_id + ": more than one row"),
-            std::string::npos) << problems;
+            std::string::npos)
+      << problems;
   EXPECT_EQ(r->missing_episodes, 2);
   EXPECT_EQ(r->duplicate_rows, 1);
 
@@ -133,7 +136,8 @@ TEST(Merge, MissingAndDuplicatedEpisodesAreNamed) {
   ASSERT_TRUE(one.ok());
   EXPECT_EQ(testing::ComparableLines(out + "/episodes.jsonl"), testing::ComparableLines(one->episodes_path));
   // agent_steps counts the steps each invocation took, so a resumed shard counts only its last two episodes.
-  auto merged_summary = testing::ComparableSummary(out + "/summary.json"), one_summary = testing::ComparableSummary(one->summary_path);
+  auto merged_summary = testing::ComparableSummary(out + "/summary.json"),
+       one_summary = testing::ComparableSummary(one->summary_path);
   merged_summary.erase("agent_steps");
   one_summary.erase("agent_steps");
   EXPECT_EQ(merged_summary, one_summary);
@@ -172,7 +176,8 @@ TEST(Merge, NeverReplacesResultsItDidNotWrite) {
   const std::string before = ReadFile(out + "/episodes.jsonl");
   auto r = Merge(out);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.status().message().find("was not written by `batchnav merge`"), std::string::npos) << r.status().message();
+  EXPECT_NE(r.status().message().find("was not written by `batchnav merge`"), std::string::npos)
+      << r.status().message();
   EXPECT_EQ(ReadFile(out + "/episodes.jsonl"), before);
 }
 

@@ -56,7 +56,8 @@ TEST(ShardEval, FpeShardedAndMergedEqualsOneRun) {
   // The merged file is in selection order (the order of the split file), whatever order the shards ran in.
   const auto lines = ReadLines(out + "/episodes.jsonl");
   std::vector<std::string> ids;
-  for (const auto& line : lines) ids.push_back(EpisodeRowFromJson(line)->scene_id + "#" + EpisodeRowFromJson(line)->episode_id);
+  for (const auto& line : lines)
+    ids.push_back(EpisodeRowFromJson(line)->scene_id + "#" + EpisodeRowFromJson(line)->episode_id);
   auto selection = LoadDataset(dataset + "/episodes/val/val.json.gz");
   ASSERT_TRUE(selection.ok());
   ASSERT_EQ(selection->episodes.size(), ids.size());

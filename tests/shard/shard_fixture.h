@@ -52,8 +52,8 @@ inline Result<EvalResult> RunShard(const std::string& config, const std::vector<
 // the profile.
 inline nlohmann::json ComparableSummary(const std::string& path) {
   nlohmann::json j = ReadJson(path);
-  for (const char* key : {"wall_s", "steps_per_s", "llm_wait_s", "threads", "batch", "resumed_episodes", "shard",
-                          "merged", "profile"}) {
+  for (const char* key :
+       {"wall_s", "steps_per_s", "llm_wait_s", "threads", "batch", "resumed_episodes", "shard", "merged", "profile"}) {
     j.erase(key);
   }
   return j;

@@ -15,7 +15,8 @@ namespace {
 // Scene ids for consecutive scenes of the given sizes ("s0" x sizes[0], "s1" x sizes[1], ...).
 std::vector<std::string> Scenes(const std::vector<int>& sizes) {
   std::vector<std::string> ids;
-  for (size_t s = 0; s < sizes.size(); ++s) ids.insert(ids.end(), static_cast<size_t>(sizes[s]), "s" + std::to_string(s));
+  for (size_t s = 0; s < sizes.size(); ++s)
+    ids.insert(ids.end(), static_cast<size_t>(sizes[s]), "s" + std::to_string(s));
   return ids;
 }
 

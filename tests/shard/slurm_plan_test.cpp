@@ -130,7 +130,8 @@ TEST(SlurmPlan, ResubmissionRunsOnlyIncompleteShards) {
   auto again = PlanSlurmEval(Options(out));
   ASSERT_TRUE(again.ok()) << again.status().ToString();
   EXPECT_EQ(again->shards_to_run, (std::vector<int>{1}));
-  EXPECT_EQ(again->eval_submit, (std::vector<std::string>{"sbatch", "--parsable", "--array=1", again->eval_script_path}));
+  EXPECT_EQ(again->eval_submit,
+            (std::vector<std::string>{"sbatch", "--parsable", "--array=1", again->eval_script_path}));
   EXPECT_TRUE(Has(again->eval_script, "#SBATCH --array=0-2\n"));  // the script itself stays the whole array
 
   // Another config into the same folder is refused, naming the key; so is another shard count.
@@ -165,9 +166,13 @@ TEST(SlurmPlan, BadInputIsRefusedBeforeAnythingIsSubmitted) {
 TEST(SlurmPlan, StudyIsOneArrayOverCellsAndShards) {
   const std::string dir = ShardTmp("study");
   const std::string oracle = std::string(BN_SOURCE_DIR) + "/configs/oracle.yaml";
-  const std::string spec_text = "name: two\nset: [dataset.path=" + Dataset() + ", camera.width=160, camera.height=120]\n"
-                                "dataset: {episodes: 8}\narms:\n  - {name: a, config: " + oracle + "}\n"
-                                "  - {name: b, config: " + oracle + ", set: [sim.max_steps=40]}\nbaseline: a\n";
+  const std::string spec_text = "name: two\nset: [dataset.path=" + Dataset() +
+                                ", camera.width=160, camera.height=120]\n"
+                                "dataset: {episodes: 8}\narms:\n  - {name: a, config: " +
+                                oracle +
+                                "}\n"
+                                "  - {name: b, config: " +
+                                oracle + ", set: [sim.max_steps=40]}\nbaseline: a\n";
   testing::WriteFile(dir + "/two.yaml", spec_text);
   SlurmStudyOptions o;
   o.spec_path = dir + "/two.yaml";
@@ -180,13 +185,15 @@ TEST(SlurmPlan, StudyIsOneArrayOverCellsAndShards) {
   EXPECT_EQ(plan->cells, (std::vector<std::string>{"a", "b"}));
   EXPECT_EQ(plan->shards_to_run, (std::vector<int>{0, 1, 2, 3, 4, 5}));
   EXPECT_TRUE(Has(plan->eval_script, "#SBATCH --array=0-5\n")) << plan->eval_script;
-  EXPECT_TRUE(Has(plan->eval_script, "cells=( a b )\ncell=${cells[$((SLURM_ARRAY_TASK_ID / 3))]}\n")) << plan->eval_script;
-  EXPECT_TRUE(Has(plan->eval_script, "--shard \"${shard}/3\" --resume --threads \"${SLURM_CPUS_PER_TASK:-1}\" --episodes 8"));
+  EXPECT_TRUE(Has(plan->eval_script, "cells=( a b )\ncell=${cells[$((SLURM_ARRAY_TASK_ID / 3))]}\n"))
+      << plan->eval_script;
+  EXPECT_TRUE(
+      Has(plan->eval_script, "--shard \"${shard}/3\" --resume --threads \"${SLURM_CPUS_PER_TASK:-1}\" --episodes 8"));
   EXPECT_TRUE(Has(plan->eval_script, "#SBATCH --cpus-per-task=2\n"));
   EXPECT_FALSE(Has(plan->eval_script + plan->merge_script, "srun"));
   EXPECT_TRUE(Has(plan->merge_script, " merge \"" + plan->out_dir + "/cells/${cell}\""));
-  EXPECT_TRUE(Has(plan->merge_script, " study --spec " + fs::absolute(o.spec_path).lexically_normal().string() + " --out " +
-                                          plan->out_dir + " --analyze-only\n"));
+  EXPECT_TRUE(Has(plan->merge_script, " study --spec " + fs::absolute(o.spec_path).lexically_normal().string() +
+                                          " --out " + plan->out_dir + " --analyze-only\n"));
   ASSERT_EQ(plan->files.size(), 4u);
   EXPECT_EQ(plan->files[0].first, plan->out_dir + "/cells/a/cell.json");
   EXPECT_EQ(plan->files[3].first, plan->out_dir + "/slurm/cells/b.yaml");
@@ -195,8 +202,8 @@ TEST(SlurmPlan, StudyIsOneArrayOverCellsAndShards) {
   // Cell a's shards 0 and 2 done: only the other four tasks are submitted.
   for (const auto& [path, text] : plan->files) testing::WriteFile(path, text);
   for (int shard : {0, 2}) {
-    auto done = testing::RunEvalConfig(LoadConfig(plan->out_dir + "/slurm/cells/a.yaml"), plan->out_dir + "/cells/a", 1, 4,
-                                       8, false, ShardSpec{shard, 3});
+    auto done = testing::RunEvalConfig(LoadConfig(plan->out_dir + "/slurm/cells/a.yaml"), plan->out_dir + "/cells/a", 1,
+                                       4, 8, false, ShardSpec{shard, 3});
     ASSERT_TRUE(done.ok()) << done.status().ToString();
   }
   auto again = PlanSlurmStudy(o);
@@ -205,7 +212,8 @@ TEST(SlurmPlan, StudyIsOneArrayOverCellsAndShards) {
   EXPECT_TRUE(Has(ShellJoin(again->eval_submit), "--array=1,3-5"));
 
   // The spec changed under cell b: refused, naming the cell.
-  testing::WriteFile(dir + "/two.yaml", spec_text.substr(0, spec_text.find("sim.max_steps=40")) + "sim.max_steps=50]}\nbaseline: a\n");
+  testing::WriteFile(dir + "/two.yaml",
+                     spec_text.substr(0, spec_text.find("sim.max_steps=40")) + "sim.max_steps=50]}\nbaseline: a\n");
   auto changed = PlanSlurmStudy(o);
   ASSERT_FALSE(changed.ok());
   EXPECT_TRUE(Has(changed.status().message(), "cell 'b'")) << changed.status().message();

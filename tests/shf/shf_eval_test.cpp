@@ -108,11 +108,11 @@ TEST(ShfEval, PaperLfgDropsTheTrajectoryMap) {
 TEST(ShfEval, ReplayFromTheCacheGivesTheSameEpisodesForFree) {
   const std::string cache = TmpDir("cache") + "/llm.sqlite";
   auto first = RunLlmConfig("shf", TmpDir("shf-record"), 2, 4, SharedCooccurrenceServer().base_url(),
-                         {"llm.cache_mode=read-write", "llm.cache_path=" + cache});
+                            {"llm.cache_mode=read-write", "llm.cache_path=" + cache});
   ASSERT_TRUE(first.ok()) << first.status().ToString();
   // Replay-only (the cache key holds the endpoint, so the same server): a miss would be a fallback.
   auto replay = RunLlmConfig("shf", TmpDir("shf-replay"), 1, 2, SharedCooccurrenceServer().base_url(),
-                          {"llm.cache_mode=replay-only", "llm.cache_path=" + cache});
+                             {"llm.cache_mode=replay-only", "llm.cache_path=" + cache});
   ASSERT_TRUE(replay.ok()) << replay.status().ToString();
   const RunSummary a = Sum(EpisodeRows(first->episodes_path)), b = Sum(EpisodeRows(replay->episodes_path));
   EXPECT_GT(a.cost_usd, 0.0);

@@ -24,7 +24,7 @@ TEST(Metrics, SuccessNeedsStopWithinRadius) {
   o.final_distance_m = 0.25f;  // strictly less than the radius is required
   EXPECT_EQ(ComputeMetrics(o, 0.25f).success, 0.f);
   o.final_distance_m = 0.1f;
-  o.stop_called = false;       // timeout near the goal: no success, SoftSPL still counts
+  o.stop_called = false;  // timeout near the goal: no success, SoftSPL still counts
   m = ComputeMetrics(o, 0.25f);
   EXPECT_EQ(m.success, 0.f);
   EXPECT_EQ(m.spl, 0.f);

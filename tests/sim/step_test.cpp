@@ -43,7 +43,9 @@ class SpyPolicy final : public Policy {
     }
   }
   void Map(const BatchSimulator&, const std::vector<uint8_t>& frames) override { log.push_back(Slots("map", frames)); }
-  void Plan(const BatchSimulator&, const std::vector<uint8_t>& frames) override { log.push_back(Slots("plan", frames)); }
+  void Plan(const BatchSimulator&, const std::vector<uint8_t>& frames) override {
+    log.push_back(Slots("plan", frames));
+  }
   bool Frozen(int slot) const override { return frozen.count(slot) > 0; }
   PolicyEpisodeStats Stats(int) const override { return {}; }
 

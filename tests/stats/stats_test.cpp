@@ -207,8 +207,8 @@ TEST(SignFlip, RejectsAbout5PercentUnderTheNullAndFindsAShift) {
     null_rejections += SignFlipTest(d, options).p_value <= 0.05 ? 1 : 0;
     shifted_rejections += SignFlipTest(shifted, options).p_value <= 0.05 ? 1 : 0;
   }
-  EXPECT_GE(null_rejections, 5);    // 1.7 %
-  EXPECT_LE(null_rejections, 27);   // 9 %
+  EXPECT_GE(null_rejections, 5);   // 1.7 %
+  EXPECT_LE(null_rejections, 27);  // 9 %
   EXPECT_GE(shifted_rejections, kTrials * 85 / 100);
 }
 

@@ -41,7 +41,8 @@ const std::string& Dataset() {
 }
 
 std::string Common() {
-  return "set: [dataset.path=" + Dataset() + ", camera.width=160, camera.height=120]\n"
+  return "set: [dataset.path=" + Dataset() +
+         ", camera.width=160, camera.height=120]\n"
          "dataset: {episodes_per_scene: 3}\n";
 }
 
@@ -49,8 +50,12 @@ std::string Common() {
 std::string TwoByTwo() {
   return "name: two_by_two\n" + Common() +
          "arms:\n"
-         "  - {name: oracle, config: " + Repo("configs/oracle.yaml") + "}\n"
-         "  - {name: random, config: " + Repo("configs/random.yaml") + "}\n"
+         "  - {name: oracle, config: " +
+         Repo("configs/oracle.yaml") +
+         "}\n"
+         "  - {name: random, config: " +
+         Repo("configs/random.yaml") +
+         "}\n"
          "factors:\n"
          "  steps:\n"
          "    - {name: long, set: [sim.max_steps=500]}\n"
@@ -82,7 +87,8 @@ TEST(StudySpec, BadSpecsNameFileLineAndKey) {
   m = ErrorOf("arms:\n" + arm + arm + "baseline: fpe\n");
   EXPECT_TRUE(Has(m, "arms[1].name: arm 'fpe' is named twice")) << m;
   m = ErrorOf("arms:\n" + arm + "factors:\n  perception: [gt, glee]\nbaseline: fpe\n");
-  EXPECT_TRUE(Has(m, "factors.perception[1]: level 'glee' names no preset (configs/perception/glee.yaml not found)")) << m;
+  EXPECT_TRUE(Has(m, "factors.perception[1]: level 'glee' names no preset (configs/perception/glee.yaml not found)"))
+      << m;
   m = ErrorOf("arms:\n" + arm + "baseline: fpe\nmethods: 3\n");
   EXPECT_TRUE(Has(m, "bad.yaml:4: unknown key 'methods'")) << m;
   m = ErrorOf("arms:\n  - {name: a__b, config: " + Repo("configs/fpe.yaml") + "}\nbaseline: a__b\n");
@@ -99,14 +105,18 @@ TEST(StudySpec, CellsAreTheGridWithLayeredConfigs) {
                                  "set: [sim.max_steps=300]\n"
                                  "dataset: {episodes_per_scene: 10, episodes: 50}\n"
                                  "arms:\n"
-                                 "  - {name: fpe, config: " + Repo("configs/fpe.yaml") + "}\n"
-                                 "  - {name: shf_k1, config: " + Repo("configs/shf.yaml") + ", set: [policy.k=1, sim.max_steps=200]}\n"
-                                 "factors:\n"
-                                 "  perception: [gt, glee_like]\n"
-                                 "  steps:\n"
-                                 "    - {name: s100, set: [sim.max_steps=100]}\n"
-                                 "    - {name: default, set: [eval.batch=8]}\n"
-                                 "baseline: fpe\n");
+                                 "  - {name: fpe, config: " +
+                                     Repo("configs/fpe.yaml") +
+                                     "}\n"
+                                     "  - {name: shf_k1, config: " +
+                                     Repo("configs/shf.yaml") +
+                                     ", set: [policy.k=1, sim.max_steps=200]}\n"
+                                     "factors:\n"
+                                     "  perception: [gt, glee_like]\n"
+                                     "  steps:\n"
+                                     "    - {name: s100, set: [sim.max_steps=100]}\n"
+                                     "    - {name: default, set: [eval.batch=8]}\n"
+                                     "baseline: fpe\n");
   auto spec = LoadStudySpec(path);
   ASSERT_TRUE(spec.ok()) << spec.status().ToString();
   EXPECT_EQ(spec->name, "grid");
@@ -114,9 +124,9 @@ TEST(StudySpec, CellsAreTheGridWithLayeredConfigs) {
   auto cells = BuildStudyCells(*spec);
   ASSERT_TRUE(cells.ok()) << cells.status().ToString();
   ASSERT_EQ(cells->size(), 8u);
-  const std::vector<std::string> names = {"fpe__gt__s100",          "fpe__gt__default",          "fpe__glee_like__s100",
-                                          "fpe__glee_like__default", "shf_k1__gt__s100",          "shf_k1__gt__default",
-                                          "shf_k1__glee_like__s100", "shf_k1__glee_like__default"};
+  const std::vector<std::string> names = {
+      "fpe__gt__s100",    "fpe__gt__default",    "fpe__glee_like__s100",    "fpe__glee_like__default",
+      "shf_k1__gt__s100", "shf_k1__gt__default", "shf_k1__glee_like__s100", "shf_k1__glee_like__default"};
   for (size_t i = 0; i < cells->size(); ++i) {
     EXPECT_EQ((*cells)[i].name, names[i]);
     EXPECT_EQ(StudyCellIndex(*spec, (*cells)[i].arm, (*cells)[i].levels), i);
@@ -195,7 +205,8 @@ TEST(Study, TwoByTwoEndToEnd) {
   // The oracle succeeds where random does not: exactly the McNemar count, p = 2 * 0.5^n.
   const int64_t only_oracle = random_long["success_rate"]["only_baseline"];
   EXPECT_EQ(random_long["success_rate"]["only_cell"], 0);
-  EXPECT_NEAR(random_long["success_rate"]["p_value"].get<double>(), std::min(1.0, 2 * std::pow(0.5, only_oracle)), 1e-12);
+  EXPECT_NEAR(random_long["success_rate"]["p_value"].get<double>(), std::min(1.0, 2 * std::pow(0.5, only_oracle)),
+              1e-12);
 
   // Effects against the cells' own rows: main(arm) = mean_e [(r_l - o_l) + (r_s - o_s)] / 2, main(steps) =
   // mean_e [(o_s - o_l) + (r_s - r_l)] / 2, interaction = mean_e [r_s - r_l - o_s + o_l].
@@ -259,7 +270,8 @@ TEST(Study, TwoByTwoEndToEnd) {
   options.set = {"dataset.episodes_per_scene=2"};
   auto refused_set = RunStudy(options);
   ASSERT_FALSE(refused_set.ok());
-  EXPECT_TRUE(Has(refused_set.status().message(), "cell 'oracle__long' ran with another config: dataset.episodes_per_scene: 3 -> 2"))
+  EXPECT_TRUE(Has(refused_set.status().message(),
+                  "cell 'oracle__long' ran with another config: dataset.episodes_per_scene: 3 -> 2"))
       << refused_set.status().message();
 }
 
@@ -270,20 +282,30 @@ TEST(Study, KilledStudyResumesWithoutRunningAnythingTwice) {
   const std::string dir = Tmp("kill");
   const std::string spec = Write(dir, "kill.yaml",
                                  "name: kill\n"
-                                 "set: [dataset.path=" + Dataset() + ", camera.width=160, camera.height=120]\n"
-                                 "dataset: {episodes_per_scene: 5}\n"
-                                 "arms:\n"
-                                 "  - {name: oracle, config: " + Repo("configs/oracle.yaml") + "}\n"
-                                 "  - {name: fpe, config: " + Repo("configs/fpe.yaml") + "}\n"
-                                 "baseline: oracle\n"
-                                 "statistics: {resamples: 200, permutations: 500}\n");
+                                 "set: [dataset.path=" +
+                                     Dataset() +
+                                     ", camera.width=160, camera.height=120]\n"
+                                     "dataset: {episodes_per_scene: 5}\n"
+                                     "arms:\n"
+                                     "  - {name: oracle, config: " +
+                                     Repo("configs/oracle.yaml") +
+                                     "}\n"
+                                     "  - {name: fpe, config: " +
+                                     Repo("configs/fpe.yaml") +
+                                     "}\n"
+                                     "baseline: oracle\n"
+                                     "statistics: {resamples: 200, permutations: 500}\n");
   const std::string out = dir + "/out";
   const std::string bin = BN_BATCHNAV_BIN;
   const std::string run = bin + " study --spec " + spec + " --out " + out + " --threads 1 --batch 1 --quiet";
   const std::string victim = out + "/cells/fpe/episodes.jsonl";
-  const std::string killer = "( " + run + " > /dev/null 2>&1 & pid=$!; while [ $SECONDS -lt 500 ]; do "
-                             "n=$(cat " + victim + " 2>/dev/null | wc -l); [ \"$n\" -ge 2 ] && break; kill -0 $pid || break; sleep 0.05; done; "
-                             "kill -9 $pid; wait $pid 2>/dev/null ) ";
+  const std::string killer =
+      "( " + run +
+      " > /dev/null 2>&1 & pid=$!; while [ $SECONDS -lt 500 ]; do "
+      "n=$(cat " +
+      victim +
+      " 2>/dev/null | wc -l); [ \"$n\" -ge 2 ] && break; kill -0 $pid || break; sleep 0.05; done; "
+      "kill -9 $pid; wait $pid 2>/dev/null ) ";
   ASSERT_GE(std::system(("bash -c '" + killer + "'").c_str()), 0);
   const auto oracle_before = testing::ReadLines(out + "/cells/oracle/episodes.jsonl");
   const auto fpe_before = testing::ReadLines(victim);

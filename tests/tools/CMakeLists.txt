@@ -11,3 +11,5 @@ endif()
 add_test(NAME layer_guard COMMAND ${Python_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/check_layers.py ${CMAKE_SOURCE_DIR})
 add_test(NAME layer_guard_tests
          COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_check_layers.py)
+# The format guard: every C++ file as clang-format-14 formats it (tools/check_format.sh).
+add_test(NAME format_check COMMAND ${CMAKE_SOURCE_DIR}/tools/check_format.sh ${CMAKE_SOURCE_DIR})

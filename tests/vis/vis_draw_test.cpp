@@ -40,12 +40,12 @@ Color At(const VisImage& img, int x, int y) {
   const uint8_t* p = img.At(x, y);
   return {p[0], p[1], p[2]};
 }
-#define EXPECT_COLOR(img, x, y, R, G, B)                                             \
-  do {                                                                               \
-    const Color c_ = At(img, x, y);                                                  \
-    EXPECT_EQ(c_.r, R) << "pixel (" << (x) << ", " << (y) << ")";                    \
-    EXPECT_EQ(c_.g, G) << "pixel (" << (x) << ", " << (y) << ")";                    \
-    EXPECT_EQ(c_.b, B) << "pixel (" << (x) << ", " << (y) << ")";                    \
+#define EXPECT_COLOR(img, x, y, R, G, B)                          \
+  do {                                                            \
+    const Color c_ = At(img, x, y);                               \
+    EXPECT_EQ(c_.r, R) << "pixel (" << (x) << ", " << (y) << ")"; \
+    EXPECT_EQ(c_.g, G) << "pixel (" << (x) << ", " << (y) << ")"; \
+    EXPECT_EQ(c_.b, B) << "pixel (" << (x) << ", " << (y) << ")"; \
   } while (0)
 
 // A 4 x 3 m map: mapper x in [-2, 2), y in [-1.5, 1.5). The start camera is at world (1, 1.5, 2).
@@ -136,9 +136,9 @@ TEST(VisFloorPlan, FloorWallsAndNoCeiling) {
   };
   EXPECT_EQ(label(0.5f, 0.5f), kVisFloor);
   EXPECT_EQ(label(1.7f, 1.2f), kVisFloor);
-  EXPECT_EQ(label(1.0f, 0.5f), kVisWall);   // the edge-on wall still shows
-  EXPECT_EQ(label(1.0f, 1.5f), kVisFloor);  // past the wall's end
-  EXPECT_EQ(label(0.4f, 1.7f), kVisWall);   // the table
+  EXPECT_EQ(label(1.0f, 0.5f), kVisWall);     // the edge-on wall still shows
+  EXPECT_EQ(label(1.0f, 1.5f), kVisFloor);    // past the wall's end
+  EXPECT_EQ(label(0.4f, 1.7f), kVisWall);     // the table
   EXPECT_EQ(label(3.5f, 0.5f), kVisNothing);  // other storey
 }
 
@@ -314,7 +314,7 @@ TEST(VisPlanImage, AnApproachPlanWithoutActionMapLeavesTheLeftPanelUncoloured) {
   d.frame = MakeVisFrame(&m, nullptr, {1.f, 0.62f, 2.f});
   const VisImage img = RenderPlanImage(d, hp.View(m, /*with_action=*/false));
   const VisFrame& f = d.frame;
-  EXPECT_COLOR(img, f.CellPixelX(5), f.CellPixelY(40), 244, 244, 244);  // explored, no A
+  EXPECT_COLOR(img, f.CellPixelX(5), f.CellPixelY(40), 244, 244, 244);                     // explored, no A
   EXPECT_COLOR(img, PlanPanelLeft(f) + f.CellPixelX(5), f.CellPixelY(40), 128, 255, 128);  // V still drawn
 }
 
@@ -433,7 +433,7 @@ TEST(VisRecorder, AFolderThatCannotBeMadeIsCountedOnceAndTheRecorderKeepsGoing) 
   rec.Begin(base + "/file/ep", spec, scene, {{1.f, 0.62f, 2.f}, 0.f}, &m);
   rec.OnPlan(hp.View(m, true));
   rec.Finish(Outcome(true), &m);
-  EXPECT_EQ(rec.plans(), 1);  // still counted
+  EXPECT_EQ(rec.plans(), 1);      // still counted
   EXPECT_EQ(sink.failures(), 1);  // the folder; nothing else was attempted
   EXPECT_EQ(sink.files(), 0);
 }

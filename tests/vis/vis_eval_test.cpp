@@ -61,7 +61,7 @@ Result<EvalOptions> Options(const std::string& config_name, const std::string& o
 }
 
 Result<EvalResult> RunVis(const std::string& config_name, const std::string& out_dir, int threads, int batch,
-                       int64_t episodes, int64_t save_vis) {
+                          int64_t episodes, int64_t save_vis) {
   BN_ASSIGN_OR_RETURN(EvalOptions options, Options(config_name, out_dir, threads, batch, episodes, save_vis));
   return RunEvaluation(options);
 }
@@ -93,7 +93,6 @@ std::set<std::string> Files(const std::string& dir) {
   for (const auto& entry : fs::directory_iterator(dir)) out.insert(entry.path().filename().string());
   return out;
 }
-
 
 // Rows by folder name.
 std::map<std::string, EpisodeRow> RowsByFolder(const std::string& episodes_path) {
@@ -240,7 +239,8 @@ TEST(VisEval, TheCliFlagWritesTheFolder) {
   const std::string cmd = std::string(BN_BATCHNAV_BIN) + " eval --config " + BN_SOURCE_DIR +
                           "/configs/oracle.yaml --set dataset.path=" + Dataset() +
                           " --set camera.width=160 --set camera.height=120 --episodes 2 --threads 1 --batch 1 --quiet"
-                          " --save-vis 1 --out " + out + " > " + out + ".stdout.txt 2>&1";  // beside: --out must start empty
+                          " --save-vis 1 --out " +
+                          out + " > " + out + ".stdout.txt 2>&1";  // beside: --out must start empty
   ASSERT_EQ(std::system(cmd.c_str()), 0) << bn::testing::FileText(out + ".stdout.txt");
   const std::vector<std::string> first = FirstFolders(1);
   EXPECT_EQ(Subfolders(out + "/vis"), std::set<std::string>(first.begin(), first.end()));
