@@ -1,6 +1,7 @@
 #include "src/scene/ply_reader.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -12,6 +13,16 @@
 namespace bn {
 
 namespace {
+
+// Far beyond any building in metres or centimetres, and a float (a double beyond FLT_MAX is UB to convert).
+constexpr double kMaxCoordinate = 1e9;
+
+// A number from the file as text for a message: %.17g, since it may not fit any integer type.
+std::string NumberText(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.17g", v);
+  return buf;
+}
 
 enum class PlyType { kInt8, kUInt8, kInt16, kUInt16, kInt32, kUInt32, kFloat32, kFloat64 };
 
@@ -255,9 +266,8 @@ Result<PlyMesh> ParsePly(const std::string& data, const std::string& path) {
             }
             if (ki == iidx) {
               if (v < 0 || v >= static_cast<double>(mesh.vertices.size())) {
-                return ParseError(path + ": face " + std::to_string(r) + ": vertex index " +
-                                  std::to_string(static_cast<long long>(v)) + " out of range (" +
-                                  std::to_string(mesh.vertices.size()) + " vertices)");
+                return ParseError(path + ": face " + std::to_string(r) + ": vertex index " + NumberText(v) +
+                                  " out of range (" + std::to_string(mesh.vertices.size()) + " vertices)");
               }
               poly.push_back(static_cast<uint32_t>(v));
             }
@@ -267,6 +277,10 @@ Result<PlyMesh> ParsePly(const std::string& data, const std::string& path) {
         if (!cur.Next(p.type, &v)) {
           return ParseError(path + ": data ends inside element " + e.name + " " + std::to_string(r) + " of " +
                             std::to_string(e.count));
+        }
+        if (is_vertex && (ki == ix || ki == iy || ki == iz) && !(std::fabs(v) <= kMaxCoordinate)) {
+          return ParseError(path + ": vertex " + std::to_string(r) + ": coordinate " + NumberText(v) +
+                            " is not a finite number within 1e9");
         }
         if (is_vertex) {
           if (ki == ix)

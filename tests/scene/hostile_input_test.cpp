@@ -119,6 +119,18 @@ TEST(HostileScene, PlyCountsAndIdsAreCheckedBeforeUse) {
       header + "element face 1\nproperty list float int vertex_indices\nend_header\n" + verts + "1e300 0 1 2\n",
       "list.ply");
   EXPECT_FALSE(list.ok());
+  // Found by fuzz_ply (UBSan): a vertex index of 2.3e74 was converted to long long for the error message, and a
+  // coordinate beyond FLT_MAX would be converted to float.
+  auto index = ParsePly(
+      header + "element face 1\nproperty list uchar double vertex_indices\nend_header\n" + verts + "3 0 1 2.3e74\n",
+      "index.ply");
+  ASSERT_FALSE(index.ok());
+  EXPECT_NE(index.status().message().find("vertex index 2.3e+74 out of range"), std::string::npos)
+      << index.status().message();
+  auto far = ParsePly(header + "end_header\n0 0 0 1 2 3\n1e300 0 0 1 2 3\n0 1 0 4 5 6\n", "far.ply");
+  ASSERT_FALSE(far.ok());
+  EXPECT_NE(far.status().message().find("far.ply: vertex 1: coordinate 1.0000000000000001e+300"), std::string::npos)
+      << far.status().message();
 }
 
 std::string FileBytes(const std::string& path) {
