@@ -1,13 +1,13 @@
 #include "src/scene/ply_reader.h"
 
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iterator>
 #include <sstream>
 
+#include "src/core/python_float.h"
 #include "src/scene/scene_mesh.h"
 
 namespace bn {
@@ -17,11 +17,11 @@ namespace {
 // Far beyond any building in metres or centimetres, and a float (a double beyond FLT_MAX is UB to convert).
 constexpr double kMaxCoordinate = 1e9;
 
-// A number from the file as text for a message: %.17g, since it may not fit any integer type.
+// A number from the file as text for a message, as Python prints it: it may not fit any integer type.
 std::string NumberText(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.17g", v);
-  return buf;
+  std::string out;
+  if (!AppendPythonFloat(&out, v)) out = std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf";
+  return out;
 }
 
 enum class PlyType { kInt8, kUInt8, kInt16, kUInt16, kInt32, kUInt32, kFloat32, kFloat64 };

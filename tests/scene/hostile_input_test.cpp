@@ -129,7 +129,7 @@ TEST(HostileScene, PlyCountsAndIdsAreCheckedBeforeUse) {
       << index.status().message();
   auto far = ParsePly(header + "end_header\n0 0 0 1 2 3\n1e300 0 0 1 2 3\n0 1 0 4 5 6\n", "far.ply");
   ASSERT_FALSE(far.ok());
-  EXPECT_NE(far.status().message().find("far.ply: vertex 1: coordinate 1.0000000000000001e+300"), std::string::npos)
+  EXPECT_NE(far.status().message().find("far.ply: vertex 1: coordinate 1e+300"), std::string::npos)
       << far.status().message();
 }
 
