@@ -63,7 +63,8 @@ std::optional<ImageSize> SniffImageSize(std::string_view bytes) {
 bool DecodeTextureBytes(std::string_view bytes, Texture* out, int64_t max_pixels) {
   if (bytes.empty() || bytes.size() > static_cast<size_t>(INT32_MAX)) return false;
   if (const auto size = SniffImageSize(bytes)) {
-    if (size->width <= 0 || size->height <= 0 || size->width * size->height > max_pixels) return false;
+    // Divided, not multiplied: a PNG header's 32-bit sides multiply past int64.
+    if (size->width <= 0 || size->height <= 0 || size->width > max_pixels / size->height) return false;
   }
   try {
     const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));

@@ -157,6 +157,11 @@ TEST(HostileScene, TextureSizeIsReadFromTheHeaderBeforeDecoding) {
   std::memcpy(huge.data() + 16, side, 4);
   std::memcpy(huge.data() + 20, side, 4);
   EXPECT_FALSE(DecodeTextureBytes(huge, &t));
+  // Found by fuzz_texture_jpeg (UBSan): sides of 0xfcfcfcfc made width * height overflow int64.
+  const unsigned char vast[4] = {0xfc, 0xfc, 0xfc, 0xfc};
+  std::memcpy(huge.data() + 16, vast, 4);
+  std::memcpy(huge.data() + 20, vast, 4);
+  EXPECT_FALSE(DecodeTextureBytes(huge, &t));
   EXPECT_FALSE(DecodeTextureBytes(png, &t, /*max_pixels=*/47));
   EXPECT_FALSE(SniffImageSize(jpeg.substr(0, 10)).has_value());
   EXPECT_FALSE(DecodeTextureBytes("not an image", &t));
