@@ -227,6 +227,8 @@ Result<PlyMesh> ParsePly(const std::string& data, const std::string& path) {
       ig = FindProperty(e, {"green", "diffuse_green", "g"});
       ib = FindProperty(e, {"blue", "diffuse_blue", "b"});
       if (ix < 0 || iy < 0 || iz < 0) return ParseError(path + ": element vertex lacks x, y or z");
+      // One vertex list: a second would resize the vertices under the colours (and the faces' indices).
+      if (have_vertices) return ParseError(path + ": element vertex appears twice");
       mesh.vertices.resize(e.count);
       if (ir >= 0 && ig >= 0 && ib >= 0) mesh.vertex_colors.resize(e.count);
       have_vertices = true;

@@ -127,6 +127,14 @@ TEST(HostileScene, PlyCountsAndIdsAreCheckedBeforeUse) {
   ASSERT_FALSE(index.ok());
   EXPECT_NE(index.status().message().find("vertex index 2.3e+74 out of range"), std::string::npos)
       << index.status().message();
+  // Found by fuzz_ply (ASan): a second vertex element resized the vertices but not their colours.
+  auto twice =
+      ParsePly(header + "element vertex 4\nproperty float x\nproperty float y\nproperty float z\nend_header\n" + verts +
+                   "0 0 0\n1 0 0\n0 1 0\n1 1 0\n",
+               "twice.ply");
+  ASSERT_FALSE(twice.ok());
+  EXPECT_NE(twice.status().message().find("twice.ply: element vertex appears twice"), std::string::npos)
+      << twice.status().message();
   auto far = ParsePly(header + "end_header\n0 0 0 1 2 3\n1e300 0 0 1 2 3\n0 1 0 4 5 6\n", "far.ply");
   ASSERT_FALSE(far.ok());
   EXPECT_NE(far.status().message().find("far.ply: vertex 1: coordinate 1e+300"), std::string::npos)
