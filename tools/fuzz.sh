@@ -10,6 +10,8 @@
 # Seeds: tests/fuzz/corpus/<name>/ (small hand-made inputs), the third-party examples in ../shared/data and
 # files the project itself generates (a house dataset made with this build's `batchnav gen-houses`); what each
 # run finds is kept in build-fuzz/fuzz-corpus/<name>/ for the next run. FUZZ_BUILD_DIR, FUZZ_JOBS override.
+# Reproducible runs (tools/test.sh --ci): FUZZ_SEED=S fixes libFuzzer's seed and leaves out the kept corpus (what
+# is found goes to a fresh folder), FUZZ_RUNS=N stops each target after N inputs (SECONDS stays the cap).
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 seconds="${1:-60}"
@@ -49,6 +51,13 @@ seeds_for() {  # prints the seed files of target $1 that are not checked in
 mkdir -p "$build/fuzz-corpus" "$build/fuzz-artifacts"
 run_one() {
   local name=$1 work="$build/fuzz-corpus/$1" art="$build/fuzz-artifacts/$1" seeds="$build/fuzz-seeds/$1"
+  local fixed=()
+  if [ -n "${FUZZ_SEED:-}" ]; then
+    work="$build/fuzz-corpus-seed$FUZZ_SEED/$1"
+    rm -rf "$work"
+    fixed+=(-seed="$FUZZ_SEED")
+  fi
+  [ -n "${FUZZ_RUNS:-}" ] && fixed+=(-runs="$FUZZ_RUNS")
   mkdir -p "$work" "$art" "$seeds"
   local f
   while read -r f; do [ -n "$f" ] && cp -f "$f" "$seeds/"; done < <(seeds_for "$name")
@@ -65,7 +74,7 @@ run_one() {
   [ -d "$regress" ] && dirs+=("$regress")
   local log="$build/fuzz-$name.log"
   if ASAN_OPTIONS="detect_leaks=1:allocator_may_return_null=1" UBSAN_OPTIONS="print_stacktrace=1" \
-     "$build/bin/fuzz_$name" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=2048 -max_len=262144 \
+     "$build/bin/fuzz_$name" -max_total_time="$seconds" "${fixed[@]}" -timeout=20 -rss_limit_mb=2048 -max_len=262144 \
        -artifact_prefix="$art/" -print_final_stats=1 "${dirs[@]}" > "$log" 2>&1; then
     echo "fuzz $name: ok ($(grep -m1 -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo '?') runs in ${seconds} s)"
   else
@@ -85,4 +94,4 @@ if [ $status -ne 0 ]; then
   echo "tools/fuzz.sh: a fuzz target failed (see above); copy its reproducer into tests/fuzz/regressions/<name>/"
   exit 1
 fi
-echo "tools/fuzz.sh: ${#targets[@]} targets, ${seconds} s each, nothing found"
+echo "tools/fuzz.sh: ${#targets[@]} targets, ${seconds} s each${FUZZ_RUNS:+ (at most $FUZZ_RUNS inputs)}${FUZZ_SEED:+, seed $FUZZ_SEED}, nothing found"

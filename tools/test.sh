@@ -4,7 +4,8 @@
 #   tools/test.sh --sanitize  builds the fast unit suites into build-fuzz/ with clang, AddressSanitizer and
 #                             UndefinedBehaviorSanitizer and runs them (any finding fails)
 #   tools/test.sh --ci        the default, then --sanitize, then tools/fuzz.sh $FUZZ_SECONDS (default 20 s per
-#                             target), each step timed, inside CI_BUDGET_S; what .ci/run runs
+#                             target; reproducible: FUZZ_SEED 1, FUZZ_RUNS 20000), each step timed, inside
+#                             CI_BUDGET_S; what .ci/run runs
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${BUILD_DIR:-$repo/build}"
@@ -81,7 +82,11 @@ case "$mode" in
       echo "tools/test.sh: SKIPPED fuzzing: ${fuzz_limit} s of the ${ci_budget_s} s CI budget left"
     else
       fuzz_status=0
-      timed "fuzzing" timeout "$fuzz_limit" "$repo/tools/fuzz.sh" "${FUZZ_SECONDS:-20}" || fuzz_status=$?
+      # Reproducible in CI: a fixed libFuzzer seed and run count from the checked-in seeds only, so CI runs
+      # the same inputs (or, on a slower machine stopped by the time cap, a prefix of them) as a local
+      # `tools/test.sh --ci`; open-ended exploration is `tools/fuzz.sh 60`.
+      timed "fuzzing" timeout "$fuzz_limit" env FUZZ_SEED="${FUZZ_SEED:-1}" FUZZ_RUNS="${FUZZ_RUNS:-20000}" \
+        "$repo/tools/fuzz.sh" "${FUZZ_SECONDS:-20}" || fuzz_status=$?
       if [ "$fuzz_status" -eq 124 ]; then
         echo "tools/test.sh: fuzzing STOPPED at the CI budget (${fuzz_limit} s); no finding before that"
       elif [ "$fuzz_status" -ne 0 ]; then
