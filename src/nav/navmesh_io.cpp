@@ -85,6 +85,10 @@ Status ValidateTileBlob(const uint8_t* data, size_t size, const std::string& whe
     if (poly.vertCount > DT_VERTS_PER_POLYGON) return ParseError(where + ": polygon with too many vertices");
     // Detour reads a ground polygon's detail mesh by polygon index and an off-mesh connection's two end points
     // without looking at the counts.
+    // Detour knows two polygon types and reads every other as ground (then by its detail mesh).
+    if (poly.getType() > DT_POLYTYPE_OFFMESH_CONNECTION) {
+      return ParseError(where + ": polygon " + std::to_string(i) + " has an unknown type");
+    }
     if (poly.getType() == DT_POLYTYPE_GROUND) {
       if (poly.vertCount < 3) return ParseError(where + ": polygon with fewer than 3 vertices");
       if (i >= h.detailMeshCount) return ParseError(where + ": polygon " + std::to_string(i) + " has no detail mesh");
