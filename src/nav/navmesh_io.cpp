@@ -32,6 +32,10 @@ bool AllFinite(const uint8_t* floats, size_t n) {
   return true;
 }
 
+// dtPolyDetail triangles keep a 2-bit flag per edge in their fourth byte; DT_DETAIL_EDGE_BOUNDARY marks the edges
+// on the polygon's outline.
+constexpr int kAnyBoundaryEdge = DT_DETAIL_EDGE_BOUNDARY | DT_DETAIL_EDGE_BOUNDARY << 2 | DT_DETAIL_EDGE_BOUNDARY << 4;
+
 // Far larger than any building; small enough that Detour's squared distances stay finite floats.
 constexpr float kMaxCoordinateM = 1e6f;
 
@@ -75,6 +79,15 @@ Status ValidateTileBlob(const uint8_t* data, size_t size, const std::string& whe
   // beyond kMaxCoordinateM make Detour's squared distances overflow to infinity, which it does not expect either.
   if (!AllFinite(data + Align4(sizeof(dtMeshHeader)), 3 * size_t(h.vertCount)))
     return ParseError(where + ": tile has a vertex that is not a finite number");
+  // The tile's bounds become the navmesh's bounds (and query boxes): the same limits as the vertices.
+  float box[6];
+  std::memcpy(box, h.bmin, sizeof(h.bmin));
+  std::memcpy(box + 3, h.bmax, sizeof(h.bmax));
+  if (!AllWithin(reinterpret_cast<const uint8_t*>(box), 6, kMaxCoordinateM) || box[0] > box[3] || box[1] > box[4] ||
+      box[2] > box[5]) {
+    return ParseError(where + ": tile bounds are not finite, ordered and within " +
+                      std::to_string(int(kMaxCoordinateM)) + " m");
+  }
   if (!AllWithin(data + Align4(sizeof(dtMeshHeader)), 3 * size_t(h.vertCount), kMaxCoordinateM))
     return ParseError(where + ": tile has a vertex farther than " + std::to_string(int(kMaxCoordinateM)) +
                       " m from the origin");
@@ -123,6 +136,7 @@ Status ValidateTileBlob(const uint8_t* data, size_t size, const std::string& whe
     // the polygon has no detail triangle or only degenerate ones.
     if (poly.getType() == DT_POLYTYPE_GROUND && pd.triCount == 0)
       return ParseError(where + ": polygon " + std::to_string(i) + " has an empty detail mesh");
+    int boundary = 0;
     for (int j = 0; j < pd.triCount; ++j) {
       const uint8_t* t = tris + (size_t(pd.triBase) + j) * 4;
       for (int k = 0; k < 3; ++k) {
@@ -130,7 +144,12 @@ Status ValidateTileBlob(const uint8_t* data, size_t size, const std::string& whe
       }
       if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
         return ParseError(where + ": polygon " + std::to_string(i) + " has a degenerate detail triangle");
+      boundary |= t[3] & kAnyBoundaryEdge;
     }
+    // closestPointOnPoly snaps a point outside the polygon to its detail mesh's boundary edges, and reads
+    // through a null pointer when there are none.
+    if (poly.getType() == DT_POLYTYPE_GROUND && boundary == 0)
+      return ParseError(where + ": polygon " + std::to_string(i) + " has no boundary edge in its detail mesh");
   }
   p += Align4(sizeof(dtPolyDetail) * size_t(h.detailMeshCount));
   if (!AllFinite(p, 3 * size_t(h.detailVertCount)))
@@ -276,10 +295,17 @@ Result<std::shared_ptr<NavMesh>> NavMesh::Deserialize(const std::vector<uint8_t>
     impl->settings = HabitatDefaultNavMeshSettings();
     impl->settings_known = false;
   }
+  // A 32-bit poly ref holds salt, tile and polygon bits; Detour needs at least 10 salt bits and does not check.
+  auto bits = [](int n) {
+    int b = 0;
+    while (b < 31 && (1 << b) < n) ++b;
+    return b;
+  };
   if (params.maxTiles < 1 || params.maxTiles > (1 << 16) || params.maxPolys < 1 || num_tiles < 0 ||
-      num_tiles > params.maxTiles)
+      num_tiles > params.maxTiles || bits(params.maxTiles) + bits(params.maxPolys) > 22)
     return ParseError(path + ": invalid navmesh parameters (" + std::to_string(num_tiles) + " tiles, max tiles " +
-                      std::to_string(params.maxTiles) + ")");
+                      std::to_string(params.maxTiles) + ", max polygons per tile " + std::to_string(params.maxPolys) +
+                      ")");
   impl->nav.reset(dtAllocNavMesh());
   if (!impl->nav || dtStatusFailed(impl->nav->init(&params)))
     return ParseError(path + ": Detour rejected the navmesh parameters");
