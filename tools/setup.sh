@@ -29,8 +29,8 @@ shared_flag=()
 if [ "${1:-}" = "--fuzz" ]; then
   fuzz_dir="${FUZZ_BUILD_DIR:-$repo/build-fuzz}"
   CC=clang-14 CXX=clang++-14 cmake -S "$repo" -B "$fuzz_dir" -DCMAKE_BUILD_TYPE=Release -DBATCHNAV_NATIVE=OFF \
-    -DBATCHNAV_SANITIZE=address,undefined -DBATCHNAV_FUZZ=ON -DBATCHNAV_BUILD_PYTHON=OFF -DBATCHNAV_BUILD_BENCH=OFF \
-    "${shared_flag[@]}" > "$fuzz_dir.configure.log" 2>&1 || { cat "$fuzz_dir.configure.log"; exit 1; }
+    -DBATCHNAV_SANITIZE=address,undefined -DBATCHNAV_FUZZ=ON -DBATCHNAV_KERNEL_CHECKS=ON -DBATCHNAV_BUILD_PYTHON=OFF \
+    -DBATCHNAV_BUILD_BENCH=OFF "${shared_flag[@]}" > "$fuzz_dir.configure.log" 2>&1 || { cat "$fuzz_dir.configure.log"; exit 1; }
   exit 0
 fi
 

@@ -13,18 +13,14 @@ class ConfigTree;
 template <class S>
 class KeyTable;
 
-// The perception.* keys as configured: the detector choice and the noisy model's parameters, with the category
-// curves and the confusion rows still as text (DetectorModelFromConfig parses and validates them).
+// The perception.* keys as configured: the detector choice, the noisy model's parameters (declared by
+// perception::DetectorModelKeys) and the category curves and confusion rows still as text
+// (DetectorModelFromConfig parses them into the model and validates it).
 struct PerceptionConfig {
-  std::string detector = "gt";    // gt | noisy
-  perception::RecallCurve curve;  // the default recall curve
+  std::string detector = "gt";      // gt | noisy
+  perception::DetectorModel model;  // curves[0], rates, persistences, surfaces, mask radius
   std::vector<std::string> category_recall;
-  double miss_persistence = 0, frame_dropout = 0;
-  double fp_object_rate = 0, fp_surface_rate = 0, fp_persistence = 0;
-  int32_t fp_min_area_px = 0;
-  std::vector<std::string> surface_categories = {"wall", "floor", "ceiling"};
   std::vector<std::string> confusion;
-  int32_t mask_radius_px = 0;
 };
 
 // perception.detector (gt | noisy) and the noisy model's parameters. A noisy parameter set while the detector

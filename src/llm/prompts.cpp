@@ -327,33 +327,20 @@ class PyLiteralParser {
     if (c == '[') return Sequence(out, ']', PyValue::Kind::kList, depth);
     if (c == '(') return Sequence(out, ')', PyValue::Kind::kTuple, depth);
     if (c == '{') return Braces(out, depth);
-    if (Word("True")) {
-      out->kind = PyValue::Kind::kBool;
-      out->b = true;
-      return Status::Ok();
-    }
-    if (Word("False")) {
-      out->kind = PyValue::Kind::kBool;
-      out->b = false;
-      return Status::Ok();
-    }
-    if (Word("None")) {
-      out->kind = PyValue::Kind::kNone;
-      return Status::Ok();
-    }
-    if (json_words_) {
-      if (Word("true")) {
-        out->kind = PyValue::Kind::kBool;
-        out->b = true;
-        return Status::Ok();
-      }
-      if (Word("false")) {
-        out->kind = PyValue::Kind::kBool;
-        out->b = false;
-        return Status::Ok();
-      }
-      if (Word("null")) {
-        out->kind = PyValue::Kind::kNone;
+    // Python's literals, and JSON's where the reader accepts them.
+    struct Literal {
+      const char* word;
+      PyValue::Kind kind;
+      bool value, json;
+    };
+    static constexpr Literal kLiterals[] = {
+        {"True", PyValue::Kind::kBool, true, false},  {"False", PyValue::Kind::kBool, false, false},
+        {"None", PyValue::Kind::kNone, false, false}, {"true", PyValue::Kind::kBool, true, true},
+        {"false", PyValue::Kind::kBool, false, true}, {"null", PyValue::Kind::kNone, false, true}};
+    for (const Literal& l : kLiterals) {
+      if ((!l.json || json_words_) && Word(l.word)) {
+        out->kind = l.kind;
+        out->b = l.value;
         return Status::Ok();
       }
     }

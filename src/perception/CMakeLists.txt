@@ -1,1 +1,1 @@
-bn_add_library(batchnav_perception SOURCES detector.cpp PUBLIC_LIBS batchnav_core)
+bn_add_library(batchnav_perception SOURCES detector.cpp detector_keys.cpp PUBLIC_LIBS batchnav_core)

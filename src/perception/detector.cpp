@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <string_view>
 
 #include "src/core/rng.h"
 
@@ -17,6 +18,7 @@ constexpr uint32_t kKeyTag0 = 0x64657465u, kKeyTag1 = 0x63746f72u;  // "detector
 constexpr uint32_t kFrameCounter = 0xFFFFFFFFu;                     // instance slot of the per-frame (dropout) draw
 constexpr uint32_t kEpisodeCounter = 0xFFFFFFFFu;                   // step slot of the per-episode (confusion) draws
 constexpr int32_t kDepthRowStride = 4;                              // rows sampled for an instance's mean depth
+constexpr std::string_view kKeyPrefix = "perception.";              // a category_recall row's keys drop it
 
 std::array<uint32_t, 4> Draw(uint64_t seed, uint64_t episode_key, uint32_t step, uint32_t instance) {
   return Philox4x32({instance, step, static_cast<uint32_t>(episode_key), static_cast<uint32_t>(episode_key >> 32)},
@@ -93,13 +95,12 @@ bool ParseNumber(const std::string& text, double* out) {
   return true;
 }
 
+// A curve against the perception.* declarations, the key named as a category_recall row names it
+// ("max_recall = 2 is out of range: must be in [0, 1]").
 std::string CheckCurve(const RecallCurve& c) {
-  if (!(c.max_recall >= 0 && c.max_recall <= 1)) return "max_recall must be in [0, 1]";
-  if (!(c.area50_px >= 0)) return "area50_px must be >= 0";
-  if (!(c.area_slope > 0)) return "area_slope must be > 0";
-  if (!(c.distance_slope_per_m >= 0)) return "distance_slope_per_m must be >= 0";
-  if (!(c.distance_ref_m >= 0)) return "distance_ref_m must be >= 0";
-  return "";
+  std::string why = RecallCurveKeys().Check(c);
+  if (why.rfind(kKeyPrefix, 0) == 0) why.erase(0, kKeyPrefix.size());
+  return why;
 }
 
 // MorphLabels on a precomputed foreground image F (the label where it is foreground, else -1; overwritten)
@@ -198,22 +199,13 @@ Status ValidateDetectorModel(DetectorModel* m) {
   }
   if (m->curves.size() > std::numeric_limits<uint16_t>::max())
     return InvalidArgument("detector model: too many curves");
-  m->need_depth = false;
-  for (size_t i = 0; i < m->curves.size(); ++i) {
+  if (std::string why = DetectorModelKeys().Check(*m); !why.empty()) return InvalidArgument("detector model: " + why);
+  m->need_depth = m->curves[0].distance_slope_per_m > 0;
+  for (size_t i = 1; i < m->curves.size(); ++i) {
     const std::string why = CheckCurve(m->curves[i]);
-    const std::string which = i == 0 ? std::string("default recall") : "recall of '" + m->curve_categories[i - 1] + "'";
-    if (!why.empty()) return InvalidArgument("detector model: " + which + ": " + why);
+    if (!why.empty()) return InvalidArgument("detector model: recall of '" + m->curve_categories[i - 1] + "': " + why);
     m->need_depth = m->need_depth || m->curves[i].distance_slope_per_m > 0;
   }
-  auto prob = [](double p) { return p >= 0 && p <= 1; };
-  if (!(m->miss_persistence >= 0 && m->miss_persistence < 1))
-    return InvalidArgument("detector model: miss_persistence must be in [0, 1)");
-  if (!(m->fp_persistence >= 0 && m->fp_persistence < 1))
-    return InvalidArgument("detector model: fp_persistence must be in [0, 1)");
-  if (!prob(m->frame_dropout)) return InvalidArgument("detector model: frame_dropout must be in [0, 1]");
-  if (!prob(m->fp_object_rate)) return InvalidArgument("detector model: fp_object_rate must be in [0, 1]");
-  if (!prob(m->fp_surface_rate)) return InvalidArgument("detector model: fp_surface_rate must be in [0, 1]");
-  if (m->fp_min_area_px < 0) return InvalidArgument("detector model: fp_min_area_px must be >= 0");
   for (const ConfusionRow& r : m->confusion) {
     if (r.targets.empty() || r.targets.size() != r.weights.size()) {
       return InvalidArgument("detector model: confusion row '" + r.source + "' has no targets or mismatched weights");
@@ -239,22 +231,18 @@ Status ParseCategoryRecall(const std::vector<std::string>& rows, DetectorModel* 
     if (!SplitRow(rows[i], &name, &pairs, &why)) return InvalidArgument(where + why);
     if (Contains(m->curve_categories, name)) return InvalidArgument(where + "category '" + name + "' has two rows");
     RecallCurve c = m->curves[0];
+    const auto& curve_keys = RecallCurveKeys().entries();
     for (const auto& [key, text] : pairs) {
+      auto entry = std::find_if(curve_keys.begin(), curve_keys.end(),
+                                [&](const auto& e) { return e.key.path.substr(kKeyPrefix.size()) == key; });
+      if (entry == curve_keys.end()) {
+        std::string names;
+        for (const auto& e : curve_keys) names += (names.empty() ? "" : ", ") + e.key.path.substr(kKeyPrefix.size());
+        return InvalidArgument(where + "unknown key '" + key + "' (" + names + ")");
+      }
       double v = 0;
       if (!ParseNumber(text, &v)) return InvalidArgument(where + "'" + text + "' is not a number");
-      if (key == "max_recall")
-        c.max_recall = v;
-      else if (key == "area50_px")
-        c.area50_px = v;
-      else if (key == "area_slope")
-        c.area_slope = v;
-      else if (key == "distance_slope_per_m")
-        c.distance_slope_per_m = v;
-      else if (key == "distance_ref_m")
-        c.distance_ref_m = v;
-      else
-        return InvalidArgument(where + "unknown key '" + key +
-                               "' (max_recall, area50_px, area_slope, distance_slope_per_m, distance_ref_m)");
+      entry->read(ConfigValue(v), c);
     }
     if (std::string bad = CheckCurve(c); !bad.empty()) return InvalidArgument(where + bad);
     m->curve_categories.push_back(name);

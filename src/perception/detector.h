@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "src/core/config_keys.h"
 #include "src/core/status.h"
 
 namespace bn::perception {
@@ -73,7 +74,15 @@ struct DetectorModel {
   bool Identity() const;
 };
 
-// Checks ranges and table shapes once, at load; DetectFrame trusts a validated model. Sets need_depth.
+// The perception.* keys of the model, declared once (detector_keys.cpp): the config loader, the schema, the
+// key reference and ValidateDetectorModel read these ranges. RecallCurveKeys declares the default curve's
+// perception.max_recall ... distance_ref_m; a category_recall row names the same keys without "perception.".
+// DetectorModelKeys holds curves[0] to them, plus the persistence, dropout, false-positive and mask keys.
+const KeyTable<RecallCurve>& RecallCurveKeys();
+const KeyTable<DetectorModel>& DetectorModelKeys();
+
+// Checks ranges (the key tables above) and table shapes once, at load; DetectFrame trusts a validated model.
+// Sets need_depth.
 Status ValidateDetectorModel(DetectorModel* model);
 
 // Parsers for the config's string-list forms (errors say which entry is wrong):

@@ -410,7 +410,10 @@ TEST(DetectorConfig, ParsersNameTheBadEntry) {
   bad = ParseCategoryRecall({"plant: recall=0.5"}, &m);
   EXPECT_NE(bad.message().find("unknown key 'recall'"), std::string::npos) << bad.message();
   bad = ParseCategoryRecall({"plant: max_recall=2"}, &m);
-  EXPECT_NE(bad.message().find("max_recall must be in [0, 1]"), std::string::npos) << bad.message();
+  EXPECT_NE(bad.message().find("max_recall = 2 is out of range: must be in [0, 1]"), std::string::npos)
+      << bad.message();
+  bad = ParseCategoryRecall({"plant: area_slope=0"}, &m);  // the range perception.area_slope declares
+  EXPECT_NE(bad.message().find("area_slope = 0 is out of range"), std::string::npos) << bad.message();
   bad = ParseCategoryRecall({"plant: max_recall=0.5", "plant: area50_px=1"}, &m);
   EXPECT_NE(bad.message().find("two rows"), std::string::npos) << bad.message();
 
@@ -425,7 +428,22 @@ TEST(DetectorConfig, ParsersNameTheBadEntry) {
   EXPECT_NE(ValidateDetectorModel(&v).message().find("frame_dropout"), std::string::npos);
   v = DetectorModel{};
   v.miss_persistence = 1.0;
-  EXPECT_NE(ValidateDetectorModel(&v).message().find("miss_persistence"), std::string::npos);
+  EXPECT_NE(ValidateDetectorModel(&v).message().find("perception.miss_persistence = 1 is out of range"),
+            std::string::npos)
+      << ValidateDetectorModel(&v).message();
+  // A model built in code is held to the perception.* declarations (DetectorModelKeys), curves included.
+  v = DetectorModel{};
+  v.mask_radius_px = 40;
+  EXPECT_NE(ValidateDetectorModel(&v).message().find("perception.mask_radius_px = 40"), std::string::npos);
+  v = DetectorModel{};
+  v.curves[0].max_recall = 1.5;
+  EXPECT_NE(ValidateDetectorModel(&v).message().find("perception.max_recall = 1.5"), std::string::npos);
+  v = DetectorModel{};
+  v.curves.push_back(RecallCurve{});
+  v.curve_categories.push_back("plant");
+  v.curves[1].distance_ref_m = -1;
+  EXPECT_NE(ValidateDetectorModel(&v).message().find("recall of 'plant': distance_ref_m = -1"), std::string::npos)
+      << ValidateDetectorModel(&v).message();
 }
 
 }  // namespace

@@ -81,7 +81,7 @@ TEST(PerceptionConfig, BadRowsNameKeyAndEntry) {
   ASSERT_FALSE(c.ok());
   m = c.status().message();
   EXPECT_NE(m.find("perception.category_recall (--set"), std::string::npos) << m;
-  EXPECT_NE(m.find("max_recall must be in [0, 1]"), std::string::npos) << m;
+  EXPECT_NE(m.find("max_recall = 1.5 is out of range: must be in [0, 1]"), std::string::npos) << m;
   c = LoadConfig("", {"perception.detector=noisy", "perception.miss_persistence=1"});
   ASSERT_FALSE(c.ok());
   EXPECT_NE(c.status().message().find("perception.miss_persistence"), std::string::npos) << c.status().message();
