@@ -23,8 +23,11 @@ inline bool ChunkIsAll(const int32_t* ids, int32_t id) {
   return diff == 0;
 }
 
-// The kernel over any source of the frame's valid points: for_each_point(fn) calls fn(pixel_index, x, y, h)
-// for every valid-depth pixel in pixel order, returning false to stop (then it returns false too).
+// The kernel over any source of the frame's valid points: for_each_point(fn, wanted, gap) calls
+// fn(pixel_index, x, y, h) for the valid-depth pixels in pixel order, returning false to stop (then it returns
+// false too). A source may leave out a point whose id fails wanted(id) if it calls gap() in its place (once
+// for any number of such points in a row): the passes only need to know that a point of another id came
+// between two they see, since their runs of one id end there.
 template <class ForEachPoint>
 KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_point, Span<const uint8_t> flags,
                         const SeenObjectRule& rule, const GridGeometry& fine, GridView<uint8_t> target_cells,
@@ -117,34 +120,44 @@ KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_poin
     sum.y += ry;
     sum.h += rh;
   };
-  const bool in_image = for_each_point([&](int32_t p, float x, float y, float h) {
-    if (p < 0 || p >= n_pix) return false;
-    const int32_t id = IdAt(ids, p);
-    if (id != run_id) {
-      flush_points();
-      run_id = id;
-      run = 0;
-      rx = ry = rh = 0;
-      run_candidate = static_cast<uint32_t>(id) < n_obj && s->valid_points[id] != 0;
-      run_collect = collect && run_candidate && (flags[id] & kObjectCollectCells);
-    }
-    if (run_candidate) {
-      ++run;
-      rx += x;
-      ry += y;
-      rh += h;
-    }
-    Cell c;
-    if (run_collect && PointToCell(fine, x, y, 0.0, &c)) {
-      const size_t cell = static_cast<size_t>(c.y) * static_cast<size_t>(fine.width) + static_cast<size_t>(c.x);
-      const uint64_t stamp = call | static_cast<uint64_t>(id + 1);
-      if (s->cell_stamp[cell] != stamp) {  // else another point of this instance in this cell, this frame
-        s->cell_stamp[cell] = stamp;
-        s->cell_keys.push_back(static_cast<uint64_t>(id) << 32 | cell);
-      }
-    }
-    return true;
-  });
+  auto is_candidate = [&](int32_t id) { return static_cast<uint32_t>(id) < n_obj && s->valid_points[id] != 0; };
+  // A left-out point of a non-candidate: what seeing it would do (end the run; -1 is never a candidate).
+  auto end_run = [&] {
+    if (run_id == -1) return;
+    flush_points();
+    run_id = -1;
+    run_candidate = run_collect = false;
+  };
+  const bool in_image = for_each_point(
+      [&](int32_t p, float x, float y, float h) {
+        if (p < 0 || p >= n_pix) return false;
+        const int32_t id = IdAt(ids, p);
+        if (id != run_id) {
+          flush_points();
+          run_id = id;
+          run = 0;
+          rx = ry = rh = 0;
+          run_candidate = static_cast<uint32_t>(id) < n_obj && s->valid_points[id] != 0;
+          run_collect = collect && run_candidate && (flags[id] & kObjectCollectCells);
+        }
+        if (run_candidate) {
+          ++run;
+          rx += x;
+          ry += y;
+          rh += h;
+        }
+        Cell c;
+        if (run_collect && PointToCell(fine, x, y, 0.0, &c)) {
+          const size_t cell = static_cast<size_t>(c.y) * static_cast<size_t>(fine.width) + static_cast<size_t>(c.x);
+          const uint64_t stamp = call | static_cast<uint64_t>(id + 1);
+          if (s->cell_stamp[cell] != stamp) {  // else another point of this instance in this cell, this frame
+            s->cell_stamp[cell] = stamp;
+            s->cell_keys.push_back(static_cast<uint64_t>(id) << 32 | cell);
+          }
+        }
+        return true;
+      },
+      is_candidate, end_run);
   if (!in_image) {
     clear();
     return KernelStatus::kInvalidArgument;
@@ -180,16 +193,20 @@ KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_poin
   }
   // Pass 3 (only when an accepted instance paints, i.e. a goal is in view): its points' fine cells.
   if (any_paint) {
-    for_each_point([&](int32_t p, float x, float y, float) {
-      const int32_t id = IdAt(ids, p);
-      if (static_cast<uint32_t>(id) >= n_obj || s->valid_points[id] != -1 || !(flags[id] & kObjectPaintTarget))
-        return true;
-      Cell c;
-      if (PointToCell(fine, x, y, 0.0, &c) && target_cells.contains(c.x, c.y)) {
-        target_cells(c.x, c.y) |= (flags[id] & kObjectFalseDetection) ? 2 : 1;
-      }
-      return true;
-    });
+    auto paints = [&](int32_t id) {
+      return static_cast<uint32_t>(id) < n_obj && s->valid_points[id] == -1 && (flags[id] & kObjectPaintTarget);
+    };
+    for_each_point(
+        [&](int32_t p, float x, float y, float) {
+          const int32_t id = IdAt(ids, p);
+          if (!paints(id)) return true;
+          Cell c;
+          if (PointToCell(fine, x, y, 0.0, &c) && target_cells.contains(c.x, c.y)) {
+            target_cells(c.x, c.y) |= (flags[id] & kObjectFalseDetection) ? 2 : 1;
+          }
+          return true;
+        },
+        paints, [] {});
   }
   if (collect) {
     for (uint64_t key : s->cell_keys) {
@@ -211,7 +228,7 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, Span<const Point3
   if (num_accepted) *num_accepted = 0;
   if (accepted_cells) accepted_cells->clear();
   if (points.size() != pixel_index.size() || flags.size() != objects.size()) return KernelStatus::kInvalidArgument;
-  auto for_each_point = [&](auto&& fn) {
+  auto for_each_point = [&](auto&& fn, auto&&, auto&&) {  // every point: fn itself skips the unwanted ones
     for (std::size_t i = 0; i < points.size(); ++i) {
       if (!fn(pixel_index[i], points[i].x, points[i].y, points[i].h)) return false;
     }
@@ -231,9 +248,44 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, const DepthFrame&
       ids.width != frame.intrinsics.width_px || ids.height != frame.intrinsics.height_px) {
     return KernelStatus::kInvalidArgument;
   }
-  // Every pixel index of the frame is inside the image.
-  auto for_each_point = [&](auto&& fn) {
-    ForEachBackprojectedPoint(frame, &s->row, [&](int32_t p, float x, float y, float h) { fn(p, x, y, h); });
+  // Every pixel index of the frame is inside the image. Rows without a wanted pixel are not back-projected
+  // (most of a frame is wall, floor and other ineligible or small instances); their valid points are one gap.
+  ResizeBackprojectedRow(frame, &s->row);
+  const PixelBackprojector b = MakePixelBackprojector(frame.intrinsics, frame.pose, frame.params.valid);
+  const int32_t stride = frame.params.pixel_stride, cols = frame.SampledColumns(), width = frame.intrinsics.width_px;
+  auto for_each_point = [&](auto&& fn, auto&& wanted, auto&& gap) {
+    for (int32_t r = 0; r < frame.intrinsics.height_px; r += stride) {
+      const int32_t* id_row = ids.row(r);
+      bool any_wanted = false;
+      int32_t unwanted = -1;  // the last id found unwanted: neighbouring pixels mostly repeat it
+      for (int32_t j = 0; j < cols && !any_wanted; ++j) {
+        const int32_t id = id_row[j * stride];
+        if (id == unwanted) continue;
+        if (wanted(id)) any_wanted = true;
+        unwanted = id;
+      }
+      if (!any_wanted) {
+        const float* depth = frame.depth_m.row(r);
+        for (int32_t j = 0; j < cols; ++j) {
+          if (b.Valid(depth[j * stride])) {
+            gap();
+            break;
+          }
+        }
+        continue;
+      }
+      BackprojectRow(frame, b, r, &s->row);
+      const uint8_t* valid = s->row.valid.data();
+      for (int32_t j = 0; j < cols; ++j) {
+        if (!valid[j]) continue;
+        const int32_t id = id_row[j * stride];
+        if (wanted(id)) {
+          fn(r * width + j * stride, s->row.x[j], s->row.y[j], s->row.h[j]);
+        } else {
+          gap();
+        }
+      }
+    }
     return true;
   };
   return Accumulate(ids, for_each_point, flags, rule, fine, target_cells, objects, s, accepted_out, num_accepted,
