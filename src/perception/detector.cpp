@@ -232,7 +232,9 @@ Status ParseCategoryRecall(const std::vector<std::string>& rows, DetectorModel* 
     if (Contains(m->curve_categories, name)) return InvalidArgument(where + "category '" + name + "' has two rows");
     RecallCurve c = m->curves[0];
     const auto& curve_keys = RecallCurveKeys().entries();
-    for (const auto& [key, text] : pairs) {
+    for (const auto& pair : pairs) {
+      const std::string& key = pair.first;  // a named reference: C++17 lambdas cannot capture a structured binding
+      const std::string& text = pair.second;
       auto entry = std::find_if(curve_keys.begin(), curve_keys.end(),
                                 [&](const auto& e) { return e.key.path.substr(kKeyPrefix.size()) == key; });
       if (entry == curve_keys.end()) {
