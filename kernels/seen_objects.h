@@ -77,9 +77,10 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> instance_ids, Span<con
                                    std::size_t* num_accepted, std::vector<uint64_t>* accepted_cells = nullptr);
 
 // The same on the depth frame itself: its valid pixels back-projected row by row (the map stage, which never
-// materialises the cloud). The points, their order and so the results are those of the overload above fed
-// with BackprojectDepth's output. Errors: kInvalidArgument when the frame fails CheckDepthFrame, the id
-// image's shape differs from the frame's or flags and objects disagree in length; kBufferTooSmall as above.
+// materialises the cloud), and only the rows holding an instance a pass needs (the others' points count as one
+// break between runs). The results are those of the overload above fed with BackprojectDepth's output. Errors:
+// kInvalidArgument when the frame fails CheckDepthFrame, the id image's shape differs from the frame's or flags and
+// objects disagree in length; kBufferTooSmall as above.
 KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> instance_ids, const DepthFrame& frame,
                                    Span<const uint8_t> instance_flags, const SeenObjectRule& rule,
                                    const GridGeometry& fine, GridView<uint8_t> target_cells, Span<SeenObject> objects,
