@@ -137,7 +137,7 @@ KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_poin
           run_id = id;
           run = 0;
           rx = ry = rh = 0;
-          run_candidate = static_cast<uint32_t>(id) < n_obj && s->valid_points[id] != 0;
+          run_candidate = is_candidate(id);
           run_collect = collect && run_candidate && (flags[id] & kObjectCollectCells);
         }
         if (run_candidate) {

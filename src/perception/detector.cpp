@@ -20,6 +20,11 @@ constexpr uint32_t kEpisodeCounter = 0xFFFFFFFFu;                   // step slot
 constexpr int32_t kDepthRowStride = 4;                              // rows sampled for an instance's mean depth
 constexpr std::string_view kKeyPrefix = "perception.";              // a category_recall row's keys drop it
 
+// A perception.* key as a category_recall row names it: "perception.max_recall" -> "max_recall".
+std::string_view RowKey(std::string_view path) {
+  return path.substr(0, kKeyPrefix.size()) == kKeyPrefix ? path.substr(kKeyPrefix.size()) : path;
+}
+
 std::array<uint32_t, 4> Draw(uint64_t seed, uint64_t episode_key, uint32_t step, uint32_t instance) {
   return Philox4x32({instance, step, static_cast<uint32_t>(episode_key), static_cast<uint32_t>(episode_key >> 32)},
                     {static_cast<uint32_t>(seed) ^ kKeyTag0, static_cast<uint32_t>(seed >> 32) ^ kKeyTag1});
@@ -97,11 +102,7 @@ bool ParseNumber(const std::string& text, double* out) {
 
 // A curve against the perception.* declarations, the key named as a category_recall row names it
 // ("max_recall = 2 is out of range: must be in [0, 1]").
-std::string CheckCurve(const RecallCurve& c) {
-  std::string why = RecallCurveKeys().Check(c);
-  if (why.rfind(kKeyPrefix, 0) == 0) why.erase(0, kKeyPrefix.size());
-  return why;
-}
+std::string CheckCurve(const RecallCurve& c) { return std::string(RowKey(RecallCurveKeys().Check(c))); }
 
 // MorphLabels on a precomputed foreground image F (the label where it is foreground, else -1; overwritten)
 // with scratch T of the same size. row_fg[y] != 0 where row y of F holds some foreground pixel.
@@ -235,11 +236,11 @@ Status ParseCategoryRecall(const std::vector<std::string>& rows, DetectorModel* 
     for (const auto& pair : pairs) {
       const std::string& key = pair.first;  // a named reference: C++17 lambdas cannot capture a structured binding
       const std::string& text = pair.second;
-      auto entry = std::find_if(curve_keys.begin(), curve_keys.end(),
-                                [&](const auto& e) { return e.key.path.substr(kKeyPrefix.size()) == key; });
+      auto entry =
+          std::find_if(curve_keys.begin(), curve_keys.end(), [&](const auto& e) { return RowKey(e.key.path) == key; });
       if (entry == curve_keys.end()) {
         std::string names;
-        for (const auto& e : curve_keys) names += (names.empty() ? "" : ", ") + e.key.path.substr(kKeyPrefix.size());
+        for (const auto& e : curve_keys) names += (names.empty() ? "" : ", ") + std::string(RowKey(e.key.path));
         return InvalidArgument(where + "unknown key '" + key + "' (" + names + ")");
       }
       double v = 0;
