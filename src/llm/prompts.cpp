@@ -428,14 +428,20 @@ class PyLiteralParser {
     return Status::Ok();
   }
 
+  // Skips white space, then takes `c` if it comes next.
+  bool Consume(char c) {
+    SkipSpace();
+    if (p_ >= t_.size() || t_[p_] != c) return false;
+    ++p_;
+    return true;
+  }
+
   Status Sequence(PyValue* out, char close, PyValue::Kind kind, int depth) {
     ++p_;
     out->kind = kind;
     bool saw_comma = false;
     while (true) {
-      SkipSpace();
-      if (p_ < t_.size() && t_[p_] == close) {
-        ++p_;
+      if (Consume(close)) {
         // (x) is x, not a tuple.
         if (kind == PyValue::Kind::kTuple && out->items.size() == 1 && !saw_comma) {
           PyValue inner = std::move(out->items[0]);
@@ -446,9 +452,7 @@ class PyLiteralParser {
       PyValue item;
       BN_RETURN_IF_ERROR(Value(&item, depth + 1));
       out->items.push_back(std::move(item));
-      SkipSpace();
-      if (p_ < t_.size() && t_[p_] == ',') {
-        ++p_;
+      if (Consume(',')) {
         saw_comma = true;
       } else if (p_ >= t_.size() || t_[p_] != close) {
         return Error(std::string("expected ',' or '") + close + "'");
@@ -456,41 +460,35 @@ class PyLiteralParser {
     }
   }
 
+  // After an element of a dict or set: reads ',' or '}' (a trailing comma before '}' is allowed); *done says
+  // whether the braces closed.
+  Status NextInBraces(const char* what, bool* done) {
+    *done = true;
+    if (Consume('}')) return Status::Ok();
+    if (!Consume(',')) return Error(std::string("expected ',' or '}' in a ") + what);
+    *done = Consume('}');
+    return Status::Ok();
+  }
+
   Status Braces(PyValue* out, int depth) {
     ++p_;
-    SkipSpace();
-    if (p_ < t_.size() && t_[p_] == '}') {
-      ++p_;
+    if (Consume('}')) {
       out->kind = PyValue::Kind::kDict;
       return Status::Ok();
     }
     PyValue first;
     BN_RETURN_IF_ERROR(Value(&first, depth + 1));
-    SkipSpace();
-    if (p_ < t_.size() && t_[p_] == ':') {
+    if (Consume(':')) {
       out->kind = PyValue::Kind::kDict;
-      ++p_;
       PyValue value;
       BN_RETURN_IF_ERROR(Value(&value, depth + 1));
       out->entries.emplace_back(std::move(first), std::move(value));
-      while (true) {
-        SkipSpace();
-        if (p_ < t_.size() && t_[p_] == '}') {
-          ++p_;
-          return Status::Ok();
-        }
-        if (p_ >= t_.size() || t_[p_] != ',') return Error("expected ',' or '}' in a dict");
-        ++p_;
-        SkipSpace();
-        if (p_ < t_.size() && t_[p_] == '}') {
-          ++p_;
-          return Status::Ok();
-        }
+      for (bool done = false;;) {
+        BN_RETURN_IF_ERROR(NextInBraces("dict", &done));
+        if (done) return Status::Ok();
         PyValue key, val;
         BN_RETURN_IF_ERROR(Value(&key, depth + 1));
-        SkipSpace();
-        if (p_ >= t_.size() || t_[p_] != ':') return Error("expected ':' in a dict");
-        ++p_;
+        if (!Consume(':')) return Error("expected ':' in a dict");
         BN_RETURN_IF_ERROR(Value(&val, depth + 1));
         // Later duplicate keys win, as in Python.
         auto same = std::find_if(out->entries.begin(), out->entries.end(),
@@ -503,19 +501,9 @@ class PyLiteralParser {
     }
     out->kind = PyValue::Kind::kSet;
     out->items.push_back(std::move(first));
-    while (true) {
-      SkipSpace();
-      if (p_ < t_.size() && t_[p_] == '}') {
-        ++p_;
-        return Status::Ok();
-      }
-      if (p_ >= t_.size() || t_[p_] != ',') return Error("expected ',' or '}' in a set");
-      ++p_;
-      SkipSpace();
-      if (p_ < t_.size() && t_[p_] == '}') {
-        ++p_;
-        return Status::Ok();
-      }
+    for (bool done = false;;) {
+      BN_RETURN_IF_ERROR(NextInBraces("set", &done));
+      if (done) return Status::Ok();
       PyValue item;
       BN_RETURN_IF_ERROR(Value(&item, depth + 1));
       out->items.push_back(std::move(item));
