@@ -17,6 +17,8 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <type_traits>
+#include <variant>
 
 #include "src/core/json_depth.h"
 #include "src/data/gzip.h"
@@ -25,47 +27,70 @@ namespace bn {
 
 using nlohmann::ordered_json;
 
+namespace {
+
+// One episodes.jsonl field and the EpisodeRow member it holds, in the row's order: the writer and the reader
+// both go through this list.
+struct RowField {
+  const char* name;
+  std::variant<std::string EpisodeRow::*, double EpisodeRow::*, int64_t EpisodeRow::*,
+               std::optional<int64_t> EpisodeRow::*, std::optional<std::string> EpisodeRow::*>
+      member;
+};
+
+const std::vector<RowField>& RowFields() {
+  static const std::vector<RowField> fields = {
+      {"scene_id", &EpisodeRow::scene_id},
+      {"episode_id", &EpisodeRow::episode_id},
+      {"object_category", &EpisodeRow::object_category},
+      {"success", &EpisodeRow::success},
+      {"spl", &EpisodeRow::spl},
+      {"soft_spl", &EpisodeRow::soft_spl},
+      {"aspl", &EpisodeRow::aspl},
+      {"steps", &EpisodeRow::steps},
+      {"path_length_m", &EpisodeRow::path_length_m},
+      {"geodesic_m", &EpisodeRow::geodesic_m},
+      {"optimal_actions", &EpisodeRow::optimal_actions},
+      {"distance_to_goal_m", &EpisodeRow::distance_to_goal_m},
+      {"failure_cause", &EpisodeRow::failure_cause},
+      {"plans", &EpisodeRow::plans},
+      {"empty_avm_plans", &EpisodeRow::empty_avm_plans},
+      {"false_goal_registrations", &EpisodeRow::false_goal_registrations},
+      {"api_calls", &EpisodeRow::api_calls},
+      {"prompt_tokens", &EpisodeRow::prompt_tokens},
+      {"completion_tokens", &EpisodeRow::completion_tokens},
+      {"cost_usd", &EpisodeRow::cost_usd},
+      {"llm_fallbacks", &EpisodeRow::llm_fallbacks},
+      {"llm_retries", &EpisodeRow::llm_retries},
+      {"llm_wait_s", &EpisodeRow::llm_wait_s},
+      {"wall_s", &EpisodeRow::wall_s},
+      {"error", &EpisodeRow::error},
+  };
+  return fields;
+}
+
+}  // namespace
+
 std::string EpisodeRowToJson(const EpisodeRow& r) {
   ordered_json j;
-  j["scene_id"] = r.scene_id;
-  j["episode_id"] = r.episode_id;
-  j["object_category"] = r.object_category;
-  j["success"] = r.success;
-  j["spl"] = r.spl;
-  j["soft_spl"] = r.soft_spl;
-  j["aspl"] = r.aspl;
-  j["steps"] = r.steps;
-  j["path_length_m"] = r.path_length_m;
-  j["geodesic_m"] = r.geodesic_m;
-  j["optimal_actions"] = r.optimal_actions;
-  j["distance_to_goal_m"] = r.distance_to_goal_m;
-  j["failure_cause"] = r.failure_cause;
-  j["plans"] = r.plans;
-  j["empty_avm_plans"] = r.empty_avm_plans;
-  if (r.false_goal_registrations) j["false_goal_registrations"] = *r.false_goal_registrations;
-  j["api_calls"] = r.api_calls;
-  j["prompt_tokens"] = r.prompt_tokens;
-  j["completion_tokens"] = r.completion_tokens;
-  j["cost_usd"] = r.cost_usd;
-  j["llm_fallbacks"] = r.llm_fallbacks;
-  j["llm_retries"] = r.llm_retries;
-  j["llm_wait_s"] = r.llm_wait_s;
-  j["wall_s"] = r.wall_s;
-  j["error"] = r.error ? ordered_json(*r.error) : ordered_json(nullptr);
+  for (const RowField& f : RowFields()) {
+    std::visit(
+        [&](auto member) {
+          using T = std::decay_t<decltype(r.*member)>;
+          if constexpr (std::is_same_v<T, std::optional<int64_t>>) {
+            // Only rows of a run with a detector model carry it, so GT rows stay as they were.
+            if (r.*member) j[f.name] = *(r.*member);
+          } else if constexpr (std::is_same_v<T, std::optional<std::string>>) {
+            j[f.name] = r.*member ? ordered_json(*(r.*member)) : ordered_json(nullptr);
+          } else {
+            j[f.name] = r.*member;
+          }
+        },
+        f.member);
+  }
   // Non-finite distances (unreachable goals) are not valid JSON numbers: nlohmann writes them as null.
   return j.dump();
 }
-
-namespace {
-double NumberOr(const ordered_json& j, const char* key, double fallback) {
-  auto it = j.find(key);
-  return (it != j.end() && it->is_number()) ? it->get<double>() : fallback;
-}
-int64_t IntOr(const ordered_json& j, const char* key, int64_t fallback) {
-  auto it = j.find(key);
-  return (it != j.end() && it->is_number()) ? it->get<int64_t>() : fallback;
-}
-}  // namespace
 
 Result<EpisodeRow> EpisodeRowFromJson(const std::string& line) {
   BN_RETURN_IF_ERROR(CheckJsonNesting(line, "episode row"));
@@ -75,34 +100,24 @@ Result<EpisodeRow> EpisodeRowFromJson(const std::string& line) {
       !j["episode_id"].is_string()) {
     return ParseError("missing scene_id or episode_id");
   }
+  // A field that is missing or of another type keeps EpisodeRow's default.
   EpisodeRow r;
-  r.scene_id = j["scene_id"].get<std::string>();
-  r.episode_id = j["episode_id"].get<std::string>();
-  if (j.contains("object_category") && j["object_category"].is_string()) r.object_category = j["object_category"];
-  r.success = NumberOr(j, "success", 0);
-  r.spl = NumberOr(j, "spl", 0);
-  r.soft_spl = NumberOr(j, "soft_spl", 0);
-  r.aspl = NumberOr(j, "aspl", 0);
-  r.steps = IntOr(j, "steps", 0);
-  r.path_length_m = NumberOr(j, "path_length_m", 0);
-  r.geodesic_m = NumberOr(j, "geodesic_m", 0);
-  r.optimal_actions = IntOr(j, "optimal_actions", -1);
-  r.distance_to_goal_m = NumberOr(j, "distance_to_goal_m", 0);
-  if (j.contains("failure_cause") && j["failure_cause"].is_string()) r.failure_cause = j["failure_cause"];
-  r.plans = IntOr(j, "plans", 0);
-  r.empty_avm_plans = IntOr(j, "empty_avm_plans", 0);
-  if (j.contains("false_goal_registrations") && j["false_goal_registrations"].is_number()) {
-    r.false_goal_registrations = j["false_goal_registrations"].get<int64_t>();
+  for (const RowField& f : RowFields()) {
+    auto it = j.find(f.name);
+    if (it == j.end()) continue;
+    std::visit(
+        [&](auto member) {
+          using T = std::decay_t<decltype(r.*member)>;
+          if constexpr (std::is_same_v<T, std::string> || std::is_same_v<T, std::optional<std::string>>) {
+            if (it->is_string()) r.*member = it->template get<std::string>();
+          } else if constexpr (std::is_same_v<T, std::optional<int64_t>>) {
+            if (it->is_number()) r.*member = it->template get<int64_t>();
+          } else {
+            if (it->is_number()) r.*member = it->template get<T>();
+          }
+        },
+        f.member);
   }
-  r.api_calls = IntOr(j, "api_calls", 0);
-  r.prompt_tokens = IntOr(j, "prompt_tokens", 0);
-  r.completion_tokens = IntOr(j, "completion_tokens", 0);
-  r.cost_usd = NumberOr(j, "cost_usd", 0);
-  r.llm_fallbacks = IntOr(j, "llm_fallbacks", 0);
-  r.llm_retries = IntOr(j, "llm_retries", 0);
-  r.llm_wait_s = NumberOr(j, "llm_wait_s", 0);
-  r.wall_s = NumberOr(j, "wall_s", 0);
-  if (j.contains("error") && j["error"].is_string()) r.error = j["error"].get<std::string>();
   return r;
 }
 
@@ -363,7 +378,32 @@ ordered_json MetricsJson(const GroupMetrics& m) {
 
 ordered_json IntervalJson(const stats::Interval& ci) { return ordered_json::array({ci.lo, ci.hi}); }
 
+ordered_json CausesJson(const std::vector<std::pair<std::string, int64_t>>& failure_causes) {
+  ordered_json causes = ordered_json::object();
+  for (const auto& [cause, count] : failure_causes) causes[cause] = count;
+  return causes;
+}
+
 }  // namespace
+
+const std::vector<RunCounter>& RunCounters() {
+  static const std::vector<RunCounter> counters = {
+      {"api_calls", &RunSummary::api_calls},
+      {"prompt_tokens", &RunSummary::prompt_tokens},
+      {"completion_tokens", &RunSummary::completion_tokens},
+      {"cost_usd", nullptr, &RunSummary::cost_usd},
+      {"wall_s", nullptr, &RunSummary::wall_s},
+      {"agent_steps", &RunSummary::agent_steps},
+      {"steps_per_s", nullptr, &RunSummary::steps_per_s},
+      {"empty_avm_rate", nullptr, &RunSummary::empty_avm_rate},
+      {"plans", &RunSummary::plans},
+      {"empty_avm_plans", &RunSummary::empty_avm_plans},
+      {"llm_fallbacks", &RunSummary::llm_fallbacks},
+      {"llm_retries", &RunSummary::llm_retries},
+      {"llm_wait_s", nullptr, &RunSummary::llm_wait_s},
+  };
+  return counters;
+}
 
 std::string SummaryJson(const RunSummary& s, const RunRecord& record) {
   ordered_json j;
@@ -377,22 +417,8 @@ std::string SummaryJson(const RunSummary& s, const RunRecord& record) {
              {"confidence", s.ci_options.confidence},
              {"resamples", s.ci_options.resamples},
              {"seed", s.ci_options.seed}};
-  j["api_calls"] = s.api_calls;
-  j["prompt_tokens"] = s.prompt_tokens;
-  j["completion_tokens"] = s.completion_tokens;
-  j["cost_usd"] = s.cost_usd;
-  j["wall_s"] = s.wall_s;
-  j["agent_steps"] = s.agent_steps;
-  j["steps_per_s"] = s.steps_per_s;
-  j["empty_avm_rate"] = s.empty_avm_rate;
-  j["plans"] = s.plans;
-  j["empty_avm_plans"] = s.empty_avm_plans;
-  j["llm_fallbacks"] = s.llm_fallbacks;
-  j["llm_retries"] = s.llm_retries;
-  j["llm_wait_s"] = s.llm_wait_s;
-  ordered_json causes = ordered_json::object();
-  for (const auto& [cause, count] : s.failure_causes) causes[cause] = count;
-  j["failure_causes"] = causes;
+  for (const RunCounter& c : RunCounters()) j[c.name] = c.count ? ordered_json(s.*c.count) : ordered_json(s.*c.value);
+  j["failure_causes"] = CausesJson(s.failure_causes);
   ordered_json categories = ordered_json::object();
   for (const auto& c : s.categories) categories[c.category] = MetricsJson(c.metrics);
   j["per_category"] = categories;

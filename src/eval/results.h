@@ -129,6 +129,15 @@ struct RunSummary : GroupMetrics {
   std::vector<CategorySummary> categories;  // by category name; includes categories with only error rows
 };
 
+// The cost, step and LLM counters of a RunSummary in the order summary.json writes them; study.json's cells
+// write the same list. Exactly one of the two members is set.
+struct RunCounter {
+  const char* name;
+  int64_t RunSummary::*count = nullptr;
+  double RunSummary::*value = nullptr;
+};
+const std::vector<RunCounter>& RunCounters();
+
 // success, bad_stop, never_saw_target, saw_target_not_reached, timeout, error: the order of tables and plots.
 const std::vector<std::string>& KnownFailureCauses();
 

@@ -609,17 +609,9 @@ std::string StudyToJson(const StudyAnalysis& a) {
     cj["errors"] = s.errors;
     for (size_t m = 0; m < StudyMetrics().size(); ++m) cj[StudyMetricName(StudyMetrics()[m])] = IntervalJson(c.ci[m]);
     cj["mean_steps"] = s.mean_steps;
-    cj["api_calls"] = s.api_calls;
-    cj["prompt_tokens"] = s.prompt_tokens;
-    cj["completion_tokens"] = s.completion_tokens;
-    cj["cost_usd"] = s.cost_usd;
-    cj["wall_s"] = s.wall_s;
-    cj["agent_steps"] = s.agent_steps;
-    cj["plans"] = s.plans;
-    cj["empty_avm_plans"] = s.empty_avm_plans;
-    cj["empty_avm_rate"] = s.empty_avm_rate;
-    cj["llm_fallbacks"] = s.llm_fallbacks;
-    cj["llm_retries"] = s.llm_retries;
+    // The counters of the cell's summary.json, in its order.
+    for (const RunCounter& k : RunCounters())
+      cj[k.name] = k.count ? ordered_json(s.*k.count) : ordered_json(s.*k.value);
     cj["false_goal_registrations"] = c.false_goal_registrations;
     ordered_json causes = ordered_json::object();
     for (const auto& [name, n] : c.failure_causes) causes[name] = n;
