@@ -4,40 +4,12 @@
 #include <cmath>
 
 #include "kernels/waypoint.h"
-#include "src/core/config_keys.h"
 #include "src/scene/scene_mesh.h"
 #include "src/sim/batch_simulator.h"
 
 namespace bn {
 
 namespace k = bn::kernels;
-
-const KeyTable<FpeConfig>& FpeConfigKeys() {
-  // The state machine and controller (seed-code-facts §7).
-  static const KeyTable<FpeConfig> keys =
-      KeyTable<FpeConfig>("FpeConfig")
-          .Include(&FpeConfig::map, FpeMapParamsKeys())
-          .Include(&FpeConfig::plan, FpePlanParamsKeys())
-          .Number("policy.scan_turns", &FpeConfig::scan_turns, ConfigRange::Closed(0, 1000),
-                  "right turns before the first plan (a replan turns one more)")
-          .Number("policy.replan_distance_m", &FpeConfig::replan_distance_m, ConfigRange::OpenClosed(0, 1000),
-                  "replan after moving this far from the last plan")
-          .Number("policy.waypoint_advance_m", &FpeConfig::waypoint_advance_m, ConfigRange::OpenClosed(0, 100),
-                  "advance the waypoint inside this distance")
-          .Number("policy.goal_radius_m", &FpeConfig::follower_goal_radius_m, ConfigRange::OpenClosed(0, 100),
-                  "the controller's STOP radius around the waypoint")
-          .Choice("policy.controller", &FpeConfig::controller,
-                  {{"gt_follower", FpeController::kGtFollower}, {"map", FpeController::kMap}},
-                  "low-level control: habitat's greedy follower on the GT navmesh (the code; privileged) or A* on the "
-                  "own map")
-          .Number("policy.heading_tolerance_deg", &FpeConfig::heading_tolerance_deg, ConfigRange::Open(0, 180),
-                  "map controller: move forward within this heading error")
-          .Number("policy.max_collisions_per_plan", &FpeConfig::max_collisions_per_plan,
-                  ConfigRange::Closed(0, 1000000), "map controller: more collisions since a plan = failure")
-          .Number("policy.bump_radius_m", &FpeConfig::bump_radius_m, ConfigRange::Closed(0, 5),
-                  "map controller: obstacle disc marked at a collision");
-  return keys;
-}
 
 Status ValidateFpeConfig(const FpeConfig& c) {
   // map.* and policy.*, the rule map.grid_resolution_m >= map.resolution_m, and the plan's copy of

@@ -4,48 +4,9 @@
 #include <cmath>
 #include <limits>
 
-#include "src/core/config_keys.h"
 #include "src/sim/kernel_check.h"
 
 namespace bn {
-
-const KeyTable<FpeMapParams>& FpeMapParamsKeys() {
-  // The per-episode map (seed-code-facts §2-§4).
-  static const KeyTable<FpeMapParams> keys =
-      KeyTable<FpeMapParams>("FpeMapParams")
-          .Number("map.resolution_m", &FpeMapParams::resolution_m, ConfigRange::OpenClosed(0, 1),
-                  "fine map cell and per-frame voxel size (the seed's --mapper_resolution)")
-          .Number("map.grid_resolution_m", &FpeMapParams::grid_resolution_m, ConfigRange::OpenClosed(0, 5),
-                  "frontier/planning grid cell and per-frame navigable voxel (the seed's --path_resolution)")
-          .Number("map.margin_m", &FpeMapParams::margin_m, ConfigRange::Closed(0, 100),
-                  "fine grid margin around the scene's mesh bounds")
-          .Number("map.max_extent_m", &FpeMapParams::max_extent_m, ConfigRange::Closed(1, 10000),
-                  "largest fine grid side; a bigger scene gets a window of this size around the start")
-          .Number("map.pixel_stride", &FpeMapParams::pixel_stride, ConfigRange::Closed(1, 64),
-                  "back-project every n-th row and column (1 = every pixel, the seed)")
-          .Choice("map.height_bands", &FpeMapParams::bands,
-                  {{"scrutinized", kernels::HeightBands::Scrutinized()},
-                   {"instructnav", kernels::HeightBands::InstructNavOriginal()}},
-                  "navigable height thresholds: the paper's code (seeds < floor+0.4, band < floor+0.3) or original "
-                  "InstructNav")
-          .Number("map.object_min_area_fraction",
-                  Nested(&FpeMapParams::object_rule, &kernels::SeenObjectRule::min_area_fraction),
-                  ConfigRange::Closed(0, 1), "a GT instance counts in a frame above this fraction of the image ...")
-          .Number("map.object_min_points",
-                  Nested(&FpeMapParams::object_rule, &kernels::SeenObjectRule::min_valid_points),
-                  ConfigRange::Closed(1, 100000000), "... and with at least this many valid-depth pixels")
-          .Flag("map.track_target_only", &FpeMapParams::track_target_only,
-                "only goal-class instances enter the object memory (the seed's --track_target_only; FPE acts the "
-                "same either way)")
-          .TextList("map.ignored_categories", &FpeMapParams::ignored_categories, "GT categories the perception ignores")
-          .Require([](const ConfigValues& c) -> std::string {
-            if (c.get<double>("map.grid_resolution_m") >= c.get<double>("map.resolution_m")) return "";
-            return "map.grid_resolution_m (" + c.ValueText("map.grid_resolution_m") + ", " +
-                   c.Origin("map.grid_resolution_m") + ") must be >= map.resolution_m (" +
-                   c.ValueText("map.resolution_m") + ", " + c.Origin("map.resolution_m") + ")";
-          });
-  return keys;
-}
 
 namespace k = bn::kernels;
 

@@ -5,59 +5,9 @@
 
 #include "kernels/map_layers.h"
 #include "kernels/waypoint.h"
-#include "src/core/config_keys.h"
 #include "src/sim/kernel_check.h"
 
 namespace bn {
-
-const KeyTable<FpePlanParams>& FpePlanParamsKeys() {
-  // The FPE plan (seed-code-facts §5-§6).
-  static const KeyTable<FpePlanParams> keys =
-      KeyTable<FpePlanParams>("FpePlanParams")
-          .Also("map.grid_resolution_m", &FpePlanParams::grid_resolution_m, FpeMapParamsKeys())
-          .Choice("policy.frontier", &FpePlanParams::frontier,
-                  {{"code", kernels::FrontierRule::kCodeOuterContour},
-                   {"paper", kernels::FrontierRule::kPaperExploredUnknown}},
-                  "frontiers: outer contour of the navigable blobs minus dilated obstacles (code) or explored/unknown "
-                  "boundary (paper)")
-          .Choice("policy.normalization", &FpePlanParams::normalization,
-                  {{"code", kernels::Normalization::kCodeMinMax}, {"paper", kernels::Normalization::kPaperMax}},
-                  "distance normalisation: (d-min)/(max-min+1e-6) (code) or d/max (paper)")
-          .Choice("policy.fusion", &FpePlanParams::fusion,
-                  {{"code", FpeFusion::kCodeMean3}, {"paper", FpeFusion::kPaperSum}},
-                  "value fusion: (S+A+H)/3 clipped to [0.1, 1] and masked (code) or the sum A+H, masked (paper)")
-          .Flag("policy.value_maps.semantic", Nested(&FpePlanParams::maps, &ValueMapSwitches::semantic),
-                "normal plans fuse the semantic map S (off: S contributes nothing)")
-          .Flag("policy.value_maps.action", Nested(&FpePlanParams::maps, &ValueMapSwitches::action),
-                "normal plans fuse the action map A (off: no action preference, an empty AVM)")
-          .Flag("policy.value_maps.trajectory", Nested(&FpePlanParams::maps, &ValueMapSwitches::trajectory),
-                "normal plans fuse the trajectory map H (off with policy.name: shf = LFG as the paper describes it)")
-          .Flag("policy.value_maps.intuition", Nested(&FpePlanParams::maps, &ValueMapSwitches::intuition),
-                "InstructNav-GT's normal plans fuse the intuition map I")
-          .Flag("policy.value_maps.obstacle_mask", Nested(&FpePlanParams::maps, &ValueMapSwitches::obstacle_mask),
-                "normal plans zero V where the obstacle mask is set")
-          .Flag("policy.value_maps.clip", Nested(&FpePlanParams::maps, &ValueMapSwitches::clip),
-                "normal plans clip V to [0.1, 1] (policy.fusion: code)")
-          .Choice("policy.value_maps.divisor", Nested(&FpePlanParams::maps, &ValueMapSwitches::active_divisor),
-                  {{"code", false}, {"active", true}},
-                  "V = sum / 3 (4 with the intuition map), as the code, or / the number of maps switched on")
-          .Number("policy.r_fpe_m", &FpePlanParams::r_fpe_m, ConfigRange::OpenClosed(0, 100),
-                  "FPE action map radius r_FPE")
-          .Number("policy.semantic_radius_m", &FpePlanParams::semantic_radius_m, ConfigRange::OpenClosed(0, 100),
-                  "semantic map radius of a normal plan")
-          .Number("policy.approach_radius_m", &FpePlanParams::approach_radius_m, ConfigRange::OpenClosed(0, 100),
-                  "semantic map radius of the approach plan")
-          .Number("policy.obstacle_clearance_m",
-                  Nested(&FpePlanParams::obstacle, &kernels::ObstacleMaskParams::clearance_m),
-                  ConfigRange::OpenClosed(0, 10), "obstacle mask: 3-D clearance")
-          .Choice("policy.astar_heuristic", Nested(&FpePlanParams::astar, &kernels::AStarParams::heuristic),
-                  {{"octile_min_weight", kernels::AStarHeuristic::kOctileTimesMinWeight},
-                   {"octile_node_weight", kernels::AStarHeuristic::kOctileTimesNodeWeight},
-                   {"octile", kernels::AStarHeuristic::kOctile},
-                   {"zero", kernels::AStarHeuristic::kZero}},
-                  "A* heuristic (python-pathfinding 1.0.x: octile x min walkable weight)");
-  return keys;
-}
 
 namespace k = bn::kernels;
 

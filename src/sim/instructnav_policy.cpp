@@ -8,7 +8,6 @@
 #include "kernels/map_layers.h"
 #include "kernels/value_maps.h"
 #include "kernels/view_maps.h"
-#include "src/core/config_keys.h"
 #include "src/core/cpu_clock.h"
 #include "src/core/rng.h"
 #include "src/llm/prompts.h"
@@ -22,30 +21,6 @@ namespace bn {
 
 namespace k = bn::kernels;
 using Clock = std::chrono::steady_clock;
-
-const KeyTable<InstructNavConfig>& InstructNavConfigKeys() {
-  static const KeyTable<InstructNavConfig> keys =
-      KeyTable<InstructNavConfig>("InstructNavConfig")
-          .Flag("policy.intuition", &InstructNavConfig::intuition,
-                "InstructNav-GT: the GPT-4V intuition call with the scan panorama (InstructNav); false: the "
-                "scrutinized code, where it is commented out (I = 0, the fusion still divides by 4)")
-          .Flag("policy.strip_spaces", &InstructNavConfig::strip_spaces,
-                "InstructNav-GT: remove every space of the DCoN reply before parsing (the code: 'Move Forward' -> "
-                "'MoveForward' selects no action map); false keeps spaces and matches 'Move Forward' to Move_Forward")
-          .Number("policy.max_parse_attempts", &InstructNavConfig::max_parse_attempts, ConfigRange::Closed(1, 100),
-                  "InstructNav-GT: requests per DCoN / intuition question before the fallback (the code: 10)")
-          .Number("policy.max_tokens", &InstructNavConfig::max_tokens, ConfigRange::Closed(1, 1000000),
-                  "InstructNav-GT: max_tokens of both calls (the code: 1000)")
-          .Number("policy.jpeg_quality", &InstructNavConfig::jpeg_quality, ConfigRange::Closed(1, 100),
-                  "InstructNav-GT: panorama JPEG quality (cv2.imencode: 95)")
-          .Choice("policy.image_detail", &InstructNavConfig::image_detail,
-                  {{"none", ""}, {"low", "low"}, {"high", "high"}, {"auto", "auto"}},
-                  "InstructNav-GT: image_url.detail of the panorama (none = omitted, as the code)")
-          .Also("policy.temperature", &InstructNavConfig::temperature, ShfConfigKeys())
-          .Also("policy.parse", &InstructNavConfig::tolerant_parse, LlmReplyParserNames())
-          .Also("sim.seed", &InstructNavConfig::sample_seed, SimConfigKeys());
-  return keys;
-}
 
 Status ValidateInstructNavConfig(const InstructNavConfig& c) {
   BN_RETURN_IF_ERROR(ValidateFpeConfig(c.fpe));

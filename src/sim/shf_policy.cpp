@@ -6,7 +6,6 @@
 
 #include "kernels/dbscan.h"
 #include "kernels/map_layers.h"
-#include "src/core/config_keys.h"
 #include "src/llm/prompts.h"
 #include "src/sim/batch_simulator.h"
 #include "src/sim/kernel_check.h"
@@ -14,28 +13,6 @@
 namespace bn {
 
 namespace k = bn::kernels;
-
-const KeyTable<ShfConfig>& ShfConfigKeys() {
-  static const KeyTable<ShfConfig> keys =
-      KeyTable<ShfConfig>("ShfConfig")
-          .Number("policy.k", &ShfConfig::k, ConfigRange::Closed(1, 128),
-                  "SHF/LFG: samples per polarity (positive and negative prompt)")
-          .Number("policy.temperature", &ShfConfig::temperature, ConfigRange::Closed(0, 2),
-                  "SHF/LFG: sampling temperature")
-          .Number("policy.r_shf_m", &ShfConfig::r_shf_m, ConfigRange::OpenClosed(0, 100),
-                  "SHF/LFG 'LLM' action map radius r_SHF")
-          .Number("policy.cluster_eps_m", &ShfConfig::cluster_eps_m, ConfigRange::OpenClosed(0, 100),
-                  "SHF/LFG: DBSCAN eps of the frontier clusters")
-          .Choice("policy.rescale", &ShfConfig::rescale,
-                  {{"code", ShfRescale::kCodeMinMax}, {"paper", ShfRescale::kPaperAlpha}},
-                  "cluster scores: min-max of (n+ - n-)/k over clusters (code) or alpha = (H + k)/2k, A = min(1, sum) "
-                  "(paper)")
-          .Choice("policy.parse", &ShfConfig::tolerant_parse, LlmReplyParserNames(),
-                  "SHF reply parser: the code's (needs 'reasoning: ', plain 'answer:') or tolerant (markdown, stray "
-                  "words)")
-          .Also("sim.seed", &ShfConfig::sample_seed, SimConfigKeys());
-  return keys;
-}
 
 Status ValidateShfConfig(const ShfConfig& c) {
   BN_RETURN_IF_ERROR(ValidateFpeConfig(c.fpe));
