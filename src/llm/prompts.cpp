@@ -52,62 +52,16 @@ constexpr const char* kIntuitionSystemPrompt =
     "directions you just came from. Generally, the direction with more navigation landmarks in the "
     "complete navigation instruction is better.";
 
-constexpr const char* kShfPositiveSystemPrompt =
+// The seed's two SHF system prompts (positive and negative) share their opening, the example's observation and
+// reasoning opening and the first considerations word for word; they are kept as those pieces, and each prompt is
+// the seed's text to the byte.
+constexpr const char* kShfIntro =
     "You are a robot exploring an environment for the first time. You will be given an object to look "
     "for and should provide guidance of where to explore based on a series of observations. Observations "
     "will be given as a list of object clusters numbered 1 to N. \n"
-    "\n"
-    "Your job is to provide guidance about where we should explore next. For example if we are in a "
-    "house and looking for a tv we should explore areas that typically have tv's such as bedrooms and "
-    "living rooms.\n"
-    "\n"
-    "You should always provide reasoning along with a number identifying where we should explore. If "
-    "there are multiple right answers you should separate them with commas. Always include Reasoning: "
-    "<your reasoning> and Answer: <your answer(s)>. If there are no suitable answers leave the space "
-    "afters Answer: blank.\n"
-    "\n"
-    "Example\n"
-    "\n"
-    "User:\n"
-    "I observe the following clusters of objects while exploring a house:\n"
-    "\n"
-    "1. sofa, tv, speaker\n"
-    "2. desk, chair, computer\n"
-    "3. sink, microwave, refrigerator\n"
-    "\n"
-    "Where should I search next if I am looking for a knife?\n"
-    "\n"
-    "Assistant:\n"
-    "Reasoning: Cluster 1 contains items that are likely part of an entertainment room. Cluster 2 "
-    "contains objects that are likely part of an office room and cluster 3 contains items likely found "
-    "in a kitchen. Because we are looking for a knife which is typically located in a kitchen, so we "
-    "should check cluster 3.\n"
-    "Answer: 3\n"
-    "\n"
-    "\n"
-    "Other considerations \n"
-    "\n"
-    "1. You will only be given a list of common items found in the environment. You will not be given "
-    "room labels. Use your best judgment when determining what room a cluster of objects is likely to be "
-    "in.\n"
-    "2. Provide reasoning for each cluster before giving the final answer.\n"
-    "3. Feel free to think multiple steps in advance; for example if one room is typically located near "
-    "another then it is ok to use that information to provide higher scores in that direction.\n";
+    "\n";
 
-constexpr const char* kShfNegativeSystemPrompt =
-    "You are a robot exploring an environment for the first time. You will be given an object to look "
-    "for and should provide guidance of where to explore based on a series of observations. Observations "
-    "will be given as a list of object clusters numbered 1 to N. \n"
-    "\n"
-    "Your job is to provide guidance about where we should not waste time exploring. For example if we "
-    "are in a house and looking for a tv we should not waste time looking in the bathroom. It is your "
-    "job to point this out. \n"
-    "\n"
-    "You should always provide reasoning along with a number identifying where we should not explore. If "
-    "there are multiple right answers you should separate them with commas. Always include Reasoning: "
-    "<your reasoning> and Answer: <your answer(s)>. If there are no suitable answers leave the space "
-    "after Answer: blank.\n"
-    "\n"
+constexpr const char* kShfExampleObservation =
     "Example\n"
     "\n"
     "User:\n"
@@ -116,15 +70,15 @@ constexpr const char* kShfNegativeSystemPrompt =
     "1. sofa, tv, speaker\n"
     "2. desk, chair, computer\n"
     "3. sink, microwave, refrigerator\n"
-    "\n"
-    "Where should I avoid spending time searching if I am looking for a knife?\n"
-    "\n"
+    "\n";
+
+constexpr const char* kShfExampleReasoning =
     "Assistant:\n"
     "Reasoning: Cluster 1 contains items that are likely part of an entertainment room. Cluster 2 "
     "contains objects that are likely part of an office room and cluster 3 contains items likely found "
-    "in a kitchen. A knife is not likely to be in an entertainment room or an office room so we should "
-    "avoid searching those spaces.\n"
-    "Answer: 1,2\n"
+    "in a kitchen. ";
+
+constexpr const char* kShfConsiderations =
     "\n"
     "\n"
     "Other considerations \n"
@@ -132,7 +86,47 @@ constexpr const char* kShfNegativeSystemPrompt =
     "1. You will only be given a list of common items found in the environment. You will not be given "
     "room labels. Use your best judgment when determining what room a cluster of objects is likely to be "
     "in.\n"
-    "2. Provide reasoning for each cluster before giving the final answer\n";
+    "2. Provide reasoning for each cluster before giving the final answer";
+
+std::string ShfPositiveSystemPrompt() {
+  return std::string(kShfIntro) +
+         "Your job is to provide guidance about where we should explore next. For example if we are in a "
+         "house and looking for a tv we should explore areas that typically have tv's such as bedrooms and "
+         "living rooms.\n"
+         "\n"
+         "You should always provide reasoning along with a number identifying where we should explore. If "
+         "there are multiple right answers you should separate them with commas. Always include Reasoning: "
+         "<your reasoning> and Answer: <your answer(s)>. If there are no suitable answers leave the space "
+         "afters Answer: blank.\n"
+         "\n" +
+         kShfExampleObservation + "Where should I search next if I am looking for a knife?\n\n" + kShfExampleReasoning +
+         "Because we are looking for a knife which is typically located in a kitchen, so we "
+         "should check cluster 3.\n"
+         "Answer: 3\n" +
+         kShfConsiderations +
+         ".\n"
+         "3. Feel free to think multiple steps in advance; for example if one room is typically located near "
+         "another then it is ok to use that information to provide higher scores in that direction.\n";
+}
+
+std::string ShfNegativeSystemPrompt() {
+  return std::string(kShfIntro) +
+         "Your job is to provide guidance about where we should not waste time exploring. For example if we "
+         "are in a house and looking for a tv we should not waste time looking in the bathroom. It is your "
+         "job to point this out. \n"
+         "\n"
+         "You should always provide reasoning along with a number identifying where we should not explore. If "
+         "there are multiple right answers you should separate them with commas. Always include Reasoning: "
+         "<your reasoning> and Answer: <your answer(s)>. If there are no suitable answers leave the space "
+         "after Answer: blank.\n"
+         "\n" +
+         kShfExampleObservation + "Where should I avoid spending time searching if I am looking for a knife?\n\n" +
+         kShfExampleReasoning +
+         "A knife is not likely to be in an entertainment room or an office room so we should "
+         "avoid searching those spaces.\n"
+         "Answer: 1,2\n" +
+         kShfConsiderations + "\n";
+}
 
 bool IsPySpace(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f'; }
 
@@ -582,8 +576,8 @@ Result<std::vector<std::string>> ParsePythonStringList(std::string_view text) {
 
 // ---------------------------------------------------------------- SHF
 const std::string& ShfSystemPrompt(VotePolarity polarity) {
-  static const std::string kPositive = kShfPositiveSystemPrompt;
-  static const std::string kNegative = kShfNegativeSystemPrompt;
+  static const std::string kPositive = ShfPositiveSystemPrompt();
+  static const std::string kNegative = ShfNegativeSystemPrompt();
   return polarity == VotePolarity::kPositive ? kPositive : kNegative;
 }
 
