@@ -90,148 +90,6 @@ ServerKind ResolveServerKind(const LlmClientConfig& config) {
   return ServerKind::kGeneric;
 }
 
-Status SetLlmClientOption(LlmClientConfig* c, std::string_view key_view, std::string_view value_view) {
-  const std::string key(key_view), value = TrimCopy(value_view);
-  auto bad = [&](const std::string& what) { return InvalidArgument("llm." + key + ": '" + value + "' " + what); };
-  auto as_int = [&](int* out) -> Status {
-    char* end = nullptr;
-    long v = std::strtol(value.c_str(), &end, 10);
-    if (value.empty() || !end || *end) return bad("is not an integer");
-    *out = static_cast<int>(v);
-    return Status::Ok();
-  };
-  auto as_double = [&](double* out) -> Status {
-    char* end = nullptr;
-    double v = std::strtod(value.c_str(), &end);
-    if (value.empty() || !end || *end || !std::isfinite(v)) return bad("is not a number");
-    *out = v;
-    return Status::Ok();
-  };
-  auto as_bool = [&](bool* out) -> Status {
-    const std::string l = Lower(value);
-    if (l == "true" || l == "1" || l == "yes")
-      *out = true;
-    else if (l == "false" || l == "0" || l == "no")
-      *out = false;
-    else
-      return bad("is not a boolean");
-    return Status::Ok();
-  };
-  auto as_u64 = [&](uint64_t* out) -> Status {
-    char* end = nullptr;
-    unsigned long long v = std::strtoull(value.c_str(), &end, 10);
-    if (value.empty() || value[0] == '-' || !end || *end) return bad("is not a non-negative integer");
-    *out = v;
-    return Status::Ok();
-  };
-  const bool none = Lower(value) == "none" || Lower(value) == "null" || value == "~";
-  if (key == "base_url")
-    c->base_url = value;
-  else if (key == "url_query")
-    c->url_query = value;
-  else if (key == "model")
-    c->model = value;
-  else if (key == "api_key_env")
-    c->api_key_env = value;
-  else if (key == "auth") {
-    const std::string l = Lower(value);
-    if (l == "auto")
-      c->auth = AuthStyle::kAuto;
-    else if (l == "bearer")
-      c->auth = AuthStyle::kBearer;
-    else if (l == "api-key")
-      c->auth = AuthStyle::kApiKeyHeader;
-    else if (l == "none")
-      c->auth = AuthStyle::kNone;
-    else
-      return bad("is not one of auto, bearer, api-key, none");
-  } else if (key == "server_kind") {
-    const std::string l = Lower(value);
-    static const std::pair<const char*, ServerKind> kKinds[] = {
-        {"auto", ServerKind::kAuto},         {"openai", ServerKind::kOpenAi},  {"azure", ServerKind::kAzure},
-        {"vllm", ServerKind::kVllm},         {"ollama", ServerKind::kOllama},  {"llamacpp", ServerKind::kLlamaCpp},
-        {"batchnav", ServerKind::kBatchnav}, {"generic", ServerKind::kGeneric}};
-    bool found = false;
-    for (const auto& [name, kind] : kKinds) {
-      if (l == name) {
-        c->server_kind = kind;
-        found = true;
-      }
-    }
-    if (!found) return bad("is not one of auto, openai, azure, vllm, ollama, llamacpp, batchnav, generic");
-  } else if (key == "supports_n") {
-    const std::string l = Lower(value);
-    if (l == "auto")
-      c->supports_n = NSupport::kAuto;
-    else if (l == "true" || l == "yes")
-      c->supports_n = NSupport::kYes;
-    else if (l == "false" || l == "no")
-      c->supports_n = NSupport::kNo;
-    else
-      return bad("is not one of auto, true, false");
-  } else if (key == "max_in_flight")
-    return as_int(&c->max_in_flight);
-  else if (key == "timeout_ms")
-    return as_int(&c->timeout_ms);
-  else if (key == "connect_timeout_ms")
-    return as_int(&c->connect_timeout_ms);
-  else if (key == "max_retries")
-    return as_int(&c->max_retries);
-  else if (key == "max_response_bytes") {
-    char* end = nullptr;
-    errno = 0;
-    const long long v = std::strtoll(value.c_str(), &end, 10);
-    if (value.empty() || !end || *end || errno == ERANGE) return bad("is not an integer");
-    c->max_response_bytes = v;
-  } else if (key == "backoff_base_ms")
-    return as_double(&c->backoff_base_ms);
-  else if (key == "backoff_max_ms")
-    return as_double(&c->backoff_max_ms);
-  else if (key == "max_retry_after_ms")
-    return as_double(&c->max_retry_after_ms);
-  else if (key == "temperature") {
-    if (none) {
-      c->temperature.reset();
-      return Status::Ok();
-    }
-    double t = 0;
-    BN_RETURN_IF_ERROR(as_double(&t));
-    c->temperature = t;
-  } else if (key == "max_tokens") {
-    if (none) {
-      c->max_tokens.reset();
-      return Status::Ok();
-    }
-    int m = 0;
-    BN_RETURN_IF_ERROR(as_int(&m));
-    c->max_tokens = m;
-  } else if (key == "use_max_completion_tokens")
-    return as_bool(&c->use_max_completion_tokens);
-  else if (key == "seed") {
-    if (none) {
-      c->seed.reset();
-      return Status::Ok();
-    }
-    uint64_t s = 0;
-    BN_RETURN_IF_ERROR(as_u64(&s));
-    c->seed = s;
-  } else if (key == "cache" || key == "cache_mode") {
-    Result<CacheMode> mode = ParseCacheMode(value);
-    if (!mode.ok()) return InvalidArgument("llm." + key + ": " + mode.status().message());
-    c->cache_mode = *mode;
-  } else if (key == "cache_path")
-    c->cache_path = value;
-  else if (key == "cache_endpoint_key")
-    c->cache_endpoint_key = value;
-  else if (key == "prices_path")
-    c->prices_path = value;
-  else if (key == "jitter_seed")
-    return as_u64(&c->jitter_seed);
-  else
-    return InvalidArgument("llm." + key + ": unknown key");
-  return Status::Ok();
-}
-
 const KeyTable<LlmClientConfig>& LlmClientConfigKeys() {
   auto mode = [](CacheMode m) { return std::pair<std::string, CacheMode>(CacheModeName(m), m); };
   static const KeyTable<LlmClientConfig> keys =
@@ -241,22 +99,66 @@ const KeyTable<LlmClientConfig>& LlmClientConfigKeys() {
           .Default(std::string("http://127.0.0.1:8000/v1"))
           .Text("llm.model", &LlmClientConfig::model,
                 "model name sent with every request; prices come from llm.prices_path")
+          .Text("llm.url_query", &LlmClientConfig::url_query,
+                "appended to the URL as ?<query> (Azure: api-version=2024-06-01)")
           .Text("llm.api_key_env", &LlmClientConfig::api_key_env,
                 "NAME of the environment variable holding the API key (\"\" = none)")
+          .Choice("llm.auth", &LlmClientConfig::auth,
+                  {{"auto", AuthStyle::kAuto},
+                   {"bearer", AuthStyle::kBearer},
+                   {"api-key", AuthStyle::kApiKeyHeader},
+                   {"none", AuthStyle::kNone}},
+                  "how the key is sent: auto = the api-key header for Azure, else Authorization: Bearer")
+          .Choice("llm.server_kind", &LlmClientConfig::server_kind,
+                  {{"auto", ServerKind::kAuto},
+                   {"openai", ServerKind::kOpenAi},
+                   {"azure", ServerKind::kAzure},
+                   {"vllm", ServerKind::kVllm},
+                   {"ollama", ServerKind::kOllama},
+                   {"llamacpp", ServerKind::kLlamaCpp},
+                   {"batchnav", ServerKind::kBatchnav},
+                   {"generic", ServerKind::kGeneric}},
+                  "the server's dialect; auto guesses from llm.base_url and llm.model")
+          .Choice("llm.supports_n", &LlmClientConfig::supports_n,
+                  {{"auto", NSupport::kAuto}, {"true", NSupport::kYes}, {"false", NSupport::kNo}},
+                  "true: one request with n samples (prompt billed once); false: n requests with seeds seed+i; "
+                  "auto: by server kind, switching to false for good when a server rejects or ignores n")
           .Number("llm.max_in_flight", &LlmClientConfig::max_in_flight, ConfigRange::Closed(1, 4096),
                   "concurrent HTTP requests")
           .Number("llm.timeout_ms", &LlmClientConfig::timeout_ms, ConfigRange::Closed(1, 3600000), "per attempt")
+          .Number("llm.connect_timeout_ms", &LlmClientConfig::connect_timeout_ms, ConfigRange::Closed(1, 3600000),
+                  "per attempt, to connect")
           .Number("llm.max_retries", &LlmClientConfig::max_retries, ConfigRange::Closed(0, 100),
                   "retries after the first attempt (the code: @retry(tries=5))")
           .Number("llm.max_response_bytes", &LlmClientConfig::max_response_bytes,
                   ConfigRange::Closed(1024, 1099511627776.0),
                   "a reply body longer than this is a failure (response_too_large, not retried), not an ever-growing "
                   "buffer")
+          .Number("llm.backoff_base_ms", &LlmClientConfig::backoff_base_ms, ConfigRange::Closed(0, 3600000),
+                  "delay before retry k: min(base * 2^k, max) * (1 - 0.25 u), u from CounterRng(jitter_seed, request, "
+                  "attempt)")
+          .Number("llm.backoff_max_ms", &LlmClientConfig::backoff_max_ms, ConfigRange::Closed(0, 3600000),
+                  "the backoff's cap (>= llm.backoff_base_ms)")
+          .Number("llm.max_retry_after_ms", &LlmClientConfig::max_retry_after_ms, ConfigRange::Closed(0, 86400000),
+                  "a server's retry-after(-ms) is obeyed up to this; a longer one falls back to the backoff")
+          .Number("llm.jitter_seed", &LlmClientConfig::jitter_seed, ConfigRange::Closed(0, 9007199254740992.0),
+                  "seed of the backoff jitter")
+          .Flag("llm.use_max_completion_tokens", &LlmClientConfig::use_max_completion_tokens,
+                "send max_completion_tokens instead of max_tokens (OpenAI's o-series models)")
           .Choice("llm.cache_mode", &LlmClientConfig::cache_mode,
                   {mode(CacheMode::kOff), mode(CacheMode::kReadWrite), mode(CacheMode::kReplayOnly)},
                   "SQLite reply cache")
           .Text("llm.cache_path", &LlmClientConfig::cache_path, "cache file (required unless llm.cache_mode is off)")
-          .Text("llm.prices_path", &LlmClientConfig::prices_path, "price table for cost_usd");
+          .Text("llm.cache_endpoint_key", &LlmClientConfig::cache_endpoint_key,
+                "used instead of llm.base_url in cache keys (\"\" = base_url): replays a cache recorded against "
+                "another URL")
+          .Text("llm.prices_path", &LlmClientConfig::prices_path, "price table for cost_usd")
+          .Require([](const ConfigValues& c) -> std::string {
+            if (c.get<double>("llm.backoff_max_ms") >= c.get<double>("llm.backoff_base_ms")) return "";
+            return "llm.backoff_max_ms (" + c.ValueText("llm.backoff_max_ms") + ", " + c.Origin("llm.backoff_max_ms") +
+                   ") must be >= llm.backoff_base_ms (" + c.ValueText("llm.backoff_base_ms") + ", " +
+                   c.Origin("llm.backoff_base_ms") + ")";
+          });
   return keys;
 }
 
@@ -265,13 +167,9 @@ Status ValidateLlmClientConfig(const LlmClientConfig& c) {
     return InvalidArgument("llm.base_url: '" + c.base_url + "' must start with http:// or https://");
   }
   if (c.model.empty()) return InvalidArgument("llm.model: must not be empty");
-  BN_RETURN_IF_ERROR(LlmClientConfigKeys().Validate(c));  // llm.max_in_flight, timeout_ms, ... and cache_mode
-  // Members no key sets (the `batchnav llm` flags and code set them).
-  if (c.connect_timeout_ms < 1) return InvalidArgument("llm.connect_timeout_ms: must be >= 1");
-  if (!(c.backoff_base_ms >= 0)) return InvalidArgument("llm.backoff_base_ms: must be >= 0");
-  if (!(c.backoff_max_ms >= c.backoff_base_ms))
-    return InvalidArgument("llm.backoff_max_ms: must be >= backoff_base_ms");
-  if (!(c.max_retry_after_ms >= 0)) return InvalidArgument("llm.max_retry_after_ms: must be >= 0");
+  // The ranges, names and the backoff rule of every llm.* key.
+  BN_RETURN_IF_ERROR(LlmClientConfigKeys().Validate(c));
+  // Per-request defaults no key sets (the policies send their own: policy.temperature, policy.max_tokens).
   if (c.temperature && !(*c.temperature >= 0 && *c.temperature <= 2)) {
     return InvalidArgument("llm.temperature: must be in [0, 2]");
   }

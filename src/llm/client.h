@@ -61,11 +61,9 @@ struct LlmClientConfig {
   uint64_t jitter_seed = 0;  // backoff jitter is CounterRng(jitter_seed, request, attempt)
 };
 
-// Sets one option from text ("max_in_flight", "64"); errors name the key. Keys are the field names
-// above, plus "cache" for cache_mode. Optional numbers accept "none".
-Status SetLlmClientOption(LlmClientConfig* config, std::string_view key, std::string_view value);
-// The llm.* keys' ranges and names (LlmClientConfigKeys().Check), then what no key declares (base_url scheme,
-// a model, timeouts, backoff, the cache path a cache mode needs). Errors name the key.
+// The llm.* keys' ranges, names and rules (LlmClientConfigKeys().Validate), then what no key declares (the
+// base_url scheme, a model, the optional per-request defaults, the cache path a cache mode needs). Errors name
+// the key.
 Status ValidateLlmClientConfig(const LlmClientConfig& config);
 
 }  // namespace bn::llm

@@ -598,7 +598,7 @@ std::vector<std::string> OtherValues(const ConfigKey& key) {
       const int64_t d = std::get<int64_t>(key.default_value);
       return {std::to_string(d + 1), std::to_string(d - 1)};
     }
-    case ConfigType::kDouble: return {"0.5", "0.25", "0.75", "0.1", "1.5", "2", "3", "0.125", "10", "100"};
+    case ConfigType::kDouble: return {"0.5", "0.25", "0.75", "0.1", "1.5", "2", "3", "0.125", "10", "100", "10000"};
     case ConfigType::kString: {
       if (key.allowed.empty()) return {"other_text"};
       std::vector<std::string> names;

@@ -208,5 +208,52 @@ TEST(ValidateConfig, TableCheckAndLoaderAgreeOnEveryKey) {
   EXPECT_GT(compared, 3 * static_cast<int>(covered.size()));
 }
 
+// Every client setting a researcher points at another server with is an llm.* key of the one table: YAML and
+// --set reach the same members, with the table's names and ranges.
+TEST(LlmClientKeys, YamlAndSetReachEveryClientSetting) {
+  auto cfg = LoadConfigFromString(
+      "llm:\n  url_query: api-version=2024-06-01\n  auth: api-key\n  server_kind: vllm\n  supports_n: false\n"
+      "  connect_timeout_ms: 250\n  backoff_base_ms: 10\n  backoff_max_ms: 40\n  max_retry_after_ms: 5\n"
+      "  jitter_seed: 7\n  use_max_completion_tokens: true\n  cache_endpoint_key: recorded\n",
+      "llm.yaml", {"llm.max_in_flight=128", "llm.supports_n=true"});
+  ASSERT_TRUE(cfg.ok()) << cfg.status().message();
+  auto c = LlmClientConfigFromConfig(*cfg);
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  EXPECT_EQ(c->url_query, "api-version=2024-06-01");
+  EXPECT_EQ(c->auth, llm::AuthStyle::kApiKeyHeader);
+  EXPECT_EQ(c->server_kind, llm::ServerKind::kVllm);
+  EXPECT_EQ(c->supports_n, llm::NSupport::kYes);  // --set wins over the file
+  EXPECT_EQ(c->connect_timeout_ms, 250);
+  EXPECT_EQ(c->backoff_base_ms, 10);
+  EXPECT_EQ(c->backoff_max_ms, 40);
+  EXPECT_EQ(c->max_retry_after_ms, 5);
+  EXPECT_EQ(c->jitter_seed, 7u);
+  EXPECT_TRUE(c->use_max_completion_tokens);
+  EXPECT_EQ(c->cache_endpoint_key, "recorded");
+  EXPECT_EQ(c->max_in_flight, 128);
+}
+
+TEST(LlmClientKeys, BadValuesNameTheKey) {
+  auto message = [](const std::string& yaml) {
+    auto cfg = LoadConfigFromString(yaml, "bad.yaml");
+    if (!cfg.ok()) return cfg.status().message();
+    return MessageOf(LlmClientConfigFromConfig(*cfg).status());
+  };
+  EXPECT_NE(message("llm:\n  max_inflight: 4\n").find("llm.max_inflight"), std::string::npos);
+  EXPECT_NE(message("llm:\n  timeout_ms: 10s\n").find("llm.timeout_ms"), std::string::npos);
+  EXPECT_NE(message("llm:\n  supports_n: maybe\n").find("llm.supports_n"), std::string::npos);
+  EXPECT_NE(message("llm:\n  server_kind: tgi\n").find("llm.server_kind"), std::string::npos);
+  const std::string backoff = message("llm:\n  backoff_base_ms: 100\n  backoff_max_ms: 50\n");
+  EXPECT_NE(backoff.find("llm.backoff_max_ms (50"), std::string::npos) << backoff;
+  EXPECT_NE(backoff.find("must be >= llm.backoff_base_ms (100"), std::string::npos) << backoff;
+  // A struct built in code is held to the same rule.
+  llm::LlmClientConfig client;
+  client.model = "m";
+  client.base_url = "http://127.0.0.1:1/v1";
+  client.backoff_base_ms = 100;
+  client.backoff_max_ms = 50;
+  EXPECT_NE(MessageOf(llm::ValidateLlmClientConfig(client)).find("llm.backoff_max_ms"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace bn

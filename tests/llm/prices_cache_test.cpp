@@ -189,36 +189,6 @@ TEST(Cache, ModeNames) {
   EXPECT_FALSE(ParseCacheMode("replay").ok());
 }
 
-TEST(ClientConfig, SetsOptionsFromText) {
-  LlmClientConfig c;
-  ASSERT_TRUE(SetLlmClientOption(&c, "max_in_flight", "128").ok());
-  ASSERT_TRUE(SetLlmClientOption(&c, "temperature", "1").ok());
-  ASSERT_TRUE(SetLlmClientOption(&c, "supports_n", "false").ok());
-  ASSERT_TRUE(SetLlmClientOption(&c, "cache", "read-write").ok());
-  ASSERT_TRUE(SetLlmClientOption(&c, "seed", "42").ok());
-  EXPECT_EQ(c.max_in_flight, 128);
-  EXPECT_EQ(*c.temperature, 1.0);
-  EXPECT_EQ(c.supports_n, NSupport::kNo);
-  EXPECT_EQ(c.cache_mode, CacheMode::kReadWrite);
-  EXPECT_EQ(*c.seed, 42u);
-  ASSERT_TRUE(SetLlmClientOption(&c, "temperature", "none").ok());
-  EXPECT_FALSE(c.temperature.has_value());
-}
-
-TEST(ClientConfig, UnknownKeyIsNamed) {
-  LlmClientConfig c;
-  Status s = SetLlmClientOption(&c, "max_inflight", "4");
-  ASSERT_FALSE(s.ok());
-  EXPECT_NE(s.message().find("llm.max_inflight"), std::string::npos);
-}
-
-TEST(ClientConfig, NonIntegerIsRejected) {
-  LlmClientConfig c;
-  Status s = SetLlmClientOption(&c, "timeout_ms", "10s");
-  ASSERT_FALSE(s.ok());
-  EXPECT_NE(s.message().find("llm.timeout_ms"), std::string::npos);
-}
-
 TEST(ClientConfig, CacheNeedsAPath) {
   LlmClientConfig c;
   c.cache_mode = CacheMode::kReplayOnly;
