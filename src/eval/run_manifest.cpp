@@ -94,13 +94,7 @@ std::string ConfigHash(const std::string& config_json) {
     sha.Update(value);
     sha.Update("\n");
   }
-  static const char kHex[] = "0123456789abcdef";
-  std::string hex;
-  for (uint8_t b : sha.Finish()) {
-    hex += kHex[b >> 4];
-    hex += kHex[b & 15];
-  }
-  return hex;
+  return sha.FinishHex();
 }
 
 std::vector<std::string> DifferingConfigKeys(const std::string& a_json, const std::string& b_json,
@@ -164,13 +158,7 @@ void EpisodeListHasher::Add(const RunEpisode& e) {
 
 std::string EpisodeListHasher::Hex() const {
   llm::Sha256 copy = state_->sha;
-  static const char kHex[] = "0123456789abcdef";
-  std::string hex;
-  for (uint8_t b : copy.Finish()) {
-    hex += kHex[b >> 4];
-    hex += kHex[b & 15];
-  }
-  return hex;
+  return copy.FinishHex();
 }
 
 std::string EpisodeListHash(const std::vector<RunEpisode>& episodes, size_t count) {

@@ -35,13 +35,7 @@ std::string CacheRequestDigest(std::string_view endpoint, std::string_view model
   sha.Update(params);
   sha.Update("\n");
   sha.Update(canonical_messages);
-  static const char kHex[] = "0123456789abcdef";
-  std::string hex;
-  for (uint8_t b : sha.Finish()) {
-    hex.push_back(kHex[b >> 4]);
-    hex.push_back(kHex[b & 15]);
-  }
-  return hex;
+  return sha.FinishHex();
 }
 
 std::string CacheKey(std::string_view request_digest, int sample_index) {

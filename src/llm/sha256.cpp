@@ -96,17 +96,21 @@ std::array<uint8_t, 32> Sha256::Finish() {
   return out;
 }
 
-std::string Sha256Hex(std::string_view data) {
-  Sha256 sha;
-  sha.Update(data);
+std::string Sha256::FinishHex() {
   static const char kHex[] = "0123456789abcdef";
   std::string hex;
   hex.reserve(64);
-  for (uint8_t byte : sha.Finish()) {
+  for (uint8_t byte : Finish()) {
     hex.push_back(kHex[byte >> 4]);
     hex.push_back(kHex[byte & 15]);
   }
   return hex;
+}
+
+std::string Sha256Hex(std::string_view data) {
+  Sha256 sha;
+  sha.Update(data);
+  return sha.FinishHex();
 }
 
 }  // namespace bn::llm

@@ -13,6 +13,7 @@ class Sha256 {
   Sha256();
   void Update(std::string_view data);
   std::array<uint8_t, 32> Finish();
+  std::string FinishHex();  // Finish() as 64 lower-case hex digits
 
  private:
   void Block(const uint8_t* p);

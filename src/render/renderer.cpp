@@ -303,6 +303,25 @@ void TracePacketBand(const FrameConstants& fc, const SlotFrame& s, int band) {
   }
 }
 
+// One ray from org along dir, up to t_far, every geometry mask, no hit yet.
+RTCRayHit SingleRay(float org_x, float org_y, float org_z, float dir_x, float dir_y, float dir_z, float t_far) {
+  RTCRayHit rh;
+  rh.ray.org_x = org_x;
+  rh.ray.org_y = org_y;
+  rh.ray.org_z = org_z;
+  rh.ray.tnear = 0.f;
+  rh.ray.dir_x = dir_x;
+  rh.ray.dir_y = dir_y;
+  rh.ray.dir_z = dir_z;
+  rh.ray.time = 0.f;
+  rh.ray.tfar = t_far;
+  rh.ray.mask = 0xFFFFFFFFu;
+  rh.ray.id = 0;
+  rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  return rh;
+}
+
 // The same band, one rtcIntersect1 per pixel in row-major order.
 void TraceSingleBand(const FrameConstants& fc, const SlotFrame& s, int band, int band_rows) {
   RTCIntersectContext context;
@@ -310,18 +329,9 @@ void TraceSingleBand(const FrameConstants& fc, const SlotFrame& s, int band, int
   const int y_end = std::min(fc.height, (band + 1) * band_rows);
   for (int py = band * band_rows; py < y_end; ++py) {
     for (int px = 0; px < fc.width; ++px) {
-      RTCRayHit rh;
-      RayDirection(s, fc.ray_dx[px], fc.ray_dy[py], &rh.ray.dir_x, &rh.ray.dir_y, &rh.ray.dir_z);
-      rh.ray.org_x = s.org_x;
-      rh.ray.org_y = s.org_y;
-      rh.ray.org_z = s.org_z;
-      rh.ray.tnear = 0.f;
-      rh.ray.time = 0.f;
-      rh.ray.tfar = INFINITY;
-      rh.ray.mask = 0xFFFFFFFFu;
-      rh.ray.id = 0;
-      rh.ray.flags = 0;
-      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      float dx, dy, dz;
+      RayDirection(s, fc.ray_dx[px], fc.ray_dy[py], &dx, &dy, &dz);
+      RTCRayHit rh = SingleRay(s.org_x, s.org_y, s.org_z, dx, dy, dz, INFINITY);
       rtcIntersect1(s.scene, &context, &rh);
       StorePixel(fc, s, static_cast<size_t>(py) * fc.width + px, rh.hit.geomID, rh.hit.primID, rh.ray.tfar, rh.hit.u,
                  rh.hit.v, rh.ray.dir_x, rh.ray.dir_y, rh.ray.dir_z);
@@ -432,20 +442,7 @@ const std::shared_ptr<const SceneMesh>& RenderScene::mesh_ptr() const { return i
 RenderScene::Hit RenderScene::CastRay(const Vec3f& origin, const Vec3f& dir, float t_max) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  RTCRayHit rh;
-  rh.ray.org_x = origin.x;
-  rh.ray.org_y = origin.y;
-  rh.ray.org_z = origin.z;
-  rh.ray.tnear = 0.f;
-  rh.ray.dir_x = dir.x;
-  rh.ray.dir_y = dir.y;
-  rh.ray.dir_z = dir.z;
-  rh.ray.time = 0.f;
-  rh.ray.tfar = t_max;
-  rh.ray.mask = 0xFFFFFFFFu;
-  rh.ray.id = 0;
-  rh.ray.flags = 0;
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  RTCRayHit rh = SingleRay(origin.x, origin.y, origin.z, dir.x, dir.y, dir.z, t_max);
   rtcIntersect1(impl_->scene, &context, &rh);
   Hit hit;
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return hit;
