@@ -9,26 +9,15 @@
 # and appended to <out>/../full_split.jsonl.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source bench/lib.sh
 config=configs/fpe.yaml dataset=data/proc-val episodes="" threads=2 batch=32 out="" bin=build/bin/batchnav
 sets=()
-while [[ $# -gt 0 ]]; do
-  case "$1" in
-    --config) config=$2; shift 2 ;;
-    --dataset) dataset=$2; shift 2 ;;
-    --episodes) episodes=$2; shift 2 ;;
-    --threads) threads=$2; shift 2 ;;
-    --batch) batch=$2; shift 2 ;;
-    --set) sets+=(--set "$2"); shift 2 ;;
-    --out) out=$2; shift 2 ;;
-    --bin) bin=$2; shift 2 ;;
-    -h|--help) sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
-    *) echo "full_split.sh: unknown option $1" >&2; exit 2 ;;
-  esac
-done
-[[ -x $bin ]] || { echo "full_split.sh: $bin not found (run tools/setup.sh)" >&2; exit 2; }
+bench_parse_options "--config=config --dataset=dataset --episodes=episodes --threads=threads --batch=batch
+  --set=sets+ --out=out --bin=bin --help=2,9" "$@"
+bench_need_bin
 [[ -x /usr/bin/time ]] || { echo "full_split.sh: /usr/bin/time not found (apt-get install time)" >&2; exit 2; }
 [[ -f $config ]] || { echo "full_split.sh: config $config not found" >&2; exit 2; }
-[[ -d $dataset ]] || { echo "full_split.sh: dataset $dataset not found (tools/demo.sh makes data/proc-val)" >&2; exit 2; }
+bench_need_dataset
 name=$(basename "$config" .yaml)
 [[ -n $out ]] || out=results/full-split/$name-$(date -u +%Y%m%dT%H%M%SZ)
 [[ ! -e $out ]] || { echo "full_split.sh: $out already exists (pass another --out)" >&2; exit 2; }

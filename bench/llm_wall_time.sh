@@ -10,25 +10,13 @@
 # Prints one JSON line per run and the ratio of each policy's mean wall time to FPE's.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source bench/lib.sh
 episodes=200 batch=32 threads=2 latency=300 rounds=1 policies="fpe shf instructnav_gt" dataset=data/proc-val
 out=results/bench-llm bin=build/bin/batchnav concurrent=0
-while [[ $# -gt 0 ]]; do
-  case "$1" in
-    --episodes) episodes=$2; shift 2 ;;
-    --batch) batch=$2; shift 2 ;;
-    --threads) threads=$2; shift 2 ;;
-    --latency-ms) latency=$2; shift 2 ;;
-    --rounds) rounds=$2; shift 2 ;;
-    --policies) policies=$2; shift 2 ;;
-    --dataset) dataset=$2; shift 2 ;;
-    --out) out=$2; shift 2 ;;
-    --bin) bin=$2; shift 2 ;;
-    --concurrent) concurrent=1; shift ;;
-    *) echo "llm_wall_time.sh: unknown option $1" >&2; exit 2 ;;
-  esac
-done
-[[ -x $bin ]] || { echo "llm_wall_time.sh: $bin not found (run tools/setup.sh)" >&2; exit 2; }
-[[ -d $dataset ]] || { echo "llm_wall_time.sh: dataset $dataset not found (tools/demo.sh makes data/proc-val)" >&2; exit 2; }
+bench_parse_options "--episodes=episodes --batch=batch --threads=threads --latency-ms=latency --rounds=rounds
+  --policies=policies --dataset=dataset --out=out --bin=bin --concurrent=concurrent!" "$@"
+bench_need_bin
+bench_need_dataset
 mkdir -p "$out"
 
 # The server picks a free port and prints it.

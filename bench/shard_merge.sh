@@ -9,23 +9,13 @@
 # --help`: loading the shared libraries), which is most of the merge's cost.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source bench/lib.sh
 config=configs/random.yaml dataset=data/proc-val episodes=2000 shard_counts="1 2 4" threads=2 repeats=5
 out=results/bench-shard bin=build/bin/batchnav
-while [[ $# -gt 0 ]]; do
-  case "$1" in
-    --config) config=$2; shift 2 ;;
-    --dataset) dataset=$2; shift 2 ;;
-    --episodes) episodes=$2; shift 2 ;;
-    --shards) shard_counts=$2; shift 2 ;;
-    --threads) threads=$2; shift 2 ;;
-    --merge-repeats) repeats=$2; shift 2 ;;
-    --out) out=$2; shift 2 ;;
-    --bin) bin=$2; shift 2 ;;
-    *) echo "shard_merge.sh: unknown option $1" >&2; exit 2 ;;
-  esac
-done
-[[ -x $bin ]] || { echo "shard_merge.sh: $bin not found (run tools/setup.sh)" >&2; exit 2; }
-[[ -d $dataset ]] || { echo "shard_merge.sh: dataset $dataset not found (tools/demo.sh makes data/proc-val)" >&2; exit 2; }
+bench_parse_options "--config=config --dataset=dataset --episodes=episodes --shards=shard_counts --threads=threads
+  --merge-repeats=repeats --out=out --bin=bin" "$@"
+bench_need_bin
+bench_need_dataset
 [[ -x /usr/bin/time ]] || { echo "shard_merge.sh: needs /usr/bin/time (apt-get install time)" >&2; exit 2; }
 mkdir -p "$out"
 

@@ -8,20 +8,11 @@
 #                            [--out results/bench-study]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source bench/lib.sh
 per_scene=2 threads=2 rounds=2 dataset=data/proc-val out=results/bench-study bin=build/bin/batchnav
-while [[ $# -gt 0 ]]; do
-  case "$1" in
-    --per-scene) per_scene=$2; shift 2 ;;
-    --threads) threads=$2; shift 2 ;;
-    --rounds) rounds=$2; shift 2 ;;
-    --dataset) dataset=$2; shift 2 ;;
-    --out) out=$2; shift 2 ;;
-    --bin) bin=$2; shift 2 ;;
-    *) echo "study_wall_time.sh: unknown option $1" >&2; exit 2 ;;
-  esac
-done
-[[ -x $bin ]] || { echo "study_wall_time.sh: $bin not found (run tools/setup.sh)" >&2; exit 2; }
-[[ -d $dataset ]] || { echo "study_wall_time.sh: dataset $dataset not found (tools/demo.sh makes data/proc-val)" >&2; exit 2; }
+bench_parse_options "--per-scene=per_scene --threads=threads --rounds=rounds --dataset=dataset --out=out --bin=bin" "$@"
+bench_need_bin
+bench_need_dataset
 rm -rf "$out"
 mkdir -p "$out"
 repo=$(pwd)
