@@ -7,11 +7,11 @@
 // counts (bench/README.md has the command).
 #include <benchmark/benchmark.h>
 
-#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "bench/bench_scenes.h"
 #include "kernels/depth_projection.h"
 #include "kernels/depth_voxels.h"
 #include "kernels/map_layers.h"
@@ -74,15 +74,7 @@ const Frames& TheFrames() {
       f.poses.push_back(
           k::MapPoseFromHabitat(c.x, c.y, c.z, p.yaw_rad, f.initial_camera.x, f.initial_camera.y, f.initial_camera.z));
     }
-    // Dense id -> category index, as the simulator builds it for an episode.
-    int32_t max_id = 0;
-    for (const SceneObject& o : mesh->objects) max_id = std::max(max_id, o.id);
-    f.object_category.assign(static_cast<size_t>(max_id) + 1, -1);
-    for (const SceneObject& o : mesh->objects) {
-      auto it = std::find(f.category_names.begin(), f.category_names.end(), o.category);
-      if (it == f.category_names.end()) it = f.category_names.insert(f.category_names.end(), o.category);
-      f.object_category[static_cast<size_t>(o.id)] = static_cast<int32_t>(it - f.category_names.begin());
-    }
+    BuildCategoryTable(*mesh, &f.object_category, &f.category_names);
     f.goal = "chair";
     f.ok = true;
     return f;
@@ -115,21 +107,34 @@ void Finish(benchmark::State& state) {
                                                   benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
-// The whole map stage; arg 0: track_target_only (1 = FPE's config, 0 = every eligible class, as SHF and
-// InstructNav-GT map).
-void BM_MapFrame(benchmark::State& state) {
+// The map-stage benchmarks' loop: every iteration resets the episode map, calls `on_reset(map)`, then runs
+// MapFrame on each of the 32 frames followed by `after_frame(frame, map, &scratch)`.
+template <typename OnReset, typename AfterFrame>
+void TimeMapStage(benchmark::State& state, const FpeMapParams& params, OnReset on_reset, AfterFrame after_frame) {
   const Frames& f = TheFrames();
   if (!f.ok) return state.SkipWithError("fixture failed");
-  FpeMapParams params;
-  params.track_target_only = state.range(0) != 0;
   FpeEpisodeMap map;
   FpeMapScratch scratch;
   for (auto _ : state) {
     ResetMap(f, params, &map);
-    for (int i = 0; i < kFrames; ++i) MapFrame(params, FrameAt(f, i), &map, &scratch, nullptr);
+    on_reset(map);
+    for (int i = 0; i < kFrames; ++i) {
+      const FpeFrame frame = FrameAt(f, i);
+      MapFrame(params, frame, &map, &scratch, nullptr);
+      after_frame(frame, map, &scratch);
+    }
     benchmark::DoNotOptimize(map.nav_h.data());
   }
   Finish(state);
+}
+
+// The whole map stage; arg 0: track_target_only (1 = FPE's config, 0 = every eligible class, as SHF and
+// InstructNav-GT map).
+void BM_MapFrame(benchmark::State& state) {
+  FpeMapParams params;
+  params.track_target_only = state.range(0) != 0;
+  TimeMapStage(
+      state, params, [](const FpeEpisodeMap&) {}, [](const FpeFrame&, const FpeEpisodeMap&, FpeMapScratch*) {});
 }
 BENCHMARK(BM_MapFrame)->ArgName("target_only")->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
 
@@ -137,24 +142,16 @@ BENCHMARK(BM_MapFrame)->ArgName("target_only")->Arg(1)->Arg(0)->Unit(benchmark::
 // the memory takes the accepted instances' cells from MapFrame's seen-object pass (collect_object_cells, what
 // the policy runs); 0: ObserveFrame back-projects the frame again for them.
 void BM_MapAndObserve(benchmark::State& state) {
-  const Frames& f = TheFrames();
-  if (!f.ok) return state.SkipWithError("fixture failed");
   FpeMapParams params;
   params.collect_object_cells = state.range(0) != 0;
-  FpeEpisodeMap map;
-  FpeMapScratch scratch;
   InstructNavMemory memory;
   InstructNavMemoryScratch memory_scratch;
-  for (auto _ : state) {
-    ResetMap(f, params, &map);
-    ResetInstructNavMemory(map, &memory);
-    for (int i = 0; i < kFrames; ++i) {
-      MapFrame(params, FrameAt(f, i), &map, &scratch, nullptr);
-      ObserveFrame(params, FrameAt(f, i), map, nullptr, -1, &memory_scratch, &memory, &scratch);
-    }
-    benchmark::DoNotOptimize(memory.cells.data());
-  }
-  Finish(state);
+  TimeMapStage(
+      state, params, [&](const FpeEpisodeMap& map) { ResetInstructNavMemory(map, &memory); },
+      [&](const FpeFrame& frame, const FpeEpisodeMap& map, FpeMapScratch* scratch) {
+        ObserveFrame(params, frame, map, nullptr, -1, &memory_scratch, &memory, scratch);
+        benchmark::DoNotOptimize(memory.cells.data());
+      });
 }
 BENCHMARK(BM_MapAndObserve)->ArgName("collect")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 

@@ -7,16 +7,14 @@
 // the sensor stage.
 #include <benchmark/benchmark.h>
 
-#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "bench/bench_scenes.h"
 #include "src/core/parallel.h"
 #include "src/perception/detector.h"
 #include "src/render/renderer.h"
-#include "src/render/test_scenes.h"
-#include "src/scene/scene_mesh.h"
 
 namespace bn {
 namespace {
@@ -24,8 +22,7 @@ namespace {
 constexpr int kSlots = 32;
 
 struct Fixture {
-  std::shared_ptr<const RenderScene> scene;
-  std::vector<AgentPose> poses;
+  SceneViews views;
   std::unique_ptr<BatchRenderer> renderer;
   std::vector<int32_t> object_category;
   std::vector<std::string> category_names;
@@ -35,23 +32,13 @@ struct Fixture {
 Fixture& Frames() {
   static Fixture* f = [] {
     auto* fx = new Fixture;
-    ApartmentOptions options;
-    auto mesh = std::make_shared<const SceneMesh>(MakeSyntheticApartment(options));
-    fx->scene = *RenderScene::Build(mesh);
-    fx->poses = SampleViewPoses(*fx->scene, 0.f, kSlots, 1);
+    fx->views = ApartmentViews(kSlots);
     fx->renderer = BatchRenderer::Create(fx->camera, kSlots, false).value();
-    const std::vector<const RenderScene*> scenes(kSlots, fx->scene.get());
+    const std::vector<const RenderScene*> scenes(kSlots, fx->views.scene.get());
     ThreadLimit limit(1);
-    (void)fx->renderer->Render(scenes.data(), fx->poses.data(), nullptr, kSlots, SensorMode::kPacket);
+    (void)fx->renderer->Render(scenes.data(), fx->views.poses.data(), nullptr, kSlots, SensorMode::kPacket);
     // Every instance its own category except a few surfaces, so per-category rows resolve.
-    int32_t max_id = 0;
-    for (const SceneObject& o : mesh->objects) max_id = std::max(max_id, o.id);
-    fx->object_category.assign(static_cast<size_t>(max_id + 1), -1);
-    for (const SceneObject& o : mesh->objects) {
-      auto it = std::find(fx->category_names.begin(), fx->category_names.end(), o.category);
-      if (it == fx->category_names.end()) it = fx->category_names.insert(fx->category_names.end(), o.category);
-      fx->object_category[static_cast<size_t>(o.id)] = static_cast<int32_t>(it - fx->category_names.begin());
-    }
+    BuildCategoryTable(fx->views.scene->mesh(), &fx->object_category, &fx->category_names);
     return fx;
   }();
   return *f;
@@ -60,9 +47,9 @@ Fixture& Frames() {
 void BM_Sense(benchmark::State& state) {
   Fixture& f = Frames();
   ThreadLimit limit(1);
-  const std::vector<const RenderScene*> scenes(kSlots, f.scene.get());
+  const std::vector<const RenderScene*> scenes(kSlots, f.views.scene.get());
   for (auto _ : state) {
-    if (!f.renderer->Render(scenes.data(), f.poses.data(), nullptr, kSlots, SensorMode::kPacket).ok()) {
+    if (!f.renderer->Render(scenes.data(), f.views.poses.data(), nullptr, kSlots, SensorMode::kPacket).ok()) {
       state.SkipWithError("render failed");
       return;
     }

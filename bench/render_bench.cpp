@@ -8,31 +8,23 @@
 #include <memory>
 #include <vector>
 
+#include "bench/bench_scenes.h"
 #include "src/core/parallel.h"
 #include "src/render/renderer.h"
-#include "src/render/test_scenes.h"
 
 namespace bn {
 namespace {
 
 constexpr int kSlots = 32;
 
-struct Fixture {
-  std::shared_ptr<const RenderScene> scene;
-  std::vector<AgentPose> poses;
-};
-
 // Scenes are built once per subdivision level and reused by every benchmark.
-const Fixture& SceneFor(int subdivisions) {
-  static std::map<int, Fixture> cache;
+const SceneViews& SceneFor(int subdivisions) {
+  static std::map<int, SceneViews> cache;
   auto it = cache.find(subdivisions);
   if (it != cache.end()) return it->second;
   ApartmentOptions options;
   options.subdivisions = subdivisions;
-  Fixture fixture;
-  fixture.scene = *RenderScene::Build(std::make_shared<const SceneMesh>(MakeSyntheticApartment(options)));
-  fixture.poses = SampleViewPoses(*fixture.scene, 0.f, kSlots, 1);
-  return cache.emplace(subdivisions, std::move(fixture)).first->second;
+  return cache.emplace(subdivisions, ApartmentViews(kSlots, options)).first->second;
 }
 
 void RenderBatch(benchmark::State& state, SensorMode mode, bool rgb) {
@@ -40,7 +32,7 @@ void RenderBatch(benchmark::State& state, SensorMode mode, bool rgb) {
   camera.width = static_cast<int>(state.range(0));
   camera.height = static_cast<int>(state.range(1));
   ThreadLimit limit(static_cast<int>(state.range(2)));
-  const Fixture& fixture = SceneFor(static_cast<int>(state.range(3)));
+  const SceneViews& fixture = SceneFor(static_cast<int>(state.range(3)));
   auto renderer = BatchRenderer::Create(camera, kSlots, rgb);
   if (!renderer.ok() || fixture.poses.size() != kSlots) {
     state.SkipWithError("setup failed");
@@ -65,32 +57,27 @@ void BM_RenderPacket(benchmark::State& state) { RenderBatch(state, SensorMode::k
 void BM_RenderPacketRgb(benchmark::State& state) { RenderBatch(state, SensorMode::kPacket, true); }
 void BM_RenderSingle(benchmark::State& state) { RenderBatch(state, SensorMode::kSingle, false); }
 
+// What every render benchmark runs: 640x480 on 1 and 2 threads at 3 subdivisions, timed by the wall clock.
+void RenderArgs(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"w", "h", "threads", "sub"})
+      ->Args({640, 480, 1, 3})
+      ->Args({640, 480, 2, 3})
+      ->UseRealTime()
+      ->Unit(benchmark::kMillisecond);
+}
+
 BENCHMARK(BM_RenderPacket)
-    ->ArgNames({"w", "h", "threads", "sub"})
-    ->Args({640, 480, 1, 3})
-    ->Args({640, 480, 2, 3})
+    ->Apply(RenderArgs)
     ->Args({256, 256, 2, 3})
     ->Args({160, 120, 2, 3})
     ->Args({640, 480, 2, 8})
-    ->Args({640, 480, 2, 24})
-    ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RenderPacketRgb)
-    ->ArgNames({"w", "h", "threads", "sub"})
-    ->Args({640, 480, 1, 3})
-    ->Args({640, 480, 2, 3})
-    ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RenderSingle)
-    ->ArgNames({"w", "h", "threads", "sub"})
-    ->Args({640, 480, 1, 3})
-    ->Args({640, 480, 2, 3})
-    ->UseRealTime()
-    ->Unit(benchmark::kMillisecond);
+    ->Args({640, 480, 2, 24});
+BENCHMARK(BM_RenderPacketRgb)->Apply(RenderArgs);
+BENCHMARK(BM_RenderSingle)->Apply(RenderArgs);
 
 // Single-ray queries used for visibility tests and episode generation.
 void BM_CastRay(benchmark::State& state) {
-  const Fixture& fixture = SceneFor(3);
+  const SceneViews& fixture = SceneFor(3);
   const RenderScene& scene = *fixture.scene;
   size_t i = 0;
   for (auto _ : state) {
