@@ -9,6 +9,8 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "src/core/repo_paths.h"
@@ -44,6 +46,27 @@ static_assert(sizeof(bn::Vec3f) == 3 * sizeof(float), "Vec3f must be three packe
 
 void Check(const bn::Status& status) {
   if (!status.ok()) Throw(status);
+}
+
+template <typename T>
+T ValueOrThrow(bn::Result<T> result) {
+  if (!result.ok()) Throw(result.status());
+  return std::move(result).value();
+}
+
+// Runs fn, which touches no Python object, with the GIL released; returns its Result's value (nothing for a
+// Status) and raises its error (Throw) once the GIL is held again.
+template <typename Fn>
+auto WithoutGil(Fn fn) {
+  auto result = [&] {
+    py::gil_scoped_release release;
+    return fn();
+  }();
+  if constexpr (std::is_same_v<decltype(result), bn::Status>) {
+    Check(result);
+  } else {
+    return ValueOrThrow(std::move(result));
+  }
 }
 
 // The Python object: the façade plus a guard, since each call runs without the GIL and a second thread
@@ -135,13 +158,8 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
              o.rgb = rgb;
              o.cycle = cycle;
              o.expert = expert;
-             bn::Result<std::unique_ptr<bn::BatchEnv>> env = [&] {
-               py::gil_scoped_release release;
-               return bn::BatchEnv::Create(o);
-             }();
-             if (!env.ok()) Throw(env.status());
              auto e = std::make_unique<Env>();
-             e->env = std::move(env).value();
+             e->env = WithoutGil([&] { return bn::BatchEnv::Create(o); });
              return e;
            }),
            py::arg("config") = "", py::arg("num_envs") = 0, py::arg("overrides") = std::vector<std::string>{},
@@ -151,12 +169,7 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
           "_reset",
           [](Env& e) {
             Env::Call call(e);
-            bn::Status status;
-            {
-              py::gil_scoped_release release;
-              status = e.env->Reset();
-            }
-            Check(status);
+            WithoutGil([&] { return e.env->Reset(); });
           },
           "Starts every slot on the first episodes in file order.")
       .def(
@@ -164,12 +177,7 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
           [](Env& e, const py::handle actions) {
             Env::Call call(e);
             const auto a = ActionArray(actions, e.env->num_envs());
-            bn::Status status;
-            {
-              py::gil_scoped_release release;
-              status = e.env->Step(a.data());
-            }
-            Check(status);
+            WithoutGil([&] { return e.env->Step(a.data()); });
           },
           py::arg("actions"), "One lockstep step with int actions [num_envs]; finished slots are refilled.")
       .def(
@@ -178,12 +186,7 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
             Env::Call call(e);
             py::array_t<int32_t> out(e.env->num_envs());
             int32_t* data = out.mutable_data();
-            bn::Status status;
-            {
-              py::gil_scoped_release release;
-              status = e.env->ExpertAct(data);
-            }
-            Check(status);
+            WithoutGil([&] { return e.env->ExpertAct(data); });
             return out;
           },
           "The config's built-in policy's actions for the current observations (a new int32 [num_envs] array; "
@@ -200,16 +203,12 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
             CheckActionValues(a);
             const auto c = py::array_t<int32_t, py::array::c_style | py::array::forcecast>::ensure(a);
             const int64_t steps = static_cast<int64_t>(c.shape(0));
-            bn::Result<bn::BatchEnv::Timing> timing = [&] {
-              py::gil_scoped_release release;
-              return e.env->Benchmark(c.data(), steps);
-            }();
-            if (!timing.ok()) Throw(timing.status());
+            const bn::BatchEnv::Timing timing = WithoutGil([&] { return e.env->Benchmark(c.data(), steps); });
             py::dict out;
-            out["agent_steps"] = timing->agent_steps;
-            out["seconds"] = timing->seconds;
+            out["agent_steps"] = timing.agent_steps;
+            out["seconds"] = timing.seconds;
             out["agent_steps_per_s"] =
-                timing->seconds > 0 ? static_cast<double>(timing->agent_steps) / timing->seconds : 0.0;
+                timing.seconds > 0 ? static_cast<double>(timing.agent_steps) / timing.seconds : 0.0;
             return out;
           },
           py::arg("actions"),
@@ -323,16 +322,12 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
           if (!spec.ok()) Throw(spec.status());
           o.shard = *spec;
         }
-        bn::Result<bn::EvalResult> result = [&] {
-          py::gil_scoped_release release;
-          return bn::EvaluateConfig(o);
-        }();
-        if (!result.ok()) Throw(result.status());
+        const bn::EvalResult result = WithoutGil([&] { return bn::EvaluateConfig(o); });
         py::dict d;
-        d["summary_path"] = result->summary_path;
-        d["episodes_path"] = result->episodes_path;
-        d["table"] = result->table;
-        d["no_metric_reason"] = result->no_metric_reason;
+        d["summary_path"] = result.summary_path;
+        d["episodes_path"] = result.episodes_path;
+        d["table"] = result.table;
+        d["no_metric_reason"] = result.no_metric_reason;
         return d;
       },
       py::arg("config"), py::arg("overrides") = std::vector<std::string>{}, py::arg("episodes") = py::none(),
@@ -349,22 +344,18 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
         o.inputs = inputs;
         o.out_dir = out;
         o.allow_partial = allow_partial;
-        bn::Result<bn::MergeResult> result = [&] {
-          py::gil_scoped_release release;
-          return bn::MergeShards(o);
-        }();
-        if (!result.ok()) Throw(result.status());
+        const bn::MergeResult result = WithoutGil([&] { return bn::MergeShards(o); });
         py::dict d;
-        d["complete"] = result->complete;
-        d["written"] = result->written;
-        d["problems"] = result->problems;
-        d["shards"] = result->shard_count;
-        d["selected_episodes"] = result->selected_episodes;
-        d["merged_episodes"] = result->merged_episodes;
-        d["missing_episodes"] = result->missing_episodes;
-        d["summary_path"] = result->summary_path;
-        d["episodes_path"] = result->episodes_path;
-        d["table"] = result->table;
+        d["complete"] = result.complete;
+        d["written"] = result.written;
+        d["problems"] = result.problems;
+        d["shards"] = result.shard_count;
+        d["selected_episodes"] = result.selected_episodes;
+        d["merged_episodes"] = result.merged_episodes;
+        d["missing_episodes"] = result.missing_episodes;
+        d["summary_path"] = result.summary_path;
+        d["episodes_path"] = result.episodes_path;
+        d["table"] = result.table;
         return d;
       },
       py::arg("inputs"), py::arg("out") = "", py::arg("allow_partial") = false,
@@ -382,17 +373,13 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
         o.threads = threads;
         o.batch = batch;
         o.progress = progress;
-        bn::Result<bn::StudyResult> result = [&] {
-          py::gil_scoped_release release;
-          return bn::RunStudy(o);
-        }();
-        if (!result.ok()) Throw(result.status());
+        const bn::StudyResult result = WithoutGil([&] { return bn::RunStudy(o); });
         py::dict d;
-        d["out_dir"] = result->out_dir;
-        d["json_path"] = result->json_path;
-        d["csv_path"] = result->csv_path;
-        d["markdown_path"] = result->markdown_path;
-        d["table"] = result->table;
+        d["out_dir"] = result.out_dir;
+        d["json_path"] = result.json_path;
+        d["csv_path"] = result.csv_path;
+        d["markdown_path"] = result.markdown_path;
+        d["table"] = result.table;
         return d;
       },
       py::arg("spec"), py::arg("overrides") = std::vector<std::string>{}, py::arg("out") = "",
@@ -409,12 +396,7 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
         c.seed = seed;
         c.split = split;
         c.house_config_path = bn::FindRepoFile("configs/house_rooms.yaml");
-        bn::Status status;
-        {
-          py::gil_scoped_release release;
-          status = bn::GenerateHouseDataset(c);
-        }
-        Check(status);
+        WithoutGil([&] { return bn::GenerateHouseDataset(c); });
       },
       py::arg("out"), py::arg("scenes"), py::arg("episodes_per_scene"), py::arg("seed") = 0, py::arg("split") = "val",
       "`batchnav gen-houses`: a synthetic dataset in the HM3D layout under `out`.");
@@ -433,24 +415,11 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
         if (resamples < 1 || permutations < 1 || !(confidence > 0 && confidence < 1)) {
           throw py::value_error("compare_runs: resamples and permutations must be >= 1, confidence in (0, 1)");
         }
-        std::string json;
-        bn::Status status;
-        {
-          py::gil_scoped_release release;
-          auto runs = bn::LoadRunFolders(paths);
-          if (!runs.ok()) {
-            status = runs.status();
-          } else {
-            auto comparison = bn::CompareRuns(*runs, o);
-            if (comparison.ok()) {
-              json = bn::ComparisonToJson(*comparison, *runs);
-            } else {
-              status = comparison.status();
-            }
-          }
-        }
-        if (!status.ok()) Throw(status);
-        return json;
+        return WithoutGil([&]() -> bn::Result<std::string> {
+          BN_ASSIGN_OR_RETURN(const std::vector<bn::RunFolder> runs, bn::LoadRunFolders(paths));
+          BN_ASSIGN_OR_RETURN(const bn::Comparison comparison, bn::CompareRuns(runs, o));
+          return bn::ComparisonToJson(comparison, runs);
+        });
       },
       py::arg("paths"), py::arg("baseline") = "", py::arg("seed") = 0, py::arg("resamples") = 2000,
       py::arg("confidence") = 0.95, py::arg("permutations") = 10000,
