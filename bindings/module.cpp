@@ -323,12 +323,8 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
           o.shard = *spec;
         }
         const bn::EvalResult result = WithoutGil([&] { return bn::EvaluateConfig(o); });
-        py::dict d;
-        d["summary_path"] = result.summary_path;
-        d["episodes_path"] = result.episodes_path;
-        d["table"] = result.table;
-        d["no_metric_reason"] = result.no_metric_reason;
-        return d;
+        return py::dict(py::arg("summary_path") = result.summary_path, py::arg("episodes_path") = result.episodes_path,
+                        py::arg("table") = result.table, py::arg("no_metric_reason") = result.no_metric_reason);
       },
       py::arg("config"), py::arg("overrides") = std::vector<std::string>{}, py::arg("episodes") = py::none(),
       py::arg("threads") = py::none(), py::arg("batch") = py::none(), py::arg("out") = "", py::arg("resume") = false,
@@ -345,18 +341,13 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
         o.out_dir = out;
         o.allow_partial = allow_partial;
         const bn::MergeResult result = WithoutGil([&] { return bn::MergeShards(o); });
-        py::dict d;
-        d["complete"] = result.complete;
-        d["written"] = result.written;
-        d["problems"] = result.problems;
-        d["shards"] = result.shard_count;
-        d["selected_episodes"] = result.selected_episodes;
-        d["merged_episodes"] = result.merged_episodes;
-        d["missing_episodes"] = result.missing_episodes;
-        d["summary_path"] = result.summary_path;
-        d["episodes_path"] = result.episodes_path;
-        d["table"] = result.table;
-        return d;
+        return py::dict(py::arg("complete") = result.complete, py::arg("written") = result.written,
+                        py::arg("problems") = result.problems, py::arg("shards") = result.shard_count,
+                        py::arg("selected_episodes") = result.selected_episodes,
+                        py::arg("merged_episodes") = result.merged_episodes,
+                        py::arg("missing_episodes") = result.missing_episodes,
+                        py::arg("summary_path") = result.summary_path, py::arg("episodes_path") = result.episodes_path,
+                        py::arg("table") = result.table);
       },
       py::arg("inputs"), py::arg("out") = "", py::arg("allow_partial") = false,
       "`batchnav merge` in-process: the shards of a run into its episodes.jsonl and summary.json.");
@@ -374,13 +365,9 @@ overwritten in place by the next step or reset. Copy (np.array(view)) what must 
         o.batch = batch;
         o.progress = progress;
         const bn::StudyResult result = WithoutGil([&] { return bn::RunStudy(o); });
-        py::dict d;
-        d["out_dir"] = result.out_dir;
-        d["json_path"] = result.json_path;
-        d["csv_path"] = result.csv_path;
-        d["markdown_path"] = result.markdown_path;
-        d["table"] = result.table;
-        return d;
+        return py::dict(py::arg("out_dir") = result.out_dir, py::arg("json_path") = result.json_path,
+                        py::arg("csv_path") = result.csv_path, py::arg("markdown_path") = result.markdown_path,
+                        py::arg("table") = result.table);
       },
       py::arg("spec"), py::arg("overrides") = std::vector<std::string>{}, py::arg("out") = "",
       py::arg("resume") = false, py::arg("threads") = -1, py::arg("batch") = -1, py::arg("progress") = false,
