@@ -363,15 +363,13 @@ std::string MergedSummaryJson(const Inspection& in, const std::vector<EpisodeRow
   record.config_json = m.config_json;
   if (all_profiled && !profile.is_null()) record.profile_json = profile.dump();
   ordered_json j = ordered_json::parse(SummaryJson(*summary, record));
-  ordered_json merged;
-  merged["shards"] = r.shard_count;
-  merged["complete"] = r.complete;
-  merged["selected_episodes"] = r.selected_episodes;
-  merged["missing_episodes"] = r.missing_episodes;
-  merged["duplicate_rows"] = r.duplicate_rows;
-  merged["problems"] = r.problems;
-  merged["per_shard"] = shards;
-  j["merged"] = merged;
+  j["merged"] = {{"shards", r.shard_count},
+                 {"complete", r.complete},
+                 {"selected_episodes", r.selected_episodes},
+                 {"missing_episodes", r.missing_episodes},
+                 {"duplicate_rows", r.duplicate_rows},
+                 {"problems", r.problems},
+                 {"per_shard", shards}};
   return j.dump(2) + "\n";
 }
 

@@ -363,17 +363,10 @@ std::string NoMetricReason(const std::vector<EpisodeRow>& rows) {
 
 namespace {
 
+// nlohmann writes NaN (no metric) as null.
 ordered_json MetricsJson(const GroupMetrics& m) {
-  ordered_json j;
-  j["episodes"] = m.episodes;
-  j["errors"] = m.errors;
-  // nlohmann writes NaN (no metric) as null.
-  j["success_rate"] = m.success_rate;
-  j["spl"] = m.spl;
-  j["soft_spl"] = m.soft_spl;
-  j["aspl"] = m.aspl;
-  j["mean_steps"] = m.mean_steps;
-  return j;
+  return {{"episodes", m.episodes}, {"errors", m.errors}, {"success_rate", m.success_rate}, {"spl", m.spl},
+          {"soft_spl", m.soft_spl}, {"aspl", m.aspl},     {"mean_steps", m.mean_steps}};
 }
 
 ordered_json IntervalJson(const stats::Interval& ci) { return ordered_json::array({ci.lo, ci.hi}); }

@@ -184,18 +184,19 @@ RunManifest MakeRunManifest(const std::string& config_json, const std::vector<Ru
 }
 
 std::string RunManifestToJson(const RunManifest& m) {
-  Json j;
-  j["format"] = kManifestFormat;
-  j["config_hash"] = m.config_hash;
-  j["config"] = Json::parse(m.config_json, nullptr, false);
-  if (j["config"].is_discarded()) j["config"] = Json::object();
-  j["episodes"] = {{"count", m.episode_count}, {"hash", m.episode_hash}, {"in_split", m.episodes_in_split}};
-  j["split_file"] = m.split_file;
-  j["scenes_dir"] = m.scenes_dir;
-  j["git_revision"] = m.git_revision;
-  j["batchnav_version"] = m.batchnav_version;
-  j["created_utc"] = m.created_utc;
-  j["updated_utc"] = m.updated_utc;
+  Json config = Json::parse(m.config_json, nullptr, false);
+  if (config.is_discarded()) config = Json::object();
+  const Json j = {
+      {"format", kManifestFormat},
+      {"config_hash", m.config_hash},
+      {"config", config},
+      {"episodes", {{"count", m.episode_count}, {"hash", m.episode_hash}, {"in_split", m.episodes_in_split}}},
+      {"split_file", m.split_file},
+      {"scenes_dir", m.scenes_dir},
+      {"git_revision", m.git_revision},
+      {"batchnav_version", m.batchnav_version},
+      {"created_utc", m.created_utc},
+      {"updated_utc", m.updated_utc}};
   return j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n";
 }
 

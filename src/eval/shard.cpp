@@ -99,15 +99,14 @@ std::vector<size_t> ShardEpisodePositions(const std::vector<std::string>& scene_
 }
 
 std::string ShardManifestJson(const ShardManifest& m) {
-  nlohmann::ordered_json j;
-  j["shard"] = {{"index", m.shard.index}, {"count", m.shard.count}};
-  j["method"] = m.method;
-  j["privileged_controller"] = m.privileged_controller;
-  j["git_revision"] = m.git_revision;
-  j["config_hash"] = m.config_hash;
-  j["selected_episodes"] = m.selected_episodes;
-  j["selection_hash"] = m.selection_hash;
-  j["config"] = nlohmann::ordered_json::parse(m.config_json, nullptr, false);
+  const nlohmann::ordered_json j = {{"shard", {{"index", m.shard.index}, {"count", m.shard.count}}},
+                                    {"method", m.method},
+                                    {"privileged_controller", m.privileged_controller},
+                                    {"git_revision", m.git_revision},
+                                    {"config_hash", m.config_hash},
+                                    {"selected_episodes", m.selected_episodes},
+                                    {"selection_hash", m.selection_hash},
+                                    {"config", nlohmann::ordered_json::parse(m.config_json, nullptr, false)}};
   // One line per episode keeps the file readable and diffable.
   std::string text = j.dump(2);
   text.erase(text.rfind('}'));

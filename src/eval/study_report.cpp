@@ -578,18 +578,18 @@ std::string StudyToCsv(const StudyAnalysis& a) {
 }
 
 std::string StudyToJson(const StudyAnalysis& a) {
-  ordered_json j;
-  j["study"] = a.name;
-  j["description"] = a.description;
-  j["spec"] = a.spec_path;
-  j["episodes_per_scene"] = a.episodes_per_scene;
-  j["max_episodes"] = a.max_episodes;
-  j["command_line_set"] = a.command_line_set;
-  j["baseline"] = a.baseline;
-  j["statistics"] = {{"confidence", a.bootstrap.confidence},
-                     {"resamples", a.bootstrap.resamples},
-                     {"seed", a.bootstrap.seed},
-                     {"permutations", a.permutation.permutations}};
+  ordered_json j = {{"study", a.name},
+                    {"description", a.description},
+                    {"spec", a.spec_path},
+                    {"episodes_per_scene", a.episodes_per_scene},
+                    {"max_episodes", a.max_episodes},
+                    {"command_line_set", a.command_line_set},
+                    {"baseline", a.baseline},
+                    {"statistics",
+                     {{"confidence", a.bootstrap.confidence},
+                      {"resamples", a.bootstrap.resamples},
+                      {"seed", a.bootstrap.seed},
+                      {"permutations", a.permutation.permutations}}}};
   ordered_json factors = ordered_json::array();
   for (size_t f = 0; f < a.factor_names.size(); ++f)
     factors.push_back({{"name", a.factor_names[f]}, {"levels", a.factor_levels[f]}});
