@@ -51,31 +51,24 @@ KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_poin
   for (int32_t y = 0; y < ids.height; ++y) {
     const int32_t* r = ids.row(y);
     int32_t run_id = -1, run = 0;  // -1 is never counted, so its empty run needs no special case
+    auto extend = [&](int32_t id) {
+      if (id == run_id) {
+        ++run;
+        return;
+      }
+      flush_area(run_id, run);
+      run_id = id;
+      run = 1;
+    };
     int32_t x = 0;
     for (; x + kChunk <= ids.width; x += kChunk) {
       if (ChunkIsAll(r + x, run_id)) {
         run += kChunk;
         continue;
       }
-      for (int32_t i = x; i < x + kChunk; ++i) {
-        if (r[i] == run_id) {
-          ++run;
-          continue;
-        }
-        flush_area(run_id, run);
-        run_id = r[i];
-        run = 1;
-      }
+      for (int32_t i = x; i < x + kChunk; ++i) extend(r[i]);
     }
-    for (; x < ids.width; ++x) {
-      if (r[x] == run_id) {
-        ++run;
-        continue;
-      }
-      flush_area(run_id, run);
-      run_id = r[x];
-      run = 1;
-    }
+    for (; x < ids.width; ++x) extend(r[x]);
     flush_area(run_id, run);
   }
   // Only instances above the area threshold can be accepted; they are the candidates of the point pass,

@@ -1,7 +1,9 @@
 #include "src/core/log.h"
 
 #include <atomic>
+#include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <mutex>
 
 namespace bn {
@@ -22,5 +24,14 @@ void Log(LogLevel level, const std::string& message) {
 
 const char* GitRevision() { return BATCHNAV_GIT_REV; }
 const char* BatchnavVersion() { return BATCHNAV_VERSION; }
+
+std::string UtcNow(const char* strftime_format) {
+  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[64];
+  std::strftime(buf, sizeof(buf), strftime_format, &tm);
+  return buf;
+}
 
 }  // namespace bn

@@ -16,5 +16,7 @@ inline void LogError(const std::string& m) { Log(LogLevel::kError, m); }
 const char* GitRevision();
 // The project version of CMakeLists.txt, e.g. "0.1.0" (recorded in run.json).
 const char* BatchnavVersion();
+// The current UTC time through strftime: ISO 8601 ("2026-12-21T18:00:00Z") by default, as the manifests record it.
+std::string UtcNow(const char* strftime_format = "%Y-%m-%dT%H:%M:%SZ");
 
 }  // namespace bn

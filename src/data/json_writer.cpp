@@ -76,31 +76,23 @@ void JsonWriter::BeforeValue() {
   }
 }
 
-void JsonWriter::BeginObject() {
+void JsonWriter::Open(char bracket) {
   BeforeValue();
-  out_.push_back('{');
+  out_.push_back(bracket);
   first_.push_back(true);
   keys_.emplace_back();
 }
 
-void JsonWriter::EndObject() {
-  out_.push_back('}');
+void JsonWriter::Close(char bracket) {
+  out_.push_back(bracket);
   first_.pop_back();
   keys_.pop_back();
 }
 
-void JsonWriter::BeginArray() {
-  BeforeValue();
-  out_.push_back('[');
-  first_.push_back(true);
-  keys_.emplace_back();
-}
-
-void JsonWriter::EndArray() {
-  out_.push_back(']');
-  first_.pop_back();
-  keys_.pop_back();
-}
+void JsonWriter::BeginObject() { Open('{'); }
+void JsonWriter::EndObject() { Close('}'); }
+void JsonWriter::BeginArray() { Open('['); }
+void JsonWriter::EndArray() { Close(']'); }
 
 void JsonWriter::Key(std::string_view key) {
   BeforeValue();

@@ -41,6 +41,8 @@ class JsonWriter {
 
  private:
   void BeforeValue();
+  void Open(char bracket);  // a container starts: nothing written in it yet
+  void Close(char bracket);
   void Fail(const std::string& what);
 
   std::string out_;

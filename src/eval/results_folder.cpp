@@ -1,9 +1,8 @@
 #include "src/eval/results_folder.h"
 
-#include <chrono>
-#include <ctime>
 #include <filesystem>
 
+#include "src/core/log.h"
 #include "src/eval/results.h"
 #include "src/eval/run_manifest.h"
 #include "src/eval/shard.h"
@@ -18,19 +17,6 @@ const std::vector<std::string>& ResultEntryNames() {
                                                   kShardManifestFile, "report.html",  "report_figures"};
   return kNames;
 }
-
-namespace {
-
-std::string UtcStamp() {
-  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof(buf), "%Y%m%dT%H%M%SZ", &tm);
-  return buf;
-}
-
-}  // namespace
 
 Result<ResultsFolderState> PrepareResultsFolder(const std::string& dir, bool resume, bool overwrite) {
   if (resume && overwrite) return InvalidArgument("--resume and --overwrite exclude each other");
@@ -64,7 +50,7 @@ Result<ResultsFolderState> PrepareResultsFolder(const std::string& dir, bool res
   }
   if (ours.empty()) return state;
   // A fresh name: two overwrites within a second get -2, -3, ...
-  const std::string stamp = "replaced-" + UtcStamp();
+  const std::string stamp = "replaced-" + UtcNow("%Y%m%dT%H%M%SZ");
   fs::path aside = fs::path(dir) / stamp;
   for (int n = 2; fs::exists(aside, ec); ++n) aside = fs::path(dir) / (stamp + "-" + std::to_string(n));
   fs::create_directory(aside, ec);

@@ -53,15 +53,6 @@ std::string DefaultText(const ConfigSchema& schema, const std::string& key) {
   return j.dump();
 }
 
-std::string NowUtc() {
-  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
 std::string Shorten(const std::string& text) { return text.size() > 80 ? text.substr(0, 77) + "..." : text; }
 
 }  // namespace
@@ -179,7 +170,7 @@ RunManifest MakeRunManifest(const std::string& config_json, const std::vector<Ru
   m.scenes_dir = scenes_dir;
   m.git_revision = GitRevision();
   m.batchnav_version = BatchnavVersion();
-  m.created_utc = m.updated_utc = NowUtc();
+  m.created_utc = m.updated_utc = UtcNow();
   return m;
 }
 

@@ -501,13 +501,6 @@ Result<std::vector<std::string>> QueuedJobs(const std::vector<std::string>& ids)
   return lines;
 }
 
-std::string NowUtc() {
-  const std::time_t t = std::time(nullptr);
-  char buf[32];
-  std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return buf;
-}
-
 }  // namespace
 
 Result<SlurmSubmission> SubmitSlurmEval(const SlurmEvalPlan& plan) {
@@ -549,7 +542,7 @@ Result<SlurmSubmission> SubmitSlurmEval(const SlurmEvalPlan& plan) {
   submission.merge_job_id = *merge_id;
 
   nlohmann::ordered_json record;
-  record["submitted"] = NowUtc();
+  record["submitted"] = UtcNow();
   record["array_job"] = submission.array_job_id;
   record["merge_job"] = submission.merge_job_id;
   record["shards"] = plan.shards;
