@@ -305,11 +305,20 @@ std::string ShellJoin(const std::vector<std::string>& argv) {
   return text;
 }
 
+namespace {
+
+// What `slurm eval` and `slurm study` both need before they read a config: shards, --out, resources.
+Status CheckSubmit(int shards, const std::string& out_dir, const SlurmResources& resources, const char* holds) {
+  if (shards < 1) return InvalidArgument("--shards must be at least 1 (got " + std::to_string(shards) + ")");
+  if (out_dir.empty())
+    return InvalidArgument(std::string("--out is required: the folder, shared by the nodes, that holds the ") + holds);
+  return CheckResources(resources);
+}
+
+}  // namespace
+
 Result<SlurmEvalPlan> PlanSlurmEval(const SlurmEvalOptions& o) {
-  if (o.shards < 1) return InvalidArgument("--shards must be at least 1 (got " + std::to_string(o.shards) + ")");
-  if (o.out_dir.empty())
-    return InvalidArgument("--out is required: the folder, shared by the nodes, that holds the run");
-  BN_RETURN_IF_ERROR(CheckResources(o.resources));
+  BN_RETURN_IF_ERROR(CheckSubmit(o.shards, o.out_dir, o.resources, "run"));
   const ConfigSchema schema = DefaultSchema();
   BN_ASSIGN_OR_RETURN(ConfigTree loaded, LoadConfig(o.config_path, o.overrides, schema));
   const ConfigTree config = WithAbsolutePaths(loaded, schema);
@@ -383,10 +392,7 @@ Result<SlurmEvalPlan> PlanSlurmEval(const SlurmEvalOptions& o) {
 }
 
 Result<SlurmEvalPlan> PlanSlurmStudy(const SlurmStudyOptions& o) {
-  if (o.shards < 1) return InvalidArgument("--shards must be at least 1 (got " + std::to_string(o.shards) + ")");
-  if (o.out_dir.empty())
-    return InvalidArgument("--out is required: the folder, shared by the nodes, that holds the study");
-  BN_RETURN_IF_ERROR(CheckResources(o.resources));
+  BN_RETURN_IF_ERROR(CheckSubmit(o.shards, o.out_dir, o.resources, "study"));
   BN_ASSIGN_OR_RETURN(StudySpec spec, LoadStudySpec(o.spec_path));
   BN_ASSIGN_OR_RETURN(std::vector<StudyCell> cells, BuildStudyCells(spec));
   const ConfigSchema schema = DefaultSchema();

@@ -58,26 +58,28 @@ class SpecReader {
     return n.Scalar();
   }
 
-  Result<int64_t> Integer(const YAML::Node& n, const std::string& key, int64_t lo, int64_t hi) const {
-    int64_t v = 0;
+  // The node as a T, or "expected <what>".
+  template <class T>
+  Result<T> As(const YAML::Node& n, const std::string& key, const char* what) const {
     try {
-      v = n.as<int64_t>();
+      return n.as<T>();
     } catch (const YAML::Exception&) {
-      return Error(n, key, "expected an integer");
+      return Error(n, key, std::string("expected ") + what);
     }
+  }
+
+  // An integer in [lo, hi].
+  Result<int64_t> Integer(const YAML::Node& n, const std::string& key, int64_t lo, int64_t hi) const {
+    BN_ASSIGN_OR_RETURN(int64_t v, As<int64_t>(n, key, "an integer"));
     if (v < lo || v > hi)
       return Error(n, key,
                    std::to_string(v) + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     return v;
   }
 
+  // A number in (lo, hi).
   Result<double> Number(const YAML::Node& n, const std::string& key, double lo, double hi) const {
-    double v = 0;
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      return Error(n, key, "expected a number");
-    }
+    BN_ASSIGN_OR_RETURN(double v, As<double>(n, key, "a number"));
     if (!(v > lo && v < hi))
       return Error(n, key, "must be in (" + std::to_string(lo) + ", " + std::to_string(hi) + ")");
     return v;

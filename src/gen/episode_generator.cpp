@@ -74,39 +74,45 @@ double EasyEpisodeKeepProbability(double r, double easy_ratio) {
   return std::min(1.0, 20.0 * (r - 0.98) * (r - 0.98));
 }
 
+namespace {
+
+// Each rejection rule once: its count, how Describe names the draws it rejected, how Dominant names the rule.
+struct RejectionRule {
+  int count;
+  std::string draws, rule;
+};
+
+std::vector<RejectionRule> RejectionRules(const DrawRejections& r, const EpisodeGenConfig& c) {
+  return {
+      {r.island, "on an island that is no storey floor of " + Num(c.island_min_area_m2) + " m2",
+       "the island rule (--island-min-area, " + Num(c.island_min_area_m2) + " m2)"},
+      {r.outdoor, "outdoors (nothing above)", "the indoor rule (starts need a roof or ceiling above)"},
+      {r.not_floor, "off a floor level (stairs, steps)", "the floor-level rule (starts off stairs and steps)"},
+      {r.unreachable, "with no path to a view point", "reachability (no navmesh path to a view point)"},
+      {r.too_near, "nearer than " + Num(c.min_geodesic_m) + " m", "--min-geodesic (" + Num(c.min_geodesic_m) + " m)"},
+      {r.too_far, "farther than " + Num(c.max_geodesic_m) + " m", "--max-geodesic (" + Num(c.max_geodesic_m) + " m)"},
+      {r.easy, "too straight (easy-episode filter, ratio < " + Num(c.easy_ratio) + ")",
+       "the easy-episode filter (--easy-ratio " + Num(c.easy_ratio) + ")"},
+      {r.other_storey, "on another storey than the one being filled", "storey sampling"}};
+}
+
+}  // namespace
+
 std::string DrawRejections::Describe(const EpisodeGenConfig& config) const {
-  const std::pair<int, std::string> parts[] = {
-      {island, "on an island that is no storey floor of " + Num(config.island_min_area_m2) + " m2"},
-      {outdoor, "outdoors (nothing above)"},
-      {not_floor, "off a floor level (stairs, steps)"},
-      {unreachable, "with no path to a view point"},
-      {too_near, "nearer than " + Num(config.min_geodesic_m) + " m"},
-      {too_far, "farther than " + Num(config.max_geodesic_m) + " m"},
-      {easy, "too straight (easy-episode filter, ratio < " + Num(config.easy_ratio) + ")"},
-      {other_storey, "on another storey than the one being filled"}};
   std::string out;
-  for (const auto& [count, what] : parts) {
-    if (count > 0) out += (out.empty() ? "" : ", ") + std::to_string(count) + " " + what;
+  for (const RejectionRule& r : RejectionRules(*this, config)) {
+    if (r.count > 0) out += (out.empty() ? "" : ", ") + std::to_string(r.count) + " " + r.draws;
   }
   return out.empty() ? "none" : out;
 }
 
 std::string DrawRejections::Dominant(const EpisodeGenConfig& config) const {
-  const std::pair<int, std::string> parts[] = {
-      {island, "the island rule (--island-min-area, " + Num(config.island_min_area_m2) + " m2)"},
-      {outdoor, "the indoor rule (starts need a roof or ceiling above)"},
-      {not_floor, "the floor-level rule (starts off stairs and steps)"},
-      {unreachable, "reachability (no navmesh path to a view point)"},
-      {too_near, "--min-geodesic (" + Num(config.min_geodesic_m) + " m)"},
-      {too_far, "--max-geodesic (" + Num(config.max_geodesic_m) + " m)"},
-      {easy, "the easy-episode filter (--easy-ratio " + Num(config.easy_ratio) + ")"},
-      {other_storey, "storey sampling"}};
   int best = 0;
   std::string what;
-  for (const auto& [count, rule] : parts) {
-    if (count > best) {
-      best = count;
-      what = rule;
+  for (const RejectionRule& r : RejectionRules(*this, config)) {
+    if (r.count > best) {
+      best = r.count;
+      what = r.rule;
     }
   }
   return what;

@@ -205,22 +205,19 @@ bool RoomPlacer::TryFloor(const ObjectRule& rule, const ModelInfo& m, const Mode
   } else if (clearance > 0 && zone_front) {
     const Vec3f dir = Frame{{}, q}.DirToWorld({0, 0, 1});
     zone = f;
-    if (dir.z > 0.5f) {
-      zone.min_z = f.max_z;
-      zone.max_z = f.max_z + clearance;
-    }
-    if (dir.z < -0.5f) {
-      zone.max_z = f.min_z;
-      zone.min_z = f.min_z - clearance;
-    }
-    if (dir.x > 0.5f) {
-      zone.min_x = f.max_x;
-      zone.max_x = f.max_x + clearance;
-    }
-    if (dir.x < -0.5f) {
-      zone.max_x = f.min_x;
-      zone.min_x = f.min_x - clearance;
-    }
+    // Along each axis the front points down, the zone is the strip of `clearance` beyond that face.
+    auto front_strip = [&](float d, float lo, float hi, float* zone_lo, float* zone_hi) {
+      if (d > 0.5f) {
+        *zone_lo = hi;
+        *zone_hi = hi + clearance;
+      }
+      if (d < -0.5f) {
+        *zone_hi = lo;
+        *zone_lo = lo - clearance;
+      }
+    };
+    front_strip(dir.z, f.min_z, f.max_z, &zone.min_z, &zone.max_z);
+    front_strip(dir.x, f.min_x, f.max_x, &zone.min_x, &zone.max_x);
     has_zone = true;
   }
   const int32_t parent_id = parent ? parent->id : -1;
