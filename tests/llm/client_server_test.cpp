@@ -10,6 +10,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <ostream>
 #include <sstream>
 #include <thread>
 
@@ -83,14 +85,39 @@ ChatResponse RunOne(LlmClient& client, ChatRequest request, double timeout_ms = 
   return r ? *r : ChatResponse{};
 }
 
-TEST(ClientServer, Success) {
-  auto server = StartServer();
-  ASSERT_TRUE(server);
-  auto client = MakeClient(ClientConfig(*server));
-  ASSERT_TRUE(client);
+// A server and a client of it: the setup most tests share.
+class ClientServer : public ::testing::Test {
+ protected:
+  // Starts the server with `o`, then a client with ClientConfig(server) as `tweak` changes it; false (with a
+  // failure) when either does not start.
+  bool Start(const LlmServerOptions& o = ServerOptions(),
+             const std::function<void(LlmClientConfig&)>& tweak = nullptr) {
+    server_ = StartServer(o);
+    if (!server_) return false;
+    LlmClientConfig c = ClientConfig(*server_);
+    if (tweak) tweak(c);
+    client_ = MakeClient(c);
+    return client_ != nullptr;
+  }
+
+  // ClientConfig(server_) reading and writing a fresh SQLite response cache at TmpPath(name).
+  LlmClientConfig CachingClientConfig(const std::string& name) const {
+    LlmClientConfig c = ClientConfig(*server_);
+    c.cache_mode = CacheMode::kReadWrite;
+    c.cache_path = TmpPath(name);
+    std::remove(c.cache_path.c_str());
+    return c;
+  }
+
+  std::unique_ptr<LlmServer> server_;
+  std::unique_ptr<LlmClient> client_;
+};
+
+TEST_F(ClientServer, Success) {
+  ASSERT_TRUE(Start());
   ChatRequest req = ShfRequest();
   req.tag = "shf_pos";
-  ChatResponse r = RunOne(*client, req);
+  ChatResponse r = RunOne(*client_, req);
   ASSERT_TRUE(r.ok()) << r.error;
   ASSERT_EQ(r.choices.size(), 1u);
   EXPECT_EQ(ParseShfAnswer(r.choices[0].content), std::vector<int>({3})) << r.choices[0].content;
@@ -103,206 +130,204 @@ TEST(ClientServer, Success) {
   EXPECT_FALSE(r.usage.estimated);
   EXPECT_EQ(r.cost_usd, 0.0);  // a local model
   EXPECT_FALSE(r.cached);
-  EXPECT_FALSE(client->TakeResult(1).has_value());  // taken once
-  EXPECT_EQ(client->Outstanding(), 0);
+  EXPECT_FALSE(client_->TakeResult(1).has_value());  // taken once
+  EXPECT_EQ(client_->Outstanding(), 0);
 }
 
-TEST(ClientServer, WaitAnyBlocksUntilAReplyThenReturnsFalseWhenIdle) {
+TEST_F(ClientServer, WaitAnyBlocksUntilAReplyThenReturnsFalseWhenIdle) {
   LlmServerOptions o = ServerOptions();
   o.latency_ms = 150;
-  auto server = StartServer(o);
-  ASSERT_TRUE(server);
-  auto client = MakeClient(ClientConfig(*server));
-  ASSERT_TRUE(client);
-  EXPECT_FALSE(client->WaitAny(10));  // nothing outstanding: returns at once
-  const RequestId a = client->Submit(ShfRequest());
-  const RequestId b = client->Submit(ShfRequest(VotePolarity::kNegative));
+  ASSERT_TRUE(Start(o));
+  EXPECT_FALSE(client_->WaitAny(10));  // nothing outstanding: returns at once
+  const RequestId a = client_->Submit(ShfRequest());
+  const RequestId b = client_->Submit(ShfRequest(VotePolarity::kNegative));
   int finished = 0;
   while (finished < 2) {
-    ASSERT_TRUE(client->WaitAny(10000)) << "no reply within 10 s";
-    finished = static_cast<int>(client->IsDone(a)) + static_cast<int>(client->IsDone(b));
+    ASSERT_TRUE(client_->WaitAny(10000)) << "no reply within 10 s";
+    finished = static_cast<int>(client_->IsDone(a)) + static_cast<int>(client_->IsDone(b));
     EXPECT_GE(finished, 1);
   }
-  EXPECT_EQ(client->Outstanding(), 0);
-  EXPECT_FALSE(client->WaitAny(10));
-  EXPECT_TRUE(client->TakeResult(a)->ok());
-  EXPECT_TRUE(client->TakeResult(b)->ok());
+  EXPECT_EQ(client_->Outstanding(), 0);
+  EXPECT_FALSE(client_->WaitAny(10));
+  EXPECT_TRUE(client_->TakeResult(a)->ok());
+  EXPECT_TRUE(client_->TakeResult(b)->ok());
 }
 
-TEST(ClientServer, CostFollowsThePriceTable) {
-  auto server = StartServer();
-  ASSERT_TRUE(server);
-  LlmClientConfig c = ClientConfig(*server);
-  c.model = "gpt-4.1";
-  auto client = MakeClient(c);
-  ChatResponse r = RunOne(*client, ShfRequest());
+void UseGpt41(LlmClientConfig& c) { c.model = "gpt-4.1"; }
+
+TEST_F(ClientServer, CostFollowsThePriceTable) {
+  ASSERT_TRUE(Start(ServerOptions(), UseGpt41));
+  ChatResponse r = RunOne(*client_, ShfRequest());
   ASSERT_TRUE(r.ok()) << r.error;
   EXPECT_EQ(r.model, "gpt-4.1");
   const double expected = (r.usage.prompt_tokens * 2.0 + r.usage.completion_tokens * 8.0) * 1e-6;
   EXPECT_NEAR(r.cost_usd, expected, 1e-12);
   EXPECT_GT(r.cost_usd, 0.0);
-  EXPECT_NEAR(client->Stats().cost_usd, expected, 1e-12);
+  EXPECT_NEAR(client_->Stats().cost_usd, expected, 1e-12);
 }
 
-TEST(ClientServer, RateLimitThenSuccessHonoursRetryAfter) {
-  auto server = StartServer();
-  ASSERT_TRUE(server);
-  auto client = MakeClient(ClientConfig(*server));  // backoff would be only ~10 ms
-  ChatRequest req = ShfRequest();
-  req.headers = {{"X-Batchnav-Fault", "429"}, {"X-Batchnav-Retry-After", "1"}};
-  const auto t0 = Clock::now();
-  ChatResponse r = RunOne(*client, req);
-  const double wall = MsSince(t0);
-  ASSERT_TRUE(r.ok()) << r.error;
-  EXPECT_EQ(r.retries, 1);
-  EXPECT_EQ(r.http_requests, 2);
-  EXPECT_GE(r.retry_wait_ms, 1000.0);
-  EXPECT_GE(wall, 1000.0);
-  EXPECT_LT(wall, 4000.0);
-}
-
-TEST(ClientServer, RetryAfterMsTakesPrecedence) {
-  auto server = StartServer();
-  ASSERT_TRUE(server);
-  auto client = MakeClient(ClientConfig(*server));
-  ChatRequest req = ShfRequest();
-  req.headers = {
-      {"X-Batchnav-Fault", "429,503"}, {"X-Batchnav-Retry-After", "5"}, {"X-Batchnav-Retry-After-Ms", "300"}};
-  const auto t0 = Clock::now();
-  ChatResponse r = RunOne(*client, req);
-  const double wall = MsSince(t0);
-  ASSERT_TRUE(r.ok()) << r.error;
-  EXPECT_EQ(r.retries, 2);
-  EXPECT_GE(r.retry_wait_ms, 600.0);
-  EXPECT_LT(wall, 3000.0);  // not the 2 x 5 s of retry-after
-}
-
-TEST(ClientServer, ServerErrorThenSuccess) {
-  auto server = StartServer();
-  ASSERT_TRUE(server);
-  auto client = MakeClient(ClientConfig(*server));
-  ChatRequest req = ShfRequest();
-  req.headers = {{"X-Batchnav-Fault", "500"}};
-  ChatResponse r = RunOne(*client, req);
-  ASSERT_TRUE(r.ok()) << r.error;
-  EXPECT_EQ(r.retries, 1);
-  EXPECT_EQ(ParseShfAnswer(r.choices.at(0).content), std::vector<int>({3}));
-}
-
-TEST(ClientServer, ServerFlagFaultsHitTheFirstRequests) {
+TEST_F(ClientServer, ServerFlagFaultsHitTheFirstRequests) {
   LlmServerOptions o = ServerOptions();
   o.faults = {"500", "429"};
   o.retry_after_s = 0;  // no header: the client's own backoff applies
-  auto server = StartServer(o);
-  ASSERT_TRUE(server);
-  auto client = MakeClient(ClientConfig(*server));
-  ChatResponse r = RunOne(*client, ShfRequest());
+  ASSERT_TRUE(Start(o));
+  ChatResponse r = RunOne(*client_, ShfRequest());
   ASSERT_TRUE(r.ok()) << r.error;
   EXPECT_EQ(r.retries, 2);
-  EXPECT_EQ(server->stats().faults, 2);
+  EXPECT_EQ(server_->stats().faults, 2);
 }
 
-TEST(ClientServer, MalformedBodyFailsAfterRetries) {
-  auto server = StartServer();
-  ASSERT_TRUE(server);
-  LlmClientConfig c = ClientConfig(*server);
-  c.max_retries = 2;
-  auto client = MakeClient(c);
-  ChatRequest req = ShfRequest();
-  req.headers = {{"X-Batchnav-Fault", "malformed*"}};
-  ChatResponse r = RunOne(*client, req);
-  EXPECT_EQ(r.status, ChatStatus::kMalformedResponse) << r.error;
-  EXPECT_EQ(r.http_requests, 3);
-  EXPECT_EQ(r.retries, 2);
-  EXPECT_TRUE(r.choices.empty());
-  EXPECT_NE(r.error.find("after 2 retries"), std::string::npos) << r.error;
-  EXPECT_EQ(client->Stats().failed, 1);
-}
+// One request with the local server's fault headers, and what the client must make of it. A count is checked only
+// where a case gives one (not kAny); `more` holds a case's own checks.
+constexpr int kAny = -1;
 
-TEST(ClientServer, TimeoutFailsAfterRetries) {
-  auto server = StartServer();
-  ASSERT_TRUE(server);
-  LlmClientConfig c = ClientConfig(*server);
-  c.timeout_ms = 300;
-  c.max_retries = 1;
-  auto client = MakeClient(c);
+struct FaultRun {
+  const ChatResponse& r;
+  double wall_ms;
+  const LlmServer& server;
+  const LlmClient& client;
+};
+
+struct ClientLimits {
+  int max_retries;  // ClientConfig's: 3
+  int timeout_ms;   // ClientConfig's: 5000
+};
+
+struct FaultCounts {
+  int http_status;
+  int http_requests;
+  int retries;
+  int64_t server_requests;  // the server's chat_requests
+};
+
+struct FaultCase {
+  std::string name;
+  std::vector<std::pair<std::string, std::string>> headers;
+  ClientLimits client;
+  ChatStatus status;
+  FaultCounts counts;
+  std::function<void(const FaultRun&)> more;
+};
+
+void PrintTo(const FaultCase& c, std::ostream* os) { *os << c.name; }
+
+const FaultCase kFaultCases[] = {
+    // ClientConfig's backoff would be only ~10 ms.
+    {"RateLimitThenSuccessHonoursRetryAfter",
+     {{"X-Batchnav-Fault", "429"}, {"X-Batchnav-Retry-After", "1"}},
+     {3, 5000},
+     ChatStatus::kOk,
+     {kAny, 2, 1, kAny},
+     [](const FaultRun& run) {
+       EXPECT_GE(run.r.retry_wait_ms, 1000.0);
+       EXPECT_GE(run.wall_ms, 1000.0);
+       EXPECT_LT(run.wall_ms, 4000.0);
+     }},
+    {"RetryAfterMsTakesPrecedence",
+     {{"X-Batchnav-Fault", "429,503"}, {"X-Batchnav-Retry-After", "5"}, {"X-Batchnav-Retry-After-Ms", "300"}},
+     {3, 5000},
+     ChatStatus::kOk,
+     {kAny, kAny, 2, kAny},
+     [](const FaultRun& run) {
+       EXPECT_GE(run.r.retry_wait_ms, 600.0);
+       EXPECT_LT(run.wall_ms, 3000.0);  // not the 2 x 5 s of retry-after
+     }},
+    {"ServerErrorThenSuccess",
+     {{"X-Batchnav-Fault", "500"}},
+     {3, 5000},
+     ChatStatus::kOk,
+     {kAny, kAny, 1, kAny},
+     [](const FaultRun& run) { EXPECT_EQ(ParseShfAnswer(run.r.choices.at(0).content), std::vector<int>({3})); }},
+    {"MalformedBodyFailsAfterRetries",
+     {{"X-Batchnav-Fault", "malformed*"}},
+     {2, 5000},
+     ChatStatus::kMalformedResponse,
+     {kAny, 3, 2, kAny},
+     [](const FaultRun& run) {
+       EXPECT_TRUE(run.r.choices.empty());
+       EXPECT_NE(run.r.error.find("after 2 retries"), std::string::npos) << run.r.error;
+       EXPECT_EQ(run.client.Stats().failed, 1);
+     }},
+    {"TimeoutFailsAfterRetries",
+     {{"X-Batchnav-Fault", "hang*"}},
+     {1, 300},
+     ChatStatus::kTimeout,
+     {kAny, 2, kAny, kAny},
+     [](const FaultRun& run) {
+       EXPECT_GE(run.wall_ms, 600.0);
+       EXPECT_LT(run.wall_ms, 2500.0);
+     }},
+    {"InsufficientQuotaIsNotRetried",
+     {{"X-Batchnav-Fault", "quota*"}},
+     {3, 5000},
+     ChatStatus::kQuotaExceeded,
+     {429, 1, 0, 1},
+     nullptr},
+    {"ShouldRetryFalseIsObeyed",
+     {{"X-Batchnav-Fault", "noretry*"}},
+     {3, 5000},
+     ChatStatus::kServerError,
+     {500, 1, kAny, kAny},
+     nullptr},
+    {"BadRequestIsNotRetried",
+     {{"X-Batchnav-Fault", "400*"}},
+     {3, 5000},
+     ChatStatus::kHttpError,
+     {kAny, 1, kAny, kAny},
+     nullptr},
+    {"RateLimitExhaustsRetries",
+     {{"X-Batchnav-Fault", "429*"}, {"X-Batchnav-Retry-After", "0"}},
+     {2, 5000},
+     ChatStatus::kRateLimited,
+     {kAny, kAny, 2, 3},
+     nullptr},
+};
+
+class ClientServerFault : public ClientServer, public ::testing::WithParamInterface<FaultCase> {};
+
+TEST_P(ClientServerFault, Request) {
+  const FaultCase& c = GetParam();
+  ASSERT_TRUE(Start(ServerOptions(), [&c](LlmClientConfig& config) {
+    config.max_retries = c.client.max_retries;
+    config.timeout_ms = c.client.timeout_ms;
+  }));
   ChatRequest req = ShfRequest();
-  req.headers = {{"X-Batchnav-Fault", "hang*"}};
+  req.headers = c.headers;
   const auto t0 = Clock::now();
-  ChatResponse r = RunOne(*client, req);
+  const ChatResponse r = RunOne(*client_, req);
   const double wall = MsSince(t0);
-  EXPECT_EQ(r.status, ChatStatus::kTimeout) << r.error;
-  EXPECT_EQ(r.http_requests, 2);
-  EXPECT_GE(wall, 600.0);
-  EXPECT_LT(wall, 2500.0);
+  if (c.status == ChatStatus::kOk) {
+    ASSERT_TRUE(r.ok()) << r.error;
+  } else {
+    EXPECT_EQ(r.status, c.status) << r.error;
+  }
+  if (c.counts.http_status != kAny) {
+    EXPECT_EQ(r.http_status, c.counts.http_status);
+  }
+  if (c.counts.http_requests != kAny) {
+    EXPECT_EQ(r.http_requests, c.counts.http_requests);
+  }
+  if (c.counts.retries != kAny) {
+    EXPECT_EQ(r.retries, c.counts.retries);
+  }
+  if (c.counts.server_requests != kAny) {
+    EXPECT_EQ(server_->stats().chat_requests, c.counts.server_requests);
+  }
+  if (c.more) c.more(FaultRun{r, wall, *server_, *client_});
 }
 
-TEST(ClientServer, InsufficientQuotaIsNotRetried) {
-  auto server = StartServer();
-  ASSERT_TRUE(server);
-  auto client = MakeClient(ClientConfig(*server));
-  ChatRequest req = ShfRequest();
-  req.headers = {{"X-Batchnav-Fault", "quota*"}};
-  ChatResponse r = RunOne(*client, req);
-  EXPECT_EQ(r.status, ChatStatus::kQuotaExceeded) << r.error;
-  EXPECT_EQ(r.http_status, 429);
-  EXPECT_EQ(r.http_requests, 1);
-  EXPECT_EQ(r.retries, 0);
-  EXPECT_EQ(server->stats().chat_requests, 1);
-}
+INSTANTIATE_TEST_SUITE_P(ClientServer, ClientServerFault, ::testing::ValuesIn(kFaultCases),
+                         [](const ::testing::TestParamInfo<FaultCase>& info) { return info.param.name; });
 
-TEST(ClientServer, ShouldRetryFalseIsObeyed) {
-  auto server = StartServer();
-  ASSERT_TRUE(server);
-  auto client = MakeClient(ClientConfig(*server));
-  ChatRequest req = ShfRequest();
-  req.headers = {{"X-Batchnav-Fault", "noretry*"}};
-  ChatResponse r = RunOne(*client, req);
-  EXPECT_EQ(r.status, ChatStatus::kServerError);
-  EXPECT_EQ(r.http_status, 500);
-  EXPECT_EQ(r.http_requests, 1);
-}
-
-TEST(ClientServer, BadRequestIsNotRetried) {
-  auto server = StartServer();
-  ASSERT_TRUE(server);
-  auto client = MakeClient(ClientConfig(*server));
-  ChatRequest req = ShfRequest();
-  req.headers = {{"X-Batchnav-Fault", "400*"}};
-  ChatResponse r = RunOne(*client, req);
-  EXPECT_EQ(r.status, ChatStatus::kHttpError);
-  EXPECT_EQ(r.http_requests, 1);
-}
-
-TEST(ClientServer, RateLimitExhaustsRetries) {
-  auto server = StartServer();
-  ASSERT_TRUE(server);
-  LlmClientConfig c = ClientConfig(*server);
-  c.max_retries = 2;
-  auto client = MakeClient(c);
-  ChatRequest req = ShfRequest();
-  req.headers = {{"X-Batchnav-Fault", "429*"}, {"X-Batchnav-Retry-After", "0"}};
-  ChatResponse r = RunOne(*client, req);
-  EXPECT_EQ(r.status, ChatStatus::kRateLimited);
-  EXPECT_EQ(r.retries, 2);
-  EXPECT_EQ(server->stats().chat_requests, 3);
-}
-
-TEST(ClientServer, ConnectionRefused) {
+TEST_F(ClientServer, ConnectionRefused) {
   // A port that was just free: bind an ephemeral port, then close it.
-  int port = 0;
+  LlmClientConfig c;
   {
     auto s = StartServer();
     ASSERT_TRUE(s);
-    port = s->port();
+    c = ClientConfig(*s);
   }
-  LlmClientConfig c;
-  c.base_url = "http://127.0.0.1:" + std::to_string(port) + "/v1";
-  c.model = "batchnav-cooccurrence";
-  c.api_key_env = "";
-  c.prices_path = kPrices;
   c.max_retries = 1;
-  c.backoff_base_ms = 10;
   c.backoff_max_ms = 10;
   auto client = MakeClient(c);
   ChatResponse r = RunOne(*client, ShfRequest());
@@ -310,29 +335,23 @@ TEST(ClientServer, ConnectionRefused) {
   EXPECT_EQ(r.http_requests, 2);
 }
 
-TEST(ClientServer, MissingUsageIsEstimated) {
-  auto server = StartServer();
-  ASSERT_TRUE(server);
-  auto client = MakeClient(ClientConfig(*server));
+TEST_F(ClientServer, MissingUsageIsEstimated) {
+  ASSERT_TRUE(Start());
   ChatRequest req = ShfRequest();
   req.headers = {{"X-Batchnav-Usage", "none"}};
-  ChatResponse r = RunOne(*client, req);
+  ChatResponse r = RunOne(*client_, req);
   ASSERT_TRUE(r.ok()) << r.error;
   EXPECT_TRUE(r.usage.estimated);
   EXPECT_EQ(r.usage.prompt_tokens, EstimatePromptTokens(req.messages));
   EXPECT_EQ(r.usage.completion_tokens, EstimateCompletionTokens(r.choices.at(0).content));
 }
 
-TEST(ClientServer, EmulatedPromptCacheIsBilledAtTheCachedRate) {
+TEST_F(ClientServer, EmulatedPromptCacheIsBilledAtTheCachedRate) {
   LlmServerOptions o = ServerOptions();
   o.prompt_cache_min_tokens = 128;  // the SHF system prompt is shorter than OpenAI's 1024
-  auto server = StartServer(o);
-  ASSERT_TRUE(server);
-  LlmClientConfig c = ClientConfig(*server);
-  c.model = "gpt-4.1";
-  auto client = MakeClient(c);
-  ChatResponse first = RunOne(*client, ShfRequest());
-  ChatResponse second = RunOne(*client, ShfRequest(VotePolarity::kPositive, 1, 0.5));
+  ASSERT_TRUE(Start(o, UseGpt41));
+  ChatResponse first = RunOne(*client_, ShfRequest());
+  ChatResponse second = RunOne(*client_, ShfRequest(VotePolarity::kPositive, 1, 0.5));
   ASSERT_TRUE(first.ok() && second.ok());
   EXPECT_EQ(first.usage.cached_prompt_tokens, 0);
   EXPECT_GT(second.usage.cached_prompt_tokens, 0);
@@ -343,15 +362,12 @@ TEST(ClientServer, EmulatedPromptCacheIsBilledAtTheCachedRate) {
   EXPECT_NEAR(second.cost_usd, expected, 1e-12);
 }
 
-TEST(ClientServer, CacheMissHitAndReplay) {
-  auto server = StartServer();
-  ASSERT_TRUE(server);
-  const std::string path = TmpPath("llm_cache.sqlite");
-  std::remove(path.c_str());
-  LlmClientConfig c = ClientConfig(*server);
+TEST_F(ClientServer, CacheMissHitAndReplay) {
+  server_ = StartServer();
+  ASSERT_TRUE(server_);
+  LlmClientConfig c = CachingClientConfig("llm_cache.sqlite");
+  const std::string path = c.cache_path;
   c.model = "gpt-4.1";
-  c.cache_mode = CacheMode::kReadWrite;
-  c.cache_path = path;
   c.seed = 5;
   ChatResponse miss, hit;
   {
@@ -360,7 +376,7 @@ TEST(ClientServer, CacheMissHitAndReplay) {
     ASSERT_TRUE(miss.ok()) << miss.error;
     EXPECT_FALSE(miss.cached);
     EXPECT_GT(miss.cost_usd, 0.0);
-    EXPECT_EQ(server->stats().chat_requests, 1);
+    EXPECT_EQ(server_->stats().chat_requests, 1);
     hit = RunOne(*client, ShfRequest(VotePolarity::kPositive, 3, 1.0));
     ASSERT_TRUE(hit.ok()) << hit.error;
     EXPECT_TRUE(hit.cached);
@@ -370,7 +386,7 @@ TEST(ClientServer, CacheMissHitAndReplay) {
     EXPECT_EQ(hit.usage.prompt_tokens, miss.usage.prompt_tokens);  // the original usage, for reference
     EXPECT_EQ(hit.usage.completion_tokens, miss.usage.completion_tokens);
     EXPECT_EQ(hit.billed_usage.prompt_tokens, 0);
-    EXPECT_EQ(server->stats().chat_requests, 1);
+    EXPECT_EQ(server_->stats().chat_requests, 1);
     for (size_t i = 0; i < 3; ++i) {
       EXPECT_EQ(hit.choices[i].content, miss.choices[i].content);
       EXPECT_TRUE(hit.choices[i].from_cache);
@@ -380,7 +396,7 @@ TEST(ClientServer, CacheMissHitAndReplay) {
     ASSERT_TRUE(more.ok());
     EXPECT_EQ(more.cached_samples, 3);
     EXPECT_EQ(more.http_requests, 1);
-    EXPECT_EQ(server->stats().chat_requests, 2);
+    EXPECT_EQ(server_->stats().chat_requests, 2);
   }
   {
     auto db = ResponseCache::Open(path, true);  // a real SQLite file with one row per sample
@@ -401,10 +417,10 @@ TEST(ClientServer, CacheMissHitAndReplay) {
   EXPECT_NE(absent.error.find("shf_neg"), std::string::npos);
   EXPECT_NE(absent.error.find(path), std::string::npos);
   EXPECT_EQ(absent.http_requests, 0);
-  EXPECT_EQ(server->stats().chat_requests, 2);
+  EXPECT_EQ(server_->stats().chat_requests, 2);
 }
 
-TEST(ClientServer, NSamplesAndFanOutGiveTheSameVotes) {
+TEST_F(ClientServer, NSamplesAndFanOutGiveTheSameVotes) {
   LlmServerOptions o = ServerOptions();
   o.seed = 7;
   auto server = StartServer(o);
@@ -438,48 +454,47 @@ TEST(ClientServer, NSamplesAndFanOutGiveTheSameVotes) {
   }
 }
 
-TEST(ClientServer, AutoDetectsServersThatRejectN) {
-  LlmServerOptions o = ServerOptions();
-  o.n_mode = ServerNMode::kReject;  // llama.cpp
-  auto server = StartServer(o);
-  ASSERT_TRUE(server);
-  auto client = MakeClient(ClientConfig(*server));
-  EXPECT_TRUE(client->supports_n());
-  ChatResponse r = RunOne(*client, ShfRequest(VotePolarity::kPositive, 3, 1.0));
-  ASSERT_TRUE(r.ok()) << r.error;
-  EXPECT_EQ(r.choices.size(), 3u);
-  EXPECT_FALSE(client->supports_n());
+// A client that starts out asking for n samples in one request, against a server whose n_mode is `mode`: three
+// samples come back, and the client has learnt not to ask for n.
+class ClientServerNMode : public ClientServer {
+ protected:
+  ChatResponse ThreeSamples(ServerNMode mode) {
+    LlmServerOptions o = ServerOptions();
+    o.n_mode = mode;
+    if (!Start(o)) return ChatResponse{};
+    EXPECT_TRUE(client_->supports_n());
+    ChatResponse r = RunOne(*client_, ShfRequest(VotePolarity::kPositive, 3, 1.0));
+    EXPECT_TRUE(r.ok()) << r.error;
+    EXPECT_EQ(r.choices.size(), 3u);
+    EXPECT_FALSE(client_->supports_n());
+    return r;
+  }
+};
+
+TEST_F(ClientServerNMode, AutoDetectsServersThatRejectN) {
+  const ChatResponse r = ThreeSamples(ServerNMode::kReject);  // llama.cpp
+  ASSERT_TRUE(server_);
   EXPECT_EQ(r.retries, 0);
-  EXPECT_EQ(server->stats().chat_requests, 4);  // the rejected n-request, then 3 singles
+  EXPECT_EQ(server_->stats().chat_requests, 4);  // the rejected n-request, then 3 singles
 }
 
-TEST(ClientServer, AutoDetectsServersThatIgnoreN) {
-  LlmServerOptions o = ServerOptions();
-  o.n_mode = ServerNMode::kIgnore;  // Ollama
-  auto server = StartServer(o);
-  ASSERT_TRUE(server);
-  auto client = MakeClient(ClientConfig(*server));
-  ChatResponse r = RunOne(*client, ShfRequest(VotePolarity::kPositive, 3, 1.0));
-  ASSERT_TRUE(r.ok()) << r.error;
-  EXPECT_EQ(r.choices.size(), 3u);
-  EXPECT_FALSE(client->supports_n());
-  EXPECT_EQ(server->stats().chat_requests, 3);  // one n-request answered once, then 2 singles
+TEST_F(ClientServerNMode, AutoDetectsServersThatIgnoreN) {
+  ThreeSamples(ServerNMode::kIgnore);  // Ollama
+  ASSERT_TRUE(server_);
+  EXPECT_EQ(server_->stats().chat_requests, 3);  // one n-request answered once, then 2 singles
 }
 
-TEST(ClientServer, ApiKeyNeverAppearsInErrorsOrLogs) {
+TEST_F(ClientServer, ApiKeyNeverAppearsInErrorsOrLogs) {
   const std::string secret = "sk-test-SECRET-4f9a2b7c1d";
   setenv("BN_TEST_LLM_CLIENT_KEY", secret.c_str(), 1);
   setenv("BN_TEST_LLM_SERVER_KEY", "sk-server-expects-another-key", 1);
   LlmServerOptions o = ServerOptions();
   o.api_key_env = "BN_TEST_LLM_SERVER_KEY";
-  auto server = StartServer(o);
-  ASSERT_TRUE(server);
-  const std::string cache_path = TmpPath("llm_key_cache.sqlite");
-  std::remove(cache_path.c_str());
-  LlmClientConfig c = ClientConfig(*server);
+  server_ = StartServer(o);
+  ASSERT_TRUE(server_);
+  LlmClientConfig c = CachingClientConfig("llm_key_cache.sqlite");
+  const std::string cache_path = c.cache_path;
   c.api_key_env = "BN_TEST_LLM_CLIENT_KEY";
-  c.cache_mode = CacheMode::kReadWrite;
-  c.cache_path = cache_path;
   SetLogLevel(LogLevel::kDebug);
   testing::internal::CaptureStderr();
   ChatResponse r;
@@ -491,7 +506,7 @@ TEST(ClientServer, ApiKeyNeverAppearsInErrorsOrLogs) {
   SetLogLevel(LogLevel::kInfo);
   EXPECT_EQ(r.status, ChatStatus::kHttpError);
   EXPECT_EQ(r.http_status, 401);
-  EXPECT_EQ(server->stats().auth_failures, 1);
+  EXPECT_EQ(server_->stats().auth_failures, 1);
   EXPECT_NE(r.error.find("Incorrect API key provided"), std::string::npos) << r.error;  // the server did echo it
   EXPECT_EQ(r.error.find(secret), std::string::npos) << r.error;
   EXPECT_NE(r.error.find("[redacted]"), std::string::npos);
@@ -516,15 +531,13 @@ TEST(ClientServer, ApiKeyNeverAppearsInErrorsOrLogs) {
   EXPECT_EQ(bytes.str().find(secret), std::string::npos);
 }
 
-TEST(ClientServer, VisionRequestWithADataUrl) {
-  auto server = StartServer();
-  ASSERT_TRUE(server);
-  auto client = MakeClient(ClientConfig(*server));
+TEST_F(ClientServer, VisionRequestWithADataUrl) {
+  ASSERT_TRUE(Start());
   ChatRequest req;
   req.messages = IntuitionMessages(InstructNavGoal("bed"), "Explore-nightstand",
                                    JpegDataUrl(std::string("\xff\xd8\xff\xe0 not really a jpeg", 22)));
   req.temperature = 0;
-  ChatResponse r = RunOne(*client, req);
+  ChatResponse r = RunOne(*client_, req);
   ASSERT_TRUE(r.ok()) << r.error;
   auto d = ParseIntuitionAnswer(r.choices.at(0).content);
   ASSERT_TRUE(d.ok()) << r.choices.at(0).content;
@@ -532,15 +545,11 @@ TEST(ClientServer, VisionRequestWithADataUrl) {
   EXPECT_GT(r.usage.prompt_tokens, 85);  // the image counts
 }
 
-TEST(ClientServer, ManyConcurrentRequestsFromManyThreads) {
+TEST_F(ClientServer, ManyConcurrentRequestsFromManyThreads) {
   LlmServerOptions o = ServerOptions();
   o.latency_ms = 5;
   o.latency_jitter_ms = 10;
-  auto server = StartServer(o);
-  ASSERT_TRUE(server);
-  LlmClientConfig c = ClientConfig(*server);
-  c.max_in_flight = 32;
-  auto client = MakeClient(c);
+  ASSERT_TRUE(Start(o, [](LlmClientConfig& c) { c.max_in_flight = 32; }));
   constexpr int kThreads = 4, kPerThread = 100;
   std::vector<std::vector<RequestId>> ids(kThreads);
   std::atomic<int> submitted{0};
@@ -550,28 +559,28 @@ TEST(ClientServer, ManyConcurrentRequestsFromManyThreads) {
       for (int i = 0; i < kPerThread; ++i) {
         ChatRequest req = ShfRequest(i % 2 ? VotePolarity::kNegative : VotePolarity::kPositive, 1, 1.0);
         req.seed = static_cast<uint64_t>(t * kPerThread + i);
-        ids[t].push_back(client->Submit(std::move(req)));
+        ids[t].push_back(client_->Submit(std::move(req)));
         ++submitted;
       }
     });
   }
   // Pump on this thread while the others submit, as the simulation loop does.
   const auto t0 = Clock::now();
-  while (submitted.load() < kThreads * kPerThread && MsSince(t0) < 10000) client->Pump();
+  while (submitted.load() < kThreads * kPerThread && MsSince(t0) < 10000) client_->Pump();
   for (auto& th : threads) th.join();
-  ASSERT_TRUE(client->WaitAll(30000));
+  ASSERT_TRUE(client_->WaitAll(30000));
   int ok = 0;
   for (const auto& list : ids) {
     for (RequestId id : list) {
-      auto r = client->TakeResult(id);
+      auto r = client_->TakeResult(id);
       ASSERT_TRUE(r.has_value());
       ok += r->ok();
     }
   }
   EXPECT_EQ(ok, kThreads * kPerThread);
-  EXPECT_EQ(server->stats().chat_requests, kThreads * kPerThread);
-  EXPECT_EQ(client->Stats().completed, kThreads * kPerThread);
-  EXPECT_TRUE(client->CompletedIds().empty());
+  EXPECT_EQ(server_->stats().chat_requests, kThreads * kPerThread);
+  EXPECT_EQ(client_->Stats().completed, kThreads * kPerThread);
+  EXPECT_TRUE(client_->CompletedIds().empty());
 }
 
 size_t Collect(char* data, size_t size, size_t n, void* out) {

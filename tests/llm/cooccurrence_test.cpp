@@ -6,6 +6,7 @@
 
 #include "src/llm/cooccurrence.h"
 #include "src/llm/prompts.h"
+#include "tests/common/error_cases.h"
 
 namespace bn::llm {
 namespace {
@@ -67,37 +68,25 @@ TEST(CooccurrenceTable, CommonSenseOrdering) {
   EXPECT_EQ(with_goal.score, 1.0);
 }
 
-TEST(CooccurrenceTable, RejectsUnknownRoom) {
-  auto t = CooccurrenceTable::Parse("rooms: [kitchen]\nobjects:\n  stove: {kichen: 1}\n", "bad.yaml");
-  ASSERT_FALSE(t.ok());
-  EXPECT_NE(t.status().message().find("bad.yaml: line 3"), std::string::npos);
-  EXPECT_NE(t.status().message().find("'kichen'"), std::string::npos);
+// Tables that must not parse, by what their error names.
+const testing::ErrorCase kBadTables[] = {
+    {"RejectsUnknownRoom", "rooms: [kitchen]\nobjects:\n  stove: {kichen: 1}\n", {"bad.yaml: line 3", "'kichen'"}},
+    {"RejectsWeightAboveOne", "rooms: [kitchen]\nobjects:\n  stove: {kitchen: 1.5}\n", {"outside [0, 1]"}},
+    {"RejectsAliasToUnknownObject",
+     "rooms: [kitchen]\nobjects:\n  stove: {kitchen: 1}\naliases:\n  oven: range\n",
+     {"'range'"}},
+    {"RejectsUnknownKey", "rooms: [kitchen]\nobjects:\n  stove: {kitchen: 1}\nroms: []\n", {"'roms'"}},
+    {"RejectsObjectWithoutRooms", "rooms: [kitchen]\nobjects:\n  stove: {kitchen: 0}\n", {"positive weight"}},
+};
+
+class CooccurrenceTableBad : public ::testing::TestWithParam<testing::ErrorCase> {};
+
+TEST_P(CooccurrenceTableBad, IsRejected) {
+  testing::ExpectErrorHas(CooccurrenceTable::Parse(GetParam().input, "bad.yaml"), GetParam().message_has);
 }
 
-TEST(CooccurrenceTable, RejectsWeightAboveOne) {
-  auto t = CooccurrenceTable::Parse("rooms: [kitchen]\nobjects:\n  stove: {kitchen: 1.5}\n", "bad.yaml");
-  ASSERT_FALSE(t.ok());
-  EXPECT_NE(t.status().message().find("outside [0, 1]"), std::string::npos);
-}
-
-TEST(CooccurrenceTable, RejectsAliasToUnknownObject) {
-  auto t = CooccurrenceTable::Parse("rooms: [kitchen]\nobjects:\n  stove: {kitchen: 1}\naliases:\n  oven: range\n",
-                                    "bad.yaml");
-  ASSERT_FALSE(t.ok());
-  EXPECT_NE(t.status().message().find("'range'"), std::string::npos);
-}
-
-TEST(CooccurrenceTable, RejectsUnknownKey) {
-  auto t = CooccurrenceTable::Parse("rooms: [kitchen]\nobjects:\n  stove: {kitchen: 1}\nroms: []\n", "bad.yaml");
-  ASSERT_FALSE(t.ok());
-  EXPECT_NE(t.status().message().find("'roms'"), std::string::npos);
-}
-
-TEST(CooccurrenceTable, RejectsObjectWithoutRooms) {
-  auto t = CooccurrenceTable::Parse("rooms: [kitchen]\nobjects:\n  stove: {kitchen: 0}\n", "bad.yaml");
-  ASSERT_FALSE(t.ok());
-  EXPECT_NE(t.status().message().find("positive weight"), std::string::npos);
-}
+INSTANTIATE_TEST_SUITE_P(CooccurrenceTable, CooccurrenceTableBad, ::testing::ValuesIn(kBadTables),
+                         testing::ErrorCaseName);
 
 TEST(PromptReading, BothClusterFormats) {
   auto code = ReadShfPrompt(ShfMessages(kPaperClusters, "knife", VotePolarity::kPositive));

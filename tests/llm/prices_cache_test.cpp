@@ -9,6 +9,7 @@
 #include "src/llm/client.h"
 #include "src/llm/prices.h"
 #include "src/llm/sha256.h"
+#include "tests/common/error_cases.h"
 
 namespace bn::llm {
 namespace {
@@ -72,37 +73,22 @@ TEST(Prices, CachedInputDefaultsToInput) {
   EXPECT_DOUBLE_EQ(t->Find("m")->cached_input_per_mtok, 1.5);
 }
 
-TEST(Prices, RejectsUnknownTopLevelKey) {
-  auto t = PriceTable::Parse("model:\n  m: {input: 1, output: 2}\n", "bad.yaml");
-  ASSERT_FALSE(t.ok());
-  EXPECT_NE(t.status().message().find("bad.yaml"), std::string::npos);
-  EXPECT_NE(t.status().message().find("'model'"), std::string::npos);
+// Price tables that must not parse, by what their error names.
+const testing::ErrorCase kBadPrices[] = {
+    {"RejectsUnknownTopLevelKey", "model:\n  m: {input: 1, output: 2}\n", {"bad.yaml", "'model'"}},
+    {"RejectsNegativePrice", "models:\n  m: {input: -1, output: 2}\n", {"line 2", "negative"}},
+    {"RejectsMissingOutput", "models:\n  m: {input: 1}\n", {"'m'"}},
+    {"RejectsNonNumber", "models:\n  m: {input: cheap, output: 2}\n", {"'input' is not a number"}},
+    {"RejectsUnknownField", "models:\n  m: {input: 1, output: 2, batch: 0.5}\n", {"'batch'"}},
+};
+
+class PricesBad : public ::testing::TestWithParam<testing::ErrorCase> {};
+
+TEST_P(PricesBad, IsRejected) {
+  testing::ExpectErrorHas(PriceTable::Parse(GetParam().input, "bad.yaml"), GetParam().message_has);
 }
 
-TEST(Prices, RejectsNegativePrice) {
-  auto t = PriceTable::Parse("models:\n  m: {input: -1, output: 2}\n", "bad.yaml");
-  ASSERT_FALSE(t.ok());
-  EXPECT_NE(t.status().message().find("line 2"), std::string::npos);
-  EXPECT_NE(t.status().message().find("negative"), std::string::npos);
-}
-
-TEST(Prices, RejectsMissingOutput) {
-  auto t = PriceTable::Parse("models:\n  m: {input: 1}\n", "bad.yaml");
-  ASSERT_FALSE(t.ok());
-  EXPECT_NE(t.status().message().find("'m'"), std::string::npos);
-}
-
-TEST(Prices, RejectsNonNumber) {
-  auto t = PriceTable::Parse("models:\n  m: {input: cheap, output: 2}\n", "bad.yaml");
-  ASSERT_FALSE(t.ok());
-  EXPECT_NE(t.status().message().find("'input' is not a number"), std::string::npos);
-}
-
-TEST(Prices, RejectsUnknownField) {
-  auto t = PriceTable::Parse("models:\n  m: {input: 1, output: 2, batch: 0.5}\n", "bad.yaml");
-  ASSERT_FALSE(t.ok());
-  EXPECT_NE(t.status().message().find("'batch'"), std::string::npos);
-}
+INSTANTIATE_TEST_SUITE_P(Prices, PricesBad, ::testing::ValuesIn(kBadPrices), testing::ErrorCaseName);
 
 TEST(Prices, MissingFileIsNotFound) {
   auto t = PriceTable::Load("/nonexistent/prices.yaml");
