@@ -1,8 +1,9 @@
 #pragma once
-// Inputs that must be rejected: a check that a load failed with a message naming what is wrong, and a named case
-// type for the table-driven tests of parsers (TEST_P over a list of bad inputs).
+// Inputs that must be rejected: a check that a load failed with a message naming what is wrong, and named case
+// types for table-driven tests (TEST_P over a list of bad inputs, each instance named after its case).
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -31,10 +32,27 @@ struct ErrorCase {
   std::vector<std::string> message_has;
 };
 
-// Prints only the name, so a failing case shows which one it is rather than gtest's byte dump.
+// One bad value of a T: the test's name, how it spoils a valid T, and what the error must name.
+template <class T>
+struct SpoiledCase {
+  std::string name;
+  std::function<void(T&)> spoil;
+  std::string what;
+};
+
+// Both print only the name, so a failing case shows which one it is rather than gtest's byte dump.
 inline void PrintTo(const ErrorCase& c, std::ostream* os) { *os << c.name; }
 
-// The name of a TEST_P instance: the case's own (INSTANTIATE_TEST_SUITE_P's last argument).
-inline std::string ErrorCaseName(const ::testing::TestParamInfo<ErrorCase>& info) { return info.param.name; }
+template <class T>
+void PrintTo(const SpoiledCase<T>& c, std::ostream* os) {
+  *os << c.name;
+}
+
+// The name of a TEST_P instance: its case's own (INSTANTIATE_TEST_SUITE_P's last argument), for any case type
+// with a `name`.
+template <class Case>
+std::string CaseName(const ::testing::TestParamInfo<Case>& info) {
+  return info.param.name;
+}
 
 }  // namespace bn::testing

@@ -19,6 +19,7 @@
 #include "src/llm/client.h"
 #include "src/llm/prompts.h"
 #include "src/llm/server.h"
+#include "tests/common/error_cases.h"
 
 namespace bn::llm {
 namespace {
@@ -317,7 +318,7 @@ TEST_P(ClientServerFault, Request) {
 }
 
 INSTANTIATE_TEST_SUITE_P(ClientServer, ClientServerFault, ::testing::ValuesIn(kFaultCases),
-                         [](const ::testing::TestParamInfo<FaultCase>& info) { return info.param.name; });
+                         testing::CaseName<FaultCase>);
 
 TEST_F(ClientServer, ConnectionRefused) {
   // A port that was just free: bind an ephemeral port, then close it.
@@ -496,13 +497,13 @@ TEST_F(ClientServer, ApiKeyNeverAppearsInErrorsOrLogs) {
   const std::string cache_path = c.cache_path;
   c.api_key_env = "BN_TEST_LLM_CLIENT_KEY";
   SetLogLevel(LogLevel::kDebug);
-  testing::internal::CaptureStderr();
+  ::testing::internal::CaptureStderr();
   ChatResponse r;
   {
     auto client = MakeClient(c);
     r = RunOne(*client, ShfRequest());
   }
-  const std::string logs = testing::internal::GetCapturedStderr();
+  const std::string logs = ::testing::internal::GetCapturedStderr();
   SetLogLevel(LogLevel::kInfo);
   EXPECT_EQ(r.status, ChatStatus::kHttpError);
   EXPECT_EQ(r.http_status, 401);

@@ -86,7 +86,7 @@ TEST_P(CooccurrenceTableBad, IsRejected) {
 }
 
 INSTANTIATE_TEST_SUITE_P(CooccurrenceTable, CooccurrenceTableBad, ::testing::ValuesIn(kBadTables),
-                         testing::ErrorCaseName);
+                         testing::CaseName<testing::ErrorCase>);
 
 TEST(PromptReading, BothClusterFormats) {
   auto code = ReadShfPrompt(ShfMessages(kPaperClusters, "knife", VotePolarity::kPositive));

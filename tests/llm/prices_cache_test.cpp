@@ -88,7 +88,7 @@ TEST_P(PricesBad, IsRejected) {
   testing::ExpectErrorHas(PriceTable::Parse(GetParam().input, "bad.yaml"), GetParam().message_has);
 }
 
-INSTANTIATE_TEST_SUITE_P(Prices, PricesBad, ::testing::ValuesIn(kBadPrices), testing::ErrorCaseName);
+INSTANTIATE_TEST_SUITE_P(Prices, PricesBad, ::testing::ValuesIn(kBadPrices), testing::CaseName<testing::ErrorCase>);
 
 TEST(Prices, MissingFileIsNotFound) {
   auto t = PriceTable::Load("/nonexistent/prices.yaml");

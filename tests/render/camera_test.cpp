@@ -1,8 +1,12 @@
 // CameraSpec validation (one test per bad field) and the intrinsics the mapping code relies on.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <string>
+
 #include "src/render/camera.h"
 #include "src/render/renderer.h"
+#include "tests/common/error_cases.h"
 
 namespace bn {
 namespace {
@@ -15,60 +19,31 @@ void ExpectRejected(const CameraSpec& camera, const std::string& field) {
 
 TEST(ValidateCamera, DefaultsAreValid) { EXPECT_TRUE(ValidateCamera(CameraSpec{}).ok()); }
 
-TEST(ValidateCamera, ZeroWidthIsRejected) {
+// One bad field per case: CameraSpec{} as `spoil` changes it, and the key the error must name.
+using BadCamera = testing::SpoiledCase<CameraSpec>;
+
+const BadCamera kBadCameras[] = {
+    {"ZeroWidthIsRejected", [](CameraSpec& c) { c.width = 0; }, "camera.width"},
+    {"NegativeHeightIsRejected", [](CameraSpec& c) { c.height = -4; }, "camera.height"},
+    {"HugeWidthIsRejected", [](CameraSpec& c) { c.width = 100000; }, "camera.width"},
+    {"ZeroHfovIsRejected", [](CameraSpec& c) { c.hfov_deg = 0.f; }, "camera.hfov_deg"},
+    {"Hfov180IsRejected", [](CameraSpec& c) { c.hfov_deg = 180.f; }, "camera.hfov_deg"},
+    {"NanHfovIsRejected", [](CameraSpec& c) { c.hfov_deg = NAN; }, "camera.hfov_deg"},
+    {"InfiniteCameraHeightIsRejected", [](CameraSpec& c) { c.height_m = INFINITY; }, "camera.height_m"},
+    {"NegativeMinDepthIsRejected", [](CameraSpec& c) { c.min_depth_m = -0.1f; }, "camera.min_depth_m"},
+    {"MinDepthNotBelowMaxIsRejected", [](CameraSpec& c) { c.min_depth_m = c.max_depth_m = 5.f; }, "camera.max_depth_m"},
+};
+
+class ValidateCameraBad : public ::testing::TestWithParam<BadCamera> {};
+
+TEST_P(ValidateCameraBad, IsRejected) {
   CameraSpec c;
-  c.width = 0;
-  ExpectRejected(c, "camera.width");
+  GetParam().spoil(c);
+  ExpectRejected(c, GetParam().what);
 }
 
-TEST(ValidateCamera, NegativeHeightIsRejected) {
-  CameraSpec c;
-  c.height = -4;
-  ExpectRejected(c, "camera.height");
-}
-
-TEST(ValidateCamera, HugeWidthIsRejected) {
-  CameraSpec c;
-  c.width = 100000;
-  ExpectRejected(c, "camera.width");
-}
-
-TEST(ValidateCamera, ZeroHfovIsRejected) {
-  CameraSpec c;
-  c.hfov_deg = 0.f;
-  ExpectRejected(c, "camera.hfov_deg");
-}
-
-TEST(ValidateCamera, Hfov180IsRejected) {
-  CameraSpec c;
-  c.hfov_deg = 180.f;
-  ExpectRejected(c, "camera.hfov_deg");
-}
-
-TEST(ValidateCamera, NanHfovIsRejected) {
-  CameraSpec c;
-  c.hfov_deg = NAN;
-  ExpectRejected(c, "camera.hfov_deg");
-}
-
-TEST(ValidateCamera, InfiniteCameraHeightIsRejected) {
-  CameraSpec c;
-  c.height_m = INFINITY;
-  ExpectRejected(c, "camera.height_m");
-}
-
-TEST(ValidateCamera, NegativeMinDepthIsRejected) {
-  CameraSpec c;
-  c.min_depth_m = -0.1f;
-  ExpectRejected(c, "camera.min_depth_m");
-}
-
-TEST(ValidateCamera, MinDepthNotBelowMaxIsRejected) {
-  CameraSpec c;
-  c.min_depth_m = 5.f;
-  c.max_depth_m = 5.f;
-  ExpectRejected(c, "camera.max_depth_m");
-}
+INSTANTIATE_TEST_SUITE_P(ValidateCamera, ValidateCameraBad, ::testing::ValuesIn(kBadCameras),
+                         testing::CaseName<BadCamera>);
 
 TEST(ValidateCamera, CreateRejectsBadCamera) {
   CameraSpec c;

@@ -7,11 +7,14 @@
 #include <cstring>
 #include <limits>
 #include <memory>
+#include <ostream>
+#include <string>
 #include <vector>
 
 #include "src/core/parallel.h"
 #include "src/render/renderer.h"
 #include "src/render/test_scenes.h"
+#include "tests/common/error_cases.h"
 
 namespace bn {
 namespace {
@@ -26,6 +29,15 @@ std::unique_ptr<BatchRenderer> CreateOrDie(const CameraSpec& camera, int slots, 
   auto renderer = BatchRenderer::Create(camera, slots, rgb, packet_width);
   EXPECT_TRUE(renderer.ok()) << renderer.status().ToString();
   return renderer.ok() ? std::move(*renderer) : nullptr;
+}
+
+// A camera of width x height pixels, the other settings CameraSpec's defaults unless given.
+CameraSpec Camera(int width, int height, float hfov_deg = CameraSpec().hfov_deg) {
+  CameraSpec camera;
+  camera.width = width;
+  camera.height = height;
+  camera.hfov_deg = hfov_deg;
+  return camera;
 }
 
 AgentPose Pose(float x, float y, float z, float yaw) {
@@ -106,43 +118,37 @@ void ExpectAnalyticRoom(const CameraSpec& camera, int packet_width, SensorMode m
   EXPECT_GT(checked_semantics, static_cast<int>(poses.size()) * camera.width * camera.height * 9 / 10);
 }
 
-TEST(BatchRenderer, BoxRoomDepthIsClosedFormPacket16) {
+// A camera and the packet widths it renders with, in one mode: the closed-form room and packet == single-ray cases.
+struct CameraCase {
+  std::string name;
   CameraSpec camera;
-  camera.width = 96;
-  camera.height = 72;
-  ExpectAnalyticRoom(camera, 16, SensorMode::kPacket);
+  std::vector<int> packet_widths;
+  SensorMode mode;
+};
+
+void PrintTo(const CameraCase& c, std::ostream* os) { *os << c.name; }
+
+class BatchRendererRoom : public ::testing::TestWithParam<CameraCase> {};
+
+TEST_P(BatchRendererRoom, DepthAndSemanticsAreClosedForm) {
+  for (int packet_width : GetParam().packet_widths) {
+    SCOPED_TRACE("packet width " + std::to_string(packet_width));
+    ExpectAnalyticRoom(GetParam().camera, packet_width, GetParam().mode);
+  }
 }
 
-TEST(BatchRenderer, BoxRoomDepthIsClosedFormPacket8) {
-  CameraSpec camera;
-  camera.width = 96;
-  camera.height = 72;
-  ExpectAnalyticRoom(camera, 8, SensorMode::kPacket);
-}
-
-TEST(BatchRenderer, BoxRoomDepthIsClosedFormSingle) {
-  CameraSpec camera;
-  camera.width = 96;
-  camera.height = 72;
-  ExpectAnalyticRoom(camera, 0, SensorMode::kSingle);
-}
-
-TEST(BatchRenderer, OddResolutionMatchesClosedForm) {
-  CameraSpec camera;
-  camera.width = 30;
-  camera.height = 17;
-  camera.hfov_deg = 90.f;
-  ExpectAnalyticRoom(camera, 16, SensorMode::kPacket);
-  ExpectAnalyticRoom(camera, 8, SensorMode::kPacket);
-}
+INSTANTIATE_TEST_SUITE_P(
+    BatchRenderer, BatchRendererRoom,
+    ::testing::Values(CameraCase{"BoxRoomDepthIsClosedFormPacket16", Camera(96, 72), {16}, SensorMode::kPacket},
+                      CameraCase{"BoxRoomDepthIsClosedFormPacket8", Camera(96, 72), {8}, SensorMode::kPacket},
+                      CameraCase{"BoxRoomDepthIsClosedFormSingle", Camera(96, 72), {0}, SensorMode::kSingle},
+                      CameraCase{"OddResolutionMatchesClosedForm", Camera(30, 17, 90.f), {16, 8}, SensorMode::kPacket}),
+    testing::CaseName<CameraCase>);
 
 TEST(BatchRenderer, NearHitsReadMinDepth) {
   const Aabb room{{-2.f, 0.f, -3.f}, {2.f, 2.5f, 3.f}};
   auto scene = BuildOrDie(MakeBoxRoom(room));
-  CameraSpec camera;
-  camera.width = 16;
-  camera.height = 12;
-  camera.hfov_deg = 30.f;
+  const CameraSpec camera = Camera(16, 12, 30.f);
   auto renderer = CreateOrDie(camera, 1, false);
   RenderAll(renderer.get(), scene.get(), {Pose(0, 0, -2.7f, 0)}, SensorMode::kPacket);  // 0.3 m from z-min wall
   for (int p = 0; p < camera.width * camera.height; ++p) {
@@ -159,9 +165,7 @@ TEST(BatchRenderer, SemanticIdsLandOnTheRightObject) {
   AddObject(7, "chair", &mesh);
   FinishObjects(&mesh);
   auto scene = BuildOrDie(std::move(mesh));
-  CameraSpec camera;
-  camera.width = 64;
-  camera.height = 48;
+  const CameraSpec camera = Camera(64, 48);
   for (int packet_width : {16, 8}) {
     auto renderer = CreateOrDie(camera, 1, false, packet_width);
     RenderAll(renderer.get(), scene.get(), {Pose(0, 0, 0, 0)}, SensorMode::kPacket);
@@ -198,9 +202,7 @@ TEST(BatchRenderer, YawAndImageOrientationFollowHabitat) {
   AddObject(8, "b", &mesh);
   FinishObjects(&mesh);
   auto scene = BuildOrDie(std::move(mesh));
-  CameraSpec camera;
-  camera.width = 40;
-  camera.height = 30;
+  const CameraSpec camera = Camera(40, 30);
   auto renderer = CreateOrDie(camera, 2, false);
   RenderAll(renderer.get(), scene.get(), {Pose(0, 0, 0, 0), Pose(0, 0, 9.f, static_cast<float>(M_PI / 2))},
             SensorMode::kPacket);
@@ -221,15 +223,30 @@ TEST(BatchRenderer, YawAndImageOrientationFollowHabitat) {
   }
 }
 
+// The synthetic apartment from `count` sampled view poses, and two RGB renderers of `camera` with a slot for each:
+// for the tests that render the same frames two ways.
+struct TwoRenderers {
+  std::shared_ptr<const RenderScene> scene;
+  std::vector<AgentPose> poses;
+  std::unique_ptr<BatchRenderer> a, b;
+};
+
+TwoRenderers ApartmentTwice(const CameraSpec& camera, int count, uint64_t seed, int packet_width = 0) {
+  TwoRenderers t;
+  t.scene = BuildOrDie(MakeSyntheticApartment());
+  t.poses = SampleViewPoses(*t.scene, 0.f, count, seed);
+  t.a = CreateOrDie(camera, count, true, packet_width);
+  t.b = CreateOrDie(camera, count, true, packet_width);
+  return t;
+}
+
 void ExpectPacketEqualsSingle(const CameraSpec& camera, int packet_width) {
-  ApartmentOptions options;
-  auto scene = BuildOrDie(MakeSyntheticApartment(options));
-  const std::vector<AgentPose> poses = SampleViewPoses(*scene, 0.f, 6, 11);
-  ASSERT_EQ(poses.size(), 6u);
-  auto packet = CreateOrDie(camera, 6, true, packet_width);
-  auto single = CreateOrDie(camera, 6, true, packet_width);
-  RenderAll(packet.get(), scene.get(), poses, SensorMode::kPacket);
-  RenderAll(single.get(), scene.get(), poses, SensorMode::kSingle);
+  const TwoRenderers t = ApartmentTwice(camera, 6, 11, packet_width);
+  ASSERT_EQ(t.poses.size(), 6u);
+  BatchRenderer* packet = t.a.get();
+  BatchRenderer* single = t.b.get();
+  RenderAll(packet, t.scene.get(), t.poses, SensorMode::kPacket);
+  RenderAll(single, t.scene.get(), t.poses, SensorMode::kSingle);
   const size_t pixels = static_cast<size_t>(6) * camera.width * camera.height;
   size_t depth_diff = 0, semantic_diff = 0, rgb_diff = 0;
   for (size_t p = 0; p < pixels; ++p) {
@@ -247,72 +264,57 @@ void ExpectPacketEqualsSingle(const CameraSpec& camera, int packet_width) {
   EXPECT_EQ(std::count(packet->depth(0), packet->depth(0) + pixels, 0.f), 0);
 }
 
-TEST(BatchRenderer, Packet16EqualsSingleRays) {
-  CameraSpec camera;
-  camera.width = 160;
-  camera.height = 120;
-  ExpectPacketEqualsSingle(camera, 16);
+class BatchRendererPacket : public ::testing::TestWithParam<CameraCase> {};
+
+TEST_P(BatchRendererPacket, EqualsSingleRays) {
+  for (int packet_width : GetParam().packet_widths) {
+    SCOPED_TRACE("packet width " + std::to_string(packet_width));
+    ExpectPacketEqualsSingle(GetParam().camera, packet_width);
+  }
 }
 
-TEST(BatchRenderer, Packet8EqualsSingleRays) {
-  CameraSpec camera;
-  camera.width = 160;
-  camera.height = 120;
-  ExpectPacketEqualsSingle(camera, 8);
-}
-
-TEST(BatchRenderer, PacketEqualsSingleRaysAtOddResolution) {
-  CameraSpec camera;
-  camera.width = 30;
-  camera.height = 17;
-  ExpectPacketEqualsSingle(camera, 16);
-  ExpectPacketEqualsSingle(camera, 8);
-}
+INSTANTIATE_TEST_SUITE_P(
+    BatchRenderer, BatchRendererPacket,
+    ::testing::Values(CameraCase{"Packet16EqualsSingleRays", Camera(160, 120), {16}, SensorMode::kPacket},
+                      CameraCase{"Packet8EqualsSingleRays", Camera(160, 120), {8}, SensorMode::kPacket},
+                      CameraCase{
+                          "PacketEqualsSingleRaysAtOddResolution", Camera(30, 17), {16, 8}, SensorMode::kPacket}),
+    testing::CaseName<CameraCase>);
 
 TEST(BatchRenderer, ThreadCountDoesNotChangeImages) {
-  auto scene = BuildOrDie(MakeSyntheticApartment());
-  const std::vector<AgentPose> poses = SampleViewPoses(*scene, 0.f, 8, 5);
-  ASSERT_EQ(poses.size(), 8u);
-  CameraSpec camera;
-  camera.width = 128;
-  camera.height = 96;
-  auto one = CreateOrDie(camera, 8, true);
-  auto two = CreateOrDie(camera, 8, true);
+  const CameraSpec camera = Camera(128, 96);
+  const TwoRenderers t = ApartmentTwice(camera, 8, 5);
+  ASSERT_EQ(t.poses.size(), 8u);  // a renders with one thread, b with two
   {
     ThreadLimit limit(1);
-    RenderAll(one.get(), scene.get(), poses, SensorMode::kPacket);
+    RenderAll(t.a.get(), t.scene.get(), t.poses, SensorMode::kPacket);
   }
   {
     ThreadLimit limit(2);
-    RenderAll(two.get(), scene.get(), poses, SensorMode::kPacket);
+    RenderAll(t.b.get(), t.scene.get(), t.poses, SensorMode::kPacket);
   }
   const size_t pixels = static_cast<size_t>(8) * camera.width * camera.height;
-  EXPECT_EQ(std::memcmp(one->depth(0), two->depth(0), pixels * sizeof(float)), 0);
-  EXPECT_EQ(std::memcmp(one->semantic(0), two->semantic(0), pixels * sizeof(int32_t)), 0);
-  EXPECT_EQ(std::memcmp(one->rgb(0), two->rgb(0), pixels * 3), 0);
+  EXPECT_EQ(std::memcmp(t.a->depth(0), t.b->depth(0), pixels * sizeof(float)), 0);
+  EXPECT_EQ(std::memcmp(t.a->semantic(0), t.b->semantic(0), pixels * sizeof(int32_t)), 0);
+  EXPECT_EQ(std::memcmp(t.a->rgb(0), t.b->rgb(0), pixels * 3), 0);
 }
 
 TEST(BatchRenderer, RgbWantedLimitsShadingToThoseSlots) {
-  auto scene = BuildOrDie(MakeSyntheticApartment());
-  const std::vector<AgentPose> poses = SampleViewPoses(*scene, 0.f, 4, 11);
-  ASSERT_EQ(poses.size(), 4u);
-  CameraSpec camera;
-  camera.width = 64;
-  camera.height = 48;
-  auto all = CreateOrDie(camera, 4, true);
-  auto some = CreateOrDie(camera, 4, true);
-  RenderAll(all.get(), scene.get(), poses, SensorMode::kPacket);
-  std::vector<const RenderScene*> scenes(poses.size(), scene.get());
+  const CameraSpec camera = Camera(64, 48);
+  const TwoRenderers t = ApartmentTwice(camera, 4, 11);
+  ASSERT_EQ(t.poses.size(), 4u);  // a shades every slot, b only the wanted ones
+  RenderAll(t.a.get(), t.scene.get(), t.poses, SensorMode::kPacket);
+  std::vector<const RenderScene*> scenes(t.poses.size(), t.scene.get());
   const uint8_t wanted[4] = {1, 0, 1, 0};
-  ASSERT_TRUE(some->Render(scenes.data(), poses.data(), nullptr, 4, SensorMode::kPacket, wanted).ok());
+  ASSERT_TRUE(t.b->Render(scenes.data(), t.poses.data(), nullptr, 4, SensorMode::kPacket, wanted).ok());
   const size_t pixels = static_cast<size_t>(camera.width) * camera.height;
   for (int s = 0; s < 4; ++s) {
-    EXPECT_EQ(std::memcmp(all->depth(s), some->depth(s), pixels * sizeof(float)), 0) << s;
-    EXPECT_EQ(std::memcmp(all->semantic(s), some->semantic(s), pixels * sizeof(int32_t)), 0) << s;
+    EXPECT_EQ(std::memcmp(t.a->depth(s), t.b->depth(s), pixels * sizeof(float)), 0) << s;
+    EXPECT_EQ(std::memcmp(t.a->semantic(s), t.b->semantic(s), pixels * sizeof(int32_t)), 0) << s;
     size_t lit = 0;
-    for (size_t p = 0; p < 3 * pixels; ++p) lit += some->rgb(s)[p] != 0;
+    for (size_t p = 0; p < 3 * pixels; ++p) lit += t.b->rgb(s)[p] != 0;
     if (wanted[s]) {
-      EXPECT_EQ(std::memcmp(all->rgb(s), some->rgb(s), pixels * 3), 0) << s;
+      EXPECT_EQ(std::memcmp(t.a->rgb(s), t.b->rgb(s), pixels * 3), 0) << s;
     } else {
       EXPECT_EQ(lit, 0u) << "slot " << s << " was shaded";  // still the zero-initialised buffer
     }
@@ -322,9 +324,7 @@ TEST(BatchRenderer, RgbWantedLimitsShadingToThoseSlots) {
 TEST(BatchRenderer, InactiveSlotsKeepTheirImages) {
   const Aabb room{{-2.f, 0.f, -3.f}, {2.f, 2.5f, 3.f}};
   auto scene = BuildOrDie(MakeBoxRoom(room));
-  CameraSpec camera;
-  camera.width = 20;
-  camera.height = 12;
+  const CameraSpec camera = Camera(20, 12);
   auto renderer = CreateOrDie(camera, 3, false);
   std::vector<AgentPose> poses = {Pose(0, 0, 0, 0), Pose(0, 0, 0, 0), Pose(0, 0, 0, 0)};
   RenderAll(renderer.get(), scene.get(), poses, SensorMode::kPacket);
@@ -364,9 +364,7 @@ TEST(BatchRenderer, MissesReadZeroDepthNoObjectAndBlack) {
   AddObject(4, "box", &mesh);
   FinishObjects(&mesh);
   auto scene = BuildOrDie(std::move(mesh));
-  CameraSpec camera;
-  camera.width = 33;
-  camera.height = 21;
+  const CameraSpec camera = Camera(33, 21);
   auto renderer = CreateOrDie(camera, 1, true);
   RenderAll(renderer.get(), scene.get(), {Pose(0, 0, 0, 0)}, SensorMode::kPacket);
   const int corner = 0, centre = (camera.height / 2) * camera.width + camera.width / 2;
@@ -407,10 +405,7 @@ TEST(BatchRenderer, TexturedWallShowsNearestTexelWithHeadlightShading) {
   AddObject(3, "painting", &mesh);
   FinishObjects(&mesh);
   auto scene = BuildOrDie(std::move(mesh));
-  CameraSpec camera;
-  camera.width = 40;
-  camera.height = 40;
-  camera.hfov_deg = 40.f;  // the wall (tan = 0.5) fills the view (tan(20 deg) = 0.36)
+  const CameraSpec camera = Camera(40, 40, 40.f);  // the wall (tan = 0.5) fills the view (tan(20 deg) = 0.36)
   for (SensorMode mode : {SensorMode::kPacket, SensorMode::kSingle}) {
     auto renderer = CreateOrDie(camera, 1, true);
     RenderAll(renderer.get(), scene.get(), {Pose(0, 0, 0, 0)}, mode);
@@ -492,64 +487,47 @@ SceneMesh OneBox() {
 
 TEST(RenderSceneBuild, NullMeshIsRejected) { EXPECT_FALSE(RenderScene::Build(nullptr).ok()); }
 
-TEST(RenderSceneBuild, EmptyMeshIsRejected) { ExpectBuildRejects(SceneMesh{}, "no triangles"); }
+// A malformed mesh: OneBox() as `spoil` changes it, and what Build's error must name.
+using BadMeshCase = testing::SpoiledCase<SceneMesh>;
 
-TEST(RenderSceneBuild, IndexCountNotMultipleOfThreeIsRejected) {
+const BadMeshCase kBadMeshes[] = {
+    {"EmptyMeshIsRejected", [](SceneMesh& m) { m = SceneMesh{}; }, "no triangles"},
+    {"IndexCountNotMultipleOfThreeIsRejected", [](SceneMesh& m) { m.indices.push_back(0); }, "multiple of 3"},
+    {"IndexOutOfRangeIsRejected", [](SceneMesh& m) { m.indices[7] = 1000; }, "triangle 2 references vertex 1000"},
+    {"NonFiniteVertexIsRejected", [](SceneMesh& m) { m.vertices[3].y = NAN; }, "vertex 3"},
+    {"MissingTriangleObjectsAreRejected", [](SceneMesh& m) { m.triangle_object.pop_back(); }, "triangle_object"},
+    {"WrongTriangleColorCountIsRejected", [](SceneMesh& m) { m.triangle_color.pop_back(); }, "triangle_color"},
+    {"WrongUvCountIsRejected", [](SceneMesh& m) { m.uvs.resize(2); }, "uvs"},
+    {"TextureIndexOutOfRangeIsRejected",
+     [](SceneMesh& m) {
+       m.uvs.resize(m.vertices.size());
+       m.triangle_texture.assign(m.NumTriangles(), -1);
+       m.triangle_texture[4] = 0;
+     },
+     "triangle 4 uses texture 0"},
+    {"TexturedTriangleWithoutUvsIsRejected",
+     [](SceneMesh& m) {
+       m.textures.push_back(Texture{1, 1, {1, 2, 3}});
+       m.triangle_texture.assign(m.NumTriangles(), 0);
+     },
+     "no uvs"},
+    {"TruncatedTextureIsRejected",
+     [](SceneMesh& m) {
+       m.textures.push_back(Texture{2, 2, {1, 2, 3}});
+     },
+     "texture 0 is 2x2"},
+};
+
+class RenderSceneBuildBad : public ::testing::TestWithParam<BadMeshCase> {};
+
+TEST_P(RenderSceneBuildBad, IsRejected) {
   SceneMesh mesh = OneBox();
-  mesh.indices.push_back(0);
-  ExpectBuildRejects(mesh, "multiple of 3");
+  GetParam().spoil(mesh);
+  ExpectBuildRejects(mesh, GetParam().what);
 }
 
-TEST(RenderSceneBuild, IndexOutOfRangeIsRejected) {
-  SceneMesh mesh = OneBox();
-  mesh.indices[7] = 1000;
-  ExpectBuildRejects(mesh, "triangle 2 references vertex 1000");
-}
-
-TEST(RenderSceneBuild, NonFiniteVertexIsRejected) {
-  SceneMesh mesh = OneBox();
-  mesh.vertices[3].y = NAN;
-  ExpectBuildRejects(mesh, "vertex 3");
-}
-
-TEST(RenderSceneBuild, MissingTriangleObjectsAreRejected) {
-  SceneMesh mesh = OneBox();
-  mesh.triangle_object.pop_back();
-  ExpectBuildRejects(mesh, "triangle_object");
-}
-
-TEST(RenderSceneBuild, WrongTriangleColorCountIsRejected) {
-  SceneMesh mesh = OneBox();
-  mesh.triangle_color.pop_back();
-  ExpectBuildRejects(mesh, "triangle_color");
-}
-
-TEST(RenderSceneBuild, WrongUvCountIsRejected) {
-  SceneMesh mesh = OneBox();
-  mesh.uvs.resize(2);
-  ExpectBuildRejects(mesh, "uvs");
-}
-
-TEST(RenderSceneBuild, TextureIndexOutOfRangeIsRejected) {
-  SceneMesh mesh = OneBox();
-  mesh.uvs.resize(mesh.vertices.size());
-  mesh.triangle_texture.assign(mesh.NumTriangles(), -1);
-  mesh.triangle_texture[4] = 0;
-  ExpectBuildRejects(mesh, "triangle 4 uses texture 0");
-}
-
-TEST(RenderSceneBuild, TexturedTriangleWithoutUvsIsRejected) {
-  SceneMesh mesh = OneBox();
-  mesh.textures.push_back(Texture{1, 1, {1, 2, 3}});
-  mesh.triangle_texture.assign(mesh.NumTriangles(), 0);
-  ExpectBuildRejects(mesh, "no uvs");
-}
-
-TEST(RenderSceneBuild, TruncatedTextureIsRejected) {
-  SceneMesh mesh = OneBox();
-  mesh.textures.push_back(Texture{2, 2, {1, 2, 3}});
-  ExpectBuildRejects(mesh, "texture 0 is 2x2");
-}
+INSTANTIATE_TEST_SUITE_P(RenderSceneBuild, RenderSceneBuildBad, ::testing::ValuesIn(kBadMeshes),
+                         testing::CaseName<BadMeshCase>);
 
 }  // namespace
 }  // namespace bn
