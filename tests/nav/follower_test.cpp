@@ -6,6 +6,7 @@
 #include "src/core/parallel.h"
 #include "src/core/rng.h"
 #include "src/nav/greedy_follower.h"
+#include "tests/nav/house_navmesh.h"
 #include "tests/nav/test_scenes.h"
 
 namespace bn {
@@ -13,14 +14,7 @@ namespace {
 
 constexpr float kPi = 3.14159265358979323846f;
 
-std::shared_ptr<NavMesh> House() {
-  static std::shared_ptr<NavMesh> nav = [] {
-    auto built = NavMesh::Build(test::HouseScene(), NavMeshSettings());
-    EXPECT_TRUE(built.ok()) << built.status().ToString();
-    return *built;
-  }();
-  return nav;
-}
+std::shared_ptr<NavMesh> House() { return test::HouseNavMesh(); }
 
 struct Pair {
   AgentPose start;

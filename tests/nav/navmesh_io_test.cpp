@@ -4,12 +4,18 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <limits>
+#include <ostream>
+#include <string>
+#include <vector>
 
 #include "src/core/rng.h"
 #include "src/nav/navmesh.h"
 #include "src/nav/navmesh_cache.h"
+#include "tests/common/error_cases.h"
+#include "tests/nav/house_navmesh.h"
 #include "tests/nav/test_scenes.h"
 
 namespace bn {
@@ -30,14 +36,7 @@ void WriteBytes(const std::string& path, const std::vector<uint8_t>& bytes) {
   out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
 }
 
-std::shared_ptr<NavMesh> House() {
-  static std::shared_ptr<NavMesh> nav = [] {
-    auto built = NavMesh::Build(test::HouseScene(), NavMeshSettings());
-    EXPECT_TRUE(built.ok()) << built.status().ToString();
-    return *built;
-  }();
-  return nav;
-}
+std::shared_ptr<NavMesh> House() { return test::HouseNavMesh(); }
 
 TEST(NavMeshFile, HeaderIsHabitatVersionTwoWithSettings) {
   const std::vector<uint8_t> bytes = House()->Serialize();
@@ -95,30 +94,6 @@ TEST(NavMeshFile, SavedNavmeshLoadsBackIdentical) {
   EXPECT_EQ(ReadBytes(path), nav->Serialize());
 }
 
-TEST(NavMeshFile, WrongMagicIsRejectedNamingTheFile) {
-  std::vector<uint8_t> bytes = House()->Serialize();
-  std::memcpy(bytes.data(), "XXXX", 4);
-  const std::string path = Tmp("bad_magic.navmesh");
-  WriteBytes(path, bytes);
-  auto loaded = NavMesh::Load(path);
-  ASSERT_FALSE(loaded.ok());
-  EXPECT_EQ(loaded.status().code(), StatusCode::kParseError);
-  EXPECT_NE(loaded.status().message().find(path), std::string::npos);
-  EXPECT_NE(loaded.status().message().find("magic"), std::string::npos);
-}
-
-TEST(NavMeshFile, UnknownVersionIsRejectedNamingTheFile) {
-  std::vector<uint8_t> bytes = House()->Serialize();
-  const int32_t version = 3;
-  std::memcpy(bytes.data() + 4, &version, 4);
-  const std::string path = Tmp("bad_version.navmesh");
-  WriteBytes(path, bytes);
-  auto loaded = NavMesh::Load(path);
-  ASSERT_FALSE(loaded.ok());
-  EXPECT_NE(loaded.status().message().find(path), std::string::npos);
-  EXPECT_NE(loaded.status().message().find("version 3"), std::string::npos);
-}
-
 TEST(NavMeshFile, VersionOneLoadsWithHabitatDefaultSettings) {
   std::vector<uint8_t> bytes = House()->Serialize();
   // Version 1 = the same file without the 56-byte settings block.
@@ -136,66 +111,6 @@ TEST(NavMeshFile, VersionOneLoadsWithHabitatDefaultSettings) {
   EXPECT_EQ((*loaded)->GeodesicDistance(a, b), House()->GeodesicDistance(a, b));
 }
 
-TEST(NavMeshFile, TruncatedFileIsRejected) {
-  std::vector<uint8_t> bytes = House()->Serialize();
-  bytes.resize(bytes.size() / 2);
-  const std::string path = Tmp("truncated.navmesh");
-  WriteBytes(path, bytes);
-  auto loaded = NavMesh::Load(path);
-  ASSERT_FALSE(loaded.ok());
-  EXPECT_NE(loaded.status().message().find(path), std::string::npos);
-  EXPECT_NE(loaded.status().message().find("exceeds the file"), std::string::npos) << loaded.status().message();
-}
-
-TEST(NavMeshFile, ShortHeaderIsRejected) {
-  const std::string path = Tmp("short.navmesh");
-  WriteBytes(path, {'T', 'E', 'S', 'M', 2, 0});
-  auto loaded = NavMesh::Load(path);
-  ASSERT_FALSE(loaded.ok());
-  EXPECT_NE(loaded.status().message().find("shorter than"), std::string::npos);
-}
-
-TEST(NavMeshFile, CorruptTileMagicIsRejected) {
-  std::vector<uint8_t> bytes = House()->Serialize();
-  bytes[104] = 'X';
-  const std::string path = Tmp("bad_tile.navmesh");
-  WriteBytes(path, bytes);
-  auto loaded = NavMesh::Load(path);
-  ASSERT_FALSE(loaded.ok());
-  EXPECT_NE(loaded.status().message().find("tile 0"), std::string::npos);
-  EXPECT_NE(loaded.status().message().find("DNAV"), std::string::npos);
-}
-
-TEST(NavMeshFile, CorruptPolygonVertexIndexIsRejected) {
-  std::vector<uint8_t> bytes = House()->Serialize();
-  // First polygon's first vertex index sits after the tile header (100 B incl. padding) and the vertices.
-  int32_t vert_count = 0;
-  std::memcpy(&vert_count, bytes.data() + 104 + 7 * 4, 4);  // dtMeshHeader::vertCount
-  const size_t poly0 = 104 + 100 + static_cast<size_t>(vert_count) * 12;
-  const uint16_t bad = 0xfffe;
-  std::memcpy(bytes.data() + poly0 + 4, &bad, 2);  // dtPoly: firstLink (4 B), then verts[]
-  const std::string path = Tmp("bad_poly.navmesh");
-  WriteBytes(path, bytes);
-  auto loaded = NavMesh::Load(path);
-  ASSERT_FALSE(loaded.ok());
-  EXPECT_NE(loaded.status().message().find("vertex index"), std::string::npos) << loaded.status().message();
-}
-
-// A NaN corner made Detour's straight-path funnel loop forever (found by fuzz_navmesh; the regression input is
-// tests/fuzz/regressions/navmesh/): vertices must be finite at load.
-TEST(NavMeshFile, NonFiniteVertexIsRejected) {
-  for (const float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
-    std::vector<uint8_t> bytes = House()->Serialize();
-    std::memcpy(bytes.data() + 104 + 100, &bad, 4);  // the first vertex's x, right after the tile header
-    const std::string path = Tmp("nan_vertex.navmesh");
-    WriteBytes(path, bytes);
-    auto loaded = NavMesh::Load(path);
-    ASSERT_FALSE(loaded.ok());
-    EXPECT_NE(loaded.status().message().find("not a finite number"), std::string::npos) << loaded.status().message();
-    EXPECT_NE(loaded.status().message().find("nan_vertex.navmesh"), std::string::npos) << loaded.status().message();
-  }
-}
-
 // Offsets into the first tile of a serialized navmesh: its data starts at byte 104 with a 100-byte dtMeshHeader,
 // then vertices (12 B), polygons (dtPoly, 32 B), links (dtLink, 12 B), detail meshes (dtPolyDetail, 12 B),
 // detail vertices (12 B) and detail triangles (4 B).
@@ -211,45 +126,131 @@ struct TileOffsets {
   }
 };
 
-// A polygon whose detail mesh holds no usable triangle made dtNavMeshQuery::getPolyHeight read through a null
-// pointer (found by fuzz_navmesh; the input is in tests/fuzz/regressions/navmesh/): both are refused at load.
-TEST(NavMeshFile, EmptyOrDegenerateDetailMeshIsRejected) {
-  {
-    std::vector<uint8_t> bytes = House()->Serialize();
-    bytes[TileOffsets(bytes).detail_meshes + 9] = 0;  // polygon 0's dtPolyDetail::triCount
-    const std::string path = Tmp("empty_detail.navmesh");
-    WriteBytes(path, bytes);
-    auto loaded = NavMesh::Load(path);
-    ASSERT_FALSE(loaded.ok());
-    EXPECT_NE(loaded.status().message().find("polygon 0 has an empty detail mesh"), std::string::npos)
-        << loaded.status().message();
+// A spoiled copy of House()'s file that Load must refuse: what the error names, whether it names the file's path
+// too, and the status code where a case checks one (kOk: not checked).
+struct BadFile {
+  std::string name;
+  std::string file;
+  std::function<void(std::vector<uint8_t>&)> spoil;
+  std::vector<std::string> message_has;
+  bool names_path;
+  StatusCode code;
+};
+
+void PrintTo(const BadFile& c, std::ostream* os) { *os << c.name; }
+
+void SetVertexFloat(std::vector<uint8_t>& bytes, size_t offset, float value) {
+  std::memcpy(bytes.data() + 104 + 100 + offset, &value, 4);  // the first vertex, right after the tile header
+}
+
+const BadFile kBadFiles[] = {
+    {"WrongMagicIsRejectedNamingTheFile",
+     "bad_magic.navmesh",
+     [](std::vector<uint8_t>& b) { std::memcpy(b.data(), "XXXX", 4); },
+     {"magic"},
+     true,
+     StatusCode::kParseError},
+    {"UnknownVersionIsRejectedNamingTheFile",
+     "bad_version.navmesh",
+     [](std::vector<uint8_t>& b) {
+       const int32_t version = 3;
+       std::memcpy(b.data() + 4, &version, 4);
+     },
+     {"version 3"},
+     true,
+     StatusCode::kOk},
+    {"TruncatedFileIsRejected",
+     "truncated.navmesh",
+     [](std::vector<uint8_t>& b) { b.resize(b.size() / 2); },
+     {"exceeds the file"},
+     true,
+     StatusCode::kOk},
+    {"ShortHeaderIsRejected",
+     "short.navmesh",
+     [](std::vector<uint8_t>& b) { b = {'T', 'E', 'S', 'M', 2, 0}; },
+     {"shorter than"},
+     false,
+     StatusCode::kOk},
+    {"CorruptTileMagicIsRejected",
+     "bad_tile.navmesh",
+     [](std::vector<uint8_t>& b) { b[104] = 'X'; },
+     {"tile 0", "DNAV"},
+     false,
+     StatusCode::kOk},
+    {"CorruptPolygonVertexIndexIsRejected",
+     "bad_poly.navmesh",
+     [](std::vector<uint8_t>& b) {
+       // First polygon's first vertex index sits after the tile header (100 B incl. padding) and the vertices.
+       int32_t vert_count = 0;
+       std::memcpy(&vert_count, b.data() + 104 + 7 * 4, 4);  // dtMeshHeader::vertCount
+       const size_t poly0 = 104 + 100 + static_cast<size_t>(vert_count) * 12;
+       const uint16_t bad = 0xfffe;
+       std::memcpy(b.data() + poly0 + 4, &bad, 2);  // dtPoly: firstLink (4 B), then verts[]
+     },
+     {"vertex index"},
+     false,
+     StatusCode::kOk},
+    // A NaN corner made Detour's straight-path funnel loop forever (found by fuzz_navmesh; the regression input is
+    // tests/fuzz/regressions/navmesh/): vertices must be finite at load.
+    {"NonFiniteVertexIsRejectedNaN",
+     "nan_vertex.navmesh",
+     [](std::vector<uint8_t>& b) { SetVertexFloat(b, 0, std::numeric_limits<float>::quiet_NaN()); },
+     {"not a finite number", "nan_vertex.navmesh"},
+     false,
+     StatusCode::kOk},
+    {"NonFiniteVertexIsRejectedInfinity",
+     "nan_vertex.navmesh",
+     [](std::vector<uint8_t>& b) { SetVertexFloat(b, 0, std::numeric_limits<float>::infinity()); },
+     {"not a finite number", "nan_vertex.navmesh"},
+     false,
+     StatusCode::kOk},
+    // A polygon whose detail mesh holds no usable triangle made dtNavMeshQuery::getPolyHeight read through a null
+    // pointer (found by fuzz_navmesh; the input is in tests/fuzz/regressions/navmesh/): both are refused at load.
+    {"EmptyDetailMeshIsRejected",
+     "empty_detail.navmesh",
+     [](std::vector<uint8_t>& b) { b[TileOffsets(b).detail_meshes + 9] = 0; },  // polygon 0's dtPolyDetail::triCount
+     {"polygon 0 has an empty detail mesh"},
+     false,
+     StatusCode::kOk},
+    {"DegenerateDetailTriangleIsRejected",
+     "degenerate_detail.navmesh",
+     [](std::vector<uint8_t>& b) {
+       const TileOffsets at(b);
+       uint32_t tri_base = 0;
+       std::memcpy(&tri_base, b.data() + at.detail_meshes + 4, 4);  // polygon 0's dtPolyDetail::triBase
+       uint8_t* tri = b.data() + at.detail_tris + tri_base * 4;
+       tri[1] = tri[0];
+     },
+     {"polygon 0 has a degenerate detail triangle"},
+     false,
+     StatusCode::kOk},
+    {"VertexFarFromTheOriginIsRejected",
+     "far_vertex.navmesh",
+     [](std::vector<uint8_t>& b) { SetVertexFloat(b, 8, 3e7f); },
+     {"farther than 1000000 m"},
+     false,
+     StatusCode::kOk},  // the first vertex's z
+};
+
+class NavMeshFileBad : public ::testing::TestWithParam<BadFile> {};
+
+TEST_P(NavMeshFileBad, IsRejected) {
+  const BadFile& c = GetParam();
+  std::vector<uint8_t> bytes = House()->Serialize();
+  c.spoil(bytes);
+  const std::string path = Tmp(c.file);
+  WriteBytes(path, bytes);
+  auto loaded = NavMesh::Load(path);
+  testing::ExpectErrorHas(loaded, c.message_has);
+  if (c.names_path) {
+    EXPECT_NE(loaded.status().message().find(path), std::string::npos) << loaded.status().message();
   }
-  {
-    std::vector<uint8_t> bytes = House()->Serialize();
-    const TileOffsets at(bytes);
-    uint32_t tri_base = 0;
-    std::memcpy(&tri_base, bytes.data() + at.detail_meshes + 4, 4);  // polygon 0's dtPolyDetail::triBase
-    uint8_t* tri = bytes.data() + at.detail_tris + tri_base * 4;
-    tri[1] = tri[0];
-    const std::string path = Tmp("degenerate_detail.navmesh");
-    WriteBytes(path, bytes);
-    auto loaded = NavMesh::Load(path);
-    ASSERT_FALSE(loaded.ok());
-    EXPECT_NE(loaded.status().message().find("polygon 0 has a degenerate detail triangle"), std::string::npos)
-        << loaded.status().message();
+  if (c.code != StatusCode::kOk) {
+    EXPECT_EQ(loaded.status().code(), c.code);
   }
 }
 
-TEST(NavMeshFile, VertexFarFromTheOriginIsRejected) {
-  std::vector<uint8_t> bytes = House()->Serialize();
-  const float far = 3e7f;
-  std::memcpy(bytes.data() + 104 + 100 + 8, &far, 4);  // the first vertex's z
-  const std::string path = Tmp("far_vertex.navmesh");
-  WriteBytes(path, bytes);
-  auto loaded = NavMesh::Load(path);
-  ASSERT_FALSE(loaded.ok());
-  EXPECT_NE(loaded.status().message().find("farther than 1000000 m"), std::string::npos) << loaded.status().message();
-}
+INSTANTIATE_TEST_SUITE_P(NavMeshFile, NavMeshFileBad, ::testing::ValuesIn(kBadFiles), testing::CaseName<BadFile>);
 
 TEST(NavMeshFile, MissingFileIsNotFound) {
   auto loaded = NavMesh::Load(Tmp("nope.navmesh"));

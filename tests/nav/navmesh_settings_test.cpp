@@ -1,10 +1,15 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <ostream>
+#include <vector>
 
 #include "src/nav/navmesh_settings.h"
+#include "tests/common/error_cases.h"
 
 namespace bn {
 namespace {
@@ -16,21 +21,30 @@ std::string TmpFile(const std::string& name, const std::string& content) {
   return path;
 }
 
+// The 13 float fields in struct order (the .navmesh file's), the first 13 of NavMeshSettingKeys().
+constexpr float NavMeshSettings::*kFloatFields[] = {&NavMeshSettings::cell_size_m,
+                                                    &NavMeshSettings::cell_height_m,
+                                                    &NavMeshSettings::agent_height_m,
+                                                    &NavMeshSettings::agent_radius_m,
+                                                    &NavMeshSettings::agent_max_climb_m,
+                                                    &NavMeshSettings::agent_max_slope_deg,
+                                                    &NavMeshSettings::region_min_size,
+                                                    &NavMeshSettings::region_merge_size,
+                                                    &NavMeshSettings::edge_max_len,
+                                                    &NavMeshSettings::edge_max_error,
+                                                    &NavMeshSettings::verts_per_poly,
+                                                    &NavMeshSettings::detail_sample_dist,
+                                                    &NavMeshSettings::detail_sample_max_error};
+
+// Every float field of `s` against `want`, in kFloatFields' order; a failure names the field.
+void ExpectFloatFields(const NavMeshSettings& s, const std::array<float, std::size(kFloatFields)>& want) {
+  const std::vector<std::string> names = NavMeshSettingKeys();
+  for (size_t i = 0; i < want.size(); ++i) EXPECT_FLOAT_EQ(s.*kFloatFields[i], want[i]) << names.at(i);
+}
+
 TEST(NavMeshSettings, DefaultsAreHabitatWithTheObjectNavAgent) {
   const NavMeshSettings s;
-  EXPECT_FLOAT_EQ(s.cell_size_m, 0.05f);
-  EXPECT_FLOAT_EQ(s.cell_height_m, 0.2f);
-  EXPECT_FLOAT_EQ(s.agent_height_m, 0.88f);
-  EXPECT_FLOAT_EQ(s.agent_radius_m, 0.18f);
-  EXPECT_FLOAT_EQ(s.agent_max_climb_m, 0.2f);
-  EXPECT_FLOAT_EQ(s.agent_max_slope_deg, 45.f);
-  EXPECT_FLOAT_EQ(s.region_min_size, 20.f);
-  EXPECT_FLOAT_EQ(s.region_merge_size, 20.f);
-  EXPECT_FLOAT_EQ(s.edge_max_len, 12.f);
-  EXPECT_FLOAT_EQ(s.edge_max_error, 1.3f);
-  EXPECT_FLOAT_EQ(s.verts_per_poly, 6.f);
-  EXPECT_FLOAT_EQ(s.detail_sample_dist, 6.f);
-  EXPECT_FLOAT_EQ(s.detail_sample_max_error, 1.f);
+  ExpectFloatFields(s, {0.05f, 0.2f, 0.88f, 0.18f, 0.2f, 45.f, 20.f, 20.f, 12.f, 1.3f, 6.f, 6.f, 1.f});
   EXPECT_TRUE(s.filter_low_hanging_obstacles && s.filter_ledge_spans && s.filter_walkable_low_height_spans);
   EXPECT_FALSE(s.include_static_objects);
   const NavMeshSettings h = HabitatDefaultNavMeshSettings();
@@ -42,19 +56,7 @@ TEST(NavMeshSettings, ReadsHabitatJsonTestFile) {
   const std::string path = std::string(BN_SHARED_DIR) + "/data/third_party/habitat-sim/test_navmeshsettings.json";
   auto s = LoadNavMeshSettings(path);
   ASSERT_TRUE(s.ok()) << s.status().ToString();
-  EXPECT_FLOAT_EQ(s->cell_size_m, 0.0123f);
-  EXPECT_FLOAT_EQ(s->cell_height_m, 0.234f);
-  EXPECT_FLOAT_EQ(s->agent_height_m, 1.2345f);
-  EXPECT_FLOAT_EQ(s->agent_radius_m, 0.123f);
-  EXPECT_FLOAT_EQ(s->agent_max_climb_m, 0.234f);
-  EXPECT_FLOAT_EQ(s->agent_max_slope_deg, 34.f);
-  EXPECT_FLOAT_EQ(s->region_min_size, 23.f);
-  EXPECT_FLOAT_EQ(s->region_merge_size, 25.f);
-  EXPECT_FLOAT_EQ(s->edge_max_len, 23.f);
-  EXPECT_FLOAT_EQ(s->edge_max_error, 1.345f);
-  EXPECT_FLOAT_EQ(s->verts_per_poly, 9.f);
-  EXPECT_FLOAT_EQ(s->detail_sample_dist, 9.f);
-  EXPECT_FLOAT_EQ(s->detail_sample_max_error, 2.f);
+  ExpectFloatFields(*s, {0.0123f, 0.234f, 1.2345f, 0.123f, 0.234f, 34.f, 23.f, 25.f, 23.f, 1.345f, 9.f, 9.f, 2.f});
   EXPECT_FALSE(s->filter_low_hanging_obstacles);
   EXPECT_FALSE(s->filter_ledge_spans);
   EXPECT_FALSE(s->filter_walkable_low_height_spans);
@@ -84,52 +86,67 @@ TEST(NavMeshSettings, UnknownYamlKeyIsAnErrorNamingKeyFileAndLine) {
   EXPECT_NE(s.status().message().find(path + ":2"), std::string::npos) << s.status().message();
 }
 
-TEST(NavMeshSettings, UnknownJsonKeyIsAnError) {
-  auto s = ParseNavMeshSettingsJson(R"({"cellSize": 0.05, "agentRadiusM": 0.2})", "s.json");
-  ASSERT_FALSE(s.ok());
-  EXPECT_NE(s.status().message().find("agentRadiusM"), std::string::npos);
-  EXPECT_NE(s.status().message().find("s.json"), std::string::npos);
+// Settings text that must not parse: YAML or JSON, the file name it is given, the status code where a case checks
+// one (kOk: not checked), and what the error names.
+struct BadSettings {
+  std::string name;
+  bool json;
+  std::string text;
+  std::string file;
+  StatusCode code;
+  std::vector<std::string> message_has;
+};
+
+void PrintTo(const BadSettings& c, std::ostream* os) { *os << c.name; }
+
+const BadSettings kBadSettings[] = {
+    {"UnknownJsonKeyIsAnError",
+     true,
+     R"({"cellSize": 0.05, "agentRadiusM": 0.2})",
+     "s.json",
+     StatusCode::kOk,
+     {"agentRadiusM", "s.json"}},
+    {"NegativeCellSizeIsAnErrorNamingTheKey",
+     false,
+     "cell_size_m: -0.05\n",
+     "neg.yaml",
+     StatusCode::kInvalidArgument,
+     {"cell_size_m", "neg.yaml"}},
+    {"SlopeOfNinetyDegreesIsAnError",
+     true,
+     R"({"agentMaxSlope": 90})",
+     "slope.json",
+     StatusCode::kOk,
+     {"agent_max_slope_deg"}},
+    {"FractionalVertsPerPolyIsAnError", false, "verts_per_poly: 5.5\n", "v.yaml", StatusCode::kOk, {"verts_per_poly"}},
+    {"NonNumericYamlValueIsAParseError",
+     false,
+     "agent_height_m: tall\n",
+     "h.yaml",
+     StatusCode::kParseError,
+     {"agent_height_m", "h.yaml:1"}},
+    {"JsonBoolAsNumberIsAParseError",
+     true,
+     R"({"filterLedgeSpans": 1})",
+     "b.json",
+     StatusCode::kOk,
+     {"filterLedgeSpans"}},
+    {"YamlThatIsNotAMappingIsAnError", false, "- 1\n- 2\n", "list.yaml", StatusCode::kOk, {"list.yaml"}},
+};
+
+class NavMeshSettingsBad : public ::testing::TestWithParam<BadSettings> {};
+
+TEST_P(NavMeshSettingsBad, IsRejected) {
+  const BadSettings& c = GetParam();
+  auto s = c.json ? ParseNavMeshSettingsJson(c.text, c.file) : ParseNavMeshSettingsYaml(c.text, c.file);
+  testing::ExpectErrorHas(s, c.message_has);
+  if (c.code != StatusCode::kOk) {
+    EXPECT_EQ(s.status().code(), c.code);
+  }
 }
 
-TEST(NavMeshSettings, NegativeCellSizeIsAnErrorNamingTheKey) {
-  auto s = ParseNavMeshSettingsYaml("cell_size_m: -0.05\n", "neg.yaml");
-  ASSERT_FALSE(s.ok());
-  EXPECT_EQ(s.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(s.status().message().find("cell_size_m"), std::string::npos);
-  EXPECT_NE(s.status().message().find("neg.yaml"), std::string::npos);
-}
-
-TEST(NavMeshSettings, SlopeOfNinetyDegreesIsAnError) {
-  auto s = ParseNavMeshSettingsJson(R"({"agentMaxSlope": 90})", "slope.json");
-  ASSERT_FALSE(s.ok());
-  EXPECT_NE(s.status().message().find("agent_max_slope_deg"), std::string::npos);
-}
-
-TEST(NavMeshSettings, FractionalVertsPerPolyIsAnError) {
-  auto s = ParseNavMeshSettingsYaml("verts_per_poly: 5.5\n", "v.yaml");
-  ASSERT_FALSE(s.ok());
-  EXPECT_NE(s.status().message().find("verts_per_poly"), std::string::npos);
-}
-
-TEST(NavMeshSettings, NonNumericYamlValueIsAParseError) {
-  auto s = ParseNavMeshSettingsYaml("agent_height_m: tall\n", "h.yaml");
-  ASSERT_FALSE(s.ok());
-  EXPECT_EQ(s.status().code(), StatusCode::kParseError);
-  EXPECT_NE(s.status().message().find("agent_height_m"), std::string::npos);
-  EXPECT_NE(s.status().message().find("h.yaml:1"), std::string::npos);
-}
-
-TEST(NavMeshSettings, JsonBoolAsNumberIsAParseError) {
-  auto s = ParseNavMeshSettingsJson(R"({"filterLedgeSpans": 1})", "b.json");
-  ASSERT_FALSE(s.ok());
-  EXPECT_NE(s.status().message().find("filterLedgeSpans"), std::string::npos);
-}
-
-TEST(NavMeshSettings, YamlThatIsNotAMappingIsAnError) {
-  auto s = ParseNavMeshSettingsYaml("- 1\n- 2\n", "list.yaml");
-  ASSERT_FALSE(s.ok());
-  EXPECT_NE(s.status().message().find("list.yaml"), std::string::npos);
-}
+INSTANTIATE_TEST_SUITE_P(NavMeshSettings, NavMeshSettingsBad, ::testing::ValuesIn(kBadSettings),
+                         testing::CaseName<BadSettings>);
 
 TEST(NavMeshSettings, MissingFileIsNotFound) {
   auto s = LoadNavMeshSettings(std::string(BN_TEST_TMP) + "/does_not_exist.yaml");

@@ -2,12 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <ostream>
+#include <string>
 #include <thread>
 #include <vector>
 
 #include "src/core/parallel.h"
 #include "src/core/rng.h"
 #include "src/nav/navmesh.h"
+#include "tests/common/error_cases.h"
 #include "tests/nav/test_scenes.h"
 
 namespace bn {
@@ -55,52 +59,65 @@ TEST(NavMeshBuild, NonWalkableTrianglesAreSolidButNeverWalkable) {
   EXPECT_NEAR(nav->NavigableArea(), 3.5f * 3.5f, 0.5f);  // the first floor only, less 0.25 m at each edge
 }
 
-TEST(NavMeshBuild, SceneWithoutNavigableAreaIsAnError) {
-  auto nav = NavMesh::Build(test::SteepScene(), NavMeshSettings());
-  ASSERT_FALSE(nav.ok());
-  EXPECT_NE(nav.status().message().find("no navigable area"), std::string::npos) << nav.status().message();
-  EXPECT_NE(nav.status().message().find("steep"), std::string::npos);
-}
+// A scene and settings that Build must refuse, and what its error names.
+struct BadBuild {
+  std::string name;
+  std::function<SceneMesh()> scene;
+  NavMeshSettings settings;
+  std::vector<std::string> message_has;
+};
 
-TEST(NavMeshBuild, FloorSmallerThanTheAgentIsAnError) {
-  test::MeshBuilder b;
-  b.Floor(0, 0, 0.3f, 0.3f);
-  auto nav = NavMesh::Build(b.Finish("tiny"), NavMeshSettings());
-  ASSERT_FALSE(nav.ok());
-  EXPECT_NE(nav.status().message().find("no navigable area"), std::string::npos);
-}
+void PrintTo(const BadBuild& c, std::ostream* os) { *os << c.name; }
 
-TEST(NavMeshBuild, EmptyMeshIsAnError) {
-  SceneMesh empty;
-  empty.source_path = "empty.glb";
-  auto nav = NavMesh::Build(empty, NavMeshSettings());
-  ASSERT_FALSE(nav.ok());
-  EXPECT_NE(nav.status().message().find("empty.glb"), std::string::npos);
-}
-
-TEST(NavMeshBuild, MoreThanSixVertsPerPolyIsAnError) {
+NavMeshSettings Settings(const std::function<void(NavMeshSettings&)>& change) {
   NavMeshSettings s;
-  s.verts_per_poly = 9;
-  auto nav = NavMesh::Build(test::FloorScene(), s);
-  ASSERT_FALSE(nav.ok());
-  EXPECT_NE(nav.status().message().find("verts_per_poly"), std::string::npos);
+  change(s);
+  return s;
 }
 
-TEST(NavMeshBuild, InvalidSettingsAreRejected) {
-  NavMeshSettings s;
-  s.cell_height_m = 0;
-  auto nav = NavMesh::Build(test::FloorScene(), s);
-  ASSERT_FALSE(nav.ok());
-  EXPECT_NE(nav.status().message().find("cell_height_m"), std::string::npos);
+const BadBuild kBadBuilds[] = {
+    {"SceneWithoutNavigableAreaIsAnError", test::SteepScene, NavMeshSettings(), {"no navigable area", "steep"}},
+    {"FloorSmallerThanTheAgentIsAnError",
+     [] {
+       test::MeshBuilder b;
+       b.Floor(0, 0, 0.3f, 0.3f);
+       return b.Finish("tiny");
+     },
+     NavMeshSettings(),
+     {"no navigable area"}},
+    {"EmptyMeshIsAnError",
+     [] {
+       SceneMesh empty;
+       empty.source_path = "empty.glb";
+       return empty;
+     },
+     NavMeshSettings(),
+     {"empty.glb"}},
+    {"MoreThanSixVertsPerPolyIsAnError",
+     test::FloorScene,
+     Settings([](NavMeshSettings& s) { s.verts_per_poly = 9; }),
+     {"verts_per_poly"}},
+    {"InvalidSettingsAreRejected",
+     test::FloorScene,
+     Settings([](NavMeshSettings& s) { s.cell_height_m = 0; }),
+     {"cell_height_m"}},
+    {"OutOfRangeIndexIsAnError",
+     [] {
+       SceneMesh m = test::FloorScene();
+       m.indices[4] = 99;
+       return m;
+     },
+     NavMeshSettings(),
+     {"index"}},
+};
+
+class NavMeshBuildBad : public ::testing::TestWithParam<BadBuild> {};
+
+TEST_P(NavMeshBuildBad, IsRefused) {
+  testing::ExpectErrorHas(NavMesh::Build(GetParam().scene(), GetParam().settings), GetParam().message_has);
 }
 
-TEST(NavMeshBuild, OutOfRangeIndexIsAnError) {
-  SceneMesh m = test::FloorScene();
-  m.indices[4] = 99;
-  auto nav = NavMesh::Build(m, NavMeshSettings());
-  ASSERT_FALSE(nav.ok());
-  EXPECT_NE(nav.status().message().find("index"), std::string::npos);
-}
+INSTANTIATE_TEST_SUITE_P(NavMeshBuild, NavMeshBuildBad, ::testing::ValuesIn(kBadBuilds), testing::CaseName<BadBuild>);
 
 TEST(NavMeshQuery, SnapAndIsNavigable) {
   auto nav = BuildOrDie(test::FloorScene());
