@@ -3,10 +3,15 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <ostream>
+#include <string>
+#include <vector>
 
 #include "src/scene/ply_reader.h"
 #include "src/scene/scene_loader.h"
 #include "src/scene/semantic_formats.h"
+#include "tests/common/error_cases.h"
 #include "tests/scene/glb_fixture.h"
 #include "tests/scene/test_util.h"
 
@@ -57,41 +62,11 @@ TEST(SceneBadInputTest, TruncatedGlb) {
   EXPECT_ERROR(r, StatusCode::kParseError, dir + "/cut.glb", "truncated");
 }
 
-TEST(SceneBadInputTest, GarbageBytes) {
-  const std::string dir = TmpDir("bad_garbage");
-  std::string junk;
-  for (int i = 0; i < 5000; ++i) junk.push_back(static_cast<char>((i * 7919 + 13) % 251));
-  std::ofstream(dir + "/junk.glb", std::ios::binary) << junk;
-  auto r = LoadScene(dir + "/junk.glb");
-  EXPECT_ERROR(r, StatusCode::kParseError, dir + "/junk.glb");
-}
-
 TEST(SceneBadInputTest, SemanticTxtLineDoesNotParse) {
   const std::string dir = TmpDir("bad_txt_line");
   WriteHm3dRoom(dir, {255, 0, 0}, {0, 255, 0}, "HM3D Semantic Annotations\n1,FF0000,\"chair\",0\n2,00FF00,sofa,0\n");
   auto r = LoadScene(dir + "/room.glb");
   EXPECT_ERROR(r, StatusCode::kParseError, dir + "/room.semantic.txt:3:", "quoted");
-}
-
-TEST(SceneBadInputTest, SemanticTxtBadColour) {
-  const std::string dir = TmpDir("bad_txt_colour");
-  std::ofstream(dir + "/x.semantic.txt") << "HM3D Semantic Annotations\n1,FF00G0,\"chair\",0\n";
-  auto r = ParseHm3dSemanticTxt(dir + "/x.semantic.txt");
-  EXPECT_ERROR(r, StatusCode::kParseError, dir + "/x.semantic.txt:2:", "FF00G0");
-}
-
-TEST(SceneBadInputTest, SemanticTxtWithoutHeader) {
-  const std::string dir = TmpDir("bad_txt_header");
-  std::ofstream(dir + "/x.semantic.txt") << "1,FF0000,\"chair\",0\n";
-  auto r = ParseHm3dSemanticTxt(dir + "/x.semantic.txt");
-  EXPECT_ERROR(r, StatusCode::kParseError, dir + "/x.semantic.txt:1:", "HM3D Semantic Annotations");
-}
-
-TEST(SceneBadInputTest, SemanticTxtDuplicateId) {
-  const std::string dir = TmpDir("bad_txt_dup");
-  std::ofstream(dir + "/x.semantic.txt") << "HM3D Semantic Annotations\n1,FF0000,\"a\",0\n1,00FF00,\"b\",0\n";
-  auto r = ParseHm3dSemanticTxt(dir + "/x.semantic.txt");
-  EXPECT_ERROR(r, StatusCode::kParseError, dir + "/x.semantic.txt:3:", "line 2");
 }
 
 TEST(SceneBadInputTest, SemanticMeshColourMissingFromTable) {
@@ -141,29 +116,6 @@ TEST(SceneBadInputTest, TruncatedPly) {
   EXPECT_ERROR(r, StatusCode::kParseError, dir + "/t_semantic.ply", "vertex 1 of 3");
 }
 
-TEST(SceneBadInputTest, PlyFaceIndexOutOfRange) {
-  const std::string dir = TmpDir("bad_ply_index");
-  std::ofstream(dir + "/a.ply") << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-                                   "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
-                                   "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n";
-  auto r = ReadPly(dir + "/a.ply");
-  EXPECT_ERROR(r, StatusCode::kParseError, dir + "/a.ply", "face 0", "vertex index 7");
-}
-
-TEST(SceneBadInputTest, HouseRecordDoesNotParse) {
-  const std::string dir = TmpDir("bad_house");
-  std::ofstream(dir + "/h.house") << "ASCII 1.1\nC 0 3 chair 3 chair\nO 0 x 0 0 0 0\n";
-  auto r = ParseHouseFile(dir + "/h.house");
-  EXPECT_ERROR(r, StatusCode::kParseError, dir + "/h.house:3:", "O record");
-}
-
-TEST(SceneBadInputTest, HouseObjectWithUnknownCategory) {
-  const std::string dir = TmpDir("bad_house_cat");
-  std::ofstream(dir + "/h.house") << "ASCII 1.1\nC 0 3 chair 3 chair\nO 0 1 5 0 0 0\n";
-  auto r = ParseHouseFile(dir + "/h.house");
-  EXPECT_ERROR(r, StatusCode::kParseError, dir + "/h.house:3:", "category index 5");
-}
-
 TEST(SceneBadInputTest, YamlMapInvalidRegex) {
   const std::string dir = TmpDir("bad_regex");
   std::ofstream(dir + "/map.yaml")
@@ -199,19 +151,91 @@ TEST(SceneBadInputTest, YamlMapBackReferenceIsRefusedByName) {
   EXPECT_ERROR(r, StatusCode::kParseError, "br.yaml", "entry 1", "invalid regex", "back-references");
 }
 
-TEST(SceneBadInputTest, YamlMapUnknownKey) {
-  const std::string dir = TmpDir("bad_yaml_key");
-  std::ofstream(dir + "/map.yaml") << "- pattern: x\n  categroy: chair\n";
-  auto r = ParseSemanticMapYaml(dir + "/map.yaml");
-  EXPECT_ERROR(r, StatusCode::kParseError, dir + "/map.yaml", "entry 1", "categroy");
+// One file that must not parse: its name and bytes (written to a fresh folder named after the case), the reader,
+// where in the file the error must point (appended to its path: ":3:" is line 3), and what else it names.
+struct BadFile {
+  std::string name;
+  std::string file;
+  std::string bytes;
+  std::function<Status(const std::string& path)> read;
+  std::string at;
+  std::vector<std::string> message_has;
+};
+
+void PrintTo(const BadFile& c, std::ostream* os) { *os << c.name; }
+
+Status ReadHm3dTxt(const std::string& path) { return ParseHm3dSemanticTxt(path).status(); }
+Status ReadPlyFile(const std::string& path) { return ReadPly(path).status(); }
+Status ReadHouse(const std::string& path) { return ParseHouseFile(path).status(); }
+Status ReadYamlMap(const std::string& path) { return ParseSemanticMapYaml(path).status(); }
+Status ReadScene(const std::string& path) { return LoadScene(path).status(); }
+
+std::string Garbage() {
+  std::string junk;
+  for (int i = 0; i < 5000; ++i) junk.push_back(static_cast<char>((i * 7919 + 13) % 251));
+  return junk;
 }
 
-TEST(SceneBadInputTest, YamlMapSyntaxError) {
-  const std::string dir = TmpDir("bad_yaml_syntax");
-  std::ofstream(dir + "/map.yaml") << "- pattern: [x\n  category: chair\n";
-  auto r = ParseSemanticMapYaml(dir + "/map.yaml");
-  EXPECT_ERROR(r, StatusCode::kParseError, dir + "/map.yaml");
+const char kAsciiPlyHeader[] =
+    "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+    "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+
+const BadFile kBadFiles[] = {
+    {"GarbageBytes", "junk.glb", Garbage(), ReadScene, "", {}},
+    {"SemanticTxtBadColour",
+     "x.semantic.txt",
+     "HM3D Semantic Annotations\n1,FF00G0,\"chair\",0\n",
+     ReadHm3dTxt,
+     ":2:",
+     {"FF00G0"}},
+    {"SemanticTxtWithoutHeader",
+     "x.semantic.txt",
+     "1,FF0000,\"chair\",0\n",
+     ReadHm3dTxt,
+     ":1:",
+     {"HM3D Semantic Annotations"}},
+    {"SemanticTxtDuplicateId",
+     "x.semantic.txt",
+     "HM3D Semantic Annotations\n1,FF0000,\"a\",0\n1,00FF00,\"b\",0\n",
+     ReadHm3dTxt,
+     ":3:",
+     {"line 2"}},
+    {"PlyFaceIndexOutOfRange",
+     "a.ply",
+     std::string(kAsciiPlyHeader) + "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n",
+     ReadPlyFile,
+     "",
+     {"face 0", "vertex index 7"}},
+    {"HouseRecordDoesNotParse",
+     "h.house",
+     "ASCII 1.1\nC 0 3 chair 3 chair\nO 0 x 0 0 0 0\n",
+     ReadHouse,
+     ":3:",
+     {"O record"}},
+    {"HouseObjectWithUnknownCategory",
+     "h.house",
+     "ASCII 1.1\nC 0 3 chair 3 chair\nO 0 1 5 0 0 0\n",
+     ReadHouse,
+     ":3:",
+     {"category index 5"}},
+    {"YamlMapUnknownKey", "map.yaml", "- pattern: x\n  categroy: chair\n", ReadYamlMap, "", {"entry 1", "categroy"}},
+    {"YamlMapSyntaxError", "map.yaml", "- pattern: [x\n  category: chair\n", ReadYamlMap, "", {}},
+};
+
+class SceneBadFile : public ::testing::TestWithParam<BadFile> {};
+
+TEST_P(SceneBadFile, IsAParseErrorNamingTheFile) {
+  const BadFile& c = GetParam();
+  const std::string path = TmpDir(c.name) + "/" + c.file;
+  std::ofstream(path, std::ios::binary) << c.bytes;
+  const Status status = c.read(path);
+  std::vector<std::string> parts = {path + c.at};
+  parts.insert(parts.end(), c.message_has.begin(), c.message_has.end());
+  testing::ExpectErrorHas(status, parts);
+  EXPECT_EQ(status.code(), StatusCode::kParseError) << status.ToString();
 }
+
+INSTANTIATE_TEST_SUITE_P(SceneBadInputTest, SceneBadFile, ::testing::ValuesIn(kBadFiles), testing::CaseName<BadFile>);
 
 TEST(SceneBadInputTest, StageConfigNotJson) {
   const std::string dir = TmpDir("bad_stage_config");

@@ -1,7 +1,12 @@
 // `batchnav scene-info` end to end: output on real scenes, and a non-zero exit naming the file on bad input.
 #include <gtest/gtest.h>
+
+#include <array>
+#include <cstdint>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "tests/common/run_command.h"
 #include "tests/scene/glb_fixture.h"
@@ -23,13 +28,17 @@ RunResult RunSceneInfo(const std::string& args) {
   return RunResult{c.exit_code, c.out};
 }
 
+// Every one of `parts` is in the command's output (shown whole when one is not).
+void ExpectOutputHas(const RunResult& r, const std::vector<std::string>& parts) {
+  for (const std::string& part : parts) {
+    EXPECT_NE(r.output.find(part), std::string::npos) << "no '" << part << "' in:\n" << r.output;
+  }
+}
+
 TEST(SceneInfoCliTest, PrintsCountsForSimpleRoom) {
   RunResult r = RunSceneInfo(kScenes + "simple_room.glb");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("triangles:  84\n"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("vertices:   190\n"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("semantics:  none"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("load time:"), std::string::npos) << r.output;
+  ExpectOutputHas(r, {"triangles:  84\n", "vertices:   190\n", "semantics:  none", "load time:"});
 }
 
 TEST(SceneInfoCliTest, JsonListsCategories) {
@@ -60,11 +69,7 @@ TEST(SceneInfoCliTest, ANavmeshThatCannotBeBuiltStillPrintsTheReport) {
   // stage_floor1 forced z-up lies on its side: no navigable area. The report still says why, then the exit is 2.
   RunResult r = RunSceneInfo(kScenes + "stage_floor1.glb --up z --navmesh");
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("triangles:  2048\n"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("up axis:    z"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("navmesh:    none\n"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("no navigable area"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("--up y"), std::string::npos) << r.output;
+  ExpectOutputHas(r, {"triangles:  2048\n", "up axis:    z", "navmesh:    none\n", "no navigable area", "--up y"});
   RunResult j = RunSceneInfo(kScenes + "stage_floor1.glb --up z --navmesh --json");
   EXPECT_EQ(j.exit_code, 2) << j.output;
   auto json = nlohmann::json::parse(j.output);
@@ -76,7 +81,7 @@ TEST(SceneInfoCliTest, MissingFileExitsNonZero) {
   const std::string path = testing::TmpDir("cli_missing") + "/absent.glb";
   RunResult r = RunSceneInfo(path);
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.output.find(path), std::string::npos) << r.output;
+  ExpectOutputHas(r, {path});
 }
 
 TEST(SceneInfoCliTest, CorruptMeshExitsNonZero) {
@@ -84,38 +89,36 @@ TEST(SceneInfoCliTest, CorruptMeshExitsNonZero) {
   std::ofstream(dir + "/bad.glb", std::ios::binary) << "glTF\x02garbage garbage garbage";
   RunResult r = RunSceneInfo(dir + "/bad.glb");
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.output.find(dir + "/bad.glb"), std::string::npos) << r.output;
+  ExpectOutputHas(r, {dir + "/bad.glb"});
+}
+
+// An HM3D-style scene in `dir`: one box as r.glb, its semantic twin r.semantic.glb painted `colour`, and `txt` as
+// r.semantic.txt.
+void WriteOneBoxHm3dScene(const std::string& dir, std::array<uint8_t, 3> colour, const std::string& txt) {
+  testing::GlbScene s;
+  s.meshes = {{testing::Box({0, 0, 0}, {1, 1, 1})}};
+  s.nodes = {{"box", 0}};
+  s.roots = {0};
+  testing::WriteGlb(dir + "/r.glb", s);
+  s.meshes = {{testing::Box({0, 0, 0}, {1, 1, 1}, colour, true)}};
+  testing::WriteGlb(dir + "/r.semantic.glb", s);
+  std::ofstream(dir + "/r.semantic.txt") << txt;
 }
 
 TEST(SceneInfoCliTest, BadSemanticTxtLineExitsNonZero) {
   const std::string dir = testing::TmpDir("cli_txt");
-  testing::GlbScene s;
-  s.meshes = {{testing::Box({0, 0, 0}, {1, 1, 1})}};
-  s.nodes = {{"box", 0}};
-  s.roots = {0};
-  testing::WriteGlb(dir + "/r.glb", s);
-  s.meshes = {{testing::Box({0, 0, 0}, {1, 1, 1}, {255, 0, 0}, true)}};
-  testing::WriteGlb(dir + "/r.semantic.glb", s);
-  std::ofstream(dir + "/r.semantic.txt") << "HM3D Semantic Annotations\n1,FF0000,\"chair\",0\nnot a record\n";
+  WriteOneBoxHm3dScene(dir, {255, 0, 0}, "HM3D Semantic Annotations\n1,FF0000,\"chair\",0\nnot a record\n");
   RunResult r = RunSceneInfo(dir + "/r.glb");
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.output.find(dir + "/r.semantic.txt:3:"), std::string::npos) << r.output;
+  ExpectOutputHas(r, {dir + "/r.semantic.txt:3:"});
 }
 
 TEST(SceneInfoCliTest, ColourMissingFromTableExitsNonZero) {
   const std::string dir = testing::TmpDir("cli_colour");
-  testing::GlbScene s;
-  s.meshes = {{testing::Box({0, 0, 0}, {1, 1, 1})}};
-  s.nodes = {{"box", 0}};
-  s.roots = {0};
-  testing::WriteGlb(dir + "/r.glb", s);
-  s.meshes = {{testing::Box({0, 0, 0}, {1, 1, 1}, {0, 0, 255}, true)}};
-  testing::WriteGlb(dir + "/r.semantic.glb", s);
-  std::ofstream(dir + "/r.semantic.txt") << "HM3D Semantic Annotations\n1,FF0000,\"chair\",0\n";
+  WriteOneBoxHm3dScene(dir, {0, 0, 255}, "HM3D Semantic Annotations\n1,FF0000,\"chair\",0\n");
   RunResult r = RunSceneInfo(dir + "/r.glb");
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.output.find(dir + "/r.semantic.glb"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("#0000FF"), std::string::npos) << r.output;
+  ExpectOutputHas(r, {dir + "/r.semantic.glb", "#0000FF"});
 }
 
 TEST(SceneInfoCliTest, InvalidRegexExitsNonZero) {
@@ -123,8 +126,7 @@ TEST(SceneInfoCliTest, InvalidRegexExitsNonZero) {
   std::ofstream(dir + "/m.yaml") << "- pattern: '(unclosed'\n  category: chair\n";
   RunResult r = RunSceneInfo(kScenes + "simple_room.glb --semantics " + dir + "/m.yaml");
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.output.find(dir + "/m.yaml"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("entry 1"), std::string::npos) << r.output;
+  ExpectOutputHas(r, {dir + "/m.yaml", "entry 1"});
 }
 
 }  // namespace

@@ -23,6 +23,20 @@ void ExpectVec(const Vec3f& v, float x, float y, float z, float tol) {
   EXPECT_NEAR(v.z, z, tol);
 }
 
+void ExpectBounds(const Aabb& b, const Vec3f& min, const Vec3f& max, float tol) {
+  ExpectVec(b.min, min.x, min.y, min.z, tol);
+  ExpectVec(b.max, max.x, max.y, max.z, tol);
+}
+
+// The scene at `path`; when it does not load, a failure naming the error and an empty mesh (whose bounds and counts
+// then fail the checks that follow too).
+SceneMesh LoadOrFail(const std::string& path, const SceneLoadOptions& options = {}) {
+  auto r = LoadScene(path, options);
+  if (r.ok()) return std::move(*r);
+  ADD_FAILURE() << path << ": " << r.status().ToString();
+  return SceneMesh{};
+}
+
 TEST(SceneLoaderTest, SimpleRoomInstancesEveryNodeAndRotatesZUp) {
   auto r = LoadScene(kScenes + "simple_room.glb");
   ASSERT_TRUE(r.ok()) << r.status().ToString();
@@ -35,8 +49,7 @@ TEST(SceneLoaderTest, SimpleRoomInstancesEveryNodeAndRotatesZUp) {
   EXPECT_TRUE(std::all_of(m.triangle_object.begin(), m.triangle_object.end(), [](int32_t id) { return id == -1; }));
   EXPECT_TRUE(m.objects.empty());
   // File-frame bounds x -5.247..5.280, y -5.398..5.449, z -0.061..2.154; world = (x, z, -y).
-  ExpectVec(m.bounds.min, -5.247026f, -0.061382f, -5.448618f, 1e-4f);
-  ExpectVec(m.bounds.max, 5.279844f, 2.153503f, 5.397877f, 1e-4f);
+  ExpectBounds(m.bounds, {-5.247026f, -0.061382f, -5.448618f}, {5.279844f, 2.153503f, 5.397877f}, 1e-4f);
   // Material 0.8 linear grey -> sRGB 231.
   EXPECT_EQ(m.triangle_color[0][0], 231);
   EXPECT_EQ(m.source_path, kScenes + "simple_room.glb");
@@ -68,57 +81,47 @@ TEST(SceneLoaderTest, SimpleRoomTableLegsAppearAtFourPositions) {
 TEST(SceneLoaderTest, UpAxisOverrideKeepsFileFrame) {
   SceneLoadOptions opt;
   opt.up_axis = UpAxis::kY;
-  auto r = LoadScene(kScenes + "simple_room.glb", opt);
-  ASSERT_TRUE(r.ok()) << r.status().ToString();
-  ExpectVec(r->bounds.min, -5.247026f, -5.397877f, -0.061382f, 1e-4f);
-  ExpectVec(r->bounds.max, 5.279844f, 5.448618f, 2.153503f, 1e-4f);
+  SceneMesh m = LoadOrFail(kScenes + "simple_room.glb", opt);
+  ExpectBounds(m.bounds, {-5.247026f, -5.397877f, -0.061382f}, {5.279844f, 5.448618f, 2.153503f}, 1e-4f);
 }
 
 TEST(SceneLoaderTest, StageFloorConfigIsYUpWithScale) {
-  auto r = LoadScene(kScenes + "stage_floor1.glb");
-  ASSERT_TRUE(r.ok()) << r.status().ToString();
-  EXPECT_EQ(r->NumTriangles(), 2048u);
-  EXPECT_EQ(r->vertices.size(), 1089u);
+  SceneMesh m = LoadOrFail(kScenes + "stage_floor1.glb");
+  EXPECT_EQ(m.NumTriangles(), 2048u);
+  EXPECT_EQ(m.vertices.size(), 1089u);
   // stage_floor1.stage_config.json: up [0,1,0] (no rotation), scale [2,2,2].
-  ExpectVec(r->bounds.min, -2 * 9.998819f, -2 * 0.793098f, -2 * 9.998819f, 1e-3f);
-  ExpectVec(r->bounds.max, 2 * 9.998819f, 2 * 1.077979f, 2 * 9.998819f, 1e-3f);
+  ExpectBounds(m.bounds, {-2 * 9.998819f, -2 * 0.793098f, -2 * 9.998819f},
+               {2 * 9.998819f, 2 * 1.077979f, 2 * 9.998819f}, 1e-3f);
 }
 
 TEST(SceneLoaderTest, ForcedZUpRotatesStageFloor) {
   SceneLoadOptions opt;
   opt.up_axis = UpAxis::kZ;  // overrides the stage config's up axis; its scale (2) still applies (scene.scale: 0)
-  auto r = LoadScene(kScenes + "stage_floor1.glb", opt);
-  ASSERT_TRUE(r.ok()) << r.status().ToString();
-  ExpectVec(r->bounds.min, 2 * -9.998819f, 2 * -9.998819f, 2 * -1.077979f, 1e-3f);
-  ExpectVec(r->bounds.max, 2 * 9.998819f, 2 * 9.998819f, 2 * 0.793098f, 1e-3f);
+  SceneMesh m = LoadOrFail(kScenes + "stage_floor1.glb", opt);
+  ExpectBounds(m.bounds, {2 * -9.998819f, 2 * -9.998819f, 2 * -1.077979f},
+               {2 * 9.998819f, 2 * 9.998819f, 2 * 0.793098f}, 1e-3f);
   opt.scale = 1;  // and scene.scale overrides the scale on its own
-  r = LoadScene(kScenes + "stage_floor1.glb", opt);
-  ASSERT_TRUE(r.ok()) << r.status().ToString();
-  ExpectVec(r->bounds.min, -9.998819f, -9.998819f, -1.077979f, 1e-3f);
-  ExpectVec(r->bounds.max, 9.998819f, 9.998819f, 0.793098f, 1e-3f);
+  m = LoadOrFail(kScenes + "stage_floor1.glb", opt);
+  ExpectBounds(m.bounds, {-9.998819f, -9.998819f, -1.077979f}, {9.998819f, 9.998819f, 0.793098f}, 1e-3f);
 }
 
 TEST(SceneLoaderTest, PlaneWithoutConfigIsZUpAndBecomesFloor) {
-  auto r = LoadScene(kScenes + "plane.glb");
-  ASSERT_TRUE(r.ok()) << r.status().ToString();
-  EXPECT_EQ(r->NumTriangles(), 2048u);
-  ExpectVec(r->bounds.min, -100, 0, -100, 1e-3f);
-  ExpectVec(r->bounds.max, 100, 0, 100, 1e-3f);
+  SceneMesh m = LoadOrFail(kScenes + "plane.glb");
+  EXPECT_EQ(m.NumTriangles(), 2048u);
+  ExpectBounds(m.bounds, {-100, 0, -100}, {100, 0, 100}, 1e-3f);
   // Every face points up (+y) after the rotation.
-  for (size_t t = 0; t < r->NumTriangles(); ++t) {
-    const Vec3f& a = r->vertices[r->indices[3 * t]];
-    const Vec3f n = (r->vertices[r->indices[3 * t + 1]] - a).Cross(r->vertices[r->indices[3 * t + 2]] - a);
+  for (size_t t = 0; t < m.NumTriangles(); ++t) {
+    const Vec3f& a = m.vertices[m.indices[3 * t]];
+    const Vec3f n = (m.vertices[m.indices[3 * t + 1]] - a).Cross(m.vertices[m.indices[3 * t + 2]] - a);
     ASSERT_GT(n.y, 0) << "triangle " << t;
   }
 }
 
 TEST(SceneLoaderTest, AsciiPlyIsTakenAsStored) {
-  auto r = LoadScene(kScenes + "receptacle_mesh_simple_room_table.ply");
-  ASSERT_TRUE(r.ok()) << r.status().ToString();
-  EXPECT_EQ(r->NumTriangles(), 2u);
+  SceneMesh m = LoadOrFail(kScenes + "receptacle_mesh_simple_room_table.ply");
+  EXPECT_EQ(m.NumTriangles(), 2u);
   // A plain .ply is y-up as stored (habitat places this table-top receptacle at y = 1.1675).
-  ExpectVec(r->bounds.min, -0.45f, 1.167508f, -0.95f, 1e-5f);
-  ExpectVec(r->bounds.max, 0.95f, 1.167508f, 0.45f, 1e-5f);
+  ExpectBounds(m.bounds, {-0.45f, 1.167508f, -0.95f}, {0.95f, 1.167508f, 0.45f}, 1e-5f);
 }
 
 TEST(SceneLoaderTest, MirroringNodeTransformKeepsCounterClockwiseFaces) {
