@@ -54,23 +54,23 @@ TEST(EuclideanDistanceTransform, EqualsBruteForceOnRandomGrids) {
   }
 }
 
-TEST(EuclideanDistanceTransform, NoSeedsGivesInfinity) {
+// The transform of a 4 x 3 grid without seeds into `d2` (12 cells) viewed as out_w x out_h.
+KernelStatus EdtWithoutSeeds(std::vector<float>& d2, int out_w, int out_h) {
   std::vector<uint8_t> seeds(12, 0);
-  std::vector<float> d2(12, 0);
   EdtScratch scratch;
-  ASSERT_EQ(EuclideanDistanceTransform(ConstGridView<uint8_t>(seeds.data(), 4, 3), &scratch,
-                                       GridView<float>(d2.data(), 4, 3), {}),
-            KernelStatus::kOk);
+  return EuclideanDistanceTransform(ConstGridView<uint8_t>(seeds.data(), 4, 3), &scratch,
+                                    GridView<float>(d2.data(), out_w, out_h), {});
+}
+
+TEST(EuclideanDistanceTransform, NoSeedsGivesInfinity) {
+  std::vector<float> d2(12, 0);
+  ASSERT_EQ(EdtWithoutSeeds(d2, 4, 3), KernelStatus::kOk);
   for (float v : d2) EXPECT_TRUE(std::isinf(v));
 }
 
 TEST(EuclideanDistanceTransform, RejectsAnOutputOfAnotherShape) {
-  std::vector<uint8_t> seeds(12, 0);
   std::vector<float> d2(12, 0);
-  EdtScratch scratch;
-  EXPECT_EQ(EuclideanDistanceTransform(ConstGridView<uint8_t>(seeds.data(), 4, 3), &scratch,
-                                       GridView<float>(d2.data(), 3, 4), {}),
-            KernelStatus::kInvalidArgument);
+  EXPECT_EQ(EdtWithoutSeeds(d2, 3, 4), KernelStatus::kInvalidArgument);
 }
 
 std::vector<float> BruteForceNearest(const std::vector<Point2d>& q, const std::vector<Point2d>& s, double cutoff) {

@@ -168,20 +168,20 @@ TEST(AStarPathfinding, HeuristicVariantsAgreeOnCostWhenAdmissible) {
   }
 }
 
-TEST(AStarPathfinding, RejectsAStartOutsideTheGrid) {
-  Weights wt(3, 3);
-  std::vector<Cell> path(9);
+// The kernel's status for a plan with the default parameters into a path buffer of `capacity` cells.
+KernelStatus PlanStatus(const Weights& wt, Cell start, Cell goal, std::size_t capacity) {
+  std::vector<Cell> path(capacity);
   std::size_t n = 0;
   AStarScratch s;
-  EXPECT_EQ(AStarPathfinding(wt.view(), {3, 0}, {0, 0}, {}, &s, path, &n, nullptr), KernelStatus::kInvalidArgument);
+  return AStarPathfinding(wt.view(), start, goal, {}, &s, path, &n, nullptr);
+}
+
+TEST(AStarPathfinding, RejectsAStartOutsideTheGrid) {
+  EXPECT_EQ(PlanStatus(Weights(3, 3), {3, 0}, {0, 0}, 9), KernelStatus::kInvalidArgument);
 }
 
 TEST(AStarPathfinding, ReportsATooShortPathBuffer) {
-  Weights wt(5, 1);
-  std::vector<Cell> path(4);
-  std::size_t n = 0;
-  AStarScratch s;
-  EXPECT_EQ(AStarPathfinding(wt.view(), {0, 0}, {4, 0}, {}, &s, path, &n, nullptr), KernelStatus::kBufferTooSmall);
+  EXPECT_EQ(PlanStatus(Weights(5, 1), {0, 0}, {4, 0}, 4), KernelStatus::kBufferTooSmall);
 }
 
 TEST(BuildCostmap, OneMinusTheColumnMaximum) {

@@ -124,56 +124,48 @@ TEST(AccumulateSeenObjects, FalseDetectionsPaintTheirOwnBit) {
   EXPECT_EQ(painted, 2);
 }
 
+// The kernel on `s` over a 4 x 4 grid of 5 cm cells without a paint target, with room for `num_objects` instances
+// and `accepted` as the accepted list; `n` (when given) receives the count it reports.
+KernelStatus AccumulateOnSmallGrid(const Scene& s, const std::vector<uint8_t>& flags, std::size_t num_objects,
+                                   Span<int32_t> accepted = {}, std::size_t* n = nullptr) {
+  std::vector<SeenObject> objects(num_objects);
+  SeenObjectScratch scratch;
+  std::size_t count = 0;
+  const KernelStatus status =
+      AccumulateSeenObjects(s.view(), s.points, s.pixel, flags, SeenObjectRule{}, GridGeometry{0, 0, 0.05, 4, 4}, {},
+                            objects, &scratch, accepted, &count);
+  if (n != nullptr) *n = count;
+  return status;
+}
+
 TEST(AccumulateSeenObjects, IgnoresIdsOutsideTheObjectTable) {
   Scene s;
   s.Paint(7, 0, 50, 50, 0.0f, 0.0f);
   s.ids[60] = -3;
-  std::vector<uint8_t> flags = {kObjectEligible, kObjectEligible};
-  std::vector<SeenObject> objects(2);
-  SeenObjectScratch scratch;
   std::size_t n = 0;
-  ASSERT_EQ(AccumulateSeenObjects(s.view(), s.points, s.pixel, flags, SeenObjectRule{}, GridGeometry{0, 0, 0.05, 4, 4},
-                                  {}, objects, &scratch, {}, &n),
-            KernelStatus::kOk);
+  ASSERT_EQ(AccumulateOnSmallGrid(s, {kObjectEligible, kObjectEligible}, 2, {}, &n), KernelStatus::kOk);
   EXPECT_EQ(n, 0u);
 }
 
 TEST(AccumulateSeenObjects, RejectsMismatchedSpans) {
   Scene s;
   s.Paint(1, 0, 20, 20, 0.0f, 0.0f);
-  std::vector<uint8_t> flags = {0, kObjectEligible, 0};
-  std::vector<SeenObject> objects(2);
-  SeenObjectScratch scratch;
-  std::size_t n = 0;
-  EXPECT_EQ(AccumulateSeenObjects(s.view(), s.points, s.pixel, flags, SeenObjectRule{}, GridGeometry{0, 0, 0.05, 4, 4},
-                                  {}, objects, &scratch, {}, &n),
-            KernelStatus::kInvalidArgument);
+  EXPECT_EQ(AccumulateOnSmallGrid(s, {0, kObjectEligible, 0}, 2), KernelStatus::kInvalidArgument);
 }
 
 TEST(AccumulateSeenObjects, RejectsAPixelIndexOutsideTheImage) {
   Scene s;
   s.Paint(1, 0, 20, 20, 0.0f, 0.0f);
   s.pixel[3] = Scene::W * Scene::H;
-  std::vector<uint8_t> flags = {0, kObjectEligible};
-  std::vector<SeenObject> objects(2);
-  SeenObjectScratch scratch;
-  std::size_t n = 0;
-  EXPECT_EQ(AccumulateSeenObjects(s.view(), s.points, s.pixel, flags, SeenObjectRule{}, GridGeometry{0, 0, 0.05, 4, 4},
-                                  {}, objects, &scratch, {}, &n),
-            KernelStatus::kInvalidArgument);
+  EXPECT_EQ(AccumulateOnSmallGrid(s, {0, kObjectEligible}, 2), KernelStatus::kInvalidArgument);
 }
 
 TEST(AccumulateSeenObjects, ReportsATooSmallAcceptedList) {
   Scene s;
   s.Paint(1, 0, 20, 20, 0.0f, 0.0f);
   s.Paint(2, 100, 20, 20, 0.0f, 0.0f);
-  std::vector<uint8_t> flags = {0, kObjectEligible, kObjectEligible};
-  std::vector<SeenObject> objects(3);
   std::vector<int32_t> accepted(1);
-  SeenObjectScratch scratch;
-  std::size_t n = 0;
-  EXPECT_EQ(AccumulateSeenObjects(s.view(), s.points, s.pixel, flags, SeenObjectRule{}, GridGeometry{0, 0, 0.05, 4, 4},
-                                  {}, objects, &scratch, accepted, &n),
+  EXPECT_EQ(AccumulateOnSmallGrid(s, {0, kObjectEligible, kObjectEligible}, 3, accepted),
             KernelStatus::kBufferTooSmall);
   EXPECT_EQ(accepted[0], 1);
 }
