@@ -7,6 +7,7 @@
 #include <string>
 
 #include "src/gen/house_config.h"
+#include "tests/common/error_cases.h"
 
 namespace bn {
 namespace {
@@ -94,55 +95,12 @@ TEST(HouseConfig, FixedFootprintParses) {
   EXPECT_FLOAT_EQ(c->fixed_footprint_z_m, 15.0f);
 }
 
-TEST(HouseConfig, FixedFootprintNeedsBothSides) {
-  ExpectError(Valid("", "  fixed_footprint_m: [20, 0]\n"), "house.fixed_footprint_m");
-}
-
 TEST(HouseConfig, MissingFileIsNotFound) {
   Result<HouseConfig> c = LoadHouseConfig("/nonexistent/house_rooms.yaml");
   ASSERT_FALSE(c.ok());
   EXPECT_EQ(c.status().code(), StatusCode::kNotFound);
   EXPECT_NE(c.status().message().find("/nonexistent/house_rooms.yaml"), std::string::npos);
 }
-
-TEST(HouseConfig, YamlSyntaxErrorNamesLine) { ExpectError("house:\n  rooms: [4, 10\nroom_types: []\n", "test.yaml:"); }
-
-TEST(HouseConfig, UnknownHouseKey) { ExpectError(Valid("", "  room_count: 5\n"), "house.room_count: unknown key"); }
-
-TEST(HouseConfig, UnknownObjectKey) {
-  ExpectError(Valid("      - {category: plant, place: corner, cout: 2}\n"), "objects[1].cout: unknown key");
-}
-
-TEST(HouseConfig, UnknownModel) {
-  ExpectError(Valid("      - {category: piano, place: wall}\n"), "unknown model 'piano'");
-}
-
-TEST(HouseConfig, UnknownPlace) {
-  ExpectError(Valid("      - {category: plant, place: floating}\n"), "unknown place 'floating'");
-}
-
-TEST(HouseConfig, PlaceDoesNotFitModel) {
-  ExpectError(Valid("      - {category: picture, place: wall}\n"), "cannot be placed 'wall'");
-}
-
-TEST(HouseConfig, ParentNotPlacedEarlier) {
-  ExpectError(Valid("      - {category: chair, place: around, on: table}\n"),
-              "parent 'table' is not placed by an earlier rule");
-}
-
-TEST(HouseConfig, ParentMissingForOn) {
-  ExpectError(Valid("      - {category: tv_monitor, place: on}\n"), "needs 'on'");
-}
-
-TEST(HouseConfig, ProbabilityOutOfRange) {
-  ExpectError(Valid("      - {category: plant, prob: 1.5, place: corner}\n"), "prob: must be in [0, 1]");
-}
-
-TEST(HouseConfig, RangeLoAboveHi) {
-  ExpectError(Valid("      - {category: plant, count: [3, 1], place: corner}\n"), "count: lo > hi");
-}
-
-TEST(HouseConfig, MissingCategory) { ExpectError(Valid("      - {place: corner}\n"), "missing 'category'"); }
 
 TEST(HouseConfig, LineNumberInError) {
   // The bad entry is on line 11 of the text.
@@ -151,16 +109,42 @@ TEST(HouseConfig, LineNumberInError) {
   EXPECT_NE(c.status().message().find("test.yaml:11:"), std::string::npos) << c.status().message();
 }
 
-TEST(HouseConfig, DoorNarrowerThanAgent) { ExpectError(Valid("", "  door_width_m: [0.3, 0.5]\n"), "door_width_m"); }
+// Configs with one thing broken, and what the error (which also names test.yaml) must say.
+const testing::ErrorCase kBadConfigs[] = {
+    {"FixedFootprintNeedsBothSides", Valid("", "  fixed_footprint_m: [20, 0]\n"), {"house.fixed_footprint_m"}},
+    {"YamlSyntaxErrorNamesLine", "house:\n  rooms: [4, 10\nroom_types: []\n", {"test.yaml:"}},
+    {"UnknownHouseKey", Valid("", "  room_count: 5\n"), {"house.room_count: unknown key"}},
+    {"UnknownObjectKey",
+     Valid("      - {category: plant, place: corner, cout: 2}\n"),
+     {"objects[1].cout: unknown key"}},
+    {"UnknownModel", Valid("      - {category: piano, place: wall}\n"), {"unknown model 'piano'"}},
+    {"UnknownPlace", Valid("      - {category: plant, place: floating}\n"), {"unknown place 'floating'"}},
+    {"PlaceDoesNotFitModel", Valid("      - {category: picture, place: wall}\n"), {"cannot be placed 'wall'"}},
+    {"ParentNotPlacedEarlier",
+     Valid("      - {category: chair, place: around, on: table}\n"),
+     {"parent 'table' is not placed by an earlier rule"}},
+    {"ParentMissingForOn", Valid("      - {category: tv_monitor, place: on}\n"), {"needs 'on'"}},
+    {"ProbabilityOutOfRange",
+     Valid("      - {category: plant, prob: 1.5, place: corner}\n"),
+     {"prob: must be in [0, 1]"}},
+    {"RangeLoAboveHi", Valid("      - {category: plant, count: [3, 1], place: corner}\n"), {"count: lo > hi"}},
+    {"MissingCategory", Valid("      - {place: corner}\n"), {"missing 'category'"}},
+    {"DoorNarrowerThanAgent", Valid("", "  door_width_m: [0.3, 0.5]\n"), {"door_width_m"}},
+    {"MinimumRoomsExceedMaximum", Valid("", "", "[2, 2]"), {"house.rooms"}},
+    {"NonLeafRoomRequired",
+     "room_types:\n"
+     "  - {name: bathroom, zone: private, leaf: true, area_m2: [4, 6], min_side_m: 1.6, count: [4, 4]}\n",
+     {"non-leaf"}},
+};
 
-TEST(HouseConfig, MinimumRoomsExceedMaximum) { ExpectError(Valid("", "", "[2, 2]"), "house.rooms"); }
+class HouseConfigBad : public ::testing::TestWithParam<testing::ErrorCase> {};
 
-TEST(HouseConfig, NonLeafRoomRequired) {
-  const std::string yaml =
-      "room_types:\n"
-      "  - {name: bathroom, zone: private, leaf: true, area_m2: [4, 6], min_side_m: 1.6, count: [4, 4]}\n";
-  ExpectError(yaml, "non-leaf");
+TEST_P(HouseConfigBad, IsRejected) {
+  for (const std::string& needle : GetParam().message_has) ExpectError(GetParam().input, needle);
 }
+
+INSTANTIATE_TEST_SUITE_P(HouseConfig, HouseConfigBad, ::testing::ValuesIn(kBadConfigs),
+                         testing::CaseName<testing::ErrorCase>);
 
 }  // namespace
 }  // namespace bn

@@ -13,6 +13,7 @@
 #include "src/gen/house_generator.h"
 #include "src/gen/house_writer.h"
 #include "tests/house/glb_test_util.h"
+#include "tests/house/shipped_config.h"
 #ifdef BN_HAVE_SCENE_LOADER
 #include "src/scene/scene_loader.h"
 #endif
@@ -24,12 +25,7 @@ namespace fs = std::filesystem;
 
 const GeneratedHouse& House() {
   static const GeneratedHouse* house = [] {
-    Result<HouseConfig> c = LoadHouseConfig(std::string(BN_SOURCE_DIR) + "/configs/house_rooms.yaml");
-    if (!c.ok()) {
-      ADD_FAILURE() << c.status().ToString();
-      return new GeneratedHouse();
-    }
-    Result<GeneratedHouse> h = GenerateHouse(*c, 2025, 1);
+    Result<GeneratedHouse> h = GenerateHouse(testing::ShippedHouseConfig(), 2025, 1);
     if (!h.ok()) {
       ADD_FAILURE() << h.status().ToString();
       return new GeneratedHouse();

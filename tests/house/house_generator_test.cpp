@@ -15,6 +15,7 @@
 
 #include "src/gen/house_config.h"
 #include "src/gen/house_generator.h"
+#include "tests/house/shipped_config.h"
 
 namespace bn {
 namespace {
@@ -22,17 +23,7 @@ namespace {
 constexpr float kAgentRadius = 0.18f;
 constexpr float kAgentHeight = 0.88f;
 
-const HouseConfig& Config() {
-  static const HouseConfig* config = [] {
-    Result<HouseConfig> c = LoadHouseConfig(std::string(BN_SOURCE_DIR) + "/configs/house_rooms.yaml");
-    if (!c.ok()) {
-      ADD_FAILURE() << c.status().ToString();
-      return new HouseConfig();
-    }
-    return new HouseConfig(*c);
-  }();
-  return *config;
-}
+const HouseConfig& Config() { return testing::ShippedHouseConfig(); }
 
 // 48 houses from 4 seeds, generated once for the whole suite.
 struct Sample {
@@ -441,30 +432,33 @@ TEST(HouseGenerator, EveryRoomAndObjectReachable) {
   }
 }
 
-TEST(HouseGenerator, LargeFixedFootprint) {
-  const HouseConfig big = WithFixedFootprint(Config(), 20.0f, 15.0f);
-  for (int i = 0; i < 4; ++i) {
-    Result<GeneratedHouse> h = GenerateHouse(big, 11, i);
+// Houses 0..count-1 of `seed` on a fixed x_m by z_m footprint: each generates on exactly that footprint and places
+// every goal category; `more` checks the rest.
+void ForFixedFootprintHouses(float x_m, float z_m, uint64_t seed, int count,
+                             const std::function<void(const GeneratedHouse&)>& more) {
+  const HouseConfig config = WithFixedFootprint(Config(), x_m, z_m);
+  for (int i = 0; i < count; ++i) {
+    Result<GeneratedHouse> h = GenerateHouse(config, seed, i);
     ASSERT_TRUE(h.ok()) << h.status().ToString();
-    EXPECT_FLOAT_EQ(h->size_x_m, 20.0f);
-    EXPECT_FLOAT_EQ(h->size_z_m, 15.0f);
-    EXPECT_GE(h->rooms.size(), 4u);
-    EXPECT_TRUE(h->missing_goal_categories.empty());
-    std::printf("[   info   ] large house %s: %zu rooms, %zu objects, %zu triangles\n", h->id.c_str(), h->rooms.size(),
-                h->mesh.objects.size(), h->mesh.NumTriangles());
+    EXPECT_FLOAT_EQ(h->size_x_m, x_m);
+    EXPECT_FLOAT_EQ(h->size_z_m, z_m);
+    EXPECT_TRUE(h->missing_goal_categories.empty()) << h->id;
+    more(*h);
   }
 }
 
+TEST(HouseGenerator, LargeFixedFootprint) {
+  ForFixedFootprintHouses(20.0f, 15.0f, 11, 4, [](const GeneratedHouse& h) {
+    EXPECT_GE(h.rooms.size(), 4u);
+    std::printf("[   info   ] large house %s: %zu rooms, %zu objects, %zu triangles\n", h.id.c_str(), h.rooms.size(),
+                h.mesh.objects.size(), h.mesh.NumTriangles());
+  });
+}
+
 TEST(HouseGenerator, SmallFixedFootprintCapsRooms) {
-  const HouseConfig small = WithFixedFootprint(Config(), 8.0f, 6.0f);
-  for (int i = 0; i < 6; ++i) {
-    Result<GeneratedHouse> h = GenerateHouse(small, 3, i);
-    ASSERT_TRUE(h.ok()) << h.status().ToString();
-    EXPECT_FLOAT_EQ(h->size_x_m, 8.0f);
-    EXPECT_FLOAT_EQ(h->size_z_m, 6.0f);
-    EXPECT_EQ(h->rooms.size(), 4u);  // 48 m^2 / 11 caps the count at the minimum of 4
-    EXPECT_TRUE(h->missing_goal_categories.empty()) << h->id;
-  }
+  ForFixedFootprintHouses(8.0f, 6.0f, 3, 6, [](const GeneratedHouse& h) {
+    EXPECT_EQ(h.rooms.size(), 4u);  // 48 m^2 / 11 caps the count at the minimum of 4
+  });
 }
 
 TEST(HouseGenerator, ReportsTiming) {
