@@ -20,16 +20,31 @@ inline void ExpectErrorHas(const Status& s, const std::vector<std::string>& need
   }
 }
 
+// The same, and its code is `code` unless that is kOk (a case that checks no code).
+inline void ExpectErrorHas(const Status& s, StatusCode code, const std::vector<std::string>& needles) {
+  ExpectErrorHas(s, needles);
+  if (code != StatusCode::kOk) {
+    EXPECT_EQ(s.code(), code) << s.ToString();
+  }
+}
+
 template <class T>
 void ExpectErrorHas(const Result<T>& r, const std::vector<std::string>& needles) {
   ExpectErrorHas(r.status(), needles);
 }
 
-// One bad input of a parser: the test's name, the text, and what its error message must say.
+template <class T>
+void ExpectErrorHas(const Result<T>& r, StatusCode code, const std::vector<std::string>& needles) {
+  ExpectErrorHas(r.status(), code, needles);
+}
+
+// One bad input of a parser: the test's name, the text, what its error message must say, and the status code
+// where the case checks one.
 struct ErrorCase {
   std::string name;
   std::string input;
   std::vector<std::string> message_has;
+  StatusCode code = StatusCode::kOk;  // kOk: not checked
 };
 
 // One bad value of a T: the test's name, how it spoils a valid T, and what the error must name.

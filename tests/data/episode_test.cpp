@@ -6,12 +6,16 @@
 #include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <ostream>
 #include <set>
+#include <string>
+#include <vector>
 
 #include "src/core/agent.h"
 #include "src/data/episode.h"
 #include "src/data/episode_io.h"
 #include "src/data/gzip.h"
+#include "tests/common/error_cases.h"
 #include "tests/data/test_util.h"
 
 namespace bn {
@@ -533,88 +537,46 @@ TEST(BadInput, NonGzipGarbageSplitFile) {
   EXPECT_NE(ds.status().message().find("not gzip"), std::string::npos) << ds.status().message();
 }
 
-TEST(BadInput, JsonThatDoesNotParse) {
-  const std::string dir = WriteWithContent("bad_json", "{\"episodes\": [ {\"episode_id\": ");
-  auto ds = LoadDataset(dir + "/val.json.gz");
-  ASSERT_FALSE(ds.ok());
-  EXPECT_EQ(ds.status().code(), StatusCode::kParseError);
-  EXPECT_NE(ds.status().message().find("content/s.json.gz"), std::string::npos);
-  EXPECT_NE(ds.status().message().find("JSON does not parse"), std::string::npos) << ds.status().message();
+// Content files that must not load, by what the error names (and its code, where a case checks one).
+const testing::ErrorCase kBadContents[] = {
+    {"JsonThatDoesNotParse",
+     "{\"episodes\": [ {\"episode_id\": ",
+     {"content/s.json.gz", "JSON does not parse"},
+     StatusCode::kParseError},
+    {"TopLevelNotAnObject", "[1, 2]", {"top level must be a JSON object"}},
+    {"MissingEpisodesKey", "{\"goals_by_category\": {}}", {"field 'episodes' is missing"}},
+    {"MissingRequiredEpisodeFieldNamesFileIndexAndField",
+     std::string("{\"episodes\": [") + kGoodEpisode +
+         R"(, {"episode_id": "e1", "scene_id": "s/s.glb", "start_rotation": [0, 0, 0, 1], "object_category": "bed"}]})",
+     {"content/s.json.gz", "episodes[1]", "\"e1\"", "'start_position' is missing"},
+     StatusCode::kParseError},
+    {"MissingEpisodeIdNamesTheIndex",
+     R"({"episodes": [{"scene_id": "s/s.glb", "start_position": [0, 0, 0], "start_rotation": [0, 0, 0, 1], "object_category": "bed"}]})",
+     {"episodes[0]: field 'episode_id' is missing"}},
+    {"WrongTypeStartRotation",
+     R"({"episodes": [{"episode_id": "e0", "scene_id": "s/s.glb", "start_position": [0, 0, 0], "start_rotation": [0, 0, 1], "object_category": "bed"}]})",
+     {"'start_rotation' must be an array of 4 numbers"}},
+    {"GoalMissingObjectIdNamesTheGoal",
+     std::string(
+         R"({"goals_by_category": {"s.glb_bed": [{"position": [1, 0, 0], "object_category": "bed", "view_points": []}]}, "episodes": [)") +
+         kGoodEpisode + "]}",
+     {"goals_by_category['s.glb_bed'][0]: field 'object_id' is missing"}},
+    {"ViewPointWithoutAgentStateNamesTheViewPoint",
+     std::string(
+         R"({"goals_by_category": {"s.glb_bed": [{"position": [1, 0, 0], "object_id": 2, "object_category": "bed", "view_points": [{"iou": 1}]}]}, "episodes": [)") +
+         kGoodEpisode + "]}",
+     {"view_points[0]: field 'agent_state' is missing"}},
+};
+
+class BadInputContent : public ::testing::TestWithParam<testing::ErrorCase> {};
+
+TEST_P(BadInputContent, IsRejected) {
+  const testing::ErrorCase& c = GetParam();
+  testing::ExpectErrorHas(LoadDataset(WriteWithContent(c.name, c.input) + "/val.json.gz"), c.code, c.message_has);
 }
 
-TEST(BadInput, TopLevelNotAnObject) {
-  const std::string dir = WriteWithContent("not_object", "[1, 2]");
-  auto ds = LoadDataset(dir + "/val.json.gz");
-  ASSERT_FALSE(ds.ok());
-  EXPECT_NE(ds.status().message().find("top level must be a JSON object"), std::string::npos) << ds.status().message();
-}
-
-TEST(BadInput, MissingEpisodesKey) {
-  const std::string dir = WriteWithContent("no_episodes", "{\"goals_by_category\": {}}");
-  auto ds = LoadDataset(dir + "/val.json.gz");
-  ASSERT_FALSE(ds.ok());
-  EXPECT_NE(ds.status().message().find("field 'episodes' is missing"), std::string::npos) << ds.status().message();
-}
-
-TEST(BadInput, MissingRequiredEpisodeFieldNamesFileIndexAndField) {
-  const std::string dir = WriteWithContent(
-      "missing_field",
-      std::string("{\"episodes\": [") + kGoodEpisode +
-          R"(, {"episode_id": "e1", "scene_id": "s/s.glb", "start_rotation": [0, 0, 0, 1], "object_category": "bed"}]})");
-  auto ds = LoadDataset(dir + "/val.json.gz");
-  ASSERT_FALSE(ds.ok());
-  const std::string& m = ds.status().message();
-  EXPECT_EQ(ds.status().code(), StatusCode::kParseError);
-  EXPECT_NE(m.find("content/s.json.gz"), std::string::npos) << m;
-  EXPECT_NE(m.find("episodes[1]"), std::string::npos) << m;
-  EXPECT_NE(m.find("\"e1\""), std::string::npos) << m;
-  EXPECT_NE(m.find("'start_position' is missing"), std::string::npos) << m;
-}
-
-TEST(BadInput, MissingEpisodeIdNamesTheIndex) {
-  const std::string dir = WriteWithContent(
-      "missing_id",
-      R"({"episodes": [{"scene_id": "s/s.glb", "start_position": [0, 0, 0], "start_rotation": [0, 0, 0, 1], "object_category": "bed"}]})");
-  auto ds = LoadDataset(dir + "/val.json.gz");
-  ASSERT_FALSE(ds.ok());
-  EXPECT_NE(ds.status().message().find("episodes[0]: field 'episode_id' is missing"), std::string::npos)
-      << ds.status().message();
-}
-
-TEST(BadInput, WrongTypeStartRotation) {
-  const std::string dir = WriteWithContent(
-      "wrong_type",
-      R"({"episodes": [{"episode_id": "e0", "scene_id": "s/s.glb", "start_position": [0, 0, 0], "start_rotation": [0, 0, 1], "object_category": "bed"}]})");
-  auto ds = LoadDataset(dir + "/val.json.gz");
-  ASSERT_FALSE(ds.ok());
-  EXPECT_NE(ds.status().message().find("'start_rotation' must be an array of 4 numbers"), std::string::npos)
-      << ds.status().message();
-}
-
-TEST(BadInput, GoalMissingObjectIdNamesTheGoal) {
-  const std::string dir = WriteWithContent(
-      "goal_no_id",
-      std::string(
-          R"({"goals_by_category": {"s.glb_bed": [{"position": [1, 0, 0], "object_category": "bed", "view_points": []}]}, "episodes": [)") +
-          kGoodEpisode + "]}");
-  auto ds = LoadDataset(dir + "/val.json.gz");
-  ASSERT_FALSE(ds.ok());
-  EXPECT_NE(ds.status().message().find("goals_by_category['s.glb_bed'][0]: field 'object_id' is missing"),
-            std::string::npos)
-      << ds.status().message();
-}
-
-TEST(BadInput, ViewPointWithoutAgentStateNamesTheViewPoint) {
-  const std::string dir = WriteWithContent(
-      "vp_no_state",
-      std::string(
-          R"({"goals_by_category": {"s.glb_bed": [{"position": [1, 0, 0], "object_id": 2, "object_category": "bed", "view_points": [{"iou": 1}]}]}, "episodes": [)") +
-          kGoodEpisode + "]}");
-  auto ds = LoadDataset(dir + "/val.json.gz");
-  ASSERT_FALSE(ds.ok());
-  EXPECT_NE(ds.status().message().find("view_points[0]: field 'agent_state' is missing"), std::string::npos)
-      << ds.status().message();
-}
+INSTANTIATE_TEST_SUITE_P(BadInput, BadInputContent, ::testing::ValuesIn(kBadContents),
+                         testing::CaseName<testing::ErrorCase>);
 
 TEST(BadInput, CategoryMapsThatDifferBetweenFiles) {
   const std::string dir = WriteWithContent(
@@ -669,35 +631,40 @@ TEST(EpisodeValidation, CategoryWithoutGoalsNamesTheEpisode) {
   EXPECT_EQ(s.message(), errors[1]);
 }
 
-TEST(EpisodeValidation, CategoryMissingFromTheTaskMap) {
+// One defect per case in SmallDataset()'s first episode, and what ValidateEpisode must say of it.
+const testing::SpoiledCase<Dataset> kBadEpisodes[] = {
+    {"CategoryMissingFromTheTaskMap",
+     [](Dataset& ds) {
+       ds.episodes[0].object_category = "sofa";
+       ds.goals_by_category["house_b.glb_sofa"] = {MakeGoal(1, "sofa", 0)};
+     },
+     "'sofa' is not in category_to_task_category_id"},
+    {"GoalsWithoutViewPoints", [](Dataset& ds) { ds.goals_by_category["house_b.glb_bed"][0].view_points.clear(); },
+     "no view points"},
+    {"NonUnitRotation",
+     [](Dataset& ds) {
+       ds.episodes[0].start_rotation = {0, 0.5, 0, 0.5};
+     },
+     "not a unit quaternion"},
+    {"TiltedRotation",
+     [](Dataset& ds) {
+       const double h = std::sqrt(0.5);
+       ds.episodes[0].start_rotation = {h, 0, 0, h};  // 90 degrees about x
+     },
+     "not a pure rotation about +y"},
+};
+
+class EpisodeValidationBad : public ::testing::TestWithParam<testing::SpoiledCase<Dataset>> {};
+
+TEST_P(EpisodeValidationBad, IsNamed) {
   Dataset ds = SmallDataset();
-  ds.episodes[0].object_category = "sofa";
-  ds.goals_by_category["house_b.glb_sofa"] = {MakeGoal(1, "sofa", 0)};
+  GetParam().spoil(ds);
   const std::string why = ValidateEpisode(ds, 0);
-  EXPECT_NE(why.find("'sofa' is not in category_to_task_category_id"), std::string::npos) << why;
+  EXPECT_NE(why.find(GetParam().what), std::string::npos) << why;
 }
 
-TEST(EpisodeValidation, GoalsWithoutViewPoints) {
-  Dataset ds = SmallDataset();
-  ds.goals_by_category["house_b.glb_bed"][0].view_points.clear();
-  const std::string why = ValidateEpisode(ds, 0);
-  EXPECT_NE(why.find("no view points"), std::string::npos) << why;
-}
-
-TEST(EpisodeValidation, NonUnitRotation) {
-  Dataset ds = SmallDataset();
-  ds.episodes[0].start_rotation = {0, 0.5, 0, 0.5};
-  const std::string why = ValidateEpisode(ds, 0);
-  EXPECT_NE(why.find("not a unit quaternion"), std::string::npos) << why;
-}
-
-TEST(EpisodeValidation, TiltedRotation) {
-  Dataset ds = SmallDataset();
-  const double h = std::sqrt(0.5);
-  ds.episodes[0].start_rotation = {h, 0, 0, h};  // 90 degrees about x
-  const std::string why = ValidateEpisode(ds, 0);
-  EXPECT_NE(why.find("not a pure rotation about +y"), std::string::npos) << why;
-}
+INSTANTIATE_TEST_SUITE_P(EpisodeValidation, EpisodeValidationBad, ::testing::ValuesIn(kBadEpisodes),
+                         testing::CaseName<testing::SpoiledCase<Dataset>>);
 
 // ---------------------------------------------------------------------------------------------------------
 // Scene paths and rotations.

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "src/data/episode_io.h"
+#include "tests/common/error_cases.h"
 #include "tests/fpe/fpe_fixture.h"
 
 namespace bn {
@@ -146,31 +147,23 @@ TEST(FpeConfig, DefaultConfigLoadsWithTheCodeDefaults) {
   EXPECT_TRUE((*policy)->privileged());
 }
 
-TEST(FpeConfig, UnknownFrontierRuleNamesTheKey) {
-  auto c = LoadConfig(std::string(BN_SOURCE_DIR) + "/configs/fpe.yaml", {"policy.frontier=contour"});
-  ASSERT_FALSE(c.ok());
-  EXPECT_NE(c.status().message().find("policy.frontier"), std::string::npos) << c.status().message();
-  EXPECT_NE(c.status().message().find("--set policy.frontier=contour"), std::string::npos) << c.status().message();
+// --set overrides of configs/fpe.yaml that must not load, and what the error names.
+const testing::ErrorCase kBadFpeOverrides[] = {
+    {"UnknownFrontierRuleNamesTheKey", "policy.frontier=contour", {"policy.frontier", "--set policy.frontier=contour"}},
+    {"NonPositiveRadiusNamesTheKey", "policy.r_fpe_m=0", {"policy.r_fpe_m"}},
+    {"GridFinerThanTheMapIsRejected", "map.grid_resolution_m=0.02", {"map.grid_resolution_m", "map.resolution_m"}},
+    {"UnknownControllerNamesTheKey", "policy.controller=pid", {"policy.controller"}},
+};
+
+class FpeConfigBad : public ::testing::TestWithParam<testing::ErrorCase> {};
+
+TEST_P(FpeConfigBad, IsRejected) {
+  testing::ExpectErrorHas(LoadConfig(std::string(BN_SOURCE_DIR) + "/configs/fpe.yaml", {GetParam().input}),
+                          GetParam().message_has);
 }
 
-TEST(FpeConfig, NonPositiveRadiusNamesTheKey) {
-  auto c = LoadConfig(std::string(BN_SOURCE_DIR) + "/configs/fpe.yaml", {"policy.r_fpe_m=0"});
-  ASSERT_FALSE(c.ok());
-  EXPECT_NE(c.status().message().find("policy.r_fpe_m"), std::string::npos) << c.status().message();
-}
-
-TEST(FpeConfig, GridFinerThanTheMapIsRejected) {
-  auto c = LoadConfig(std::string(BN_SOURCE_DIR) + "/configs/fpe.yaml", {"map.grid_resolution_m=0.02"});
-  ASSERT_FALSE(c.ok());
-  EXPECT_NE(c.status().message().find("map.grid_resolution_m"), std::string::npos) << c.status().message();
-  EXPECT_NE(c.status().message().find("map.resolution_m"), std::string::npos) << c.status().message();
-}
-
-TEST(FpeConfig, UnknownControllerNamesTheKey) {
-  auto c = LoadConfig(std::string(BN_SOURCE_DIR) + "/configs/fpe.yaml", {"policy.controller=pid"});
-  ASSERT_FALSE(c.ok());
-  EXPECT_NE(c.status().message().find("policy.controller"), std::string::npos) << c.status().message();
-}
+INSTANTIATE_TEST_SUITE_P(FpeConfig, FpeConfigBad, ::testing::ValuesIn(kBadFpeOverrides),
+                         testing::CaseName<testing::ErrorCase>);
 
 }  // namespace
 }  // namespace bn

@@ -24,12 +24,7 @@ struct RoomOptions {
 };
 
 RoomOptions Options(bool door, bool target, bool target_outside, bool navigable) {
-  RoomOptions o;
-  o.door = door;
-  o.target = target;
-  o.target_outside = target_outside;
-  o.navigable = navigable;
-  return o;
+  return RoomOptions{door, target, target_outside, navigable};
 }
 
 FpeEpisodeMap Room(const RoomOptions& o) {

@@ -139,10 +139,7 @@ class NavMeshSettingsBad : public ::testing::TestWithParam<BadSettings> {};
 TEST_P(NavMeshSettingsBad, IsRejected) {
   const BadSettings& c = GetParam();
   auto s = c.json ? ParseNavMeshSettingsJson(c.text, c.file) : ParseNavMeshSettingsYaml(c.text, c.file);
-  testing::ExpectErrorHas(s, c.message_has);
-  if (c.code != StatusCode::kOk) {
-    EXPECT_EQ(s.status().code(), c.code);
-  }
+  testing::ExpectErrorHas(s, c.code, c.message_has);
 }
 
 INSTANTIATE_TEST_SUITE_P(NavMeshSettings, NavMeshSettingsBad, ::testing::ValuesIn(kBadSettings),
