@@ -28,6 +28,16 @@ std::vector<uint8_t> SolidView(int w, int h, int i) {
   return v;
 }
 
+// The kPanoramaViews scan views of w x h pixels, each SolidView(w, h, i), and the pointers RenderPanorama takes.
+struct SolidViews {
+  std::vector<std::vector<uint8_t>> rgb;
+  std::array<const uint8_t*, kPanoramaViews> ptr{};
+  SolidViews(int w, int h) {
+    for (int i = 0; i < kPanoramaViews; ++i) rgb.push_back(SolidView(w, h, i));
+    for (int i = 0; i < kPanoramaViews; ++i) ptr[static_cast<size_t>(i)] = rgb[static_cast<size_t>(i)].data();
+  }
+};
+
 std::array<uint8_t, 3> Pixel(const std::vector<uint8_t>& rgb, int width, int x, int y) {
   const size_t o = (static_cast<size_t>(y) * width + x) * 3;
   return {rgb[o], rgb[o + 1], rgb[o + 2]};
@@ -56,16 +66,14 @@ TEST(PanoramaLayout, TheCodesCanvasAndTileOrigins) {
 TEST(RenderPanorama, OddViewsLandInTheirTilesOnBlack) {
   const int w = 320, h = 240;
   const PanoramaLayout l{w, h};
-  std::vector<std::vector<uint8_t>> views;
-  std::array<const uint8_t*, kPanoramaViews> ptr{};
-  for (int i = 0; i < kPanoramaViews; ++i) views.push_back(SolidView(w, h, i));
-  for (int i = 0; i < kPanoramaViews; ++i) ptr[static_cast<size_t>(i)] = views[static_cast<size_t>(i)].data();
+  const SolidViews views(w, h);
+  const auto& ptr = views.ptr;
   std::vector<uint8_t> canvas;
   ASSERT_TRUE(RenderPanorama(l, ptr, &canvas).ok());
   ASSERT_EQ(canvas.size(), static_cast<size_t>(l.canvas_width()) * l.canvas_height() * 3);
   const std::array<uint8_t, 3> black{0, 0, 0};
   for (int i = 1; i < kPanoramaViews; i += 2) {
-    const auto want = Pixel(views[static_cast<size_t>(i)], w, 0, 0);
+    const auto want = Pixel(views.rgb[static_cast<size_t>(i)], w, 0, 0);
     // Corners and the bottom-right of each tile, away from the stamp at (100, 100).
     EXPECT_EQ(Pixel(canvas, l.canvas_width(), l.TileX(i), l.TileY(i) + h - 1), want) << i;
     EXPECT_EQ(Pixel(canvas, l.canvas_width(), l.TileX(i) + w - 1, l.TileY(i) + h - 1), want) << i;
@@ -100,10 +108,8 @@ TEST(RenderPanorama, MissingViewLeavesItsTileBlackAndEmptyLayoutFails) {
 TEST(PanoramaDataUrl, DecodesBackToAJpegOfTheCanvasSize) {
   const int w = 160, h = 120;
   const PanoramaLayout l{w, h};
-  std::vector<std::vector<uint8_t>> views;
-  std::array<const uint8_t*, kPanoramaViews> ptr{};
-  for (int i = 0; i < kPanoramaViews; ++i) views.push_back(SolidView(w, h, i));
-  for (int i = 0; i < kPanoramaViews; ++i) ptr[static_cast<size_t>(i)] = views[static_cast<size_t>(i)].data();
+  const SolidViews views(w, h);
+  const auto& ptr = views.ptr;
   auto url = PanoramaDataUrl(l, ptr, 95);
   ASSERT_TRUE(url.ok()) << url.status().ToString();
   const std::string prefix = "data:image/jpeg;base64,";
@@ -119,7 +125,7 @@ TEST(PanoramaDataUrl, DecodesBackToAJpegOfTheCanvasSize) {
   EXPECT_EQ(img.rows, l.canvas_height());
   // Colours survive (BGR in the decoded image): the bottom-left of view 7's tile.
   const cv::Vec3b p = img.at<cv::Vec3b>(l.TileY(7) + h - 5, l.TileX(7) + 5);
-  const auto want = Pixel(views[7], w, 0, 0);
+  const auto want = Pixel(views.rgb[7], w, 0, 0);
   EXPECT_NEAR(p[2], want[0], 6);
   EXPECT_NEAR(p[1], want[1], 6);
   EXPECT_NEAR(p[0], want[2], 6);
