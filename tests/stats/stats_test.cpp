@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <vector>
 
 #include "src/core/rng.h"
@@ -17,50 +18,50 @@ std::vector<double> Bernoulli(int64_t trial, size_t n, double p) {
   return x;
 }
 
-TEST(Bootstrap, CoverageNear95PercentOnBernoulliSamples) {
-  // 400 samples of 100 episodes with SR 0.3: the 95 % interval must hold the true SR about 95 % of the time.
-  // The binomial standard error of the coverage is 1.1 points, so [91.5, 97.5] is about 3 of them either side;
-  // a 90 % or a 99 % interval fails it.
-  constexpr int kTrials = 400;
-  constexpr double kP = 0.3;
+// The share of `trials` intervals (1000 resamples, seed = trial) that hold `truth`; `mean_width` (when given)
+// receives their mean width.
+double Coverage(int trials, double truth, const std::function<Interval(int trial, const BootstrapOptions&)>& interval,
+                double* mean_width = nullptr) {
   BootstrapOptions options;
   options.resamples = 1000;
   int covered = 0;
   double width = 0;
-  for (int t = 0; t < kTrials; ++t) {
-    const auto x = Bernoulli(t, 100, kP);
+  for (int t = 0; t < trials; ++t) {
     options.seed = static_cast<uint64_t>(t);
-    const Interval ci = BootstrapMeanCi(x, options);
-    covered += (ci.lo <= kP && kP <= ci.hi) ? 1 : 0;
+    const Interval ci = interval(t, options);
+    covered += (ci.lo <= truth && truth <= ci.hi) ? 1 : 0;
     width += ci.hi - ci.lo;
   }
-  const double coverage = covered / static_cast<double>(kTrials);
+  if (mean_width != nullptr) *mean_width = width / trials;
+  return covered / static_cast<double>(trials);
+}
+
+TEST(Bootstrap, CoverageNear95PercentOnBernoulliSamples) {
+  // 400 samples of 100 episodes with SR 0.3: the 95 % interval must hold the true SR about 95 % of the time.
+  // The binomial standard error of the coverage is 1.1 points, so [91.5, 97.5] is about 3 of them either side;
+  // a 90 % or a 99 % interval fails it.
+  const double p = 0.3;
+  double width = 0;
+  const double coverage = Coverage(
+      400, p, [p](int t, const BootstrapOptions& o) { return BootstrapMeanCi(Bernoulli(t, 100, p), o); }, &width);
   EXPECT_GE(coverage, 0.915);
   EXPECT_LE(coverage, 0.975);
   // The mean width is about the normal interval's 2 * 1.96 * sqrt(p (1 - p) / n) = 0.180.
-  EXPECT_NEAR(width / kTrials, 0.180, 0.01);
+  EXPECT_NEAR(width, 0.180, 0.01);
 }
 
 TEST(Bootstrap, PairedDifferenceCoverageNear95Percent) {
   // Two runs over the same 150 episodes; b succeeds where a does with probability 0.8 and otherwise at random,
   // so the pairs are correlated. True difference E[a - b] = 0.6 - (0.8 * 0.6 + 0.2 * 0.5) = 0.02.
-  constexpr int kTrials = 300;
-  constexpr double kTrue = 0.02;
-  BootstrapOptions options;
-  options.resamples = 1000;
-  int covered = 0;
-  for (int t = 0; t < kTrials; ++t) {
+  const double coverage = Coverage(300, 0.02, [](int t, const BootstrapOptions& o) {
     CounterRng rng(5, static_cast<uint64_t>(t), 0);
     std::vector<double> a(150), b(150);
     for (size_t i = 0; i < a.size(); ++i) {
       a[i] = rng.Uniform() < 0.6 ? 1 : 0;
       b[i] = rng.Uniform() < 0.8 ? a[i] : (rng.Uniform() < 0.5 ? 1 : 0);
     }
-    options.seed = static_cast<uint64_t>(t);
-    const Interval ci = PairedBootstrapDiffCi(a, b, options);
-    covered += (ci.lo <= kTrue && kTrue <= ci.hi) ? 1 : 0;
-  }
-  const double coverage = covered / static_cast<double>(kTrials);
+    return PairedBootstrapDiffCi(a, b, o);
+  });
   EXPECT_GE(coverage, 0.91);
   EXPECT_LE(coverage, 0.98);
 }
