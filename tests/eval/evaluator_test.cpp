@@ -8,6 +8,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <vector>
 
 #include "src/data/episode_io.h"
 #include "src/sim/episode_source.h"
@@ -58,6 +59,17 @@ TEST(Evaluator, ResultsIndependentOfThreadsAndBatch) {
   }
 }
 
+// The distinct scene/episode keys of episodes.jsonl lines (a failure for each line that does not parse).
+std::set<std::string> EpisodeKeys(const std::vector<std::string>& lines) {
+  std::set<std::string> keys;
+  for (const auto& line : lines) {
+    auto row = EpisodeRowFromJson(line);
+    EXPECT_TRUE(row.ok()) << line;
+    if (row.ok()) keys.insert(row->scene_id + "/" + row->episode_id);
+  }
+  return keys;
+}
+
 TEST(Evaluator, ResumeRunsEveryEpisodeExactlyOnce) {
   const std::string out = TmpDir("resume");
   ASSERT_TRUE(RunSmall("configs/oracle.yaml", out, 2, 4, {}, 7).ok());
@@ -71,13 +83,7 @@ TEST(Evaluator, ResumeRunsEveryEpisodeExactlyOnce) {
   ASSERT_TRUE(resumed.ok()) << resumed.status().ToString();
   const auto lines = ReadLines(out + "/episodes.jsonl");
   EXPECT_EQ(lines.size(), 20u);
-  std::set<std::string> keys;
-  for (const auto& line : lines) {
-    auto row = EpisodeRowFromJson(line);
-    ASSERT_TRUE(row.ok()) << line;
-    keys.insert(row->scene_id + "/" + row->episode_id);
-  }
-  EXPECT_EQ(keys.size(), 20u);
+  EXPECT_EQ(EpisodeKeys(lines).size(), 20u);
   EXPECT_EQ(resumed->summary.episodes, 20);
   // And the resumed set equals an uninterrupted run.
   auto full = RunSmall("configs/oracle.yaml", TmpDir("resume-full"), 2, 4);
@@ -103,14 +109,8 @@ TEST(Evaluator, KilledCliRunResumes) {
   EXPECT_GE(partial, 3u);
   ASSERT_EQ(std::system((bin + common + " --resume > /dev/null 2>&1").c_str()), 0);
   const auto lines = ReadLines(out + "/episodes.jsonl");
-  std::set<std::string> keys;
-  for (const auto& line : lines) {
-    auto row = EpisodeRowFromJson(line);
-    ASSERT_TRUE(row.ok()) << line;
-    keys.insert(row->scene_id + "/" + row->episode_id);
-  }
   EXPECT_EQ(lines.size(), 20u);
-  EXPECT_EQ(keys.size(), 20u);
+  EXPECT_EQ(EpisodeKeys(lines).size(), 20u);
 }
 
 // dataset.episodes_per_scene: the first N of each scene in file order, then --episodes of those.

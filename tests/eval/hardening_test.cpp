@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "src/data/episode_io.h"
 #include "src/eval/run_manifest.h"
@@ -52,6 +53,19 @@ std::vector<std::string> SceneIds(const std::string& root) {
   return ids;
 }
 
+// The error of each row of `scene` in episodes.jsonl; a row that does not parse or has no error is a failure.
+std::vector<std::string> ErrorsOfScene(const std::string& episodes_path, const std::string& scene) {
+  std::vector<std::string> errors;
+  for (const auto& line : ReadLines(episodes_path)) {
+    auto row = EpisodeRowFromJson(line);
+    EXPECT_TRUE(row.ok()) << line;
+    if (!row.ok() || row->scene_id != scene) continue;
+    EXPECT_TRUE(row->error.has_value()) << line;
+    if (row->error) errors.push_back(*row->error);
+  }
+  return errors;
+}
+
 // Regression (issue 11 + 12): a scene that does not load was reloaded for each of its episodes and reported
 // once per episode, with its path twice in every message.
 TEST(ScenePoolErrors, BrokenSceneIsLoadedOnceAndReportedOnce) {
@@ -66,12 +80,8 @@ TEST(ScenePoolErrors, BrokenSceneIsLoadedOnceAndReportedOnce) {
   EXPECT_EQ(result->summary.errors, 10);
   EXPECT_EQ(result->summary.episodes, 10);
   EXPECT_EQ(Count(log, path), 1u) << log;
-  for (const auto& line : ReadLines(result->episodes_path)) {
-    auto row = EpisodeRowFromJson(line);
-    ASSERT_TRUE(row.ok());
-    if (row->scene_id != broken) continue;
-    ASSERT_TRUE(row->error.has_value());
-    EXPECT_EQ(Count(*row->error, path), 1u) << *row->error;
+  for (const std::string& error : ErrorsOfScene(result->episodes_path, broken)) {
+    EXPECT_EQ(Count(error, path), 1u) << error;
   }
 }
 
@@ -87,13 +97,9 @@ TEST(ScenePoolErrors, MissingSceneNamesItsPathOnceAndTheScenesDirKey) {
   EXPECT_EQ(result->summary.errors, 10);
   EXPECT_EQ(Count(log, path), 1u) << log;
   EXPECT_NE(log.find("dataset.scenes_dir"), std::string::npos) << log;
-  for (const auto& line : ReadLines(result->episodes_path)) {
-    auto row = EpisodeRowFromJson(line);
-    ASSERT_TRUE(row.ok());
-    if (row->scene_id != missing) continue;
-    ASSERT_TRUE(row->error.has_value());
-    EXPECT_EQ(Count(*row->error, path), 1u) << *row->error;
-    EXPECT_NE(row->error->find("dataset.scenes_dir"), std::string::npos) << *row->error;
+  for (const std::string& error : ErrorsOfScene(result->episodes_path, missing)) {
+    EXPECT_EQ(Count(error, path), 1u) << error;
+    EXPECT_NE(error.find("dataset.scenes_dir"), std::string::npos) << error;
   }
 }
 
