@@ -19,6 +19,7 @@
 #include "src/sim/episode_spec.h"
 #include "src/sim/fpe_map.h"
 #include "src/sim/fpe_plan.h"
+#include "tests/common/test_datasets.h"
 
 namespace bn {
 namespace {
@@ -26,12 +27,7 @@ namespace {
 namespace fs = std::filesystem;
 namespace k = bn::kernels;
 
-std::string TmpDir(const std::string& name) {
-  const std::string dir = std::string(BN_TEST_TMP) + "/vis/" + std::to_string(getpid()) + "/" + name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+std::string TmpDir(const std::string& name) { return bn::testing::ScratchDir("vis", name); }
 
 struct Color {
   int r, g, b;

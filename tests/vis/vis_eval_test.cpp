@@ -33,12 +33,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string TmpDir(const std::string& name) {
-  const std::string dir = std::string(BN_TEST_TMP) + "/vis/" + std::to_string(getpid()) + "/" + name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+std::string TmpDir(const std::string& name) { return bn::testing::ScratchDir("vis", name); }
 
 const std::string& Dataset() {
   static const std::string path = bn::testing::CachedHouseDataset(2, 10, 1);
