@@ -7,9 +7,13 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <ostream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "src/eval/eval_setup.h"
+#include "tests/common/error_cases.h"
 
 namespace bn {
 namespace {
@@ -98,40 +102,59 @@ TEST(Config, UnknownKeyNamesKeyFileAndLine) {
   EXPECT_TRUE(Contains(m, "did you mean 'sim.max_steps'")) << m;
 }
 
-TEST(Config, UnknownTopLevelSection) {
-  const std::string m = ErrorOf(LoadConfigFromString("simulator:\n  max_steps: 3\n", "x.yaml"));
-  EXPECT_TRUE(Contains(m, "x.yaml:1: unknown key 'simulator'")) << m;
+// A config that must not load, and what the error names: config text under a file name (Text), or one --set
+// override with no config file (Set).
+struct BadLoad {
+  std::string name;
+  std::string file, yaml;  // Text
+  std::string set;         // Set
+  std::string message_has;
+};
+
+BadLoad Text(const std::string& name, const std::string& file, const std::string& yaml, const std::string& what) {
+  return BadLoad{name, file, yaml, "", what};
 }
 
-TEST(Config, RightLeafInTheWrongSectionIsSuggested) {
-  const std::string m = ErrorOf(LoadConfigFromString("eval:\n  max_steps: 3\n", "x.yaml"));
-  EXPECT_TRUE(Contains(m, "did you mean 'sim.max_steps'")) << m;
+BadLoad Set(const std::string& name, const std::string& set, const std::string& what) {
+  return BadLoad{name, "", "", set, what};
 }
 
-TEST(Config, OutOfRangeInteger) {
-  const std::string m = ErrorOf(LoadConfigFromString("sim:\n  max_steps: 0\n", "r.yaml"));
-  EXPECT_TRUE(Contains(m, "r.yaml:2: sim.max_steps = 0 is out of range: must be in [1, 1000000]")) << m;
+void PrintTo(const BadLoad& c, std::ostream* os) { *os << c.name; }
+
+class ConfigBad : public ::testing::TestWithParam<BadLoad> {};
+
+TEST_P(ConfigBad, IsRejected) {
+  const BadLoad& c = GetParam();
+  testing::ExpectErrorHas(c.set.empty() ? LoadConfigFromString(c.yaml, c.file) : LoadConfig("", {c.set}),
+                          {c.message_has});
 }
 
-TEST(Config, OutOfRangeOpenBound) {
-  const std::string m = ErrorOf(LoadConfigFromString("sim.forward_step_m: 0.0\n", "r.yaml"));
-  EXPECT_TRUE(Contains(m, "sim.forward_step_m = 0 is out of range: must be in (0, 10]")) << m;
-}
+const BadLoad kBadTexts[] = {
+    Text("UnknownTopLevelSection", "x.yaml", "simulator:\n  max_steps: 3\n", "x.yaml:1: unknown key 'simulator'"),
+    Text("OutOfRangeInteger", "r.yaml", "sim:\n  max_steps: 0\n",
+         "r.yaml:2: sim.max_steps = 0 is out of range: must be in [1, 1000000]"),
+    Text("OutOfRangeOpenBound", "r.yaml", "sim.forward_step_m: 0.0\n",
+         "sim.forward_step_m = 0 is out of range: must be in (0, 10]"),
+    Text("RightLeafInTheWrongSectionIsSuggested", "x.yaml", "eval:\n  max_steps: 3\n", "did you mean 'sim.max_steps'"),
+    Text("SectionGivenAValue", "s.yaml", "sim: 3\n", "s.yaml:1: 'sim' is a section"),
+    Text("KeyWithoutValue", "e.yaml", "dataset:\n  split:\n", "e.yaml:2: dataset.split has no value"),
+    Text("KeySetTwiceInOneFile", "twice.yaml", "sim:\n  max_steps: 10\nsim.max_steps: 20\n",
+         "twice.yaml:3: sim.max_steps is already set in this file at twice.yaml:2"),
+    Text("CrossKeyCheckNamesBothKeysAndOrigins", "c.yaml", "camera:\n  min_depth_m: 6.0\n",
+         "camera.min_depth_m (6.0, c.yaml:2) must be less than camera.max_depth_m (5.0, default)"),
+    Text("WrongTypeString", "w.yaml", "sim:\n  max_steps: lots\n",
+         "w.yaml:2: sim.max_steps = 'lots' has the wrong type: expected an integer"),
+    Text("NonFiniteNumberIsRejected", "n.yaml", "sim.turn_angle_deg: .inf\n", "has the wrong type"),
+    Text("WrongTypeFractionForAnInteger", "w.yaml", "camera:\n  width: 320.5\n",
+         "camera.width = '320.5' has the wrong type"),
+    Text("TopLevelNotAMap", "l.yaml", "- a\n- b\n", "l.yaml: the top level must be a map"),
+    Text("WrongTypeListForANumber", "w.yaml", "camera:\n  hfov_deg: [1, 2]\n",
+         "camera.hfov_deg = a list has the wrong type: expected a number"),
+    Text("EnumValueNotAllowed", "p.yaml", "policy:\n  name: fpx\n",
+         "policy.name = 'fpx' is not allowed: expected one of fpe, shf, lfg, instructnav_gt, oracle, random"),
+};
 
-TEST(Config, WrongTypeString) {
-  const std::string m = ErrorOf(LoadConfigFromString("sim:\n  max_steps: lots\n", "w.yaml"));
-  EXPECT_TRUE(Contains(m, "w.yaml:2: sim.max_steps = 'lots' has the wrong type: expected an integer")) << m;
-}
-
-TEST(Config, WrongTypeFractionForAnInteger) {
-  const std::string m = ErrorOf(LoadConfigFromString("camera:\n  width: 320.5\n", "w.yaml"));
-  EXPECT_TRUE(Contains(m, "camera.width = '320.5' has the wrong type")) << m;
-}
-
-TEST(Config, WrongTypeListForANumber) {
-  const std::string m = ErrorOf(LoadConfigFromString("camera:\n  hfov_deg: [1, 2]\n", "w.yaml"));
-  EXPECT_TRUE(Contains(m, "camera.hfov_deg = a list has the wrong type: expected a number")) << m;
-}
+INSTANTIATE_TEST_SUITE_P(Config, ConfigBad, ::testing::ValuesIn(kBadTexts), testing::CaseName<BadLoad>);
 
 TEST(Config, WrongTypeBoolean) {
   ConfigSchema schema = DefaultSchema();
@@ -141,11 +164,6 @@ TEST(Config, WrongTypeBoolean) {
   EXPECT_TRUE(ok->get<bool>("render.rgb"));
   const std::string m = ErrorOf(LoadConfigFromString("render.rgb: yes\n", "b.yaml", {}, schema));
   EXPECT_TRUE(Contains(m, "render.rgb = 'yes' has the wrong type: expected a boolean")) << m;
-}
-
-TEST(Config, NonFiniteNumberIsRejected) {
-  const std::string m = ErrorOf(LoadConfigFromString("sim.turn_angle_deg: .inf\n", "n.yaml"));
-  EXPECT_TRUE(Contains(m, "has the wrong type")) << m;
 }
 
 // Found by fuzz_config_yaml: the byte 0x92 in a string reached the JSON writer of the resolved config, which threw.
@@ -163,39 +181,12 @@ TEST(Config, NonUtf8StringIsRejectedNamingTheKey) {
   EXPECT_TRUE(Contains(ok->ToJson(-1), "caf\xc3\xa9-\xe2\x82\xac.db"));
 }
 
-TEST(Config, SectionGivenAValue) {
-  const std::string m = ErrorOf(LoadConfigFromString("sim: 3\n", "s.yaml"));
-  EXPECT_TRUE(Contains(m, "s.yaml:1: 'sim' is a section")) << m;
-}
-
-TEST(Config, KeyWithoutValue) {
-  const std::string m = ErrorOf(LoadConfigFromString("dataset:\n  split:\n", "e.yaml"));
-  EXPECT_TRUE(Contains(m, "e.yaml:2: dataset.split has no value")) << m;
-}
-
-TEST(Config, KeySetTwiceInOneFile) {
-  const std::string m = ErrorOf(LoadConfigFromString("sim:\n  max_steps: 10\nsim.max_steps: 20\n", "twice.yaml"));
-  EXPECT_TRUE(Contains(m, "twice.yaml:3: sim.max_steps is already set in this file at twice.yaml:2")) << m;
-}
-
-TEST(Config, EnumValueNotAllowed) {
-  const std::string m = ErrorOf(LoadConfigFromString("policy:\n  name: fpx\n", "p.yaml"));
-  EXPECT_TRUE(
-      Contains(m, "policy.name = 'fpx' is not allowed: expected one of fpe, shf, lfg, instructnav_gt, oracle, random"))
-      << m;
-}
-
 TEST(Config, YamlThatDoesNotParse) {
   auto r = LoadConfigFromString("sim:\n  max_steps: [1, 2\n", "y.yaml");
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), StatusCode::kParseError);
   EXPECT_TRUE(Contains(r.status().message(), "y.yaml:")) << r.status().message();
   EXPECT_TRUE(Contains(r.status().message(), "YAML does not parse")) << r.status().message();
-}
-
-TEST(Config, TopLevelNotAMap) {
-  const std::string m = ErrorOf(LoadConfigFromString("- a\n- b\n", "l.yaml"));
-  EXPECT_TRUE(Contains(m, "l.yaml: the top level must be a map")) << m;
 }
 
 TEST(Config, MissingFileIsNotFound) {
@@ -224,35 +215,18 @@ TEST(ConfigOverride, NestedKeyOverridesTheFile) {
   EXPECT_EQ(cfg->get<double>("camera.hfov_deg"), 90.0);
 }
 
-TEST(ConfigOverride, UnknownKeyNamesTheArgument) {
-  const std::string m = ErrorOf(LoadConfig("", {"sim.max_step=3"}));
-  EXPECT_TRUE(Contains(m, "--set sim.max_step=3: unknown key 'sim.max_step' (did you mean 'sim.max_steps'?)")) << m;
-}
+const BadLoad kBadOverrides[] = {
+    Set("UnknownKeyNamesTheArgument", "sim.max_step=3",
+        "--set sim.max_step=3: unknown key 'sim.max_step' (did you mean 'sim.max_steps'?)"),
+    Set("OutOfRangeNamesTheArgument", "eval.batch=0", "--set eval.batch=0: eval.batch = 0 is out of range"),
+    Set("WrongTypeNamesTheArgument", "eval.threads=four",
+        "--set eval.threads=four: eval.threads = 'four' has the wrong type"),
+    Set("MissingEqualsSign", "sim.max_steps", "--set sim.max_steps: expected key=value"),
+    Set("SectionCannotBeSet", "sim=3", "--set sim=3: 'sim' is a section"),
+    Set("BaseCannotBeSet", "base=x.yaml", "includes cannot be set from the command line"),
+};
 
-TEST(ConfigOverride, OutOfRangeNamesTheArgument) {
-  const std::string m = ErrorOf(LoadConfig("", {"eval.batch=0"}));
-  EXPECT_TRUE(Contains(m, "--set eval.batch=0: eval.batch = 0 is out of range")) << m;
-}
-
-TEST(ConfigOverride, WrongTypeNamesTheArgument) {
-  const std::string m = ErrorOf(LoadConfig("", {"eval.threads=four"}));
-  EXPECT_TRUE(Contains(m, "--set eval.threads=four: eval.threads = 'four' has the wrong type")) << m;
-}
-
-TEST(ConfigOverride, MissingEqualsSign) {
-  const std::string m = ErrorOf(LoadConfig("", {"sim.max_steps"}));
-  EXPECT_TRUE(Contains(m, "--set sim.max_steps: expected key=value")) << m;
-}
-
-TEST(ConfigOverride, SectionCannotBeSet) {
-  const std::string m = ErrorOf(LoadConfig("", {"sim=3"}));
-  EXPECT_TRUE(Contains(m, "--set sim=3: 'sim' is a section")) << m;
-}
-
-TEST(ConfigOverride, BaseCannotBeSet) {
-  const std::string m = ErrorOf(LoadConfig("", {"base=x.yaml"}));
-  EXPECT_TRUE(Contains(m, "includes cannot be set from the command line")) << m;
-}
+INSTANTIATE_TEST_SUITE_P(ConfigOverride, ConfigBad, ::testing::ValuesIn(kBadOverrides), testing::CaseName<BadLoad>);
 
 TEST(ConfigOverride, StringsAreVerbatimUnlessQuoted) {
   auto cfg = LoadConfig("", {"dataset.episodes={split}/{split}.json.gz", "dataset.scenes_dir=", "dataset.path='a: b'"});
@@ -341,18 +315,14 @@ TEST(ConfigInclude, ErrorsInsideABaseNameTheBaseFile) {
   EXPECT_TRUE(Contains(m, dir + "/base.yaml:2: sim.max_steps = -5 is out of range")) << m;
 }
 
-TEST(ConfigInclude, DefaultsKeyGetsAHint) {
-  const std::string m = ErrorOf(LoadConfigFromString("defaults: [fpe.yaml]\n", "d.yaml"));
-  EXPECT_TRUE(Contains(m, "unknown key 'defaults' (an include is written 'base: other.yaml')")) << m;
-}
+const BadLoad kBadIncludes[] = {
+    Text("DefaultsKeyGetsAHint", "d.yaml", "defaults: [fpe.yaml]\n",
+         "unknown key 'defaults' (an include is written 'base: other.yaml')"),
+};
+
+INSTANTIATE_TEST_SUITE_P(ConfigInclude, ConfigBad, ::testing::ValuesIn(kBadIncludes), testing::CaseName<BadLoad>);
 
 // ---- cross-key rules, output, schema ----
-
-TEST(Config, CrossKeyCheckNamesBothKeysAndOrigins) {
-  const std::string m = ErrorOf(LoadConfigFromString("camera:\n  min_depth_m: 6.0\n", "c.yaml"));
-  EXPECT_TRUE(Contains(m, "camera.min_depth_m (6.0, c.yaml:2) must be less than camera.max_depth_m (5.0, default)"))
-      << m;
-}
 
 TEST(Config, ToJsonIsNestedInSchemaOrder) {
   auto cfg = LoadConfig("", {"sim.max_steps=321", "policy.name=lfg"});
