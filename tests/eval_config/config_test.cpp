@@ -14,6 +14,7 @@
 
 #include "src/eval/eval_setup.h"
 #include "tests/common/error_cases.h"
+#include "tests/common/text_file.h"
 
 namespace bn {
 namespace {
@@ -28,12 +29,7 @@ std::string Dir(const std::string& name) {
   return dir.string();
 }
 
-std::string Write(const std::string& dir, const std::string& name, const std::string& text) {
-  const fs::path p = fs::path(dir) / name;
-  fs::create_directories(p.parent_path());
-  std::ofstream(p) << text;
-  return p.string();
-}
+using testing::WriteTextFile;
 
 // The error message of a load that must fail.
 std::string ErrorOf(const Result<ConfigTree>& r) {
@@ -67,14 +63,13 @@ TEST(Config, DefaultsWithoutAFile) {
 }
 
 TEST(Config, NestedAndDottedKeysNameTheSameKey) {
-  const std::string dir = Dir("nested");
-  const std::string path = Write(dir, "run.yaml",
-                                 "sim:\n"
-                                 "  max_steps: 200\n"
-                                 "  seed: 7\n"
-                                 "camera.width: 320\n"
-                                 "policy:\n"
-                                 "  name: shf\n");
+  const std::string path = WriteTextFile(Dir("nested"), "run.yaml",
+                                         "sim:\n"
+                                         "  max_steps: 200\n"
+                                         "  seed: 7\n"
+                                         "camera.width: 320\n"
+                                         "policy:\n"
+                                         "  name: shf\n");
   auto cfg = LoadConfig(path);
   ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
   EXPECT_EQ(cfg->get<int>("sim.max_steps"), 200);
@@ -95,7 +90,7 @@ TEST(Config, IntegerKeyReadsAsDoubleAndDoubleKeyTakesAnInteger) {
 }
 
 TEST(Config, UnknownKeyNamesKeyFileAndLine) {
-  const std::string path = Write(Dir("unknown"), "bad.yaml", "sim:\n  max_steps: 10\n  max_stpes: 20\n");
+  const std::string path = WriteTextFile(Dir("unknown"), "bad.yaml", "sim:\n  max_steps: 10\n  max_stpes: 20\n");
   const std::string m = ErrorOf(LoadConfig(path));
   EXPECT_TRUE(Contains(m, path + ":3")) << m;
   EXPECT_TRUE(Contains(m, "unknown key 'sim.max_stpes'")) << m;
@@ -197,7 +192,7 @@ TEST(Config, MissingFileIsNotFound) {
 }
 
 TEST(Config, EmptyFileGivesDefaults) {
-  const std::string path = Write(Dir("empty"), "empty.yaml", "# nothing yet\n");
+  const std::string path = WriteTextFile(Dir("empty"), "empty.yaml", "# nothing yet\n");
   auto cfg = LoadConfig(path);
   ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
   EXPECT_EQ(cfg->get<int>("sim.max_steps"), 500);
@@ -207,7 +202,7 @@ TEST(Config, EmptyFileGivesDefaults) {
 // ---- overrides ----
 
 TEST(ConfigOverride, NestedKeyOverridesTheFile) {
-  const std::string path = Write(Dir("override"), "o.yaml", "sim:\n  max_steps: 200\n");
+  const std::string path = WriteTextFile(Dir("override"), "o.yaml", "sim:\n  max_steps: 200\n");
   auto cfg = LoadConfig(path, {"sim.max_steps=100", "camera.hfov_deg=90", "sim.max_steps=150"});
   ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
   EXPECT_EQ(cfg->get<int>("sim.max_steps"), 150);  // the last --set wins
@@ -252,9 +247,9 @@ TEST(ConfigOverride, ListsUseYamlFlowSyntax) {
 
 TEST(ConfigInclude, ChainAppliesBasesFirst) {
   const std::string dir = Dir("chain");
-  Write(dir, "common/base.yaml", "sim:\n  max_steps: 100\n  seed: 1\ncamera.width: 100\n");
-  Write(dir, "fpe.yaml", "base: common/base.yaml\nsim.seed: 2\npolicy.name: fpe\ncamera.width: 200\n");
-  const std::string shf = Write(dir, "shf.yaml", "base: fpe.yaml\npolicy:\n  name: shf\ncamera.width: 300\n");
+  WriteTextFile(dir, "common/base.yaml", "sim:\n  max_steps: 100\n  seed: 1\ncamera.width: 100\n");
+  WriteTextFile(dir, "fpe.yaml", "base: common/base.yaml\nsim.seed: 2\npolicy.name: fpe\ncamera.width: 200\n");
+  const std::string shf = WriteTextFile(dir, "shf.yaml", "base: fpe.yaml\npolicy:\n  name: shf\ncamera.width: 300\n");
   auto cfg = LoadConfig(shf, {"camera.width=400"});
   ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
   EXPECT_EQ(cfg->get<int>("sim.max_steps"), 100);  // only the deepest base sets it
@@ -272,9 +267,9 @@ TEST(ConfigInclude, ChainAppliesBasesFirst) {
 
 TEST(ConfigInclude, BaseIsRelativeToTheIncludingFile) {
   const std::string dir = Dir("relative");
-  Write(dir, "sub/shared.yaml", "sim.max_steps: 42\n");
-  Write(dir, "sub/mid.yaml", "base: shared.yaml\n");  // sub/shared.yaml, not <dir>/shared.yaml
-  const std::string top = Write(dir, "top.yaml", "base: sub/mid.yaml\n");
+  WriteTextFile(dir, "sub/shared.yaml", "sim.max_steps: 42\n");
+  WriteTextFile(dir, "sub/mid.yaml", "base: shared.yaml\n");  // sub/shared.yaml, not <dir>/shared.yaml
+  const std::string top = WriteTextFile(dir, "top.yaml", "base: sub/mid.yaml\n");
   auto cfg = LoadConfig(top);
   ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
   EXPECT_EQ(cfg->get<int>("sim.max_steps"), 42);
@@ -282,9 +277,9 @@ TEST(ConfigInclude, BaseIsRelativeToTheIncludingFile) {
 
 TEST(ConfigInclude, ListOfBasesLaterWins) {
   const std::string dir = Dir("list");
-  Write(dir, "a.yaml", "sim.max_steps: 1\nsim.seed: 5\n");
-  Write(dir, "b.yaml", "sim.max_steps: 2\n");
-  auto cfg = LoadConfig(Write(dir, "top.yaml", "base: [a.yaml, b.yaml]\n"));
+  WriteTextFile(dir, "a.yaml", "sim.max_steps: 1\nsim.seed: 5\n");
+  WriteTextFile(dir, "b.yaml", "sim.max_steps: 2\n");
+  auto cfg = LoadConfig(WriteTextFile(dir, "top.yaml", "base: [a.yaml, b.yaml]\n"));
   ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
   EXPECT_EQ(cfg->get<int>("sim.max_steps"), 2);
   EXPECT_EQ(cfg->get<int>("sim.seed"), 5);
@@ -292,15 +287,15 @@ TEST(ConfigInclude, ListOfBasesLaterWins) {
 
 TEST(ConfigInclude, CycleIsAnError) {
   const std::string dir = Dir("cycle");
-  Write(dir, "a.yaml", "base: b.yaml\n");
-  Write(dir, "b.yaml", "base: a.yaml\n");
+  WriteTextFile(dir, "a.yaml", "base: b.yaml\n");
+  WriteTextFile(dir, "b.yaml", "base: a.yaml\n");
   const std::string m = ErrorOf(LoadConfig(dir + "/a.yaml"));
   EXPECT_TRUE(Contains(m, "include cycle: " + dir + "/a.yaml -> " + dir + "/b.yaml -> " + dir + "/a.yaml")) << m;
 }
 
 TEST(ConfigInclude, MissingBaseNamesTheIncludingLine) {
   const std::string dir = Dir("missing_base");
-  const std::string top = Write(dir, "top.yaml", "sim.seed: 1\nbase: nope.yaml\n");
+  const std::string top = WriteTextFile(dir, "top.yaml", "sim.seed: 1\nbase: nope.yaml\n");
   auto r = LoadConfig(top);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), StatusCode::kNotFound);
@@ -310,8 +305,8 @@ TEST(ConfigInclude, MissingBaseNamesTheIncludingLine) {
 
 TEST(ConfigInclude, ErrorsInsideABaseNameTheBaseFile) {
   const std::string dir = Dir("bad_base");
-  Write(dir, "base.yaml", "sim:\n  max_steps: -5\n");
-  const std::string m = ErrorOf(LoadConfig(Write(dir, "top.yaml", "base: base.yaml\n")));
+  WriteTextFile(dir, "base.yaml", "sim:\n  max_steps: -5\n");
+  const std::string m = ErrorOf(LoadConfig(WriteTextFile(dir, "top.yaml", "base: base.yaml\n")));
   EXPECT_TRUE(Contains(m, dir + "/base.yaml:2: sim.max_steps = -5 is out of range")) << m;
 }
 

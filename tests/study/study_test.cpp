@@ -17,6 +17,7 @@
 #include "src/eval/study.h"
 #include "src/eval/study_report.h"
 #include "tests/common/test_datasets.h"
+#include "tests/common/text_file.h"
 
 namespace bn {
 namespace {
@@ -26,11 +27,7 @@ using nlohmann::json;
 
 std::string Tmp(const std::string& name) { return testing::ScratchDir("study", name); }
 
-std::string Write(const std::string& dir, const std::string& name, const std::string& text) {
-  const std::string path = dir + "/" + name;
-  std::ofstream(path) << text;
-  return path;
-}
+using testing::WriteTextFile;
 
 std::string Repo(const std::string& rel) { return std::string(BN_SOURCE_DIR) + "/" + rel; }
 
@@ -66,7 +63,7 @@ std::string TwoByTwo() {
 
 std::string ErrorOf(const std::string& spec_text) {
   const std::string dir = Tmp("spec-errors");
-  auto spec = LoadStudySpec(Write(dir, "bad.yaml", spec_text));
+  auto spec = LoadStudySpec(WriteTextFile(dir, "bad.yaml", spec_text));
   EXPECT_FALSE(spec.ok());
   return spec.ok() ? "" : spec.status().message();
 }
@@ -101,22 +98,22 @@ TEST(StudySpec, BadSpecsNameFileLineAndKey) {
 
 TEST(StudySpec, CellsAreTheGridWithLayeredConfigs) {
   const std::string dir = Tmp("cells");
-  const std::string path = Write(dir, "grid.yaml",
-                                 "set: [sim.max_steps=300]\n"
-                                 "dataset: {episodes_per_scene: 10, episodes: 50}\n"
-                                 "arms:\n"
-                                 "  - {name: fpe, config: " +
-                                     Repo("configs/fpe.yaml") +
-                                     "}\n"
-                                     "  - {name: shf_k1, config: " +
-                                     Repo("configs/shf.yaml") +
-                                     ", set: [policy.k=1, sim.max_steps=200]}\n"
-                                     "factors:\n"
-                                     "  perception: [gt, glee_like]\n"
-                                     "  steps:\n"
-                                     "    - {name: s100, set: [sim.max_steps=100]}\n"
-                                     "    - {name: default, set: [eval.batch=8]}\n"
-                                     "baseline: fpe\n");
+  const std::string path = WriteTextFile(dir, "grid.yaml",
+                                         "set: [sim.max_steps=300]\n"
+                                         "dataset: {episodes_per_scene: 10, episodes: 50}\n"
+                                         "arms:\n"
+                                         "  - {name: fpe, config: " +
+                                             Repo("configs/fpe.yaml") +
+                                             "}\n"
+                                             "  - {name: shf_k1, config: " +
+                                             Repo("configs/shf.yaml") +
+                                             ", set: [policy.k=1, sim.max_steps=200]}\n"
+                                             "factors:\n"
+                                             "  perception: [gt, glee_like]\n"
+                                             "  steps:\n"
+                                             "    - {name: s100, set: [sim.max_steps=100]}\n"
+                                             "    - {name: default, set: [eval.batch=8]}\n"
+                                             "baseline: fpe\n");
   auto spec = LoadStudySpec(path);
   ASSERT_TRUE(spec.ok()) << spec.status().ToString();
   EXPECT_EQ(spec->name, "grid");
@@ -173,7 +170,7 @@ std::map<std::pair<std::string, std::string>, EpisodeRow> Rows(const std::string
 TEST(Study, TwoByTwoEndToEnd) {
   const std::string dir = Tmp("2x2");
   StudyOptions options;
-  options.spec_path = Write(dir, "two_by_two.yaml", TwoByTwo());
+  options.spec_path = WriteTextFile(dir, "two_by_two.yaml", TwoByTwo());
   options.out_dir = dir + "/out";
   options.threads = 2;
   options.progress = false;
@@ -258,7 +255,7 @@ TEST(Study, TwoByTwoEndToEnd) {
 
   // A changed cell config is refused with the cell and the key; nothing runs.
   const std::string changed = TwoByTwo().replace(TwoByTwo().find("sim.max_steps=40"), 16, "sim.max_steps=41");
-  options.spec_path = Write(dir, "two_by_two.yaml", changed);
+  options.spec_path = WriteTextFile(dir, "two_by_two.yaml", changed);
   auto refused = RunStudy(options);
   ASSERT_FALSE(refused.ok());
   const std::string m = refused.status().message();
@@ -266,7 +263,7 @@ TEST(Study, TwoByTwoEndToEnd) {
   EXPECT_TRUE(Has(m, "cell 'random__short' ran with another config")) << m;
   EXPECT_FALSE(Has(m, "oracle__long")) << m;
   // So is a --set that changes the cells (the original spec again, with an override on the command line).
-  options.spec_path = Write(dir, "two_by_two.yaml", TwoByTwo());
+  options.spec_path = WriteTextFile(dir, "two_by_two.yaml", TwoByTwo());
   options.set = {"dataset.episodes_per_scene=2"};
   auto refused_set = RunStudy(options);
   ASSERT_FALSE(refused_set.ok());
@@ -280,21 +277,21 @@ TEST(Study, TwoByTwoEndToEnd) {
 // wait is by the clock, not by polls (a loaded CI machine can take minutes for the first cell).
 TEST(Study, KilledStudyResumesWithoutRunningAnythingTwice) {
   const std::string dir = Tmp("kill");
-  const std::string spec = Write(dir, "kill.yaml",
-                                 "name: kill\n"
-                                 "set: [dataset.path=" +
-                                     Dataset() +
-                                     ", camera.width=160, camera.height=120]\n"
-                                     "dataset: {episodes_per_scene: 5}\n"
-                                     "arms:\n"
-                                     "  - {name: oracle, config: " +
-                                     Repo("configs/oracle.yaml") +
-                                     "}\n"
-                                     "  - {name: fpe, config: " +
-                                     Repo("configs/fpe.yaml") +
-                                     "}\n"
-                                     "baseline: oracle\n"
-                                     "statistics: {resamples: 200, permutations: 500}\n");
+  const std::string spec = WriteTextFile(dir, "kill.yaml",
+                                         "name: kill\n"
+                                         "set: [dataset.path=" +
+                                             Dataset() +
+                                             ", camera.width=160, camera.height=120]\n"
+                                             "dataset: {episodes_per_scene: 5}\n"
+                                             "arms:\n"
+                                             "  - {name: oracle, config: " +
+                                             Repo("configs/oracle.yaml") +
+                                             "}\n"
+                                             "  - {name: fpe, config: " +
+                                             Repo("configs/fpe.yaml") +
+                                             "}\n"
+                                             "baseline: oracle\n"
+                                             "statistics: {resamples: 200, permutations: 500}\n");
   const std::string out = dir + "/out";
   const std::string bin = BN_BATCHNAV_BIN;
   const std::string run = bin + " study --spec " + spec + " --out " + out + " --threads 1 --batch 1 --quiet";
