@@ -15,10 +15,11 @@
 
 namespace bn::testing {
 
-// One evaluation of `config` (or its load error) into out_dir, without the progress line.
+// One evaluation of `config` (or its load error) into out_dir, without the progress line; overwrite moves the
+// folder's earlier results aside (--overwrite).
 inline Result<EvalResult> RunEvalConfig(const Result<ConfigTree>& config, const std::string& out_dir, int threads,
                                         int batch, int64_t max_episodes = -1, bool resume = false,
-                                        std::optional<ShardSpec> shard = std::nullopt) {
+                                        std::optional<ShardSpec> shard = std::nullopt, bool overwrite = false) {
   if (!config.ok()) return config.status();
   auto options = EvalOptionsFromConfig(*config);
   if (!options.ok()) return options.status();
@@ -27,6 +28,7 @@ inline Result<EvalResult> RunEvalConfig(const Result<ConfigTree>& config, const 
   options->batch = batch;
   options->max_episodes = max_episodes;
   options->resume = resume;
+  options->overwrite = overwrite;
   options->progress = false;
   options->shard = shard;
   return RunEvaluation(*options);

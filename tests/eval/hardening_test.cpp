@@ -18,6 +18,7 @@ namespace bn {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::FileText;
 using testing::ReadLines;
 using testing::SmallDataset;
 using testing::TmpDir;
@@ -219,40 +220,25 @@ TEST(PathConfinement, ContentScenesPathOutsideTheSplitFolderIsALoadError) {
   EXPECT_TRUE(LoadDataset(dir + "/val/val.json", allow).ok());
 }
 
-std::string FileBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
 Result<EvalResult> RunConfig(const std::string& config_file, const std::string& out, std::vector<std::string> overrides,
                              bool resume, bool overwrite, int64_t episodes = 5, int threads = 2, int batch = 4) {
   overrides.insert(overrides.begin(), {"dataset.path=" + SmallDataset(), "camera.width=64", "camera.height=48"});
-  auto config = LoadConfig(std::string(BN_SOURCE_DIR) + "/" + config_file, overrides);
-  if (!config.ok()) return config.status();
-  auto options = EvalOptionsFromConfig(*config);
-  if (!options.ok()) return options.status();
-  options->out_dir = out;
-  options->threads = threads;
-  options->batch = batch;
-  options->max_episodes = episodes;
-  options->resume = resume;
-  options->overwrite = overwrite;
-  options->progress = false;
-  return RunEvaluation(*options);
+  return testing::RunEvalConfig(LoadConfig(std::string(BN_SOURCE_DIR) + "/" + config_file, overrides), out, threads,
+                                batch, episodes, resume, std::nullopt, overwrite);
 }
 
 // Regression: a re-run whose setup then failed (an unknown llm.model) had already truncated episodes.jsonl.
 TEST(ResultsSafety, ARunThatCannotStartLeavesEarlierResultsUntouched) {
   const std::string out = TmpDir("setup-fails");
   ASSERT_TRUE(RunConfig("configs/oracle.yaml", out, {}, false, false).ok());
-  const std::string rows = FileBytes(out + "/episodes.jsonl"), summary = FileBytes(out + "/summary.json");
+  const std::string rows = FileText(out + "/episodes.jsonl"), summary = FileText(out + "/summary.json");
   ASSERT_EQ(ReadLines(out + "/episodes.jsonl").size(), 5u);
   for (bool resume : {false, true}) {
     auto failed = RunConfig("configs/shf.yaml", out, {"llm.model=no-such-model"}, resume, !resume);
     ASSERT_FALSE(failed.ok());
     EXPECT_NE(failed.status().message().find("no-such-model"), std::string::npos) << failed.status().message();
-    EXPECT_EQ(FileBytes(out + "/episodes.jsonl"), rows);
-    EXPECT_EQ(FileBytes(out + "/summary.json"), summary);
+    EXPECT_EQ(FileText(out + "/episodes.jsonl"), rows);
+    EXPECT_EQ(FileText(out + "/summary.json"), summary);
   }
   EXPECT_EQ(std::distance(fs::directory_iterator(out), fs::directory_iterator{}), 3);  // rows, summary, run.json
 }
@@ -260,13 +246,13 @@ TEST(ResultsSafety, ARunThatCannotStartLeavesEarlierResultsUntouched) {
 TEST(ResultsSafety, AFreshRunRefusesANonEmptyFolder) {
   const std::string out = TmpDir("non-empty");
   ASSERT_TRUE(RunConfig("configs/oracle.yaml", out, {}, false, false).ok());
-  const std::string rows = FileBytes(out + "/episodes.jsonl");
+  const std::string rows = FileText(out + "/episodes.jsonl");
   auto again = RunConfig("configs/oracle.yaml", out, {}, false, false);
   ASSERT_FALSE(again.ok());
   EXPECT_NE(again.status().message().find(out + " is not empty"), std::string::npos) << again.status().message();
   EXPECT_NE(again.status().message().find("--resume"), std::string::npos);
   EXPECT_NE(again.status().message().find("--overwrite"), std::string::npos);
-  EXPECT_EQ(FileBytes(out + "/episodes.jsonl"), rows);
+  EXPECT_EQ(FileText(out + "/episodes.jsonl"), rows);
   // Anything at all in the folder counts: a typo'd --out pointing at someone's folder is refused too.
   const std::string other = TmpDir("foreign");
   std::ofstream(other + "/notes.txt") << "mine";
@@ -278,20 +264,20 @@ TEST(ResultsSafety, OverwriteMovesEarlierResultsAsideAndLeavesOtherFiles) {
   const std::string out = TmpDir("overwrite");
   ASSERT_TRUE(RunConfig("configs/random.yaml", out, {}, false, false, 3).ok());
   std::ofstream(out + "/notes.txt") << "mine";
-  const std::string rows = FileBytes(out + "/episodes.jsonl"), summary = FileBytes(out + "/summary.json");
-  const std::string manifest = FileBytes(out + "/run.json");
+  const std::string rows = FileText(out + "/episodes.jsonl"), summary = FileText(out + "/summary.json");
+  const std::string manifest = FileText(out + "/run.json");
   auto fresh = RunConfig("configs/oracle.yaml", out, {}, false, true, 4);
   ASSERT_TRUE(fresh.ok()) << fresh.status().ToString();
   EXPECT_EQ(ReadLines(out + "/episodes.jsonl").size(), 4u);
-  EXPECT_EQ(FileBytes(out + "/notes.txt"), "mine");
+  EXPECT_EQ(FileText(out + "/notes.txt"), "mine");
   std::vector<fs::path> aside;
   for (const auto& e : fs::directory_iterator(out)) {
     if (e.path().filename().string().rfind("replaced-", 0) == 0) aside.push_back(e.path());
   }
   ASSERT_EQ(aside.size(), 1u);
-  EXPECT_EQ(FileBytes((aside[0] / "episodes.jsonl").string()), rows);
-  EXPECT_EQ(FileBytes((aside[0] / "summary.json").string()), summary);
-  EXPECT_EQ(FileBytes((aside[0] / "run.json").string()), manifest);
+  EXPECT_EQ(FileText((aside[0] / "episodes.jsonl").string()), rows);
+  EXPECT_EQ(FileText((aside[0] / "summary.json").string()), summary);
+  EXPECT_EQ(FileText((aside[0] / "run.json").string()), manifest);
   EXPECT_FALSE(fs::exists(aside[0] / "notes.txt"));
 }
 
@@ -299,7 +285,7 @@ TEST(ResultsSafety, OverwriteMovesEarlierResultsAsideAndLeavesOtherFiles) {
 TEST(RunManifestCheck, ResumeRefusesAnotherConfigNamingTheKeys) {
   const std::string out = TmpDir("resume-mismatch");
   ASSERT_TRUE(RunConfig("configs/oracle.yaml", out, {}, false, false, 3).ok());
-  const std::string rows = FileBytes(out + "/episodes.jsonl");
+  const std::string rows = FileText(out + "/episodes.jsonl");
   auto other_policy = RunConfig("configs/random.yaml", out, {}, true, false, 5);
   ASSERT_FALSE(other_policy.ok());
   EXPECT_NE(other_policy.status().message().find("policy.name: \"oracle\" in the folder, \"random\" now"),
@@ -311,7 +297,7 @@ TEST(RunManifestCheck, ResumeRefusesAnotherConfigNamingTheKeys) {
   EXPECT_NE(other_key.status().message().find("sim.max_steps: 500 in the folder, 100 now"), std::string::npos)
       << other_key.status().message();
   EXPECT_NE(other_key.status().message().find("sim.seed"), std::string::npos);
-  EXPECT_EQ(FileBytes(out + "/episodes.jsonl"), rows);
+  EXPECT_EQ(FileText(out + "/episodes.jsonl"), rows);
   // Keys that cannot change a row may differ: threads, batch, where the dataset lives.
   auto same = RunConfig("configs/oracle.yaml", out, {"eval.threads=1", "eval.batch=3"}, true, false, 5, 1, 3);
   ASSERT_TRUE(same.ok()) << same.status().ToString();
@@ -365,7 +351,7 @@ TEST(RunManifestCheck, ManifestRecordsHashSelectionAndRevision) {
   EXPECT_EQ(m.config_hash, ConfigHash(m.config_json));
   EXPECT_FALSE(m.git_revision.empty());
   EXPECT_FALSE(m.batchnav_version.empty());
-  EXPECT_NE(FileBytes(out + "/summary.json").find("\"config_hash\": \"" + m.config_hash + "\""), std::string::npos);
+  EXPECT_NE(FileText(out + "/summary.json").find("\"config_hash\": \"" + m.config_hash + "\""), std::string::npos);
 }
 
 TEST(RunManifestUnit, HashAndDiffSkipResultNeutralKeys) {
@@ -401,7 +387,7 @@ TEST(CliRanges, OutOfRangeFlagsAreErrors) {
     const int rc = std::system((base + flags + " > /dev/null 2> " + log).c_str());
     EXPECT_NE(rc, 0) << flags;
     EXPECT_EQ(WEXITSTATUS(rc), 2) << flags;  // fatal input, not an abort
-    const std::string text = FileBytes(log);
+    const std::string text = FileText(log);
     const std::string flag = flags.substr(0, flags.find(' '));
     EXPECT_NE(text.find(flag + " must be"), std::string::npos) << flags << ": " << text;
     EXPECT_FALSE(fs::exists(out + "/o")) << flags;  // nothing was written
