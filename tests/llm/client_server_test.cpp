@@ -185,7 +185,6 @@ constexpr int kAny = -1;
 struct FaultRun {
   const ChatResponse& r;
   double wall_ms;
-  const LlmServer& server;
   const LlmClient& client;
 };
 
@@ -314,7 +313,7 @@ TEST_P(ClientServerFault, Request) {
   if (c.counts.server_requests != kAny) {
     EXPECT_EQ(server_->stats().chat_requests, c.counts.server_requests);
   }
-  if (c.more) c.more(FaultRun{r, wall, *server_, *client_});
+  if (c.more) c.more(FaultRun{r, wall, *client_});
 }
 
 INSTANTIATE_TEST_SUITE_P(ClientServer, ClientServerFault, ::testing::ValuesIn(kFaultCases),
