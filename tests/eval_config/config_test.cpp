@@ -7,9 +7,14 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <ostream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "src/eval/eval_setup.h"
+#include "tests/common/error_cases.h"
+#include "tests/common/text_file.h"
 
 namespace bn {
 namespace {
@@ -24,12 +29,7 @@ std::string Dir(const std::string& name) {
   return dir.string();
 }
 
-std::string Write(const std::string& dir, const std::string& name, const std::string& text) {
-  const fs::path p = fs::path(dir) / name;
-  fs::create_directories(p.parent_path());
-  std::ofstream(p) << text;
-  return p.string();
-}
+using testing::WriteTextFile;
 
 // The error message of a load that must fail.
 std::string ErrorOf(const Result<ConfigTree>& r) {
@@ -63,14 +63,13 @@ TEST(Config, DefaultsWithoutAFile) {
 }
 
 TEST(Config, NestedAndDottedKeysNameTheSameKey) {
-  const std::string dir = Dir("nested");
-  const std::string path = Write(dir, "run.yaml",
-                                 "sim:\n"
-                                 "  max_steps: 200\n"
-                                 "  seed: 7\n"
-                                 "camera.width: 320\n"
-                                 "policy:\n"
-                                 "  name: shf\n");
+  const std::string path = WriteTextFile(Dir("nested"), "run.yaml",
+                                         "sim:\n"
+                                         "  max_steps: 200\n"
+                                         "  seed: 7\n"
+                                         "camera.width: 320\n"
+                                         "policy:\n"
+                                         "  name: shf\n");
   auto cfg = LoadConfig(path);
   ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
   EXPECT_EQ(cfg->get<int>("sim.max_steps"), 200);
@@ -91,47 +90,66 @@ TEST(Config, IntegerKeyReadsAsDoubleAndDoubleKeyTakesAnInteger) {
 }
 
 TEST(Config, UnknownKeyNamesKeyFileAndLine) {
-  const std::string path = Write(Dir("unknown"), "bad.yaml", "sim:\n  max_steps: 10\n  max_stpes: 20\n");
+  const std::string path = WriteTextFile(Dir("unknown"), "bad.yaml", "sim:\n  max_steps: 10\n  max_stpes: 20\n");
   const std::string m = ErrorOf(LoadConfig(path));
   EXPECT_TRUE(Contains(m, path + ":3")) << m;
   EXPECT_TRUE(Contains(m, "unknown key 'sim.max_stpes'")) << m;
   EXPECT_TRUE(Contains(m, "did you mean 'sim.max_steps'")) << m;
 }
 
-TEST(Config, UnknownTopLevelSection) {
-  const std::string m = ErrorOf(LoadConfigFromString("simulator:\n  max_steps: 3\n", "x.yaml"));
-  EXPECT_TRUE(Contains(m, "x.yaml:1: unknown key 'simulator'")) << m;
+// A config that must not load, and what the error names: config text under a file name (Text), or one --set
+// override with no config file (Set).
+struct BadLoad {
+  std::string name;
+  std::string file, yaml;  // Text
+  std::string set;         // Set
+  std::string message_has;
+};
+
+BadLoad Text(const std::string& name, const std::string& file, const std::string& yaml, const std::string& what) {
+  return BadLoad{name, file, yaml, "", what};
 }
 
-TEST(Config, RightLeafInTheWrongSectionIsSuggested) {
-  const std::string m = ErrorOf(LoadConfigFromString("eval:\n  max_steps: 3\n", "x.yaml"));
-  EXPECT_TRUE(Contains(m, "did you mean 'sim.max_steps'")) << m;
+BadLoad Set(const std::string& name, const std::string& set, const std::string& what) {
+  return BadLoad{name, "", "", set, what};
 }
 
-TEST(Config, OutOfRangeInteger) {
-  const std::string m = ErrorOf(LoadConfigFromString("sim:\n  max_steps: 0\n", "r.yaml"));
-  EXPECT_TRUE(Contains(m, "r.yaml:2: sim.max_steps = 0 is out of range: must be in [1, 1000000]")) << m;
+void PrintTo(const BadLoad& c, std::ostream* os) { *os << c.name; }
+
+class ConfigBad : public ::testing::TestWithParam<BadLoad> {};
+
+TEST_P(ConfigBad, IsRejected) {
+  const BadLoad& c = GetParam();
+  testing::ExpectErrorHas(c.set.empty() ? LoadConfigFromString(c.yaml, c.file) : LoadConfig("", {c.set}),
+                          {c.message_has});
 }
 
-TEST(Config, OutOfRangeOpenBound) {
-  const std::string m = ErrorOf(LoadConfigFromString("sim.forward_step_m: 0.0\n", "r.yaml"));
-  EXPECT_TRUE(Contains(m, "sim.forward_step_m = 0 is out of range: must be in (0, 10]")) << m;
-}
+const BadLoad kBadTexts[] = {
+    Text("UnknownTopLevelSection", "x.yaml", "simulator:\n  max_steps: 3\n", "x.yaml:1: unknown key 'simulator'"),
+    Text("OutOfRangeInteger", "r.yaml", "sim:\n  max_steps: 0\n",
+         "r.yaml:2: sim.max_steps = 0 is out of range: must be in [1, 1000000]"),
+    Text("OutOfRangeOpenBound", "r.yaml", "sim.forward_step_m: 0.0\n",
+         "sim.forward_step_m = 0 is out of range: must be in (0, 10]"),
+    Text("RightLeafInTheWrongSectionIsSuggested", "x.yaml", "eval:\n  max_steps: 3\n", "did you mean 'sim.max_steps'"),
+    Text("SectionGivenAValue", "s.yaml", "sim: 3\n", "s.yaml:1: 'sim' is a section"),
+    Text("KeyWithoutValue", "e.yaml", "dataset:\n  split:\n", "e.yaml:2: dataset.split has no value"),
+    Text("KeySetTwiceInOneFile", "twice.yaml", "sim:\n  max_steps: 10\nsim.max_steps: 20\n",
+         "twice.yaml:3: sim.max_steps is already set in this file at twice.yaml:2"),
+    Text("CrossKeyCheckNamesBothKeysAndOrigins", "c.yaml", "camera:\n  min_depth_m: 6.0\n",
+         "camera.min_depth_m (6.0, c.yaml:2) must be less than camera.max_depth_m (5.0, default)"),
+    Text("WrongTypeString", "w.yaml", "sim:\n  max_steps: lots\n",
+         "w.yaml:2: sim.max_steps = 'lots' has the wrong type: expected an integer"),
+    Text("NonFiniteNumberIsRejected", "n.yaml", "sim.turn_angle_deg: .inf\n", "has the wrong type"),
+    Text("WrongTypeFractionForAnInteger", "w.yaml", "camera:\n  width: 320.5\n",
+         "camera.width = '320.5' has the wrong type"),
+    Text("TopLevelNotAMap", "l.yaml", "- a\n- b\n", "l.yaml: the top level must be a map"),
+    Text("WrongTypeListForANumber", "w.yaml", "camera:\n  hfov_deg: [1, 2]\n",
+         "camera.hfov_deg = a list has the wrong type: expected a number"),
+    Text("EnumValueNotAllowed", "p.yaml", "policy:\n  name: fpx\n",
+         "policy.name = 'fpx' is not allowed: expected one of fpe, shf, lfg, instructnav_gt, oracle, random"),
+};
 
-TEST(Config, WrongTypeString) {
-  const std::string m = ErrorOf(LoadConfigFromString("sim:\n  max_steps: lots\n", "w.yaml"));
-  EXPECT_TRUE(Contains(m, "w.yaml:2: sim.max_steps = 'lots' has the wrong type: expected an integer")) << m;
-}
-
-TEST(Config, WrongTypeFractionForAnInteger) {
-  const std::string m = ErrorOf(LoadConfigFromString("camera:\n  width: 320.5\n", "w.yaml"));
-  EXPECT_TRUE(Contains(m, "camera.width = '320.5' has the wrong type")) << m;
-}
-
-TEST(Config, WrongTypeListForANumber) {
-  const std::string m = ErrorOf(LoadConfigFromString("camera:\n  hfov_deg: [1, 2]\n", "w.yaml"));
-  EXPECT_TRUE(Contains(m, "camera.hfov_deg = a list has the wrong type: expected a number")) << m;
-}
+INSTANTIATE_TEST_SUITE_P(Config, ConfigBad, ::testing::ValuesIn(kBadTexts), testing::CaseName<BadLoad>);
 
 TEST(Config, WrongTypeBoolean) {
   ConfigSchema schema = DefaultSchema();
@@ -141,11 +159,6 @@ TEST(Config, WrongTypeBoolean) {
   EXPECT_TRUE(ok->get<bool>("render.rgb"));
   const std::string m = ErrorOf(LoadConfigFromString("render.rgb: yes\n", "b.yaml", {}, schema));
   EXPECT_TRUE(Contains(m, "render.rgb = 'yes' has the wrong type: expected a boolean")) << m;
-}
-
-TEST(Config, NonFiniteNumberIsRejected) {
-  const std::string m = ErrorOf(LoadConfigFromString("sim.turn_angle_deg: .inf\n", "n.yaml"));
-  EXPECT_TRUE(Contains(m, "has the wrong type")) << m;
 }
 
 // Found by fuzz_config_yaml: the byte 0x92 in a string reached the JSON writer of the resolved config, which threw.
@@ -163,39 +176,12 @@ TEST(Config, NonUtf8StringIsRejectedNamingTheKey) {
   EXPECT_TRUE(Contains(ok->ToJson(-1), "caf\xc3\xa9-\xe2\x82\xac.db"));
 }
 
-TEST(Config, SectionGivenAValue) {
-  const std::string m = ErrorOf(LoadConfigFromString("sim: 3\n", "s.yaml"));
-  EXPECT_TRUE(Contains(m, "s.yaml:1: 'sim' is a section")) << m;
-}
-
-TEST(Config, KeyWithoutValue) {
-  const std::string m = ErrorOf(LoadConfigFromString("dataset:\n  split:\n", "e.yaml"));
-  EXPECT_TRUE(Contains(m, "e.yaml:2: dataset.split has no value")) << m;
-}
-
-TEST(Config, KeySetTwiceInOneFile) {
-  const std::string m = ErrorOf(LoadConfigFromString("sim:\n  max_steps: 10\nsim.max_steps: 20\n", "twice.yaml"));
-  EXPECT_TRUE(Contains(m, "twice.yaml:3: sim.max_steps is already set in this file at twice.yaml:2")) << m;
-}
-
-TEST(Config, EnumValueNotAllowed) {
-  const std::string m = ErrorOf(LoadConfigFromString("policy:\n  name: fpx\n", "p.yaml"));
-  EXPECT_TRUE(
-      Contains(m, "policy.name = 'fpx' is not allowed: expected one of fpe, shf, lfg, instructnav_gt, oracle, random"))
-      << m;
-}
-
 TEST(Config, YamlThatDoesNotParse) {
   auto r = LoadConfigFromString("sim:\n  max_steps: [1, 2\n", "y.yaml");
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), StatusCode::kParseError);
   EXPECT_TRUE(Contains(r.status().message(), "y.yaml:")) << r.status().message();
   EXPECT_TRUE(Contains(r.status().message(), "YAML does not parse")) << r.status().message();
-}
-
-TEST(Config, TopLevelNotAMap) {
-  const std::string m = ErrorOf(LoadConfigFromString("- a\n- b\n", "l.yaml"));
-  EXPECT_TRUE(Contains(m, "l.yaml: the top level must be a map")) << m;
 }
 
 TEST(Config, MissingFileIsNotFound) {
@@ -206,7 +192,7 @@ TEST(Config, MissingFileIsNotFound) {
 }
 
 TEST(Config, EmptyFileGivesDefaults) {
-  const std::string path = Write(Dir("empty"), "empty.yaml", "# nothing yet\n");
+  const std::string path = WriteTextFile(Dir("empty"), "empty.yaml", "# nothing yet\n");
   auto cfg = LoadConfig(path);
   ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
   EXPECT_EQ(cfg->get<int>("sim.max_steps"), 500);
@@ -216,7 +202,7 @@ TEST(Config, EmptyFileGivesDefaults) {
 // ---- overrides ----
 
 TEST(ConfigOverride, NestedKeyOverridesTheFile) {
-  const std::string path = Write(Dir("override"), "o.yaml", "sim:\n  max_steps: 200\n");
+  const std::string path = WriteTextFile(Dir("override"), "o.yaml", "sim:\n  max_steps: 200\n");
   auto cfg = LoadConfig(path, {"sim.max_steps=100", "camera.hfov_deg=90", "sim.max_steps=150"});
   ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
   EXPECT_EQ(cfg->get<int>("sim.max_steps"), 150);  // the last --set wins
@@ -224,35 +210,18 @@ TEST(ConfigOverride, NestedKeyOverridesTheFile) {
   EXPECT_EQ(cfg->get<double>("camera.hfov_deg"), 90.0);
 }
 
-TEST(ConfigOverride, UnknownKeyNamesTheArgument) {
-  const std::string m = ErrorOf(LoadConfig("", {"sim.max_step=3"}));
-  EXPECT_TRUE(Contains(m, "--set sim.max_step=3: unknown key 'sim.max_step' (did you mean 'sim.max_steps'?)")) << m;
-}
+const BadLoad kBadOverrides[] = {
+    Set("UnknownKeyNamesTheArgument", "sim.max_step=3",
+        "--set sim.max_step=3: unknown key 'sim.max_step' (did you mean 'sim.max_steps'?)"),
+    Set("OutOfRangeNamesTheArgument", "eval.batch=0", "--set eval.batch=0: eval.batch = 0 is out of range"),
+    Set("WrongTypeNamesTheArgument", "eval.threads=four",
+        "--set eval.threads=four: eval.threads = 'four' has the wrong type"),
+    Set("MissingEqualsSign", "sim.max_steps", "--set sim.max_steps: expected key=value"),
+    Set("SectionCannotBeSet", "sim=3", "--set sim=3: 'sim' is a section"),
+    Set("BaseCannotBeSet", "base=x.yaml", "includes cannot be set from the command line"),
+};
 
-TEST(ConfigOverride, OutOfRangeNamesTheArgument) {
-  const std::string m = ErrorOf(LoadConfig("", {"eval.batch=0"}));
-  EXPECT_TRUE(Contains(m, "--set eval.batch=0: eval.batch = 0 is out of range")) << m;
-}
-
-TEST(ConfigOverride, WrongTypeNamesTheArgument) {
-  const std::string m = ErrorOf(LoadConfig("", {"eval.threads=four"}));
-  EXPECT_TRUE(Contains(m, "--set eval.threads=four: eval.threads = 'four' has the wrong type")) << m;
-}
-
-TEST(ConfigOverride, MissingEqualsSign) {
-  const std::string m = ErrorOf(LoadConfig("", {"sim.max_steps"}));
-  EXPECT_TRUE(Contains(m, "--set sim.max_steps: expected key=value")) << m;
-}
-
-TEST(ConfigOverride, SectionCannotBeSet) {
-  const std::string m = ErrorOf(LoadConfig("", {"sim=3"}));
-  EXPECT_TRUE(Contains(m, "--set sim=3: 'sim' is a section")) << m;
-}
-
-TEST(ConfigOverride, BaseCannotBeSet) {
-  const std::string m = ErrorOf(LoadConfig("", {"base=x.yaml"}));
-  EXPECT_TRUE(Contains(m, "includes cannot be set from the command line")) << m;
-}
+INSTANTIATE_TEST_SUITE_P(ConfigOverride, ConfigBad, ::testing::ValuesIn(kBadOverrides), testing::CaseName<BadLoad>);
 
 TEST(ConfigOverride, StringsAreVerbatimUnlessQuoted) {
   auto cfg = LoadConfig("", {"dataset.episodes={split}/{split}.json.gz", "dataset.scenes_dir=", "dataset.path='a: b'"});
@@ -278,9 +247,9 @@ TEST(ConfigOverride, ListsUseYamlFlowSyntax) {
 
 TEST(ConfigInclude, ChainAppliesBasesFirst) {
   const std::string dir = Dir("chain");
-  Write(dir, "common/base.yaml", "sim:\n  max_steps: 100\n  seed: 1\ncamera.width: 100\n");
-  Write(dir, "fpe.yaml", "base: common/base.yaml\nsim.seed: 2\npolicy.name: fpe\ncamera.width: 200\n");
-  const std::string shf = Write(dir, "shf.yaml", "base: fpe.yaml\npolicy:\n  name: shf\ncamera.width: 300\n");
+  WriteTextFile(dir, "common/base.yaml", "sim:\n  max_steps: 100\n  seed: 1\ncamera.width: 100\n");
+  WriteTextFile(dir, "fpe.yaml", "base: common/base.yaml\nsim.seed: 2\npolicy.name: fpe\ncamera.width: 200\n");
+  const std::string shf = WriteTextFile(dir, "shf.yaml", "base: fpe.yaml\npolicy:\n  name: shf\ncamera.width: 300\n");
   auto cfg = LoadConfig(shf, {"camera.width=400"});
   ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
   EXPECT_EQ(cfg->get<int>("sim.max_steps"), 100);  // only the deepest base sets it
@@ -298,9 +267,9 @@ TEST(ConfigInclude, ChainAppliesBasesFirst) {
 
 TEST(ConfigInclude, BaseIsRelativeToTheIncludingFile) {
   const std::string dir = Dir("relative");
-  Write(dir, "sub/shared.yaml", "sim.max_steps: 42\n");
-  Write(dir, "sub/mid.yaml", "base: shared.yaml\n");  // sub/shared.yaml, not <dir>/shared.yaml
-  const std::string top = Write(dir, "top.yaml", "base: sub/mid.yaml\n");
+  WriteTextFile(dir, "sub/shared.yaml", "sim.max_steps: 42\n");
+  WriteTextFile(dir, "sub/mid.yaml", "base: shared.yaml\n");  // sub/shared.yaml, not <dir>/shared.yaml
+  const std::string top = WriteTextFile(dir, "top.yaml", "base: sub/mid.yaml\n");
   auto cfg = LoadConfig(top);
   ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
   EXPECT_EQ(cfg->get<int>("sim.max_steps"), 42);
@@ -308,9 +277,9 @@ TEST(ConfigInclude, BaseIsRelativeToTheIncludingFile) {
 
 TEST(ConfigInclude, ListOfBasesLaterWins) {
   const std::string dir = Dir("list");
-  Write(dir, "a.yaml", "sim.max_steps: 1\nsim.seed: 5\n");
-  Write(dir, "b.yaml", "sim.max_steps: 2\n");
-  auto cfg = LoadConfig(Write(dir, "top.yaml", "base: [a.yaml, b.yaml]\n"));
+  WriteTextFile(dir, "a.yaml", "sim.max_steps: 1\nsim.seed: 5\n");
+  WriteTextFile(dir, "b.yaml", "sim.max_steps: 2\n");
+  auto cfg = LoadConfig(WriteTextFile(dir, "top.yaml", "base: [a.yaml, b.yaml]\n"));
   ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
   EXPECT_EQ(cfg->get<int>("sim.max_steps"), 2);
   EXPECT_EQ(cfg->get<int>("sim.seed"), 5);
@@ -318,15 +287,15 @@ TEST(ConfigInclude, ListOfBasesLaterWins) {
 
 TEST(ConfigInclude, CycleIsAnError) {
   const std::string dir = Dir("cycle");
-  Write(dir, "a.yaml", "base: b.yaml\n");
-  Write(dir, "b.yaml", "base: a.yaml\n");
+  WriteTextFile(dir, "a.yaml", "base: b.yaml\n");
+  WriteTextFile(dir, "b.yaml", "base: a.yaml\n");
   const std::string m = ErrorOf(LoadConfig(dir + "/a.yaml"));
   EXPECT_TRUE(Contains(m, "include cycle: " + dir + "/a.yaml -> " + dir + "/b.yaml -> " + dir + "/a.yaml")) << m;
 }
 
 TEST(ConfigInclude, MissingBaseNamesTheIncludingLine) {
   const std::string dir = Dir("missing_base");
-  const std::string top = Write(dir, "top.yaml", "sim.seed: 1\nbase: nope.yaml\n");
+  const std::string top = WriteTextFile(dir, "top.yaml", "sim.seed: 1\nbase: nope.yaml\n");
   auto r = LoadConfig(top);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), StatusCode::kNotFound);
@@ -336,23 +305,19 @@ TEST(ConfigInclude, MissingBaseNamesTheIncludingLine) {
 
 TEST(ConfigInclude, ErrorsInsideABaseNameTheBaseFile) {
   const std::string dir = Dir("bad_base");
-  Write(dir, "base.yaml", "sim:\n  max_steps: -5\n");
-  const std::string m = ErrorOf(LoadConfig(Write(dir, "top.yaml", "base: base.yaml\n")));
+  WriteTextFile(dir, "base.yaml", "sim:\n  max_steps: -5\n");
+  const std::string m = ErrorOf(LoadConfig(WriteTextFile(dir, "top.yaml", "base: base.yaml\n")));
   EXPECT_TRUE(Contains(m, dir + "/base.yaml:2: sim.max_steps = -5 is out of range")) << m;
 }
 
-TEST(ConfigInclude, DefaultsKeyGetsAHint) {
-  const std::string m = ErrorOf(LoadConfigFromString("defaults: [fpe.yaml]\n", "d.yaml"));
-  EXPECT_TRUE(Contains(m, "unknown key 'defaults' (an include is written 'base: other.yaml')")) << m;
-}
+const BadLoad kBadIncludes[] = {
+    Text("DefaultsKeyGetsAHint", "d.yaml", "defaults: [fpe.yaml]\n",
+         "unknown key 'defaults' (an include is written 'base: other.yaml')"),
+};
+
+INSTANTIATE_TEST_SUITE_P(ConfigInclude, ConfigBad, ::testing::ValuesIn(kBadIncludes), testing::CaseName<BadLoad>);
 
 // ---- cross-key rules, output, schema ----
-
-TEST(Config, CrossKeyCheckNamesBothKeysAndOrigins) {
-  const std::string m = ErrorOf(LoadConfigFromString("camera:\n  min_depth_m: 6.0\n", "c.yaml"));
-  EXPECT_TRUE(Contains(m, "camera.min_depth_m (6.0, c.yaml:2) must be less than camera.max_depth_m (5.0, default)"))
-      << m;
-}
 
 TEST(Config, ToJsonIsNestedInSchemaOrder) {
   auto cfg = LoadConfig("", {"sim.max_steps=321", "policy.name=lfg"});
