@@ -516,7 +516,8 @@ TEST(BadInput, MissingSplitFileIsNotFoundNamingThePath) {
 }
 
 TEST(BadInput, TruncatedGzipContentFile) {
-  const std::string dir = WriteWithContent("truncated", std::string("{\"episodes\": [") + kGoodEpisode + "]}");
+  // The folder's name must not hold the word the message is checked for.
+  const std::string dir = WriteWithContent("short_gzip", std::string("{\"episodes\": [") + kGoodEpisode + "]}");
   auto bytes = ReadFileBytes(dir + "/content/s.json.gz");
   ASSERT_TRUE(bytes.ok());
   ASSERT_TRUE(WriteFileBytes(dir + "/content/s.json.gz", bytes->substr(0, bytes->size() - 10)).ok());

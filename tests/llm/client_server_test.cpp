@@ -327,6 +327,7 @@ TEST_F(ClientServer, ConnectionRefused) {
     ASSERT_TRUE(s);
     c = ClientConfig(*s);
   }
+  c.timeout_ms = LlmClientConfig{}.timeout_ms;  // the client's default, as this test always had
   c.max_retries = 1;
   c.backoff_max_ms = 10;
   auto client = MakeClient(c);

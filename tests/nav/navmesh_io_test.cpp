@@ -199,9 +199,9 @@ const BadFile kBadFiles[] = {
      false,
      StatusCode::kOk},
     {"NonFiniteVertexIsRejectedInfinity",
-     "nan_vertex.navmesh",
+     "inf_vertex.navmesh",  // its own file: ctest may run the two cases at the same time
      [](std::vector<uint8_t>& b) { SetVertexFloat(b, 0, std::numeric_limits<float>::infinity()); },
-     {"not a finite number", "nan_vertex.navmesh"},
+     {"not a finite number", "inf_vertex.navmesh"},
      false,
      StatusCode::kOk},
     // A polygon whose detail mesh holds no usable triangle made dtNavMeshQuery::getPolyHeight read through a null
