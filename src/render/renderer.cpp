@@ -178,8 +178,8 @@ constexpr std::array<uint8_t, 3> kDefaultColor = {180, 180, 180};
 
 // unit_normals: per-triangle unit geometric normals (zero for degenerate triangles, shaded as if facing
 // the camera), precomputed at Build so shading reads one vector instead of three vertices.
-void ShadeRgb(const SceneMesh& mesh, const Vec3f* unit_normals, unsigned prim, float u, float v, float dir_x,
-              float dir_y, float dir_z, uint8_t* out) {
+inline void ShadeRgb(const SceneMesh& mesh, const Vec3f* unit_normals, unsigned prim, float u, float v, float dir_x,
+                     float dir_y, float dir_z, uint8_t* out) {
   std::array<uint8_t, 3> base = mesh.triangle_color.empty() ? kDefaultColor : mesh.triangle_color[prim];
   if (!mesh.triangle_texture.empty() && mesh.triangle_texture[prim] >= 0) {
     // Nearest texel at the interpolated UV, wrapping (glTF REPEAT); v = 0 is the top row.
@@ -203,8 +203,10 @@ void ShadeRgb(const SceneMesh& mesh, const Vec3f* unit_normals, unsigned prim, f
   const bool degenerate = n.x == 0.f && n.y == 0.f && n.z == 0.f;
   const float cos_angle = degenerate ? 1.f : std::fabs(n.Dot(d)) / std::sqrt(d.Dot(d));
   const float shade = kAmbient + (1.f - kAmbient) * cos_angle;
+  // base * shade + 0.5 is at least 0.5, so truncating before the clamp gives the same byte as clamping the float
+  // first, without a branch.
   for (int k = 0; k < 3; ++k) {
-    out[k] = static_cast<uint8_t>(std::min(255.f, static_cast<float>(base[k]) * shade + 0.5f));
+    out[k] = static_cast<uint8_t>(std::min(255, static_cast<int>(static_cast<float>(base[k]) * shade + 0.5f)));
   }
 }
 
