@@ -2,6 +2,9 @@
 
 #include <embree3/rtcore.h>
 #include <xmmintrin.h>
+#if defined(__FMA__) && defined(__SSE4_1__)
+#include <immintrin.h>
+#endif
 
 #include <algorithm>
 #include <array>
@@ -150,7 +153,8 @@ Status ValidateMesh(const SceneMesh& mesh) {
 struct SlotFrame {
   RTCScene scene;
   const SceneMesh* mesh;
-  const Vec3f* unit_normals;  // [T]
+  const Vec3f* unit_normals;      // [T]
+  const uint32_t* packed_colors;  // [T] r | g << 8 | b << 16, or nullptr when a triangle is textured
   float org_x, org_y, org_z;
   float cos_yaw, sin_yaw;
   float* depth;       // [H][W]
@@ -176,8 +180,17 @@ inline void RayDirection(const SlotFrame& s, float dx, float dy, float* x, float
 constexpr float kAmbient = 0.25f;  // headlight Lambert: ambient + (1 - ambient) * |cos(normal, view ray)|
 constexpr std::array<uint8_t, 3> kDefaultColor = {180, 180, 180};
 
-// unit_normals: per-triangle unit geometric normals (zero for degenerate triangles, shaded as if facing
-// the camera), precomputed at Build so shading reads one vector instead of three vertices.
+// The headlight factor of a hit on a triangle with unit normal n (zero: degenerate, shaded as if facing the
+// camera) along the ray direction.
+inline float ShadeFactor(const Vec3f& n, float dir_x, float dir_y, float dir_z) {
+  const Vec3f d{dir_x, dir_y, dir_z};
+  const bool degenerate = n.x == 0.f && n.y == 0.f && n.z == 0.f;
+  const float cos_angle = degenerate ? 1.f : std::fabs(n.Dot(d)) / std::sqrt(d.Dot(d));
+  return kAmbient + (1.f - kAmbient) * cos_angle;
+}
+
+// unit_normals: per-triangle unit geometric normals, precomputed at Build so shading reads one vector instead of
+// three vertices.
 inline void ShadeRgb(const SceneMesh& mesh, const Vec3f* unit_normals, unsigned prim, float u, float v, float dir_x,
                      float dir_y, float dir_z, uint8_t* out) {
   std::array<uint8_t, 3> base = mesh.triangle_color.empty() ? kDefaultColor : mesh.triangle_color[prim];
@@ -198,17 +211,26 @@ inline void ShadeRgb(const SceneMesh& mesh, const Vec3f* unit_normals, unsigned 
     const uint8_t* texel = &tex.rgb[(static_cast<size_t>(row) * tex.width + col) * 3];
     base = {texel[0], texel[1], texel[2]};
   }
-  const Vec3f& n = unit_normals[prim];
-  const Vec3f d{dir_x, dir_y, dir_z};
-  const bool degenerate = n.x == 0.f && n.y == 0.f && n.z == 0.f;
-  const float cos_angle = degenerate ? 1.f : std::fabs(n.Dot(d)) / std::sqrt(d.Dot(d));
-  const float shade = kAmbient + (1.f - kAmbient) * cos_angle;
+  const float shade = ShadeFactor(unit_normals[prim], dir_x, dir_y, dir_z);
   // base * shade + 0.5 is at least 0.5, so truncating before the clamp gives the same byte as clamping the float
   // first, without a branch.
   for (int k = 0; k < 3; ++k) {
     out[k] = static_cast<uint8_t>(std::min(255, static_cast<int>(static_cast<float>(base[k]) * shade + 0.5f)));
   }
 }
+
+#if defined(__FMA__) && defined(__SSE4_1__)
+// The three channels of ShadeRgb at once: the same fused base * shade + 0.5, truncation and clamp per lane as
+// its scalar loop (which GCC contracts to the same fma), so the bytes are the same.
+inline void StoreShadedColor(uint32_t packed, float shade, uint8_t* out) {
+  const __m128 base = _mm_cvtepi32_ps(_mm_cvtepu8_epi32(_mm_cvtsi32_si128(static_cast<int>(packed))));
+  const __m128i channels =
+      _mm_min_epi32(_mm_cvttps_epi32(_mm_fmadd_ps(base, _mm_set1_ps(shade), _mm_set1_ps(0.5f))), _mm_set1_epi32(255));
+  const __m128i words = _mm_packus_epi32(channels, channels);
+  const uint32_t bytes = static_cast<uint32_t>(_mm_cvtsi128_si32(_mm_packus_epi16(words, words)));
+  std::memcpy(out, &bytes, 3);
+}
+#endif
 
 inline float ClampDepth(float t, float min_depth_m, float max_depth_m) {
   return std::min(std::max(t, min_depth_m), max_depth_m);
@@ -296,7 +318,18 @@ void TracePacketBand(const FrameConstants& fc, const SlotFrame& s, int band) {
         uint8_t* out = s.rgb + 3 * (row_start + c);
         if (rays.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) {
           out[0] = out[1] = out[2] = 0;
-        } else {
+          continue;
+        }
+#if defined(__FMA__) && defined(__SSE4_1__)
+        if (s.packed_colors) {
+          const unsigned prim = rays.hit.primID[i];
+          StoreShadedColor(s.packed_colors[prim],
+                           ShadeFactor(s.unit_normals[prim], rays.ray.dir_x[i], rays.ray.dir_y[i], rays.ray.dir_z[i]),
+                           out);
+          continue;
+        }
+#endif
+        {
           ShadeRgb(*s.mesh, s.unit_normals, rays.hit.primID[i], rays.hit.u[i], rays.hit.v[i], rays.ray.dir_x[i],
                    rays.ray.dir_y[i], rays.ray.dir_z[i], out);
         }
@@ -377,7 +410,8 @@ Status ValidateCamera(const CameraSpec& c) {
 
 struct RenderScene::Impl {
   std::shared_ptr<const SceneMesh> mesh;
-  std::vector<Vec3f> unit_normals;  // [T] for RGB shading
+  std::vector<Vec3f> unit_normals;      // [T] for RGB shading
+  std::vector<uint32_t> packed_colors;  // [T] for RGB shading of a mesh without textured triangles, else empty
   std::shared_ptr<Device> device;
   RTCScene scene = nullptr;
   ~Impl() {
@@ -428,6 +462,13 @@ Result<std::shared_ptr<const RenderScene>> RenderScene::Build(std::shared_ptr<co
         (mesh->vertices[mesh->indices[3 * t + 1]] - p0).Cross(mesh->vertices[mesh->indices[3 * t + 2]] - p0);
     const float length = n.Norm();
     impl.unit_normals[t] = length > 0.f ? n * (1.f / length) : Vec3f{};
+  }
+  if (std::none_of(mesh->triangle_texture.begin(), mesh->triangle_texture.end(), [](int t) { return t >= 0; })) {
+    impl.packed_colors.resize(mesh->NumTriangles());
+    for (size_t t = 0; t < mesh->NumTriangles(); ++t) {
+      const std::array<uint8_t, 3> c = mesh->triangle_color.empty() ? kDefaultColor : mesh->triangle_color[t];
+      impl.packed_colors[t] = c[0] | static_cast<uint32_t>(c[1]) << 8 | static_cast<uint32_t>(c[2]) << 16;
+    }
   }
   const RTCError error = rtcGetDeviceError(device->handle);
   if (error != RTC_ERROR_NONE) {
@@ -565,6 +606,7 @@ Status BatchRenderer::Render(const RenderScene* const* scenes, const AgentPose* 
           scene.scene,
           scene.mesh.get(),
           scene.unit_normals.data(),
+          scene.packed_colors.empty() ? nullptr : scene.packed_colors.data(),
           origin.x,
           origin.y,
           origin.z,
