@@ -410,7 +410,7 @@ std::string SummaryJson(const RunSummary& s, const RunRecord& record) {
              {"confidence", s.ci_options.confidence},
              {"resamples", s.ci_options.resamples},
              {"seed", s.ci_options.seed}};
-  for (const RunCounter& c : RunCounters()) j[c.name] = c.count ? ordered_json(s.*c.count) : ordered_json(s.*c.value);
+  WriteRunCounters(s, &j);
   j["failure_causes"] = CausesJson(s.failure_causes);
   ordered_json categories = ordered_json::object();
   for (const auto& c : s.categories) categories[c.category] = MetricsJson(c.metrics);

@@ -137,6 +137,11 @@ struct RunCounter {
   double RunSummary::*value = nullptr;
 };
 const std::vector<RunCounter>& RunCounters();
+// Sets RunCounters() of `s` in the JSON object *j (nlohmann's json or ordered_json), in that order.
+template <class Json>
+void WriteRunCounters(const RunSummary& s, Json* j) {
+  for (const RunCounter& c : RunCounters()) (*j)[c.name] = c.count ? Json(s.*c.count) : Json(s.*c.value);
+}
 
 // success, bad_stop, never_saw_target, saw_target_not_reached, timeout, error: the order of tables and plots.
 const std::vector<std::string>& KnownFailureCauses();

@@ -610,8 +610,7 @@ std::string StudyToJson(const StudyAnalysis& a) {
     for (size_t m = 0; m < StudyMetrics().size(); ++m) cj[StudyMetricName(StudyMetrics()[m])] = IntervalJson(c.ci[m]);
     cj["mean_steps"] = s.mean_steps;
     // The counters of the cell's summary.json, in its order.
-    for (const RunCounter& k : RunCounters())
-      cj[k.name] = k.count ? ordered_json(s.*k.count) : ordered_json(s.*k.value);
+    WriteRunCounters(s, &cj);
     cj["false_goal_registrations"] = c.false_goal_registrations;
     ordered_json causes = ordered_json::object();
     for (const auto& [name, n] : c.failure_causes) causes[name] = n;

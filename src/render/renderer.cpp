@@ -329,10 +329,8 @@ void TracePacketBand(const FrameConstants& fc, const SlotFrame& s, int band) {
           continue;
         }
 #endif
-        {
-          ShadeRgb(*s.mesh, s.unit_normals, rays.hit.primID[i], rays.hit.u[i], rays.hit.v[i], rays.ray.dir_x[i],
-                   rays.ray.dir_y[i], rays.ray.dir_z[i], out);
-        }
+        ShadeRgb(*s.mesh, s.unit_normals, rays.hit.primID[i], rays.hit.u[i], rays.hit.v[i], rays.ray.dir_x[i],
+                 rays.ray.dir_y[i], rays.ray.dir_z[i], out);
       }
     }
   }
