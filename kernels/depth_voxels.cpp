@@ -51,6 +51,39 @@ inline int32_t ChunkSum(const int32_t* v, int32_t n) {
   return sum;
 }
 
+// q[0] = 0, q[j + 1] = v[0] + ... + v[j] modulo 2^32, for j < cols rounded up to a chunk (v is padded with
+// zeros). A run's sum is then one difference, exact as an int32 for runs of up to kMaxPrefixRun columns (each
+// residual is below 2^24 in magnitude). The scan works a chunk at a time in a vector register (log-step
+// shifts, then the previous chunk's total), so the row costs a few vector operations per 16 columns instead
+// of a masked reduction per run.
+constexpr int32_t kMaxPrefixRun = 128;
+typedef uint32_t ChunkVector __attribute__((vector_size(4 * kChunk)));
+
+void PrefixSums(const int32_t* __restrict v, int32_t cols, uint32_t* __restrict q) {
+  const ChunkVector zero = {};
+  ChunkVector carry = zero;
+  q[0] = 0;
+  for (int32_t c = 0; c < cols; c += kChunk) {
+    ChunkVector x;
+    std::memcpy(&x, v + c, sizeof(x));
+    x += __builtin_shufflevector(zero, x, 0, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30);
+    x += __builtin_shufflevector(zero, x, 0, 0, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29);
+    x += __builtin_shufflevector(zero, x, 0, 0, 0, 0, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27);
+    x += __builtin_shufflevector(zero, x, 0, 0, 0, 0, 0, 0, 0, 0, 16, 17, 18, 19, 20, 21, 22, 23);
+    x += carry;
+    std::memcpy(q + c + 1, &x, sizeof(x));
+    carry = __builtin_shufflevector(x, x, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15);
+  }
+}
+
+// The sum of v[j0, j1) from its prefix sums (short runs) or by chunks (long ones).
+inline int64_t RunSum(const int32_t* v, const uint32_t* q, int32_t j0, int32_t j1) {
+  if (j1 - j0 <= kMaxPrefixRun) return static_cast<int32_t>(q[j1] - q[j0]);
+  int64_t sum = 0;
+  for (int32_t c = j0; c < j1; c += kChunk) sum += ChunkSum(v + c, std::min(kChunk, j1 - c));
+  return sum;
+}
+
 inline void FillChunk(int32_t* out, int32_t value) {
 #pragma GCC unroll 1
   for (int32_t i = 0; i < kChunk; ++i) out[i] = value;
@@ -71,7 +104,7 @@ void VoxelKeys(const float* __restrict xs, const float* __restrict ys, const flo
     const float px = xs[j], py = ys[j], ph = hs[j];
     const float kx = VoxelFloor(px, voxel_m), ky = VoxelFloor(py, voxel_m), kh = VoxelFloor(ph, voxel_m);
     // Invalid pixels sit at 0, never an exact voxel index.
-    const float scale = er.Exact(kx) & er.Exact(ky) & er.Exact(kh) ? kFixedScale : 0.0f;
+    const float scale = (er.Exact(kx) & er.Exact(ky) & er.Exact(kh)) ? kFixedScale : 0.0f;
     const uint32_t key = (static_cast<uint32_t>(static_cast<int32_t>(kx - ox)) << sx) |
                          (static_cast<uint32_t>(static_cast<int32_t>(ky - oy)) << sy) |
                          static_cast<uint32_t>(static_cast<int32_t>(kh - oh));
@@ -173,6 +206,7 @@ KernelStatus DepthVoxelMeans(const DepthFrame& frame, float voxel_m, DepthVoxelS
   s->key.assign(static_cast<std::size_t>(cols) + 2, -2);  // -2: no key (>= 0) nor invalid depth (-1)
   s->prev_key.assign(static_cast<std::size_t>(cols) + 2, -2);
   for (auto* v : {&s->residual_x, &s->residual_y, &s->residual_h}) v->assign(padded, 0);
+  for (auto* v : {&s->prefix_x, &s->prefix_y, &s->prefix_h}) v->resize(padded + 1);
   s->is_start.resize(static_cast<std::size_t>(cols) + 8);
   s->run_start.resize(static_cast<std::size_t>(cols) + 17);
   s->ordinal_of_column.assign(padded, -1);
@@ -186,6 +220,9 @@ KernelStatus DepthVoxelMeans(const DepthFrame& frame, float voxel_m, DepthVoxelS
   int32_t* rx = s->residual_x.data();
   int32_t* ry = s->residual_y.data();
   int32_t* rh = s->residual_h.data();
+  uint32_t* qx = s->prefix_x.data();
+  uint32_t* qy = s->prefix_y.data();
+  uint32_t* qh = s->prefix_h.data();
   const int64_t fixed_voxel = static_cast<int64_t>(static_cast<double>(voxel_m) * kFixedScale);  // exact
   const int32_t* starts = s->run_start.data();
   const std::vector<int32_t>& known_keys = s->index.keys;
@@ -194,6 +231,9 @@ KernelStatus DepthVoxelMeans(const DepthFrame& frame, float voxel_m, DepthVoxelS
     BackprojectRow(frame, b, r, &s->row);
     VoxelKeys(xs, ys, hs, s->row.valid.data(), cols, voxel_m, exact_range, compact, keys, rx, ry, rh);
     const int32_t runs = RunStarts(keys, cols, s->is_start.data(), s->run_start.data());
+    PrefixSums(rx, cols, qx);
+    PrefixSums(ry, cols, qy);
+    PrefixSums(rh, cols, qh);
     // One table update per run of equal keys. The voxels of the previous row above the run (its first,
     // last and middle column) are tried before the hash: vertical neighbours mostly share a voxel.
     const int32_t* prev_key = s->prev_key.data() + 1;
@@ -228,12 +268,9 @@ KernelStatus DepthVoxelMeans(const DepthFrame& frame, float voxel_m, DepthVoxelS
       DepthVoxelScratch::Sums& sum = s->sums[static_cast<std::size_t>(o)];
       sum.count += j1 - j0;
       // Non-exact voxels have zero residuals and add their coordinates in point order, as the reference does.
-      for (int32_t c = j0; c < j1; c += kChunk) {
-        const int32_t n = std::min(kChunk, j1 - c);
-        sum.x += ChunkSum(rx + c, n);
-        sum.y += ChunkSum(ry + c, n);
-        sum.h += ChunkSum(rh + c, n);
-      }
+      sum.x += RunSum(rx, qx, j0, j1);
+      sum.y += RunSum(ry, qy, j0, j1);
+      sum.h += RunSum(rh, qh, j0, j1);
       if (!sum.exact) {
         std::array<double, 3>& d = s->voxels[static_cast<std::size_t>(o)].double_sum;
         for (int32_t j = j0; j < j1; ++j) {

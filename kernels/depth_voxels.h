@@ -14,8 +14,9 @@
 // (kilometres from the origin, other voxel sizes) run the reference itself.
 //
 // Per row: back-projection (BackprojectRow), compact 31-bit voxel keys relative to the camera's voxel and the
-// residuals (one vectorised loop), the runs of equal keys (branch-free), then one voxel update per run, with
-// the voxel above the run (previous row) tried before the hash.
+// residuals (one vectorised loop), the runs of equal keys (branch-free), the residuals' running sums along the
+// row, then one voxel update per run (its sums as differences of running sums), with the voxel above the run
+// (previous row) tried before the hash.
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -46,6 +47,7 @@ struct DepthVoxelScratch {
   BackprojectedRow row;
   std::vector<int32_t> key, prev_key;                       // compact keys, -1 for invalid depth, one guard each side
   std::vector<int32_t> residual_x, residual_y, residual_h;  // (p - k v) * 2^28 for exact voxels, else 0
+  std::vector<uint32_t> prefix_x, prefix_y, prefix_h;       // their running sums mod 2^32, 0 first
   std::vector<uint8_t> is_start;                            // a run of equal keys starts at the column
   std::vector<int32_t> run_start;                           // the columns where runs start, + the row end
   std::vector<int32_t> ordinal_of_column, prev_ordinal_of_column;  // voxel of each column (-1: none)

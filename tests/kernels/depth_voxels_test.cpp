@@ -77,6 +77,27 @@ TEST(DepthVoxelMeans, EqualsBackprojectThenVoxelDownsampleBitForBitOnRandomFrame
   }
 }
 
+TEST(DepthVoxelMeans, RunsWiderThanThePrefixSumRangeStillMatch) {
+  // A narrow field of view close to a wall: one 5 cm voxel spans about 300 columns, longer than the runs whose
+  // sums come from the row's 32-bit running sums (128 columns), so those take the chunked sums.
+  const int w = 640, h = 12;
+  const PinholeIntrinsics k = HabitatPinhole(w, h, 20.0);
+  std::vector<float> depth(static_cast<std::size_t>(w) * h, 0.31f);
+  for (int c = 0; c < w; ++c) depth[static_cast<std::size_t>(5) * w + c] = 0.31f + 0.0001f * static_cast<float>(c % 7);
+  for (double yaw : {0.0, 0.7, -2.1}) {
+    const MapCameraPose pose{1.3, -0.6, 1.0, yaw};  // away from the zero planes: fixed-point sums
+    DepthVoxelScratch s;
+    std::vector<Point3f> out(depth.size());
+    std::size_t nv = 0;
+    ASSERT_EQ(DepthVoxelMeans(DepthFrame{ConstGridView<float>(depth.data(), w, h), k, pose, {}}, 0.05f, &s, out, &nv,
+                              nullptr),
+              KernelStatus::kOk);
+    out.resize(nv);
+    EXPECT_LT(nv, 40u);  // a few voxels per row: the runs are long
+    EXPECT_TRUE(SameBits(out, Reference(depth, k, pose, BackprojectParams{}, 0.05f))) << "yaw " << yaw;
+  }
+}
+
 TEST(DepthVoxelMeans, FarFromTheOriginTheMeansStillMatch) {
   // 50,000 km out: beyond the fixed-point range (and where the 21-bit keys wrap), every voxel is summed in
   // double, as the reference does.
