@@ -251,12 +251,19 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, const DepthFrame&
       const int32_t* id_row = ids.row(r);
       bool any_wanted = false;
       int32_t unwanted = -1;  // the last id found unwanted: neighbouring pixels mostly repeat it
-      for (int32_t j = 0; j < cols && !any_wanted; ++j) {
-        const int32_t id = id_row[j * stride];
-        if (id == unwanted) continue;
+      auto test = [&](int32_t id) {
+        if (id == unwanted) return;
         if (wanted(id)) any_wanted = true;
         unwanted = id;
+      };
+      int32_t j = 0;
+      if (stride == 1) {  // whole chunks of the last unwanted id cost one test
+        for (; j + kChunk <= cols && !any_wanted; j += kChunk) {
+          if (ChunkIsAll(id_row + j, unwanted)) continue;
+          for (int32_t i = j; i < j + kChunk && !any_wanted; ++i) test(id_row[i]);
+        }
       }
+      for (; j < cols && !any_wanted; ++j) test(id_row[j * stride]);
       if (!any_wanted) {
         const float* depth = frame.depth_m.row(r);
         for (int32_t j = 0; j < cols; ++j) {
