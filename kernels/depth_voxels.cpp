@@ -70,9 +70,12 @@ void PrefixSums(const int32_t* __restrict v, int32_t cols, uint32_t* __restrict 
     x += __builtin_shufflevector(zero, x, 0, 0, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29);
     x += __builtin_shufflevector(zero, x, 0, 0, 0, 0, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27);
     x += __builtin_shufflevector(zero, x, 0, 0, 0, 0, 0, 0, 0, 0, 16, 17, 18, 19, 20, 21, 22, 23);
+    // The chunk's total is taken before the carry is added, so the carry chain is one addition per chunk.
+    const ChunkVector total =
+        __builtin_shufflevector(x, x, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15);
     x += carry;
     std::memcpy(q + c + 1, &x, sizeof(x));
-    carry = __builtin_shufflevector(x, x, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15, 15);
+    carry += total;
   }
 }
 
