@@ -232,8 +232,11 @@ inline void StoreShadedColor(uint32_t packed, float shade, uint8_t* out) {
 }
 #endif
 
+// std::min(std::max(t, min), max) spelled out by value (the same selects, NaN passes through): GCC does not
+// vectorise loads made through std::max's references.
 inline float ClampDepth(float t, float min_depth_m, float max_depth_m) {
-  return std::min(std::max(t, min_depth_m), max_depth_m);
+  const float at_least_min = t < min_depth_m ? min_depth_m : t;
+  return max_depth_m < at_least_min ? max_depth_m : at_least_min;
 }
 
 inline void StorePixel(const FrameConstants& fc, const SlotFrame& s, size_t pixel, unsigned geom_id, unsigned prim,
@@ -292,25 +295,42 @@ void TracePacketBand(const FrameConstants& fc, const SlotFrame& s, int band) {
   }
   for (int x0 = 0; x0 < width; x0 += kTileW) {
     const int cols = std::min(kTileW, width - x0);
+    // The tile's kTileW column directions, repeated down its rows: whole-row copies instead of K scalar stores
+    // (which also keeps Embree's vector loads of the packet from waiting on many small stores).
+    float col_dx[kTileW], col_dz[kTileW];
+    for (int c = 0; c < kTileW; ++c) {
+      float unused_y;
+      RayDirection(s, ray_dx[x0 + c], 0.f, &col_dx[c], &unused_y, &col_dz[c]);
+    }
+    for (int j = 0; j < kTileH; ++j) {
+      std::memcpy(rays.ray.dir_x + j * kTileW, col_dx, sizeof(col_dx));
+      std::memcpy(rays.ray.dir_z + j * kTileW, col_dz, sizeof(col_dz));
+    }
     for (int i = 0; i < K; ++i) {
-      float dx, unused_y, dz;
-      RayDirection(s, ray_dx[x0 + i % kTileW], 0.f, &dx, &unused_y, &dz);
-      rays.ray.dir_x[i] = dx;
-      rays.ray.dir_z[i] = dz;
       rays.ray.tfar[i] = INFINITY;
       rays.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
       valid[i] = (i % kTileW < cols) ? row_valid[i] : 0;
     }
     Intersect(valid, s.scene, &context, &rays);
+    // Depth and ids of the whole packet first, then row copies: the depth loop vectorises (every lane clamps,
+    // a select keeps the hits'), the ids are one load per hit.
+    alignas(64) float tile_depth[K];
+    alignas(64) int32_t tile_id[K];
+    for (int i = 0; i < K; ++i) {
+      const float depth_m = ClampDepth(rays.ray.tfar[i], min_depth_m, max_depth_m);
+      tile_depth[i] = rays.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID ? depth_m : 0.f;
+    }
+    for (int i = 0; i < K; ++i) {
+      tile_id[i] = rays.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID ? triangle_object[rays.hit.primID[i]] : -1;
+    }
     for (int j = 0; j < rows; ++j) {
       const size_t row_start = static_cast<size_t>(y0 + j) * width + x0;
-      float* depth = s.depth + row_start;
-      int32_t* semantic = s.semantic + row_start;
-      for (int c = 0; c < cols; ++c) {
-        const int i = j * kTileW + c;
-        const bool hit = rays.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
-        depth[c] = hit ? ClampDepth(rays.ray.tfar[i], min_depth_m, max_depth_m) : 0.f;
-        semantic[c] = hit ? triangle_object[rays.hit.primID[i]] : -1;
+      if (cols == kTileW) {
+        std::memcpy(s.depth + row_start, tile_depth + j * kTileW, kTileW * sizeof(float));
+        std::memcpy(s.semantic + row_start, tile_id + j * kTileW, kTileW * sizeof(int32_t));
+      } else {
+        std::memcpy(s.depth + row_start, tile_depth + j * kTileW, static_cast<size_t>(cols) * sizeof(float));
+        std::memcpy(s.semantic + row_start, tile_id + j * kTileW, static_cast<size_t>(cols) * sizeof(int32_t));
       }
       if (!s.rgb) continue;
       for (int c = 0; c < cols; ++c) {
