@@ -65,12 +65,14 @@ find_package(CLI11 REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(Recast REQUIRED)
 
-# The git revision is written into summary.json.
-execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE BATCHNAV_GIT_REV OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT BATCHNAV_GIT_REV)
-  set(BATCHNAV_GIT_REV "unknown")
-endif()
+# The git revision is written into run.json, summary.json and the other result files. It is stamped at every
+# build, not when the build was configured, so a binary rebuilt after a commit or with local edits says which
+# (`<rev>-dirty`). The file exists from configure on, so batchnav_core can list it as a source.
+set(BATCHNAV_GIT_REV_CPP ${CMAKE_BINARY_DIR}/generated/git_revision.cpp)
+set(bn_git_revision_cmd ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUT=${BATCHNAV_GIT_REV_CPP}
+    -P ${CMAKE_SOURCE_DIR}/cmake/git_revision.cmake)
+execute_process(COMMAND ${bn_git_revision_cmd})
+add_custom_target(batchnav_git_revision COMMAND ${bn_git_revision_cmd} BYPRODUCTS ${BATCHNAV_GIT_REV_CPP} VERBATIM)
 
 # The shared test assets live beside the checkout (../shared), in CI as on a developer machine; a checkout
 # elsewhere (a git worktree) points at them with -DBATCHNAV_SHARED_DIR=/path/to/shared.

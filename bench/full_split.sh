@@ -56,7 +56,7 @@ print(json.dumps({
     "agent_steps_per_cpu_s": round(steps / cpu, 1) if cpu else None,
     "success_rate": s["success_rate"], "spl": s.get("spl"), "errors": s.get("errors", 0),
     "loadavg_before": [float(x) for x in load_before.split()], "loadavg_after": [float(x) for x in load_after.split()],
-    # git_revision: the binary's (stamped when the build was configured); head: the work tree's at the start.
+    # git_revision: the binary's (stamped at build time, -dirty with local edits); head: the work tree's at the start.
     "cpus": int(cpus), "git_revision": s.get("git_revision"), "head": head, "started_utc": started, "out": out}))
 EOF
 )

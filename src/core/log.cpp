@@ -22,7 +22,9 @@ void Log(LogLevel level, const std::string& message) {
   std::fprintf(stderr, "batchnav %s: %s\n", kNames[static_cast<int>(level)], message.c_str());
 }
 
-const char* GitRevision() { return BATCHNAV_GIT_REV; }
+extern const char kGitRevision[];  // generated at build time (cmake/git_revision.cmake)
+
+const char* GitRevision() { return kGitRevision; }
 const char* BatchnavVersion() { return BATCHNAV_VERSION; }
 
 std::string UtcNow(const char* strftime_format) {

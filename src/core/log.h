@@ -12,7 +12,8 @@ inline void LogInfo(const std::string& m) { Log(LogLevel::kInfo, m); }
 inline void LogWarning(const std::string& m) { Log(LogLevel::kWarning, m); }
 inline void LogError(const std::string& m) { Log(LogLevel::kError, m); }
 
-// The build's git revision (recorded in summary.json and run.json).
+// The git revision the binary was built from, "-dirty" when tracked files had local edits (stamped at every
+// build; recorded in summary.json and run.json).
 const char* GitRevision();
 // The project version of CMakeLists.txt, e.g. "0.1.0" (recorded in run.json).
 const char* BatchnavVersion();
