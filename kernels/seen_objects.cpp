@@ -292,4 +292,24 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, const DepthFrame&
                     accepted_cells);
 }
 
+int64_t SumMaskOverIds(Span<const int32_t> ids, Span<const uint8_t> mask) {
+  const uint32_t size = static_cast<uint32_t>(mask.size());
+  auto value = [&](int32_t id) -> int64_t {
+    const uint32_t u = static_cast<uint32_t>(id);  // negative ids wrap past size
+    return u < size ? mask[u] : 0;
+  };
+  const int64_t n = static_cast<int64_t>(ids.size());
+  int64_t sum = 0, p = 0;
+  for (; p + kChunk <= n; p += kChunk) {
+    const int32_t first = ids[p];
+    if (ChunkIsAll(&ids[p], first)) {
+      sum += kChunk * value(first);
+      continue;
+    }
+    for (int64_t q = p; q < p + kChunk; ++q) sum += value(ids[q]);
+  }
+  for (; p < n; ++p) sum += value(ids[p]);
+  return sum;
+}
+
 }  // namespace bn::kernels

@@ -87,4 +87,8 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> instance_ids, const De
                                    SeenObjectScratch* scratch, Span<int32_t> accepted_out, std::size_t* num_accepted,
                                    std::vector<uint64_t>* accepted_cells = nullptr);
 
+// The sum of mask[id] over the pixels of an id image (ids outside [0, mask.size()) count 0): the number of goal
+// pixels when mask holds 1 for goal instances. Chunks of 16 pixels of one id cost one lookup. Pure.
+int64_t SumMaskOverIds(Span<const int32_t> ids, Span<const uint8_t> mask);
+
 }  // namespace bn::kernels

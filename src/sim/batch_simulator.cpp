@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "kernels/seen_objects.h"
 #include "src/core/config_keys.h"
 #include "src/core/parallel.h"
 #include "src/render/renderer.h"
@@ -246,14 +247,8 @@ void BatchSimulator::CheckTargetSeen(int slot) {
   if (b.target_seen[slot]) return;
   const int pixels = config_.camera.width * config_.camera.height;
   const int threshold = std::max(1, static_cast<int>(std::ceil(config_.target_seen_fraction * pixels)));
-  const uint8_t* mask = b.goal_object_mask[slot].data();
-  const uint32_t mask_size = static_cast<uint32_t>(b.goal_object_mask[slot].size());
-  const int32_t* ids = semantic(slot);
-  int count = 0;
-  for (int p = 0; p < pixels; ++p) {
-    const uint32_t id = static_cast<uint32_t>(ids[p]);  // -1 wraps past mask_size
-    count += (id < mask_size) ? mask[id] : 0;
-  }
+  const int64_t count = kernels::SumMaskOverIds(
+      kernels::Span<const int32_t>(semantic(slot), static_cast<size_t>(pixels)), b.goal_object_mask[slot]);
   if (count >= threshold) b.target_seen[slot] = 1;
 }
 

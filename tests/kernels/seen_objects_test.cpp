@@ -391,3 +391,31 @@ TEST(AccumulateSeenObjects, OnTheDepthFrameRejectsAMismatchedIdImage) {
 
 }  // namespace
 }  // namespace bn::kernels
+
+namespace bn::kernels {
+namespace {
+
+// SumMaskOverIds against the pixel-by-pixel sum on images of runs (uniform chunks, chunks that change id
+// inside, negative and too-large ids, lengths that are not a multiple of 16).
+TEST(SumMaskOverIds, EqualsThePixelByPixelSum) {
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = static_cast<int>(rng() % 3000);
+    std::vector<uint8_t> mask(static_cast<size_t>(1 + rng() % 40));
+    for (uint8_t& m : mask) m = static_cast<uint8_t>(rng() % 3 == 0);
+    std::vector<int32_t> ids(static_cast<size_t>(n));
+    int32_t id = 0;
+    for (int p = 0; p < n; ++p) {
+      if (rng() % (trial % 2 ? 40 : 4) == 0) id = static_cast<int32_t>(rng() % 50) - 5;
+      ids[static_cast<size_t>(p)] = id;
+    }
+    int64_t expected = 0;
+    for (int32_t v : ids)
+      expected += (v >= 0 && static_cast<size_t>(v) < mask.size()) ? mask[static_cast<size_t>(v)] : 0;
+    ASSERT_EQ(SumMaskOverIds(ids, mask), expected) << "trial " << trial;
+  }
+  EXPECT_EQ(SumMaskOverIds({}, std::vector<uint8_t>{1}), 0);
+}
+
+}  // namespace
+}  // namespace bn::kernels
