@@ -325,7 +325,7 @@ void TracePacketBand(const FrameConstants& fc, const SlotFrame& s, int band) {
     }
     for (int j = 0; j < rows; ++j) {
       const size_t row_start = static_cast<size_t>(y0 + j) * width + x0;
-      if (cols == kTileW) {
+      if (cols == kTileW) {  // a constant size: plain moves, not a memcpy call per row
         std::memcpy(s.depth + row_start, tile_depth + j * kTileW, kTileW * sizeof(float));
         std::memcpy(s.semantic + row_start, tile_id + j * kTileW, kTileW * sizeof(int32_t));
       } else {

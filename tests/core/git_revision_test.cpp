@@ -26,7 +26,7 @@ std::string Git(const std::string& args) {
 TEST(GitRevision, IsTheTreeTheBinaryWasBuiltFrom) {
   const std::string head = Git("rev-parse --short=12 HEAD");
   if (head.empty()) GTEST_SKIP() << "git cannot read " << BN_SOURCE_DIR;
-  const std::string changes = Git("status --porcelain --untracked-files=no");
+  const std::string changes = Git("--no-optional-locks status --porcelain --untracked-files=no");
   EXPECT_EQ(GitRevision(), changes.empty() ? head : head + "-dirty");
 }
 
