@@ -155,6 +155,42 @@ void BM_MapAndObserve(benchmark::State& state) {
 }
 BENCHMARK(BM_MapAndObserve)->ArgName("collect")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
+// The seen-object pass alone on the 32 frames, as MapFrame calls it; arg 0: track_target_only (1 = FPE's
+// config), arg 1: collect_object_cells (InstructNav-GT's memory). The objects are reset every iteration.
+void BM_SeenObjects(benchmark::State& state) {
+  const Frames& f = TheFrames();
+  if (!f.ok) return state.SkipWithError("fixture failed");
+  FpeMapParams params;
+  params.track_target_only = state.range(0) != 0;
+  const bool collect = state.range(1) != 0;
+  params.collect_object_cells = collect;
+  FpeEpisodeMap map;
+  ResetMap(f, params, &map);
+  k::SeenObjectScratch scratch;
+  std::vector<int32_t> accepted(map.objects.size());
+  std::vector<uint64_t> cells;
+  for (auto _ : state) {
+    std::fill(map.objects.begin(), map.objects.end(), k::SeenObject{});
+    for (int i = 0; i < kFrames; ++i) {
+      const FpeFrame frame = FrameAt(f, i);
+      size_t n = 0;
+      BN_KERNEL_CHECK(k::AccumulateSeenObjects(
+          k::ConstGridView<int32_t>(frame.instance_ids, f.intrinsics.width_px, f.intrinsics.height_px),
+          DepthFrameOf(params, frame), map.object_flags, params.object_rule, map.fine,
+          k::GridView<uint8_t>(map.target.data(), map.fine.width, map.fine.height), map.objects, &scratch, accepted, &n,
+          collect ? &cells : nullptr));
+      benchmark::DoNotOptimize(cells.data());
+    }
+  }
+  Finish(state);
+}
+BENCHMARK(BM_SeenObjects)
+    ->ArgNames({"target_only", "collect"})
+    ->Args({1, 0})
+    ->Args({0, 0})
+    ->Args({0, 1})
+    ->Unit(benchmark::kMillisecond);
+
 // Back-projection + 0.05 m voxel means as two passes over a materialised cloud (the reference kernels).
 void BM_BackprojectThenVoxelDownsample(benchmark::State& state) {
   const Frames& f = TheFrames();

@@ -2,6 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <limits>
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 namespace bn::kernels {
 
@@ -17,22 +23,83 @@ inline int32_t IdAt(const ConstGridView<int32_t>& ids, int32_t p) {
 constexpr int32_t kChunk = 16;
 
 inline bool ChunkIsAll(const int32_t* ids, int32_t id) {
+#if defined(__AVX512F__)
+  // One compare into a mask register; GCC's reduction of the portable loop below takes a dozen instructions.
+  return _mm512_cmpneq_epi32_mask(_mm512_loadu_si512(ids), _mm512_set1_epi32(id)) == 0;
+#else
   int32_t diff = 0;
 #pragma GCC unroll 1
   for (int32_t i = 0; i < kChunk; ++i) diff |= ids[i] ^ id;
   return diff == 0;
+#endif
 }
 
-// The kernel over any source of the frame's valid points: for_each_point(fn, wanted, gap) calls
-// fn(pixel_index, x, y, h) for the valid-depth pixels in pixel order, returning false to stop (then it returns
-// false too). A source may leave out a point whose id fails wanted(id) if it calls gap() in its place (once
-// for any number of such points in a row): the passes only need to know that a point of another id came
-// between two they see, since their runs of one id end there.
-template <class ForEachPoint>
-KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_point, Span<const uint8_t> flags,
-                        const SeenObjectRule& rule, const GridGeometry& fine, GridView<uint8_t> target_cells,
-                        Span<SeenObject> objects, SeenObjectScratch* s, Span<int32_t> accepted_out,
-                        std::size_t* num_accepted, std::vector<uint64_t>* accepted_cells) {
+// Pass 2 on a source of the frame's valid points: for_each_point(fn, wanted, gap) calls fn(pixel_index, x, y, h)
+// for the valid-depth pixels in pixel order, returning false to stop (then it returns false too). A source may
+// leave out a point whose id fails wanted(id) if it calls gap() in its place (once for any number of such points
+// in a row): a run of one id ends at a point of another id, seen or not. For the points of wanted ids this adds
+// their count to valid_points[id] and their coordinate sums to sums[id], per run in point order (the seed's
+// order of additions), and calls key_cell(id, y * width + x) for the fine cells (PointToCell) of those of ids
+// with collects(id). False: a pixel index outside the image.
+template <class ForEachPoint, class Wanted, class Collects, class KeyCell>
+bool SumPointRuns(ConstGridView<int32_t> ids, const GridGeometry& fine, ForEachPoint&& for_each_point, Wanted&& wanted,
+                  Collects&& collects, KeyCell&& key_cell, SeenObjectScratch* s) {
+  const int64_t n_pix = static_cast<int64_t>(ids.width) * ids.height;
+  int32_t run_id = -1, run = 0;
+  bool run_wanted = false, run_collect = false;
+  double rx = 0, ry = 0, rh = 0;
+  auto flush = [&] {
+    if (!run_wanted) return;
+    s->valid_points[run_id] += run;
+    SeenObjectScratch::Sum& sum = s->sums[run_id];
+    sum.x += rx;
+    sum.y += ry;
+    sum.h += rh;
+  };
+  // A left-out point of an unwanted id: what seeing it would do (end the run; -1 is never wanted).
+  auto end_run = [&] {
+    if (run_id == -1) return;
+    flush();
+    run_id = -1;
+    run_wanted = run_collect = false;
+  };
+  const bool in_image = for_each_point(
+      [&](int32_t p, float x, float y, float h) {
+        if (p < 0 || p >= n_pix) return false;
+        const int32_t id = IdAt(ids, p);
+        if (id != run_id) {
+          flush();
+          run_id = id;
+          run = 0;
+          rx = ry = rh = 0;
+          run_wanted = wanted(id);
+          run_collect = run_wanted && collects(id);
+        }
+        if (run_wanted) {
+          ++run;
+          rx += x;
+          ry += y;
+          rh += h;
+        }
+        Cell c;
+        if (run_collect && PointToCell(fine, x, y, 0.0, &c)) key_cell(id, int64_t{c.y} * fine.width + c.x);
+        return true;
+      },
+      wanted, end_run);
+  flush();
+  return in_image;
+}
+
+// The kernel around a pass 2: sum_candidates(is_candidate, collects, key_cell) fills valid_points and sums of the
+// candidates as SumPointRuns does and returns false for a pixel index outside the image; for_each_point is a
+// source as SumPointRuns takes (pass 3 paints from it). record_runs: pass 1 keeps its runs of eligible ids in
+// s->runs for the pass 2 of the depth frame.
+template <class ForEachPoint, class SumCandidates>
+KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_point, SumCandidates&& sum_candidates,
+                        bool record_runs, Span<const uint8_t> flags, const SeenObjectRule& rule,
+                        const GridGeometry& fine, GridView<uint8_t> target_cells, Span<SeenObject> objects,
+                        SeenObjectScratch* s, Span<int32_t> accepted_out, std::size_t* num_accepted,
+                        std::vector<uint64_t>* accepted_cells) {
   if (accepted_cells) accepted_cells->clear();
   const uint32_t n_obj = static_cast<uint32_t>(objects.size());
   const int64_t n_pix = static_cast<int64_t>(ids.width) * ids.height;
@@ -40,23 +107,26 @@ KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_poin
   s->valid_points.resize(objects.size(), 0);
   s->sums.resize(objects.size());
   s->touched.clear();
+  s->runs.clear();
 
   // Pass 1: mask areas (every pixel, valid depth or not). Neighbouring pixels mostly share an id, so runs
-  // are counted in a register and flushed when the id changes.
-  auto flush_area = [&](int32_t id, int32_t run) {
+  // are counted in a register and flushed when the id changes (the run ends before column end).
+  int32_t y = 0;
+  auto flush_area = [&](int32_t id, int32_t run, int32_t end) {
     if (static_cast<uint32_t>(id) >= n_obj || !(flags[id] & kObjectEligible)) return;
     if (s->pixels[id] == 0) s->touched.push_back(id);
     s->pixels[id] += run;
+    if (record_runs) s->runs.push_back({y, end - run, end, id});
   };
-  for (int32_t y = 0; y < ids.height; ++y) {
+  for (; y < ids.height; ++y) {
     const int32_t* r = ids.row(y);
     int32_t run_id = -1, run = 0;  // -1 is never counted, so its empty run needs no special case
-    auto extend = [&](int32_t id) {
+    auto extend = [&](int32_t id, int32_t x) {
       if (id == run_id) {
         ++run;
         return;
       }
-      flush_area(run_id, run);
+      flush_area(run_id, run, x);
       run_id = id;
       run = 1;
     };
@@ -66,10 +136,10 @@ KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_poin
         run += kChunk;
         continue;
       }
-      for (int32_t i = x; i < x + kChunk; ++i) extend(r[i]);
+      for (int32_t i = x; i < x + kChunk; ++i) extend(r[i], i);
     }
-    for (; x < ids.width; ++x) extend(r[x]);
-    flush_area(run_id, run);
+    for (; x < ids.width; ++x) extend(r[x], x);
+    flush_area(run_id, run, ids.width);
   }
   // Only instances above the area threshold can be accepted; they are the candidates of the point pass,
   // marked by valid_points = 1 (the count is kept off by one so that 0 means "not a candidate", which is
@@ -92,9 +162,9 @@ KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_poin
     return KernelStatus::kOk;
   }
   // Pass 2: valid-depth points and coordinate sums of the candidates. The sums are per frame and added to
-  // the memory once per accepted instance, so a rejected instance's points never reach it. Points come in
-  // pixel order, so runs of one id are again summed in registers. The cells of collecting candidates are
-  // keyed here too (the same points), and the keys of the rejected ones dropped after the accept step.
+  // the memory once per accepted instance, so a rejected instance's points never reach it. The cells of
+  // collecting candidates are keyed here too (the same points), and the keys of the rejected ones dropped
+  // after the accept step.
   const bool collect = accepted_cells != nullptr;
   uint64_t call = 0;
   if (collect) {
@@ -102,60 +172,19 @@ KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_poin
     if (s->cell_stamp.size() < fine.cell_count()) s->cell_stamp.resize(fine.cell_count(), 0);
     call = ++s->calls << 32;
   }
-  int32_t run_id = -1, run = 0;
-  bool run_candidate = false, run_collect = false;
-  double rx = 0, ry = 0, rh = 0;
-  auto flush_points = [&] {
-    if (!run_candidate) return;
-    s->valid_points[run_id] += run;
-    SeenObjectScratch::Sum& sum = s->sums[run_id];
-    sum.x += rx;
-    sum.y += ry;
-    sum.h += rh;
-  };
   auto is_candidate = [&](int32_t id) { return static_cast<uint32_t>(id) < n_obj && s->valid_points[id] != 0; };
-  // A left-out point of a non-candidate: what seeing it would do (end the run; -1 is never a candidate).
-  auto end_run = [&] {
-    if (run_id == -1) return;
-    flush_points();
-    run_id = -1;
-    run_candidate = run_collect = false;
+  auto collects = [&](int32_t id) { return collect && (flags[id] & kObjectCollectCells); };
+  auto key_cell = [&](int32_t id, int64_t fine_cell) {
+    const size_t cell = static_cast<size_t>(fine_cell);
+    const uint64_t stamp = call | static_cast<uint64_t>(id + 1);
+    if (s->cell_stamp[cell] == stamp) return;  // another point of this instance in this cell, this frame
+    s->cell_stamp[cell] = stamp;
+    s->cell_keys.push_back(static_cast<uint64_t>(id) << 32 | cell);
   };
-  const bool in_image = for_each_point(
-      [&](int32_t p, float x, float y, float h) {
-        if (p < 0 || p >= n_pix) return false;
-        const int32_t id = IdAt(ids, p);
-        if (id != run_id) {
-          flush_points();
-          run_id = id;
-          run = 0;
-          rx = ry = rh = 0;
-          run_candidate = is_candidate(id);
-          run_collect = collect && run_candidate && (flags[id] & kObjectCollectCells);
-        }
-        if (run_candidate) {
-          ++run;
-          rx += x;
-          ry += y;
-          rh += h;
-        }
-        Cell c;
-        if (run_collect && PointToCell(fine, x, y, 0.0, &c)) {
-          const size_t cell = static_cast<size_t>(c.y) * static_cast<size_t>(fine.width) + static_cast<size_t>(c.x);
-          const uint64_t stamp = call | static_cast<uint64_t>(id + 1);
-          if (s->cell_stamp[cell] != stamp) {  // else another point of this instance in this cell, this frame
-            s->cell_stamp[cell] = stamp;
-            s->cell_keys.push_back(static_cast<uint64_t>(id) << 32 | cell);
-          }
-        }
-        return true;
-      },
-      is_candidate, end_run);
-  if (!in_image) {
+  if (!sum_candidates(is_candidate, collects, key_cell)) {
     clear();
     return KernelStatus::kInvalidArgument;
   }
-  flush_points();
   std::sort(s->touched.begin(), s->touched.end());
 
   // Accept: area strictly above the fraction, enough valid points. Accepted instances are re-marked -1 for
@@ -211,6 +240,92 @@ KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_poin
   return too_small ? KernelStatus::kBufferTooSmall : KernelStatus::kOk;
 }
 
+// Pass 2 of the depth frame at pixel stride 1, from pass 1's runs instead of the pixels. Each run of a candidate
+// adds its valid points' coordinates into 8 lanes per axis, with their |v| and the least non-zero |v|. Those
+// sums equal the seed's point-order sums when every partial sum of the frame's points of the instance is exact
+// in double, in any order: the points are multiples of 2^(e - 23) for e the exponent of the least |v|, so that
+// holds while the sum of |v| stays below 2^53 of those units (2^52 here, for the rounding of the |v| sum).
+// Instances without that certificate (tiny and large coordinates together) are summed again point by point.
+typedef float Lane8f __attribute__((vector_size(32)));
+typedef int32_t Lane8i __attribute__((vector_size(32)));
+typedef double Lane8d __attribute__((vector_size(64)));
+
+// v[0, min(n, 8)) in lanes, zeros beyond n (which add nothing to the sums and are no least |v|).
+inline Lane8f LoadLanes(const float* v, int32_t n) {
+  Lane8f x;
+  if (n >= 8) {
+    std::memcpy(&x, v, sizeof(x));
+    return x;
+  }
+#if defined(__AVX512VL__)
+  const __m256 m = _mm256_maskz_loadu_ps(static_cast<__mmask8>((1u << n) - 1), v);
+  std::memcpy(&x, &m, sizeof(x));
+#else
+  float lanes[8] = {};
+  for (int32_t i = 0; i < n; ++i) lanes[i] = v[i];
+  std::memcpy(&x, lanes, sizeof(x));
+#endif
+  return x;
+}
+
+void AddRunAxis(const float* __restrict v, int32_t j0, int32_t j1, double* __restrict sum, double* __restrict abs_sum,
+                float* __restrict min_abs) {
+  Lane8d total, magnitude;
+  Lane8f least;
+  std::memcpy(&total, sum, sizeof(total));
+  std::memcpy(&magnitude, abs_sum, sizeof(magnitude));
+  std::memcpy(&least, min_abs, sizeof(least));
+  for (int32_t c = j0; c < j1; c += 8) {
+    const Lane8f x = LoadLanes(v + c, j1 - c);
+    Lane8i bits;
+    std::memcpy(&bits, &x, sizeof(bits));
+    bits &= 0x7fffffff;
+    Lane8f a;
+    std::memcpy(&a, &bits, sizeof(a));
+    total += __builtin_convertvector(x, Lane8d);
+    magnitude += __builtin_convertvector(a, Lane8d);
+    least = ((a != 0) & (a < least)) ? a : least;
+  }
+  std::memcpy(sum, &total, sizeof(total));
+  std::memcpy(abs_sum, &magnitude, sizeof(magnitude));
+  std::memcpy(min_abs, &least, sizeof(least));
+}
+
+// The fine cells of points [j0, j1) of a row, y * width + x or -1 outside the grid: PointToCell's arithmetic
+// (without its zero slack) in a loop GCC vectorises, division included.
+void CellsOf(const GridGeometry& g, const float* __restrict xs, const float* __restrict ys, int32_t j0, int32_t j1,
+             int64_t* __restrict cells) {
+  const double ox = g.origin_x_m, oy = g.origin_y_m, res = g.resolution_m;
+  const double w = g.width, h = g.height;
+  for (int32_t j = j0; j < j1; ++j) {
+    const double ix = std::floor((xs[j] - ox) / res), iy = std::floor((ys[j] - oy) / res);
+    const bool inside = ix >= 0 && iy >= 0 && ix < w && iy < h;
+    cells[j] = inside ? static_cast<int64_t>(iy * w + ix) : -1;
+  }
+}
+
+void ResetLaneSums(SeenObjectScratch::LaneSums* l) {
+  for (int a = 0; a < 3; ++a) {
+    for (int i = 0; i < 8; ++i) {
+      l->sum[a][i] = l->abs_sum[a][i] = 0;
+      l->min_abs[a][i] = std::numeric_limits<float>::infinity();
+    }
+  }
+}
+
+// The lanes' sum of one axis into *out; false when it is not certified exact.
+bool CertifiedSum(const SeenObjectScratch::LaneSums& l, int axis, double* out) {
+  double total = 0, magnitude = 0;
+  float least = std::numeric_limits<float>::infinity();
+  for (int i = 0; i < 8; ++i) {
+    total += l.sum[axis][i];
+    magnitude += l.abs_sum[axis][i];
+    least = std::min(least, l.min_abs[axis][i]);
+  }
+  *out = total;
+  return least == std::numeric_limits<float>::infinity() || magnitude < std::ldexp(1.0, 52 - 23 + std::ilogb(least));
+}
+
 }  // namespace
 
 KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, Span<const Point3f> points,
@@ -227,8 +342,11 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, Span<const Point3
     }
     return true;
   };
-  return Accumulate(ids, for_each_point, flags, rule, fine, target_cells, objects, s, accepted_out, num_accepted,
-                    accepted_cells);
+  auto sum_candidates = [&](auto&& is_candidate, auto&& collects, auto&& key_cell) {
+    return SumPointRuns(ids, fine, for_each_point, is_candidate, collects, key_cell, s);
+  };
+  return Accumulate(ids, for_each_point, sum_candidates, false, flags, rule, fine, target_cells, objects, s,
+                    accepted_out, num_accepted, accepted_cells);
 }
 
 KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, const DepthFrame& frame, Span<const uint8_t> flags,
@@ -288,8 +406,65 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, const DepthFrame&
     }
     return true;
   };
-  return Accumulate(ids, for_each_point, flags, rule, fine, target_cells, objects, s, accepted_out, num_accepted,
-                    accepted_cells);
+  if (stride != 1) {
+    auto sum_candidates = [&](auto&& is_candidate, auto&& collects, auto&& key_cell) {
+      return SumPointRuns(ids, fine, for_each_point, is_candidate, collects, key_cell, s);
+    };
+    return Accumulate(ids, for_each_point, sum_candidates, false, flags, rule, fine, target_cells, objects, s,
+                      accepted_out, num_accepted, accepted_cells);
+  }
+  const uint32_t n_obj = static_cast<uint32_t>(objects.size());
+  auto sum_candidates = [&](auto&& is_candidate, auto&& collects, auto&& key_cell) {
+    if (s->lane_sums.size() < objects.size()) s->lane_sums.resize(objects.size());
+    for (int32_t id : s->touched) {
+      if (is_candidate(id)) ResetLaneSums(&s->lane_sums[static_cast<std::size_t>(id)]);
+    }
+    const float* axes[3] = {s->row.x.data(), s->row.y.data(), s->row.h.data()};
+    const uint8_t* valid = s->row.valid.data();
+    s->cells.resize(s->row.x.size());
+    int32_t projected = -1;
+    for (const SeenObjectScratch::Run& run : s->runs) {
+      if (!is_candidate(run.id)) continue;
+      if (run.row != projected) {
+        BackprojectRow(frame, b, run.row, &s->row);
+        projected = run.row;
+      }
+      int32_t count = 0;
+      for (int32_t j = run.begin; j < run.end; ++j) count += valid[j];
+      s->valid_points[run.id] += count;
+      SeenObjectScratch::LaneSums& lanes = s->lane_sums[static_cast<std::size_t>(run.id)];
+      for (int a = 0; a < 3; ++a) {
+        AddRunAxis(axes[a], run.begin, run.end, lanes.sum[a], lanes.abs_sum[a], lanes.min_abs[a]);
+      }
+      if (collects(run.id)) {
+        int64_t* cells = s->cells.data();
+        CellsOf(fine, axes[0], axes[1], run.begin, run.end, cells);
+        for (int32_t j = run.begin; j < run.end; ++j) {
+          if (valid[j] && cells[j] >= 0) key_cell(run.id, cells[j]);
+        }
+      }
+    }
+    s->resum.assign(objects.size(), 0);
+    bool any_resum = false;
+    for (int32_t id : s->touched) {
+      if (!is_candidate(id)) continue;
+      const SeenObjectScratch::LaneSums& lanes = s->lane_sums[static_cast<std::size_t>(id)];
+      SeenObjectScratch::Sum& sum = s->sums[id];
+      if (CertifiedSum(lanes, 0, &sum.x) & CertifiedSum(lanes, 1, &sum.y) & CertifiedSum(lanes, 2, &sum.h)) continue;
+      s->resum[id] = 1;
+      s->valid_points[id] = 1;
+      sum = {0, 0, 0};
+      any_resum = true;
+    }
+    if (any_resum) {
+      auto resums = [&](int32_t id) { return static_cast<uint32_t>(id) < n_obj && s->resum[id]; };
+      SumPointRuns(
+          ids, fine, for_each_point, resums, [](int32_t) { return false; }, [](int32_t, int64_t) {}, s);
+    }
+    return true;
+  };
+  return Accumulate(ids, for_each_point, sum_candidates, true, flags, rule, fine, target_cells, objects, s,
+                    accepted_out, num_accepted, accepted_cells);
 }
 
 int64_t SumMaskOverIds(Span<const int32_t> ids, Span<const uint8_t> mask) {

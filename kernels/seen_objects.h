@@ -52,6 +52,21 @@ struct SeenObjectScratch {
   std::vector<Sum> sums;              // per candidate instance, this frame: valid points' coordinate sums
   std::vector<int32_t> touched;       // instances with a non-zero pixel count this frame
   BackprojectedRow row;               // the depth-frame overload's back-projected rows
+  // The depth-frame overload at pixel stride 1: pass 1's runs of eligible ids (row, columns [begin, end)), in
+  // pixel order, which pass 2 visits instead of the pixels; per candidate, this frame's coordinate sums in
+  // 8 lanes with the certificate that they are exact (sums of |v|, least non-zero |v|); the candidates whose
+  // sums are not certified, which pass 2 sums again point by point.
+  struct Run {
+    int32_t row, begin, end, id;
+  };
+  struct alignas(64) LaneSums {
+    double sum[3][8], abs_sum[3][8];
+    float min_abs[3][8];
+  };
+  std::vector<Run> runs;
+  std::vector<LaneSums> lane_sums;
+  std::vector<uint8_t> resum;  // by instance id
+  std::vector<int64_t> cells;  // per column of a row: fine cell, -1 outside the grid
   // accepted_cells: the candidates' keys, and per fine cell (call << 32 | id + 1) of the last key written
   // there, so that a frame's many points of one instance in one cell give one key without a sort.
   std::vector<uint64_t> cell_keys, cell_stamp;

@@ -376,6 +376,60 @@ TEST(AccumulateSeenObjects, OnTheDepthFrameEqualsTheCloudOverload) {
   }
 }
 
+// The depth-frame overload sums a run's coordinates in lanes only when every partial sum is certified exact;
+// here it cannot be: one object fills a 1280x960 frame, the row above the middle at 0.1 m gives heights of
+// 6.4e-5 m (units of 2^-37) while the rest sums to ~1.8e6 m of |h|. The seed's point-order sum rounds, the lane sum
+// rounds differently (checked, so the fixture can tell them apart), and the kernel must give the seed's bits.
+TEST(AccumulateSeenObjects, OnTheDepthFrameSumsUncertifiedInstancesPointByPoint) {
+  constexpr int W = 1280, H = 960;
+  const PinholeIntrinsics k = HabitatPinhole(W, H, 79.0);
+  const GridGeometry fine{-6.0, -6.0, 0.05, 240, 240};
+  std::vector<int32_t> ids(W * H, 1);
+  std::vector<float> depth(W * H);
+  std::mt19937 rng(3);
+  for (int p = 0; p < W * H; ++p) {
+    const int r = p / W;
+    depth[p] = r == H / 2 - 1 ? 0.1f + static_cast<float>(rng() % 1000) * 1e-5f
+                              : 4.0f + static_cast<float>(rng() % 800) / 1000.0f;
+  }
+  const std::vector<uint8_t> flags = {0, kObjectEligible | kObjectCollectCells};
+  const MapCameraPose pose{0.7, -0.4, 0.0, 0.3};
+  const DepthFrame frame{ConstGridView<float>(depth.data(), W, H), k, pose, {}};
+  std::vector<Point3f> points(W * H);
+  std::vector<int32_t> pixel(W * H);
+  std::size_t n = 0;
+  ASSERT_EQ(BackprojectDepth(frame.depth_m, k, pose, {}, points, pixel, &n), KernelStatus::kOk);
+  ASSERT_EQ(n, static_cast<std::size_t>(W * H));
+  double sequential = 0, lanes[8] = {};
+  for (std::size_t i = 0; i < n; ++i) {
+    sequential += points[i].h;
+    lanes[i % 8] += points[i].h;
+  }
+  double lane_sum = 0;
+  for (double l : lanes) lane_sum += l;
+  ASSERT_NE(sequential, lane_sum);
+
+  std::vector<SeenObject> by_depth(2), by_cloud(2);
+  SeenObjectScratch s1, s2;
+  std::vector<int32_t> acc1(2), acc2(2);
+  std::size_t n1 = 0, n2 = 0;
+  std::vector<uint64_t> cells1, cells2;
+  const ConstGridView<int32_t> view(ids.data(), W, H);
+  ASSERT_EQ(AccumulateSeenObjects(view, frame, flags, SeenObjectRule{}, fine, {}, by_depth, &s1, acc1, &n1, &cells1),
+            KernelStatus::kOk);
+  ASSERT_EQ(
+      AccumulateSeenObjects(view, points, pixel, flags, SeenObjectRule{}, fine, {}, by_cloud, &s2, acc2, &n2, &cells2),
+      KernelStatus::kOk);
+  ASSERT_EQ(n1, 1u);
+  EXPECT_EQ(by_depth[1].points, W * H);
+  EXPECT_EQ(by_depth[1].sum_h, sequential);
+  EXPECT_EQ(by_depth[1].sum_h, by_cloud[1].sum_h);
+  EXPECT_EQ(by_depth[1].sum_x, by_cloud[1].sum_x);
+  EXPECT_EQ(by_depth[1].sum_y, by_cloud[1].sum_y);
+  EXPECT_EQ(cells1, cells2);
+  EXPECT_FALSE(cells1.empty());
+}
+
 TEST(AccumulateSeenObjects, OnTheDepthFrameRejectsAMismatchedIdImage) {
   const PinholeIntrinsics k = HabitatPinhole(8, 6, 79.0);
   std::vector<float> depth(48, 1.0f);
