@@ -250,22 +250,21 @@ typedef float Lane8f __attribute__((vector_size(32)));
 typedef int32_t Lane8i __attribute__((vector_size(32)));
 typedef double Lane8d __attribute__((vector_size(64)));
 
-// v[0, min(n, 8)) in lanes, zeros beyond n (which add nothing to the sums and are no least |v|).
-inline Lane8f LoadLanes(const float* v, int32_t n) {
-  Lane8f x;
+// *x = v[0, min(n, 8)) in lanes, zeros beyond n (which add nothing to the sums and are no least |v|). An out
+// parameter: a vector return value would change the ABI of builds without AVX.
+inline void LoadLanes(const float* v, int32_t n, Lane8f* x) {
   if (n >= 8) {
-    std::memcpy(&x, v, sizeof(x));
-    return x;
+    std::memcpy(x, v, sizeof(*x));
+    return;
   }
 #if defined(__AVX512VL__)
   const __m256 m = _mm256_maskz_loadu_ps(static_cast<__mmask8>((1u << n) - 1), v);
-  std::memcpy(&x, &m, sizeof(x));
+  std::memcpy(x, &m, sizeof(*x));
 #else
   float lanes[8] = {};
   for (int32_t i = 0; i < n; ++i) lanes[i] = v[i];
-  std::memcpy(&x, lanes, sizeof(x));
+  std::memcpy(x, lanes, sizeof(*x));
 #endif
-  return x;
 }
 
 void AddRunAxis(const float* __restrict v, int32_t j0, int32_t j1, double* __restrict sum, double* __restrict abs_sum,
@@ -276,7 +275,8 @@ void AddRunAxis(const float* __restrict v, int32_t j0, int32_t j1, double* __res
   std::memcpy(&magnitude, abs_sum, sizeof(magnitude));
   std::memcpy(&least, min_abs, sizeof(least));
   for (int32_t c = j0; c < j1; c += 8) {
-    const Lane8f x = LoadLanes(v + c, j1 - c);
+    Lane8f x;
+    LoadLanes(v + c, j1 - c, &x);
     Lane8i bits;
     std::memcpy(&bits, &x, sizeof(bits));
     bits &= 0x7fffffff;
