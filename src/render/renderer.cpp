@@ -2,9 +2,6 @@
 
 #include <embree3/rtcore.h>
 #include <xmmintrin.h>
-#if defined(__FMA__) && defined(__SSE4_1__)
-#include <immintrin.h>
-#endif
 
 #include <algorithm>
 #include <array>
@@ -15,6 +12,7 @@
 
 #include "src/core/config_keys.h"
 #include "src/core/parallel.h"
+#include "src/render/headlight.h"
 
 namespace bn {
 
@@ -177,16 +175,10 @@ inline void RayDirection(const SlotFrame& s, float dx, float dy, float* x, float
   *z = -s.sin_yaw * dx - s.cos_yaw;
 }
 
-constexpr float kAmbient = 0.25f;  // headlight Lambert: ambient + (1 - ambient) * |cos(normal, view ray)|
 constexpr std::array<uint8_t, 3> kDefaultColor = {180, 180, 180};
 
-// The headlight factor of a hit on a triangle with unit normal n (zero: degenerate, shaded as if facing the
-// camera) along the ray direction.
 inline float ShadeFactor(const Vec3f& n, float dir_x, float dir_y, float dir_z) {
-  const Vec3f d{dir_x, dir_y, dir_z};
-  const bool degenerate = n.x == 0.f && n.y == 0.f && n.z == 0.f;
-  const float cos_angle = degenerate ? 1.f : std::fabs(n.Dot(d)) / std::sqrt(d.Dot(d));
-  return kAmbient + (1.f - kAmbient) * cos_angle;
+  return HeadlightShade(n.x, n.y, n.z, dir_x, dir_y, dir_z);
 }
 
 // unit_normals: per-triangle unit geometric normals, precomputed at Build so shading reads one vector instead of
@@ -212,25 +204,28 @@ inline void ShadeRgb(const SceneMesh& mesh, const Vec3f* unit_normals, unsigned 
     base = {texel[0], texel[1], texel[2]};
   }
   const float shade = ShadeFactor(unit_normals[prim], dir_x, dir_y, dir_z);
-  // base * shade + 0.5 is at least 0.5, so truncating before the clamp gives the same byte as clamping the float
-  // first, without a branch.
-  for (int k = 0; k < 3; ++k) {
-    out[k] = static_cast<uint8_t>(std::min(255, static_cast<int>(static_cast<float>(base[k]) * shade + 0.5f)));
-  }
+  for (int k = 0; k < 3; ++k) out[k] = static_cast<uint8_t>(ShadedChannel(base[k], shade));
 }
 
-#if defined(__FMA__) && defined(__SSE4_1__)
-// The three channels of ShadeRgb at once: the same fused base * shade + 0.5, truncation and clamp per lane as
-// its scalar loop (which GCC contracts to the same fma), so the bytes are the same.
-inline void StoreShadedColor(uint32_t packed, float shade, uint8_t* out) {
-  const __m128 base = _mm_cvtepi32_ps(_mm_cvtepu8_epi32(_mm_cvtsi32_si128(static_cast<int>(packed))));
-  const __m128i channels =
-      _mm_min_epi32(_mm_cvttps_epi32(_mm_fmadd_ps(base, _mm_set1_ps(shade), _mm_set1_ps(0.5f))), _mm_set1_epi32(255));
-  const __m128i words = _mm_packus_epi32(channels, channels);
-  const uint32_t bytes = static_cast<uint32_t>(_mm_cvtsi128_si32(_mm_packus_epi16(words, words)));
-  std::memcpy(out, &bytes, 3);
+// The headlight colours of a packet's lanes on a mesh without textures, r | g << 8 | b << 16 (0 for a miss):
+// the triangles' normals and colours fetched lane by lane (GCC emits no gathers for this machine), then
+// ShadeRgb's arithmetic on all lanes at once. A miss reads triangle 0 (every scene has one) and shades colour
+// 0, which gives 0.
+template <int K, class RayHitK>
+void ShadePackedColors(const SlotFrame& s, const RayHitK& rays, uint32_t* out) {
+  alignas(64) float nx[K], ny[K], nz[K];
+  alignas(64) uint32_t color[K];
+  for (int i = 0; i < K; ++i) {
+    const bool hit = rays.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+    const unsigned prim = hit ? rays.hit.primID[i] : 0u;
+    const Vec3f& n = s.unit_normals[prim];
+    nx[i] = n.x;
+    ny[i] = n.y;
+    nz[i] = n.z;
+    color[i] = hit ? s.packed_colors[prim] : 0u;
+  }
+  ShadeHeadlightLanes(K, nx, ny, nz, rays.ray.dir_x, rays.ray.dir_y, rays.ray.dir_z, color, out);
 }
-#endif
 
 // std::min(std::max(t, min), max) spelled out by value (the same selects, NaN passes through): GCC does not
 // vectorise loads made through std::max's references.
@@ -323,6 +318,8 @@ void TracePacketBand(const FrameConstants& fc, const SlotFrame& s, int band) {
     for (int i = 0; i < K; ++i) {
       tile_id[i] = rays.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID ? triangle_object[rays.hit.primID[i]] : -1;
     }
+    alignas(64) uint32_t tile_rgb[K];
+    if (s.rgb && s.packed_colors) ShadePackedColors<K>(s, rays, tile_rgb);
     for (int j = 0; j < rows; ++j) {
       const size_t row_start = static_cast<size_t>(y0 + j) * width + x0;
       if (cols == kTileW) {  // a constant size: plain moves, not a memcpy call per row
@@ -333,6 +330,10 @@ void TracePacketBand(const FrameConstants& fc, const SlotFrame& s, int band) {
         std::memcpy(s.semantic + row_start, tile_id + j * kTileW, static_cast<size_t>(cols) * sizeof(int32_t));
       }
       if (!s.rgb) continue;
+      if (s.packed_colors) {
+        for (int c = 0; c < cols; ++c) std::memcpy(s.rgb + 3 * (row_start + c), &tile_rgb[j * kTileW + c], 3);
+        continue;
+      }
       for (int c = 0; c < cols; ++c) {
         const int i = j * kTileW + c;
         uint8_t* out = s.rgb + 3 * (row_start + c);
@@ -340,15 +341,6 @@ void TracePacketBand(const FrameConstants& fc, const SlotFrame& s, int band) {
           out[0] = out[1] = out[2] = 0;
           continue;
         }
-#if defined(__FMA__) && defined(__SSE4_1__)
-        if (s.packed_colors) {
-          const unsigned prim = rays.hit.primID[i];
-          StoreShadedColor(s.packed_colors[prim],
-                           ShadeFactor(s.unit_normals[prim], rays.ray.dir_x[i], rays.ray.dir_y[i], rays.ray.dir_z[i]),
-                           out);
-          continue;
-        }
-#endif
         ShadeRgb(*s.mesh, s.unit_normals, rays.hit.primID[i], rays.hit.u[i], rays.hit.v[i], rays.ray.dir_x[i],
                  rays.ray.dir_y[i], rays.ray.dir_z[i], out);
       }
