@@ -93,7 +93,11 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> instance_ids, Span<con
 
 // The same on the depth frame itself: its valid pixels back-projected row by row (the map stage, which never
 // materialises the cloud), and only the rows holding an instance a pass needs (the others' points count as one
-// break between runs). The results are those of the overload above fed with BackprojectDepth's output. Errors:
+// break between runs). The results are those of the overload above fed with BackprojectDepth's output, bit for
+// bit. At pixel stride 1 the point pass visits the area pass's runs of candidates rather than the pixels and
+// sums their coordinates in vector lanes; an instance's lane sums are kept only when they are certified to be
+// exact (all its points are multiples of the unit of its least |v| and their |v| sum to under 2^52 of those
+// units, so no partial sum in any order rounds), else it is summed again point by point in the seed's order. Errors:
 // kInvalidArgument when the frame fails CheckDepthFrame, the id image's shape differs from the frame's or flags and
 // objects disagree in length; kBufferTooSmall as above.
 KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> instance_ids, const DepthFrame& frame,
