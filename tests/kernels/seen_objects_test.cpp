@@ -320,6 +320,7 @@ TEST(AccumulateSeenObjects, OnTheDepthFrameEqualsTheCloudOverload) {
     std::vector<uint8_t> target_depth(fine.cell_count(), 0), target_cloud(fine.cell_count(), 0);
     SeenObjectScratch s1, s2;
     size_t collected = 0;
+    int certified_frames = 0;  // stride 1: frames whose accepted sums all came from the lanes
     for (int frame = 0; frame < 12; ++frame) {
       std::vector<int32_t> ids(W * H);
       std::vector<float> depth(W * H);
@@ -357,6 +358,7 @@ TEST(AccumulateSeenObjects, OnTheDepthFrameEqualsTheCloudOverload) {
                 KernelStatus::kOk);
       ASSERT_EQ(cells1, cells2);
       collected += cells1.size();
+      if (stride == 1) certified_frames += std::count(s1.resum.begin(), s1.resum.end(), 1) == 0 && n1 > 0;
       ASSERT_EQ(n1, n2);
       ASSERT_EQ(acc1, acc2);
       for (int i = 0; i < kObjects; ++i) {
@@ -373,6 +375,9 @@ TEST(AccumulateSeenObjects, OnTheDepthFrameEqualsTheCloudOverload) {
     EXPECT_GT(accepted, 12);
     EXPECT_GT(std::count(target_depth.begin(), target_depth.end(), 1), 0);
     EXPECT_GT(collected, 0u);
+    if (stride == 1) {
+      EXPECT_GT(certified_frames, 6);
+    }
   }
 }
 
@@ -421,6 +426,8 @@ TEST(AccumulateSeenObjects, OnTheDepthFrameSumsUncertifiedInstancesPointByPoint)
       AccumulateSeenObjects(view, points, pixel, flags, SeenObjectRule{}, fine, {}, by_cloud, &s2, acc2, &n2, &cells2),
       KernelStatus::kOk);
   ASSERT_EQ(n1, 1u);
+  ASSERT_EQ(s1.resum.size(), 2u);
+  EXPECT_EQ(s1.resum[1], 1) << "the instance's lane sums were not refused";
   EXPECT_EQ(by_depth[1].points, W * H);
   EXPECT_EQ(by_depth[1].sum_h, sequential);
   EXPECT_EQ(by_depth[1].sum_h, by_cloud[1].sum_h);
