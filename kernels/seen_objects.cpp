@@ -34,6 +34,20 @@ inline bool ChunkIsAll(const int32_t* ids, int32_t id) {
 #endif
 }
 
+// Bit i set where ids[i] differs from the id before it (ids[i - 1], or previous for i = 0), for 16 ids.
+inline uint32_t ChunkChanges(const int32_t* ids, int32_t previous) {
+#if defined(__AVX512F__)
+  const __m512i v = _mm512_loadu_si512(ids);
+  // The masked form: GCC 12's unmasked alignr passes an undefined vector it then warns about.
+  const __m512i before = _mm512_mask_alignr_epi32(v, 0xFFFF, v, _mm512_set1_epi32(previous), 15);
+  return _mm512_cmpneq_epi32_mask(v, before);
+#else
+  uint32_t changes = 0;
+  for (int32_t i = 0; i < kChunk; ++i) changes |= static_cast<uint32_t>(ids[i] != (i ? ids[i - 1] : previous)) << i;
+  return changes;
+#endif
+}
+
 // Pass 2 on a source of the frame's valid points: for_each_point(fn, wanted, gap) calls fn(pixel_index, x, y, h)
 // for the valid-depth pixels in pixel order, returning false to stop (then it returns false too). A source may
 // leave out a point whose id fails wanted(id) if it calls gap() in its place (once for any number of such points
@@ -109,37 +123,35 @@ KernelStatus Accumulate(ConstGridView<int32_t> ids, ForEachPoint&& for_each_poin
   s->touched.clear();
   s->runs.clear();
 
-  // Pass 1: mask areas (every pixel, valid depth or not). Neighbouring pixels mostly share an id, so runs
-  // are counted in a register and flushed when the id changes (the run ends before column end).
+  // Pass 1: mask areas (every pixel, valid depth or not). Neighbouring pixels mostly share an id, so a row is
+  // cut into runs of one id, each flushed once: a chunk of 16 pixels wholly inside the current run costs one
+  // compare, another chunk only a step per id change in it.
   int32_t y = 0;
-  auto flush_area = [&](int32_t id, int32_t run, int32_t end) {
+  auto flush_area = [&](int32_t id, int32_t begin, int32_t end) {
     if (static_cast<uint32_t>(id) >= n_obj || !(flags[id] & kObjectEligible)) return;
     if (s->pixels[id] == 0) s->touched.push_back(id);
-    s->pixels[id] += run;
-    if (record_runs) s->runs.push_back({y, end - run, end, id});
+    s->pixels[id] += end - begin;
+    if (record_runs) s->runs.push_back({y, begin, end, id});
   };
   for (; y < ids.height; ++y) {
     const int32_t* r = ids.row(y);
-    int32_t run_id = -1, run = 0;  // -1 is never counted, so its empty run needs no special case
-    auto extend = [&](int32_t id, int32_t x) {
-      if (id == run_id) {
-        ++run;
-        return;
-      }
-      flush_area(run_id, run, x);
-      run_id = id;
-      run = 1;
+    int32_t run_id = -1, begin = 0;  // -1 is never counted, so its empty run needs no special case
+    auto cut = [&](int32_t x) {      // a new run starts at column x
+      flush_area(run_id, begin, x);
+      run_id = r[x];
+      begin = x;
     };
     int32_t x = 0;
     for (; x + kChunk <= ids.width; x += kChunk) {
-      if (ChunkIsAll(r + x, run_id)) {
-        run += kChunk;
-        continue;
+      if (ChunkIsAll(r + x, run_id)) continue;
+      for (uint32_t changes = ChunkChanges(r + x, run_id); changes != 0; changes &= changes - 1) {
+        cut(x + __builtin_ctz(changes));
       }
-      for (int32_t i = x; i < x + kChunk; ++i) extend(r[i], i);
     }
-    for (; x < ids.width; ++x) extend(r[x], x);
-    flush_area(run_id, run, ids.width);
+    for (; x < ids.width; ++x) {
+      if (r[x] != run_id) cut(x);
+    }
+    flush_area(run_id, begin, ids.width);
   }
   // Only instances above the area threshold can be accepted; they are the candidates of the point pass,
   // marked by valid_points = 1 (the count is kept off by one so that 0 means "not a candidate", which is
