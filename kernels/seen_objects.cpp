@@ -338,6 +338,62 @@ bool CertifiedSum(const SeenObjectScratch::LaneSums& l, int axis, double* out) {
   return least == std::numeric_limits<float>::infinity() || magnitude < std::ldexp(1.0, 52 - 23 + std::ilogb(least));
 }
 
+// Pass 2 of the depth frame at pixel stride 1 (see the lane sums above): pass 1's runs of candidates, then
+// the instances whose lane sums are not certified again point by point from for_each_point. Returns true.
+template <class ForEachPoint, class IsCandidate, class Collects, class KeyCell>
+bool SumCandidateRuns(const DepthFrame& frame, const PixelBackprojector& b, ConstGridView<int32_t> ids,
+                      const GridGeometry& fine, ForEachPoint&& for_each_point, IsCandidate&& is_candidate,
+                      Collects&& collects, KeyCell&& key_cell, SeenObjectScratch* s) {
+  const std::size_t n_obj = s->valid_points.size();
+  if (s->lane_sums.size() < n_obj) s->lane_sums.resize(n_obj);
+  for (int32_t id : s->touched) {
+    if (is_candidate(id)) ResetLaneSums(&s->lane_sums[static_cast<std::size_t>(id)]);
+  }
+  const float* axes[3] = {s->row.x.data(), s->row.y.data(), s->row.h.data()};
+  const uint8_t* valid = s->row.valid.data();
+  s->cells.resize(s->row.x.size());
+  int32_t projected = -1;
+  for (const SeenObjectScratch::Run& run : s->runs) {
+    if (!is_candidate(run.id)) continue;
+    if (run.row != projected) {
+      BackprojectRow(frame, b, run.row, &s->row);
+      projected = run.row;
+    }
+    int32_t count = 0;
+    for (int32_t j = run.begin; j < run.end; ++j) count += valid[j];
+    s->valid_points[run.id] += count;
+    SeenObjectScratch::LaneSums& lanes = s->lane_sums[static_cast<std::size_t>(run.id)];
+    for (int a = 0; a < 3; ++a) {
+      AddRunAxis(axes[a], run.begin, run.end, lanes.sum[a], lanes.abs_sum[a], lanes.min_abs[a]);
+    }
+    if (collects(run.id)) {
+      int64_t* cells = s->cells.data();
+      CellsOf(fine, axes[0], axes[1], run.begin, run.end, cells);
+      for (int32_t j = run.begin; j < run.end; ++j) {
+        if (valid[j] && cells[j] >= 0) key_cell(run.id, cells[j]);
+      }
+    }
+  }
+  s->resum.assign(n_obj, 0);
+  bool any_resum = false;
+  for (int32_t id : s->touched) {
+    if (!is_candidate(id)) continue;
+    const SeenObjectScratch::LaneSums& lanes = s->lane_sums[static_cast<std::size_t>(id)];
+    SeenObjectScratch::Sum& sum = s->sums[id];
+    if (CertifiedSum(lanes, 0, &sum.x) & CertifiedSum(lanes, 1, &sum.y) & CertifiedSum(lanes, 2, &sum.h)) continue;
+    s->resum[id] = 1;
+    s->valid_points[id] = 1;
+    sum = {0, 0, 0};
+    any_resum = true;
+  }
+  if (any_resum) {
+    auto resums = [&](int32_t id) { return static_cast<uint32_t>(id) < n_obj && s->resum[id]; };
+    SumPointRuns(
+        ids, fine, for_each_point, resums, [](int32_t) { return false; }, [](int32_t, int64_t) {}, s);
+  }
+  return true;
+}
+
 }  // namespace
 
 KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, Span<const Point3f> points,
@@ -418,64 +474,13 @@ KernelStatus AccumulateSeenObjects(ConstGridView<int32_t> ids, const DepthFrame&
     }
     return true;
   };
-  if (stride != 1) {
-    auto sum_candidates = [&](auto&& is_candidate, auto&& collects, auto&& key_cell) {
-      return SumPointRuns(ids, fine, for_each_point, is_candidate, collects, key_cell, s);
-    };
-    return Accumulate(ids, for_each_point, sum_candidates, false, flags, rule, fine, target_cells, objects, s,
-                      accepted_out, num_accepted, accepted_cells);
-  }
-  const uint32_t n_obj = static_cast<uint32_t>(objects.size());
+  // At pixel stride 1 pass 1's runs are the sampled pixels' runs, so pass 2 can work on them.
+  const bool by_runs = stride == 1;
   auto sum_candidates = [&](auto&& is_candidate, auto&& collects, auto&& key_cell) {
-    if (s->lane_sums.size() < objects.size()) s->lane_sums.resize(objects.size());
-    for (int32_t id : s->touched) {
-      if (is_candidate(id)) ResetLaneSums(&s->lane_sums[static_cast<std::size_t>(id)]);
-    }
-    const float* axes[3] = {s->row.x.data(), s->row.y.data(), s->row.h.data()};
-    const uint8_t* valid = s->row.valid.data();
-    s->cells.resize(s->row.x.size());
-    int32_t projected = -1;
-    for (const SeenObjectScratch::Run& run : s->runs) {
-      if (!is_candidate(run.id)) continue;
-      if (run.row != projected) {
-        BackprojectRow(frame, b, run.row, &s->row);
-        projected = run.row;
-      }
-      int32_t count = 0;
-      for (int32_t j = run.begin; j < run.end; ++j) count += valid[j];
-      s->valid_points[run.id] += count;
-      SeenObjectScratch::LaneSums& lanes = s->lane_sums[static_cast<std::size_t>(run.id)];
-      for (int a = 0; a < 3; ++a) {
-        AddRunAxis(axes[a], run.begin, run.end, lanes.sum[a], lanes.abs_sum[a], lanes.min_abs[a]);
-      }
-      if (collects(run.id)) {
-        int64_t* cells = s->cells.data();
-        CellsOf(fine, axes[0], axes[1], run.begin, run.end, cells);
-        for (int32_t j = run.begin; j < run.end; ++j) {
-          if (valid[j] && cells[j] >= 0) key_cell(run.id, cells[j]);
-        }
-      }
-    }
-    s->resum.assign(objects.size(), 0);
-    bool any_resum = false;
-    for (int32_t id : s->touched) {
-      if (!is_candidate(id)) continue;
-      const SeenObjectScratch::LaneSums& lanes = s->lane_sums[static_cast<std::size_t>(id)];
-      SeenObjectScratch::Sum& sum = s->sums[id];
-      if (CertifiedSum(lanes, 0, &sum.x) & CertifiedSum(lanes, 1, &sum.y) & CertifiedSum(lanes, 2, &sum.h)) continue;
-      s->resum[id] = 1;
-      s->valid_points[id] = 1;
-      sum = {0, 0, 0};
-      any_resum = true;
-    }
-    if (any_resum) {
-      auto resums = [&](int32_t id) { return static_cast<uint32_t>(id) < n_obj && s->resum[id]; };
-      SumPointRuns(
-          ids, fine, for_each_point, resums, [](int32_t) { return false; }, [](int32_t, int64_t) {}, s);
-    }
-    return true;
+    return by_runs ? SumCandidateRuns(frame, b, ids, fine, for_each_point, is_candidate, collects, key_cell, s)
+                   : SumPointRuns(ids, fine, for_each_point, is_candidate, collects, key_cell, s);
   };
-  return Accumulate(ids, for_each_point, sum_candidates, true, flags, rule, fine, target_cells, objects, s,
+  return Accumulate(ids, for_each_point, sum_candidates, by_runs, flags, rule, fine, target_cells, objects, s,
                     accepted_out, num_accepted, accepted_cells);
 }
 

@@ -177,10 +177,6 @@ inline void RayDirection(const SlotFrame& s, float dx, float dy, float* x, float
 
 constexpr std::array<uint8_t, 3> kDefaultColor = {180, 180, 180};
 
-inline float ShadeFactor(const Vec3f& n, float dir_x, float dir_y, float dir_z) {
-  return HeadlightShade(n.x, n.y, n.z, dir_x, dir_y, dir_z);
-}
-
 // unit_normals: per-triangle unit geometric normals, precomputed at Build so shading reads one vector instead of
 // three vertices.
 inline void ShadeRgb(const SceneMesh& mesh, const Vec3f* unit_normals, unsigned prim, float u, float v, float dir_x,
@@ -203,7 +199,8 @@ inline void ShadeRgb(const SceneMesh& mesh, const Vec3f* unit_normals, unsigned 
     const uint8_t* texel = &tex.rgb[(static_cast<size_t>(row) * tex.width + col) * 3];
     base = {texel[0], texel[1], texel[2]};
   }
-  const float shade = ShadeFactor(unit_normals[prim], dir_x, dir_y, dir_z);
+  const Vec3f& n = unit_normals[prim];
+  const float shade = HeadlightShade(n.x, n.y, n.z, dir_x, dir_y, dir_z);
   for (int k = 0; k < 3; ++k) out[k] = static_cast<uint8_t>(ShadedChannel(base[k], shade));
 }
 
